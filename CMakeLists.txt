@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.20)
+project(shadelab VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(SHADELAB_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(SHADELAB_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+find_package(embree 3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(glm REQUIRED)
+find_package(assimp REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+# Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 and fails to generate without
+# OpenCV; its pkg-config file has no such problem.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+
+add_compile_options(-Wall -Wextra)
+if(SHADELAB_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(SHADELAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The built-in default scene and the teapot's patches are compiled into the binary, so that
+# `shadelab render` works from any directory.
+set(EMBED_DIR ${CMAKE_BINARY_DIR}/embedded)
+function(embed_text input symbol)
+  set(out ${EMBED_DIR}/${symbol}.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${out} -DSYMBOL=${symbol}
+            -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${input} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+    COMMENT "Embedding ${input}")
+  set(EMBEDDED_HEADERS ${EMBEDDED_HEADERS} ${out} PARENT_SCOPE)
+endfunction()
+embed_text(${CMAKE_SOURCE_DIR}/scenes/default.toml kDefaultSceneToml)
+embed_text(${CMAKE_SOURCE_DIR}/scenes/teapot.bpt kTeapotPatches)
+add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
+
+add_library(shadelab_lib
+  src/camera.cpp
+  src/film.cpp
+  src/image.cpp
+  src/mesh.cpp
+  src/normals.cpp
+  src/off.cpp
+  src/prepare.cpp
+  src/progress.cpp
+  src/raycast.cpp
+  src/scene.cpp
+  src/shading.cpp
+  src/shapes.cpp
+  src/stats.cpp
+  src/teapot.cpp
+  src/transform.cpp)
+add_dependencies(shadelab_lib shadelab_embedded)
+target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
+target_link_libraries(shadelab_lib
+  PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX
+  PRIVATE embree PkgConfig::OIIO assimp::assimp tomlplusplus::tomlplusplus)
+set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
+
+add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp)
+target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

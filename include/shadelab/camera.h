@@ -1,0 +1,47 @@
+// The pinhole camera. Geometry reaches the cores camera-relative (the eye at the origin), so the
+// frame both cores use has no position: only its axes, its field of view and its image size.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace shadelab {
+
+struct CameraDesc {
+  glm::dvec3 eye{0.0, 1.0, 5.0};
+  glm::dvec3 look_at{0.0, 0.0, 0.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  double fov_y_deg = 40.0;  // vertical, in (0, 180)
+  double near = 0.0;        // view depth below which geometry is ignored; 0: chosen from the scene
+};
+
+// Why a camera cannot be built ({nullptr, nullptr} when it can), and the key it is about, so
+// that the scene parser can put the message at the right place.
+struct CameraProblem {
+  const char* key = nullptr;
+  const char* what = nullptr;
+};
+CameraProblem camera_problem(const CameraDesc& c);
+
+struct CameraFrame {
+  glm::vec3 forward{0, 0, -1}, right{1, 0, 0}, up{0, 1, 0};  // orthonormal, right-handed
+  float tan_half_fov = 0.f;  // tan(fov_y / 2)
+  float aspect = 1.f;        // width / height
+  int width = 0, height = 0;
+  float near = 0.f;
+
+  // NDC of image point (px, py): x = 2·px/W − 1, y = 1 − 2·py/H (row 0 at the top).
+  glm::vec2 ndc(float px, float py) const {
+    return {2.f * px / float(width) - 1.f, 1.f - 2.f * py / float(height)};
+  }
+  // The direction through image point (px, py), scaled so that dot(dir, forward) = 1: a ray's
+  // parameter t is then the view depth of what it hits, the quantity both cores compare.
+  glm::vec3 ray_direction(float px, float py) const {
+    const glm::vec2 n = ndc(px, py);
+    return forward + right * (n.x * tan_half_fov * aspect) + up * (n.y * tan_half_fov);
+  }
+};
+
+// Throws InputError when camera_problem() finds one.
+CameraFrame make_camera_frame(const CameraDesc& c, int width, int height, double near);
+
+}  // namespace shadelab

@@ -1,0 +1,30 @@
+// Errors and exit codes. Every error a user can cause is an InputError whose message already
+// says where ("scene.toml:12:5: lights[0].intensity must be >= 0"); the CLI prints it on one
+// line and exits with kExitBadInput.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace shadelab {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitCompareFailed = 1,  // `compare`: the images differ by more than allowed
+  kExitBadInput = 2,       // invalid input or usage
+  kExitRunFailure = 3,     // failure while running: out of memory, Embree device error, I/O
+};
+
+// Bad input: a scene, a mesh, a flag. The message names the place.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A failure that is not the input's fault: a device error, a write that failed.
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace shadelab

@@ -1,0 +1,68 @@
+// The frame loop both cores share: tiles scheduled dynamically over threads, each core filling
+// a tile's hits, the shading core colouring them, and each pixel's samples box-filtered.
+//
+// A tile's samples are stored pixel by pixel, row-major in the tile, and within a pixel by
+// sample s = j·k + i at image position (x + (i + 0.5)/k, y + (j + 0.5)/k), spp = k².
+// Every pixel depends only on its own samples, so any thread count gives the same bytes.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "shadelab/image.h"
+#include "shadelab/progress.h"
+#include "shadelab/shading.h"
+
+namespace shadelab {
+
+struct Tile {
+  int x0, y0, x1, y1;  // pixels [x0, x1) × [y0, y1)
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+};
+
+// Sub-pixel offsets of sample s at spp = k·k.
+inline int samples_per_side(int spp) { return int(std::lround(std::sqrt(double(spp)))); }
+inline float sample_offset(int i, int k) { return (float(i) + 0.5f) / float(k); }
+
+// Denormals flushed to zero in this thread (Embree's advice; the shading core's pow relies on it).
+void enable_flush_to_zero();
+
+// 0 → all hardware threads.
+int resolve_threads(int requested);
+
+// Averages each pixel's samples in `colours` into `image`.
+void resolve_tile(const Tile& tile, int spp, const glm::vec3* colours, Image& image);
+
+// Runs trace(tile, hits) for every tile_size² tile of the image and everything after it.
+// `trace` must fill hits[0 … tile pixels · spp) in the layout above.
+template <class TraceTile>
+Image render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress,
+                   TraceTile&& trace) {
+  const int w = ps.camera.width, h = ps.camera.height;
+  const int tiles_x = (w + tile_size - 1) / tile_size, tiles_y = (h + tile_size - 1) / tile_size;
+  const int tiles = tiles_x * tiles_y;
+  Image image(w, h);
+  const std::size_t capacity = std::size_t(tile_size) * tile_size * ps.spp;
+#pragma omp parallel num_threads(resolve_threads(threads))
+  {
+    enable_flush_to_zero();
+    std::vector<Hit> hits(capacity);          // per-thread scratch, allocated once
+    std::vector<glm::vec3> colours(capacity);
+#pragma omp for schedule(dynamic, 1)
+    for (int t = 0; t < tiles; ++t) {
+      const int tx = t % tiles_x, ty = t / tiles_x;
+      const Tile tile{tx * tile_size, ty * tile_size, std::min(w, (tx + 1) * tile_size),
+                      std::min(h, (ty + 1) * tile_size)};
+      const std::size_t n = std::size_t(tile.width()) * tile.height() * ps.spp;
+      trace(tile, hits.data());
+      shade_samples(ps, hits.data(), n, colours.data());
+      resolve_tile(tile, ps.spp, colours.data(), image);
+      progress.tick();
+    }
+  }
+  progress.done();
+  return image;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,43 @@
+// Images: linear RGB floats in memory; written through OpenImageIO, never half-written.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace shadelab {
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<glm::vec3> pixels;  // row 0 at the top
+
+  Image() = default;
+  Image(int w, int h, glm::vec3 fill = glm::vec3(0.f))
+      : width(w), height(h), pixels(std::size_t(w) * h, fill) {}
+  glm::vec3& at(int x, int y) { return pixels[std::size_t(y) * width + x]; }
+  const glm::vec3& at(int x, int y) const { return pixels[std::size_t(y) * width + x]; }
+};
+
+// Linear [0, 1] → 8-bit sRGB (clamped, rounded to nearest): 0.5 → 188.
+std::uint8_t encode_srgb8(float linear);
+float decode_srgb8(std::uint8_t code);
+
+// Throws InputError when `path` cannot take an image: an extension OpenImageIO cannot write,
+// or a directory that does not exist. Called before rendering, so no time is wasted.
+void check_output_path(const std::string& path);
+
+// Writes by extension: .png/.jpg/.tif are sRGB-encoded 8-bit (tagged sRGB); .exr is linear
+// 32-bit float, unclamped. Writes to a temporary
+// file beside `path` and renames it into place only when complete; throws RunError on failure,
+// leaving any existing file at `path` untouched.
+void write_image(const Image& image, const std::string& path);
+
+// Reads an image as linear RGB (8-bit files are decoded from sRGB). Throws InputError.
+Image read_image(const std::string& path);
+
+// Writes `text` to `path` through a temporary file and a rename. Throws RunError.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace shadelab

@@ -1,0 +1,56 @@
+// Triangle meshes: what a mesh file or a generated shape gives the scene, in object space.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shadelab/material.h"
+
+namespace shadelab {
+
+struct Mesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::uvec3> triangles;  // counter-clockwise seen from the front
+  // Per triangle: the polygon of the source it was cut from. The notes' vertex normal averages
+  // the normals of the *polygons* sharing a vertex; a quad split in two counts once.
+  std::vector<std::uint32_t> polygons;
+  // Optional normals carried by the source: the file's (normals = "file") or a shape's exact
+  // surface normals (normals = "exact"); per triangle corner, indices into `normals`.
+  std::vector<glm::vec3> normals;
+  std::vector<glm::uvec3> normal_corners;
+  // Optional materials of the file's own (MTL), with one index per triangle.
+  std::vector<Material> materials;
+  std::vector<std::uint32_t> material_of;
+  std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()
+
+  std::size_t triangle_count() const { return triangles.size(); }
+  // Appends a polygon as a fan of triangles (v0 v1 v2, v0 v2 v3, …), all of one polygon id.
+  void add_polygon(const std::uint32_t* indices, std::size_t count);
+};
+
+// Loads a mesh file: OFF with shadelab's own reader (exact errors, sizes checked before
+// allocating), OBJ/MTL, PLY, STL and glTF through Assimp. Identical positions are welded so
+// that faces share vertices; zero-area triangles are dropped and counted. Throws InputError
+// naming the file (and line or face) on any defect.
+Mesh load_mesh(const std::filesystem::path& path);
+
+// Merges vertices with identical positions, keeping the normals' own indexing.
+void weld_positions(Mesh& mesh);
+// Drops triangles with a repeated index or zero area; adds them to mesh.degenerate.
+void remove_degenerate(Mesh& mesh);
+// Throws InputError("<name>: …") for non-finite coordinates, indices out of range, no triangles.
+void check_mesh(const Mesh& mesh, const std::string& name);
+
+// True when the triangle's corners are collinear (computed exactly enough in double).
+bool is_degenerate(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
+
+namespace detail {
+Mesh read_off(const std::string& text, const std::string& name);
+}  // namespace detail
+
+}  // namespace shadelab

@@ -1,0 +1,36 @@
+// The ray-cast core: Embree finds the nearest triangle for every sample, in coherent packets
+// (16 wide where Embree runs AVX-512, else 8) over 8×8 tiles. It returns hits; the shading core
+// colours them.
+#pragma once
+
+#include <memory>
+
+#include "shadelab/film.h"
+#include "shadelab/shading.h"
+
+namespace shadelab {
+
+class RaycastCore {
+ public:
+  static constexpr int kTileSize = 8;  // as Embree's tutorials: 64 pixels, 4 packets of 16
+
+  // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST). Throws RunError
+  // on an Embree device error.
+  explicit RaycastCore(const PreparedScene& ps);
+  ~RaycastCore();
+  RaycastCore(const RaycastCore&) = delete;
+  RaycastCore& operator=(const RaycastCore&) = delete;
+
+  // Fills hits for one tile of at most kTileSize² pixels (film.h layout). Thread-safe.
+  void trace_tile(const Tile& tile, Hit* hits) const;
+  // The frame: trace, shade and resolve every tile.
+  Image render(int threads, Progress& progress) const;
+
+  int packet_width() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shadelab

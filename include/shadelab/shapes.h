@@ -1,0 +1,50 @@
+// Generated shapes, in object space, y up. Each but the terrain carries its exact surface
+// normals (normals = "exact"); each is welded, so neighbouring faces share vertices.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shadelab/mesh.h"
+
+namespace shadelab {
+
+// A UV sphere about the origin: `stacks` bands from pole to pole, `slices` around y.
+// stacks >= 2, slices >= 3; 2·slices·(stacks − 1) triangles.
+Mesh make_sphere(double radius, int stacks, int slices);
+// A torus about the y axis: `segments` around the axis, `sides` around the tube.
+Mesh make_torus(double major, double minor, int segments, int sides);
+// A square of side `size` in the xz-plane, normal +y, cut into subdivisions² quads.
+Mesh make_plane(double size, int subdivisions);
+// An axis-aligned cube of edge `size` about the origin.
+Mesh make_cube(double size);
+// Fractal midpoint-displacement terrain over a square of side `size` in the xz-plane:
+// (2^levels + 1)² vertices; each level's displacement is `roughness` times the last.
+Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed);
+
+// Newell's teapot: bicubic Bézier patches (scenes/teapot.bpt, compiled in), turned y-up.
+struct BezierPatch {
+  std::array<glm::dvec3, 16> p;  // control points, row-major: p[4·i + j], i along u, j along v
+  glm::dvec3 eval(double u, double v) const;
+  // The unit surface normal ∂S/∂u × ∂S/∂v, with its limit where a collapsed control row makes
+  // the derivatives vanish (the lid's top, the bottom's centre).
+  glm::dvec3 normal(double u, double v) const;
+};
+// Parses the .bpt format (patch count; per patch "3 3" and 16 points). Throws InputError.
+std::vector<BezierPatch> parse_bpt(const std::string& text, const std::string& name);
+// The compiled-in teapot, turned y-up: (x, y, z) → (x, z, −y).
+const std::vector<BezierPatch>& teapot_patches();
+// Each patch as a tessellation × tessellation grid of quads.
+Mesh make_teapot(int tessellation);
+
+namespace detail {
+// The last steps every generated shape shares: weld, orient triangles to the exact normals,
+// drop the cells that collapsed (the sphere's poles, the teapot's collapsed rows).
+Mesh finish_shape(Mesh m);
+}  // namespace detail
+
+}  // namespace shadelab

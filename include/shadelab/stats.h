@@ -1,0 +1,37 @@
+// What a render measured, and its JSON form (`--stats FILE.json`).
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace shadelab {
+
+struct Timings {
+  double load = 0, prepare = 0, build = 0, render = 0, write = 0, total = 0;  // seconds
+};
+
+struct RenderStats {
+  std::string scene, core, shading, specular;
+  int width = 0, height = 0, spp = 1, threads = 1;
+  std::size_t triangles = 0, objects = 0, lights = 0;
+  Timings seconds;
+  // Samples traced and shaded per second of `render` (the frame alone).
+  double samples_per_second() const;
+};
+
+std::string to_json(const RenderStats& s, int indent = 0);
+std::string json_string(const std::string& s);  // quoted and escaped
+
+// Seconds since construction.
+class Stopwatch {
+ public:
+  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace shadelab

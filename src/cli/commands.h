@@ -1,0 +1,27 @@
+// The subcommands of the `shadelab` program. Each returns its exit code or throws InputError
+// (exit 2) / RunError (exit 3); main() turns exceptions into one-line messages.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace shadelab::cli {
+
+// Flags that override the scene's [render] and [image] tables.
+struct SceneOverrides {
+  std::optional<std::string> core, shading, specular, interp;
+  std::optional<int> width, height, spp, threads;
+};
+
+struct RenderArgs {
+  std::string scene;            // empty: the built-in default scene
+  std::string output = "out.png";
+  SceneOverrides overrides;
+  bool quiet = false;
+  std::string stats;            // JSON file, or empty
+};
+
+int run_render(const RenderArgs& args);
+int run_info(const std::string& scene);
+
+}  // namespace shadelab::cli

@@ -1,0 +1,166 @@
+#include "shadelab/normals.h"
+
+#include <cmath>
+
+namespace shadelab {
+
+namespace {
+
+// A weighted sum shorter than this fraction of the sum of its weights has cancelled: its
+// direction means nothing and the face normal stands in.
+constexpr double kCancelled = 1e-6;
+
+struct Face {
+  glm::dvec3 n;       // unit normal
+  double area;
+  double angle[3];    // interior angle at each corner
+};
+
+Face face_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::dvec3 A(a), B(b), C(c);
+  const glm::dvec3 cr = glm::cross(B - A, C - A);
+  const double len = glm::length(cr);
+  Face f;
+  f.n = len > 0.0 ? cr / len : glm::dvec3(0.0);
+  f.area = 0.5 * len;
+  const auto angle = [](const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {
+    const glm::dvec3 u = q - p, v = r - p;
+    return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+  };
+  f.angle[0] = angle(A, B, C);
+  f.angle[1] = angle(B, C, A);
+  f.angle[2] = angle(C, A, B);
+  return f;
+}
+
+}  // namespace
+
+CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
+                             const std::vector<glm::uvec3>& triangles,
+                             const std::vector<std::uint32_t>& polygons, NormalSource weighting,
+                             double crease_deg) {
+  const std::size_t nt = triangles.size(), nv = positions.size();
+  std::vector<Face> faces(nt);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
+    const glm::uvec3 tri = triangles[t];
+    faces[t] = face_of(positions[tri.x], positions[tri.y], positions[tri.z]);
+  }
+
+  // Incident corners of each vertex (t·3 + j), in triangle order, as a compressed list.
+  std::vector<std::uint32_t> first(nv + 1, 0), incident(3 * nt);
+  for (const glm::uvec3& tri : triangles)
+    for (int j = 0; j < 3; ++j) ++first[tri[j] + 1];
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int j = 0; j < 3; ++j) incident[fill[triangles[t][j]]++] = std::uint32_t(3 * t + j);
+  }
+
+  const auto polygon = [&](std::uint32_t t) { return polygons.empty() ? t : polygons[t]; };
+  const auto weight = [&](std::uint32_t corner) {
+    const std::uint32_t t = corner / 3;
+    switch (weighting) {
+      case NormalSource::Area: return faces[t].area;
+      case NormalSource::Angle: return faces[t].angle[corner % 3];
+      default: return 1.0;
+    }
+  };
+  // Σ w_k N_k over the corners at v whose face bends from `reference` by at most the crease.
+  // For the notes' plain average a polygon counts once: its triangles at v are consecutive.
+  const bool creased = crease_deg < 180.0;
+  const double cos_crease = std::cos(crease_deg * 3.14159265358979323846 / 180.0);
+  const auto sum_at = [&](std::size_t v, const glm::dvec3* reference, double& total) {
+    glm::dvec3 sum(0.0);
+    total = 0.0;
+    std::uint32_t last_polygon = std::uint32_t(-1);
+    for (std::uint32_t k = first[v]; k < first[v + 1]; ++k) {
+      const std::uint32_t corner = incident[k], t = corner / 3;
+      if (reference && glm::dot(faces[t].n, *reference) < cos_crease) continue;
+      if (weighting == NormalSource::Average) {
+        if (polygon(t) == last_polygon) continue;
+        last_polygon = polygon(t);
+      }
+      const double w = weight(corner);
+      sum += w * faces[t].n;
+      total += w;
+    }
+    return sum;
+  };
+
+  CornerNormals out;
+  out.corners.resize(nt);
+  if (!creased) {
+    // One normal a vertex; a vertex whose sum cancels gets each face's own normal instead.
+    out.normals.resize(nv);
+    std::vector<std::uint8_t> cancelled(nv, 0);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t v = 0; v < std::ptrdiff_t(nv); ++v) {
+      double total;
+      const glm::dvec3 sum = sum_at(v, nullptr, total);
+      const double len = glm::length(sum);
+      if (len > kCancelled * total) out.normals[v] = glm::vec3(sum / len);
+      else cancelled[v] = 1;
+    }
+    for (std::size_t t = 0; t < nt; ++t) {
+      for (int j = 0; j < 3; ++j) {
+        const std::uint32_t v = triangles[t][j];
+        if (cancelled[v]) {
+          out.corners[t][j] = std::uint32_t(out.normals.size());
+          out.normals.push_back(glm::vec3(faces[t].n));
+        } else {
+          out.corners[t][j] = v;
+        }
+      }
+    }
+    return out;
+  }
+
+  // Creased: a normal per corner, shared by the corners at one vertex that come out equal.
+  out.normals.reserve(nv);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::size_t first_here = out.normals.size();
+    for (std::uint32_t k = first[v]; k < first[v + 1]; ++k) {
+      const std::uint32_t corner = incident[k], t = corner / 3;
+      double total;
+      const glm::dvec3 sum = sum_at(v, &faces[t].n, total);
+      const double len = glm::length(sum);
+      const glm::vec3 n = len > kCancelled * total ? glm::vec3(sum / len) : glm::vec3(faces[t].n);
+      std::size_t id = first_here;
+      while (id < out.normals.size() && out.normals[id] != n) ++id;
+      if (id == out.normals.size()) out.normals.push_back(n);
+      out.corners[t][corner % 3] = std::uint32_t(id);
+    }
+  }
+  return out;
+}
+
+CornerNormals given_normals(const std::vector<glm::vec3>& positions,
+                            const std::vector<glm::uvec3>& triangles,
+                            std::vector<glm::vec3> normals, const std::vector<glm::uvec3>& corners) {
+  CornerNormals out;
+  std::vector<std::uint8_t> zero(normals.size(), 0);
+  for (std::size_t i = 0; i < normals.size(); ++i) {
+    const glm::dvec3 n(normals[i]);
+    const double len = glm::length(n);
+    if (len > 0.0 && std::isfinite(len)) normals[i] = glm::vec3(n / len);
+    else zero[i] = 1;
+  }
+  out.normals = std::move(normals);
+  out.corners = corners;
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    glm::uvec3& c = out.corners[t];
+    if (!(zero[c.x] || zero[c.y] || zero[c.z])) continue;
+    const glm::uvec3 tri = triangles[t];
+    const glm::vec3 fn(face_of(positions[tri.x], positions[tri.y], positions[tri.z]).n);
+    for (int j = 0; j < 3; ++j)
+      if (zero[c[j]]) {
+        c[j] = std::uint32_t(out.normals.size());
+        out.normals.push_back(fn);
+      }
+  }
+  return out;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,193 @@
+#include "shadelab/prepare.h"
+
+#include <cmath>
+
+#include "shadelab/normals.h"
+
+namespace shadelab {
+
+namespace {
+
+Lighting make_lighting(const Scene& scene, const glm::dvec3& eye) {
+  Lighting l;
+  l.ambient = scene.ambient;
+  l.specular = scene.render.specular;
+  l.two_sided = scene.render.two_sided;
+  for (const LightDesc& d : scene.lights) {
+    Light light;
+    light.directional = d.directional;
+    light.intensity = d.intensity;
+    light.attenuation = d.attenuation;
+    if (d.directional) light.to_light = glm::vec3(-glm::normalize(d.direction));
+    else light.position = glm::vec3(d.position - eye);
+    l.lights.push_back(light);
+  }
+  return l;
+}
+
+// Appends one object's triangles, camera-relative; returns its first triangle.
+struct Appended {
+  std::size_t first_vertex, first_triangle;
+  std::vector<std::size_t> kept;  // for each appended triangle, its index in the object's mesh
+};
+
+Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye,
+                       std::uint32_t default_material, std::vector<int>& file_material_slot) {
+  const glm::dmat4 m = object_to_world(o.transform);
+  const bool mirrored = glm::determinant(glm::dmat3(m)) < 0.0;  // keeps front faces in front
+  Appended a{ps.positions.size(), ps.triangles.size(), {}};
+  for (const glm::vec3& p : o.mesh.positions) {
+    const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(p), 1.0));
+    ps.positions.emplace_back(w - eye);
+  }
+  const std::uint32_t base = std::uint32_t(a.first_vertex);
+  for (std::size_t i = 0; i < o.mesh.triangles.size(); ++i) {
+    glm::uvec3 t = o.mesh.triangles[i] + glm::uvec3(base);
+    if (mirrored) std::swap(t.y, t.z);
+    // Far from the eye two corners can round to one float: such a triangle is never seen.
+    if (is_degenerate(ps.positions[t.x], ps.positions[t.y], ps.positions[t.z])) {
+      ++ps.degenerate;
+      continue;
+    }
+    std::uint32_t mat = default_material;
+    if (o.material >= 0) {
+      mat = std::uint32_t(o.material);
+    } else if (!o.mesh.material_of.empty() && o.mesh.material_of[i] != std::uint32_t(-1)) {
+      int& slot = file_material_slot[o.mesh.material_of[i]];
+      if (slot < 0) {
+        slot = int(ps.materials.size());
+        ps.materials.push_back(o.mesh.materials[o.mesh.material_of[i]]);
+      }
+      mat = std::uint32_t(slot);
+    }
+    ps.triangles.push_back(t);
+    ps.material_of.push_back(mat);
+    a.kept.push_back(i);
+  }
+  return a;
+}
+
+// The object's shading vertices, appended to ps.vertex_normals and ps.shade_corners.
+void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
+  const std::size_t nt = a.kept.size();
+  const bool mirrored = glm::determinant(glm::dmat3(object_to_world(o.transform))) < 0.0;
+  // The object's triangles in prepared space, indexed from its first vertex.
+  std::vector<glm::uvec3> tris(nt);
+  const std::uint32_t base = std::uint32_t(a.first_vertex);
+  for (std::size_t i = 0; i < nt; ++i) tris[i] = ps.triangles[a.first_triangle + i] - glm::uvec3(base);
+  const std::vector<glm::vec3> positions(ps.positions.begin() + a.first_vertex, ps.positions.end());
+
+  CornerNormals cn;
+  if (o.normals == NormalSource::File || o.normals == NormalSource::Exact) {
+    const glm::dmat3 nm = normal_matrix(object_to_world(o.transform));
+    std::vector<glm::vec3> normals;
+    normals.reserve(o.mesh.normals.size());
+    for (const glm::vec3& n : o.mesh.normals) normals.emplace_back(nm * glm::dvec3(n));
+    std::vector<glm::uvec3> corners(nt);
+    for (std::size_t i = 0; i < nt; ++i) {
+      corners[i] = o.mesh.normal_corners[a.kept[i]];
+      if (mirrored) std::swap(corners[i].y, corners[i].z);
+    }
+    cn = given_normals(positions, tris, std::move(normals), corners);
+  } else {
+    std::vector<std::uint32_t> polygons(nt);
+    for (std::size_t i = 0; i < nt; ++i) polygons[i] = o.mesh.polygons[a.kept[i]];
+    cn = smooth_normals(positions, tris, polygons, o.normals, o.crease_deg);
+  }
+  const std::uint32_t nbase = std::uint32_t(ps.vertex_normals.size());
+  ps.vertex_normals.insert(ps.vertex_normals.end(), cn.normals.begin(), cn.normals.end());
+  for (const glm::uvec3& c : cn.corners) ps.shade_corners.push_back(c + glm::uvec3(nbase));
+}
+
+double bounds_diagonal(const std::vector<glm::vec3>& positions) {
+  if (positions.empty()) return 1.0;
+  glm::vec3 lo(HUGE_VALF), hi(-HUGE_VALF);
+  for (const glm::vec3& p : positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  return glm::length(glm::dvec3(hi) - glm::dvec3(lo));
+}
+
+}  // namespace
+
+PreparedScene prepare(const Scene& scene) {
+  PreparedScene ps;
+  const RenderSettings& rs = scene.render;
+  ps.mode = rs.shading;
+  ps.spp = rs.spp;
+  ps.background = scene.image.background;
+  const glm::dvec3 eye = scene.camera.eye;
+  ps.lighting = make_lighting(scene, eye);
+  ps.objects = scene.objects.size();
+
+  ps.materials = scene.materials;
+  const std::uint32_t default_material = std::uint32_t(ps.materials.size());
+  ps.materials.push_back(Material{});
+
+  const bool needs_normals = ps.mode != ShadingMode::Flat;
+  for (const Object& o : scene.objects) {
+    std::vector<int> file_material_slot(o.mesh.materials.size(), -1);
+    const Appended a = append_object(ps, o, eye, default_material, file_material_slot);
+    if (needs_normals) append_normals(ps, o, a);
+  }
+
+  const double near = scene.camera.near > 0.0 ? scene.camera.near
+                                                : kNearFraction * bounds_diagonal(ps.positions);
+  ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
+
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  const bool two_sided = ps.lighting.two_sided;
+  // With the eye at the origin, which side of a triangle's plane the eye is on is one sign for
+  // the whole triangle: dot(Ng, v0) > 0 means the eye sees its back.
+  const auto seen_from_behind = [&](std::ptrdiff_t t) {
+    const glm::uvec3 tri = ps.triangles[t];
+    const glm::dvec3 a(ps.positions[tri.x]), b(ps.positions[tri.y]), c(ps.positions[tri.z]);
+    return glm::dot(glm::cross(b - a, c - a), a) > 0.0;
+  };
+
+  if (ps.mode == ShadingMode::Flat) {
+    ps.face_colour.resize(nt);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t t = 0; t < nt; ++t) {
+      const glm::uvec3 tri = ps.triangles[t];
+      const glm::vec3 centroid = (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
+      glm::vec3 n = face_normal(ps, std::uint32_t(t));
+      if (two_sided && seen_from_behind(t)) n = -n;
+      ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
+    }
+    return ps;
+  }
+
+  if (two_sided) {
+    ps.back_facing.resize(nt);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t t = 0; t < nt; ++t) ps.back_facing[t] = seen_from_behind(t);
+  }
+  if (ps.mode == ShadingMode::Gouraud) {
+    // The model once per shading vertex, at the position of a triangle corner that uses it, with
+    // that corner's material; and with −N only for the vertices of faces seen from behind.
+    const std::size_t ns = ps.vertex_normals.size();
+    std::vector<std::uint32_t> where(ns, std::uint32_t(-1));   // a corner t·3 + j using it
+    std::vector<std::uint8_t> needs_back(ns, 0);
+    for (std::ptrdiff_t t = 0; t < nt; ++t)
+      for (int j = 0; j < 3; ++j) {
+        const std::uint32_t s = ps.shade_corners[t][j];
+        if (where[s] == std::uint32_t(-1)) where[s] = std::uint32_t(3 * t + j);
+        if (two_sided && ps.back_facing[t]) needs_back[s] = 1;
+      }
+    ps.vertex_colour.resize(ns);
+    if (two_sided) ps.vertex_colour_back.resize(ns);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
+      if (where[s] == std::uint32_t(-1)) continue;
+      const std::uint32_t t = where[s] / 3;
+      const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
+      const Material& m = ps.materials[ps.material_of[t]];
+      ps.vertex_colour[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
+      if (needs_back[s]) ps.vertex_colour_back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
+    }
+    // Gouraud interpolates colours; the normals are not needed past this point.
+    ps.vertex_normals = {};
+  }
+  return ps;
+}
+
+}  // namespace shadelab

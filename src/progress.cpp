@@ -1,0 +1,55 @@
+#include "shadelab/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include <fmt/format.h>
+
+namespace shadelab {
+
+Progress::Progress(std::string title, std::size_t total, bool enabled)
+    : title_(std::move(title)),
+      total_(total ? total : 1),
+      enabled_(enabled && ::isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
+
+Progress::~Progress() {
+  if (enabled_ && !finished_) std::fputs("\n", stderr);
+}
+
+void Progress::tick(std::size_t n) {
+  const std::size_t now_done = count_.fetch_add(n, std::memory_order_relaxed) + n;
+  if (!enabled_) return;
+  std::unique_lock<std::mutex> lock(draw_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;  // another thread is drawing; this tick shows next time
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_draw_ < std::chrono::milliseconds(1000 / kRedrawsPerSecond)) return;
+  last_draw_ = now;
+  draw(now_done, false);
+}
+
+void Progress::done() {
+  if (!enabled_ || finished_) return;
+  std::lock_guard<std::mutex> lock(draw_mutex_);
+  draw(total_, true);
+  std::fputs("\n", stderr);
+  finished_ = true;
+}
+
+void Progress::draw(std::size_t done_count, bool final) {
+  constexpr int kBarWidth = 30;
+  const double fraction = std::min(1.0, double(done_count) / double(total_));
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const int filled = int(fraction * kBarWidth);
+  std::string bar(std::size_t(filled), '=');
+  if (filled < kBarWidth) bar += '>', bar.append(std::size_t(kBarWidth - filled - 1), ' ');
+  const std::string remaining =
+      final ? "" : fraction > 0.0 ? fmt::format(", {:.1f}s left", elapsed / fraction - elapsed) : "";
+  fmt::print(stderr, "\r{} [{}] {:3.0f}% {:.1f}s{}   ", title_, bar, 100.0 * fraction, elapsed, remaining);
+  std::fflush(stderr);
+}
+
+}  // namespace shadelab

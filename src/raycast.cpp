@@ -1,0 +1,156 @@
+#include "shadelab/raycast.h"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+
+namespace shadelab {
+
+namespace {
+
+// Below this many triangles the SAH builder with spatial splits pays for itself within a frame.
+constexpr std::size_t kHighQualityBelow = 1u << 18;
+
+template <int W> struct Packet;
+template <> struct Packet<8> {
+  using RayHit = RTCRayHit8;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect8(valid, s, c, r);
+  }
+  static constexpr int kBlockW = 4, kBlockH = 2;
+};
+template <> struct Packet<16> {
+  using RayHit = RTCRayHit16;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect16(valid, s, c, r);
+  }
+  static constexpr int kBlockW = 4, kBlockH = 4;
+};
+
+}  // namespace
+
+struct RaycastCore::Impl {
+  const PreparedScene& ps;
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  int width = 8;
+  std::mutex error_mutex;
+  std::string error;  // the first device error, if any
+
+  explicit Impl(const PreparedScene& p) : ps(p) {}
+
+  static void on_error(void* user, RTCError code, const char* what) {
+    auto* self = static_cast<Impl*>(user);
+    std::lock_guard<std::mutex> lock(self->error_mutex);
+    if (self->error.empty()) self->error = fmt::format("Embree error {}: {}", int(code), what ? what : "");
+  }
+  void throw_if_error() {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (!error.empty()) throw RunError(error);
+  }
+
+  template <int W>
+  void trace(const Tile& tile, Hit* hits) const {
+    using P = Packet<W>;
+    const int spp = ps.spp, k = samples_per_side(spp);
+    const CameraFrame& cam = ps.camera;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) typename P::RayHit rh;
+    alignas(64) int valid[W];
+    for (int s = 0; s < spp; ++s) {
+      const float ox = sample_offset(s % k, k), oy = sample_offset(s / k, k);
+      for (int by = tile.y0; by < tile.y1; by += P::kBlockH)
+        for (int bx = tile.x0; bx < tile.x1; bx += P::kBlockW) {
+          for (int lane = 0; lane < W; ++lane) {
+            const int x = bx + lane % P::kBlockW, y = by + lane / P::kBlockW;
+            valid[lane] = x < tile.x1 && y < tile.y1 ? -1 : 0;
+            const glm::vec3 d = cam.ray_direction(float(x) + ox, float(y) + oy);
+            rh.ray.org_x[lane] = rh.ray.org_y[lane] = rh.ray.org_z[lane] = 0.f;  // the eye
+            rh.ray.dir_x[lane] = d.x;
+            rh.ray.dir_y[lane] = d.y;
+            rh.ray.dir_z[lane] = d.z;
+            rh.ray.tnear[lane] = cam.near;  // dot(d, forward) = 1: t is view depth
+            rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
+            rh.ray.time[lane] = 0.f;
+            rh.ray.mask[lane] = ~0u;
+            rh.ray.id[lane] = 0;
+            rh.ray.flags[lane] = 0;
+            rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+          }
+          P::intersect(valid, scene, &context, &rh);
+          for (int lane = 0; lane < W; ++lane) {
+            if (!valid[lane]) continue;
+            const int x = bx + lane % P::kBlockW, y = by + lane / P::kBlockW;
+            Hit& h = hits[(std::size_t(y - tile.y0) * tile.width() + (x - tile.x0)) * spp + s];
+            if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
+              h = Hit{};
+            } else {
+              h = Hit{rh.hit.primID[lane], rh.hit.u[lane], rh.hit.v[lane], rh.ray.tfar[lane]};
+            }
+          }
+        }
+    }
+  }
+};
+
+RaycastCore::RaycastCore(const PreparedScene& ps) : impl_(std::make_unique<Impl>(ps)) {
+  Impl& m = *impl_;
+  m.device = rtcNewDevice(nullptr);
+  if (!m.device) throw RunError(fmt::format("Embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));
+  rtcSetDeviceErrorFunction(m.device, &Impl::on_error, &m);
+  m.width = rtcGetDeviceProperty(m.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) ? 16 : 8;
+
+  m.scene = rtcNewScene(m.device);
+  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(m.scene, ps.triangle_count() < kHighQualityBelow ? RTC_BUILD_QUALITY_HIGH
+                                                                           : RTC_BUILD_QUALITY_MEDIUM);
+  if (ps.triangle_count() > 0) {
+    RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree's own buffers: it pads them so its 16-byte loads of the last vertex stay inside.
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), ps.positions.size()));
+    auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), ps.triangles.size()));
+    if (v && i) {
+      std::memcpy(v, ps.positions.data(), ps.positions.size() * sizeof(glm::vec3));
+      std::memcpy(i, ps.triangles.data(), ps.triangles.size() * sizeof(glm::uvec3));
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(m.scene, g);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(m.scene);
+  m.throw_if_error();
+}
+
+RaycastCore::~RaycastCore() {
+  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+int RaycastCore::packet_width() const { return impl_->width; }
+
+void RaycastCore::trace_tile(const Tile& tile, Hit* hits) const {
+  if (impl_->width == 16) impl_->trace<16>(tile, hits);
+  else impl_->trace<8>(tile, hits);
+}
+
+Image RaycastCore::render(int threads, Progress& progress) const {
+  Image image = render_tiles(impl_->ps, kTileSize, threads, progress,
+                             [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); });
+  impl_->throw_if_error();
+  return image;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,440 @@
+// The scene loader: TOML in, a validated Scene out. Every key is optional, every unknown key is
+// an error, and every error names file:line:column and the key's path.
+#include "shadelab/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "kDefaultSceneToml.h"
+#include "shadelab/error.h"
+#include "shadelab/shapes.h"
+
+namespace shadelab {
+
+namespace {
+
+// A shape may not ask for more triangles than this (≈ 5 GB of prepared geometry).
+constexpr double kMaxShapeTriangles = 64.0 * 1024 * 1024;
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean 'x'?)" when a known word is close to `word`, else "".
+std::string suggestion(const std::string& word, const std::vector<std::string>& known) {
+  std::size_t best = std::max<std::size_t>(2, word.size() / 3) + 1;
+  std::string pick;
+  for (const std::string& k : known) {
+    const std::size_t d = edit_distance(word, k);
+    if (d < best) best = d, pick = k;
+  }
+  return pick.empty() ? "" : fmt::format(" (did you mean '{}'?)", pick);
+}
+
+std::string join_quoted(const std::vector<std::string>& words) {
+  std::string s;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    s += (i ? (i + 1 == words.size() ? " or '" : ", '") : "'") + words[i] + "'";
+  return s;
+}
+
+// Reads one TOML table: typed getters with defaults and checks, and at the end the unknown keys.
+class TableReader {
+ public:
+  TableReader(const std::string& file, const toml::table& table, std::string path)
+      : file_(file), table_(table), path_(std::move(path)) {}
+
+  [[noreturn]] void fail_at(const toml::source_region& where, const std::string& what) const {
+    throw InputError(fmt::format("{}:{}:{}: {}", file_, where.begin.line, where.begin.column, what));
+  }
+  // "camera.fov_y" or "lights[1].intensity"
+  std::string key_path(std::string_view key) const {
+    return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
+  }
+  // "file:l:c: camera.fov_y must be …" at the key's value.
+  [[noreturn]] void fail_value(std::string_view key, const std::string& what) const {
+    fail_at(table_.get(key)->source(), fmt::format("{} {}", key_path(key), what));
+  }
+  // "file:l:c: objects[0].mesh: …" at the key's value.
+  [[noreturn]] void fail_key(std::string_view key, const std::string& what) const {
+    fail_at(table_.get(key)->source(), fmt::format("{}: {}", key_path(key), what));
+  }
+
+  const toml::node* take(std::string_view key) {
+    known_.emplace_back(key);
+    return table_.get(key);
+  }
+  bool has(std::string_view key) const { return table_.get(key) != nullptr; }
+
+  double number(std::string_view key, double fallback) {
+    const toml::node* n = take(key);
+    if (!n) return fallback;
+    if (auto i = n->value_exact<std::int64_t>()) return double(*i);
+    if (auto d = n->value_exact<double>()) {
+      if (!std::isfinite(*d)) fail_value(key, "must be a finite number");
+      return *d;
+    }
+    fail_value(key, "must be a number");
+  }
+  double number(std::string_view key, double fallback, double lo, double hi, const char* range) {
+    const double v = number(key, fallback);
+    if (has(key) && !(v >= lo && v <= hi)) fail_value(key, fmt::format("must be {}", range));
+    return v;
+  }
+  long long integer(std::string_view key, long long fallback, long long lo, long long hi) {
+    const toml::node* n = take(key);
+    if (!n) return fallback;
+    const auto i = n->value_exact<std::int64_t>();
+    if (!i) fail_value(key, "must be an integer");
+    if (*i < lo || *i > hi) fail_value(key, fmt::format("must be an integer from {} to {}", lo, hi));
+    return *i;
+  }
+  bool boolean(std::string_view key, bool fallback) {
+    const toml::node* n = take(key);
+    if (!n) return fallback;
+    const auto b = n->value_exact<bool>();
+    if (!b) fail_value(key, "must be true or false");
+    return *b;
+  }
+  std::string string(std::string_view key, const std::string& fallback) {
+    const toml::node* n = take(key);
+    if (!n) return fallback;
+    const auto s = n->value_exact<std::string>();
+    if (!s) fail_value(key, "must be a string");
+    return *s;
+  }
+  // One of `choices`; returns its position.
+  int choice(std::string_view key, int fallback, const std::vector<std::string>& choices) {
+    const toml::node* n = take(key);
+    if (!n) return fallback;
+    const auto s = n->value_exact<std::string>();
+    if (!s) fail_value(key, fmt::format("must be one of {}", join_quoted(choices)));
+    const auto it = std::find(choices.begin(), choices.end(), *s);
+    if (it == choices.end())
+      fail_value(key, fmt::format("must be one of {}, not '{}'{}", join_quoted(choices), *s,
+                                  suggestion(*s, choices)));
+    return int(it - choices.begin());
+  }
+  glm::dvec3 vec3(std::string_view key, glm::dvec3 fallback) {
+    const toml::node* n = take(key);
+    if (!n) return fallback;
+    const toml::array* a = n->as_array();
+    glm::dvec3 v;
+    if (!a || a->size() != 3) fail_value(key, "must be an array of 3 numbers");
+    for (int i = 0; i < 3; ++i) {
+      const toml::node& e = *a->get(i);
+      if (auto x = e.value_exact<std::int64_t>()) v[i] = double(*x);
+      else if (auto d = e.value_exact<double>()) v[i] = *d;
+      else fail_value(key, "must be an array of 3 numbers");
+      if (!std::isfinite(v[i])) fail_value(key, "must hold finite numbers");
+    }
+    return v;
+  }
+  glm::vec3 colour(std::string_view key, glm::vec3 fallback) {
+    const glm::dvec3 v = vec3(key, glm::dvec3(fallback));
+    if (has(key) && (v.x < 0 || v.y < 0 || v.z < 0)) fail_value(key, "must be ≥ 0");
+    return glm::vec3(v);
+  }
+  const toml::table* table(std::string_view key) {
+    const toml::node* n = take(key);
+    if (n && !n->is_table()) fail_value(key, "must be a table");
+    return n ? n->as_table() : nullptr;
+  }
+  const toml::array* array_of_tables(std::string_view key) {
+    const toml::node* n = take(key);
+    if (n && !n->is_array_of_tables()) fail_value(key, fmt::format("must be an array of tables ([[{}]])", key));
+    return n ? n->as_array() : nullptr;
+  }
+
+  void finish() const {
+    for (auto&& [key, node] : table_) {
+      const std::string k(key.str());
+      if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
+      fail_at(key.source(), fmt::format("{}unknown key '{}'{}", path_.empty() ? "" : path_ + ": ", k,
+                                        suggestion(k, known_)));
+    }
+  }
+
+ private:
+  const std::string& file_;
+  const toml::table& table_;
+  std::string path_;
+  std::vector<std::string> known_;
+};
+
+void read_camera(TableReader& r, CameraDesc& c) {
+  c.eye = r.vec3("eye", c.eye);
+  c.look_at = r.vec3("look_at", c.look_at);
+  c.up = r.vec3("up", c.up);
+  c.fov_y_deg = r.number("fov_y", c.fov_y_deg);
+  c.near = r.number("near", c.near, 0.0, HUGE_VAL, "≥ 0");
+  r.finish();
+  const CameraProblem problem = camera_problem(c);
+  if (!problem.what) return;
+  // At the key the problem is about, or the nearest one the file gives.
+  for (const char* key : {problem.key, "look_at", "eye", "up"})
+    if (r.has(key)) r.fail_key(key, problem.what);
+  throw InputError(fmt::format("camera: {}", problem.what));
+}
+
+void read_image(TableReader& r, ImageSettings& im) {
+  im.width = int(r.integer("width", im.width, 1, kMaxImageSide));
+  im.height = int(r.integer("height", im.height, 1, kMaxImageSide));
+  im.background = r.colour("background", im.background);
+  r.finish();
+}
+
+void read_render(TableReader& r, RenderSettings& s) {
+  s.core = Core(r.choice("core", int(s.core), {"raycast", "scanline"}));
+  s.shading = ShadingMode(r.choice("shading", int(s.shading), {"flat", "gouraud", "phong"}));
+  s.specular = SpecularModel(r.choice("specular", int(s.specular), {"phong", "blinn"}));
+  s.interp = Interp(r.choice("interp", int(s.interp), {"perspective", "screen"}));
+  s.two_sided = r.boolean("two_sided", s.two_sided);
+  const long long spp = r.integer("spp", s.spp, 1, kMaxSpp);
+  if (const char* problem = spp_problem(spp)) r.fail_value("spp", problem);
+  s.spp = int(spp);
+  s.threads = int(r.integer("threads", s.threads, 0, 1024));
+  r.finish();
+}
+
+Material read_material(TableReader& r) {
+  Material m;
+  m.ka = r.colour("ka", m.ka);
+  m.kd = r.colour("kd", m.kd);
+  m.ks = r.colour("ks", m.ks);
+  m.ns = float(r.number("ns", m.ns, 0.0, 1e6, "≥ 0 (and at most 1e6)"));
+  r.finish();
+  return m;
+}
+
+LightDesc read_light(TableReader& r) {
+  LightDesc l;
+  l.directional = r.choice("type", 0, {"point", "directional"}) == 1;
+  l.intensity = r.colour("intensity", l.intensity);
+  if (l.directional) {
+    l.direction = r.vec3("direction", l.direction);
+    if (!(glm::length(l.direction) > 0.0)) r.fail_value("direction", "must not be zero");
+  } else {
+    l.position = r.vec3("position", l.position);
+    const glm::dvec3 c = r.vec3("attenuation", glm::dvec3(l.attenuation));
+    if (r.has("attenuation") && (c.x < 0 || c.y < 0 || c.z < 0 || c.x + c.y + c.z <= 0))
+      r.fail_value("attenuation", "must be ≥ 0 with at least one coefficient > 0");
+    l.attenuation = glm::vec3(c);
+  }
+  r.finish();
+  return l;
+}
+
+// Reads a shape's parameters and generates it.
+Mesh read_shape(TableReader& r, const std::string& shape) {
+  const auto count = [&](std::string_view key, long long fallback, long long lo) {
+    return int(r.integer(key, fallback, lo, 1 << 20));
+  };
+  const auto length = [&](std::string_view key, double fallback) {
+    const double v = r.number(key, fallback);
+    if (r.has(key) && !(v > 0.0)) r.fail_value(key, "must be > 0");
+    return v;
+  };
+  const auto budget = [&](std::string_view key, double triangles) {
+    if (triangles > kMaxShapeTriangles)
+      r.fail_value(key, fmt::format("asks for {:.3g} triangles, more than the {:.3g} a shape may have",
+                                    triangles, kMaxShapeTriangles));
+  };
+  if (shape == "sphere") {
+    const double radius = length("radius", 1.0);
+    const int stacks = count("stacks", 32, 2), slices = count("slices", 64, 3);
+    budget(r.has("slices") ? "slices" : "stacks", 2.0 * slices * (stacks - 1));
+    return make_sphere(radius, stacks, slices);
+  }
+  if (shape == "torus") {
+    const double major = length("major", 1.0), minor = length("minor", 0.25);
+    const int segments = count("segments", 64, 3), sides = count("sides", 32, 3);
+    budget(r.has("sides") ? "sides" : "segments", 2.0 * segments * sides);
+    return make_torus(major, minor, segments, sides);
+  }
+  if (shape == "plane") {
+    const double size = length("size", 10.0);
+    const int n = count("subdivisions", 1, 1);
+    budget("subdivisions", 2.0 * n * n);
+    return make_plane(size, n);
+  }
+  if (shape == "cube") return make_cube(length("size", 1.0));
+  if (shape == "teapot") {
+    const int n = count("tessellation", 8, 1);
+    budget("tessellation", 2.0 * 32 * n * n);
+    return make_teapot(n);
+  }
+  // terrain
+  const double size = length("size", 10.0);
+  const int levels = int(r.integer("levels", 6, 1, 12));
+  const double roughness = r.number("roughness", 0.5, 0.0, 1.0, "in [0, 1]");
+  const long long seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
+  return make_terrain(size, levels, roughness, std::uint64_t(seed));
+}
+
+Object read_object(TableReader& r, std::size_t index, const Scene& scene,
+                   const std::filesystem::path& base) {
+  Object o;
+  const bool has_mesh = r.has("mesh"), has_shape = r.has("shape");
+  if (has_mesh && has_shape) r.fail_value("shape", "cannot be given together with 'mesh'");
+  std::string shape;
+  if (has_mesh) {
+    const std::string rel = r.string("mesh", "");
+    const std::filesystem::path path = base / rel;
+    o.label = fmt::format("objects[{}] ({})", index, rel);
+    try {
+      o.mesh = load_mesh(path);
+    } catch (const InputError& e) {
+      r.fail_key("mesh", e.what());
+    }
+  } else {
+    const std::vector<std::string> shapes = {"sphere", "torus", "plane", "cube", "teapot", "terrain"};
+    if (!has_shape)
+      throw InputError(fmt::format("{}: objects[{}] needs 'mesh' or 'shape'", scene.name, index));
+    shape = shapes[r.choice("shape", 0, shapes)];
+    o.label = fmt::format("objects[{}] ({})", index, shape);
+    o.mesh = read_shape(r, shape);
+  }
+
+  if (r.has("material")) {
+    const std::string name = r.string("material", "");
+    const auto it = std::find(scene.material_names.begin(), scene.material_names.end(), name);
+    if (it == scene.material_names.end())
+      r.fail_value("material", fmt::format("names an unknown material '{}'{}", name,
+                                           suggestion(name, scene.material_names)));
+    o.material = int(it - scene.material_names.begin());
+  } else {
+    r.take("material");
+  }
+
+  o.normals = NormalSource(r.choice("normals", 0, {"average", "area", "angle", "file", "exact"}));
+  if (o.normals == NormalSource::Exact && (has_mesh || shape == "terrain"))
+    r.fail_value("normals", has_mesh ? "= \"exact\" needs a shape; a mesh has no exact surface (use \"file\")"
+                                     : "= \"exact\": the terrain has no exact surface normal");
+  if (o.normals == NormalSource::File && !has_mesh)
+    r.fail_value("normals", "= \"file\" needs a mesh file (a shape's own normals are \"exact\")");
+  if (o.normals == NormalSource::File && o.mesh.normals.empty())
+    r.fail_value("normals", "= \"file\", but the mesh file has no normals");
+  o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
+
+  o.transform.translate = r.vec3("translate", o.transform.translate);
+  o.transform.rotate_deg = r.vec3("rotate", o.transform.rotate_deg);
+  if (r.has("scale")) {
+    const toml::node* n = r.take("scale");
+    o.transform.scale = n->is_array() ? r.vec3("scale", glm::dvec3(1.0)) : glm::dvec3(r.number("scale", 1.0));
+    const glm::dvec3 s = o.transform.scale;
+    if (s.x == 0.0 || s.y == 0.0 || s.z == 0.0) r.fail_value("scale", "must not be zero");
+  }
+  r.take("mesh");
+  r.take("shape");
+  r.finish();
+  return o;
+}
+
+}  // namespace
+
+const char* spp_problem(long long spp) {
+  const long long k = std::llround(std::sqrt(double(spp)));
+  if (spp < 1 || spp > kMaxSpp || k * k != spp)
+    return "must be a perfect square from 1 to 256 (1, 4, 9, 16, …)";
+  return nullptr;
+}
+
+std::size_t Scene::triangle_count() const {
+  std::size_t n = 0;
+  for (const Object& o : objects) n += o.mesh.triangle_count();
+  return n;
+}
+
+Scene parse_scene(const std::string& text, const std::string& name, const std::filesystem::path& base) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: {}", name, e.source().begin.line, e.source().begin.column,
+                                 e.description()));
+  }
+  Scene scene;
+  scene.name = name;
+  TableReader top(name, root, "");
+  scene.ambient = top.colour("ambient", scene.ambient);
+  if (const toml::table* t = top.table("camera")) {
+    TableReader r(name, *t, "camera");
+    read_camera(r, scene.camera);
+  }
+  if (const toml::table* t = top.table("image")) {
+    TableReader r(name, *t, "image");
+    read_image(r, scene.image);
+  }
+  if (const toml::table* t = top.table("render")) {
+    TableReader r(name, *t, "render");
+    read_render(r, scene.render);
+  }
+  if (const toml::table* t = top.table("materials")) {
+    for (auto&& [key, node] : *t) {
+      const std::string mname(key.str());
+      const std::string path = fmt::format("materials.{}", mname);
+      if (!node.is_table())
+        throw InputError(fmt::format("{}:{}:{}: {} must be a table", name, node.source().begin.line,
+                                     node.source().begin.column, path));
+      TableReader r(name, *node.as_table(), path);
+      scene.material_names.push_back(mname);
+      scene.materials.push_back(read_material(r));
+    }
+  }
+  if (const toml::array* a = top.array_of_tables("lights")) {
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      TableReader r(name, *a->get(i)->as_table(), fmt::format("lights[{}]", i));
+      scene.lights.push_back(read_light(r));
+    }
+  }
+  if (const toml::array* a = top.array_of_tables("objects")) {
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      TableReader r(name, *a->get(i)->as_table(), fmt::format("objects[{}]", i));
+      scene.objects.push_back(read_object(r, i, scene, base));
+    }
+  }
+  top.finish();
+  return scene;
+}
+
+Scene load_scene(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("{}: no such file", name));
+  if (std::filesystem::is_directory(path, ec)) throw InputError(fmt::format("{}: is a directory", name));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot be read", name));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_scene(s.str(), name, path.parent_path());
+}
+
+Scene default_scene() { return parse_scene(kDefaultSceneToml, "<default scene>", "."); }
+
+const char* to_string(Core c) { return c == Core::Raycast ? "raycast" : "scanline"; }
+const char* to_string(ShadingMode m) {
+  return m == ShadingMode::Flat ? "flat" : m == ShadingMode::Gouraud ? "gouraud" : "phong";
+}
+const char* to_string(SpecularModel s) { return s == SpecularModel::Phong ? "phong" : "blinn"; }
+const char* to_string(Interp i) { return i == Interp::Perspective ? "perspective" : "screen"; }
+
+}  // namespace shadelab

@@ -1,0 +1,165 @@
+#include "shadelab/shapes.h"
+
+#include <cmath>
+
+namespace shadelab {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Gives every triangle the winding whose face normal agrees with the exact normals at its
+// corners, so that front faces, normals = "exact" and normals = "average" all agree.
+void orient_to_normals(Mesh& m) {
+  for (std::size_t i = 0; i < m.triangles.size(); ++i) {
+    glm::uvec3& t = m.triangles[i];
+    const glm::dvec3 a(m.positions[t.x]), b(m.positions[t.y]), c(m.positions[t.z]);
+    const glm::uvec3 nc = m.normal_corners.empty() ? t : m.normal_corners[i];
+    const glm::dvec3 n = glm::dvec3(m.normals[nc.x]) + glm::dvec3(m.normals[nc.y]) +
+                         glm::dvec3(m.normals[nc.z]);
+    if (glm::dot(glm::cross(b - a, c - a), n) < 0.0) {
+      std::swap(t.y, t.z);
+      if (!m.normal_corners.empty()) std::swap(m.normal_corners[i].y, m.normal_corners[i].z);
+    }
+  }
+}
+
+// Adds quad (a, b, c, d) as one polygon.
+void add_quad(Mesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+  const std::uint32_t q[4] = {a, b, c, d};
+  m.add_polygon(q, 4);
+}
+
+}  // namespace
+
+Mesh detail::finish_shape(Mesh m) {
+  weld_positions(m);
+  if (!m.normals.empty()) orient_to_normals(m);
+  remove_degenerate(m);
+  m.degenerate = 0;  // a generator's collapsed cells are by construction, not defects to report
+  return m;
+}
+
+Mesh make_sphere(double radius, int stacks, int slices) {
+  Mesh m;
+  const auto vertex = [&](double theta, double phi) {
+    const glm::dvec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+    m.positions.emplace_back(radius * n);
+    m.normals.emplace_back(n);
+  };
+  vertex(0.0, 0.0);  // north pole
+  for (int i = 1; i < stacks; ++i)
+    for (int j = 0; j < slices; ++j) vertex(kPi * i / stacks, 2.0 * kPi * j / slices);
+  vertex(kPi, 0.0);  // south pole
+  const auto ring = [&](int i, int j) { return std::uint32_t(1 + (i - 1) * slices + (j % slices)); };
+  const std::uint32_t south = std::uint32_t(m.positions.size() - 1);
+  for (int j = 0; j < slices; ++j) {
+    const std::uint32_t top[3] = {0, ring(1, j), ring(1, j + 1)};
+    m.add_polygon(top, 3);
+  }
+  for (int i = 1; i + 1 < stacks; ++i)
+    for (int j = 0; j < slices; ++j) add_quad(m, ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+  for (int j = 0; j < slices; ++j) {
+    const std::uint32_t bottom[3] = {south, ring(stacks - 1, j + 1), ring(stacks - 1, j)};
+    m.add_polygon(bottom, 3);
+  }
+  return detail::finish_shape(std::move(m));
+}
+
+Mesh make_torus(double major, double minor, int segments, int sides) {
+  Mesh m;
+  for (int i = 0; i < segments; ++i)
+    for (int j = 0; j < sides; ++j) {
+      const double u = 2.0 * kPi * i / segments, v = 2.0 * kPi * j / sides;
+      const glm::dvec3 n(std::cos(v) * std::cos(u), std::sin(v), -std::cos(v) * std::sin(u));
+      const glm::dvec3 centre(major * std::cos(u), 0.0, -major * std::sin(u));
+      m.positions.emplace_back(centre + minor * n);
+      m.normals.emplace_back(n);
+    }
+  const auto at = [&](int i, int j) { return std::uint32_t((i % segments) * sides + (j % sides)); };
+  for (int i = 0; i < segments; ++i)
+    for (int j = 0; j < sides; ++j) add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+  return detail::finish_shape(std::move(m));
+}
+
+Mesh make_plane(double size, int subdivisions) {
+  Mesh m;
+  const int n = subdivisions;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      m.positions.emplace_back(size * (double(j) / n - 0.5), 0.0, size * (double(i) / n - 0.5));
+      m.normals.emplace_back(0.f, 1.f, 0.f);
+    }
+  const auto at = [&](int i, int j) { return std::uint32_t(i * (n + 1) + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+  return detail::finish_shape(std::move(m));
+}
+
+Mesh make_cube(double size) {
+  Mesh m;
+  const double h = 0.5 * size;
+  for (int i = 0; i < 8; ++i) m.positions.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
+  // Each face: its outward normal and its corners counter-clockwise seen from outside.
+  struct Face { glm::vec3 n; std::uint32_t v[4]; };
+  const Face faces[6] = {{{-1, 0, 0}, {0, 4, 6, 2}}, {{1, 0, 0}, {1, 3, 7, 5}},
+                         {{0, -1, 0}, {0, 1, 5, 4}}, {{0, 1, 0}, {2, 6, 7, 3}},
+                         {{0, 0, -1}, {0, 2, 3, 1}}, {{0, 0, 1}, {4, 5, 7, 6}}};
+  for (const Face& f : faces) {
+    const std::uint32_t k = std::uint32_t(m.normals.size());
+    m.normals.push_back(f.n);
+    m.add_polygon(f.v, 4);
+    m.normal_corners.resize(m.triangles.size(), glm::uvec3(k));
+  }
+  return detail::finish_shape(std::move(m));
+}
+
+Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed) {
+  const int n = 1 << levels;  // cells per side
+  const int stride = n + 1;
+  std::vector<double> h(std::size_t(stride) * stride, 0.0);
+  // splitmix64: a generator whose output is fixed by the seed on every platform.
+  std::uint64_t state = seed;
+  const auto uniform = [&state] {  // in [-1, 1)
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return double(z >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+  };
+  const auto at = [&](int i, int j) -> double& { return h[std::size_t(i) * stride + j]; };
+  double amplitude = 0.25 * size * roughness;
+  for (int step = n; step > 1; step /= 2, amplitude *= roughness) {
+    const int half = step / 2;
+    for (int i = half; i < n; i += step)  // diamond: square centres
+      for (int j = half; j < n; j += step)
+        at(i, j) = 0.25 * (at(i - half, j - half) + at(i - half, j + half) + at(i + half, j - half) +
+                           at(i + half, j + half)) + amplitude * uniform();
+    for (int i = 0; i <= n; i += half)  // square: edge midpoints
+      for (int j = (i / half) % 2 ? 0 : half; j <= n; j += step) {
+        double sum = 0.0;
+        int count = 0;
+        if (i >= half) sum += at(i - half, j), ++count;
+        if (i + half <= n) sum += at(i + half, j), ++count;
+        if (j >= half) sum += at(i, j - half), ++count;
+        if (j + half <= n) sum += at(i, j + half), ++count;
+        at(i, j) = sum / count + amplitude * uniform();
+      }
+  }
+  Mesh m;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      m.positions.emplace_back(size * (double(j) / n - 0.5), at(i, j), size * (double(i) / n - 0.5));
+  const auto idx = [&](int i, int j) { return std::uint32_t(i * stride + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      // Two triangles a cell (a terrain cell is not planar: each triangle is its own polygon).
+      const std::uint32_t t0[3] = {idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)};
+      const std::uint32_t t1[3] = {idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)};
+      m.add_polygon(t0, 3);
+      m.add_polygon(t1, 3);
+    }
+  return detail::finish_shape(std::move(m));
+}
+
+}  // namespace shadelab
