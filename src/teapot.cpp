@@ -88,8 +88,13 @@ std::vector<BezierPatch> parse_bpt(const std::string& text, const std::string& n
 const std::vector<BezierPatch>& teapot_patches() {
   static const std::vector<BezierPatch> patches = [] {
     std::vector<BezierPatch> ps = parse_bpt(kTeapotPatches, "scenes/teapot.bpt");
-    for (auto& patch : ps)
-      for (auto& q : patch.p) q = glm::dvec3(q.x, q.z, -q.y);  // z-up → y-up
+    for (auto& patch : ps) {
+      for (auto& q : patch.p) q = glm::dvec3(q.x, q.z, -q.y);  // z-up → y-up, a rotation
+      // Newell's patches are ordered so that Su × Sv points into the teapot; swapping u and v
+      // (transposing the control grid) makes it point out.
+      for (int i = 0; i < 4; ++i)
+        for (int j = i + 1; j < 4; ++j) std::swap(patch.p[4 * i + j], patch.p[4 * j + i]);
+    }
     return ps;
   }();
   return patches;

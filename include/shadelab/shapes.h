@@ -36,7 +36,7 @@ struct BezierPatch {
 };
 // Parses the .bpt format (patch count; per patch "3 3" and 16 points). Throws InputError.
 std::vector<BezierPatch> parse_bpt(const std::string& text, const std::string& name);
-// The compiled-in teapot, turned y-up: (x, y, z) → (x, z, −y).
+// The compiled-in teapot, turned y-up: (x, y, z) → (x, z, −y), with outward Su × Sv.
 const std::vector<BezierPatch>& teapot_patches();
 // Each patch as a tessellation × tessellation grid of quads.
 Mesh make_teapot(int tessellation);
