@@ -183,6 +183,42 @@ void check_stl_header(const std::string& text, const std::string& name) {
                                  name, n, text.size()));
 }
 
+// Names the face and line of an OBJ index out of range, which Assimp reports without either.
+// Indices count from 1; negative ones count back from the vertices read so far.
+void check_obj_indices(const std::string& text, const std::string& name) {
+  std::size_t total = 0;
+  for (std::size_t pos = 0; pos < text.size();) {
+    if (text.compare(pos, 2, "v ") == 0 || text.compare(pos, 2, "v\t") == 0) ++total;
+    pos = text.find('\n', pos);
+    if (pos == std::string::npos) break;
+    ++pos;
+  }
+  std::istringstream in(text);
+  std::string line;
+  std::size_t line_no = 0, face = 0, seen = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::istringstream w(line);
+    std::string word;
+    w >> word;
+    if (word == "v") ++seen;
+    if (word != "f") continue;
+    for (std::string corner; w >> corner;) {
+      long long i = 0;
+      try {
+        i = std::stoll(corner);  // "7/2/5": the position index comes first
+      } catch (const std::exception&) {
+        throw InputError(fmt::format("{}:{}: face {}: '{}' is not a vertex index", name, line_no, face, corner));
+      }
+      const long long resolved = i < 0 ? (long long)seen + i : i - 1;
+      if (i == 0 || resolved < 0 || resolved >= (long long)total)
+        throw InputError(fmt::format("{}:{}: face {}: index {} out of range (the mesh has {} vertices)",
+                                     name, line_no, face, i, total));
+    }
+    ++face;
+  }
+}
+
 Mesh read_with_assimp(const std::string& text, const std::string& ext,
                       const std::filesystem::path& path, const std::string& name) {
   Assimp::Importer importer;
@@ -190,6 +226,7 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
     throw InputError(fmt::format("{}: unsupported mesh format '{}'", name, ext));
   if (ext == ".ply") check_ply_header(text, name);
   if (ext == ".stl") check_stl_header(text, name);
+  if (ext == ".obj") check_obj_indices(text, name);
   // No aiProcess_Triangulate: polygons are fanned here, so that each keeps its identity.
   const aiScene* scene = importer.ReadFile(
       path.string(), aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure);

@@ -83,6 +83,7 @@ class TableReader {
     return table_.get(key);
   }
   bool has(std::string_view key) const { return table_.get(key) != nullptr; }
+  const toml::node* node(std::string_view key) const { return table_.get(key); }
 
   double number(std::string_view key, double fallback) {
     const toml::node* n = take(key);
@@ -189,9 +190,9 @@ void read_camera(TableReader& r, CameraDesc& c) {
   r.finish();
   const CameraProblem problem = camera_problem(c);
   if (!problem.what) return;
-  // At the key the problem is about, or the nearest one the file gives.
-  for (const char* key : {problem.key, "look_at", "eye", "up"})
-    if (r.has(key)) r.fail_key(key, problem.what);
+  // At the key the problem is about, or at the one the file gives that makes it so.
+  for (const char* key : {problem.key, "look_at", "eye", "up", "fov_y"})
+    if (r.has(key)) r.fail_at(r.node(key)->source(), fmt::format("camera: {}", problem.what));
   throw InputError(fmt::format("camera: {}", problem.what));
 }
 

@@ -1,1 +1,21 @@
-# tests
+include(GoogleTest)
+
+add_executable(shadelab_tests
+  test_camera.cpp
+  test_cli.cpp
+  test_image.cpp
+  test_mesh.cpp
+  test_modes.cpp
+  test_normals.cpp
+  test_raycast.cpp
+  test_scene.cpp
+  test_shading.cpp
+  test_shapes.cpp
+  test_transform.cpp
+  util.cpp)
+target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main)
+target_compile_definitions(shadelab_tests PRIVATE
+  SHADELAB_EXE="$<TARGET_FILE:shadelab>"
+  SHADELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(shadelab_tests shadelab)
+gtest_discover_tests(shadelab_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,0 +1,151 @@
+// The command line as a user meets it: every bad input gets exit 2, one line saying where, and
+// no output file; a good render writes its image and its stats.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include "util.h"
+
+namespace shadelab {
+namespace {
+
+struct BadInput {
+  const char* what;
+  std::string scene;  // scene.toml text
+  std::string expected;  // a part of the message, after "shadelab: error: "
+  std::string mesh_name = "", mesh_text = "";
+};
+
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.what; }
+
+class CliBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CliBadInput, ExitsTwoWithOneLineAndNoOutput) {
+  const BadInput& c = GetParam();
+  test::TempDir dir;
+  const auto scene = dir.write("scene.toml", c.scene);
+  if (!c.mesh_name.empty()) dir.write(c.mesh_name, c.mesh_text);
+  const auto out = dir / "out.png";
+  const test::CliResult r = test::run_cli(fmt::format("render {} -o {} --quiet", scene.string(), out.string()));
+  EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.err;
+  EXPECT_EQ(r.err.rfind("shadelab: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.what << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_TRUE(r.out.empty());
+}
+
+const char* kMeshScene = "[[objects]]\nmesh = \"m.off\"\n";
+
+INSTANTIATE_TEST_SUITE_P(
+    Cli, CliBadInput,
+    ::testing::Values(
+        BadInput{"malformed TOML", "[camera\n", "scene.toml:1:8: "},
+        BadInput{"unknown key", "[[lights]]\n[[lights]]\nintensty = [1, 1, 1]\n",
+                 "scene.toml:3:1: lights[1]: unknown key 'intensty' (did you mean 'intensity'?)"},
+        BadInput{"negative intensity", "[[lights]]\nintensity = [1, -2, 1]\n",
+                 "scene.toml:2:13: lights[0].intensity must be ≥ 0"},
+        BadInput{"ns < 0", "[materials.m]\nns = -3\n", "scene.toml:2:6: materials.m.ns must be ≥ 0"},
+        BadInput{"fov_y", "[camera]\nfov_y = 200\n", "scene.toml:2:9: camera: fov_y must lie in (0, 180)"},
+        BadInput{"zero up", "[camera]\nup = [0, 0, 0]\n", "scene.toml:2:6: camera: up must not be zero"},
+        BadInput{"parallel up", "[camera]\nup = [0, -1, -5]\n", "scene.toml:2:6: camera: up must not be parallel"},
+        BadInput{"eye == look_at", "[camera]\neye = [1, 1, 1]\nlook_at = [1, 1, 1]\n", "scene.toml:3:11: camera: eye and look_at must differ"},
+        BadInput{"width", "[image]\nwidth = 16385\n", "scene.toml:2:9: image.width must be an integer from 1 to 16384"},
+        BadInput{"spp not square", "[render]\nspp = 8\n", "render.spp must be a perfect square"},
+        BadInput{"spp over 256", "[render]\nspp = 289\n", "render.spp must be an integer from 1 to 256"},
+        BadInput{"missing mesh", "[[objects]]\nmesh = \"nope.off\"\n", "objects[0].mesh: "},
+        BadInput{"empty mesh", kMeshScene, "m.off: empty file", "m.off", ""},
+        BadInput{"unsupported mesh", "[[objects]]\nmesh = \"m.xyz\"\n", "unsupported mesh format '.xyz'", "m.xyz", "x"},
+        BadInput{"mesh without triangles", kMeshScene, "m.off: no triangles", "m.off", "OFF\n1 0 0\n0 0 0\n"},
+        BadInput{"index out of range", kMeshScene, "m.off:6: face 0: index 3 out of range", "m.off",
+                 "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"},
+        BadInput{"NaN coordinate", kMeshScene, "m.off:3: vertex 0: coordinate is not finite", "m.off",
+                 "OFF\n3 1 0\nnan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+        BadInput{"header larger than file", kMeshScene, "m.off:2: header declares 4000000000 vertices", "m.off",
+                 "OFF\n4000000000 4000000000 0\n"},
+        BadInput{"unknown material", "[materials.clay]\n[[objects]]\nshape = \"cube\"\nmaterial = \"clay2\"\n",
+                 "scene.toml:4:12: objects[0].material names an unknown material 'clay2' (did you mean 'clay'?)"}),
+    [](const ::testing::TestParamInfo<BadInput>& info) {
+      std::string name = info.param.what;
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name;
+    });
+
+TEST(Cli, UnreadableMeshIsADirectory) {
+  test::TempDir dir;
+  std::filesystem::create_directory(dir / "m.off");
+  const auto scene = dir.write("scene.toml", kMeshScene);
+  const test::CliResult r = test::run_cli("info " + scene.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("m.off: is a directory"), std::string::npos) << r.err;
+}
+
+TEST(Cli, BadFlagsAreUsageErrors) {
+  test::TempDir dir;
+  for (const char* flags : {"--spp 3", "--spp 512", "--width 0", "--height 20000", "--shading glossy",
+                            "--core gpu", "--no-such-flag", "-o " }) {
+    const test::CliResult r = test::run_cli(fmt::format("render {} -o {}/x.png", flags, dir.path().string()));
+    EXPECT_EQ(r.exit_code, 2) << flags;
+    EXPECT_EQ(r.err.rfind("shadelab: error: ", 0), 0u) << flags << ": " << r.err;
+  }
+  EXPECT_EQ(test::run_cli("").exit_code, 2);
+  EXPECT_EQ(test::run_cli(fmt::format("render -o {}/x.bogus", dir.path().string())).exit_code, 2);
+  EXPECT_EQ(test::run_cli(fmt::format("render -o {}/nodir/x.png", dir.path().string())).exit_code, 2);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(Cli, HelpIsTrueAndExitsZero) {
+  const test::CliResult r = test::run_cli("render --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* flag : {"--core", "--shading", "--specular", "--width", "--height", "--spp", "--threads",
+                           "--quiet", "--stats", "-o"})
+    EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
+  EXPECT_EQ(test::run_cli("--help").exit_code, 0);
+}
+
+TEST(Cli, FailedRenderLeavesExistingOutputUntouched) {
+  test::TempDir dir;
+  const auto out = dir.write("keep.png", "an earlier image");
+  const auto scene = dir.write("scene.toml", "[camera]\nfov_y = -1\n");
+  EXPECT_EQ(test::run_cli(fmt::format("render {} -o {} -q", scene.string(), out.string())).exit_code, 2);
+  EXPECT_EQ(test::read_bytes(out), "an earlier image");
+  int files = 0;
+  for (auto& e : std::filesystem::directory_iterator(dir.path())) ++files, (void)e;
+  EXPECT_EQ(files, 2);
+}
+
+TEST(Cli, RenderWritesImageAndStats) {
+  test::TempDir dir;
+  const auto out = dir / "t.png", stats = dir / "s.json";
+  const test::CliResult r = test::run_cli(fmt::format(
+      "render {} -o {} --width 64 --height 48 --shading gouraud --spp 4 --threads 2 --stats {}",
+      (test::source_dir() / "scenes/teapot.toml").string(), out.string(), stats.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Image im = read_image(out.string());
+  EXPECT_EQ(im.width, 64);
+  EXPECT_EQ(im.height, 48);
+  EXPECT_NE(r.out.find("wrote "), std::string::npos);
+  const std::string json = test::read_bytes(stats);
+  for (const char* key : {"\"scene\"", "\"core\": \"raycast\"", "\"shading\": \"gouraud\"", "\"specular\": \"phong\"",
+                          "\"width\": 64", "\"height\": 48", "\"spp\": 4", "\"threads\": 2", "\"triangles\": 6352",
+                          "\"objects\": 2", "\"lights\": 2", "\"load\"", "\"prepare\"", "\"build\"", "\"render\"",
+                          "\"write\"", "\"total\"", "\"samples_per_second\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  const test::CliResult quiet = test::run_cli(fmt::format("render -q -o {} --width 8 --height 8", out.string()));
+  EXPECT_EQ(quiet.exit_code, 0);
+  EXPECT_TRUE(quiet.out.empty() && quiet.err.empty());
+}
+
+TEST(Cli, InfoReportsDegenerateFaces) {
+  test::TempDir dir;
+  dir.write("m.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n2 0 0\n3 0 1 2\n3 0 1 3\n");
+  const auto scene = dir.write("scene.toml", kMeshScene);
+  const test::CliResult r = test::run_cli("info " + scene.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 degenerate (zero-area) triangles skipped"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("triangles  1"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace shadelab

@@ -1,0 +1,155 @@
+// The ray-cast core: coverage against the closed-form silhouette, precision far from the
+// origin, and the same bytes for any thread count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "shadelab/raycast.h"
+#include "util.h"
+
+namespace shadelab {
+namespace {
+
+TEST(Raycast, SphereSilhouetteCoversItsProjectedDisc) {
+  // A sphere of radius r at distance D subtends a cone of half-angle asin(r/D), which meets the
+  // image plane in a disc of radius tan(asin(r/D)) / tan(fov/2) · H/2 pixels. White ambient-only
+  // material on black: the image's sum is the covered area in pixels.
+  const double r = 1.0, D = 4.0, fov = 40.0;
+  const int W = 320, H = 320;
+  const Scene s = test::scene_from_toml(R"(
+ambient = [1, 1, 1]
+[camera]
+eye = [0, 0, 4]
+look_at = [0, 0, 0]
+fov_y = 40
+[image]
+width = 320
+height = 320
+[render]
+shading = "flat"
+spp = 16
+[materials.white]
+ka = [1, 1, 1]
+kd = [0, 0, 0]
+ks = [0, 0, 0]
+[[objects]]
+shape = "sphere"
+radius = 1
+stacks = 256
+slices = 512
+material = "white"
+)");
+  const Image im = test::render_raycast(s);
+  double covered = 0;
+  for (const glm::vec3& p : im.pixels) covered += p.x;
+  const double radius_px = std::tan(std::asin(r / D)) / std::tan(fov * M_PI / 360.0) * H / 2;
+  const double expected = M_PI * radius_px * radius_px;
+  EXPECT_NEAR(covered / expected, 1.0, 0.005);
+  (void)W;
+}
+
+// The teapot on a plane, under a point light, with everything moved by `offset`.
+Scene moved_scene(double offset, const char* mode) {
+  const std::string o = std::to_string(offset);
+  return test::scene_from_toml(std::string(R"(
+[camera]
+eye = [)") + std::to_string(3.0 + offset) + ", " + std::to_string(2.5 + offset) + ", " + std::to_string(4.0 + offset) +
+                               R"(]
+look_at = [)" + o + ", " + std::to_string(0.6 + offset) + ", " + o + R"(]
+[image]
+width = 160
+height = 120
+[render]
+shading = ")" + mode + R"("
+[[lights]]
+type = "point"
+position = [)" + std::to_string(-2.0 + offset) + ", " + std::to_string(5.0 + offset) + ", " +
+                               std::to_string(3.0 + offset) + R"(]
+[[objects]]
+shape = "teapot"
+tessellation = 6
+scale = 0.5
+translate = [)" + o + ", " + o + ", " + o + R"(]
+[[objects]]
+shape = "plane"
+size = 6
+translate = [)" + o + ", " + o + ", " + o + R"(]
+)");
+}
+
+TEST(Raycast, SceneMovedWithItsCameraGivesTheSameImage) {
+  for (const char* mode : {"flat", "gouraud", "phong"}) {
+    const Image a = test::render_raycast(moved_scene(0.0, mode));
+    const Image b = test::render_raycast(moved_scene(1e4, mode));
+    double worst = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(a.pixels[i][c] - b.pixels[i][c])));
+    EXPECT_LT(worst, 1e-5) << mode;
+  }
+}
+
+TEST(Raycast, ThreadCountDoesNotChangeOneBit) {
+  for (const char* mode : {"flat", "gouraud", "phong"}) {
+    Scene s = moved_scene(0.0, mode);
+    s.render.spp = 4;
+    const Image one = test::render_raycast(s, 1), two = test::render_raycast(s, 2);
+    ASSERT_EQ(one.pixels.size(), two.pixels.size());
+    EXPECT_EQ(std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(glm::vec3)), 0) << mode;
+  }
+}
+
+TEST(Raycast, HitsCarryBarycentricsAndViewDepth) {
+  // A plane at z = 0 seen from z = 5: every hit's depth is 5 (t is view depth).
+  const Scene s = test::scene_from_toml(R"(
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+[image]
+width = 16
+height = 16
+[[objects]]
+shape = "plane"
+size = 100
+rotate = [90, 0, 0]
+)");
+  const PreparedScene ps = prepare(s);
+  const RaycastCore core(ps);
+  std::vector<Hit> hits(64);
+  core.trace_tile({0, 0, 8, 8}, hits.data());
+  for (const Hit& h : hits) {
+    ASSERT_NE(h.prim, Hit::kMiss);
+    EXPECT_NEAR(h.depth, 5.0f, 1e-5);
+    // Embree's watertight test may return barycentrics a few ulp outside [0, 1] on an edge.
+    EXPECT_GE(h.b1, -1e-6f);
+    EXPECT_GE(h.b2, -1e-6f);
+    EXPECT_LE(h.b1 + h.b2, 1.f + 1e-6f);
+  }
+}
+
+TEST(Raycast, NearPlaneHidesWhatIsCloser) {
+  // camera.near is a view depth: a plane at depth 5 vanishes when near = 6.
+  const char* scene = R"(
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+near = %s
+[image]
+width = 8
+height = 8
+[[objects]]
+shape = "plane"
+size = 100
+rotate = [90, 0, 0]
+)";
+  char buf[512];
+  std::snprintf(buf, sizeof buf, scene, "4.9");
+  const Image seen = test::render_raycast(test::scene_from_toml(buf));
+  std::snprintf(buf, sizeof buf, scene, "6");
+  const Image hidden = test::render_raycast(test::scene_from_toml(buf));
+  EXPECT_GT(seen.at(4, 4).x, 0.f);
+  EXPECT_EQ(hidden.at(4, 4), glm::vec3(0.f));
+}
+
+}  // namespace
+}  // namespace shadelab

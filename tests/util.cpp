@@ -1,0 +1,111 @@
+#include "util.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "shadelab/raycast.h"
+
+namespace shadelab::test {
+
+std::filesystem::path source_dir() { return SHADELAB_SOURCE_DIR; }
+
+TempDir::TempDir() {
+  static int counter = 0;
+  path_ = std::filesystem::temp_directory_path() /
+          fmt::format("shadelab-test-{}-{}-{}", ::getpid(), counter++, std::random_device{}());
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::filesystem::path TempDir::write(const std::string& name, const std::string& text) const {
+  const auto p = path_ / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base) {
+  return parse_scene(toml, "test.toml", base);
+}
+
+Image render_raycast(const Scene& scene, int threads) {
+  const PreparedScene ps = prepare(scene);
+  const RaycastCore core(ps);
+  Progress quiet("", 1, false);
+  return core.render(threads, quiet);
+}
+
+std::string read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+CliResult run_cli(const std::string& args) {
+  TempDir dir;
+  const auto out = dir / "stdout", err = dir / "stderr";
+  const std::string cmd = fmt::format("{} {} >{} 2>{}", SHADELAB_EXE, args, out.string(), err.string());
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_bytes(out), read_bytes(err)};
+}
+
+bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dvec3& a,
+                     const glm::dvec3& b, const glm::dvec3& c, double& b1, double& b2) {
+  const double nx = 2.0 * px / cam.width - 1.0, ny = 1.0 - 2.0 * py / cam.height;
+  const glm::dvec3 d = glm::dvec3(cam.forward) + glm::dvec3(cam.right) * (nx * cam.tan_half_fov * cam.aspect) +
+                       glm::dvec3(cam.up) * (ny * cam.tan_half_fov);
+  // Möller–Trumbore in double, origin at the eye (the origin).
+  const glm::dvec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
+  const double det = glm::dot(e1, p);
+  if (std::abs(det) < 1e-300) return false;
+  const glm::dvec3 s = -a;
+  b1 = glm::dot(s, p) / det;
+  const glm::dvec3 q = glm::cross(s, e1);
+  b2 = glm::dot(d, q) / det;
+  const double t = glm::dot(e2, q) / det;
+  return t > 0 && b1 >= 0 && b2 >= 0 && b1 + b2 <= 1;
+}
+
+glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,
+                                const glm::dvec3& N) {
+  glm::dvec3 I = glm::dvec3(m.ka) * glm::dvec3(l.ambient);
+  const glm::dvec3 V = -glm::normalize(P);
+  for (const Light& light : l.lights) {
+    glm::dvec3 L;
+    double f = 1.0;
+    if (light.directional) {
+      L = glm::dvec3(light.to_light);
+    } else {
+      const glm::dvec3 d = glm::dvec3(light.position) - P;
+      const double dist = glm::length(d);
+      L = d / dist;
+      const glm::dvec3 c(light.attenuation);
+      f = std::min(1.0, 1.0 / (c.x + c.y * dist + c.z * dist * dist));
+    }
+    const double ndl = glm::dot(N, L);
+    const double diffuse = std::max(ndl, 0.0);
+    double spec = 0.0;
+    if (ndl > 0) {
+      const double cosine = l.specular == SpecularModel::Phong
+                                ? glm::dot(2.0 * ndl * N - L, V)
+                                : glm::dot(N, glm::normalize(L + V));
+      spec = std::pow(std::max(cosine, 0.0), double(m.ns));
+    }
+    I += f * glm::dvec3(light.intensity) * (glm::dvec3(m.kd) * diffuse + glm::dvec3(m.ks) * spec);
+  }
+  return I;
+}
+
+}  // namespace shadelab::test

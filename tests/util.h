@@ -1,0 +1,57 @@
+// Helpers shared by the tests: scenes from TOML text, renders, the CLI run as a user runs it,
+// and double-precision references to hold float results against.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shadelab/image.h"
+#include "shadelab/prepare.h"
+#include "shadelab/scene.h"
+
+namespace shadelab::test {
+
+// The repository's root (for scenes/).
+std::filesystem::path source_dir();
+
+// A fresh, empty directory under the system's temporary directory, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+  // Writes `text` to `name` in the directory; returns the path.
+  std::filesystem::path write(const std::string& name, const std::string& text) const;
+
+ private:
+  std::filesystem::path path_;
+};
+
+Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base = ".");
+
+// The ray-cast core's frame of `scene`, with `threads` threads.
+Image render_raycast(const Scene& scene, int threads = 0);
+
+struct CliResult {
+  int exit_code;
+  std::string out, err;
+};
+// Runs the shadelab binary with `args` (a shell-quoted string).
+CliResult run_cli(const std::string& args);
+
+std::string read_bytes(const std::filesystem::path& path);
+
+// Where the ray through pixel centre (px, py) meets the plane of triangle (a, b, c), in double:
+// returns false when it misses the triangle. b1, b2 are the barycentrics of v1 and v2.
+bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dvec3& a,
+                     const glm::dvec3& b, const glm::dvec3& c, double& b1, double& b2);
+
+// The illumination model in double precision: a second, independent transcription of DESIGN.md.
+glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,
+                                const glm::dvec3& N);
+
+}  // namespace shadelab::test
