@@ -46,8 +46,9 @@ void Progress::draw(std::size_t done_count, bool final) {
   const int filled = int(fraction * kBarWidth);
   std::string bar(std::size_t(filled), '=');
   if (filled < kBarWidth) bar += '>', bar.append(std::size_t(kBarWidth - filled - 1), ' ');
+  // Below 1 % done the rate is too uncertain to extrapolate.
   const std::string remaining =
-      final ? "" : fraction > 0.0 ? fmt::format(", {:.1f}s left", elapsed / fraction - elapsed) : "";
+      final || fraction < 0.01 ? "" : fmt::format(", {:.1f}s left", elapsed / fraction - elapsed);
   fmt::print(stderr, "\r{} [{}] {:3.0f}% {:.1f}s{}   ", title_, bar, 100.0 * fraction, elapsed, remaining);
   std::fflush(stderr);
 }
