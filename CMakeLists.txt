@@ -57,6 +57,7 @@ add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 
 add_library(shadelab_lib
   src/camera.cpp
+  src/compare.cpp
   src/film.cpp
   src/image.cpp
   src/mesh.cpp
@@ -65,6 +66,8 @@ add_library(shadelab_lib
   src/prepare.cpp
   src/progress.cpp
   src/raycast.cpp
+  src/render.cpp
+  src/scanline.cpp
   src/scene.cpp
   src/shading.cpp
   src/shapes.cpp

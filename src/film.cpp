@@ -13,6 +13,15 @@ void enable_flush_to_zero() {
 
 int resolve_threads(int requested) { return requested > 0 ? requested : omp_get_num_procs(); }
 
+void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::uint32_t* prims) {
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      std::uint32_t* out = prims + image_sample_index(width, spp, x, y, 0);
+      for (int s = 0; s < spp; ++s) out[s] = hits[s].prim;
+      hits += spp;
+    }
+}
+
 void resolve_tile(const Tile& tile, int spp, const glm::vec3* colours, Image& image) {
   const float inv = 1.f / float(spp);
   for (int y = tile.y0; y < tile.y1; ++y)

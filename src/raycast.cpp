@@ -146,9 +146,10 @@ void RaycastCore::trace_tile(const Tile& tile, Hit* hits) const {
   else impl_->trace<8>(tile, hits);
 }
 
-Image RaycastCore::render(int threads, Progress& progress) const {
-  Image image = render_tiles(impl_->ps, kTileSize, threads, progress,
-                             [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); });
+Image RaycastCore::render(int threads, Progress& progress, std::uint32_t* prims) const {
+  Image image = render_tiles(
+      impl_->ps, kTileSize, threads, progress, [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); },
+      prims);
   impl_->throw_if_error();
   return image;
 }

@@ -25,6 +25,10 @@ struct Tile {
 inline int samples_per_side(int spp) { return int(std::lround(std::sqrt(double(spp)))); }
 inline float sample_offset(int i, int k) { return (float(i) + 0.5f) / float(k); }
 
+inline std::size_t tile_count(int width, int height, int tile_size) {
+  return std::size_t((width + tile_size - 1) / tile_size) * ((height + tile_size - 1) / tile_size);
+}
+
 // Denormals flushed to zero in this thread (Embree's advice; the shading core's pow relies on it).
 void enable_flush_to_zero();
 
@@ -34,11 +38,20 @@ int resolve_threads(int requested);
 // Averages each pixel's samples in `colours` into `image`.
 void resolve_tile(const Tile& tile, int spp, const glm::vec3* colours, Image& image);
 
+// Where sample s of pixel (x, y) sits in a whole-image array of samples.
+inline std::size_t image_sample_index(int width, int spp, int x, int y, int s) {
+  return (std::size_t(y) * width + x) * spp + s;
+}
+
+// Copies each sample's triangle (Hit::kMiss for none) into prims[image_sample_index(…)].
+void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::uint32_t* prims);
+
 // Runs trace(tile, hits) for every tile_size² tile of the image and everything after it.
-// `trace` must fill hits[0 … tile pixels · spp) in the layout above.
+// `trace` must fill hits[0 … tile pixels · spp) in the layout above. With `prims`, also records
+// which triangle every sample saw (W·H·spp entries), for comparing the cores' visibility.
 template <class TraceTile>
 Image render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress,
-                   TraceTile&& trace) {
+                   TraceTile&& trace, std::uint32_t* prims = nullptr) {
   const int w = ps.camera.width, h = ps.camera.height;
   const int tiles_x = (w + tile_size - 1) / tile_size, tiles_y = (h + tile_size - 1) / tile_size;
   const int tiles = tiles_x * tiles_y;
@@ -56,6 +69,7 @@ Image render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress
                       std::min(h, (ty + 1) * tile_size)};
       const std::size_t n = std::size_t(tile.width()) * tile.height() * ps.spp;
       trace(tile, hits.data());
+      if (prims) record_prims(tile, w, ps.spp, hits.data(), prims);
       shade_samples(ps, hits.data(), n, colours.data());
       resolve_tile(tile, ps.spp, colours.data(), image);
       progress.tick();

@@ -23,8 +23,8 @@ class RaycastCore {
 
   // Fills hits for one tile of at most kTileSize² pixels (film.h layout). Thread-safe.
   void trace_tile(const Tile& tile, Hit* hits) const;
-  // The frame: trace, shade and resolve every tile.
-  Image render(int threads, Progress& progress) const;
+  // The frame: trace, shade and resolve every tile; `prims` as render_tiles() takes it.
+  Image render(int threads, Progress& progress, std::uint32_t* prims = nullptr) const;
 
   int packet_width() const;
 

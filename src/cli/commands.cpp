@@ -1,5 +1,6 @@
 #include "commands.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -9,7 +10,8 @@
 #include "shadelab/film.h"
 #include "shadelab/image.h"
 #include "shadelab/prepare.h"
-#include "shadelab/raycast.h"
+#include "shadelab/compare.h"
+#include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
 #include "shadelab/transform.h"
@@ -50,62 +52,128 @@ void check_stats_path(const std::string& path) {
     throw InputError(fmt::format("--stats {}: directory '{}' does not exist", path, dir.string()));
 }
 
-}  // namespace
-
-int run_render(const RenderArgs& args) {
-  const Stopwatch total;
+// The stats of one core's frame of `scene`.
+RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, const Frame& f) {
   RenderStats st;
-  Stopwatch sw;
-  Scene scene = load(args.scene);
-  apply(args.overrides, scene);
-  check_output_path(args.output);
-  check_stats_path(args.stats);
-  if (scene.render.core == Core::Scanline)
-    throw InputError("--core scanline: the scanline core is not available in this build yet");
-  st.seconds.load = sw.seconds();
-
-  sw = Stopwatch();
-  const PreparedScene ps = prepare(scene);
-  st.seconds.prepare = sw.seconds();
-
-  sw = Stopwatch();
-  const RaycastCore core(ps);
-  st.seconds.build = sw.seconds();
-
-  const int threads = resolve_threads(scene.render.threads);
-  Progress progress("rendering", std::size_t((ps.camera.width + RaycastCore::kTileSize - 1) / RaycastCore::kTileSize) *
-                                     ((ps.camera.height + RaycastCore::kTileSize - 1) / RaycastCore::kTileSize),
-                    !args.quiet);
-  sw = Stopwatch();
-  const Image image = core.render(threads, progress);
-  st.seconds.render = sw.seconds();
-
-  sw = Stopwatch();
-  write_image(image, args.output);
-  st.seconds.write = sw.seconds();
-  st.seconds.total = total.seconds();
-
   st.scene = scene.name;
-  st.core = to_string(scene.render.core);
+  st.core = to_string(core);
   st.shading = to_string(scene.render.shading);
   st.specular = to_string(scene.render.specular);
   st.width = ps.camera.width;
   st.height = ps.camera.height;
   st.spp = ps.spp;
-  st.threads = threads;
+  st.threads = f.threads;
   st.triangles = ps.triangle_count();
   st.objects = ps.objects;
   st.lights = ps.lighting.lights.size();
+  st.seconds.build = f.build_seconds;
+  st.seconds.render = f.render_seconds;
+  return st;
+}
+
+FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims) {
+  return FrameOptions{core, scene.render.interp, scene.render.threads, progress, record_prims};
+}
+
+void print_timings(const RenderStats& st) {
+  const Timings& t = st.seconds;
+  fmt::print("  load {:.3f} s · prepare {:.3f} s · build {:.3f} s · render {:.3f} s · write {:.3f} s · "
+             "total {:.3f} s ({:.1f} Msamples/s)\n",
+             t.load, t.prepare, t.build, t.render, t.write, t.total, st.samples_per_second() * 1e-6);
+}
+
+}  // namespace
+
+int run_render(const RenderArgs& args) {
+  const Stopwatch total;
+  Stopwatch sw;
+  Scene scene = load(args.scene);
+  apply(args.overrides, scene);
+  check_output_path(args.output);
+  check_stats_path(args.stats);
+  const double load_seconds = sw.seconds();
+
+  sw = Stopwatch();
+  const PreparedScene ps = prepare(scene);
+  const double prepare_seconds = sw.seconds();
+
+  const Frame frame = render_frame(ps, frame_options(scene, scene.render.core, !args.quiet, false));
+
+  sw = Stopwatch();
+  write_image(frame.image, args.output);
+  RenderStats st = frame_stats(scene, ps, scene.render.core, frame);
+  st.seconds.load = load_seconds;
+  st.seconds.prepare = prepare_seconds;
+  st.seconds.write = sw.seconds();
+  st.seconds.total = total.seconds();
   if (!args.stats.empty()) write_file_atomically(args.stats, to_json(st) + "\n");
   if (!args.quiet) {
     fmt::print("wrote {} ({}×{}, {} spp; {} core, {} shading; {} triangles; {} threads)\n", args.output,
                st.width, st.height, st.spp, st.core, st.shading, st.triangles, st.threads);
-    const Timings& t = st.seconds;
-    fmt::print("  load {:.3f} s · prepare {:.3f} s · build {:.3f} s · render {:.3f} s · write {:.3f} s · "
-               "total {:.3f} s ({:.1f} Msamples/s)\n",
-               t.load, t.prepare, t.build, t.render, t.write, t.total, st.samples_per_second() * 1e-6);
+    print_timings(st);
   }
   return kExitOk;
+}
+
+int run_compare(const CompareArgs& args) {
+  const Stopwatch total;
+  Stopwatch sw;
+  Scene scene = load(args.scene);
+  apply(args.overrides, scene);
+  const Core core_a = pick<Core>(args.a, {"raycast", "scanline"});
+  const Core core_b = pick<Core>(args.b, {"raycast", "scanline"});
+  if (!args.output.empty()) check_output_path(args.output);
+  check_stats_path(args.stats);
+  const double load_seconds = sw.seconds();
+
+  sw = Stopwatch();
+  const PreparedScene ps = prepare(scene);
+  const double prepare_seconds = sw.seconds();
+
+  const Frame a = render_frame(ps, frame_options(scene, core_a, !args.quiet, true));
+  const Frame b = render_frame(ps, frame_options(scene, core_b, !args.quiet, true));
+  const Comparison c = compare_images(a.image, b.image, args.fail, a.prims, b.prims);
+  const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
+  const double full_scale = std::max(c.max_error, args.fail);
+
+  sw = Stopwatch();
+  if (!args.output.empty()) write_image(error_heat_map(a.image, b.image, full_scale), args.output);
+  const double write_seconds = sw.seconds();
+
+  RenderStats sa = frame_stats(scene, ps, core_a, a), sb = frame_stats(scene, ps, core_b, b);
+  for (RenderStats* st : {&sa, &sb}) {
+    st->seconds.load = load_seconds;
+    st->seconds.prepare = prepare_seconds;
+  }
+  sa.seconds.total = sa.seconds.load + sa.seconds.prepare + sa.seconds.build + sa.seconds.render;
+  sb.seconds.total = sb.seconds.load + sb.seconds.prepare + sb.seconds.build + sb.seconds.render;
+  if (!args.stats.empty()) {
+    const std::string psnr = std::isfinite(c.psnr) ? fmt::format("{:.3f}", c.psnr) : "null";
+    write_file_atomically(
+        args.stats,
+        fmt::format("{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
+                    "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
+                    "  \"visibility_agreement\": {:.9g},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
+                    "  \"a\": {},\n  \"b\": {}\n}}\n",
+                    c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction,
+                    c.visibility_agreement, args.fail, pass ? "true" : "false", to_json(sa, 2), to_json(sb, 2)));
+  }
+  if (!args.quiet) {
+    fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name, args.a, args.b,
+               to_string(scene.render.shading), ps.camera.width, ps.camera.height, ps.spp, ps.triangle_count());
+    fmt::print("  frame   {} {:.4f} s · {} {:.4f} s · {}/{} = {:.2f}\n", args.a, a.render_seconds, args.b,
+               b.render_seconds, args.b, args.a, b.render_seconds / a.render_seconds);
+    fmt::print("  error   RMSE {:.3g} · PSNR {} · max {:.3g} at ({}, {})\n", c.rmse,
+               std::isfinite(c.psnr) ? fmt::format("{:.1f} dB", c.psnr) : std::string("∞"), c.max_error, c.max_x,
+               c.max_y);
+    fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold, args.fail,
+               100.0 * c.over_fraction, args.fail_percent);
+    fmt::print("  agree   {:.4f} % of samples see the same triangle\n", 100.0 * c.visibility_agreement);
+    if (!args.output.empty()) fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
+    fmt::print("  {}\n", pass ? "PASS" : "FAIL");
+    (void)write_seconds;
+  }
+  return pass ? kExitOk : kExitCompareFailed;
 }
 
 int run_info(const std::string& path) {

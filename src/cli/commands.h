@@ -21,7 +21,19 @@ struct RenderArgs {
   std::string stats;            // JSON file, or empty
 };
 
+struct CompareArgs {
+  std::string scene;
+  std::string a = "raycast", b = "scanline";
+  SceneOverrides overrides;
+  std::string output;           // difference image, or empty
+  double fail = 1.0 / 255.0;    // a pixel whose error exceeds this is "off"
+  double fail_percent = 0.01;   // the comparison fails when more than this % of pixels are off
+  bool quiet = false;
+  std::string stats;
+};
+
 int run_render(const RenderArgs& args);
+int run_compare(const CompareArgs& args);
 int run_info(const std::string& scene);
 
 }  // namespace shadelab::cli

@@ -25,8 +25,10 @@ const CLI::Validator kSquareSpp(
     },
     "SQUARE");
 
-void add_scene_flags(CLI::App* cmd, SceneOverrides& o) {
-  cmd->add_option("--core", o.core, "Core: raycast or scanline")->check(CLI::IsMember({"raycast", "scanline"}));
+const std::vector<std::string> kCores = {"raycast", "scanline"};
+
+void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
+  if (with_core) cmd->add_option("--core", o.core, "Core: raycast or scanline")->check(CLI::IsMember(kCores));
   cmd->add_option("--shading", o.shading, "Shading: flat, gouraud or phong")
       ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
   cmd->add_option("--specular", o.specular, "Specular term: phong or blinn")
@@ -52,9 +54,25 @@ int main(int argc, char** argv) {
   render_cmd->add_option("scene", render.scene, "Scene file (TOML); none: the built-in default scene");
   render_cmd->add_option("-o,--output", render.output,
                          "Output image; format by extension: .png .exr .tif .jpg (default out.png)");
-  add_scene_flags(render_cmd, render.overrides);
+  add_scene_flags(render_cmd, render.overrides, true);
   render_cmd->add_flag("-q,--quiet", render.quiet, "Print nothing but errors");
   render_cmd->add_option("--stats", render.stats, "Write timings and counts to this JSON file");
+
+  shadelab::cli::CompareArgs compare;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare", "Render a scene with two cores and hold the images against each other. Exit 0 when at most "
+                 "--failpercent % of pixels differ by more than --fail, 1 when more, 2 on bad input");
+  compare_cmd->add_option("scene", compare.scene, "Scene file (TOML); none: the built-in default scene");
+  compare_cmd->add_option("--a", compare.a, "First core (default raycast)")->check(CLI::IsMember(kCores));
+  compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")->check(CLI::IsMember(kCores));
+  add_scene_flags(compare_cmd, compare.overrides, false);
+  compare_cmd->add_option("-o,--output", compare.output, "Write a heat map of the per-pixel error here");
+  compare_cmd->add_option("--fail", compare.fail, "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
+      ->check(CLI::NonNegativeNumber);
+  compare_cmd->add_option("--failpercent", compare.fail_percent, "Percent of pixels that may be off (default 0.01)")
+      ->check(CLI::Range(0.0, 100.0));
+  compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
+  compare_cmd->add_option("--stats", compare.stats, "Write the metrics and both cores' stats to this JSON file");
 
   std::string info_scene;
   CLI::App* info_cmd = app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
@@ -82,6 +100,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*render_cmd) return shadelab::cli::run_render(render);
+    if (*compare_cmd) return shadelab::cli::run_compare(compare);
     if (*info_cmd) return shadelab::cli::run_info(info_scene);
   } catch (const shadelab::InputError& e) {
     fmt::print(stderr, "shadelab: error: {}\n", e.what());

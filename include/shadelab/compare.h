@@ -1,0 +1,34 @@
+// Holding two images of one scene against each other, in linear RGB.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "shadelab/image.h"
+
+namespace shadelab {
+
+struct Comparison {
+  double rmse = 0;            // over every channel of every pixel
+  double psnr = 0;            // 10·log10(1 / MSE), peak 1; infinite when the images are equal
+  double max_error = 0;       // the largest per-pixel error
+  int max_x = 0, max_y = 0;   // where it is
+  std::size_t over_threshold = 0;  // pixels whose error exceeds the threshold
+  double over_fraction = 0;        // … as a fraction of all pixels
+  double visibility_agreement = 1; // samples where both saw the same triangle, or both nothing
+};
+
+// A pixel's error: the largest absolute difference over its three channels.
+double pixel_error(const glm::vec3& a, const glm::vec3& b);
+
+// prims_a and prims_b may be empty (then visibility_agreement is left at 1).
+Comparison compare_images(const Image& a, const Image& b, double threshold,
+                          const std::vector<std::uint32_t>& prims_a = {},
+                          const std::vector<std::uint32_t>& prims_b = {});
+
+// A heat map of the per-pixel error: black (none) through red and yellow to white at
+// `full_scale` and above.
+Image error_heat_map(const Image& a, const Image& b, double full_scale);
+
+}  // namespace shadelab

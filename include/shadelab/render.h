@@ -1,0 +1,31 @@
+// One frame of a prepared scene with the chosen core: the one place that knows both cores.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "shadelab/image.h"
+#include "shadelab/scene.h"
+#include "shadelab/shading.h"
+
+namespace shadelab {
+
+struct FrameOptions {
+  Core core = Core::Raycast;
+  Interp interp = Interp::Perspective;  // scanline only
+  int threads = 0;                      // 0: all cores
+  bool progress = false;                // a progress bar on stderr (if it is a terminal)
+  bool record_prims = false;            // keep the triangle each sample saw
+};
+
+struct Frame {
+  Image image;
+  double build_seconds = 0;   // the ray-cast core's BVH; the scanline core builds nothing ahead
+  double render_seconds = 0;  // the frame alone: every sample traced or rasterized, and shaded
+  std::vector<std::uint32_t> prims;  // with record_prims: W·H·spp, image_sample_index order
+  int threads = 1;
+};
+
+Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
+
+}  // namespace shadelab

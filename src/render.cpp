@@ -1,0 +1,34 @@
+#include "shadelab/render.h"
+
+#include "shadelab/film.h"
+#include "shadelab/raycast.h"
+#include "shadelab/scanline.h"
+#include "shadelab/stats.h"
+
+namespace shadelab {
+
+Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
+  Frame f;
+  f.threads = resolve_threads(options.threads);
+  const int w = ps.camera.width, h = ps.camera.height;
+  if (options.record_prims) f.prims.assign(std::size_t(w) * h * ps.spp, Hit::kMiss);
+  std::uint32_t* prims = options.record_prims ? f.prims.data() : nullptr;
+  if (options.core == Core::Raycast) {
+    Stopwatch build;
+    const RaycastCore core(ps);
+    f.build_seconds = build.seconds();
+    Progress progress("raycast", tile_count(w, h, RaycastCore::kTileSize), options.progress);
+    Stopwatch frame;
+    f.image = core.render(f.threads, progress, prims);
+    f.render_seconds = frame.seconds();
+  } else {
+    ScanlineCore core(ps, ScanlineOptions{options.interp == Interp::Screen});
+    Progress progress("scanline", tile_count(w, h, ScanlineCore::kTileSize), options.progress);
+    Stopwatch frame;
+    f.image = core.render(f.threads, progress, prims);
+    f.render_seconds = frame.seconds();
+  }
+  return f;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,371 @@
+#include "shadelab/scanline.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace shadelab {
+
+namespace {
+
+// A vertex in screen space: pixel coordinates (x right, y down), q = 1/w, and the barycentrics
+// (b1, b2) of the original triangle at this point.
+struct ScreenVertex {
+  double x, y, q;
+  double b1, b2;
+};
+
+// A piece of a triangle that crossed the near plane.
+struct ClippedTriangle {
+  ScreenVertex v[3];
+  std::uint32_t prim;
+};
+
+// A vertex in clip space: x, y scaled so that the image spans [−w, w]; w is the view depth.
+struct ClipVertex {
+  double x, y, w;
+  double b1, b2;
+};
+
+// Screen coordinates are clamped to this many pixels beyond the image before they are turned
+// into integer rows and columns: far enough to change nothing, near enough never to overflow.
+constexpr double kGuard = 1 << 20;
+
+}  // namespace
+
+struct ScanlineCore::Frame {
+  const PreparedScene& ps;
+  int width, height, k;  // k² samples per pixel
+  int tiles_x, tiles_y;
+  std::vector<glm::dvec4> screen;  // per vertex: x, y, q = 1/w (valid when w >= near), w
+  std::vector<ClippedTriangle> clipped;
+  std::vector<std::uint32_t> bin_start;  // per tile, into bin_items; one more at the end
+  std::vector<std::uint32_t> bin_items;  // triangle t, or triangle_count + clipped index
+
+  explicit Frame(const PreparedScene& p) : ps(p) {}
+
+  ClipVertex to_clip(const glm::vec3& p) const {
+    const CameraFrame& c = ps.camera;
+    const glm::dvec3 P(p);
+    const double tan_y = c.tan_half_fov, tan_x = double(c.tan_half_fov) * double(c.aspect);
+    return {glm::dot(P, glm::dvec3(c.right)) / tan_x, glm::dot(P, glm::dvec3(c.up)) / tan_y,
+            glm::dot(P, glm::dvec3(c.forward)), 0.0, 0.0};
+  }
+  // The perspective divide and viewport: pixel x = (x/w + 1)·W/2, y = (1 − y/w)·H/2, exactly the
+  // inverse of CameraFrame::ray_direction.
+  ScreenVertex to_screen(const ClipVertex& c) const {
+    const double q = 1.0 / c.w;
+    return {(c.x * q + 1.0) * 0.5 * width, (1.0 - c.y * q) * 0.5 * height, q, c.b1, c.b2};
+  }
+
+  void project(int threads);
+  // Clips triangle t against w = near; appends 0, 1 or 2 pieces to `out`.
+  void clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const;
+  void bin(int threads);
+};
+
+void ScanlineCore::Frame::project(int threads) {
+  const std::ptrdiff_t n = std::ptrdiff_t(ps.positions.size());
+  screen.resize(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const ClipVertex c = to_clip(ps.positions[i]);
+    if (c.w >= ps.camera.near) {
+      const ScreenVertex s = to_screen(c);
+      screen[i] = {s.x, s.y, s.q, c.w};
+    } else {
+      screen[i] = {0.0, 0.0, 0.0, c.w};
+    }
+  }
+}
+
+void ScanlineCore::Frame::clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const {
+  const glm::uvec3 tri = ps.triangles[t];
+  const double near = ps.camera.near;
+  ClipVertex in[3];
+  for (int j = 0; j < 3; ++j) {
+    in[j] = to_clip(ps.positions[tri[j]]);
+    in[j].b1 = j == 1;
+    in[j].b2 = j == 2;
+  }
+  ClipVertex poly[4];
+  int n = 0;
+  for (int j = 0; j < 3; ++j) {
+    const int jn = (j + 1) % 3;
+    const ClipVertex &a = in[j], &b = in[jn];
+    const bool a_in = a.w >= near, b_in = b.w >= near;
+    if (a_in) poly[n++] = a;
+    if (a_in != b_in) {
+      // Computed from the endpoint with the lower vertex index, so that the triangle on the
+      // other side of this edge computes the very same point: no crack along the cut.
+      const bool a_first = tri[j] < tri[jn];
+      const ClipVertex &p = a_first ? a : b, &r = a_first ? b : a;
+      const double s = (near - p.w) / (r.w - p.w);
+      ClipVertex c{p.x + s * (r.x - p.x), p.y + s * (r.y - p.y), near, p.b1 + s * (r.b1 - p.b1),
+                   p.b2 + s * (r.b2 - p.b2)};
+      poly[n++] = c;
+    }
+  }
+  if (n < 3) return;  // wholly behind the near plane
+  ScreenVertex s[4];
+  for (int j = 0; j < n; ++j) {
+    // A vertex that was not cut is projected exactly as project() projects it.
+    s[j] = to_screen(poly[j]);
+  }
+  out.push_back({{s[0], s[1], s[2]}, t});
+  if (n == 4) out.push_back({{s[0], s[2], s[3]}, t});
+}
+
+namespace {
+
+struct TileRange {
+  int x0, x1, y0, y1;  // inclusive tile indices; empty when x0 > x1
+};
+
+TileRange tiles_touched(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, int width,
+                        int height, int tiles_x, int tiles_y) {
+  const double minx = std::min({a.x, b.x, c.x}), maxx = std::max({a.x, b.x, c.x});
+  const double miny = std::min({a.y, b.y, c.y}), maxy = std::max({a.y, b.y, c.y});
+  if (!(maxx >= 0.0 && minx < width && maxy >= 0.0 && miny < height)) return {1, 0, 1, 0};
+  const auto tile = [](double v, int tiles) {
+    return std::clamp(int(std::floor(std::clamp(v, 0.0, kGuard) / ScanlineCore::kTileSize)), 0, tiles - 1);
+  };
+  return {tile(minx, tiles_x), tile(maxx, tiles_x), tile(miny, tiles_y), tile(maxy, tiles_y)};
+}
+
+}  // namespace
+
+void ScanlineCore::Frame::bin(int threads) {
+  const std::uint32_t nt = std::uint32_t(ps.triangles.size());
+  const int ntiles = tiles_x * tiles_y;
+  const double near = ps.camera.near;
+  // Each thread bins one contiguous range of triangles; bins are then laid out tile by tile,
+  // chunk by chunk, so every bin lists its triangles in ascending order whatever the threads.
+  const int chunks = std::max(1, threads);
+  std::vector<std::vector<std::uint32_t>> counts(chunks, std::vector<std::uint32_t>(ntiles, 0));
+  std::vector<std::vector<ClippedTriangle>> pieces(chunks);
+  const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / chunks); };
+  const auto corners = [&](std::uint32_t t, ScreenVertex v[3]) {
+    for (int j = 0; j < 3; ++j) {
+      const glm::dvec4& s = screen[ps.triangles[t][j]];
+      v[j] = {s.x, s.y, s.z, double(j == 1), double(j == 2)};
+    }
+  };
+  const auto needs_clip = [&](std::uint32_t t) {
+    const glm::uvec3 tri = ps.triangles[t];
+    return screen[tri.x].w < near || screen[tri.y].w < near || screen[tri.z].w < near;
+  };
+  // Visits every screen triangle of chunk c in order, as f(item, corners): item is the
+  // triangle's index, or for a clipped piece the triangle count plus `piece_base` plus its
+  // place in the chunk's pieces.
+  const auto for_each_piece = [&](int c, std::uint32_t piece_base, auto&& f) {
+    std::size_t next = 0;
+    for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t) {
+      if (!needs_clip(t)) {
+        ScreenVertex v[3];
+        corners(t, v);
+        f(t, v);
+        continue;
+      }
+      for (; next < pieces[c].size() && pieces[c][next].prim == t; ++next)
+        f(nt + piece_base + std::uint32_t(next), pieces[c][next].v);
+    }
+  };
+  const auto add_to = [&](const ScreenVertex v[3], auto&& g) {
+    const TileRange r = tiles_touched(v[0], v[1], v[2], width, height, tiles_x, tiles_y);
+    for (int ty = r.y0; ty <= r.y1; ++ty)
+      for (int tx = r.x0; tx <= r.x1; ++tx) g(ty * tiles_x + tx);
+  };
+
+#pragma omp parallel for schedule(static, 1) num_threads(chunks)
+  for (int c = 0; c < chunks; ++c) {
+    for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t)
+      if (needs_clip(t)) clip(t, pieces[c]);
+    for_each_piece(c, 0, [&](std::uint32_t, const ScreenVertex* v) { add_to(v, [&](int tile) { ++counts[c][tile]; }); });
+  }
+
+  std::vector<std::uint32_t> piece_base(chunks + 1, 0);
+  for (int c = 0; c < chunks; ++c) piece_base[c + 1] = piece_base[c] + std::uint32_t(pieces[c].size());
+  clipped.clear();
+  clipped.reserve(piece_base[chunks]);
+  for (auto& p : pieces) clipped.insert(clipped.end(), p.begin(), p.end());
+
+  bin_start.assign(ntiles + 1, 0);
+  std::uint32_t running = 0;
+  for (int tile = 0; tile < ntiles; ++tile) {
+    bin_start[tile] = running;
+    for (int c = 0; c < chunks; ++c) {
+      const std::uint32_t n = counts[c][tile];
+      counts[c][tile] = running;  // now: where chunk c writes into this tile's bin
+      running += n;
+    }
+  }
+  bin_start[ntiles] = running;
+  bin_items.resize(running);
+
+#pragma omp parallel for schedule(static, 1) num_threads(chunks)
+  for (int c = 0; c < chunks; ++c)
+    for_each_piece(c, piece_base[c], [&](std::uint32_t item, const ScreenVertex* v) {
+      add_to(v, [&](int tile) { bin_items[counts[c][tile]++] = item; });
+    });
+}
+
+namespace {
+
+// What one tile's scan conversion needs.
+struct TileTarget {
+  Tile tile;
+  int k;               // samples per pixel side
+  int image_width;
+  Hit* hits;           // tile layout (film.h); during the pass depth holds q = 1/w, b1, b2 a/w or a
+  std::uint32_t* coverage;  // per image sample, or nullptr
+};
+
+// x where the edge from p0 (the upper end, p0.y < p1.y) to p1 crosses row y. The same two
+// endpoints always give the same bits, whichever triangle asks: that is what makes the fill
+// rule hold across shared edges.
+inline double edge_x(const ScreenVertex& p0, const ScreenVertex& p1, double y) {
+  return p0.x + (y - p0.y) * ((p1.x - p0.x) / (p1.y - p0.y));
+}
+
+// The attributes (q and the two interpolated barycentric terms) at row y of an edge: the notes'
+// I4 = ((y − y2)·I1 + (y1 − y)·I2)/(y1 − y2), written as a step from p0.
+struct Attr {
+  double q, a1, a2;
+};
+inline Attr attr_of(const ScreenVertex& v, bool screen_space) {
+  return screen_space ? Attr{v.q, v.b1, v.b2} : Attr{v.q, v.b1 * v.q, v.b2 * v.q};
+}
+inline Attr edge_attr(const Attr& a0, const Attr& a1, double t) {
+  return {a0.q + t * (a1.q - a0.q), a0.a1 + t * (a1.a1 - a0.a1), a0.a2 + t * (a1.a2 - a0.a2)};
+}
+
+// The first sample index at or after coordinate v (in pixels) on an axis with k samples per
+// pixel: samples sit at (c + 0.5)/k. Clamped, so far-off vertices cannot overflow.
+inline int first_sample_at_or_after(double v, int k) {
+  return int(std::ceil(std::clamp(v, -kGuard, kGuard) * k - 0.5));
+}
+
+template <bool kScreenSpace, bool kCount>
+void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
+                   std::uint32_t prim, const TileTarget& target) {
+  // Sort by y, then x: the same order for every triangle sharing an edge.
+  const ScreenVertex* v[3] = {&a, &b, &c};
+  const auto above = [](const ScreenVertex* p, const ScreenVertex* q) {
+    return p->y < q->y || (p->y == q->y && p->x < q->x);
+  };
+  if (above(v[1], v[0])) std::swap(v[0], v[1]);
+  if (above(v[2], v[1])) std::swap(v[1], v[2]);
+  if (above(v[1], v[0])) std::swap(v[0], v[1]);
+  const ScreenVertex &top = *v[0], &mid = *v[1], &bot = *v[2];
+  const double cross = (bot.x - top.x) * (mid.y - top.y) - (bot.y - top.y) * (mid.x - top.x);
+  if (!(cross != 0.0)) return;  // zero area on screen: it covers no sample (and no ray hits it)
+  const bool long_edge_left = cross < 0.0;
+
+  const int k = target.k;
+  const Tile& tile = target.tile;
+  // Sample rows r with top.y ≤ (r + ½)/k < bot.y: a row through the top vertex is in, through
+  // the bottom one out (the top-left rule's "top"); mid.y splits the two short edges alike.
+  const int r0 = std::max(first_sample_at_or_after(top.y, k), tile.y0 * k);
+  const int r1 = std::min(first_sample_at_or_after(bot.y, k), tile.y1 * k);
+  const int rmid = first_sample_at_or_after(mid.y, k);
+  const Attr at_top = attr_of(top, kScreenSpace), at_mid = attr_of(mid, kScreenSpace),
+             at_bot = attr_of(bot, kScreenSpace);
+  const int tile_w = tile.width();
+  const int spp = k * k;
+  for (int r = r0; r < r1; ++r) {
+    const double ys = (r + 0.5) / k;
+    const bool upper = r < rmid;
+    const ScreenVertex &s0 = upper ? top : mid, &s1 = upper ? mid : bot;
+    const double x_long = edge_x(top, bot, ys), x_short = edge_x(s0, s1, ys);
+    const Attr a_long = edge_attr(at_top, at_bot, (ys - top.y) / (bot.y - top.y));
+    const Attr a_short = upper ? edge_attr(at_top, at_mid, (ys - top.y) / (mid.y - top.y))
+                               : edge_attr(at_mid, at_bot, (ys - mid.y) / (bot.y - mid.y));
+    const double x4 = long_edge_left ? x_long : x_short, x5 = long_edge_left ? x_short : x_long;
+    const Attr& i4 = long_edge_left ? a_long : a_short;
+    const Attr& i5 = long_edge_left ? a_short : a_long;
+    // Samples with x4 ≤ (c + ½)/k < x5: on a left edge in, on a right edge out.
+    const int c0 = std::max(first_sample_at_or_after(x4, k), tile.x0 * k);
+    const int c1 = std::min(first_sample_at_or_after(x5, k), tile.x1 * k);
+    if (c0 >= c1) continue;
+    // Ip = I4 + (x − x4)·(I5 − I4)/(x5 − x4), stepped across the span.
+    const double inv = 1.0 / (x5 - x4);
+    const Attr d{(i5.q - i4.q) * inv, (i5.a1 - i4.a1) * inv, (i5.a2 - i4.a2) * inv};
+    const int py = r / k, j = r % k;
+    Hit* row = target.hits + std::size_t(py - tile.y0) * tile_w * spp + j * k;
+    for (int col = c0; col < c1; ++col) {
+      const double dx = (col + 0.5) / k - x4;
+      const int px = col / k, i = col % k;
+      if constexpr (kCount)
+        ++target.coverage[image_sample_index(target.image_width, spp, px, py, j * k + i)];
+      const double q = i4.q + dx * d.q;
+      Hit& h = row[std::size_t(px - tile.x0) * spp + i];
+      if (!(q > double(h.depth))) continue;  // the nearer surface has the larger 1/w
+      h = Hit{prim, float(i4.a1 + dx * d.a1), float(i4.a2 + dx * d.a2), float(q)};
+    }
+  }
+}
+
+}  // namespace
+
+ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options) : ps_(ps), options_(options) {}
+ScanlineCore::~ScanlineCore() = default;
+
+Image ScanlineCore::render(int threads_requested, Progress& progress, std::uint32_t* prims) {
+  const int threads = resolve_threads(threads_requested);
+  Frame frame(ps_);
+  frame.width = ps_.camera.width;
+  frame.height = ps_.camera.height;
+  frame.k = samples_per_side(ps_.spp);
+  frame.tiles_x = (frame.width + kTileSize - 1) / kTileSize;
+  frame.tiles_y = (frame.height + kTileSize - 1) / kTileSize;
+  frame.project(threads);
+  frame.bin(threads);
+
+  const std::uint32_t nt = std::uint32_t(ps_.triangles.size());
+  const bool screen_space = options_.screen_space;
+  std::uint32_t* coverage = coverage_;
+  const auto trace = [&](const Tile& tile, Hit* hits) {
+    const int spp = ps_.spp;
+    const std::size_t n = std::size_t(tile.width()) * tile.height() * spp;
+    std::fill(hits, hits + n, Hit{Hit::kMiss, 0.f, 0.f, 0.f});  // depth holds q: 0 is infinitely far
+    const TileTarget target{tile, frame.k, frame.width, hits, coverage};
+    const int index = (tile.y0 / kTileSize) * frame.tiles_x + tile.x0 / kTileSize;
+    for (std::uint32_t it = frame.bin_start[index]; it < frame.bin_start[index + 1]; ++it) {
+      const std::uint32_t id = frame.bin_items[it];
+      ScreenVertex v[3];
+      std::uint32_t prim;
+      if (id < nt) {
+        for (int j = 0; j < 3; ++j) {
+          const glm::dvec4& s = frame.screen[ps_.triangles[id][j]];
+          v[j] = {s.x, s.y, s.z, double(j == 1), double(j == 2)};
+        }
+        prim = id;
+      } else {
+        const ClippedTriangle& c = frame.clipped[id - nt];
+        v[0] = c.v[0], v[1] = c.v[1], v[2] = c.v[2];
+        prim = c.prim;
+      }
+      if (coverage) {
+        if (screen_space) scan_triangle<true, true>(v[0], v[1], v[2], prim, target);
+        else scan_triangle<false, true>(v[0], v[1], v[2], prim, target);
+      } else {
+        if (screen_space) scan_triangle<true, false>(v[0], v[1], v[2], prim, target);
+        else scan_triangle<false, false>(v[0], v[1], v[2], prim, target);
+      }
+    }
+    // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
+    // sample that kept a triangle, not one per sample a triangle covered.
+    for (std::size_t s = 0; s < n; ++s) {
+      Hit& h = hits[s];
+      if (h.prim == Hit::kMiss) continue;
+      const float w = 1.f / h.depth;
+      if (!screen_space) h.b1 *= w, h.b2 *= w;
+      h.depth = w;
+    }
+  };
+  return render_tiles(ps_, kTileSize, threads, progress, trace, prims);
+}
+
+}  // namespace shadelab
