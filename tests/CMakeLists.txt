@@ -1,6 +1,7 @@
 include(GoogleTest)
 
 add_executable(shadelab_tests
+  test_agreement.cpp
   test_camera.cpp
   test_cli.cpp
   test_image.cpp
@@ -8,6 +9,7 @@ add_executable(shadelab_tests
   test_modes.cpp
   test_normals.cpp
   test_raycast.cpp
+  test_scanline.cpp
   test_scene.cpp
   test_shading.cpp
   test_shapes.cpp

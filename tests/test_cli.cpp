@@ -149,3 +149,66 @@ TEST(Cli, InfoReportsDegenerateFaces) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+TEST(CliCompare, PassingReportWithTimesJsonAndHeatMap) {
+  test::TempDir dir;
+  const auto diff = dir / "diff.png", stats = dir / "c.json";
+  const test::CliResult r = test::run_cli(fmt::format("compare {} --shading phong --width 320 --height 180 -o {} --stats {}",
+                                                      (test::source_dir() / "scenes/teapot.toml").string(),
+                                                      diff.string(), stats.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* part : {"raycast", "scanline", "RMSE", "PSNR", "max", "agree", "PASS", "scanline/raycast = "})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
+  EXPECT_EQ(read_image(diff.string()).width, 320);
+  const std::string json = test::read_bytes(stats);
+  for (const char* key : {"\"rmse\"", "\"psnr\"", "\"max_error\"", "\"max_at\"", "\"over_threshold\"",
+                          "\"over_fraction\"", "\"visibility_agreement\"", "\"a\": {", "\"b\": {",
+                          "\"core\": \"raycast\"", "\"core\": \"scanline\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+}
+
+TEST(CliCompare, ExitsOneWhenTooManyPixelsDiffer) {
+  // Perspective-correct against screen-space interpolation on a plane seen at a grazing angle.
+  test::TempDir dir;
+  const auto scene = dir.write("graze.toml", R"(
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+[image]
+width = 200
+height = 150
+[render]
+shading = "gouraud"
+[[lights]]
+position = [-3.5, 0.6, 3.5]
+attenuation = [0.2, 0, 0.5]
+[[objects]]
+shape = "plane"
+size = 8
+rotate = [15, 0, 0]
+)");
+  const test::CliResult same = test::run_cli(fmt::format("compare {} -q", scene.string()));
+  EXPECT_EQ(same.exit_code, 0) << same.err;
+  const test::CliResult off = test::run_cli(fmt::format("compare {} --interp screen", scene.string()));
+  EXPECT_EQ(off.exit_code, 1) << off.out << off.err;
+  EXPECT_NE(off.out.find("FAIL"), std::string::npos);
+  // Everything allowed: passes again.
+  EXPECT_EQ(test::run_cli(fmt::format("compare {} --interp screen -q --failpercent 100", scene.string())).exit_code, 0);
+  // Bad input is still 2.
+  EXPECT_EQ(test::run_cli(fmt::format("compare {} --b gpu", scene.string())).exit_code, 2);
+  EXPECT_EQ(test::run_cli(fmt::format("compare {} --fail -1", scene.string())).exit_code, 2);
+}
+
+TEST(CliRender, ScanlineCoreRenders) {
+  test::TempDir dir;
+  const auto out = dir / "s.exr";
+  const test::CliResult r = test::run_cli(fmt::format("render --core scanline --width 64 --height 36 -q -o {}", out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_image(out.string()).height, 36);
+}
+
+}  // namespace
+}  // namespace shadelab

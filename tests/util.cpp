@@ -46,6 +46,26 @@ Image render_raycast(const Scene& scene, int threads) {
   return core.render(threads, quiet);
 }
 
+CoreComparison compare_cores(const Scene& scene, Interp interp) {
+  const PreparedScene ps = prepare(scene);
+  CoreComparison c;
+  c.raycast = render_frame(ps, FrameOptions{Core::Raycast, interp, 0, false, true});
+  c.scanline = render_frame(ps, FrameOptions{Core::Scanline, interp, 0, false, true});
+  c.metrics = compare_images(c.raycast.image, c.scanline.image, 1.0 / 255.0, c.raycast.prims, c.scanline.prims);
+  return c;
+}
+
+Object object_from(Mesh mesh, NormalSource normals, int material) {
+  Object o;
+  o.label = "test mesh";
+  if (mesh.polygons.empty())
+    for (std::uint32_t i = 0; i < mesh.triangles.size(); ++i) mesh.polygons.push_back(i);
+  o.mesh = std::move(mesh);
+  o.normals = normals;
+  o.material = material;
+  return o;
+}
+
 std::string read_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;

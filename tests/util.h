@@ -8,7 +8,9 @@
 
 #include <glm/glm.hpp>
 
+#include "shadelab/compare.h"
 #include "shadelab/image.h"
+#include "shadelab/render.h"
 #include "shadelab/prepare.h"
 #include "shadelab/scene.h"
 
@@ -35,6 +37,18 @@ Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base
 
 // The ray-cast core's frame of `scene`, with `threads` threads.
 Image render_raycast(const Scene& scene, int threads = 0);
+
+// Both cores on one prepared scene, compared as `shadelab compare` compares them.
+struct CoreComparison {
+  Frame raycast, scanline;
+  Comparison metrics;
+  // compare's default verdict: at most 0.01 % of pixels off by more than 1/255
+  bool passes() const { return metrics.over_fraction * 100.0 <= 0.01; }
+};
+CoreComparison compare_cores(const Scene& scene, Interp interp = Interp::Perspective);
+
+// An object from a mesh built in the test.
+Object object_from(Mesh mesh, NormalSource normals = NormalSource::Average, int material = -1);
 
 struct CliResult {
   int exit_code;
