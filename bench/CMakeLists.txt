@@ -1,1 +1,11 @@
-# bench
+set(BENCH_SOURCES bench_main.cpp)
+if(OSMESA_FOUND)
+  list(APPEND BENCH_SOURCES llvmpipe.cpp)
+endif()
+add_executable(shadelab_bench ${BENCH_SOURCES})
+target_link_libraries(shadelab_bench PRIVATE shadelab_lib benchmark::benchmark)
+target_compile_definitions(shadelab_bench PRIVATE SHADELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(OSMESA_FOUND)
+  target_link_libraries(shadelab_bench PRIVATE PkgConfig::OSMESA)
+  target_compile_definitions(shadelab_bench PRIVATE SHADELAB_HAVE_OSMESA)
+endif()

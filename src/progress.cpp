@@ -20,8 +20,10 @@ Progress::~Progress() {
 }
 
 void Progress::tick(std::size_t n) {
-  const std::size_t now_done = count_.fetch_add(n, std::memory_order_relaxed) + n;
+  // Disabled, a tick touches nothing shared: an atomic add per 8×8 tile, bounced between cores,
+  // cost 19 % of a 1080p flat frame (perf).
   if (!enabled_) return;
+  const std::size_t now_done = count_.fetch_add(n, std::memory_order_relaxed) + n;
   std::unique_lock<std::mutex> lock(draw_mutex_, std::try_to_lock);
   if (!lock.owns_lock()) return;  // another thread is drawing; this tick shows next time
   const auto now = std::chrono::steady_clock::now();

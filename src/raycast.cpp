@@ -2,6 +2,9 @@
 
 #include <embree3/rtcore.h>
 
+#include <omp.h>
+
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -44,6 +47,7 @@ struct RaycastCore::Impl {
   int width = 8;
   std::mutex error_mutex;
   std::string error;  // the first device error, if any
+  std::atomic<std::ptrdiff_t> bytes{0}, peak_bytes{0};
 
   explicit Impl(const PreparedScene& p) : ps(p) {}
 
@@ -51,6 +55,14 @@ struct RaycastCore::Impl {
     auto* self = static_cast<Impl*>(user);
     std::lock_guard<std::mutex> lock(self->error_mutex);
     if (self->error.empty()) self->error = fmt::format("Embree error {}: {}", int(code), what ? what : "");
+  }
+  static bool on_memory(void* user, std::ptrdiff_t delta, bool) {
+    auto* self = static_cast<Impl*>(user);
+    const std::ptrdiff_t now = self->bytes.fetch_add(delta) + delta;
+    std::ptrdiff_t peak = self->peak_bytes.load();
+    while (now > peak && !self->peak_bytes.compare_exchange_weak(peak, now)) {
+    }
+    return true;  // never refuse: running out of memory shows as std::bad_alloc, exit 3
   }
   void throw_if_error() {
     std::lock_guard<std::mutex> lock(error_mutex);
@@ -109,6 +121,7 @@ RaycastCore::RaycastCore(const PreparedScene& ps) : impl_(std::make_unique<Impl>
   m.device = rtcNewDevice(nullptr);
   if (!m.device) throw RunError(fmt::format("Embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(m.device, &Impl::on_error, &m);
+  rtcSetDeviceMemoryMonitorFunction(m.device, &Impl::on_memory, &m);
   m.width = rtcGetDeviceProperty(m.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) ? 16 : 8;
 
   m.scene = rtcNewScene(m.device);
@@ -146,12 +159,32 @@ void RaycastCore::trace_tile(const Tile& tile, Hit* hits) const {
   else impl_->trace<8>(tile, hits);
 }
 
-Image RaycastCore::render(int threads, Progress& progress, std::uint32_t* prims) const {
-  Image image = render_tiles(
-      impl_->ps, kTileSize, threads, progress, [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); },
+std::size_t RaycastCore::trace_frame(int threads) const {
+  const PreparedScene& ps = impl_->ps;
+  std::size_t hit_count = 0;
+  const int tile = kTileSize;
+  const int nthreads = resolve_threads(threads);
+  std::vector<std::size_t> per_thread(std::size_t(nthreads) * 8, 0);  // 64 bytes apart
+  for_each_tile(ps.camera.width, ps.camera.height, tile, nthreads, std::size_t(tile) * tile * ps.spp,
+                [&](const Tile& t, Hit* hits, glm::vec3*) {
+                  trace_tile(t, hits);
+                  const std::size_t n = std::size_t(t.width()) * t.height() * ps.spp;
+                  std::size_t hit = 0;
+                  for (std::size_t i = 0; i < n; ++i) hit += hits[i].prim != Hit::kMiss;
+                  per_thread[std::size_t(omp_get_thread_num()) * 8] += hit;
+                });
+  for (std::size_t i = 0; i < per_thread.size(); i += 8) hit_count += per_thread[i];
+  return hit_count;
+}
+
+std::size_t RaycastCore::embree_bytes() const { return impl_->bytes.load(); }
+std::size_t RaycastCore::embree_peak_bytes() const { return impl_->peak_bytes.load(); }
+
+void RaycastCore::render(int threads, Progress& progress, Image& image, std::uint32_t* prims) const {
+  render_tiles(
+      impl_->ps, kTileSize, threads, progress, image, [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); },
       prims);
   impl_->throw_if_error();
-  return image;
 }
 
 }  // namespace shadelab

@@ -19,13 +19,13 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
     f.build_seconds = build.seconds();
     Progress progress("raycast", tile_count(w, h, RaycastCore::kTileSize), options.progress);
     Stopwatch frame;
-    f.image = core.render(f.threads, progress, prims);
+    core.render(f.threads, progress, f.image, prims);
     f.render_seconds = frame.seconds();
   } else {
     ScanlineCore core(ps, ScanlineOptions{options.interp == Interp::Screen});
     Progress progress("scanline", tile_count(w, h, ScanlineCore::kTileSize), options.progress);
     Stopwatch frame;
-    f.image = core.render(f.threads, progress, prims);
+    core.render(f.threads, progress, f.image, prims);
     f.render_seconds = frame.seconds();
   }
   return f;

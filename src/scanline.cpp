@@ -312,9 +312,10 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
 ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options) : ps_(ps), options_(options) {}
 ScanlineCore::~ScanlineCore() = default;
 
-Image ScanlineCore::render(int threads_requested, Progress& progress, std::uint32_t* prims) {
+void ScanlineCore::render(int threads_requested, Progress& progress, Image& image, std::uint32_t* prims) {
   const int threads = resolve_threads(threads_requested);
-  Frame frame(ps_);
+  if (!frame_) frame_ = std::make_unique<Frame>(ps_);
+  Frame& frame = *frame_;
   frame.width = ps_.camera.width;
   frame.height = ps_.camera.height;
   frame.k = samples_per_side(ps_.spp);
@@ -365,7 +366,7 @@ Image ScanlineCore::render(int threads_requested, Progress& progress, std::uint3
       h.depth = w;
     }
   };
-  return render_tiles(ps_, kTileSize, threads, progress, trace, prims);
+  render_tiles(ps_, kTileSize, threads, progress, image, trace, prims);
 }
 
 }  // namespace shadelab

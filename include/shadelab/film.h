@@ -46,37 +46,49 @@ inline std::size_t image_sample_index(int width, int spp, int x, int y, int s) {
 // Copies each sample's triangle (Hit::kMiss for none) into prims[image_sample_index(…)].
 void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::uint32_t* prims);
 
-// Runs trace(tile, hits) for every tile_size² tile of the image and everything after it.
-// `trace` must fill hits[0 … tile pixels · spp) in the layout above. With `prims`, also records
-// which triangle every sample saw (W·H·spp entries), for comparing the cores' visibility.
-template <class TraceTile>
-Image render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress,
-                   TraceTile&& trace, std::uint32_t* prims = nullptr) {
-  const int w = ps.camera.width, h = ps.camera.height;
-  const int tiles_x = (w + tile_size - 1) / tile_size, tiles_y = (h + tile_size - 1) / tile_size;
+// The tile schedule every frame uses: tiles of tile_size² pixels, handed out dynamically to
+// `threads` threads (FTZ/DAZ on), each with its own scratch of `capacity` hits and colours
+// allocated once. Calls body(tile, hits, colours) for every tile.
+template <class Body>
+void for_each_tile(int width, int height, int tile_size, int threads, std::size_t capacity, Body&& body) {
+  const int tiles_x = (width + tile_size - 1) / tile_size, tiles_y = (height + tile_size - 1) / tile_size;
   const int tiles = tiles_x * tiles_y;
-  Image image(w, h);
-  const std::size_t capacity = std::size_t(tile_size) * tile_size * ps.spp;
 #pragma omp parallel num_threads(resolve_threads(threads))
   {
     enable_flush_to_zero();
-    std::vector<Hit> hits(capacity);          // per-thread scratch, allocated once
+    std::vector<Hit> hits(capacity);
     std::vector<glm::vec3> colours(capacity);
 #pragma omp for schedule(dynamic, 1)
     for (int t = 0; t < tiles; ++t) {
       const int tx = t % tiles_x, ty = t / tiles_x;
-      const Tile tile{tx * tile_size, ty * tile_size, std::min(w, (tx + 1) * tile_size),
-                      std::min(h, (ty + 1) * tile_size)};
-      const std::size_t n = std::size_t(tile.width()) * tile.height() * ps.spp;
-      trace(tile, hits.data());
-      if (prims) record_prims(tile, w, ps.spp, hits.data(), prims);
-      shade_samples(ps, hits.data(), n, colours.data());
-      resolve_tile(tile, ps.spp, colours.data(), image);
-      progress.tick();
+      const Tile tile{tx * tile_size, ty * tile_size, std::min(width, (tx + 1) * tile_size),
+                      std::min(height, (ty + 1) * tile_size)};
+      body(tile, hits.data(), colours.data());
     }
   }
+}
+
+// Runs trace(tile, hits) for every tile of the image and everything after it: the shading
+// core, the box filter. `trace` must fill hits[0 … tile pixels · spp) in the layout above.
+// With `prims`, also records which triangle every sample saw (W·H·spp entries), for comparing
+// the cores' visibility.
+// Renders into `image`, whose storage is reused when it already has the frame's size (a
+// benchmark's steady state, like a GL framebuffer; a fresh 4K image costs ~25k page faults).
+template <class TraceTile>
+void render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress, Image& image,
+                  TraceTile&& trace, std::uint32_t* prims = nullptr) {
+  const int w = ps.camera.width, h = ps.camera.height;
+  if (image.width != w || image.height != h) image = Image(w, h);
+  for_each_tile(w, h, tile_size, threads, std::size_t(tile_size) * tile_size * ps.spp,
+                [&](const Tile& tile, Hit* hits, glm::vec3* colours) {
+                  const std::size_t n = std::size_t(tile.width()) * tile.height() * ps.spp;
+                  trace(tile, hits);
+                  if (prims) record_prims(tile, w, ps.spp, hits, prims);
+                  shade_samples(ps, hits, n, colours);
+                  resolve_tile(tile, ps.spp, colours, image);
+                  progress.tick();
+                });
   progress.done();
-  return image;
 }
 
 }  // namespace shadelab

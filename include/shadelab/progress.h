@@ -1,6 +1,6 @@
 // A progress bar on stderr, ticked once per tile from any thread (after pbrt's
 // ProgressReporter): redrawn at most kRedrawsPerSecond times, with elapsed and remaining time.
-// Disabled, it costs one relaxed atomic add per tick.
+// Disabled, a tick costs one predictable branch.
 #pragma once
 
 #include <atomic>

@@ -23,10 +23,23 @@ class RaycastCore {
 
   // Fills hits for one tile of at most kTileSize² pixels (film.h layout). Thread-safe.
   void trace_tile(const Tile& tile, Hit* hits) const;
-  // The frame: trace, shade and resolve every tile; `prims` as render_tiles() takes it.
-  Image render(int threads, Progress& progress, std::uint32_t* prims = nullptr) const;
+  // The frame: trace, shade and resolve every tile into `image` (storage reused when the size
+  // matches); `prims` as render_tiles() takes it.
+  void render(int threads, Progress& progress, Image& image, std::uint32_t* prims = nullptr) const;
+  Image render(int threads, Progress& progress) const {
+    Image image;
+    render(threads, progress, image);
+    return image;
+  }
+
+  // The ray-cast core's floor: the same packets over the same tiles, hits written, no shading.
+  // Returns the number of samples that hit something (so the work cannot be optimised away).
+  std::size_t trace_frame(int threads) const;
 
   int packet_width() const;
+  // Bytes Embree holds for the scene (its memory monitor), and the most it held.
+  std::size_t embree_bytes() const;
+  std::size_t embree_peak_bytes() const;
 
  private:
   struct Impl;

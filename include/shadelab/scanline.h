@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "shadelab/film.h"
@@ -35,9 +36,15 @@ class ScanlineCore {
   ScanlineCore(const ScanlineCore&) = delete;
   ScanlineCore& operator=(const ScanlineCore&) = delete;
 
-  // The frame: project, clip, bin, then scan-convert, shade and resolve every tile.
+  // The frame: project, clip, bin, then scan-convert, shade and resolve every tile into
+  // `image` (storage reused when the size matches, as are the core's per-frame buffers).
   // `prims` as render_tiles() takes it.
-  Image render(int threads, Progress& progress, std::uint32_t* prims = nullptr);
+  void render(int threads, Progress& progress, Image& image, std::uint32_t* prims = nullptr);
+  Image render(int threads, Progress& progress) {
+    Image image;
+    render(threads, progress, image);
+    return image;
+  }
 
   // For tests: count, per image sample, how many times a triangle's span covered it (before the
   // depth test). `counts` must hold W·H·spp zeros; nullptr stops counting.
@@ -46,6 +53,7 @@ class ScanlineCore {
  private:
   struct Frame;
   const PreparedScene& ps_;
+  std::unique_ptr<Frame> frame_;  // per-frame buffers, kept so the next frame reuses them
   ScanlineOptions options_;
   std::uint32_t* coverage_ = nullptr;
 };

@@ -1,0 +1,264 @@
+// shadelab_bench: both cores side by side over scenes × shading × resolution, against the
+// ray-cast core's floor (Embree visibility alone) and against llvmpipe, in one run.
+//
+//   shadelab_bench [--full] [Google Benchmark flags…]
+//
+// Names: render/<scene>/<mode>/<W>x<H>/<core>/threads:<n>, floor/<scene>/<W>x<H>/threads:<n>,
+// llvmpipe/<scene>/<mode>/<W>x<H>, build/<scene>, prepare/<scene>/<mode>. Without --full the
+// quick set: every target of the README's table at 1920×1080, and the sphere sweep for the
+// crossover at each resolution (Gouraud). bench/summarize.py turns the JSON into the tables.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "shadelab/film.h"
+#include "shadelab/prepare.h"
+#include "shadelab/raycast.h"
+#include "shadelab/scanline.h"
+#include "shadelab/scene.h"
+#include "shadelab/stats.h"
+#ifdef SHADELAB_HAVE_OSMESA
+#include "llvmpipe.h"
+#endif
+
+namespace shadelab::bench {
+namespace {
+
+struct Resolution {
+  int width, height;
+};
+constexpr Resolution kResolutions[] = {{640, 360}, {1920, 1080}, {3840, 2160}};
+
+// Sphere tessellations t (stacks t, slices 2t: 4t(t − 1) triangles): 80 … 4·10⁶, and 16k.
+constexpr int kSphereStacks[] = {5, 16, 64, 160, 400, 1000};
+
+std::string sphere_name(int stacks) { return fmt::format("sphere{}", 4 * stacks * (stacks - 1)); }
+
+Scene make_scene(const std::string& name) {
+  if (name == "teapot" || name == "bunny") return load_scene(std::string(SHADELAB_SOURCE_DIR) + "/scenes/" + name + ".toml");
+  const int stacks = std::stoi(name.substr(name.find(':') + 1));
+  return parse_scene(fmt::format(R"(
+ambient = [0.1, 0.1, 0.1]
+[camera]
+eye = [0, 0.6, 3.2]
+look_at = [0, 0, 0]
+fov_y = 40
+[materials.plastic]
+ka = [0.7, 0.2, 0.2]
+kd = [0.7, 0.2, 0.2]
+ks = [0.5, 0.5, 0.5]
+ns = 40
+[[lights]]
+position = [-3, 4, 5]
+[[lights]]
+type = "directional"
+direction = [1, -0.5, -1]
+intensity = [0.3, 0.3, 0.3]
+[[objects]]
+shape = "sphere"
+stacks = {}
+slices = {}
+material = "plastic"
+)",
+                                 stacks, 2 * stacks),
+                     name, ".");
+}
+
+// One scene prepared for one mode, with its BVH, kept while benchmarks of that scene run.
+struct Prepared {
+  Scene scene;
+  PreparedScene ps;
+  std::unique_ptr<RaycastCore> raycast;
+  double prepare_seconds = 0, build_seconds = 0;
+};
+
+class Cache {
+ public:
+  // `key` is "teapot", "bunny" or "sphere:<stacks>".
+  Prepared& get(const std::string& key, ShadingMode mode) {
+    if (key != current_) items_.clear(), current_ = key;  // one scene's worth of memory at a time
+    auto& slot = items_[int(mode)];
+    if (!slot) {
+      slot = std::make_unique<Prepared>();
+      slot->scene = make_scene(key);
+      slot->scene.render.shading = mode;
+      const Stopwatch p;
+      slot->ps = prepare(slot->scene);
+      slot->prepare_seconds = p.seconds();
+      const Stopwatch b;
+      slot->raycast = std::make_unique<RaycastCore>(slot->ps);
+      slot->build_seconds = b.seconds();
+    }
+    return *slot;
+  }
+  // Points the prepared camera at W×H (prepare depends on the image size only through it).
+  static void set_resolution(Prepared& p, int width, int height) {
+    p.ps.camera = make_camera_frame(p.scene.camera, width, height, p.ps.camera.near);
+  }
+
+ private:
+  std::string current_;
+  std::map<int, std::unique_ptr<Prepared>> items_;
+};
+
+Cache& cache() {
+  static Cache c;
+  return c;
+}
+
+void set_rates(benchmark::State& state, const Prepared& p, int width, int height) {
+  const double pixels = double(width) * height;
+  state.counters["Mpixels/s"] = benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["Msamples/s"] =
+      benchmark::Counter(pixels * p.ps.spp * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["triangles"] = double(p.ps.triangle_count());
+}
+
+const char* mode_name(ShadingMode m) { return to_string(m); }
+
+void register_render(const std::string& key, const std::string& label, ShadingMode mode, Resolution r, Core core,
+                     int threads) {
+  const std::string name = fmt::format("render/{}/{}/{}x{}/{}/threads:{}", label, mode_name(mode), r.width, r.height,
+                                       to_string(core), threads);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, mode);
+    Cache::set_resolution(p, r.width, r.height);
+    Progress quiet("", 1, false);
+    Image image;  // the framebuffer, reused from frame to frame as llvmpipe's is
+    if (core == Core::Raycast) {
+      for (auto _ : state) p.raycast->render(threads, quiet, image);
+    } else {
+      ScanlineCore scanline(p.ps);
+      for (auto _ : state) scanline.render(threads, quiet, image);
+    }
+    benchmark::DoNotOptimize(image.pixels.data());
+    set_rates(state, p, r.width, r.height);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
+void register_floor(const std::string& key, const std::string& label, Resolution r, int threads) {
+  const std::string name = fmt::format("floor/{}/{}x{}/threads:{}", label, r.width, r.height, threads);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, ShadingMode::Flat);
+    Cache::set_resolution(p, r.width, r.height);
+    for (auto _ : state) benchmark::DoNotOptimize(p.raycast->trace_frame(threads));
+    set_rates(state, p, r.width, r.height);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
+void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode, Resolution r) {
+#ifdef SHADELAB_HAVE_OSMESA
+  const std::string name = fmt::format("llvmpipe/{}/{}/{}x{}", label, mode_name(mode), r.width, r.height);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, ShadingMode::Phong);  // GL needs the vertex normals
+    Cache::set_resolution(p, r.width, r.height);
+    Llvmpipe gl(p.ps, mode, r.width, r.height);
+    for (auto _ : state) gl.draw();
+    set_rates(state, p, r.width, r.height);
+    state.counters["first_frame_ms"] = 1e3 * gl.first_frame_seconds();
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+#else
+  (void)key, (void)label, (void)mode, (void)r;
+#endif
+}
+
+// BVH build and prepare, timed once each (they are not per-frame work), with memory.
+void register_setup(const std::string& key, const std::string& label) {
+  benchmark::RegisterBenchmark(fmt::format("build/{}", label).c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, ShadingMode::Flat);
+    for (auto _ : state) {
+      const Stopwatch b;
+      const RaycastCore core(p.ps);
+      state.SetIterationTime(b.seconds());
+      state.counters["embree_peak_MB"] = double(core.embree_peak_bytes()) / (1 << 20);
+    }
+    const double mtri = double(p.ps.triangle_count()) * 1e-6;
+    state.counters["triangles"] = double(p.ps.triangle_count());
+    state.counters["Mtriangles/s"] = benchmark::Counter(mtri, benchmark::Counter::kIsIterationInvariantRate);
+  })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+  for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
+    benchmark::RegisterBenchmark(fmt::format("prepare/{}/{}", label, mode_name(mode)).c_str(), [=](benchmark::State& state) {
+      Prepared& p = cache().get(key, mode);
+      std::size_t bytes = 0;
+      for (auto _ : state) {
+        const Stopwatch t;
+        const PreparedScene ps = prepare(p.scene);
+        state.SetIterationTime(t.seconds());
+        bytes = ps.positions.capacity() * sizeof(glm::vec3) + ps.triangles.capacity() * sizeof(glm::uvec3) +
+                ps.material_of.capacity() * 4 + ps.face_colour.capacity() * sizeof(glm::vec3) +
+                ps.shade_corners.capacity() * sizeof(glm::uvec3) + ps.vertex_normals.capacity() * sizeof(glm::vec3) +
+                ps.vertex_colour.capacity() * sizeof(glm::vec3) + ps.vertex_colour_back.capacity() * sizeof(glm::vec3) +
+                ps.back_facing.capacity();
+      }
+      state.counters["prepared_MB"] = double(bytes) / (1 << 20);
+      state.counters["triangles"] = double(p.ps.triangle_count());
+    })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+  }
+}
+
+void register_all(bool full) {
+  const Resolution hd{1920, 1080};
+  const ShadingMode modes[] = {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong};
+  // The targets: teapot, bunny and the 16k sphere at 1920×1080, 1 spp, 2 threads (and 1).
+  for (const std::string key : {"teapot", "bunny", "sphere:64"}) {
+    const std::string label = key == "sphere:64" ? sphere_name(64) : key;
+    register_setup(key, label);
+    for (int threads : {2, 1}) {
+      register_floor(key, label, hd, threads);
+      for (ShadingMode mode : modes)
+        for (Core core : {Core::Raycast, Core::Scanline})
+          if (threads == 2 || mode == ShadingMode::Gouraud) register_render(key, label, mode, hd, core, threads);
+    }
+    register_llvmpipe(key, label, ShadingMode::Gouraud, hd);
+    register_llvmpipe(key, label, ShadingMode::Phong, hd);
+  }
+  // The sweep: frame time against triangles at every resolution, for the crossover.
+  for (int stacks : kSphereStacks) {
+    const std::string key = fmt::format("sphere:{}", stacks), label = sphere_name(stacks);
+    if (stacks != 64) register_setup(key, label);
+    for (Resolution r : kResolutions) {
+      for (ShadingMode mode : modes) {
+        if (!full && mode != ShadingMode::Gouraud) continue;
+        if (stacks == 64 && r.width == hd.width) continue;  // registered above
+        for (Core core : {Core::Raycast, Core::Scanline}) register_render(key, label, mode, r, core, 2);
+        if (mode != ShadingMode::Flat) register_llvmpipe(key, label, mode, r);
+      }
+      if (!(stacks == 64 && r.width == hd.width)) register_floor(key, label, r, 2);
+    }
+  }
+  if (full)
+    for (const std::string key : {"teapot", "bunny"})
+      for (Resolution r : kResolutions)
+        if (r.width != hd.width)
+          for (ShadingMode mode : modes)
+            for (Core core : {Core::Raycast, Core::Scanline}) register_render(key, key, mode, r, core, 2);
+}
+
+}  // namespace
+}  // namespace shadelab::bench
+
+int main(int argc, char** argv) {
+  bool full = false;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--full") == 0) full = true;
+    else args.push_back(argv[i]);
+  }
+#ifdef SHADELAB_HAVE_OSMESA
+  shadelab::bench::Llvmpipe::set_threads(2);
+#endif
+  shadelab::enable_flush_to_zero();
+  shadelab::bench::register_all(full);
+  int n = int(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
