@@ -130,11 +130,15 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
     Prepared& p = cache().get(key, mode);
     Cache::set_resolution(p, r.width, r.height);
     Progress quiet("", 1, false);
-    Image image;  // the framebuffer, reused from frame to frame as llvmpipe's is
+    // The framebuffer is reused from frame to frame, as llvmpipe's is; a warm-up frame outside
+    // the timing first touches it (a fresh 4K float image is ~25k page faults, ~0.25 s here).
+    Image image;
     if (core == Core::Raycast) {
+      p.raycast->render(threads, quiet, image);
       for (auto _ : state) p.raycast->render(threads, quiet, image);
     } else {
       ScanlineCore scanline(p.ps);
+      scanline.render(threads, quiet, image);
       for (auto _ : state) scanline.render(threads, quiet, image);
     }
     benchmark::DoNotOptimize(image.pixels.data());
@@ -147,6 +151,7 @@ void register_floor(const std::string& key, const std::string& label, Resolution
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
     Prepared& p = cache().get(key, ShadingMode::Flat);
     Cache::set_resolution(p, r.width, r.height);
+    benchmark::DoNotOptimize(p.raycast->trace_frame(threads));  // warm-up, as for render
     for (auto _ : state) benchmark::DoNotOptimize(p.raycast->trace_frame(threads));
     set_rates(state, p, r.width, r.height);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
