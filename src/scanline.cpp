@@ -294,15 +294,20 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
     const Attr d{(i5.q - i4.q) * inv, (i5.a1 - i4.a1) * inv, (i5.a2 - i4.a2) * inv};
     const int py = r / k, j = r % k;
     Hit* row = target.hits + std::size_t(py - tile.y0) * tile_w * spp + j * k;
+    // Sample column col is sub-sample i of pixel px; both are stepped, not divided out.
+    int px = c0 / k, i = c0 % k;
+    const double step = 1.0 / k;
+    double dx = (c0 + 0.5) * step - x4;
+    Hit* h = row + std::size_t(px - tile.x0) * spp + i;
     for (int col = c0; col < c1; ++col) {
-      const double dx = (col + 0.5) / k - x4;
-      const int px = col / k, i = col % k;
       if constexpr (kCount)
         ++target.coverage[image_sample_index(target.image_width, spp, px, py, j * k + i)];
       const double q = i4.q + dx * d.q;
-      Hit& h = row[std::size_t(px - tile.x0) * spp + i];
-      if (!(q > double(h.depth))) continue;  // the nearer surface has the larger 1/w
-      h = Hit{prim, float(i4.a1 + dx * d.a1), float(i4.a2 + dx * d.a2), float(q)};
+      if (q > double(h->depth))  // the nearer surface has the larger 1/w
+        *h = Hit{prim, float(i4.a1 + dx * d.a1), float(i4.a2 + dx * d.a2), float(q)};
+      dx = (col + 1.5) * step - x4;  // from the column, not accumulated: no drift along a span
+      if (++i == k) i = 0, ++px, h += spp - k + 1;
+      else ++h;
     }
   }
 }
