@@ -4,6 +4,8 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <cstring>
+
 namespace shadelab {
 
 void enable_flush_to_zero() {
@@ -23,6 +25,12 @@ void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::ui
 }
 
 void resolve_tile(const Tile& tile, int spp, const glm::vec3* colours, Image& image) {
+  if (spp == 1) {  // one sample a pixel: the tile's rows as they are
+    const std::size_t row = std::size_t(tile.width());
+    for (int y = tile.y0; y < tile.y1; ++y, colours += row)
+      std::memcpy(&image.at(tile.x0, y), colours, row * sizeof(glm::vec3));
+    return;
+  }
   const float inv = 1.f / float(spp);
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x) {

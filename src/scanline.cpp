@@ -222,24 +222,30 @@ struct TileTarget {
   std::uint32_t* coverage;  // per image sample, or nullptr
 };
 
-// x where the edge from p0 (the upper end, p0.y < p1.y) to p1 crosses row y. The same two
-// endpoints always give the same bits, whichever triangle asks: that is what makes the fill
-// rule hold across shared edges.
-inline double edge_x(const ScreenVertex& p0, const ScreenVertex& p1, double y) {
-  return p0.x + (y - p0.y) * ((p1.x - p0.x) / (p1.y - p0.y));
-}
-
-// The attributes (q and the two interpolated barycentric terms) at row y of an edge: the notes'
-// I4 = ((y − y2)·I1 + (y1 − y)·I2)/(y1 − y2), written as a step from p0.
+// The attributes interpolated over a triangle: q = 1/w and the two barycentric terms (a/w in
+// the perspective-correct form, a itself in the screen-space form).
 struct Attr {
   double q, a1, a2;
+  Attr operator-(const Attr& o) const { return {q - o.q, a1 - o.a1, a2 - o.a2}; }
+  Attr operator*(double s) const { return {q * s, a1 * s, a2 * s}; }
+  Attr operator+(const Attr& o) const { return {q + o.q, a1 + o.a1, a2 + o.a2}; }
 };
 inline Attr attr_of(const ScreenVertex& v, bool screen_space) {
   return screen_space ? Attr{v.q, v.b1, v.b2} : Attr{v.q, v.b1 * v.q, v.b2 * v.q};
 }
-inline Attr edge_attr(const Attr& a0, const Attr& a1, double t) {
-  return {a0.q + t * (a1.q - a0.q), a0.a1 + t * (a1.a1 - a0.a1), a0.a2 + t * (a1.a2 - a0.a2)};
-}
+
+// An edge from p0 (the upper end, p0.y < p1.y) to p1: where it crosses row y, and the
+// attributes there (the notes' I4 = ((y − y2)·I1 + (y1 − y)·I2)/(y1 − y2), as a step from p0).
+// The same two endpoints always give the same intercept bits, whichever triangle asks: that is
+// what makes the fill rule hold across shared edges.
+struct Edge {
+  double x0, y0, slope;  // x(y) = x0 + (y − y0)·slope
+  Attr a0, da_dy;
+  Edge(const ScreenVertex& p0, const ScreenVertex& p1, const Attr& a_0, const Attr& a_1)
+      : x0(p0.x), y0(p0.y), slope((p1.x - p0.x) / (p1.y - p0.y)), a0(a_0), da_dy((a_1 - a_0) * (1.0 / (p1.y - p0.y))) {}
+  double x(double y) const { return x0 + (y - y0) * slope; }
+  Attr attr(double y) const { return a0 + da_dy * (y - y0); }
+};
 
 // The first sample index at or after coordinate v (in pixels) on an axis with k samples per
 // pixel: samples sit at (c + 0.5)/k. Clamped, so far-off vertices cannot overflow.
@@ -269,43 +275,47 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
   // the bottom one out (the top-left rule's "top"); mid.y splits the two short edges alike.
   const int r0 = std::max(first_sample_at_or_after(top.y, k), tile.y0 * k);
   const int r1 = std::min(first_sample_at_or_after(bot.y, k), tile.y1 * k);
+  if (r0 >= r1) return;
   const int rmid = first_sample_at_or_after(mid.y, k);
   const Attr at_top = attr_of(top, kScreenSpace), at_mid = attr_of(mid, kScreenSpace),
              at_bot = attr_of(bot, kScreenSpace);
+  const Edge long_edge(top, bot, at_top, at_bot);
+  // A short edge with no row of its own (mid.y == top.y or bot.y) is never asked for.
+  const Edge upper = mid.y > top.y ? Edge(top, mid, at_top, at_mid) : long_edge;
+  const Edge lower = bot.y > mid.y ? Edge(mid, bot, at_mid, at_bot) : long_edge;
+  // Across a span Ip = I4 + (x − x4)·(I5 − I4)/(x5 − x4): on a plane the last factor is the
+  // same on every row, so it is computed once, from the corners.
+  const double inv = -1.0 / cross;
+  const Attr e1 = at_mid - at_top, e2 = at_bot - at_top;
+  const double y1 = mid.y - top.y, y2 = bot.y - top.y;
+  const Attr d{(e1.q * y2 - e2.q * y1) * inv, (e1.a1 * y2 - e2.a1 * y1) * inv, (e1.a2 * y2 - e2.a2 * y1) * inv};
+
   const int tile_w = tile.width();
   const int spp = k * k;
+  const double step = 1.0 / k;
   for (int r = r0; r < r1; ++r) {
-    const double ys = (r + 0.5) / k;
-    const bool upper = r < rmid;
-    const ScreenVertex &s0 = upper ? top : mid, &s1 = upper ? mid : bot;
-    const double x_long = edge_x(top, bot, ys), x_short = edge_x(s0, s1, ys);
-    const Attr a_long = edge_attr(at_top, at_bot, (ys - top.y) / (bot.y - top.y));
-    const Attr a_short = upper ? edge_attr(at_top, at_mid, (ys - top.y) / (mid.y - top.y))
-                               : edge_attr(at_mid, at_bot, (ys - mid.y) / (bot.y - mid.y));
-    const double x4 = long_edge_left ? x_long : x_short, x5 = long_edge_left ? x_short : x_long;
-    const Attr& i4 = long_edge_left ? a_long : a_short;
-    const Attr& i5 = long_edge_left ? a_short : a_long;
+    const double ys = (r + 0.5) * step;
+    const Edge& short_edge = r < rmid ? upper : lower;
+    const Edge& left = long_edge_left ? long_edge : short_edge;
+    const Edge& right = long_edge_left ? short_edge : long_edge;
+    const double x4 = left.x(ys), x5 = right.x(ys);
     // Samples with x4 ≤ (c + ½)/k < x5: on a left edge in, on a right edge out.
     const int c0 = std::max(first_sample_at_or_after(x4, k), tile.x0 * k);
     const int c1 = std::min(first_sample_at_or_after(x5, k), tile.x1 * k);
     if (c0 >= c1) continue;
-    // Ip = I4 + (x − x4)·(I5 − I4)/(x5 − x4), stepped across the span.
-    const double inv = 1.0 / (x5 - x4);
-    const Attr d{(i5.q - i4.q) * inv, (i5.a1 - i4.a1) * inv, (i5.a2 - i4.a2) * inv};
+    const Attr i4 = left.attr(ys);
     const int py = r / k, j = r % k;
     Hit* row = target.hits + std::size_t(py - tile.y0) * tile_w * spp + j * k;
     // Sample column col is sub-sample i of pixel px; both are stepped, not divided out.
     int px = c0 / k, i = c0 % k;
-    const double step = 1.0 / k;
-    double dx = (c0 + 0.5) * step - x4;
     Hit* h = row + std::size_t(px - tile.x0) * spp + i;
     for (int col = c0; col < c1; ++col) {
       if constexpr (kCount)
         ++target.coverage[image_sample_index(target.image_width, spp, px, py, j * k + i)];
+      const double dx = (col + 0.5) * step - x4;  // from the column: no drift along a span
       const double q = i4.q + dx * d.q;
       if (q > double(h->depth))  // the nearer surface has the larger 1/w
         *h = Hit{prim, float(i4.a1 + dx * d.a1), float(i4.a2 + dx * d.a2), float(q)};
-      dx = (col + 1.5) * step - x4;  // from the column, not accumulated: no drift along a span
       if (++i == k) i = 0, ++px, h += spp - k + 1;
       else ++h;
     }
