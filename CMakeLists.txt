@@ -12,6 +12,9 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(SHADELAB_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+# valgrind 3.19 (callgrind, for repeatable instruction counts) cannot run AVX-512 code: a
+# profiling build sets SHADELAB_NATIVE=OFF and SHADELAB_MARCH=x86-64-v3 (AVX2).
+set(SHADELAB_MARCH "" CACHE STRING "-march= for a non-native build (e.g. x86-64-v3)")
 option(SHADELAB_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 find_package(embree 3 REQUIRED)
@@ -32,6 +35,8 @@ pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
 add_compile_options(-Wall -Wextra)
 if(SHADELAB_NATIVE)
   add_compile_options(-march=native)
+elseif(SHADELAB_MARCH)
+  add_compile_options(-march=${SHADELAB_MARCH})
 endif()
 if(SHADELAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -75,6 +80,9 @@ add_library(shadelab_lib
   src/teapot.cpp
   src/transform.cpp)
 add_dependencies(shadelab_lib shadelab_embedded)
+# The shading core's lane loops vectorise only if GCC may speculate floating-point operations
+# (no FP traps are used) and sqrt need not set errno: no other change to the arithmetic.
+set_source_files_properties(src/shading.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX

@@ -72,6 +72,7 @@ struct RaycastCore::Impl {
   template <int W>
   void trace(const Tile& tile, Hit* hits) const {
     using P = Packet<W>;
+    constexpr int BW = P::kBlockW, BH = P::kBlockH;
     const int spp = ps.spp, k = samples_per_side(spp);
     const CameraFrame& cam = ps.camera;
     RTCIntersectContext context;
@@ -79,37 +80,44 @@ struct RaycastCore::Impl {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) typename P::RayHit rh;
     alignas(64) int valid[W];
+    // What every ray of the tile shares is set once: the origin is the eye, the near plane is
+    // a view depth (dot(d, forward) = 1: t is view depth).
+    for (int lane = 0; lane < W; ++lane) {
+      rh.ray.org_x[lane] = rh.ray.org_y[lane] = rh.ray.org_z[lane] = 0.f;
+      rh.ray.tnear[lane] = cam.near;
+      rh.ray.time[lane] = 0.f;
+      rh.ray.mask[lane] = ~0u;
+      rh.ray.id[lane] = 0;
+      rh.ray.flags[lane] = 0;
+    }
+    // d = forward + right·(ndc_x·tan·aspect) + up·(ndc_y·tan), ndc as CameraFrame::ndc.
+    const float sx = 2.f * cam.tan_half_fov * cam.aspect / float(cam.width), sy = 2.f * cam.tan_half_fov / float(cam.height);
+    const float ax = cam.tan_half_fov * cam.aspect, ay = cam.tan_half_fov;
+    const std::size_t tile_w = std::size_t(tile.width());
     for (int s = 0; s < spp; ++s) {
       const float ox = sample_offset(s % k, k), oy = sample_offset(s / k, k);
-      for (int by = tile.y0; by < tile.y1; by += P::kBlockH)
-        for (int bx = tile.x0; bx < tile.x1; bx += P::kBlockW) {
+      for (int by = tile.y0; by < tile.y1; by += BH)
+        for (int bx = tile.x0; bx < tile.x1; bx += BW) {
+          // Branch-free lane loops, so that the compiler can vectorise them.
           for (int lane = 0; lane < W; ++lane) {
-            const int x = bx + lane % P::kBlockW, y = by + lane / P::kBlockW;
+            const int x = bx + lane % BW, y = by + lane / BW;
             valid[lane] = x < tile.x1 && y < tile.y1 ? -1 : 0;
-            const glm::vec3 d = cam.ray_direction(float(x) + ox, float(y) + oy);
-            rh.ray.org_x[lane] = rh.ray.org_y[lane] = rh.ray.org_z[lane] = 0.f;  // the eye
-            rh.ray.dir_x[lane] = d.x;
-            rh.ray.dir_y[lane] = d.y;
-            rh.ray.dir_z[lane] = d.z;
-            rh.ray.tnear[lane] = cam.near;  // dot(d, forward) = 1: t is view depth
+            const float u = (float(x) + ox) * sx - ax, v = ay - (float(y) + oy) * sy;
+            rh.ray.dir_x[lane] = cam.forward.x + cam.right.x * u + cam.up.x * v;
+            rh.ray.dir_y[lane] = cam.forward.y + cam.right.y * u + cam.up.y * v;
+            rh.ray.dir_z[lane] = cam.forward.z + cam.right.z * u + cam.up.z * v;
             rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
-            rh.ray.time[lane] = 0.f;
-            rh.ray.mask[lane] = ~0u;
-            rh.ray.id[lane] = 0;
-            rh.ray.flags[lane] = 0;
             rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
           }
           P::intersect(valid, scene, &context, &rh);
+          const bool whole = bx + BW <= tile.x1 && by + BH <= tile.y1;
           for (int lane = 0; lane < W; ++lane) {
-            if (!valid[lane]) continue;
-            const int x = bx + lane % P::kBlockW, y = by + lane / P::kBlockW;
-            Hit& h = hits[(std::size_t(y - tile.y0) * tile.width() + (x - tile.x0)) * spp + s];
-            if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
-              h = Hit{};
-            } else {
-              h = Hit{rh.hit.primID[lane], rh.hit.u[lane], rh.hit.v[lane], rh.ray.tfar[lane]};
-            }
+            if (!whole && !valid[lane]) continue;
+            const int x = bx + lane % BW, y = by + lane / BW;
+            const bool hit = rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
+            hits[(std::size_t(y - tile.y0) * tile_w + std::size_t(x - tile.x0)) * spp + s] =
+                Hit{hit ? rh.hit.primID[lane] : Hit::kMiss, rh.hit.u[lane], rh.hit.v[lane], rh.ray.tfar[lane]};
           }
         }
     }
