@@ -186,7 +186,7 @@ void register_setup(const std::string& key, const std::string& label) {
     const double mtri = double(p.ps.triangle_count()) * 1e-6;
     state.counters["triangles"] = double(p.ps.triangle_count());
     state.counters["Mtriangles/s"] = benchmark::Counter(mtri, benchmark::Counter::kIsIterationInvariantRate);
-  })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+  })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(1);  // not per frame
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
     benchmark::RegisterBenchmark(fmt::format("prepare/{}/{}", label, mode_name(mode)).c_str(), [=](benchmark::State& state) {
       Prepared& p = cache().get(key, mode);
@@ -203,7 +203,7 @@ void register_setup(const std::string& key, const std::string& label) {
       }
       state.counters["prepared_MB"] = double(bytes) / (1 << 20);
       state.counters["triangles"] = double(p.ps.triangle_count());
-    })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+    })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(1);
   }
 }
 

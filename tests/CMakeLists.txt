@@ -8,6 +8,7 @@ add_executable(shadelab_tests
   test_mesh.cpp
   test_modes.cpp
   test_normals.cpp
+  test_numerics.cpp
   test_raycast.cpp
   test_scanline.cpp
   test_scene.cpp
