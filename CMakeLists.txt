@@ -71,6 +71,7 @@ add_library(shadelab_lib
   src/prepare.cpp
   src/progress.cpp
   src/raycast.cpp
+  src/reference.cpp
   src/render.cpp
   src/scanline.cpp
   src/scene.cpp

@@ -8,7 +8,10 @@ namespace shadelab {
 
 namespace {
 
-Lighting make_lighting(const Scene& scene, const glm::dvec3& eye) {
+}  // namespace
+
+Lighting make_lighting(const Scene& scene) {
+  const glm::dvec3 eye = scene.camera.eye;
   Lighting l;
   l.ambient = scene.ambient;
   l.specular = scene.render.specular;
@@ -24,6 +27,8 @@ Lighting make_lighting(const Scene& scene, const glm::dvec3& eye) {
   }
   return l;
 }
+
+namespace {
 
 // Appends one object's triangles, camera-relative; returns its first triangle.
 struct Appended {
@@ -115,7 +120,7 @@ PreparedScene prepare(const Scene& scene) {
   ps.spp = rs.spp;
   ps.background = scene.image.background;
   const glm::dvec3 eye = scene.camera.eye;
-  ps.lighting = make_lighting(scene, eye);
+  ps.lighting = make_lighting(scene);
   ps.objects = scene.objects.size();
 
   ps.materials = scene.materials;

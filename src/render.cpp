@@ -1,7 +1,9 @@
 #include "shadelab/render.h"
 
+#include "shadelab/error.h"
 #include "shadelab/film.h"
 #include "shadelab/raycast.h"
+#include "shadelab/reference.h"
 #include "shadelab/scanline.h"
 #include "shadelab/stats.h"
 
@@ -21,6 +23,16 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
     Stopwatch frame;
     core.render(f.threads, progress, f.image, prims);
     f.render_seconds = frame.seconds();
+  } else if (options.core == Core::Reference) {
+    if (!options.scene) throw RunError("the reference core needs the scene");
+    Stopwatch build;
+    const ReferenceCore core(*options.scene, ps);
+    f.build_seconds = build.seconds();
+    Progress progress("reference", tile_count(w, h, 16), options.progress);
+    Stopwatch frame;
+    f.image = core.render(ps.spp, f.threads, progress);
+    f.render_seconds = frame.seconds();
+    if (options.record_prims) f.prims.clear();
   } else {
     ScanlineCore core(ps, ScanlineOptions{options.interp == Interp::Screen});
     Progress progress("scanline", tile_count(w, h, ScanlineCore::kTileSize), options.progress);

@@ -204,7 +204,7 @@ void read_image(TableReader& r, ImageSettings& im) {
 }
 
 void read_render(TableReader& r, RenderSettings& s) {
-  s.core = Core(r.choice("core", int(s.core), {"raycast", "scanline"}));
+  s.core = Core(r.choice("core", int(s.core), {"raycast", "scanline", "reference"}));
   s.shading = ShadingMode(r.choice("shading", int(s.shading), {"flat", "gouraud", "phong"}));
   s.specular = SpecularModel(r.choice("specular", int(s.specular), {"phong", "blinn"}));
   s.interp = Interp(r.choice("interp", int(s.interp), {"perspective", "screen"}));
@@ -244,8 +244,8 @@ LightDesc read_light(TableReader& r) {
   return l;
 }
 
-// Reads a shape's parameters and generates it.
-Mesh read_shape(TableReader& r, const std::string& shape) {
+// Reads a shape's parameters into `shape`.
+void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape) {
   const auto count = [&](std::string_view key, long long fallback, long long lo) {
     return int(r.integer(key, fallback, lo, 1 << 20));
   };
@@ -259,32 +259,35 @@ Mesh read_shape(TableReader& r, const std::string& shape) {
       r.fail_value(key, fmt::format("asks for {:.3g} triangles, more than the {:.3g} a shape may have",
                                     triangles, kMaxShapeTriangles));
   };
-  if (shape == "sphere") {
-    const double radius = length("radius", 1.0);
-    const int stacks = count("stacks", 32, 2), slices = count("slices", 64, 3);
-    budget(r.has("slices") ? "slices" : "stacks", 2.0 * slices * (stacks - 1));
-    return make_sphere(radius, stacks, slices);
+  using Kind = AnalyticShape::Kind;
+  if (name == "sphere") {
+    shape.kind = Kind::Sphere;
+    shape.radius = length("radius", 1.0);
+    shape.stacks = count("stacks", 32, 2), shape.slices = count("slices", 64, 3);
+    budget(r.has("slices") ? "slices" : "stacks", 2.0 * shape.slices * (shape.stacks - 1));
+  } else if (name == "torus") {
+    shape.kind = Kind::Torus;
+    shape.major = length("major", 1.0), shape.minor = length("minor", 0.25);
+    shape.segments = count("segments", 64, 3), shape.sides = count("sides", 32, 3);
+    budget(r.has("sides") ? "sides" : "segments", 2.0 * shape.segments * shape.sides);
+  } else if (name == "plane") {
+    shape.kind = Kind::Plane;
+    shape.size = length("size", 10.0);
+    shape.subdivisions = count("subdivisions", 1, 1);
+    budget("subdivisions", 2.0 * shape.subdivisions * shape.subdivisions);
+  } else if (name == "cube") {
+    shape.kind = Kind::Cube;
+    shape.size = length("size", 1.0);
+  } else if (name == "teapot") {
+    shape.kind = Kind::Teapot;
+    shape.tessellation = count("tessellation", 8, 1);
+    budget("tessellation", 2.0 * 32 * shape.tessellation * shape.tessellation);
   }
-  if (shape == "torus") {
-    const double major = length("major", 1.0), minor = length("minor", 0.25);
-    const int segments = count("segments", 64, 3), sides = count("sides", 32, 3);
-    budget(r.has("sides") ? "sides" : "segments", 2.0 * segments * sides);
-    return make_torus(major, minor, segments, sides);
-  }
-  if (shape == "plane") {
-    const double size = length("size", 10.0);
-    const int n = count("subdivisions", 1, 1);
-    budget("subdivisions", 2.0 * n * n);
-    return make_plane(size, n);
-  }
-  if (shape == "cube") return make_cube(length("size", 1.0));
-  if (shape == "teapot") {
-    const int n = count("tessellation", 8, 1);
-    budget("tessellation", 2.0 * 32 * n * n);
-    return make_teapot(n);
-  }
-  // terrain
-  const double size = length("size", 10.0);
+}
+
+Mesh read_terrain(TableReader& r) {
+  const double size = r.number("size", 10.0);
+  if (r.has("size") && !(size > 0.0)) r.fail_value("size", "must be > 0");
   const int levels = int(r.integer("levels", 6, 1, 12));
   const double roughness = r.number("roughness", 0.5, 0.0, 1.0, "in [0, 1]");
   const long long seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
@@ -312,7 +315,12 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
       throw InputError(fmt::format("{}: objects[{}] needs 'mesh' or 'shape'", scene.name, index));
     shape = shapes[r.choice("shape", 0, shapes)];
     o.label = fmt::format("objects[{}] ({})", index, shape);
-    o.mesh = read_shape(r, shape);
+    if (shape == "terrain") {
+      o.mesh = read_terrain(r);
+    } else {
+      read_shape(r, shape, o.shape);
+      o.mesh = tessellate(o.shape);
+    }
   }
 
   if (r.has("material")) {
@@ -351,6 +359,30 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
 }
 
 }  // namespace
+
+Mesh tessellate(const AnalyticShape& s) {
+  using Kind = AnalyticShape::Kind;
+  switch (s.kind) {
+    case Kind::Sphere: return make_sphere(s.radius, s.stacks, s.slices);
+    case Kind::Torus: return make_torus(s.major, s.minor, s.segments, s.sides);
+    case Kind::Plane: return make_plane(s.size, s.subdivisions);
+    case Kind::Cube: return make_cube(s.size);
+    case Kind::Teapot: return make_teapot(s.tessellation);
+    case Kind::None: break;
+  }
+  return {};
+}
+
+void retessellate(Object& o, int t) {
+  using Kind = AnalyticShape::Kind;
+  switch (o.shape.kind) {
+    case Kind::Sphere: o.shape.stacks = t, o.shape.slices = 2 * t; break;
+    case Kind::Torus: o.shape.sides = t, o.shape.segments = 2 * t; break;
+    case Kind::Teapot: o.shape.tessellation = t; break;
+    default: return;  // planes and cubes are exact at any tessellation; meshes are what they are
+  }
+  o.mesh = tessellate(o.shape);
+}
 
 const char* spp_problem(long long spp) {
   const long long k = std::llround(std::sqrt(double(spp)));
@@ -431,7 +463,9 @@ Scene load_scene(const std::filesystem::path& path) {
 
 Scene default_scene() { return parse_scene(kDefaultSceneToml, "<default scene>", "."); }
 
-const char* to_string(Core c) { return c == Core::Raycast ? "raycast" : "scanline"; }
+const char* to_string(Core c) {
+  return c == Core::Raycast ? "raycast" : c == Core::Scanline ? "scanline" : "reference";
+}
 const char* to_string(ShadingMode m) {
   return m == ShadingMode::Flat ? "flat" : m == ShadingMode::Gouraud ? "gouraud" : "phong";
 }

@@ -10,6 +10,7 @@ add_executable(shadelab_tests
   test_normals.cpp
   test_numerics.cpp
   test_raycast.cpp
+  test_reference.cpp
   test_scanline.cpp
   test_scene.cpp
   test_shading.cpp

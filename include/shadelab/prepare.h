@@ -16,4 +16,7 @@ constexpr double kNearFraction = 1e-5;
 // Uses scene.render (mode, specular, two-sidedness, spp) and scene.image (size, background).
 PreparedScene prepare(const Scene& scene);
 
+// The scene's lights relative to the eye, as the shading core takes them.
+Lighting make_lighting(const Scene& scene);
+
 }  // namespace shadelab

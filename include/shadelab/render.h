@@ -15,7 +15,8 @@ struct FrameOptions {
   Interp interp = Interp::Perspective;  // scanline only
   int threads = 0;                      // 0: all cores
   bool progress = false;                // a progress bar on stderr (if it is a terminal)
-  bool record_prims = false;            // keep the triangle each sample saw
+  bool record_prims = false;            // keep the triangle each sample saw (not the reference)
+  const Scene* scene = nullptr;         // the reference core needs the true surfaces
 };
 
 struct Frame {

@@ -17,7 +17,7 @@
 
 namespace shadelab {
 
-enum class Core { Raycast, Scanline };
+enum class Core { Raycast, Scanline, Reference };  // reference: the true surfaces (reference.h)
 enum class Interp { Perspective, Screen };  // scanline core: attribute interpolation
 
 struct RenderSettings {
@@ -43,8 +43,28 @@ struct LightDesc {
   glm::vec3 attenuation{1.f, 0.f, 0.f};
 };
 
+// The true surface behind a generated shape, for the reference core and for re-tessellating.
+struct AnalyticShape {
+  enum class Kind { None, Sphere, Torus, Plane, Cube, Teapot };  // None: a mesh file or terrain
+  Kind kind = Kind::None;
+  double radius = 1.0;               // sphere
+  double major = 1.0, minor = 0.25;  // torus
+  double size = 1.0;                 // plane, cube
+  int stacks = 32, slices = 64;      // sphere
+  int segments = 64, sides = 32;     // torus
+  int subdivisions = 1;              // plane
+  int tessellation = 8;              // teapot
+};
+
+// The shape's mesh for its current parameters.
+Mesh tessellate(const AnalyticShape& shape);
+// Sets the resolution of an analytic shape as `shadelab sweep --tessellation t` defines it
+// (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t) and regenerates its mesh.
+void retessellate(struct Object& object, int t);
+
 struct Object {
   std::string label;   // "objects[0] (models/bunny.off)", for messages and `info`
+  AnalyticShape shape;
   Mesh mesh;           // object space
   TransformDesc transform;
   int material = -1;   // into Scene::materials; -1: the mesh's own, else the default

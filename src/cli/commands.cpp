@@ -34,7 +34,7 @@ Scene load(const std::string& path) { return path.empty() ? default_scene() : lo
 
 void apply(const SceneOverrides& o, Scene& scene) {
   RenderSettings& r = scene.render;
-  if (o.core) r.core = pick<Core>(*o.core, {"raycast", "scanline"});
+  if (o.core) r.core = pick<Core>(*o.core, {"raycast", "scanline", "reference"});
   if (o.shading) r.shading = pick<ShadingMode>(*o.shading, {"flat", "gouraud", "phong"});
   if (o.specular) r.specular = pick<SpecularModel>(*o.specular, {"phong", "blinn"});
   if (o.interp) r.interp = pick<Interp>(*o.interp, {"perspective", "screen"});
@@ -72,7 +72,7 @@ RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, 
 }
 
 FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims) {
-  return FrameOptions{core, scene.render.interp, scene.render.threads, progress, record_prims};
+  return FrameOptions{core, scene.render.interp, scene.render.threads, progress, record_prims, &scene};
 }
 
 void print_timings(const RenderStats& st) {
@@ -120,8 +120,8 @@ int run_compare(const CompareArgs& args) {
   Stopwatch sw;
   Scene scene = load(args.scene);
   apply(args.overrides, scene);
-  const Core core_a = pick<Core>(args.a, {"raycast", "scanline"});
-  const Core core_b = pick<Core>(args.b, {"raycast", "scanline"});
+  const Core core_a = pick<Core>(args.a, {"raycast", "scanline", "reference"});
+  const Core core_b = pick<Core>(args.b, {"raycast", "scanline", "reference"});
   if (!args.output.empty()) check_output_path(args.output);
   check_stats_path(args.stats);
   const double load_seconds = sw.seconds();

@@ -25,10 +25,12 @@ const CLI::Validator kSquareSpp(
     },
     "SQUARE");
 
-const std::vector<std::string> kCores = {"raycast", "scanline"};
+const std::vector<std::string> kCores = {"raycast", "scanline", "reference"};
 
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
-  if (with_core) cmd->add_option("--core", o.core, "Core: raycast or scanline")->check(CLI::IsMember(kCores));
+  if (with_core)
+    cmd->add_option("--core", o.core, "Core: raycast, scanline, or reference (the true surfaces of analytic shapes)")
+        ->check(CLI::IsMember(kCores));
   cmd->add_option("--shading", o.shading, "Shading: flat, gouraud or phong")
       ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
   cmd->add_option("--specular", o.specular, "Specular term: phong or blinn")

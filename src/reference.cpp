@@ -1,0 +1,320 @@
+#include "shadelab/reference.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+#include "shadelab/film.h"
+#include "shadelab/shapes.h"
+#include "shadelab/transform.h"
+
+namespace shadelab {
+
+namespace {
+
+using Kind = AnalyticShape::Kind;
+
+// Newton stops when a step moves t (or u, v) by less than this, relative; it gives up after
+// kMaxNewton steps and keeps the tessellated hit (never seen on the test scenes).
+constexpr double kNewtonTolerance = 1e-13;
+constexpr int kMaxNewton = 20;
+
+struct RefObject {
+  AnalyticShape shape;
+  glm::dmat4 to_object;   // camera-relative → object space
+  glm::dmat3 normals;     // object-space normals → camera-relative
+  std::uint32_t material;
+  // Teapot: for each fine triangle, the (u, v) of its corners and its patch.
+  std::vector<glm::vec2> corner_uv;
+  std::vector<std::uint16_t> patch_of;
+};
+
+// Smallest root of a·t² + 2b·t + c = 0 above t_min, in the cancellation-free form.
+bool smallest_root(double a, double b, double c, double t_min, double& t) {
+  const double disc = b * b - a * c;
+  if (disc < 0 || a == 0) return false;
+  const double q = -(b + std::copysign(std::sqrt(disc), b));
+  double t0 = q / a, t1 = q != 0 ? c / q : t0;
+  if (t0 > t1) std::swap(t0, t1);
+  t = t0 >= t_min ? t0 : t1;
+  return t >= t_min;
+}
+
+}  // namespace
+
+struct ReferenceCore::Impl {
+  const PreparedScene& ps;
+  std::vector<RefObject> objects;
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<int> geom_object;  // Embree geometry → object
+
+  explicit Impl(const PreparedScene& p) : ps(p) {}
+
+  // Closed forms, in object space: t along o + t·d, and the object-space normal.
+  bool intersect_closed(const RefObject& ob, const glm::dvec3& o, const glm::dvec3& d, double t_min, double& t,
+                        glm::dvec3& n) const {
+    const AnalyticShape& s = ob.shape;
+    if (s.kind == Kind::Sphere) {
+      if (!smallest_root(glm::dot(d, d), glm::dot(o, d), glm::dot(o, o) - s.radius * s.radius, t_min, t)) return false;
+      n = (o + t * d) / s.radius;
+      return true;
+    }
+    if (s.kind == Kind::Plane) {
+      if (d.y == 0) return false;
+      t = -o.y / d.y;
+      const glm::dvec3 p = o + t * d;
+      if (!(t >= t_min) || std::abs(p.x) > 0.5 * s.size || std::abs(p.z) > 0.5 * s.size) return false;
+      n = {0, 1, 0};
+      return true;
+    }
+    // Cube: slabs
+    const double h = 0.5 * s.size;
+    double t_enter = -HUGE_VAL, t_exit = HUGE_VAL;
+    int axis_enter = 0, axis_exit = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] == 0) {
+        if (std::abs(o[a]) > h) return false;
+        continue;
+      }
+      double t0 = (-h - o[a]) / d[a], t1 = (h - o[a]) / d[a];
+      if (t0 > t1) std::swap(t0, t1);
+      if (t0 > t_enter) t_enter = t0, axis_enter = a;
+      if (t1 < t_exit) t_exit = t1, axis_exit = a;
+    }
+    if (t_enter > t_exit) return false;
+    const int axis = t_enter >= t_min ? axis_enter : axis_exit;
+    t = t_enter >= t_min ? t_enter : t_exit;
+    if (!(t >= t_min)) return false;
+    n = glm::dvec3(0.0);
+    n[axis] = (o + t * d)[axis] > 0 ? 1.0 : -1.0;
+    return true;
+  }
+
+  // The torus (y axis, major R, minor r): f(p) = (|p|² + R² − r²)² − 4R²(x² + z²) = 0,
+  // Newton along the ray from the tessellated hit.
+  int polish_torus(const AnalyticShape& s, const glm::dvec3& o, const glm::dvec3& d, double& t, glm::dvec3& n,
+                   double& residual) const {
+    const double R2 = s.major * s.major, k = R2 - s.minor * s.minor;
+    int it = 0;
+    const auto grad = [&](const glm::dvec3& p) {
+      const double q = glm::dot(p, p) + k;
+      return 4.0 * q * p - 8.0 * R2 * glm::dvec3(p.x, 0.0, p.z);
+    };
+    for (; it < kMaxNewton; ++it) {
+      const glm::dvec3 p = o + t * d;
+      const double q = glm::dot(p, p) + k;
+      const double f = q * q - 4.0 * R2 * (p.x * p.x + p.z * p.z);
+      const double df = glm::dot(grad(p), d);
+      if (df == 0) break;
+      const double step = f / df;
+      t -= step;
+      if (std::abs(step) <= kNewtonTolerance * std::abs(t)) break;
+    }
+    const glm::dvec3 p = o + t * d, g = grad(p);
+    const double q = glm::dot(p, p) + k;
+    residual = std::abs(q * q - 4.0 * R2 * (p.x * p.x + p.z * p.z)) / glm::length(g);
+    n = glm::normalize(g);
+    return it + 1;
+  }
+
+  // A patch: S(u, v) = o + t·d, Newton in (u, v, t) with the Jacobian [Su, Sv, −d].
+  int polish_patch(const BezierPatch& patch, const glm::dvec3& o, const glm::dvec3& d, double& u, double& v,
+                   double& t) const {
+    int it = 0;
+    for (; it < kMaxNewton; ++it) {
+      const double h = 1e-7;  // Su, Sv by central differences of the exact evaluation
+      const glm::dvec3 S = patch.eval(u, v);
+      const glm::dvec3 su = (patch.eval(std::min(1.0, u + h), v) - patch.eval(std::max(0.0, u - h), v)) /
+                            (std::min(1.0, u + h) - std::max(0.0, u - h));
+      const glm::dvec3 sv = (patch.eval(u, std::min(1.0, v + h)) - patch.eval(u, std::max(0.0, v - h))) /
+                            (std::min(1.0, v + h) - std::max(0.0, v - h));
+      const glm::dvec3 F = S - (o + t * d);
+      const glm::dmat3 J(su, sv, -d);
+      const double det = glm::determinant(J);
+      if (det == 0) break;
+      const glm::dvec3 step = glm::inverse(J) * F;
+      u = std::clamp(u - step.x, 0.0, 1.0);
+      v = std::clamp(v - step.y, 0.0, 1.0);
+      t -= step.z;
+      if (std::abs(step.z) <= kNewtonTolerance * std::abs(t) && std::abs(step.x) < 1e-12 && std::abs(step.y) < 1e-12)
+        break;
+    }
+    return it + 1;
+  }
+};
+
+ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps) : impl_(std::make_unique<Impl>(ps)) {
+  Impl& m = *impl_;
+  const std::uint32_t default_material = std::uint32_t(scene.materials.size());
+  for (const Object& o : scene.objects)
+    if (o.shape.kind == Kind::None)
+      throw InputError(fmt::format("{}: {}: the reference core renders only shapes with a true surface "
+                                   "(sphere, torus, plane, cube, teapot), not meshes or terrain",
+                                   scene.name, o.label));
+  m.device = rtcNewDevice(nullptr);
+  if (!m.device) throw RunError("Embree: cannot create a device");
+  m.scene = rtcNewScene(m.device);
+  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
+  const glm::dmat4 eye = translation(-scene.camera.eye);
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const Object& o = scene.objects[i];
+    RefObject ob;
+    ob.shape = o.shape;
+    const glm::dmat4 to_camera = eye * object_to_world(o.transform);
+    ob.to_object = glm::inverse(to_camera);
+    ob.normals = normal_matrix(to_camera);
+    ob.material = o.material >= 0 ? std::uint32_t(o.material) : default_material;
+    if (o.shape.kind == Kind::Torus || o.shape.kind == Kind::Teapot) {
+      // The fine tessellation the hit is first found on, camera-relative.
+      std::vector<glm::vec3> positions;
+      std::vector<glm::uvec3> triangles;
+      if (o.shape.kind == Kind::Torus) {
+        const Mesh fine = make_torus(o.shape.major, o.shape.minor, kTorusSegments, kTorusSides);
+        for (const glm::vec3& p : fine.positions) positions.emplace_back(to_camera * glm::dvec4(glm::dvec3(p), 1.0));
+        triangles = fine.triangles;
+      } else {
+        const int n = kTeapotTessellation;
+        const auto& patches = teapot_patches();
+        for (std::size_t pi = 0; pi < patches.size(); ++pi) {
+          const std::uint32_t base = std::uint32_t(positions.size());
+          for (int a = 0; a <= n; ++a)
+            for (int b = 0; b <= n; ++b)
+              positions.emplace_back(to_camera * glm::dvec4(patches[pi].eval(double(a) / n, double(b) / n), 1.0));
+          const auto at = [&](int a, int b) { return base + std::uint32_t(a * (n + 1) + b); };
+          const auto uv = [&](int a, int b) { return glm::vec2(float(a) / n, float(b) / n); };
+          for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b) {
+              triangles.push_back({at(a, b), at(a + 1, b), at(a + 1, b + 1)});
+              ob.corner_uv.insert(ob.corner_uv.end(), {uv(a, b), uv(a + 1, b), uv(a + 1, b + 1)});
+              triangles.push_back({at(a, b), at(a + 1, b + 1), at(a, b + 1)});
+              ob.corner_uv.insert(ob.corner_uv.end(), {uv(a, b), uv(a + 1, b + 1), uv(a, b + 1)});
+              ob.patch_of.insert(ob.patch_of.end(), {std::uint16_t(pi), std::uint16_t(pi)});
+            }
+        }
+      }
+      RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), positions.size()));
+      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                               3 * sizeof(unsigned), triangles.size()));
+      std::memcpy(v, positions.data(), positions.size() * sizeof(glm::vec3));
+      std::memcpy(t, triangles.data(), triangles.size() * sizeof(glm::uvec3));
+      rtcCommitGeometry(g);
+      const unsigned id = rtcAttachGeometry(m.scene, g);
+      rtcReleaseGeometry(g);
+      if (m.geom_object.size() <= id) m.geom_object.resize(id + 1, -1);
+      m.geom_object[id] = int(i);
+    }
+    m.objects.push_back(std::move(ob));
+  }
+  rtcCommitScene(m.scene);
+}
+
+ReferenceCore::~ReferenceCore() {
+  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
+  const Impl& m = *impl_;
+  const double near = m.ps.camera.near;
+  double best = HUGE_VAL;
+  glm::dvec3 best_n(0.0);
+  int best_object = -1, iterations = 0;
+  double best_residual = 0;
+  for (std::size_t i = 0; i < m.objects.size(); ++i) {
+    const RefObject& ob = m.objects[i];
+    if (ob.shape.kind == Kind::Torus || ob.shape.kind == Kind::Teapot) continue;
+    const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)), od = glm::dmat3(ob.to_object) * d;
+    double t;
+    glm::dvec3 n;
+    if (m.intersect_closed(ob, o, od, near, t, n) && t < best)
+      best = t, best_n = ob.normals * n, best_object = int(i), best_residual = 0;
+  }
+  if (!m.geom_object.empty()) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray.org_x = rh.ray.org_y = rh.ray.org_z = 0.f;
+    rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
+    rh.ray.tnear = float(near);
+    rh.ray.tfar = std::isfinite(best) ? float(best) : std::numeric_limits<float>::infinity();
+    rh.ray.mask = ~0u, rh.ray.flags = 0, rh.ray.time = 0, rh.ray.id = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m.scene, &context, &rh);
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+      const int i = m.geom_object[rh.hit.geomID];
+      const RefObject& ob = m.objects[i];
+      const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)), od = glm::dmat3(ob.to_object) * d;
+      double t = rh.ray.tfar, residual = 0;
+      glm::dvec3 n;
+      if (ob.shape.kind == Kind::Torus) {
+        iterations = m.polish_torus(ob.shape, o, od, t, n, residual);
+      } else {
+        const std::size_t p = rh.hit.primID;
+        const float b1 = rh.hit.u, b2 = rh.hit.v;
+        const glm::vec2 uv = (1.f - b1 - b2) * ob.corner_uv[3 * p] + b1 * ob.corner_uv[3 * p + 1] + b2 * ob.corner_uv[3 * p + 2];
+        double u = uv.x, v = uv.y;
+        const BezierPatch& patch = teapot_patches()[ob.patch_of[p]];
+        iterations = m.polish_patch(patch, o, od, u, v, t);
+        n = patch.normal(u, v);
+        residual = glm::length(patch.eval(u, v) - (o + t * od));
+      }
+      if (t >= near && t < best) best = t, best_n = ob.normals * n, best_object = i, best_residual = residual;
+    }
+  }
+  if (best_object < 0) return false;
+  hit.t = best;
+  hit.position = best * d;
+  hit.normal = glm::normalize(best_n);
+  if (m.ps.lighting.two_sided && glm::dot(hit.normal, d) > 0) hit.normal = -hit.normal;  // seen from behind
+  hit.object = best_object;
+  hit.newton_iterations = iterations;
+  hit.residual = best_residual;
+  return true;
+}
+
+Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vector<std::uint8_t>* covered) const {
+  const PreparedScene& ps = impl_->ps;
+  const CameraFrame& c = ps.camera;
+  Image image(c.width, c.height);
+  if (covered) covered->assign(std::size_t(c.width) * c.height, 0);
+  const int k = samples_per_side(spp);
+  const glm::dvec3 fwd(c.forward), right(c.right), up(c.up);
+  const double tx = double(c.tan_half_fov) * c.aspect, ty = c.tan_half_fov;
+  constexpr int kTile = 16;
+  for_each_tile(c.width, c.height, kTile, threads, 0, [&](const Tile& tile, Hit*, glm::vec3*) {
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) {
+        glm::dvec3 sum(0.0);
+        bool all = true;
+        for (int s = 0; s < spp; ++s) {
+          const double px = x + sample_offset(s % k, k), py = y + sample_offset(s / k, k);
+          const double nx = 2.0 * px / c.width - 1.0, ny = 1.0 - 2.0 * py / c.height;
+          const glm::dvec3 d = fwd + right * (nx * tx) + up * (ny * ty);
+          ReferenceHit h;
+          if (intersect(d, h)) {
+            sum += glm::dvec3(illuminate(ps.materials[impl_->objects[h.object].material], ps.lighting,
+                                         glm::vec3(h.position), glm::vec3(h.normal)));
+          } else {
+            sum += glm::dvec3(ps.background);
+            all = false;
+          }
+        }
+        image.at(x, y) = glm::vec3(sum / double(spp));
+        if (covered) (*covered)[std::size_t(y) * c.width + x] = all;
+      }
+    progress.tick();
+  });
+  progress.done();
+  return image;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,125 @@
+// The reference core's own accuracy: hits on the true surfaces, exact normals, convergence.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+#include "shadelab/reference.h"
+#include "shadelab/transform.h"
+#include "util.h"
+
+namespace shadelab {
+namespace {
+
+Scene analytic_scene(const std::string& objects) {
+  return test::scene_from_toml(R"(
+[camera]
+eye = [0.4, 1.6, 4.5]
+look_at = [0, 0.3, 0]
+[image]
+width = 96
+height = 64
+[[lights]]
+position = [2, 4, 3]
+)" + objects);
+}
+
+// Runs f(hit) for the hits of a grid of rays over the image.
+template <class F>
+int for_grid_hits(const ReferenceCore& rc, const PreparedScene& ps, F&& f) {
+  int n = 0;
+  for (int y = 0; y < ps.camera.height; y += 3)
+    for (int x = 0; x < ps.camera.width; x += 3) {
+      ReferenceHit h;
+      if (rc.intersect(glm::dvec3(ps.camera.ray_direction(x + 0.5f, y + 0.5f)), h)) f(h), ++n;
+    }
+  return n;
+}
+
+TEST(Reference, SphereHitsAreOnTheSphereWithRadialNormals) {
+  const Scene s = analytic_scene("[[objects]]\nshape = \"sphere\"\nradius = 1.3\ntranslate = [0.2, 0.3, -0.1]\n");
+  const PreparedScene ps = prepare(s);
+  const ReferenceCore rc(s, ps);
+  const glm::dvec3 centre = glm::dvec3(0.2, 0.3, -0.1) - s.camera.eye;
+  const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
+    EXPECT_NEAR(glm::length(h.position - centre), 1.3, 1e-12);
+    const glm::dvec3 radial = glm::normalize(h.position - centre);
+    EXPECT_NEAR(glm::dot(h.normal, radial), 1.0, 1e-12);
+  });
+  EXPECT_GT(n, 200);
+}
+
+TEST(Reference, TorusHitsArePolishedOntoTheQuartic) {
+  const Scene s = analytic_scene("[[objects]]\nshape = \"torus\"\nmajor = 1.2\nminor = 0.35\nrotate = [30, 0, 0]\n");
+  const PreparedScene ps = prepare(s);
+  const ReferenceCore rc(s, ps);
+  const glm::dmat4 to_object = glm::inverse(translation(-s.camera.eye) * object_to_world(s.objects[0].transform));
+  int polished = 0;
+  const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
+    EXPECT_LT(h.residual, 1e-12);
+    // In object space the point is `minor` from the ring of radius `major` about y, and the
+    // normal points from the ring to it.
+    const glm::dvec3 p(to_object * glm::dvec4(h.position, 1.0));
+    const glm::dvec3 ring = 1.2 * glm::normalize(glm::dvec3(p.x, 0, p.z));
+    EXPECT_NEAR(glm::length(p - ring), 0.35, 1e-11);
+    const glm::dvec3 want = glm::normalize(normal_matrix(glm::inverse(to_object)) * (p - ring));
+    EXPECT_NEAR(std::abs(glm::dot(h.normal, want)), 1.0, 1e-10);
+    polished += h.newton_iterations > 1;
+  });
+  EXPECT_GT(n, 150);
+  EXPECT_GT(polished, n / 2) << "the tessellated hits are moved onto the surface";
+}
+
+TEST(Reference, TeapotHitsLieOnThePatches) {
+  const Scene s = analytic_scene("[[objects]]\nshape = \"teapot\"\nscale = 0.5\n");
+  const PreparedScene ps = prepare(s);
+  const ReferenceCore rc(s, ps);
+  double worst = 0;
+  const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
+    worst = std::max(worst, h.residual);
+    EXPECT_NEAR(glm::length(h.normal), 1.0, 1e-12);
+  });
+  EXPECT_GT(n, 80);
+  // Object-space distance to the patch after Newton: far below a float's resolution at this size.
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
+  Scene s = load_scene(test::source_dir() / "scenes/teapot.toml");
+  s.image.width = 200;
+  s.image.height = 112;
+  const PreparedScene ps = prepare(s);
+  const ReferenceCore rc(s, ps);
+  Progress quiet("", 1, false);
+  const Image a = rc.render(16, 0, quiet), b = rc.render(64, 0, quiet);
+  const Comparison c = compare_images(a, b, 1.0 / 255.0);
+  std::printf("reference 16 → 64 spp: RMSE %.3g, max %.3g\n", c.rmse, c.max_error);
+  RecordProperty("rmse_16_64", std::to_string(c.rmse));
+  EXPECT_LT(c.rmse, 5e-3);
+  // …and the tessellated cores approach it: a fine teapot at 16 spp is closer than a coarse one.
+  const auto error_at = [&](int t) {
+    Scene fine = s;
+    retessellate(fine.objects[0], t);
+    fine.render.spp = 16;
+    const PreparedScene pf = prepare(fine);
+    return compare_images(render_frame(pf, {Core::Raycast}).image, b, 1.0).rmse;
+  };
+  EXPECT_LT(error_at(24), error_at(3));
+}
+
+TEST(Reference, MeshesAndTerrainAreRefused) {
+  const Scene s = analytic_scene("[[objects]]\nshape = \"terrain\"\n");
+  EXPECT_THROW(ReferenceCore(s, prepare(s)), InputError);
+  const test::CliResult r = test::run_cli("render " + (test::source_dir() / "scenes/bunny.toml").string() +
+                                          " --core reference -q -o /tmp/shadelab-never-written.png");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("objects[0] (models/bunny.off): the reference core renders only shapes with a true surface"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists("/tmp/shadelab-never-written.png"));
+}
+
+}  // namespace
+}  // namespace shadelab
