@@ -58,6 +58,7 @@ function(embed_text input symbol)
 endfunction()
 embed_text(${CMAKE_SOURCE_DIR}/scenes/default.toml kDefaultSceneToml)
 embed_text(${CMAKE_SOURCE_DIR}/scenes/teapot.bpt kTeapotPatches)
+embed_text(${CMAKE_SOURCE_DIR}/bench/plot_sweep.py kPlotSweepPy)
 add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 
 add_library(shadelab_lib
@@ -90,7 +91,9 @@ target_link_libraries(shadelab_lib
   PRIVATE embree PkgConfig::OIIO assimp::assimp tomlplusplus::tomlplusplus)
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
 
-add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp)
+add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp)
+add_dependencies(shadelab shadelab_embedded)
+target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11)
 
 enable_testing()

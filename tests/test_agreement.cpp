@@ -38,7 +38,7 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
 
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
-  for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres"})
+  for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres", "sphere"})
     for (ShadingMode m : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
       for (int spp : {1, 4}) cases.push_back({scene, m, spp});
   return cases;
@@ -56,7 +56,7 @@ TEST(Agreement, EveryExampleSceneIsCovered) {
   for (const auto& e : std::filesystem::directory_iterator(test::source_dir() / "scenes"))
     if (e.path().extension() == ".toml") found.push_back(e.path().stem().string());
   std::sort(found.begin(), found.end());
-  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "spheres", "teapot"}));
+  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "sphere", "spheres", "teapot"}));
 }
 
 }  // namespace

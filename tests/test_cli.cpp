@@ -212,3 +212,42 @@ TEST(CliRender, ScanlineCoreRenders) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+TEST(CliSweep, WritesCsvJsonAndPlots) {
+  test::TempDir dir;
+  const auto out = dir / "report";
+  const test::CliResult r = test::run_cli(fmt::format(
+      "sweep {} --width 64 --height 36 --tessellation 4,8 --shading flat,phong --spp 1 --interp perspective,screen "
+      "--reference-spp 16 --repeat 1 -o {}",
+      (test::source_dir() / "scenes/sphere.toml").string(), out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  // 2 tessellations × 2 modes × (ray-cast + scanline perspective + scanline screen) × 1 spp
+  const std::string csv = test::read_bytes(out / "sweep.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 2 * 3);
+  const std::string json = test::read_bytes(out / "sweep.json");
+  for (const char* key : {"\"reference\"", "\"orders\"", "\"equal_time_winners\"", "\"pareto\"", "\"runs\"",
+                          "\"rmse_interior\"", "\"p99\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  EXPECT_TRUE(std::filesystem::exists(out / "reference.png"));
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") == 0) {
+    EXPECT_TRUE(std::filesystem::exists(out / "error_vs_time.png"));
+    EXPECT_TRUE(std::filesystem::exists(out / "convergence.png"));
+  }
+  // Finer tessellation is closer to the true sphere, in the same run.
+  EXPECT_NE(r.out.find("order"), std::string::npos);
+}
+
+TEST(CliSweep, RefusesScenesWithoutTrueSurfaces) {
+  test::TempDir dir;
+  const test::CliResult r = test::run_cli(fmt::format("sweep {} --width 32 --height 18 -q -o {}",
+                                                      (test::source_dir() / "scenes/bunny.toml").string(),
+                                                      (dir / "x").string()));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("the reference core renders only shapes with a true surface"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace shadelab

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace shadelab::cli {
 
@@ -32,7 +33,22 @@ struct CompareArgs {
   std::string stats;
 };
 
+struct SweepArgs {
+  std::string scene;
+  std::vector<int> tessellations = {4, 8, 16, 32, 64};
+  std::vector<std::string> shadings = {"flat", "gouraud", "phong"};
+  std::vector<std::string> cores = {"raycast", "scanline"};
+  std::vector<int> spps = {1, 4};
+  std::vector<std::string> interps = {"perspective"};
+  int reference_spp = 64;
+  int repeat = 5;
+  std::string output = "sweep";
+  std::optional<int> width, height, threads;
+  bool quiet = false;
+};
+
 int run_render(const RenderArgs& args);
+int run_sweep(const SweepArgs& args);
 int run_compare(const CompareArgs& args);
 int run_info(const std::string& scene);
 

@@ -76,6 +76,29 @@ int main(int argc, char** argv) {
   compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
   compare_cmd->add_option("--stats", compare.stats, "Write the metrics and both cores' stats to this JSON file");
 
+  shadelab::cli::SweepArgs sweep;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Speed against error: time every combination and measure it against the true surfaces");
+  sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) of analytic shapes")->required();
+  sweep_cmd->add_option("--tessellation", sweep.tessellations,
+                        "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t)")
+      ->delimiter(',')->check(CLI::Range(2, 4096));
+  sweep_cmd->add_option("--shading", sweep.shadings, "Shading modes")->delimiter(',')
+      ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
+  sweep_cmd->add_option("--core", sweep.cores, "Cores")->delimiter(',')->check(CLI::IsMember({"raycast", "scanline"}));
+  sweep_cmd->add_option("--spp", sweep.spps, "Samples per pixel (squares)")->delimiter(',')->check(kSquareSpp);
+  sweep_cmd->add_option("--interp", sweep.interps, "Scanline interpolation")->delimiter(',')
+      ->check(CLI::IsMember({"perspective", "screen"}));
+  sweep_cmd->add_option("--reference-spp", sweep.reference_spp, "Samples per pixel of the reference (default 64)")
+      ->check(kSquareSpp);
+  sweep_cmd->add_option("--repeat", sweep.repeat, "Frames timed per combination; the median is kept (default 5)")
+      ->check(CLI::Range(1, 1000));
+  sweep_cmd->add_option("-o,--output", sweep.output, "Directory for sweep.csv, sweep.json and the plots (default sweep/)");
+  sweep_cmd->add_option("--width", sweep.width, "Image width")->check(CLI::Range(1, shadelab::kMaxImageSide));
+  sweep_cmd->add_option("--height", sweep.height, "Image height")->check(CLI::Range(1, shadelab::kMaxImageSide));
+  sweep_cmd->add_option("--threads", sweep.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
+  sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "Print nothing but errors");
+
   std::string info_scene;
   CLI::App* info_cmd = app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
   info_cmd->add_option("scene", info_scene, "Scene file (TOML); none: the built-in default scene");
@@ -103,6 +126,7 @@ int main(int argc, char** argv) {
   try {
     if (*render_cmd) return shadelab::cli::run_render(render);
     if (*compare_cmd) return shadelab::cli::run_compare(compare);
+    if (*sweep_cmd) return shadelab::cli::run_sweep(sweep);
     if (*info_cmd) return shadelab::cli::run_info(info_scene);
   } catch (const shadelab::InputError& e) {
     fmt::print(stderr, "shadelab: error: {}\n", e.what());
