@@ -64,7 +64,7 @@ def main(directory):
         ax.loglog([t for t, _ in pts], [e for _, e in pts], markers[mode] + "-",
                   label=f"{mode}: order {order:.2f}" if order is not None else mode)
     ax.set_xlabel("tessellation t")
-    ax.set_ylabel("interior RMSE (pixels both images cover)")
+    ax.set_ylabel("interior RMSE (pixels wholly on one object in both)")
     ax.set_title(f"{scene}: convergence, ray-cast core, {spp} spp")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()

@@ -129,11 +129,13 @@ PreparedScene prepare(const Scene& scene) {
 
   const bool needs_normals = ps.mode != ShadingMode::Flat;
   for (const Object& o : scene.objects) {
+    ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
     std::vector<int> file_material_slot(o.mesh.materials.size(), -1);
     const Appended a = append_object(ps, o, eye, default_material, file_material_slot);
     if (needs_normals) append_normals(ps, o, a);
   }
 
+  ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
   const double near = scene.camera.near > 0.0 ? scene.camera.near
                                                 : kNearFraction * bounds_diagonal(ps.positions);
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);

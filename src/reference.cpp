@@ -281,11 +281,11 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
   return true;
 }
 
-Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vector<std::uint8_t>* covered) const {
+Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vector<int>* objects) const {
   const PreparedScene& ps = impl_->ps;
   const CameraFrame& c = ps.camera;
   Image image(c.width, c.height);
-  if (covered) covered->assign(std::size_t(c.width) * c.height, 0);
+  if (objects) objects->assign(std::size_t(c.width) * c.height, -1);
   const int k = samples_per_side(spp);
   const glm::dvec3 fwd(c.forward), right(c.right), up(c.up);
   const double tx = double(c.tan_half_fov) * c.aspect, ty = c.tan_half_fov;
@@ -294,7 +294,7 @@ Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vecto
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {
         glm::dvec3 sum(0.0);
-        bool all = true;
+        int object = -2;  // −2: no sample yet; −1: a miss or two objects
         for (int s = 0; s < spp; ++s) {
           const double px = x + sample_offset(s % k, k), py = y + sample_offset(s / k, k);
           const double nx = 2.0 * px / c.width - 1.0, ny = 1.0 - 2.0 * py / c.height;
@@ -303,13 +303,14 @@ Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vecto
           if (intersect(d, h)) {
             sum += glm::dvec3(illuminate(ps.materials[impl_->objects[h.object].material], ps.lighting,
                                          glm::vec3(h.position), glm::vec3(h.normal)));
+            object = object == -2 || object == h.object ? h.object : -1;
           } else {
             sum += glm::dvec3(ps.background);
-            all = false;
+            object = -1;
           }
         }
         image.at(x, y) = glm::vec3(sum / double(spp));
-        if (covered) (*covered)[std::size_t(y) * c.width + x] = all;
+        if (objects) (*objects)[std::size_t(y) * c.width + x] = object;
       }
     progress.tick();
   });

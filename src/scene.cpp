@@ -379,7 +379,9 @@ void retessellate(Object& o, int t) {
     case Kind::Sphere: o.shape.stacks = t, o.shape.slices = 2 * t; break;
     case Kind::Torus: o.shape.sides = t, o.shape.segments = 2 * t; break;
     case Kind::Teapot: o.shape.tessellation = t; break;
-    default: return;  // planes and cubes are exact at any tessellation; meshes are what they are
+    // A plane's geometry is exact at any size, but its Gouraud and flat shading are not.
+    case Kind::Plane: o.shape.subdivisions = t; break;
+    default: return;  // a cube's faces are its whole truth; meshes are what they are
   }
   o.mesh = tessellate(o.shape);
 }

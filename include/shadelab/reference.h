@@ -39,8 +39,8 @@ class ReferenceCore {
   // The nearest hit along camera-relative direction d from the eye beyond the near plane.
   bool intersect(const glm::dvec3& d, ReferenceHit& hit) const;
   // The frame at `spp` = k² stratified samples per pixel, as the cores place them. With
-  // `covered`, also marks the pixels every sample of which hit a surface.
-  Image render(int spp, int threads, Progress& progress, std::vector<std::uint8_t>* covered = nullptr) const;
+  // `objects`, also gives each pixel the object all its samples hit (−1: none, or several).
+  Image render(int spp, int threads, Progress& progress, std::vector<int>* objects = nullptr) const;
 
  private:
   struct Impl;

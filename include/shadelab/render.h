@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "shadelab/image.h"
@@ -28,5 +29,23 @@ struct Frame {
 };
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
+
+// Frames of one prepared scene by one core (ray-cast or scanline) in the steady state: the core
+// (its BVH, its buffers) and the framebuffer are kept from frame to frame, and a warm-up frame
+// is rendered first, as the benchmarks do. For timing repeated frames.
+class FrameRenderer {
+ public:
+  FrameRenderer(const PreparedScene& ps, const FrameOptions& options);
+  ~FrameRenderer();
+  // One frame; returns its seconds. With `prims` (W·H·spp), records each sample's triangle.
+  double render(std::uint32_t* prims = nullptr);
+  const Image& image() const { return image_; }
+
+ private:
+  struct Cores;
+  std::unique_ptr<Cores> cores_;
+  int threads_;
+  Image image_;
+};
 
 }  // namespace shadelab

@@ -59,7 +59,8 @@ struct AnalyticShape {
 // The shape's mesh for its current parameters.
 Mesh tessellate(const AnalyticShape& shape);
 // Sets the resolution of an analytic shape as `shadelab sweep --tessellation t` defines it
-// (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t) and regenerates its mesh.
+// (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t; plane: subdivisions t)
+// and regenerates its mesh.
 void retessellate(struct Object& object, int t);
 
 struct Object {

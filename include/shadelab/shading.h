@@ -73,6 +73,7 @@ struct PreparedScene {
   std::vector<std::uint8_t> back_facing;  // Gouraud and Phong, two-sided: the face is seen from behind
 
   std::size_t objects = 0;
+  std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end
   std::size_t degenerate = 0;  // triangles dropped as zero-area (in the files or after transform)
 
   std::size_t triangle_count() const { return triangles.size(); }

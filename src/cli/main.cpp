@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
       "sweep", "Speed against error: time every combination and measure it against the true surfaces");
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) of analytic shapes")->required();
   sweep_cmd->add_option("--tessellation", sweep.tessellations,
-                        "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t)")
+                        "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t; plane: subdivisions t)")
       ->delimiter(',')->check(CLI::Range(2, 4096));
   sweep_cmd->add_option("--shading", sweep.shadings, "Shading modes")->delimiter(',')
       ->check(CLI::IsMember({"flat", "gouraud", "phong"}));

@@ -1,7 +1,9 @@
 // `shadelab sweep`: speed against error. Renders every combination of tessellation, shading,
 // core, spp and interpolation, times each (median of --repeat frames), and measures it against
 // the reference core's image of the true surfaces: RMSE, PSNR, maximum and 99th-percentile
-// error, over all pixels and over the interior (pixels both images cover wholly).
+// error, over all pixels and over the interior (pixels whose every sample sees one object, the
+// same in both images). Frames are
+// timed in the steady state (FrameRenderer: a warm-up frame, the core and framebuffer kept).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -113,8 +115,8 @@ int run_sweep(const SweepArgs& args) {
   const int threads = scene.render.threads;
   Progress ref_progress("reference", tile_count(ref_ps.camera.width, ref_ps.camera.height, 16), !args.quiet);
   const Stopwatch ref_clock;
-  std::vector<std::uint8_t> ref_covered;
-  const Image ref = reference.render(args.reference_spp, threads, ref_progress, &ref_covered);
+  std::vector<int> ref_objects;
+  const Image ref = reference.render(args.reference_spp, threads, ref_progress, &ref_objects);
   const double ref_seconds = ref_clock.seconds();
   const int quarter_spp = std::max(1, args.reference_spp / 4);
   Progress quiet("", 1, false);
@@ -155,21 +157,27 @@ int run_sweep(const SweepArgs& args) {
     }
     ps.spp = c.spp;
     std::vector<double> times;
-    Frame f;
+    std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
+    FrameRenderer renderer(ps, FrameOptions{c.core, c.interp, threads});
     for (int r = 0; r < args.repeat; ++r) {
-      f = render_frame(ps, FrameOptions{c.core, c.interp, threads, false, r + 1 == args.repeat, nullptr});
-      times.push_back(f.render_seconds);
+      times.push_back(renderer.render(r + 1 == args.repeat ? prims.data() : nullptr));
       progress.tick();
     }
-    // Interior: every sample of the pixel hit in this image, and in the reference.
-    std::vector<std::uint8_t> interior(ref_covered.size(), 0);
+    const Image& image = renderer.image();
+    // Interior: every sample of the pixel sees the same object, in this image and in the
+    // reference — so that shading error is told apart from silhouette error.
+    const auto object_of = [&](std::uint32_t prim) {
+      if (prim == Hit::kMiss) return -1;
+      return int(std::upper_bound(ps.object_first.begin(), ps.object_first.end(), prim) - ps.object_first.begin()) - 1;
+    };
+    std::vector<std::uint8_t> interior(ref_objects.size(), 0);
     for (std::size_t p = 0; p < interior.size(); ++p) {
-      bool all = ref_covered[p];
-      for (int s = 0; s < c.spp && all; ++s) all = f.prims[p * c.spp + s] != Hit::kMiss;
-      interior[p] = all;
+      bool same = ref_objects[p] >= 0;
+      for (int s = 0; s < c.spp && same; ++s) same = object_of(prims[p * c.spp + s]) == ref_objects[p];
+      interior[p] = same;
     }
     runs.push_back({c.t, to_string(c.mode), to_string(c.core), to_string(c.interp), c.spp, ps.triangle_count(),
-                    median(times), errors_of(f.image, ref, {}), errors_of(f.image, ref, interior)});
+                    median(times), errors_of(image, ref, {}), errors_of(image, ref, interior)});
   }
   progress.done();
 
