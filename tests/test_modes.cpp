@@ -152,10 +152,7 @@ TEST(ShadingModes, TwoSidedLightsTheBackWithTheNegatedNormal) {
     back.objects[0].mesh.normal_corners = {{0, 2, 1}};
     for (auto& n : back.objects[0].mesh.normals) n = -n;
     const Image a = test::render_raycast(front), b = test::render_raycast(back);
-    double worst = 0;
-    for (std::size_t i = 0; i < a.pixels.size(); ++i)
-      for (int k = 0; k < 3; ++k) worst = std::max(worst, double(std::abs(a.pixels[i][k] - b.pixels[i][k])));
-    EXPECT_LT(worst, 1e-5) << mode;
+    EXPECT_LT(compare_images(a, b, 1e-5).max_error, 1e-5) << mode;
     back.render.two_sided = false;
     const Image one = test::render_raycast(back);
     double diff = 0;

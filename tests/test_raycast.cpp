@@ -82,10 +82,7 @@ TEST(Raycast, SceneMovedWithItsCameraGivesTheSameImage) {
   for (const char* mode : {"flat", "gouraud", "phong"}) {
     const Image a = test::render_raycast(moved_scene(0.0, mode));
     const Image b = test::render_raycast(moved_scene(1e4, mode));
-    double worst = 0;
-    for (std::size_t i = 0; i < a.pixels.size(); ++i)
-      for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(a.pixels[i][c] - b.pixels[i][c])));
-    EXPECT_LT(worst, 1e-5) << mode;
+    EXPECT_LT(compare_images(a, b, 1e-5).max_error, 1e-5) << mode;
   }
 }
 
