@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "shadelab/film.h"
 #include "shadelab/normals.h"
 
 namespace shadelab {
@@ -152,13 +153,17 @@ PreparedScene prepare(const Scene& scene) {
 
   if (ps.mode == ShadingMode::Flat) {
     ps.face_colour.resize(nt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel
+    {
+      enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
+#pragma omp for schedule(static)
     for (std::ptrdiff_t t = 0; t < nt; ++t) {
       const glm::uvec3 tri = ps.triangles[t];
       const glm::vec3 centroid = (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
       glm::vec3 n = face_normal(ps, std::uint32_t(t));
       if (two_sided && seen_from_behind(t)) n = -n;
       ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
+    }
     }
     return ps;
   }
@@ -182,7 +187,10 @@ PreparedScene prepare(const Scene& scene) {
       }
     ps.vertex_colour.resize(ns);
     if (two_sided) ps.vertex_colour_back.resize(ns);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel
+    {
+      enable_flush_to_zero();
+#pragma omp for schedule(static)
     for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
       if (where[s] == std::uint32_t(-1)) continue;
       const std::uint32_t t = where[s] / 3;
@@ -190,6 +198,7 @@ PreparedScene prepare(const Scene& scene) {
       const Material& m = ps.materials[ps.material_of[t]];
       ps.vertex_colour[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
       if (needs_back[s]) ps.vertex_colour_back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
+    }
     }
     // Gouraud interpolates colours; the normals are not needed past this point.
     ps.vertex_normals = {};

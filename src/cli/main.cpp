@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "shadelab/error.h"
+#include "shadelab/film.h"
 #include "shadelab/scene.h"
 
 namespace {
@@ -46,6 +47,7 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  shadelab::enable_flush_to_zero();  // DESIGN.md: FTZ/DAZ in every thread, this one too
   CLI::App app{"shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
                "by scan conversion, shaded flat, Gouraud or Phong.\n"
                "Exit codes: 0 done, 2 invalid input or usage, 3 failure while running."};
