@@ -38,10 +38,13 @@ constexpr Resolution kResolutions[] = {{640, 360}, {1920, 1080}, {3840, 2160}};
 // Sphere tessellations t (stacks t, slices 2t: 4t(t − 1) triangles): 80 … 4·10⁶, and 16k.
 constexpr int kSphereStacks[] = {5, 16, 64, 160, 400, 1000};
 
-std::string sphere_name(int stacks) { return fmt::format("sphere{}", 4 * stacks * (stacks - 1)); }
+std::string sphere_name(int stacks) {
+  return fmt::format("sphere{}", 4 * stacks * (stacks - 1));
+}
 
 Scene make_scene(const std::string& name) {
-  if (name == "teapot" || name == "bunny") return load_scene(std::string(SHADELAB_SOURCE_DIR) + "/scenes/" + name + ".toml");
+  if (name == "teapot" || name == "bunny")
+    return load_scene(std::string(SHADELAB_SOURCE_DIR) + "/scenes/" + name + ".toml");
   const int stacks = std::stoi(name.substr(name.find(':') + 1));
   return parse_scene(fmt::format(R"(
 ambient = [0.1, 0.1, 0.1]
@@ -114,60 +117,78 @@ Cache& cache() {
 
 void set_rates(benchmark::State& state, const Prepared& p, int width, int height) {
   const double pixels = double(width) * height;
-  state.counters["Mpixels/s"] = benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["Mpixels/s"] =
+      benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["Msamples/s"] =
       benchmark::Counter(pixels * p.ps.spp * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["triangles"] = double(p.ps.triangle_count());
 }
 
-const char* mode_name(ShadingMode m) { return to_string(m); }
+const char* mode_name(ShadingMode m) {
+  return to_string(m);
+}
 
-void register_render(const std::string& key, const std::string& label, ShadingMode mode, Resolution r, Core core,
-                     int threads) {
-  const std::string name = fmt::format("render/{}/{}/{}x{}/{}/threads:{}", label, mode_name(mode), r.width, r.height,
-                                       to_string(core), threads);
-  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-    Prepared& p = cache().get(key, mode);
-    Cache::set_resolution(p, r.width, r.height);
-    Progress quiet("", 1, false);
-    // The framebuffer is reused from frame to frame, as llvmpipe's is; a warm-up frame outside
-    // the timing first touches it (a fresh 4K float image is ~25k page faults, ~0.25 s here).
-    Image image;
-    if (core == Core::Raycast) {
-      p.raycast->render(threads, quiet, image);
-      for (auto _ : state) p.raycast->render(threads, quiet, image);
-    } else {
-      ScanlineCore scanline(p.ps);
-      scanline.render(threads, quiet, image);
-      for (auto _ : state) scanline.render(threads, quiet, image);
-    }
-    benchmark::DoNotOptimize(image.pixels.data());
-    set_rates(state, p, r.width, r.height);
-  })->UseRealTime()->Unit(benchmark::kMillisecond);
+void register_render(const std::string& key, const std::string& label, ShadingMode mode,
+                     Resolution r, Core core, int threads) {
+  const std::string name = fmt::format("render/{}/{}/{}x{}/{}/threads:{}", label, mode_name(mode),
+                                       r.width, r.height, to_string(core), threads);
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [=](benchmark::State& state) {
+                                 Prepared& p = cache().get(key, mode);
+                                 Cache::set_resolution(p, r.width, r.height);
+                                 Progress quiet("", 1, false);
+                                 // The framebuffer is reused from frame to frame, as llvmpipe's is;
+                                 // a warm-up frame outside the timing first touches it (a fresh 4K
+                                 // float image is ~25k page faults, ~0.25 s here).
+                                 Image image;
+                                 if (core == Core::Raycast) {
+                                   p.raycast->render(threads, quiet, image);
+                                   for (auto _ : state) p.raycast->render(threads, quiet, image);
+                                 } else {
+                                   ScanlineCore scanline(p.ps);
+                                   scanline.render(threads, quiet, image);
+                                   for (auto _ : state) scanline.render(threads, quiet, image);
+                                 }
+                                 benchmark::DoNotOptimize(image.pixels.data());
+                                 set_rates(state, p, r.width, r.height);
+                               })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 }
 
 void register_floor(const std::string& key, const std::string& label, Resolution r, int threads) {
-  const std::string name = fmt::format("floor/{}/{}x{}/threads:{}", label, r.width, r.height, threads);
-  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-    Prepared& p = cache().get(key, ShadingMode::Flat);
-    Cache::set_resolution(p, r.width, r.height);
-    benchmark::DoNotOptimize(p.raycast->trace_frame(threads));  // warm-up, as for render
-    for (auto _ : state) benchmark::DoNotOptimize(p.raycast->trace_frame(threads));
-    set_rates(state, p, r.width, r.height);
-  })->UseRealTime()->Unit(benchmark::kMillisecond);
+  const std::string name =
+      fmt::format("floor/{}/{}x{}/threads:{}", label, r.width, r.height, threads);
+  benchmark::RegisterBenchmark(
+      name.c_str(),
+      [=](benchmark::State& state) {
+        Prepared& p = cache().get(key, ShadingMode::Flat);
+        Cache::set_resolution(p, r.width, r.height);
+        benchmark::DoNotOptimize(p.raycast->trace_frame(threads));  // warm-up, as for render
+        for (auto _ : state) benchmark::DoNotOptimize(p.raycast->trace_frame(threads));
+        set_rates(state, p, r.width, r.height);
+      })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 }
 
-void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode, Resolution r) {
+void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode,
+                       Resolution r) {
 #ifdef SHADELAB_HAVE_OSMESA
-  const std::string name = fmt::format("llvmpipe/{}/{}/{}x{}", label, mode_name(mode), r.width, r.height);
-  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-    Prepared& p = cache().get(key, ShadingMode::Phong);  // GL needs the vertex normals
-    Cache::set_resolution(p, r.width, r.height);
-    Llvmpipe gl(p.ps, mode, r.width, r.height);
-    for (auto _ : state) gl.draw();
-    set_rates(state, p, r.width, r.height);
-    state.counters["first_frame_ms"] = 1e3 * gl.first_frame_seconds();
-  })->UseRealTime()->Unit(benchmark::kMillisecond);
+  const std::string name =
+      fmt::format("llvmpipe/{}/{}/{}x{}", label, mode_name(mode), r.width, r.height);
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [=](benchmark::State& state) {
+                                 Prepared& p = cache().get(
+                                     key, ShadingMode::Phong);  // GL needs the vertex normals
+                                 Cache::set_resolution(p, r.width, r.height);
+                                 Llvmpipe gl(p.ps, mode, r.width, r.height);
+                                 for (auto _ : state) gl.draw();
+                                 set_rates(state, p, r.width, r.height);
+                                 state.counters["first_frame_ms"] = 1e3 * gl.first_frame_seconds();
+                               })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 #else
   (void)key, (void)label, (void)mode, (void)r;
 #endif
@@ -175,35 +196,51 @@ void register_llvmpipe(const std::string& key, const std::string& label, Shading
 
 // BVH build and prepare, timed once each (they are not per-frame work), with memory.
 void register_setup(const std::string& key, const std::string& label) {
-  benchmark::RegisterBenchmark(fmt::format("build/{}", label).c_str(), [=](benchmark::State& state) {
-    Prepared& p = cache().get(key, ShadingMode::Flat);
-    for (auto _ : state) {
-      const Stopwatch b;
-      const RaycastCore core(p.ps);
-      state.SetIterationTime(b.seconds());
-      state.counters["embree_peak_MB"] = double(core.embree_peak_bytes()) / (1 << 20);
-    }
-    const double mtri = double(p.ps.triangle_count()) * 1e-6;
-    state.counters["triangles"] = double(p.ps.triangle_count());
-    state.counters["Mtriangles/s"] = benchmark::Counter(mtri, benchmark::Counter::kIsIterationInvariantRate);
-  })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(1);  // not per frame
+  benchmark::RegisterBenchmark(fmt::format("build/{}", label).c_str(),
+                               [=](benchmark::State& state) {
+                                 Prepared& p = cache().get(key, ShadingMode::Flat);
+                                 for (auto _ : state) {
+                                   const Stopwatch b;
+                                   const RaycastCore core(p.ps);
+                                   state.SetIterationTime(b.seconds());
+                                   state.counters["embree_peak_MB"] =
+                                       double(core.embree_peak_bytes()) / (1 << 20);
+                                 }
+                                 const double mtri = double(p.ps.triangle_count()) * 1e-6;
+                                 state.counters["triangles"] = double(p.ps.triangle_count());
+                                 state.counters["Mtriangles/s"] = benchmark::Counter(
+                                     mtri, benchmark::Counter::kIsIterationInvariantRate);
+                               })
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(3)
+      ->Repetitions(1);  // not per frame
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
-    benchmark::RegisterBenchmark(fmt::format("prepare/{}/{}", label, mode_name(mode)).c_str(), [=](benchmark::State& state) {
-      Prepared& p = cache().get(key, mode);
-      std::size_t bytes = 0;
-      for (auto _ : state) {
-        const Stopwatch t;
-        const PreparedScene ps = prepare(p.scene);
-        state.SetIterationTime(t.seconds());
-        bytes = ps.positions.capacity() * sizeof(glm::vec3) + ps.triangles.capacity() * sizeof(glm::uvec3) +
-                ps.material_of.capacity() * 4 + ps.face_colour.capacity() * sizeof(glm::vec3) +
-                ps.shade_corners.capacity() * sizeof(glm::uvec3) + ps.vertex_normals.capacity() * sizeof(glm::vec3) +
-                ps.vertex_colour.capacity() * sizeof(glm::vec3) + ps.vertex_colour_back.capacity() * sizeof(glm::vec3) +
-                ps.back_facing.capacity();
-      }
-      state.counters["prepared_MB"] = double(bytes) / (1 << 20);
-      state.counters["triangles"] = double(p.ps.triangle_count());
-    })->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(1);
+    benchmark::RegisterBenchmark(fmt::format("prepare/{}/{}", label, mode_name(mode)).c_str(),
+                                 [=](benchmark::State& state) {
+                                   Prepared& p = cache().get(key, mode);
+                                   std::size_t bytes = 0;
+                                   for (auto _ : state) {
+                                     const Stopwatch t;
+                                     const PreparedScene ps = prepare(p.scene);
+                                     state.SetIterationTime(t.seconds());
+                                     bytes = ps.positions.capacity() * sizeof(glm::vec3) +
+                                             ps.triangles.capacity() * sizeof(glm::uvec3) +
+                                             ps.material_of.capacity() * 4 +
+                                             ps.face_colour.capacity() * sizeof(glm::vec3) +
+                                             ps.shade_corners.capacity() * sizeof(glm::uvec3) +
+                                             ps.vertex_normals.capacity() * sizeof(glm::vec3) +
+                                             ps.vertex_colour.capacity() * sizeof(glm::vec3) +
+                                             ps.vertex_colour_back.capacity() * sizeof(glm::vec3) +
+                                             ps.back_facing.capacity();
+                                   }
+                                   state.counters["prepared_MB"] = double(bytes) / (1 << 20);
+                                   state.counters["triangles"] = double(p.ps.triangle_count());
+                                 })
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(3)
+        ->Repetitions(1);
   }
 }
 
@@ -218,7 +255,8 @@ void register_all(bool full) {
       register_floor(key, label, hd, threads);
       for (ShadingMode mode : modes)
         for (Core core : {Core::Raycast, Core::Scanline})
-          if (threads == 2 || mode == ShadingMode::Gouraud) register_render(key, label, mode, hd, core, threads);
+          if (threads == 2 || mode == ShadingMode::Gouraud)
+            register_render(key, label, mode, hd, core, threads);
     }
     register_llvmpipe(key, label, ShadingMode::Gouraud, hd);
     register_llvmpipe(key, label, ShadingMode::Phong, hd);
@@ -231,7 +269,8 @@ void register_all(bool full) {
       for (ShadingMode mode : modes) {
         if (!full && mode != ShadingMode::Gouraud) continue;
         if (stacks == 64 && r.width == hd.width) continue;  // registered above
-        for (Core core : {Core::Raycast, Core::Scanline}) register_render(key, label, mode, r, core, 2);
+        for (Core core : {Core::Raycast, Core::Scanline})
+          register_render(key, label, mode, r, core, 2);
         if (mode != ShadingMode::Flat) register_llvmpipe(key, label, mode, r);
       }
       if (!(stacks == 64 && r.width == hd.width)) register_floor(key, label, r, 2);
@@ -242,7 +281,8 @@ void register_all(bool full) {
       for (Resolution r : kResolutions)
         if (r.width != hd.width)
           for (ShadingMode mode : modes)
-            for (Core core : {Core::Raycast, Core::Scanline}) register_render(key, key, mode, r, core, 2);
+            for (Core core : {Core::Raycast, Core::Scanline})
+              register_render(key, key, mode, r, core, 2);
 }
 
 }  // namespace
@@ -252,8 +292,10 @@ int main(int argc, char** argv) {
   bool full = false;
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--full") == 0) full = true;
-    else args.push_back(argv[i]);
+    if (std::strcmp(argv[i], "--full") == 0)
+      full = true;
+    else
+      args.push_back(argv[i]);
   }
 #ifdef SHADELAB_HAVE_OSMESA
   shadelab::bench::Llvmpipe::set_threads(2);

@@ -1,9 +1,9 @@
 #define GL_GLEXT_PROTOTYPES
 #include "llvmpipe.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <cstdlib>
 #include <map>
@@ -94,15 +94,25 @@ struct Llvmpipe::Impl {
   const PreparedScene* ps;
 };
 
-void Llvmpipe::set_threads(int threads) { setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1); }
+void Llvmpipe::set_threads(int threads) {
+  setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+}
 
 Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int height)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.width = width, m.height = height, m.mode = mode, m.ps = &ps;
-  if (ps.vertex_normals.empty()) throw std::runtime_error("llvmpipe: the scene must be prepared with normals");
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_PROFILE,
-                         OSMESA_COMPAT_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 2, 0};
+  if (ps.vertex_normals.empty())
+    throw std::runtime_error("llvmpipe: the scene must be prepared with normals");
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_PROFILE,
+                         OSMESA_COMPAT_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         2,
+                         0};
   m.context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!m.context) throw std::runtime_error("llvmpipe: no OSMesa context");
   m.buffer.resize(std::size_t(width) * height * 4);
@@ -128,16 +138,18 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
   std::vector<std::uint32_t> indices;
   for (std::uint32_t mat = 0; mat < by_material.size(); ++mat) {
     if (by_material[mat].empty()) continue;
-    m.ranges.push_back({mat, std::uint32_t(indices.size()), std::uint32_t(by_material[mat].size())});
+    m.ranges.push_back(
+        {mat, std::uint32_t(indices.size()), std::uint32_t(by_material[mat].size())});
     indices.insert(indices.end(), by_material[mat].begin(), by_material[mat].end());
   }
   glGenBuffers(1, &m.vbo);
   glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(vertices.size() * sizeof(float)), vertices.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(vertices.size() * sizeof(float)), vertices.data(),
+               GL_STATIC_DRAW);
   glGenBuffers(1, &m.ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)), indices.data(),
-               GL_STATIC_DRAW);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)),
+               indices.data(), GL_STATIC_DRAW);
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_NORMAL_ARRAY);
   glVertexPointer(3, GL_FLOAT, 6 * sizeof(float), nullptr);
@@ -152,8 +164,22 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
   const double top = near * c.tan_half_fov, right = top * c.aspect;
   glFrustum(-right, right, -top, top, near, far);
   glMatrixMode(GL_MODELVIEW);
-  const GLfloat view[16] = {c.right.x, c.up.x, -c.forward.x, 0, c.right.y, c.up.y, -c.forward.y, 0,
-                            c.right.z, c.up.z, -c.forward.z, 0, 0, 0, 0, 1};
+  const GLfloat view[16] = {c.right.x,
+                            c.up.x,
+                            -c.forward.x,
+                            0,
+                            c.right.y,
+                            c.up.y,
+                            -c.forward.y,
+                            0,
+                            c.right.z,
+                            c.up.z,
+                            -c.forward.z,
+                            0,
+                            0,
+                            0,
+                            0,
+                            1};
   glLoadMatrixf(view);
   glEnable(GL_DEPTH_TEST);
   glClearColor(ps.background.x, ps.background.y, ps.background.z, 1.f);
@@ -173,11 +199,14 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
     glUniform3fv(glGetUniformLocation(m.program, "ambient"), 1, &lighting.ambient.x);
     for (int l = 0; l < n; ++l) {
       const Light& li = lighting.lights[l];
-      const glm::vec4 p = li.directional ? glm::vec4(li.to_light, 0.f) : glm::vec4(li.position, 1.f);
-      glUniform4fv(glGetUniformLocation(m.program, fmt::format("light_position[{}]", l).c_str()), 1, &p.x);
-      glUniform3fv(glGetUniformLocation(m.program, fmt::format("light_intensity[{}]", l).c_str()), 1, &li.intensity.x);
-      glUniform3fv(glGetUniformLocation(m.program, fmt::format("light_attenuation[{}]", l).c_str()), 1,
-                   &li.attenuation.x);
+      const glm::vec4 p =
+          li.directional ? glm::vec4(li.to_light, 0.f) : glm::vec4(li.position, 1.f);
+      glUniform4fv(glGetUniformLocation(m.program, fmt::format("light_position[{}]", l).c_str()), 1,
+                   &p.x);
+      glUniform3fv(glGetUniformLocation(m.program, fmt::format("light_intensity[{}]", l).c_str()),
+                   1, &li.intensity.x);
+      glUniform3fv(glGetUniformLocation(m.program, fmt::format("light_attenuation[{}]", l).c_str()),
+                   1, &li.attenuation.x);
     }
   } else {
     glShadeModel(GL_SMOOTH);
@@ -190,7 +219,8 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
       const Light& li = lighting.lights[l];
       const GLenum id = GLenum(GL_LIGHT0 + l);
       glEnable(id);
-      const glm::vec4 p = li.directional ? glm::vec4(li.to_light, 0.f) : glm::vec4(li.position, 1.f);
+      const glm::vec4 p =
+          li.directional ? glm::vec4(li.to_light, 0.f) : glm::vec4(li.position, 1.f);
       glLightfv(id, GL_POSITION, &p.x);  // the modelview is the view: positions are camera-relative
       const GLfloat colour[4] = {li.intensity.x, li.intensity.y, li.intensity.z, 1.f};
       const GLfloat none[4] = {0, 0, 0, 1};
@@ -221,7 +251,8 @@ void Llvmpipe::draw() {
       glUniform3fv(glGetUniformLocation(m.program, "ks"), 1, &mat.ks.x);
       glUniform1f(glGetUniformLocation(m.program, "ns"), mat.ns);
     } else {
-      const GLfloat ka[4] = {mat.ka.x, mat.ka.y, mat.ka.z, 1}, kd[4] = {mat.kd.x, mat.kd.y, mat.kd.z, 1},
+      const GLfloat ka[4] = {mat.ka.x, mat.ka.y, mat.ka.z, 1},
+                    kd[4] = {mat.kd.x, mat.kd.y, mat.kd.z, 1},
                     ks[4] = {mat.ks.x, mat.ks.y, mat.ks.z, 1};
       glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, ka);
       glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, kd);

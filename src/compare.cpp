@@ -16,7 +16,8 @@ double pixel_error(const glm::vec3& a, const glm::vec3& b) {
 Comparison compare_images(const Image& a, const Image& b, double threshold,
                           const std::vector<std::uint32_t>& prims_a,
                           const std::vector<std::uint32_t>& prims_b) {
-  if (a.width != b.width || a.height != b.height) throw RunError("compare: the images differ in size");
+  if (a.width != b.width || a.height != b.height)
+    throw RunError("compare: the images differ in size");
   Comparison c;
   double sum_sq = 0;
   for (int y = 0; y < a.height; ++y)

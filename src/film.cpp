@@ -13,7 +13,9 @@ void enable_flush_to_zero() {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
-int resolve_threads(int requested) { return requested > 0 ? requested : omp_get_num_procs(); }
+int resolve_threads(int requested) {
+  return requested > 0 ? requested : omp_get_num_procs();
+}
 
 void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::uint32_t* prims) {
   for (int y = tile.y0; y < tile.y1; ++y)

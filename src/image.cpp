@@ -23,14 +23,16 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-bool is_float_format(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
+bool is_float_format(const std::string& ext) {
+  return ext == ".exr" || ext == ".hdr";
+}
 
 // A name in the same directory (so the rename is atomic) that keeps the extension (so
 // OpenImageIO picks the same format): dir/.name.tmp.PID.ext
 std::string temporary_beside(const std::string& path) {
   const std::filesystem::path p(path);
-  return (p.parent_path() / fmt::format(".{}.tmp.{}{}", p.stem().string(), ::getpid(),
-                                        p.extension().string()))
+  return (p.parent_path() /
+          fmt::format(".{}.tmp.{}{}", p.stem().string(), ::getpid(), p.extension().string()))
       .string();
 }
 
@@ -58,7 +60,9 @@ float decode_srgb8(std::uint8_t code) {
 
 void check_output_path(const std::string& path) {
   const std::string ext = lower_extension(path);
-  if (ext.empty()) throw InputError(fmt::format("{}: the output needs an extension (.png, .exr, .tif, .jpg)", path));
+  if (ext.empty())
+    throw InputError(
+        fmt::format("{}: the output needs an extension (.png, .exr, .tif, .jpg)", path));
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw InputError(fmt::format("{}: cannot write images of type '{}'", path, ext));
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -73,7 +77,8 @@ void write_image(const Image& image, const std::string& path) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
   const bool linear = is_float_format(ext);
-  OIIO::ImageSpec spec(image.width, image.height, 3, linear ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+  OIIO::ImageSpec spec(image.width, image.height, 3,
+                       linear ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
   spec.attribute("Software", "shadelab");
   bool ok = out->open(tmp, spec);

@@ -6,11 +6,11 @@
 #include <sstream>
 #include <unordered_map>
 
-#include <assimp/Importer.hpp>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>
+#include <assimp/Importer.hpp>
 
 #include "shadelab/error.h"
 
@@ -93,8 +93,8 @@ void check_mesh(const Mesh& mesh, const std::string& name) {
     const glm::uvec3 t = mesh.triangles[f];
     for (int j = 0; j < 3; ++j)
       if (t[j] >= nv)
-        throw InputError(fmt::format("{}: face {}: index {} out of range (the mesh has {} vertices)",
-                                     name, f, t[j], nv));
+        throw InputError(fmt::format(
+            "{}: face {}: index {} out of range (the mesh has {} vertices)", name, f, t[j], nv));
   }
   for (std::size_t i = 0; i < mesh.normals.size(); ++i) {
     const glm::vec3 n = mesh.normals[i];
@@ -102,9 +102,9 @@ void check_mesh(const Mesh& mesh, const std::string& name) {
       throw InputError(fmt::format("{}: normal {}: component is not finite", name, i));
   }
   if (mesh.triangles.empty())
-    throw InputError(mesh.degenerate
-                         ? fmt::format("{}: no triangles (all {} are degenerate)", name, mesh.degenerate)
-                         : fmt::format("{}: no triangles", name));
+    throw InputError(mesh.degenerate ? fmt::format("{}: no triangles (all {} are degenerate)", name,
+                                                   mesh.degenerate)
+                                     : fmt::format("{}: no triangles", name));
 }
 
 namespace {
@@ -113,7 +113,8 @@ std::string read_file(const std::filesystem::path& path, const std::string& name
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) throw InputError(fmt::format("{}: no such file", name));
-  if (std::filesystem::is_directory(status)) throw InputError(fmt::format("{}: is a directory", name));
+  if (std::filesystem::is_directory(status))
+    throw InputError(fmt::format("{}: is a directory", name));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot be read", name));
   std::ostringstream s;
@@ -137,7 +138,8 @@ std::size_t ply_type_size(const std::string& t) {
 // allocates for them. An ASCII value takes at least two bytes ("0 "); a binary one its size.
 void check_ply_header(const std::string& text, const std::string& name) {
   const std::size_t end = text.find("end_header");
-  if (end == std::string::npos) throw InputError(fmt::format("{}: PLY header has no end_header", name));
+  if (end == std::string::npos)
+    throw InputError(fmt::format("{}: PLY header has no end_header", name));
   std::istringstream header(text.substr(0, end));
   std::string line, format;
   long double need = 0, per_element = 0, count = 0;
@@ -166,9 +168,10 @@ void check_ply_header(const std::string& text, const std::string& name) {
   }
   flush();
   if (need > (long double)(text.size() - end))
-    throw InputError(fmt::format("{}: PLY header declares more elements than the file's {} bytes "
-                                 "can hold",
-                                 name, text.size()));
+    throw InputError(
+        fmt::format("{}: PLY header declares more elements than the file's {} bytes "
+                    "can hold",
+                    name, text.size()));
 }
 
 // A binary STL states its triangle count at byte 80; each triangle takes 50 bytes.
@@ -178,9 +181,10 @@ void check_stl_header(const std::string& text, const std::string& name) {
   std::uint32_t n;
   std::memcpy(&n, text.data() + 80, 4);
   if (84 + 50ull * n > text.size())
-    throw InputError(fmt::format("{}: STL header declares {} triangles, more than the file's {} "
-                                 "bytes can hold",
-                                 name, n, text.size()));
+    throw InputError(
+        fmt::format("{}: STL header declares {} triangles, more than the file's {} "
+                    "bytes can hold",
+                    name, n, text.size()));
 }
 
 // Names the face and line of an OBJ index out of range, which Assimp reports without either.
@@ -208,12 +212,14 @@ void check_obj_indices(const std::string& text, const std::string& name) {
       try {
         i = std::stoll(corner);  // "7/2/5": the position index comes first
       } catch (const std::exception&) {
-        throw InputError(fmt::format("{}:{}: face {}: '{}' is not a vertex index", name, line_no, face, corner));
+        throw InputError(
+            fmt::format("{}:{}: face {}: '{}' is not a vertex index", name, line_no, face, corner));
       }
       const long long resolved = i < 0 ? (long long)seen + i : i - 1;
       if (i == 0 || resolved < 0 || resolved >= (long long)total)
-        throw InputError(fmt::format("{}:{}: face {}: index {} out of range (the mesh has {} vertices)",
-                                     name, line_no, face, i, total));
+        throw InputError(
+            fmt::format("{}:{}: face {}: index {} out of range (the mesh has {} vertices)", name,
+                        line_no, face, i, total));
     }
     ++face;
   }
@@ -262,9 +268,11 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
     for (unsigned v = 0; v < am->mNumVertices; ++v) {
       const aiVector3D p = am->mVertices[v];
       mesh.positions.emplace_back(p.x, p.y, p.z);
-      if (all_normals) mesh.normals.emplace_back(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z);
+      if (all_normals)
+        mesh.normals.emplace_back(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z);
     }
-    const int slot = am->mMaterialIndex < material_slot.size() ? material_slot[am->mMaterialIndex] : -1;
+    const int slot =
+        am->mMaterialIndex < material_slot.size() ? material_slot[am->mMaterialIndex] : -1;
     const std::size_t first_triangle = mesh.triangles.size();
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
@@ -272,8 +280,9 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
       corners.resize(face.mNumIndices);
       for (unsigned j = 0; j < face.mNumIndices; ++j) {
         if (face.mIndices[j] >= am->mNumVertices)
-          throw InputError(fmt::format("{}: face {}: index {} out of range (the mesh has {} vertices)",
-                                       name, f, face.mIndices[j], am->mNumVertices));
+          throw InputError(
+              fmt::format("{}: face {}: index {} out of range (the mesh has {} vertices)", name, f,
+                          face.mIndices[j], am->mNumVertices));
         corners[j] = base + face.mIndices[j];
       }
       mesh.add_polygon(corners.data(), corners.size());
@@ -281,7 +290,8 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
     if (slot >= 0 || !mesh.material_of.empty()) {
       // Materials per triangle: earlier meshes without one get the scene's default later.
       mesh.material_of.resize(first_triangle, std::uint32_t(-1));
-      mesh.material_of.resize(mesh.triangles.size(), slot >= 0 ? std::uint32_t(slot) : std::uint32_t(-1));
+      mesh.material_of.resize(mesh.triangles.size(),
+                              slot >= 0 ? std::uint32_t(slot) : std::uint32_t(-1));
     }
   }
   if (!mesh.material_of.empty()) mesh.material_of.resize(mesh.triangles.size(), std::uint32_t(-1));
@@ -295,7 +305,8 @@ Mesh load_mesh(const std::filesystem::path& path) {
   const std::string text = read_file(path, name);
   std::string ext = path.extension().string();
   for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  Mesh mesh = ext == ".off" ? detail::read_off(text, name) : read_with_assimp(text, ext, path, name);
+  Mesh mesh =
+      ext == ".off" ? detail::read_off(text, name) : read_with_assimp(text, ext, path, name);
   check_mesh(mesh, name);
   weld_positions(mesh);
   remove_degenerate(mesh);

@@ -11,9 +11,9 @@ namespace {
 constexpr double kCancelled = 1e-6;
 
 struct Face {
-  glm::dvec3 n;       // unit normal
+  glm::dvec3 n;  // unit normal
   double area;
-  double angle[3];    // interior angle at each corner
+  double angle[3];  // interior angle at each corner
 };
 
 Face face_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
@@ -62,9 +62,12 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
   const auto weight = [&](std::uint32_t corner) {
     const std::uint32_t t = corner / 3;
     switch (weighting) {
-      case NormalSource::Area: return faces[t].area;
-      case NormalSource::Angle: return faces[t].angle[corner % 3];
-      default: return 1.0;
+      case NormalSource::Area:
+        return faces[t].area;
+      case NormalSource::Angle:
+        return faces[t].angle[corner % 3];
+      default:
+        return 1.0;
     }
   };
   // Σ w_k N_k over the corners at v whose face bends from `reference` by at most the crease.
@@ -100,8 +103,10 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
       double total;
       const glm::dvec3 sum = sum_at(v, nullptr, total);
       const double len = glm::length(sum);
-      if (len > kCancelled * total) out.normals[v] = glm::vec3(sum / len);
-      else cancelled[v] = 1;
+      if (len > kCancelled * total)
+        out.normals[v] = glm::vec3(sum / len);
+      else
+        cancelled[v] = 1;
     }
     for (std::size_t t = 0; t < nt; ++t) {
       for (int j = 0; j < 3; ++j) {
@@ -138,14 +143,17 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
 
 CornerNormals given_normals(const std::vector<glm::vec3>& positions,
                             const std::vector<glm::uvec3>& triangles,
-                            std::vector<glm::vec3> normals, const std::vector<glm::uvec3>& corners) {
+                            std::vector<glm::vec3> normals,
+                            const std::vector<glm::uvec3>& corners) {
   CornerNormals out;
   std::vector<std::uint8_t> zero(normals.size(), 0);
   for (std::size_t i = 0; i < normals.size(); ++i) {
     const glm::dvec3 n(normals[i]);
     const double len = glm::length(n);
-    if (len > 0.0 && std::isfinite(len)) normals[i] = glm::vec3(n / len);
-    else zero[i] = 1;
+    if (len > 0.0 && std::isfinite(len))
+      normals[i] = glm::vec3(n / len);
+    else
+      zero[i] = 1;
   }
   out.normals = std::move(normals);
   out.corners = corners;

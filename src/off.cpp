@@ -94,9 +94,10 @@ Mesh read_off(const std::string& text, const std::string& name) {
   if (!in.number(nf) || !in.number(ne)) in.fail("expected 'nverts nfaces nedges'");
   if (nv > text.size() / kMinVertexBytes || nf > text.size() / kMinFaceBytes ||
       nv * kMinVertexBytes + nf * kMinFaceBytes > text.size())
-    in.fail(fmt::format("header declares {} vertices and {} faces, more than the file's {} bytes "
-                        "can hold",
-                        nv, nf, text.size()));
+    in.fail(
+        fmt::format("header declares {} vertices and {} faces, more than the file's {} bytes "
+                    "can hold",
+                    nv, nf, text.size()));
 
   Mesh mesh;
   mesh.positions.reserve(nv);
@@ -125,7 +126,8 @@ Mesh read_off(const std::string& text, const std::string& name) {
       std::int64_t idx = 0;
       if (!in.number(idx)) in.fail(fmt::format("face {}: expected {} vertex indices", f, k));
       if (idx < 0 || std::uint64_t(idx) >= nv)
-        in.fail(fmt::format("face {}: index {} out of range (the mesh has {} vertices)", f, idx, nv));
+        in.fail(
+            fmt::format("face {}: index {} out of range (the mesh has {} vertices)", f, idx, nv));
       corners[j] = std::uint32_t(idx);
     }
     mesh.add_polygon(corners.data(), corners.size());  // extra columns (colours) are ignored

@@ -7,9 +7,7 @@
 
 namespace shadelab {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 Lighting make_lighting(const Scene& scene) {
   const glm::dvec3 eye = scene.camera.eye;
@@ -22,8 +20,10 @@ Lighting make_lighting(const Scene& scene) {
     light.directional = d.directional;
     light.intensity = d.intensity;
     light.attenuation = d.attenuation;
-    if (d.directional) light.to_light = glm::vec3(-glm::normalize(d.direction));
-    else light.position = glm::vec3(d.position - eye);
+    if (d.directional)
+      light.to_light = glm::vec3(-glm::normalize(d.direction));
+    else
+      light.position = glm::vec3(d.position - eye);
     l.lights.push_back(light);
   }
   return l;
@@ -80,7 +80,8 @@ void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
   // The object's triangles in prepared space, indexed from its first vertex.
   std::vector<glm::uvec3> tris(nt);
   const std::uint32_t base = std::uint32_t(a.first_vertex);
-  for (std::size_t i = 0; i < nt; ++i) tris[i] = ps.triangles[a.first_triangle + i] - glm::uvec3(base);
+  for (std::size_t i = 0; i < nt; ++i)
+    tris[i] = ps.triangles[a.first_triangle + i] - glm::uvec3(base);
   const std::vector<glm::vec3> positions(ps.positions.begin() + a.first_vertex, ps.positions.end());
 
   CornerNormals cn;
@@ -137,8 +138,8 @@ PreparedScene prepare(const Scene& scene) {
   }
 
   ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
-  const double near = scene.camera.near > 0.0 ? scene.camera.near
-                                                : kNearFraction * bounds_diagonal(ps.positions);
+  const double near =
+      scene.camera.near > 0.0 ? scene.camera.near : kNearFraction * bounds_diagonal(ps.positions);
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
 
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
@@ -157,13 +158,14 @@ PreparedScene prepare(const Scene& scene) {
     {
       enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t t = 0; t < nt; ++t) {
-      const glm::uvec3 tri = ps.triangles[t];
-      const glm::vec3 centroid = (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
-      glm::vec3 n = face_normal(ps, std::uint32_t(t));
-      if (two_sided && seen_from_behind(t)) n = -n;
-      ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
-    }
+      for (std::ptrdiff_t t = 0; t < nt; ++t) {
+        const glm::uvec3 tri = ps.triangles[t];
+        const glm::vec3 centroid =
+            (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
+        glm::vec3 n = face_normal(ps, std::uint32_t(t));
+        if (two_sided && seen_from_behind(t)) n = -n;
+        ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
+      }
     }
     return ps;
   }
@@ -177,7 +179,7 @@ PreparedScene prepare(const Scene& scene) {
     // The model once per shading vertex, at the position of a triangle corner that uses it, with
     // that corner's material; and with −N only for the vertices of faces seen from behind.
     const std::size_t ns = ps.vertex_normals.size();
-    std::vector<std::uint32_t> where(ns, std::uint32_t(-1));   // a corner t·3 + j using it
+    std::vector<std::uint32_t> where(ns, std::uint32_t(-1));  // a corner t·3 + j using it
     std::vector<std::uint8_t> needs_back(ns, 0);
     for (std::ptrdiff_t t = 0; t < nt; ++t)
       for (int j = 0; j < 3; ++j) {
@@ -191,14 +193,15 @@ PreparedScene prepare(const Scene& scene) {
     {
       enable_flush_to_zero();
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
-      if (where[s] == std::uint32_t(-1)) continue;
-      const std::uint32_t t = where[s] / 3;
-      const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
-      const Material& m = ps.materials[ps.material_of[t]];
-      ps.vertex_colour[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
-      if (needs_back[s]) ps.vertex_colour_back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
-    }
+      for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
+        if (where[s] == std::uint32_t(-1)) continue;
+        const std::uint32_t t = where[s] / 3;
+        const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
+        const Material& m = ps.materials[ps.material_of[t]];
+        ps.vertex_colour[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
+        if (needs_back[s])
+          ps.vertex_colour_back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
+      }
     }
     // Gouraud interpolates colours; the normals are not needed past this point.
     ps.vertex_normals = {};

@@ -51,7 +51,8 @@ void Progress::draw(std::size_t done_count, bool final) {
   // Below 1 % done the rate is too uncertain to extrapolate.
   const std::string remaining =
       final || fraction < 0.01 ? "" : fmt::format(", {:.1f}s left", elapsed / fraction - elapsed);
-  fmt::print(stderr, "\r{} [{}] {:3.0f}% {:.1f}s{}   ", title_, bar, 100.0 * fraction, elapsed, remaining);
+  fmt::print(stderr, "\r{} [{}] {:3.0f}% {:.1f}s{}   ", title_, bar, 100.0 * fraction, elapsed,
+             remaining);
   std::fflush(stderr);
 }
 

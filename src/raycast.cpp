@@ -22,15 +22,18 @@ namespace {
 // Below this many triangles the SAH builder with spatial splits pays for itself within a frame.
 constexpr std::size_t kHighQualityBelow = 1u << 18;
 
-template <int W> struct Packet;
-template <> struct Packet<8> {
+template <int W>
+struct Packet;
+template <>
+struct Packet<8> {
   using RayHit = RTCRayHit8;
   static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
     rtcIntersect8(valid, s, c, r);
   }
   static constexpr int kBlockW = 4, kBlockH = 2;
 };
-template <> struct Packet<16> {
+template <>
+struct Packet<16> {
   using RayHit = RTCRayHit16;
   static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
     rtcIntersect16(valid, s, c, r);
@@ -54,7 +57,8 @@ struct RaycastCore::Impl {
   static void on_error(void* user, RTCError code, const char* what) {
     auto* self = static_cast<Impl*>(user);
     std::lock_guard<std::mutex> lock(self->error_mutex);
-    if (self->error.empty()) self->error = fmt::format("Embree error {}: {}", int(code), what ? what : "");
+    if (self->error.empty())
+      self->error = fmt::format("Embree error {}: {}", int(code), what ? what : "");
   }
   static bool on_memory(void* user, std::ptrdiff_t delta, bool) {
     auto* self = static_cast<Impl*>(user);
@@ -91,7 +95,8 @@ struct RaycastCore::Impl {
       rh.ray.flags[lane] = 0;
     }
     // d = forward + right·(ndc_x·tan·aspect) + up·(ndc_y·tan), ndc as CameraFrame::ndc.
-    const float sx = 2.f * cam.tan_half_fov * cam.aspect / float(cam.width), sy = 2.f * cam.tan_half_fov / float(cam.height);
+    const float sx = 2.f * cam.tan_half_fov * cam.aspect / float(cam.width),
+                sy = 2.f * cam.tan_half_fov / float(cam.height);
     const float ax = cam.tan_half_fov * cam.aspect, ay = cam.tan_half_fov;
     const std::size_t tile_w = std::size_t(tile.width());
     for (int s = 0; s < spp; ++s) {
@@ -117,7 +122,8 @@ struct RaycastCore::Impl {
             const int x = bx + lane % BW, y = by + lane / BW;
             const bool hit = rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
             hits[(std::size_t(y - tile.y0) * tile_w + std::size_t(x - tile.x0)) * spp + s] =
-                Hit{hit ? rh.hit.primID[lane] : Hit::kMiss, rh.hit.u[lane], rh.hit.v[lane], rh.ray.tfar[lane]};
+                Hit{hit ? rh.hit.primID[lane] : Hit::kMiss, rh.hit.u[lane], rh.hit.v[lane],
+                    rh.ray.tfar[lane]};
           }
         }
     }
@@ -127,22 +133,25 @@ struct RaycastCore::Impl {
 RaycastCore::RaycastCore(const PreparedScene& ps) : impl_(std::make_unique<Impl>(ps)) {
   Impl& m = *impl_;
   m.device = rtcNewDevice(nullptr);
-  if (!m.device) throw RunError(fmt::format("Embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));
+  if (!m.device)
+    throw RunError(
+        fmt::format("Embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(m.device, &Impl::on_error, &m);
   rtcSetDeviceMemoryMonitorFunction(m.device, &Impl::on_memory, &m);
   m.width = rtcGetDeviceProperty(m.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) ? 16 : 8;
 
   m.scene = rtcNewScene(m.device);
   rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(m.scene, ps.triangle_count() < kHighQualityBelow ? RTC_BUILD_QUALITY_HIGH
-                                                                           : RTC_BUILD_QUALITY_MEDIUM);
+  rtcSetSceneBuildQuality(m.scene, ps.triangle_count() < kHighQualityBelow
+                                       ? RTC_BUILD_QUALITY_HIGH
+                                       : RTC_BUILD_QUALITY_MEDIUM);
   if (ps.triangle_count() > 0) {
     RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree's own buffers: it pads them so its 16-byte loads of the last vertex stay inside.
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), ps.positions.size()));
-    auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(unsigned), ps.triangles.size()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), ps.positions.size()));
+    auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), ps.triangles.size()));
     if (v && i) {
       std::memcpy(v, ps.positions.data(), ps.positions.size() * sizeof(glm::vec3));
       std::memcpy(i, ps.triangles.data(), ps.triangles.size() * sizeof(glm::uvec3));
@@ -160,11 +169,15 @@ RaycastCore::~RaycastCore() {
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-int RaycastCore::packet_width() const { return impl_->width; }
+int RaycastCore::packet_width() const {
+  return impl_->width;
+}
 
 void RaycastCore::trace_tile(const Tile& tile, Hit* hits) const {
-  if (impl_->width == 16) impl_->trace<16>(tile, hits);
-  else impl_->trace<8>(tile, hits);
+  if (impl_->width == 16)
+    impl_->trace<16>(tile, hits);
+  else
+    impl_->trace<8>(tile, hits);
 }
 
 std::size_t RaycastCore::trace_frame(int threads) const {
@@ -173,8 +186,8 @@ std::size_t RaycastCore::trace_frame(int threads) const {
   const int tile = kTileSize;
   const int nthreads = resolve_threads(threads);
   std::vector<std::size_t> per_thread(std::size_t(nthreads) * 8, 0);  // 64 bytes apart
-  for_each_tile(ps.camera.width, ps.camera.height, tile, nthreads, std::size_t(tile) * tile * ps.spp,
-                [&](const Tile& t, Hit* hits, glm::vec3*) {
+  for_each_tile(ps.camera.width, ps.camera.height, tile, nthreads,
+                std::size_t(tile) * tile * ps.spp, [&](const Tile& t, Hit* hits, glm::vec3*) {
                   trace_tile(t, hits);
                   const std::size_t n = std::size_t(t.width()) * t.height() * ps.spp;
                   std::size_t hit = 0;
@@ -185,13 +198,18 @@ std::size_t RaycastCore::trace_frame(int threads) const {
   return hit_count;
 }
 
-std::size_t RaycastCore::embree_bytes() const { return impl_->bytes.load(); }
-std::size_t RaycastCore::embree_peak_bytes() const { return impl_->peak_bytes.load(); }
+std::size_t RaycastCore::embree_bytes() const {
+  return impl_->bytes.load();
+}
+std::size_t RaycastCore::embree_peak_bytes() const {
+  return impl_->peak_bytes.load();
+}
 
-void RaycastCore::render(int threads, Progress& progress, Image& image, std::uint32_t* prims) const {
+void RaycastCore::render(int threads, Progress& progress, Image& image,
+                         std::uint32_t* prims) const {
   render_tiles(
-      impl_->ps, kTileSize, threads, progress, image, [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); },
-      prims);
+      impl_->ps, kTileSize, threads, progress, image,
+      [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); }, prims);
   impl_->throw_if_error();
 }
 

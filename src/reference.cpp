@@ -27,8 +27,8 @@ constexpr int kMaxNewton = 20;
 
 struct RefObject {
   AnalyticShape shape;
-  glm::dmat4 to_object;   // camera-relative → object space
-  glm::dmat3 normals;     // object-space normals → camera-relative
+  glm::dmat4 to_object;  // camera-relative → object space
+  glm::dmat3 normals;    // object-space normals → camera-relative
   std::uint32_t material;
   // Teapot: for each fine triangle, the (u, v) of its corners and its patch.
   std::vector<glm::vec2> corner_uv;
@@ -58,11 +58,13 @@ struct ReferenceCore::Impl {
   explicit Impl(const PreparedScene& p) : ps(p) {}
 
   // Closed forms, in object space: t along o + t·d, and the object-space normal.
-  bool intersect_closed(const RefObject& ob, const glm::dvec3& o, const glm::dvec3& d, double t_min, double& t,
-                        glm::dvec3& n) const {
+  bool intersect_closed(const RefObject& ob, const glm::dvec3& o, const glm::dvec3& d, double t_min,
+                        double& t, glm::dvec3& n) const {
     const AnalyticShape& s = ob.shape;
     if (s.kind == Kind::Sphere) {
-      if (!smallest_root(glm::dot(d, d), glm::dot(o, d), glm::dot(o, o) - s.radius * s.radius, t_min, t)) return false;
+      if (!smallest_root(glm::dot(d, d), glm::dot(o, d), glm::dot(o, o) - s.radius * s.radius,
+                         t_min, t))
+        return false;
       n = (o + t * d) / s.radius;
       return true;
     }
@@ -70,7 +72,8 @@ struct ReferenceCore::Impl {
       if (d.y == 0) return false;
       t = -o.y / d.y;
       const glm::dvec3 p = o + t * d;
-      if (!(t >= t_min) || std::abs(p.x) > 0.5 * s.size || std::abs(p.z) > 0.5 * s.size) return false;
+      if (!(t >= t_min) || std::abs(p.x) > 0.5 * s.size || std::abs(p.z) > 0.5 * s.size)
+        return false;
       n = {0, 1, 0};
       return true;
     }
@@ -99,8 +102,8 @@ struct ReferenceCore::Impl {
 
   // The torus (y axis, major R, minor r): f(p) = (|p|² + R² − r²)² − 4R²(x² + z²) = 0,
   // Newton along the ray from the tessellated hit.
-  int polish_torus(const AnalyticShape& s, const glm::dvec3& o, const glm::dvec3& d, double& t, glm::dvec3& n,
-                   double& residual) const {
+  int polish_torus(const AnalyticShape& s, const glm::dvec3& o, const glm::dvec3& d, double& t,
+                   glm::dvec3& n, double& residual) const {
     const double R2 = s.major * s.major, k = R2 - s.minor * s.minor;
     int it = 0;
     const auto grad = [&](const glm::dvec3& p) {
@@ -125,16 +128,18 @@ struct ReferenceCore::Impl {
   }
 
   // A patch: S(u, v) = o + t·d, Newton in (u, v, t) with the Jacobian [Su, Sv, −d].
-  int polish_patch(const BezierPatch& patch, const glm::dvec3& o, const glm::dvec3& d, double& u, double& v,
-                   double& t) const {
+  int polish_patch(const BezierPatch& patch, const glm::dvec3& o, const glm::dvec3& d, double& u,
+                   double& v, double& t) const {
     int it = 0;
     for (; it < kMaxNewton; ++it) {
       const double h = 1e-7;  // Su, Sv by central differences of the exact evaluation
       const glm::dvec3 S = patch.eval(u, v);
-      const glm::dvec3 su = (patch.eval(std::min(1.0, u + h), v) - patch.eval(std::max(0.0, u - h), v)) /
-                            (std::min(1.0, u + h) - std::max(0.0, u - h));
-      const glm::dvec3 sv = (patch.eval(u, std::min(1.0, v + h)) - patch.eval(u, std::max(0.0, v - h))) /
-                            (std::min(1.0, v + h) - std::max(0.0, v - h));
+      const glm::dvec3 su =
+          (patch.eval(std::min(1.0, u + h), v) - patch.eval(std::max(0.0, u - h), v)) /
+          (std::min(1.0, u + h) - std::max(0.0, u - h));
+      const glm::dvec3 sv =
+          (patch.eval(u, std::min(1.0, v + h)) - patch.eval(u, std::max(0.0, v - h))) /
+          (std::min(1.0, v + h) - std::max(0.0, v - h));
       const glm::dvec3 F = S - (o + t * d);
       const glm::dmat3 J(su, sv, -d);
       const double det = glm::determinant(J);
@@ -143,21 +148,24 @@ struct ReferenceCore::Impl {
       u = std::clamp(u - step.x, 0.0, 1.0);
       v = std::clamp(v - step.y, 0.0, 1.0);
       t -= step.z;
-      if (std::abs(step.z) <= kNewtonTolerance * std::abs(t) && std::abs(step.x) < 1e-12 && std::abs(step.y) < 1e-12)
+      if (std::abs(step.z) <= kNewtonTolerance * std::abs(t) && std::abs(step.x) < 1e-12 &&
+          std::abs(step.y) < 1e-12)
         break;
     }
     return it + 1;
   }
 };
 
-ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps) : impl_(std::make_unique<Impl>(ps)) {
+ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps)
+    : impl_(std::make_unique<Impl>(ps)) {
   Impl& m = *impl_;
   const std::uint32_t default_material = std::uint32_t(scene.materials.size());
   for (const Object& o : scene.objects)
     if (o.shape.kind == Kind::None)
-      throw InputError(fmt::format("{}: {}: the reference core renders only shapes with a true surface "
-                                   "(sphere, torus, plane, cube, teapot), not meshes or terrain",
-                                   scene.name, o.label));
+      throw InputError(
+          fmt::format("{}: {}: the reference core renders only shapes with a true surface "
+                      "(sphere, torus, plane, cube, teapot), not meshes or terrain",
+                      scene.name, o.label));
   m.device = rtcNewDevice(nullptr);
   if (!m.device) throw RunError("Embree: cannot create a device");
   m.scene = rtcNewScene(m.device);
@@ -177,7 +185,8 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps) : impl
       std::vector<glm::uvec3> triangles;
       if (o.shape.kind == Kind::Torus) {
         const Mesh fine = make_torus(o.shape.major, o.shape.minor, kTorusSegments, kTorusSides);
-        for (const glm::vec3& p : fine.positions) positions.emplace_back(to_camera * glm::dvec4(glm::dvec3(p), 1.0));
+        for (const glm::vec3& p : fine.positions)
+          positions.emplace_back(to_camera * glm::dvec4(glm::dvec3(p), 1.0));
         triangles = fine.triangles;
       } else {
         const int n = kTeapotTessellation;
@@ -186,7 +195,8 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps) : impl
           const std::uint32_t base = std::uint32_t(positions.size());
           for (int a = 0; a <= n; ++a)
             for (int b = 0; b <= n; ++b)
-              positions.emplace_back(to_camera * glm::dvec4(patches[pi].eval(double(a) / n, double(b) / n), 1.0));
+              positions.emplace_back(
+                  to_camera * glm::dvec4(patches[pi].eval(double(a) / n, double(b) / n), 1.0));
           const auto at = [&](int a, int b) { return base + std::uint32_t(a * (n + 1) + b); };
           const auto uv = [&](int a, int b) { return glm::vec2(float(a) / n, float(b) / n); };
           for (int a = 0; a < n; ++a)
@@ -200,10 +210,10 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps) : impl
         }
       }
       RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                            3 * sizeof(float), positions.size()));
-      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(unsigned), triangles.size()));
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
+      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles.size()));
       std::memcpy(v, positions.data(), positions.size() * sizeof(glm::vec3));
       std::memcpy(t, triangles.data(), triangles.size() * sizeof(glm::uvec3));
       rtcCommitGeometry(g);
@@ -232,7 +242,8 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
   for (std::size_t i = 0; i < m.objects.size(); ++i) {
     const RefObject& ob = m.objects[i];
     if (ob.shape.kind == Kind::Torus || ob.shape.kind == Kind::Teapot) continue;
-    const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)), od = glm::dmat3(ob.to_object) * d;
+    const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)),
+                     od = glm::dmat3(ob.to_object) * d;
     double t;
     glm::dvec3 n;
     if (m.intersect_closed(ob, o, od, near, t, n) && t < best)
@@ -252,7 +263,8 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
       const int i = m.geom_object[rh.hit.geomID];
       const RefObject& ob = m.objects[i];
-      const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)), od = glm::dmat3(ob.to_object) * d;
+      const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)),
+                       od = glm::dmat3(ob.to_object) * d;
       double t = rh.ray.tfar, residual = 0;
       glm::dvec3 n;
       if (ob.shape.kind == Kind::Torus) {
@@ -260,28 +272,32 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
       } else {
         const std::size_t p = rh.hit.primID;
         const float b1 = rh.hit.u, b2 = rh.hit.v;
-        const glm::vec2 uv = (1.f - b1 - b2) * ob.corner_uv[3 * p] + b1 * ob.corner_uv[3 * p + 1] + b2 * ob.corner_uv[3 * p + 2];
+        const glm::vec2 uv = (1.f - b1 - b2) * ob.corner_uv[3 * p] + b1 * ob.corner_uv[3 * p + 1] +
+                             b2 * ob.corner_uv[3 * p + 2];
         double u = uv.x, v = uv.y;
         const BezierPatch& patch = teapot_patches()[ob.patch_of[p]];
         iterations = m.polish_patch(patch, o, od, u, v, t);
         n = patch.normal(u, v);
         residual = glm::length(patch.eval(u, v) - (o + t * od));
       }
-      if (t >= near && t < best) best = t, best_n = ob.normals * n, best_object = i, best_residual = residual;
+      if (t >= near && t < best)
+        best = t, best_n = ob.normals * n, best_object = i, best_residual = residual;
     }
   }
   if (best_object < 0) return false;
   hit.t = best;
   hit.position = best * d;
   hit.normal = glm::normalize(best_n);
-  if (m.ps.lighting.two_sided && glm::dot(hit.normal, d) > 0) hit.normal = -hit.normal;  // seen from behind
+  if (m.ps.lighting.two_sided && glm::dot(hit.normal, d) > 0)
+    hit.normal = -hit.normal;  // seen from behind
   hit.object = best_object;
   hit.newton_iterations = iterations;
   hit.residual = best_residual;
   return true;
 }
 
-Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vector<int>* objects) const {
+Image ReferenceCore::render(int spp, int threads, Progress& progress,
+                            std::vector<int>* objects) const {
   const PreparedScene& ps = impl_->ps;
   const CameraFrame& c = ps.camera;
   Image image(c.width, c.height);
@@ -301,8 +317,8 @@ Image ReferenceCore::render(int spp, int threads, Progress& progress, std::vecto
           const glm::dvec3 d = fwd + right * (nx * tx) + up * (ny * ty);
           ReferenceHit h;
           if (intersect(d, h)) {
-            sum += glm::dvec3(illuminate(ps.materials[impl_->objects[h.object].material], ps.lighting,
-                                         glm::vec3(h.position), glm::vec3(h.normal)));
+            sum += glm::dvec3(illuminate(ps.materials[impl_->objects[h.object].material],
+                                         ps.lighting, glm::vec3(h.position), glm::vec3(h.normal)));
             object = object == -2 || object == h.object ? h.object : -1;
           } else {
             sum += glm::dvec3(ps.background);

@@ -50,10 +50,13 @@ struct FrameRenderer::Cores {
 
 FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& options)
     : cores_(std::make_unique<Cores>()), threads_(resolve_threads(options.threads)) {
-  if (options.core == Core::Raycast) cores_->raycast = std::make_unique<RaycastCore>(ps);
+  if (options.core == Core::Raycast)
+    cores_->raycast = std::make_unique<RaycastCore>(ps);
   else if (options.core == Core::Scanline)
-    cores_->scanline = std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
-  else throw RunError("FrameRenderer: the reference core renders through ReferenceCore");
+    cores_->scanline =
+        std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
+  else
+    throw RunError("FrameRenderer: the reference core renders through ReferenceCore");
   render();  // the warm-up frame: caches, thread pools and the framebuffer's pages
 }
 
@@ -62,8 +65,10 @@ FrameRenderer::~FrameRenderer() = default;
 double FrameRenderer::render(std::uint32_t* prims) {
   Progress quiet("", 1, false);
   const Stopwatch clock;
-  if (cores_->raycast) cores_->raycast->render(threads_, quiet, image_, prims);
-  else cores_->scanline->render(threads_, quiet, image_, prims);
+  if (cores_->raycast)
+    cores_->raycast->render(threads_, quiet, image_, prims);
+  else
+    cores_->scanline->render(threads_, quiet, image_, prims);
   return clock.seconds();
 }
 

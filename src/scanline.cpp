@@ -123,13 +123,14 @@ struct TileRange {
   int x0, x1, y0, y1;  // inclusive tile indices; empty when x0 > x1
 };
 
-TileRange tiles_touched(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, int width,
-                        int height, int tiles_x, int tiles_y) {
+TileRange tiles_touched(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
+                        int width, int height, int tiles_x, int tiles_y) {
   const double minx = std::min({a.x, b.x, c.x}), maxx = std::max({a.x, b.x, c.x});
   const double miny = std::min({a.y, b.y, c.y}), maxy = std::max({a.y, b.y, c.y});
   if (!(maxx >= 0.0 && minx < width && maxy >= 0.0 && miny < height)) return {1, 0, 1, 0};
   const auto tile = [](double v, int tiles) {
-    return std::clamp(int(std::floor(std::clamp(v, 0.0, kGuard) / ScanlineCore::kTileSize)), 0, tiles - 1);
+    return std::clamp(int(std::floor(std::clamp(v, 0.0, kGuard) / ScanlineCore::kTileSize)), 0,
+                      tiles - 1);
   };
   return {tile(minx, tiles_x), tile(maxx, tiles_x), tile(miny, tiles_y), tile(maxy, tiles_y)};
 }
@@ -182,11 +183,14 @@ void ScanlineCore::Frame::bin(int threads) {
   for (int c = 0; c < chunks; ++c) {
     for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t)
       if (needs_clip(t)) clip(t, pieces[c]);
-    for_each_piece(c, 0, [&](std::uint32_t, const ScreenVertex* v) { add_to(v, [&](int tile) { ++counts[c][tile]; }); });
+    for_each_piece(c, 0, [&](std::uint32_t, const ScreenVertex* v) {
+      add_to(v, [&](int tile) { ++counts[c][tile]; });
+    });
   }
 
   std::vector<std::uint32_t> piece_base(chunks + 1, 0);
-  for (int c = 0; c < chunks; ++c) piece_base[c + 1] = piece_base[c] + std::uint32_t(pieces[c].size());
+  for (int c = 0; c < chunks; ++c)
+    piece_base[c + 1] = piece_base[c] + std::uint32_t(pieces[c].size());
   clipped.clear();
   clipped.reserve(piece_base[chunks]);
   for (auto& p : pieces) clipped.insert(clipped.end(), p.begin(), p.end());
@@ -216,9 +220,9 @@ namespace {
 // What one tile's scan conversion needs.
 struct TileTarget {
   Tile tile;
-  int k;               // samples per pixel side
+  int k;  // samples per pixel side
   int image_width;
-  Hit* hits;           // tile layout (film.h); during the pass depth holds q = 1/w, b1, b2 a/w or a
+  Hit* hits;  // tile layout (film.h); during the pass depth holds q = 1/w, b1, b2 a/w or a
   std::uint32_t* coverage;  // per image sample, or nullptr
 };
 
@@ -242,7 +246,11 @@ struct Edge {
   double x0, y0, slope;  // x(y) = x0 + (y − y0)·slope
   Attr a0, da_dy;
   Edge(const ScreenVertex& p0, const ScreenVertex& p1, const Attr& a_0, const Attr& a_1)
-      : x0(p0.x), y0(p0.y), slope((p1.x - p0.x) / (p1.y - p0.y)), a0(a_0), da_dy((a_1 - a_0) * (1.0 / (p1.y - p0.y))) {}
+      : x0(p0.x),
+        y0(p0.y),
+        slope((p1.x - p0.x) / (p1.y - p0.y)),
+        a0(a_0),
+        da_dy((a_1 - a_0) * (1.0 / (p1.y - p0.y))) {}
   double x(double y) const { return x0 + (y - y0) * slope; }
   Attr attr(double y) const { return a0 + da_dy * (y - y0); }
 };
@@ -288,7 +296,8 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
   const double inv = -1.0 / cross;
   const Attr e1 = at_mid - at_top, e2 = at_bot - at_top;
   const double y1 = mid.y - top.y, y2 = bot.y - top.y;
-  const Attr d{(e1.q * y2 - e2.q * y1) * inv, (e1.a1 * y2 - e2.a1 * y1) * inv, (e1.a2 * y2 - e2.a2 * y1) * inv};
+  const Attr d{(e1.q * y2 - e2.q * y1) * inv, (e1.a1 * y2 - e2.a1 * y1) * inv,
+               (e1.a2 * y2 - e2.a2 * y1) * inv};
 
   const int tile_w = tile.width();
   const int spp = k * k;
@@ -316,18 +325,22 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
       const double q = i4.q + dx * d.q;
       if (q > double(h->depth))  // the nearer surface has the larger 1/w
         *h = Hit{prim, float(i4.a1 + dx * d.a1), float(i4.a2 + dx * d.a2), float(q)};
-      if (++i == k) i = 0, ++px, h += spp - k + 1;
-      else ++h;
+      if (++i == k)
+        i = 0, ++px, h += spp - k + 1;
+      else
+        ++h;
     }
   }
 }
 
 }  // namespace
 
-ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options) : ps_(ps), options_(options) {}
+ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options)
+    : ps_(ps), options_(options) {}
 ScanlineCore::~ScanlineCore() = default;
 
-void ScanlineCore::render(int threads_requested, Progress& progress, Image& image, std::uint32_t* prims) {
+void ScanlineCore::render(int threads_requested, Progress& progress, Image& image,
+                          std::uint32_t* prims) {
   const int threads = resolve_threads(threads_requested);
   if (!frame_) frame_ = std::make_unique<Frame>(ps_);
   Frame& frame = *frame_;
@@ -345,7 +358,8 @@ void ScanlineCore::render(int threads_requested, Progress& progress, Image& imag
   const auto trace = [&](const Tile& tile, Hit* hits) {
     const int spp = ps_.spp;
     const std::size_t n = std::size_t(tile.width()) * tile.height() * spp;
-    std::fill(hits, hits + n, Hit{Hit::kMiss, 0.f, 0.f, 0.f});  // depth holds q: 0 is infinitely far
+    std::fill(hits, hits + n,
+              Hit{Hit::kMiss, 0.f, 0.f, 0.f});  // depth holds q: 0 is infinitely far
     const TileTarget target{tile, frame.k, frame.width, hits, coverage};
     const int index = (tile.y0 / kTileSize) * frame.tiles_x + tile.x0 / kTileSize;
     for (std::uint32_t it = frame.bin_start[index]; it < frame.bin_start[index + 1]; ++it) {
@@ -364,11 +378,15 @@ void ScanlineCore::render(int threads_requested, Progress& progress, Image& imag
         prim = c.prim;
       }
       if (coverage) {
-        if (screen_space) scan_triangle<true, true>(v[0], v[1], v[2], prim, target);
-        else scan_triangle<false, true>(v[0], v[1], v[2], prim, target);
+        if (screen_space)
+          scan_triangle<true, true>(v[0], v[1], v[2], prim, target);
+        else
+          scan_triangle<false, true>(v[0], v[1], v[2], prim, target);
       } else {
-        if (screen_space) scan_triangle<true, false>(v[0], v[1], v[2], prim, target);
-        else scan_triangle<false, false>(v[0], v[1], v[2], prim, target);
+        if (screen_space)
+          scan_triangle<true, false>(v[0], v[1], v[2], prim, target);
+        else
+          scan_triangle<false, false>(v[0], v[1], v[2], prim, target);
       }
     }
     // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per

@@ -63,7 +63,8 @@ class TableReader {
       : file_(file), table_(table), path_(std::move(path)) {}
 
   [[noreturn]] void fail_at(const toml::source_region& where, const std::string& what) const {
-    throw InputError(fmt::format("{}:{}:{}: {}", file_, where.begin.line, where.begin.column, what));
+    throw InputError(
+        fmt::format("{}:{}:{}: {}", file_, where.begin.line, where.begin.column, what));
   }
   // "camera.fov_y" or "lights[1].intensity"
   std::string key_path(std::string_view key) const {
@@ -105,7 +106,8 @@ class TableReader {
     if (!n) return fallback;
     const auto i = n->value_exact<std::int64_t>();
     if (!i) fail_value(key, "must be an integer");
-    if (*i < lo || *i > hi) fail_value(key, fmt::format("must be an integer from {} to {}", lo, hi));
+    if (*i < lo || *i > hi)
+      fail_value(key, fmt::format("must be an integer from {} to {}", lo, hi));
     return *i;
   }
   bool boolean(std::string_view key, bool fallback) {
@@ -142,9 +144,12 @@ class TableReader {
     if (!a || a->size() != 3) fail_value(key, "must be an array of 3 numbers");
     for (int i = 0; i < 3; ++i) {
       const toml::node& e = *a->get(i);
-      if (auto x = e.value_exact<std::int64_t>()) v[i] = double(*x);
-      else if (auto d = e.value_exact<double>()) v[i] = *d;
-      else fail_value(key, "must be an array of 3 numbers");
+      if (auto x = e.value_exact<std::int64_t>())
+        v[i] = double(*x);
+      else if (auto d = e.value_exact<double>())
+        v[i] = *d;
+      else
+        fail_value(key, "must be an array of 3 numbers");
       if (!std::isfinite(v[i])) fail_value(key, "must hold finite numbers");
     }
     return v;
@@ -161,7 +166,8 @@ class TableReader {
   }
   const toml::array* array_of_tables(std::string_view key) {
     const toml::node* n = take(key);
-    if (n && !n->is_array_of_tables()) fail_value(key, fmt::format("must be an array of tables ([[{}]])", key));
+    if (n && !n->is_array_of_tables())
+      fail_value(key, fmt::format("must be an array of tables ([[{}]])", key));
     return n ? n->as_array() : nullptr;
   }
 
@@ -169,8 +175,8 @@ class TableReader {
     for (auto&& [key, node] : table_) {
       const std::string k(key.str());
       if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
-      fail_at(key.source(), fmt::format("{}unknown key '{}'{}", path_.empty() ? "" : path_ + ": ", k,
-                                        suggestion(k, known_)));
+      fail_at(key.source(), fmt::format("{}unknown key '{}'{}", path_.empty() ? "" : path_ + ": ",
+                                        k, suggestion(k, known_)));
     }
   }
 
@@ -256,8 +262,9 @@ void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape) {
   };
   const auto budget = [&](std::string_view key, double triangles) {
     if (triangles > kMaxShapeTriangles)
-      r.fail_value(key, fmt::format("asks for {:.3g} triangles, more than the {:.3g} a shape may have",
-                                    triangles, kMaxShapeTriangles));
+      r.fail_value(key,
+                   fmt::format("asks for {:.3g} triangles, more than the {:.3g} a shape may have",
+                               triangles, kMaxShapeTriangles));
   };
   using Kind = AnalyticShape::Kind;
   if (name == "sphere") {
@@ -310,7 +317,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
       r.fail_key("mesh", e.what());
     }
   } else {
-    const std::vector<std::string> shapes = {"sphere", "torus", "plane", "cube", "teapot", "terrain"};
+    const std::vector<std::string> shapes = {"sphere", "torus",  "plane",
+                                             "cube",   "teapot", "terrain"};
     if (!has_shape)
       throw InputError(fmt::format("{}: objects[{}] needs 'mesh' or 'shape'", scene.name, index));
     shape = shapes[r.choice("shape", 0, shapes)];
@@ -336,8 +344,9 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
 
   o.normals = NormalSource(r.choice("normals", 0, {"average", "area", "angle", "file", "exact"}));
   if (o.normals == NormalSource::Exact && (has_mesh || shape == "terrain"))
-    r.fail_value("normals", has_mesh ? "= \"exact\" needs a shape; a mesh has no exact surface (use \"file\")"
-                                     : "= \"exact\": the terrain has no exact surface normal");
+    r.fail_value("normals",
+                 has_mesh ? "= \"exact\" needs a shape; a mesh has no exact surface (use \"file\")"
+                          : "= \"exact\": the terrain has no exact surface normal");
   if (o.normals == NormalSource::File && !has_mesh)
     r.fail_value("normals", "= \"file\" needs a mesh file (a shape's own normals are \"exact\")");
   if (o.normals == NormalSource::File && o.mesh.normals.empty())
@@ -348,7 +357,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
   o.transform.rotate_deg = r.vec3("rotate", o.transform.rotate_deg);
   if (r.has("scale")) {
     const toml::node* n = r.take("scale");
-    o.transform.scale = n->is_array() ? r.vec3("scale", glm::dvec3(1.0)) : glm::dvec3(r.number("scale", 1.0));
+    o.transform.scale =
+        n->is_array() ? r.vec3("scale", glm::dvec3(1.0)) : glm::dvec3(r.number("scale", 1.0));
     const glm::dvec3 s = o.transform.scale;
     if (s.x == 0.0 || s.y == 0.0 || s.z == 0.0) r.fail_value("scale", "must not be zero");
   }
@@ -363,12 +373,18 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
 Mesh tessellate(const AnalyticShape& s) {
   using Kind = AnalyticShape::Kind;
   switch (s.kind) {
-    case Kind::Sphere: return make_sphere(s.radius, s.stacks, s.slices);
-    case Kind::Torus: return make_torus(s.major, s.minor, s.segments, s.sides);
-    case Kind::Plane: return make_plane(s.size, s.subdivisions);
-    case Kind::Cube: return make_cube(s.size);
-    case Kind::Teapot: return make_teapot(s.tessellation);
-    case Kind::None: break;
+    case Kind::Sphere:
+      return make_sphere(s.radius, s.stacks, s.slices);
+    case Kind::Torus:
+      return make_torus(s.major, s.minor, s.segments, s.sides);
+    case Kind::Plane:
+      return make_plane(s.size, s.subdivisions);
+    case Kind::Cube:
+      return make_cube(s.size);
+    case Kind::Teapot:
+      return make_teapot(s.tessellation);
+    case Kind::None:
+      break;
   }
   return {};
 }
@@ -376,12 +392,21 @@ Mesh tessellate(const AnalyticShape& s) {
 void retessellate(Object& o, int t) {
   using Kind = AnalyticShape::Kind;
   switch (o.shape.kind) {
-    case Kind::Sphere: o.shape.stacks = t, o.shape.slices = 2 * t; break;
-    case Kind::Torus: o.shape.sides = t, o.shape.segments = 2 * t; break;
-    case Kind::Teapot: o.shape.tessellation = t; break;
+    case Kind::Sphere:
+      o.shape.stacks = t, o.shape.slices = 2 * t;
+      break;
+    case Kind::Torus:
+      o.shape.sides = t, o.shape.segments = 2 * t;
+      break;
+    case Kind::Teapot:
+      o.shape.tessellation = t;
+      break;
     // A plane's geometry is exact at any size, but its Gouraud and flat shading are not.
-    case Kind::Plane: o.shape.subdivisions = t; break;
-    default: return;  // a cube's faces are its whole truth; meshes are what they are
+    case Kind::Plane:
+      o.shape.subdivisions = t;
+      break;
+    default:
+      return;  // a cube's faces are its whole truth; meshes are what they are
   }
   o.mesh = tessellate(o.shape);
 }
@@ -399,13 +424,14 @@ std::size_t Scene::triangle_count() const {
   return n;
 }
 
-Scene parse_scene(const std::string& text, const std::string& name, const std::filesystem::path& base) {
+Scene parse_scene(const std::string& text, const std::string& name,
+                  const std::filesystem::path& base) {
   toml::table root;
   try {
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: {}", name, e.source().begin.line, e.source().begin.column,
-                                 e.description()));
+    throw InputError(fmt::format("{}:{}:{}: {}", name, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
   }
   Scene scene;
   scene.name = name;
@@ -455,7 +481,8 @@ Scene load_scene(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("{}: no such file", name));
-  if (std::filesystem::is_directory(path, ec)) throw InputError(fmt::format("{}: is a directory", name));
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(fmt::format("{}: is a directory", name));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot be read", name));
   std::ostringstream s;
@@ -463,7 +490,9 @@ Scene load_scene(const std::filesystem::path& path) {
   return parse_scene(s.str(), name, path.parent_path());
 }
 
-Scene default_scene() { return parse_scene(kDefaultSceneToml, "<default scene>", "."); }
+Scene default_scene() {
+  return parse_scene(kDefaultSceneToml, "<default scene>", ".");
+}
 
 const char* to_string(Core c) {
   return c == Core::Raycast ? "raycast" : c == Core::Scanline ? "scanline" : "reference";
@@ -471,7 +500,11 @@ const char* to_string(Core c) {
 const char* to_string(ShadingMode m) {
   return m == ShadingMode::Flat ? "flat" : m == ShadingMode::Gouraud ? "gouraud" : "phong";
 }
-const char* to_string(SpecularModel s) { return s == SpecularModel::Phong ? "phong" : "blinn"; }
-const char* to_string(Interp i) { return i == Interp::Perspective ? "perspective" : "screen"; }
+const char* to_string(SpecularModel s) {
+  return s == SpecularModel::Phong ? "phong" : "blinn";
+}
+const char* to_string(Interp i) {
+  return i == Interp::Perspective ? "perspective" : "screen";
+}
 
 }  // namespace shadelab

@@ -33,16 +33,22 @@ __attribute__((always_inline)) inline float specular_power(float x, float ns) {
   m = above ? m * 0.5f : m;
   e += above ? 1 : 0;
   const float t = (m - 1.f) / (m + 1.f), t2 = t * t;
-  const float ln_m = 2.f * t * (1.f + t2 * (1.f / 3 + t2 * (1.f / 5 + t2 * (1.f / 7 + t2 * (1.f / 9)))));
+  const float ln_m =
+      2.f * t * (1.f + t2 * (1.f / 3 + t2 * (1.f / 5 + t2 * (1.f / 7 + t2 * (1.f / 9)))));
   const float log2x = float(e) + ln_m * 1.44269504f;
   const float y0 = ns * log2x;  // clamped with selects: fminf/fmaxf do not vectorise
   const float y = y0 < -127.f ? -127.f : (y0 > 127.f ? 127.f : y0);
   const float n = std::floor(y);
   const float f = y - n - 0.5f;  // 2^y = 2^n · √2 · 2^f, |f| ≤ ½
   const float a = f * 0.693147181f;
-  const float p = 1.f + a * (1.f + a * (0.5f + a * (1.f / 6 + a * (1.f / 24 + a * (1.f / 120 + a * (1.f / 720 + a * (1.f / 5040)))))));
+  const float p =
+      1.f +
+      a * (1.f +
+           a * (0.5f + a * (1.f / 6 + a * (1.f / 24 +
+                                           a * (1.f / 120 + a * (1.f / 720 + a * (1.f / 5040)))))));
   const int ni = int(n);
-  const std::uint32_t scale_bits = std::uint32_t(ni > -127 ? ni + 127 : 0) << 23;  // 2^n, 0 below 2^-126
+  const std::uint32_t scale_bits = std::uint32_t(ni > -127 ? ni + 127 : 0)
+                                   << 23;  // 2^n, 0 below 2^-126
   const float scale = __builtin_bit_cast(float, scale_bits);
   const float value = p * 1.41421356f * scale;  // scale is 0 below 2^-126
   const float at_zero = ns == 0.f ? 1.f : 0.f;
@@ -54,9 +60,9 @@ __attribute__((always_inline)) inline float specular_power(float x, float ns) {
 // that every shading path uses. Plain floats, no branches on data, so that `omp simd` loops
 // can run it over many samples at once.
 template <bool kDirectional, SpecularModel kSpecular, bool kWithSpecular = true>
-inline void add_light(const Light& light, float px, float py, float pz, float nx, float ny, float nz, float vx,
-                      float vy, float vz, float kdr, float kdg, float kdb, float ksr, float ksg, float ksb, float ns,
-                      float& r, float& g, float& b) {
+inline void add_light(const Light& light, float px, float py, float pz, float nx, float ny,
+                      float nz, float vx, float vy, float vz, float kdr, float kdg, float kdb,
+                      float ksr, float ksg, float ksb, float ns, float& r, float& g, float& b) {
   float lx, ly, lz, f;
   bool valid;
   if constexpr (kDirectional) {
@@ -94,20 +100,25 @@ inline void add_light(const Light& light, float px, float py, float pz, float nx
 }
 
 template <SpecularModel kSpecular>
-glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm::vec3& P, const glm::vec3& N) {
+glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm::vec3& P,
+                          const glm::vec3& N) {
   const float dist_eye = glm::length(P);
   const glm::vec3 V = dist_eye > 0.f ? -P / dist_eye : N;
-  float r = m.ka.x * lighting.ambient.x, g = m.ka.y * lighting.ambient.y, b = m.ka.z * lighting.ambient.z;
+  float r = m.ka.x * lighting.ambient.x, g = m.ka.y * lighting.ambient.y,
+        b = m.ka.z * lighting.ambient.z;
   const bool specular = m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f;
   for (const Light& light : lighting.lights) {
     const auto add = [&](auto directional, auto with_specular) {
       add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
-          light, P.x, P.y, P.z, N.x, N.y, N.z, V.x, V.y, V.z, m.kd.x, m.kd.y, m.kd.z, m.ks.x, m.ks.y, m.ks.z, m.ns, r, g, b);
+          light, P.x, P.y, P.z, N.x, N.y, N.z, V.x, V.y, V.z, m.kd.x, m.kd.y, m.kd.z, m.ks.x,
+          m.ks.y, m.ks.z, m.ns, r, g, b);
     };
     using yes = std::true_type;
     using no = std::false_type;
-    if (light.directional) specular ? add(yes{}, yes{}) : add(yes{}, no{});
-    else specular ? add(no{}, yes{}) : add(no{}, no{});
+    if (light.directional)
+      specular ? add(yes{}, yes{}) : add(yes{}, no{});
+    else
+      specular ? add(no{}, yes{}) : add(no{}, no{});
   }
   return {r, g, b};
 }
@@ -137,12 +148,14 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
         const float b0 = 1.f - h.b1 - h.b2;
         const glm::uvec3 t = ps.triangles[h.prim], s = ps.shade_corners[h.prim];
         P = b0 * ps.positions[t.x] + h.b1 * ps.positions[t.y] + h.b2 * ps.positions[t.z];
-        N = b0 * ps.vertex_normals[s.x] + h.b1 * ps.vertex_normals[s.y] + h.b2 * ps.vertex_normals[s.z];
+        N = b0 * ps.vertex_normals[s.x] + h.b1 * ps.vertex_normals[s.y] +
+            h.b2 * ps.vertex_normals[s.z];
         side = two_sided && ps.back_facing[h.prim] ? -1.f : 1.f;
         m = &ps.materials[ps.material_of[h.prim]];
       }
       px[i] = P.x, py[i] = P.y, pz[i] = P.z, nx[i] = N.x, ny[i] = N.y, nz[i] = N.z, sign[i] = side;
-      kar[i] = m->ka.x, kag[i] = m->ka.y, kab[i] = m->ka.z, kdr[i] = m->kd.x, kdg[i] = m->kd.y, kdb[i] = m->kd.z;
+      kar[i] = m->ka.x, kag[i] = m->ka.y, kab[i] = m->ka.z, kdr[i] = m->kd.x, kdg[i] = m->kd.y,
+      kdb[i] = m->kd.z;
       ksr[i] = m->ks.x, ksg[i] = m->ks.y, ksb[i] = m->ks.z, ns[i] = m->ns;
       any_specular = any_specular || m->ks.x != 0.f || m->ks.y != 0.f || m->ks.z != 0.f;
     }
@@ -160,7 +173,8 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
       vx[i] = d > 0.f ? px[i] * inv : nx[i];
       vy[i] = d > 0.f ? py[i] * inv : ny[i];
       vz[i] = d > 0.f ? pz[i] * inv : nz[i];
-      r[i] = kar[i] * lighting.ambient.x, g[i] = kag[i] * lighting.ambient.y, b[i] = kab[i] * lighting.ambient.z;
+      r[i] = kar[i] * lighting.ambient.x, g[i] = kag[i] * lighting.ambient.y,
+      b[i] = kab[i] * lighting.ambient.z;
     }
     if (cancelled) {
       // Rare: a normal that cancelled takes its face's (and V, should the eye sit on P).
@@ -180,16 +194,19 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
 #pragma omp simd
         for (int i = 0; i < kLanes; ++i)
           add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
-              l, px[i], py[i], pz[i], nx[i], ny[i], nz[i], vx[i], vy[i], vz[i], kdr[i], kdg[i], kdb[i], ksr[i],
-              ksg[i], ksb[i], ns[i], r[i], g[i], b[i]);
+              l, px[i], py[i], pz[i], nx[i], ny[i], nz[i], vx[i], vy[i], vz[i], kdr[i], kdg[i],
+              kdb[i], ksr[i], ksg[i], ksb[i], ns[i], r[i], g[i], b[i]);
       };
       using yes = std::true_type;
       using no = std::false_type;
-      if (light.directional) any_specular ? add(yes{}, yes{}) : add(yes{}, no{});
-      else any_specular ? add(no{}, yes{}) : add(no{}, no{});
+      if (light.directional)
+        any_specular ? add(yes{}, yes{}) : add(yes{}, no{});
+      else
+        any_specular ? add(no{}, yes{}) : add(no{}, no{});
     }
     for (int i = 0; i < lanes; ++i)
-      out[first + i] = hits[first + i].prim == Hit::kMiss ? ps.background : glm::vec3(r[i], g[i], b[i]);
+      out[first + i] =
+          hits[first + i].prim == Hit::kMiss ? ps.background : glm::vec3(r[i], g[i], b[i]);
   }
 }
 
@@ -208,16 +225,19 @@ void shade_gouraud(const PreparedScene& ps, const Hit* hits, std::size_t n, glm:
     }
     const float b0 = 1.f - h.b1 - h.b2;
     const glm::uvec3 s = ps.shade_corners[h.prim];
-    const std::vector<glm::vec3>& c = two_sided && ps.back_facing[h.prim] ? ps.vertex_colour_back : ps.vertex_colour;
+    const std::vector<glm::vec3>& c =
+        two_sided && ps.back_facing[h.prim] ? ps.vertex_colour_back : ps.vertex_colour;
     out[i] = b0 * c[s.x] + h.b1 * c[s.y] + h.b2 * c[s.z];
   }
 }
 
 }  // namespace
 
-glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P, const glm::vec3& N) {
-  return lighting.specular == SpecularModel::Phong ? illuminate_with<SpecularModel::Phong>(m, lighting, P, N)
-                                                   : illuminate_with<SpecularModel::Blinn>(m, lighting, P, N);
+glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P,
+                     const glm::vec3& N) {
+  return lighting.specular == SpecularModel::Phong
+             ? illuminate_with<SpecularModel::Phong>(m, lighting, P, N)
+             : illuminate_with<SpecularModel::Blinn>(m, lighting, P, N);
 }
 
 glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim) {
@@ -228,11 +248,14 @@ glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim) {
 
 void shade_samples(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::vec3* out) {
   switch (ps.mode) {
-    case ShadingMode::Flat: return shade_flat(ps, hits, n, out);
-    case ShadingMode::Gouraud: return shade_gouraud(ps, hits, n, out);
+    case ShadingMode::Flat:
+      return shade_flat(ps, hits, n, out);
+    case ShadingMode::Gouraud:
+      return shade_gouraud(ps, hits, n, out);
     case ShadingMode::Phong:
-      return ps.lighting.specular == SpecularModel::Phong ? shade_phong<SpecularModel::Phong>(ps, hits, n, out)
-                                                          : shade_phong<SpecularModel::Blinn>(ps, hits, n, out);
+      return ps.lighting.specular == SpecularModel::Phong
+                 ? shade_phong<SpecularModel::Phong>(ps, hits, n, out)
+                 : shade_phong<SpecularModel::Blinn>(ps, hits, n, out);
   }
 }
 

@@ -15,8 +15,8 @@ void orient_to_normals(Mesh& m) {
     glm::uvec3& t = m.triangles[i];
     const glm::dvec3 a(m.positions[t.x]), b(m.positions[t.y]), c(m.positions[t.z]);
     const glm::uvec3 nc = m.normal_corners.empty() ? t : m.normal_corners[i];
-    const glm::dvec3 n = glm::dvec3(m.normals[nc.x]) + glm::dvec3(m.normals[nc.y]) +
-                         glm::dvec3(m.normals[nc.z]);
+    const glm::dvec3 n =
+        glm::dvec3(m.normals[nc.x]) + glm::dvec3(m.normals[nc.y]) + glm::dvec3(m.normals[nc.z]);
     if (glm::dot(glm::cross(b - a, c - a), n) < 0.0) {
       std::swap(t.y, t.z);
       if (!m.normal_corners.empty()) std::swap(m.normal_corners[i].y, m.normal_corners[i].z);
@@ -43,7 +43,8 @@ Mesh detail::finish_shape(Mesh m) {
 Mesh make_sphere(double radius, int stacks, int slices) {
   Mesh m;
   const auto vertex = [&](double theta, double phi) {
-    const glm::dvec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+    const glm::dvec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
+                       -std::sin(theta) * std::sin(phi));
     m.positions.emplace_back(radius * n);
     m.normals.emplace_back(n);
   };
@@ -51,14 +52,17 @@ Mesh make_sphere(double radius, int stacks, int slices) {
   for (int i = 1; i < stacks; ++i)
     for (int j = 0; j < slices; ++j) vertex(kPi * i / stacks, 2.0 * kPi * j / slices);
   vertex(kPi, 0.0);  // south pole
-  const auto ring = [&](int i, int j) { return std::uint32_t(1 + (i - 1) * slices + (j % slices)); };
+  const auto ring = [&](int i, int j) {
+    return std::uint32_t(1 + (i - 1) * slices + (j % slices));
+  };
   const std::uint32_t south = std::uint32_t(m.positions.size() - 1);
   for (int j = 0; j < slices; ++j) {
     const std::uint32_t top[3] = {0, ring(1, j), ring(1, j + 1)};
     m.add_polygon(top, 3);
   }
   for (int i = 1; i + 1 < stacks; ++i)
-    for (int j = 0; j < slices; ++j) add_quad(m, ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+    for (int j = 0; j < slices; ++j)
+      add_quad(m, ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
   for (int j = 0; j < slices; ++j) {
     const std::uint32_t bottom[3] = {south, ring(stacks - 1, j + 1), ring(stacks - 1, j)};
     m.add_polygon(bottom, 3);
@@ -78,7 +82,8 @@ Mesh make_torus(double major, double minor, int segments, int sides) {
     }
   const auto at = [&](int i, int j) { return std::uint32_t((i % segments) * sides + (j % sides)); };
   for (int i = 0; i < segments; ++i)
-    for (int j = 0; j < sides; ++j) add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+    for (int j = 0; j < sides; ++j)
+      add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
   return detail::finish_shape(std::move(m));
 }
 
@@ -99,9 +104,13 @@ Mesh make_plane(double size, int subdivisions) {
 Mesh make_cube(double size) {
   Mesh m;
   const double h = 0.5 * size;
-  for (int i = 0; i < 8; ++i) m.positions.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
+  for (int i = 0; i < 8; ++i)
+    m.positions.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
   // Each face: its outward normal and its corners counter-clockwise seen from outside.
-  struct Face { glm::vec3 n; std::uint32_t v[4]; };
+  struct Face {
+    glm::vec3 n;
+    std::uint32_t v[4];
+  };
   const Face faces[6] = {{{-1, 0, 0}, {0, 4, 6, 2}}, {{1, 0, 0}, {1, 3, 7, 5}},
                          {{0, -1, 0}, {0, 1, 5, 4}}, {{0, 1, 0}, {2, 6, 7, 3}},
                          {{0, 0, -1}, {0, 2, 3, 1}}, {{0, 0, 1}, {4, 5, 7, 6}}};
@@ -133,8 +142,9 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
     const int half = step / 2;
     for (int i = half; i < n; i += step)  // diamond: square centres
       for (int j = half; j < n; j += step)
-        at(i, j) = 0.25 * (at(i - half, j - half) + at(i - half, j + half) + at(i + half, j - half) +
-                           at(i + half, j + half)) + amplitude * uniform();
+        at(i, j) = 0.25 * (at(i - half, j - half) + at(i - half, j + half) +
+                           at(i + half, j - half) + at(i + half, j + half)) +
+                   amplitude * uniform();
     for (int i = 0; i <= n; i += half)  // square: edge midpoints
       for (int j = (i / half) % 2 ? 0 : half; j <= n; j += step) {
         double sum = 0.0;
@@ -149,7 +159,8 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
   Mesh m;
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j)
-      m.positions.emplace_back(size * (double(j) / n - 0.5), at(i, j), size * (double(i) / n - 0.5));
+      m.positions.emplace_back(size * (double(j) / n - 0.5), at(i, j),
+                               size * (double(i) / n - 0.5));
   const auto idx = [&](int i, int j) { return std::uint32_t(i * stride + j); };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {

@@ -12,13 +12,23 @@ std::string json_string(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", int(c));
-        else out += c;
+        if (static_cast<unsigned char>(c) < 0x20)
+          out += fmt::format("\\u{:04x}", int(c));
+        else
+          out += c;
     }
   }
   return out + "\"";
@@ -35,9 +45,9 @@ std::string to_json(const RenderStats& s, int indent) {
       "{0}  \"seconds\": {{\"load\": {12:.6f}, \"prepare\": {13:.6f}, \"build\": {14:.6f}, "
       "\"render\": {15:.6f}, \"write\": {16:.6f}, \"total\": {17:.6f}}},\n"
       "{0}  \"samples_per_second\": {18:.1f}\n{0}}}",
-      pad, json_string(s.scene), json_string(s.core), json_string(s.shading), json_string(s.specular),
-      s.width, s.height, s.spp, s.threads, s.triangles, s.objects, s.lights, t.load, t.prepare,
-      t.build, t.render, t.write, t.total, s.samples_per_second());
+      pad, json_string(s.scene), json_string(s.core), json_string(s.shading),
+      json_string(s.specular), s.width, s.height, s.spp, s.threads, s.triangles, s.objects,
+      s.lights, t.load, t.prepare, t.build, t.render, t.write, t.total, s.samples_per_second());
 }
 
 }  // namespace shadelab

@@ -60,8 +60,10 @@ glm::dvec3 BezierPatch::normal(double u, double v) const {
   // Where a row of control points collapses, one derivative vanishes along that edge, and
   // Su × Sv → 0. Near the edge Sv ≈ (u − u0)·Suv (or Su ≈ (v − v0)·Suv), so the limit of the
   // normal's direction is Su × Suv (or Suv × Sv): the normal the surface has from inside.
-  if (glm::length(sv) < tiny) n = glm::cross(su, suv) * (u < 0.5 ? 1.0 : -1.0);
-  else if (glm::length(su) < tiny) n = glm::cross(suv, sv) * (v < 0.5 ? 1.0 : -1.0);
+  if (glm::length(sv) < tiny)
+    n = glm::cross(su, suv) * (u < 0.5 ? 1.0 : -1.0);
+  else if (glm::length(su) < tiny)
+    n = glm::cross(suv, sv) * (v < 0.5 ? 1.0 : -1.0);
   const double len = glm::length(n);
   if (len > 0.0) return n / len;
   // No first-order limit (not met on the teapot): the normal a step inside the patch.

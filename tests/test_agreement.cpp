@@ -14,7 +14,9 @@ struct Case {
   int spp;
 };
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.scene << " " << to_string(c.mode) << " " << c.spp << "spp"; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.scene << " " << to_string(c.mode) << " " << c.spp << "spp";
+}
 
 class Agreement : public ::testing::TestWithParam<Case> {};
 
@@ -24,14 +26,16 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
   s.render.shading = c.mode;
   s.render.spp = c.spp;
   const test::CoreComparison r = test::compare_cores(s);
-  EXPECT_TRUE(r.passes()) << r.metrics.over_threshold << " pixels off, max " << r.metrics.max_error << " at ("
-                          << r.metrics.max_x << ", " << r.metrics.max_y << ")";
+  EXPECT_TRUE(r.passes()) << r.metrics.over_threshold << " pixels off, max " << r.metrics.max_error
+                          << " at (" << r.metrics.max_x << ", " << r.metrics.max_y << ")";
   EXPECT_GE(r.metrics.visibility_agreement, 0.9999);
   if (!r.passes()) {
-    const auto diff = std::filesystem::temp_directory_path() /
-                      fmt::format("shadelab-agreement-{}-{}-{}spp-diff.png", c.scene, to_string(c.mode), c.spp);
-    write_image(error_heat_map(r.raycast.image, r.scanline.image, std::max(r.metrics.max_error, 1 / 255.0)),
-                diff.string());
+    const auto diff =
+        std::filesystem::temp_directory_path() /
+        fmt::format("shadelab-agreement-{}-{}-{}spp-diff.png", c.scene, to_string(c.mode), c.spp);
+    write_image(
+        error_heat_map(r.raycast.image, r.scanline.image, std::max(r.metrics.max_error, 1 / 255.0)),
+        diff.string());
     ADD_FAILURE() << "difference image: " << diff;
   }
 }
@@ -56,7 +60,8 @@ TEST(Agreement, EveryExampleSceneIsCovered) {
   for (const auto& e : std::filesystem::directory_iterator(test::source_dir() / "scenes"))
     if (e.path().extension() == ".toml") found.push_back(e.path().stem().string());
   std::sort(found.begin(), found.end());
-  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "sphere", "spheres", "teapot"}));
+  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "sphere", "spheres",
+                                             "teapot"}));
 }
 
 }  // namespace

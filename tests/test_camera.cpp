@@ -28,7 +28,8 @@ TEST(Camera, EdgeRaysMakeHalfTheFieldOfView) {
   EXPECT_NEAR(angle_between(glm::dvec3(f.ray_direction(150, 0)), fwd), half, 1e-6);    // top edge
   EXPECT_NEAR(angle_between(glm::dvec3(f.ray_direction(150, 200)), fwd), half, 1e-6);  // bottom
   // Horizontally the half-angle is atan(aspect · tan(fov/2)).
-  EXPECT_NEAR(angle_between(glm::dvec3(f.ray_direction(0, 100)), fwd), std::atan(1.5 * std::tan(half)), 1e-6);
+  EXPECT_NEAR(angle_between(glm::dvec3(f.ray_direction(0, 100)), fwd),
+              std::atan(1.5 * std::tan(half)), 1e-6);
   // Row 0 is at the top: the ray through it leans up.
   EXPECT_GT(f.ray_direction(150, 0).y, 0.f);
   EXPECT_LT(f.ray_direction(0, 100).x, 0.f);
@@ -45,7 +46,8 @@ TEST(Camera, DegenerateCamerasAreRefused) {
   EXPECT_THROW(make_camera_frame({{0, 0, 0}, {0, 0, 0}, {0, 1, 0}, 40, 0}, 8, 8, 0.1), InputError);
   EXPECT_THROW(make_camera_frame({{0, 0, 0}, {0, 0, -1}, {0, 0, 0}, 40, 0}, 8, 8, 0.1), InputError);
   EXPECT_THROW(make_camera_frame({{0, 0, 0}, {0, 1, 0}, {0, 2, 0}, 40, 0}, 8, 8, 0.1), InputError);
-  EXPECT_THROW(make_camera_frame({{0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 180, 0}, 8, 8, 0.1), InputError);
+  EXPECT_THROW(make_camera_frame({{0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 180, 0}, 8, 8, 0.1),
+               InputError);
   EXPECT_THROW(make_camera_frame({{0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 0, 0}, 8, 8, 0.1), InputError);
 }
 

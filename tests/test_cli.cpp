@@ -11,12 +11,14 @@ namespace {
 
 struct BadInput {
   const char* what;
-  std::string scene;  // scene.toml text
+  std::string scene;     // scene.toml text
   std::string expected;  // a part of the message, after "shadelab: error: "
   std::string mesh_name = "", mesh_text = "";
 };
 
-void PrintTo(const BadInput& b, std::ostream* os) { *os << b.what; }
+void PrintTo(const BadInput& b, std::ostream* os) {
+  *os << b.what;
+}
 
 class CliBadInput : public ::testing::TestWithParam<BadInput> {};
 
@@ -26,7 +28,8 @@ TEST_P(CliBadInput, ExitsTwoWithOneLineAndNoOutput) {
   const auto scene = dir.write("scene.toml", c.scene);
   if (!c.mesh_name.empty()) dir.write(c.mesh_name, c.mesh_text);
   const auto out = dir / "out.png";
-  const test::CliResult r = test::run_cli(fmt::format("render {} -o {} --quiet", scene.string(), out.string()));
+  const test::CliResult r =
+      test::run_cli(fmt::format("render {} -o {} --quiet", scene.string(), out.string()));
   EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.err;
   EXPECT_EQ(r.err.rfind("shadelab: error: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.what << ": " << r.err;
@@ -45,26 +48,38 @@ INSTANTIATE_TEST_SUITE_P(
                  "scene.toml:3:1: lights[1]: unknown key 'intensty' (did you mean 'intensity'?)"},
         BadInput{"negative intensity", "[[lights]]\nintensity = [1, -2, 1]\n",
                  "scene.toml:2:13: lights[0].intensity must be ≥ 0"},
-        BadInput{"ns < 0", "[materials.m]\nns = -3\n", "scene.toml:2:6: materials.m.ns must be ≥ 0"},
-        BadInput{"fov_y", "[camera]\nfov_y = 200\n", "scene.toml:2:9: camera: fov_y must lie in (0, 180)"},
-        BadInput{"zero up", "[camera]\nup = [0, 0, 0]\n", "scene.toml:2:6: camera: up must not be zero"},
-        BadInput{"parallel up", "[camera]\nup = [0, -1, -5]\n", "scene.toml:2:6: camera: up must not be parallel"},
-        BadInput{"eye == look_at", "[camera]\neye = [1, 1, 1]\nlook_at = [1, 1, 1]\n", "scene.toml:3:11: camera: eye and look_at must differ"},
-        BadInput{"width", "[image]\nwidth = 16385\n", "scene.toml:2:9: image.width must be an integer from 1 to 16384"},
+        BadInput{"ns < 0", "[materials.m]\nns = -3\n",
+                 "scene.toml:2:6: materials.m.ns must be ≥ 0"},
+        BadInput{"fov_y", "[camera]\nfov_y = 200\n",
+                 "scene.toml:2:9: camera: fov_y must lie in (0, 180)"},
+        BadInput{"zero up", "[camera]\nup = [0, 0, 0]\n",
+                 "scene.toml:2:6: camera: up must not be zero"},
+        BadInput{"parallel up", "[camera]\nup = [0, -1, -5]\n",
+                 "scene.toml:2:6: camera: up must not be parallel"},
+        BadInput{"eye == look_at", "[camera]\neye = [1, 1, 1]\nlook_at = [1, 1, 1]\n",
+                 "scene.toml:3:11: camera: eye and look_at must differ"},
+        BadInput{"width", "[image]\nwidth = 16385\n",
+                 "scene.toml:2:9: image.width must be an integer from 1 to 16384"},
         BadInput{"spp not square", "[render]\nspp = 8\n", "render.spp must be a perfect square"},
-        BadInput{"spp over 256", "[render]\nspp = 289\n", "render.spp must be an integer from 1 to 256"},
+        BadInput{"spp over 256", "[render]\nspp = 289\n",
+                 "render.spp must be an integer from 1 to 256"},
         BadInput{"missing mesh", "[[objects]]\nmesh = \"nope.off\"\n", "objects[0].mesh: "},
         BadInput{"empty mesh", kMeshScene, "m.off: empty file", "m.off", ""},
-        BadInput{"unsupported mesh", "[[objects]]\nmesh = \"m.xyz\"\n", "unsupported mesh format '.xyz'", "m.xyz", "x"},
-        BadInput{"mesh without triangles", kMeshScene, "m.off: no triangles", "m.off", "OFF\n1 0 0\n0 0 0\n"},
+        BadInput{"unsupported mesh", "[[objects]]\nmesh = \"m.xyz\"\n",
+                 "unsupported mesh format '.xyz'", "m.xyz", "x"},
+        BadInput{"mesh without triangles", kMeshScene, "m.off: no triangles", "m.off",
+                 "OFF\n1 0 0\n0 0 0\n"},
         BadInput{"index out of range", kMeshScene, "m.off:6: face 0: index 3 out of range", "m.off",
                  "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"},
-        BadInput{"NaN coordinate", kMeshScene, "m.off:3: vertex 0: coordinate is not finite", "m.off",
-                 "OFF\n3 1 0\nnan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
-        BadInput{"header larger than file", kMeshScene, "m.off:2: header declares 4000000000 vertices", "m.off",
+        BadInput{"NaN coordinate", kMeshScene, "m.off:3: vertex 0: coordinate is not finite",
+                 "m.off", "OFF\n3 1 0\nnan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+        BadInput{"header larger than file", kMeshScene,
+                 "m.off:2: header declares 4000000000 vertices", "m.off",
                  "OFF\n4000000000 4000000000 0\n"},
-        BadInput{"unknown material", "[materials.clay]\n[[objects]]\nshape = \"cube\"\nmaterial = \"clay2\"\n",
-                 "scene.toml:4:12: objects[0].material names an unknown material 'clay2' (did you mean 'clay'?)"}),
+        BadInput{"unknown material",
+                 "[materials.clay]\n[[objects]]\nshape = \"cube\"\nmaterial = \"clay2\"\n",
+                 "scene.toml:4:12: objects[0].material names an unknown material 'clay2' (did you "
+                 "mean 'clay'?)"}),
     [](const ::testing::TestParamInfo<BadInput>& info) {
       std::string name = info.param.what;
       for (char& ch : name)
@@ -83,23 +98,25 @@ TEST(Cli, UnreadableMeshIsADirectory) {
 
 TEST(Cli, BadFlagsAreUsageErrors) {
   test::TempDir dir;
-  for (const char* flags : {"--spp 3", "--spp 512", "--width 0", "--height 20000", "--shading glossy",
-                            "--core gpu", "--no-such-flag", "-o " }) {
-    const test::CliResult r = test::run_cli(fmt::format("render {} -o {}/x.png", flags, dir.path().string()));
+  for (const char* flags : {"--spp 3", "--spp 512", "--width 0", "--height 20000",
+                            "--shading glossy", "--core gpu", "--no-such-flag", "-o "}) {
+    const test::CliResult r =
+        test::run_cli(fmt::format("render {} -o {}/x.png", flags, dir.path().string()));
     EXPECT_EQ(r.exit_code, 2) << flags;
     EXPECT_EQ(r.err.rfind("shadelab: error: ", 0), 0u) << flags << ": " << r.err;
   }
   EXPECT_EQ(test::run_cli("").exit_code, 2);
   EXPECT_EQ(test::run_cli(fmt::format("render -o {}/x.bogus", dir.path().string())).exit_code, 2);
-  EXPECT_EQ(test::run_cli(fmt::format("render -o {}/nodir/x.png", dir.path().string())).exit_code, 2);
+  EXPECT_EQ(test::run_cli(fmt::format("render -o {}/nodir/x.png", dir.path().string())).exit_code,
+            2);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 TEST(Cli, HelpIsTrueAndExitsZero) {
   const test::CliResult r = test::run_cli("render --help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* flag : {"--core", "--shading", "--specular", "--width", "--height", "--spp", "--threads",
-                           "--quiet", "--stats", "-o"})
+  for (const char* flag : {"--core", "--shading", "--specular", "--width", "--height", "--spp",
+                           "--threads", "--quiet", "--stats", "-o"})
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
   EXPECT_EQ(test::run_cli("--help").exit_code, 0);
 }
@@ -108,7 +125,8 @@ TEST(Cli, FailedRenderLeavesExistingOutputUntouched) {
   test::TempDir dir;
   const auto out = dir.write("keep.png", "an earlier image");
   const auto scene = dir.write("scene.toml", "[camera]\nfov_y = -1\n");
-  EXPECT_EQ(test::run_cli(fmt::format("render {} -o {} -q", scene.string(), out.string())).exit_code, 2);
+  EXPECT_EQ(
+      test::run_cli(fmt::format("render {} -o {} -q", scene.string(), out.string())).exit_code, 2);
   EXPECT_EQ(test::read_bytes(out), "an earlier image");
   int files = 0;
   for (auto& e : std::filesystem::directory_iterator(dir.path())) ++files, (void)e;
@@ -127,12 +145,14 @@ TEST(Cli, RenderWritesImageAndStats) {
   EXPECT_EQ(im.height, 48);
   EXPECT_NE(r.out.find("wrote "), std::string::npos);
   const std::string json = test::read_bytes(stats);
-  for (const char* key : {"\"scene\"", "\"core\": \"raycast\"", "\"shading\": \"gouraud\"", "\"specular\": \"phong\"",
-                          "\"width\": 64", "\"height\": 48", "\"spp\": 4", "\"threads\": 2", "\"triangles\": 6352",
-                          "\"objects\": 2", "\"lights\": 2", "\"load\"", "\"prepare\"", "\"build\"", "\"render\"",
-                          "\"write\"", "\"total\"", "\"samples_per_second\""})
+  for (const char* key :
+       {"\"scene\"", "\"core\": \"raycast\"", "\"shading\": \"gouraud\"", "\"specular\": \"phong\"",
+        "\"width\": 64", "\"height\": 48", "\"spp\": 4", "\"threads\": 2", "\"triangles\": 6352",
+        "\"objects\": 2", "\"lights\": 2", "\"load\"", "\"prepare\"", "\"build\"", "\"render\"",
+        "\"write\"", "\"total\"", "\"samples_per_second\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
-  const test::CliResult quiet = test::run_cli(fmt::format("render -q -o {} --width 8 --height 8", out.string()));
+  const test::CliResult quiet =
+      test::run_cli(fmt::format("render -q -o {} --width 8 --height 8", out.string()));
   EXPECT_EQ(quiet.exit_code, 0);
   EXPECT_TRUE(quiet.out.empty() && quiet.err.empty());
 }
@@ -156,17 +176,19 @@ namespace {
 TEST(CliCompare, PassingReportWithTimesJsonAndHeatMap) {
   test::TempDir dir;
   const auto diff = dir / "diff.png", stats = dir / "c.json";
-  const test::CliResult r = test::run_cli(fmt::format("compare {} --shading phong --width 320 --height 180 -o {} --stats {}",
-                                                      (test::source_dir() / "scenes/teapot.toml").string(),
-                                                      diff.string(), stats.string()));
+  const test::CliResult r = test::run_cli(fmt::format(
+      "compare {} --shading phong --width 320 --height 180 -o {} --stats {}",
+      (test::source_dir() / "scenes/teapot.toml").string(), diff.string(), stats.string()));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  for (const char* part : {"raycast", "scanline", "RMSE", "PSNR", "max", "agree", "PASS", "scanline/raycast = "})
+  for (const char* part :
+       {"raycast", "scanline", "RMSE", "PSNR", "max", "agree", "PASS", "scanline/raycast = "})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
   EXPECT_EQ(read_image(diff.string()).width, 320);
   const std::string json = test::read_bytes(stats);
-  for (const char* key : {"\"rmse\"", "\"psnr\"", "\"max_error\"", "\"max_at\"", "\"over_threshold\"",
-                          "\"over_fraction\"", "\"visibility_agreement\"", "\"a\": {", "\"b\": {",
-                          "\"core\": \"raycast\"", "\"core\": \"scanline\""})
+  for (const char* key :
+       {"\"rmse\"", "\"psnr\"", "\"max_error\"", "\"max_at\"", "\"over_threshold\"",
+        "\"over_fraction\"", "\"visibility_agreement\"", "\"a\": {", "\"b\": {",
+        "\"core\": \"raycast\"", "\"core\": \"scanline\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
 }
 
@@ -192,11 +214,15 @@ rotate = [15, 0, 0]
 )");
   const test::CliResult same = test::run_cli(fmt::format("compare {} -q", scene.string()));
   EXPECT_EQ(same.exit_code, 0) << same.err;
-  const test::CliResult off = test::run_cli(fmt::format("compare {} --interp screen", scene.string()));
+  const test::CliResult off =
+      test::run_cli(fmt::format("compare {} --interp screen", scene.string()));
   EXPECT_EQ(off.exit_code, 1) << off.out << off.err;
   EXPECT_NE(off.out.find("FAIL"), std::string::npos);
   // Everything allowed: passes again.
-  EXPECT_EQ(test::run_cli(fmt::format("compare {} --interp screen -q --failpercent 100", scene.string())).exit_code, 0);
+  EXPECT_EQ(
+      test::run_cli(fmt::format("compare {} --interp screen -q --failpercent 100", scene.string()))
+          .exit_code,
+      0);
   // Bad input is still 2.
   EXPECT_EQ(test::run_cli(fmt::format("compare {} --b gpu", scene.string())).exit_code, 2);
   EXPECT_EQ(test::run_cli(fmt::format("compare {} --fail -1", scene.string())).exit_code, 2);
@@ -205,7 +231,8 @@ rotate = [15, 0, 0]
 TEST(CliRender, ScanlineCoreRenders) {
   test::TempDir dir;
   const auto out = dir / "s.exr";
-  const test::CliResult r = test::run_cli(fmt::format("render --core scanline --width 64 --height 36 -q -o {}", out.string()));
+  const test::CliResult r = test::run_cli(
+      fmt::format("render --core scanline --width 64 --height 36 -q -o {}", out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_image(out.string()).height, 36);
 }
@@ -219,17 +246,18 @@ namespace {
 TEST(CliSweep, WritesCsvJsonAndPlots) {
   test::TempDir dir;
   const auto out = dir / "report";
-  const test::CliResult r = test::run_cli(fmt::format(
-      "sweep {} --width 64 --height 36 --tessellation 4,8 --shading flat,phong --spp 1 --interp perspective,screen "
-      "--reference-spp 16 --repeat 1 -o {}",
-      (test::source_dir() / "scenes/sphere.toml").string(), out.string()));
+  const test::CliResult r = test::run_cli(
+      fmt::format("sweep {} --width 64 --height 36 --tessellation 4,8 --shading flat,phong --spp 1 "
+                  "--interp perspective,screen "
+                  "--reference-spp 16 --repeat 1 -o {}",
+                  (test::source_dir() / "scenes/sphere.toml").string(), out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   // 2 tessellations × 2 modes × (ray-cast + scanline perspective + scanline screen) × 1 spp
   const std::string csv = test::read_bytes(out / "sweep.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 2 * 3);
   const std::string json = test::read_bytes(out / "sweep.json");
-  for (const char* key : {"\"reference\"", "\"orders\"", "\"equal_time_winners\"", "\"pareto\"", "\"runs\"",
-                          "\"rmse_interior\"", "\"p99\""})
+  for (const char* key : {"\"reference\"", "\"orders\"", "\"equal_time_winners\"", "\"pareto\"",
+                          "\"runs\"", "\"rmse_interior\"", "\"p99\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   EXPECT_TRUE(std::filesystem::exists(out / "reference.png"));
   if (std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") == 0) {
@@ -242,11 +270,13 @@ TEST(CliSweep, WritesCsvJsonAndPlots) {
 
 TEST(CliSweep, RefusesScenesWithoutTrueSurfaces) {
   test::TempDir dir;
-  const test::CliResult r = test::run_cli(fmt::format("sweep {} --width 32 --height 18 -q -o {}",
-                                                      (test::source_dir() / "scenes/bunny.toml").string(),
-                                                      (dir / "x").string()));
+  const test::CliResult r = test::run_cli(
+      fmt::format("sweep {} --width 32 --height 18 -q -o {}",
+                  (test::source_dir() / "scenes/bunny.toml").string(), (dir / "x").string()));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("the reference core renders only shapes with a true surface"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the reference core renders only shapes with a true surface"),
+            std::string::npos)
+      << r.err;
 }
 
 }  // namespace

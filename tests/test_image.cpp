@@ -14,9 +14,9 @@ TEST(Image, SrgbEncodingOfHalfIs188) {
   EXPECT_EQ(encode_srgb8(0.5f), 188);
   EXPECT_EQ(encode_srgb8(0.f), 0);
   EXPECT_EQ(encode_srgb8(1.f), 255);
-  EXPECT_EQ(encode_srgb8(7.f), 255);    // clamped
+  EXPECT_EQ(encode_srgb8(7.f), 255);  // clamped
   EXPECT_EQ(encode_srgb8(-1.f), 0);
-  EXPECT_EQ(encode_srgb8(0.002f), 7);   // linear segment: 12.92 · 0.002 · 255 = 6.59
+  EXPECT_EQ(encode_srgb8(0.002f), 7);  // linear segment: 12.92 · 0.002 · 255 = 6.59
   for (int c = 0; c < 256; ++c) EXPECT_EQ(encode_srgb8(decode_srgb8(std::uint8_t(c))), c);
 }
 

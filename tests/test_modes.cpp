@@ -41,7 +41,8 @@ intensity = [0.4, 0.4, 0.4]
   o.mesh.positions = {{-1, -1, 0}, {1.2f, -0.8f, -0.3f}, {0, 1, 0.4f}};
   o.mesh.triangles = {{0, 1, 2}};
   o.mesh.polygons = {0};
-  o.mesh.normals = {glm::normalize(glm::vec3(-0.5f, -0.3f, 1)), glm::normalize(glm::vec3(0.6f, -0.2f, 1)),
+  o.mesh.normals = {glm::normalize(glm::vec3(-0.5f, -0.3f, 1)),
+                    glm::normalize(glm::vec3(0.6f, -0.2f, 1)),
                     glm::normalize(glm::vec3(0.1f, 0.7f, 1))};
   o.mesh.normal_corners = {{0, 1, 2}};
   o.normals = NormalSource::File;
@@ -73,8 +74,8 @@ TEST(ShadingModes, FlatIsTheModelAtTheCentroidWithTheFaceNormal) {
   const Image im = test::render_raycast(s);
   const glm::uvec3 t = ps.triangles[0];
   const glm::dvec3 a(ps.positions[t.x]), b(ps.positions[t.y]), c(ps.positions[t.z]);
-  const glm::dvec3 want = test::reference_illuminate(ps.materials[0], ps.lighting, (a + b + c) / 3.0,
-                                                     glm::normalize(glm::cross(b - a, c - a)));
+  const glm::dvec3 want = test::reference_illuminate(
+      ps.materials[0], ps.lighting, (a + b + c) / 3.0, glm::normalize(glm::cross(b - a, c - a)));
   const int n = for_interior_pixels(ps, im, [&](double, double, const glm::vec3& got) {
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(got[k], want[k], 1e-5);
   });
@@ -90,7 +91,8 @@ TEST(ShadingModes, GouraudEqualsTheModelAtVerticesAndInterpolates) {
   glm::dvec3 vertex[3];
   for (int j = 0; j < 3; ++j) {
     const glm::dvec3 n = glm::normalize(glm::dvec3(s.objects[0].mesh.normals[j]));
-    vertex[j] = test::reference_illuminate(ps.materials[0], ps.lighting, glm::dvec3(ps.positions[t[j]]), n);
+    vertex[j] =
+        test::reference_illuminate(ps.materials[0], ps.lighting, glm::dvec3(ps.positions[t[j]]), n);
     const glm::vec3 got = ps.vertex_colour[ps.shade_corners[0][j]];
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], vertex[j][k], 1e-5) << "vertex " << j;
   }
@@ -156,7 +158,8 @@ TEST(ShadingModes, TwoSidedLightsTheBackWithTheNegatedNormal) {
     back.render.two_sided = false;
     const Image one = test::render_raycast(back);
     double diff = 0;
-    for (std::size_t i = 0; i < a.pixels.size(); ++i) diff = std::max(diff, double(std::abs(a.pixels[i].y - one.pixels[i].y)));
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+      diff = std::max(diff, double(std::abs(a.pixels[i].y - one.pixels[i].y)));
     EXPECT_GT(diff, 0.05) << mode << ": one-sided must not light the back like the front";
   }
 }

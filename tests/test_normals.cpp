@@ -31,7 +31,8 @@ TEST(VertexNormals, CubeCornerAveragesToTheDiagonal) {
   // averages three axis normals whatever the diagonal.
   const Mesh cube = make_cube(2.0);
   for (NormalSource w : {NormalSource::Average, NormalSource::Angle}) {
-    const CornerNormals cn = smooth_normals(cube.positions, cube.triangles, cube.polygons, w, 180.0);
+    const CornerNormals cn =
+        smooth_normals(cube.positions, cube.triangles, cube.polygons, w, 180.0);
     for (int i = 0; i < 8; ++i) {
       const glm::vec3 p(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
       const glm::vec3 n = normal_at(cube, cn, p);
@@ -44,7 +45,8 @@ TEST(VertexNormals, AveragingTrianglesInsteadOfPolygonsWouldTilt) {
   // The same cube with each triangle its own polygon: corners on a face's diagonal count that
   // face twice, so the plain average leaves the diagonal. This is why polygons are tracked.
   const Mesh cube = make_cube(2.0);
-  const CornerNormals cn = smooth_normals(cube.positions, cube.triangles, {}, NormalSource::Average, 180.0);
+  const CornerNormals cn =
+      smooth_normals(cube.positions, cube.triangles, {}, NormalSource::Average, 180.0);
   int tilted = 0;
   for (int i = 0; i < 8; ++i) {
     const glm::vec3 p(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
@@ -68,11 +70,13 @@ TEST(VertexNormals, CreaseAngleKeepsFandiskEdgesSharp) {
   // A corner whose normal leans more than 30° from its own face's normal has been smoothed
   // across an edge: fandisk's creases are 90°, its smooth parts bend a few degrees per face.
   const auto leaning = [&](double crease) {
-    const CornerNormals cn = smooth_normals(m.positions, m.triangles, m.polygons, NormalSource::Average, crease);
+    const CornerNormals cn =
+        smooth_normals(m.positions, m.triangles, m.polygons, NormalSource::Average, crease);
     int count = 0;
     for (std::size_t t = 0; t < m.triangles.size(); ++t)
       for (int j = 0; j < 3; ++j)
-        if (glm::dot(glm::dvec3(cn.normals[cn.corners[t][j]]), face_normal_of(m, t)) < std::cos(30.0 * M_PI / 180.0))
+        if (glm::dot(glm::dvec3(cn.normals[cn.corners[t][j]]), face_normal_of(m, t)) <
+            std::cos(30.0 * M_PI / 180.0))
           ++count;
     return count;
   };
@@ -97,7 +101,8 @@ TEST(VertexNormals, CancellingSumFallsBackToTheFaceNormal) {
 
 TEST(VertexNormals, ZeroFileNormalFallsBackToTheFaceNormal) {
   const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-  const CornerNormals cn = given_normals(p, {{0, 1, 2}}, {{0, 0, 2}, {0, 0, 0}, {1, 0, 0}}, {{0, 1, 2}});
+  const CornerNormals cn =
+      given_normals(p, {{0, 1, 2}}, {{0, 0, 2}, {0, 0, 0}, {1, 0, 0}}, {{0, 1, 2}});
   EXPECT_EQ(cn.normals[cn.corners[0][0]], glm::vec3(0, 0, 1));  // normalised
   EXPECT_EQ(cn.normals[cn.corners[0][1]], glm::vec3(0, 0, 1));  // zero → face normal
   EXPECT_EQ(cn.normals[cn.corners[0][2]], glm::vec3(1, 0, 0));

@@ -64,7 +64,8 @@ position = [0.5, 0.5, 3]
     EXPECT_TRUE(r.passes()) << to_string(mode) << " max " << r.metrics.max_error;
   }
   // Where the normal cancels exactly, the colour is the model with the face normal.
-  Scene s = test::scene_from_toml("[[lights]]\nposition = [0.5, 0.5, 3]\n[camera]\neye = [0, 0, 3]\n");
+  Scene s =
+      test::scene_from_toml("[[lights]]\nposition = [0.5, 0.5, 3]\n[camera]\neye = [0, 0, 3]\n");
   s.objects.push_back(test::object_from(m, NormalSource::File));
   const PreparedScene ps = prepare(s);
   const Hit h{0, 0.5f, 0.f, 3.f};  // halfway from vertex 0 (+z) to vertex 2 (−z)
@@ -72,7 +73,8 @@ position = [0.5, 0.5, 3]
   shade_samples(ps, &h, 1, &got);
   const glm::uvec3 t = ps.triangles[0];
   const glm::vec3 P = 0.5f * (ps.positions[t.x] + ps.positions[t.y]);
-  const glm::vec3 want = illuminate(ps.materials[ps.material_of[0]], ps.lighting, P, face_normal(ps, 0));
+  const glm::vec3 want =
+      illuminate(ps.materials[ps.material_of[0]], ps.lighting, P, face_normal(ps, 0));
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-6);
 }
 
@@ -101,10 +103,12 @@ TEST(Numerics, ExtremeExponentsAndTheExactPeak) {
   for (double c : {0.9999999, 0.99999, 0.9999, 0.999, 0.99, 0.9, 0.5}) {
     // V at angle acos(c) from R, in the plane of R and y.
     const glm::dvec3 Rd(R), y(0, 1, 0);
-    const glm::dvec3 V = c * Rd + std::sqrt(1 - c * c) * glm::normalize(glm::cross(Rd, glm::cross(y, Rd)));
+    const glm::dvec3 V =
+        c * Rd + std::sqrt(1 - c * c) * glm::normalize(glm::cross(Rd, glm::cross(y, Rd)));
     const float got = illuminate(m, l, -glm::vec3(V) * 5.f, N).x;
-    const double cos_rv = glm::dot(2.0 * glm::dot(glm::dvec3(N), glm::dvec3(L)) * glm::dvec3(N) - glm::dvec3(L),
-                                   glm::dvec3(glm::vec3(V)));
+    const double cos_rv =
+        glm::dot(2.0 * glm::dot(glm::dvec3(N), glm::dvec3(L)) * glm::dvec3(N) - glm::dvec3(L),
+                 glm::dvec3(glm::vec3(V)));
     const double want = std::pow(cos_rv, 1e4);
     EXPECT_TRUE(got == 0.f || got >= FLT_MIN) << "denormal at cos " << c;
     if (want >= FLT_MIN) {
@@ -159,7 +163,8 @@ direction = [0.2, 0.3, -1]
   m.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
   const glm::vec3 lean = glm::normalize(glm::vec3(0.2f, 0.f, -1.f));  // points away from the eye
-  m.normals = {glm::normalize(glm::vec3(-0.3f, 0, 1)), lean, glm::normalize(glm::vec3(0.4f, 0.3f, 1)), lean};
+  m.normals = {glm::normalize(glm::vec3(-0.3f, 0, 1)), lean,
+               glm::normalize(glm::vec3(0.4f, 0.3f, 1)), lean};
   m.normal_corners = m.triangles;
   s.objects.push_back(test::object_from(m, NormalSource::File));
   const test::CoreComparison r = test::compare_cores(s);
@@ -173,8 +178,10 @@ direction = [0.2, 0.3, -1]
   const auto prim = [&](int x, int y) { return r.scanline.prims[std::size_t(y) * 120 + x]; };
   for (int y = 0; y < 90; ++y)
     for (int x = 1; x < 120; ++x)
-      if (prim(x, y) != Hit::kMiss && prim(x - 1, y) != Hit::kMiss && prim(x, y) != prim(x - 1, y)) {
-        worst_step = std::max(worst_step, double(std::abs(r.scanline.image.at(x, y).x - r.scanline.image.at(x - 1, y).x)));
+      if (prim(x, y) != Hit::kMiss && prim(x - 1, y) != Hit::kMiss &&
+          prim(x, y) != prim(x - 1, y)) {
+        worst_step = std::max(worst_step, double(std::abs(r.scanline.image.at(x, y).x -
+                                                          r.scanline.image.at(x - 1, y).x)));
         ++pairs;
       }
   EXPECT_GT(pairs, 40);
@@ -212,7 +219,8 @@ int max_code_difference(const Image& a, const Image& b) {
   int worst = 0;
   for (std::size_t i = 0; i < a.pixels.size(); ++i)
     for (int c = 0; c < 3; ++c)
-      worst = std::max(worst, std::abs(int(encode_srgb8(a.pixels[i][c])) - int(encode_srgb8(b.pixels[i][c]))));
+      worst = std::max(
+          worst, std::abs(int(encode_srgb8(a.pixels[i][c])) - int(encode_srgb8(b.pixels[i][c]))));
   return worst;
 }
 
@@ -291,13 +299,21 @@ TEST(Numerics, FloatShadingAgainstDoubleIsBounded) {
   std::uniform_real_distribution<float> u(-1.f, 1.f), pos(0.f, 1.f);
   double worst_abs = 0, worst_rel = 0;
   for (int i = 0; i < 50000; ++i) {
-    Material m{{pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)},
+    Material m{{pos(rng), pos(rng), pos(rng)},
+               {pos(rng), pos(rng), pos(rng)},
+               {pos(rng), pos(rng), pos(rng)},
                200.f * pos(rng)};
     Lighting l;
     l.specular = i % 2 ? SpecularModel::Phong : SpecularModel::Blinn;
-    l.lights = {Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
-                Light{true, {}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng))), glm::vec3(0.5f), {1, 0, 0}}};
-    const glm::vec3 P(u(rng), u(rng), -2.f + u(rng)), N = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+    l.lights = {
+        Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
+        Light{true,
+              {},
+              glm::normalize(glm::vec3(u(rng), u(rng), u(rng))),
+              glm::vec3(0.5f),
+              {1, 0, 0}}};
+    const glm::vec3 P(u(rng), u(rng), -2.f + u(rng)),
+        N = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
     const glm::vec3 got = illuminate(m, l, P, N);
     const glm::dvec3 want = test::reference_illuminate(m, l, glm::dvec3(P), glm::dvec3(N));
     for (int c = 0; c < 3; ++c) {
@@ -306,7 +322,8 @@ TEST(Numerics, FloatShadingAgainstDoubleIsBounded) {
       worst_rel = std::max(worst_rel, e / std::max(want[c], 1e-3));
     }
   }
-  std::printf("float vs double: max abs error %.3g, max relative error %.3g\n", worst_abs, worst_rel);
+  std::printf("float vs double: max abs error %.3g, max relative error %.3g\n", worst_abs,
+              worst_rel);
   RecordProperty("max_abs_error", std::to_string(worst_abs));
   // cos^ns multiplies the rounding of R·V (a few ulp of 1) by up to ns = 200: ~1e-5.
   EXPECT_LT(worst_abs, 1e-4);

@@ -54,9 +54,12 @@ Scene moved_scene(double offset, const char* mode) {
   const std::string o = std::to_string(offset);
   return test::scene_from_toml(std::string(R"(
 [camera]
-eye = [)") + std::to_string(3.0 + offset) + ", " + std::to_string(2.5 + offset) + ", " + std::to_string(4.0 + offset) +
+eye = [)") + std::to_string(3.0 + offset) +
+                               ", " + std::to_string(2.5 + offset) + ", " +
+                               std::to_string(4.0 + offset) +
                                R"(]
-look_at = [)" + o + ", " + std::to_string(0.6 + offset) + ", " + o + R"(]
+look_at = [)" + o + ", " + std::to_string(0.6 + offset) +
+                               ", " + o + R"(]
 [image]
 width = 160
 height = 120
@@ -64,17 +67,20 @@ height = 120
 shading = ")" + mode + R"("
 [[lights]]
 type = "point"
-position = [)" + std::to_string(-2.0 + offset) + ", " + std::to_string(5.0 + offset) + ", " +
+position = [)" + std::to_string(-2.0 + offset) +
+                               ", " + std::to_string(5.0 + offset) + ", " +
                                std::to_string(3.0 + offset) + R"(]
 [[objects]]
 shape = "teapot"
 tessellation = 6
 scale = 0.5
-translate = [)" + o + ", " + o + ", " + o + R"(]
+translate = [)" + o + ", " + o +
+                               ", " + o + R"(]
 [[objects]]
 shape = "plane"
 size = 6
-translate = [)" + o + ", " + o + ", " + o + R"(]
+translate = [)" + o + ", " + o +
+                               ", " + o + R"(]
 )");
 }
 
@@ -92,7 +98,9 @@ TEST(Raycast, ThreadCountDoesNotChangeOneBit) {
     s.render.spp = 4;
     const Image one = test::render_raycast(s, 1), two = test::render_raycast(s, 2);
     ASSERT_EQ(one.pixels.size(), two.pixels.size());
-    EXPECT_EQ(std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(glm::vec3)), 0) << mode;
+    EXPECT_EQ(
+        std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(glm::vec3)), 0)
+        << mode;
   }
 }
 

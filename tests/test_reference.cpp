@@ -39,7 +39,8 @@ int for_grid_hits(const ReferenceCore& rc, const PreparedScene& ps, F&& f) {
 }
 
 TEST(Reference, SphereHitsAreOnTheSphereWithRadialNormals) {
-  const Scene s = analytic_scene("[[objects]]\nshape = \"sphere\"\nradius = 1.3\ntranslate = [0.2, 0.3, -0.1]\n");
+  const Scene s = analytic_scene(
+      "[[objects]]\nshape = \"sphere\"\nradius = 1.3\ntranslate = [0.2, 0.3, -0.1]\n");
   const PreparedScene ps = prepare(s);
   const ReferenceCore rc(s, ps);
   const glm::dvec3 centre = glm::dvec3(0.2, 0.3, -0.1) - s.camera.eye;
@@ -52,10 +53,12 @@ TEST(Reference, SphereHitsAreOnTheSphereWithRadialNormals) {
 }
 
 TEST(Reference, TorusHitsArePolishedOntoTheQuartic) {
-  const Scene s = analytic_scene("[[objects]]\nshape = \"torus\"\nmajor = 1.2\nminor = 0.35\nrotate = [30, 0, 0]\n");
+  const Scene s = analytic_scene(
+      "[[objects]]\nshape = \"torus\"\nmajor = 1.2\nminor = 0.35\nrotate = [30, 0, 0]\n");
   const PreparedScene ps = prepare(s);
   const ReferenceCore rc(s, ps);
-  const glm::dmat4 to_object = glm::inverse(translation(-s.camera.eye) * object_to_world(s.objects[0].transform));
+  const glm::dmat4 to_object =
+      glm::inverse(translation(-s.camera.eye) * object_to_world(s.objects[0].transform));
   int polished = 0;
   const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
     EXPECT_LT(h.residual, 1e-12);
@@ -112,10 +115,12 @@ TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
 TEST(Reference, MeshesAndTerrainAreRefused) {
   const Scene s = analytic_scene("[[objects]]\nshape = \"terrain\"\n");
   EXPECT_THROW(ReferenceCore(s, prepare(s)), InputError);
-  const test::CliResult r = test::run_cli("render " + (test::source_dir() / "scenes/bunny.toml").string() +
-                                          " --core reference -q -o /tmp/shadelab-never-written.png");
+  const test::CliResult r =
+      test::run_cli("render " + (test::source_dir() / "scenes/bunny.toml").string() +
+                    " --core reference -q -o /tmp/shadelab-never-written.png");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("objects[0] (models/bunny.off): the reference core renders only shapes with a true surface"),
+  EXPECT_NE(r.err.find("objects[0] (models/bunny.off): the reference core renders only shapes with "
+                       "a true surface"),
             std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists("/tmp/shadelab-never-written.png"));

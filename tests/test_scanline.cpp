@@ -15,7 +15,8 @@ namespace shadelab {
 namespace {
 
 // A camera at (0, 0, 5) looking at the origin, W×H, `spp`, and the text of more TOML.
-Scene head_on(int width, int height, int spp, const char* shading = "gouraud", const std::string& more = "") {
+Scene head_on(int width, int height, int spp, const char* shading = "gouraud",
+              const std::string& more = "") {
   return test::scene_from_toml(fmt::format(R"(
 [camera]
 eye = [0, 0, 5]
@@ -46,14 +47,17 @@ Mesh jittered_grid(int nx, int ny, double sx, double sy, double jitter, unsigned
   for (int j = 0; j <= ny; ++j)
     for (int i = 0; i <= nx; ++i) {
       const bool inner = i > 0 && i < nx && j > 0 && j < ny;
-      m.positions.emplace_back(-sx + cx * (i + (inner ? u(rng) : 0)), -sy + cy * (j + (inner ? u(rng) : 0)), 0.0);
+      m.positions.emplace_back(-sx + cx * (i + (inner ? u(rng) : 0)),
+                               -sy + cy * (j + (inner ? u(rng) : 0)), 0.0);
     }
   const auto at = [&](int i, int j) { return std::uint32_t(j * (nx + 1) + i); };
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const std::uint32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
-      if (coin(rng)) m.triangles.push_back({a, b, c}), m.triangles.push_back({a, c, d});
-      else m.triangles.push_back({a, b, d}), m.triangles.push_back({b, c, d});
+      if (coin(rng))
+        m.triangles.push_back({a, b, c}), m.triangles.push_back({a, c, d});
+      else
+        m.triangles.push_back({a, b, d}), m.triangles.push_back({b, c, d});
     }
   return m;
 }
@@ -141,7 +145,8 @@ subdivisions = 2
     EXPECT_TRUE(r.passes()) << to_string(mode) << " max " << r.metrics.max_error;
     EXPECT_GE(r.metrics.visibility_agreement, 0.9999) << to_string(mode);
     // The top row is sky in both: a wrapped-around triangle would paint it.
-    for (int x = 0; x < 160; ++x) ASSERT_EQ(r.scanline.image.at(x, 0), glm::vec3(0.1f, 0.2f, 0.3f)) << x;
+    for (int x = 0; x < 160; ++x)
+      ASSERT_EQ(r.scanline.image.at(x, 0), glm::vec3(0.1f, 0.2f, 0.3f)) << x;
   }
 }
 
@@ -202,12 +207,14 @@ TEST(HardCases, Slivers) {
     const double a = 1e-4 * i;
     m.positions.emplace_back(-1.5 + 4.0 * std::cos(a), -1.0 + 4.0 * std::sin(a), 0.0);
   }
-  for (int i = 0; i < n; ++i) m.triangles.push_back({0, std::uint32_t(i + 1), std::uint32_t(i + 2)});
+  for (int i = 0; i < n; ++i)
+    m.triangles.push_back({0, std::uint32_t(i + 1), std::uint32_t(i + 2)});
   for (int spp : {1, 4}) {
     Scene s = head_on(200, 150, spp);
     s.objects.push_back(test::object_from(m));
     const std::vector<std::uint32_t> counts = coverage_of(s);
-    EXPECT_EQ(std::count_if(counts.begin(), counts.end(), [](std::uint32_t c) { return c > 1; }), 0);
+    EXPECT_EQ(std::count_if(counts.begin(), counts.end(), [](std::uint32_t c) { return c > 1; }),
+              0);
     const test::CoreComparison r = test::compare_cores(s);
     EXPECT_TRUE(r.passes()) << r.metrics.max_error;
     // Slivers make every sample near an edge: visibility may swap between neighbours of equal
@@ -219,10 +226,12 @@ TEST(HardCases, Slivers) {
 TEST(HardCases, VerticesAMillionPixelsOffScreen) {
   // Two triangles of a quad whose corners project 10⁶ pixels beyond the image.
   Scene s = head_on(160, 120, 4, "gouraud");
-  const double half_width = 5.0 * std::tan(20.0 * M_PI / 180.0) * 160.0 / 120.0;  // world units at z = 0
+  const double half_width =
+      5.0 * std::tan(20.0 * M_PI / 180.0) * 160.0 / 120.0;  // world units at z = 0
   const double far = half_width * (1e6 / 80.0);
   Mesh m;
-  m.positions = {{-far, -far * 0.7, 0}, {far, -far * 0.9, 0}, {far * 1.1, far, 0}, {-far, far * 0.8, 0}};
+  m.positions = {
+      {-far, -far * 0.7, 0}, {far, -far * 0.9, 0}, {far * 1.1, far, 0}, {-far, far * 0.8, 0}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
   s.objects.push_back(test::object_from(m));
   const std::vector<std::uint32_t> counts = coverage_of(s);
@@ -251,7 +260,8 @@ scale = 0.5
     s.objects[0].transform.translate = glm::dvec3(offset);
     return s;
   };
-  const test::CoreComparison at_origin = test::compare_cores(scene(0.0)), far = test::compare_cores(scene(1e4));
+  const test::CoreComparison at_origin = test::compare_cores(scene(0.0)),
+                             far = test::compare_cores(scene(1e4));
   EXPECT_TRUE(far.passes()) << far.metrics.max_error;
   EXPECT_GE(far.metrics.visibility_agreement, 0.9999);
   EXPECT_LT(compare_images(at_origin.scanline.image, far.scanline.image, 1e-5).max_error, 1e-5);
@@ -266,7 +276,9 @@ TEST(Scanline, ThreadCountDoesNotChangeOneBit) {
   const PreparedScene ps = prepare(s);
   const Frame one = render_frame(ps, {Core::Scanline, Interp::Perspective, 1, false, true});
   const Frame two = render_frame(ps, {Core::Scanline, Interp::Perspective, 2, false, true});
-  EXPECT_EQ(std::memcmp(one.image.pixels.data(), two.image.pixels.data(), one.image.pixels.size() * sizeof(glm::vec3)), 0);
+  EXPECT_EQ(std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
+                        one.image.pixels.size() * sizeof(glm::vec3)),
+            0);
   EXPECT_EQ(one.prims, two.prims);
 }
 
@@ -294,13 +306,14 @@ TEST(Scanline, ZeroAreaTrianglesProduceNothing) {
 // A 1-quad plane with very different colours at its corners (a point light close to one), so
 // that Gouraud interpolation has something to get wrong.
 Scene gouraud_plane(double tilt_deg) {
-  Scene s = head_on(200, 150, 1, "gouraud", fmt::format(R"(
+  Scene s = head_on(200, 150, 1, "gouraud",
+                    fmt::format(R"(
 [[objects]]
 shape = "plane"
 size = 8
 rotate = [{}, 0, 0]
 )",
-                                                         90.0 - tilt_deg));
+                                90.0 - tilt_deg));
   s.lights[0].position = {-3.5, 0.6, 3.5};
   s.lights[0].attenuation = {0.2f, 0.f, 0.5f};
   return s;
@@ -309,12 +322,13 @@ rotate = [{}, 0, 0]
 TEST(ScreenSpaceInterpolation, IsWrongAtGrazingAnglesAndExactHeadOn) {
   const auto error_of = [](const Scene& s) {
     const PreparedScene ps = prepare(s);
-    const Frame perspective = render_frame(ps, {Core::Scanline, Interp::Perspective, 0, false, false});
+    const Frame perspective =
+        render_frame(ps, {Core::Scanline, Interp::Perspective, 0, false, false});
     const Frame screen = render_frame(ps, {Core::Scanline, Interp::Screen, 0, false, false});
     return compare_images(perspective.image, screen.image, 1.0 / 255.0);
   };
-  const Comparison head_on_error = error_of(gouraud_plane(0.0));    // parallel to the image
-  const Comparison grazing_error = error_of(gouraud_plane(75.0));   // 15° from edge-on
+  const Comparison head_on_error = error_of(gouraud_plane(0.0));   // parallel to the image
+  const Comparison grazing_error = error_of(gouraud_plane(75.0));  // 15° from edge-on
   EXPECT_LT(head_on_error.max_error, 1e-5);
   EXPECT_GT(grazing_error.max_error, 0.05);
   EXPECT_GT(grazing_error.over_fraction, 0.05);

@@ -45,11 +45,13 @@ material = "m"
 TEST(Illumination, PlaneUnderDirectionalLightIsAmbientPlusLambert) {
   const double theta = 35.0 * kPi / 180.0;
   const std::string light = fmt::format(
-      "[[lights]]\ntype = \"directional\"\ndirection = [{:.17g}, 0, {:.17g}]\nintensity = [0.9, 0.8, 0.7]",
+      "[[lights]]\ntype = \"directional\"\ndirection = [{:.17g}, 0, {:.17g}]\nintensity = [0.9, "
+      "0.8, 0.7]",
       -std::sin(theta), -std::cos(theta));
   const std::string mat = "ka = [0.5, 0.6, 0.7]\nkd = [0.3, 0.4, 0.5]\nks = [0, 0, 0]";
-  const glm::dvec3 expected = glm::dvec3(0.5, 0.6, 0.7) * glm::dvec3(0.2, 0.3, 0.4) +
-                              glm::dvec3(0.3, 0.4, 0.5) * std::cos(theta) * glm::dvec3(0.9, 0.8, 0.7);
+  const glm::dvec3 expected =
+      glm::dvec3(0.5, 0.6, 0.7) * glm::dvec3(0.2, 0.3, 0.4) +
+      glm::dvec3(0.3, 0.4, 0.5) * std::cos(theta) * glm::dvec3(0.9, 0.8, 0.7);
   for (const char* mode : {"flat", "gouraud", "phong"}) {
     const Image im = test::render_raycast(test::scene_from_toml(plane_scene(mode, mat, light)));
     for (const glm::vec3& p : im.pixels)
@@ -85,11 +87,12 @@ TEST(Illumination, RenderedHighlightPeaksAtThePredictedPixel) {
   // direction is R: x = 5·tan θ, seen at NDC x = tan θ / (tan(fov/2)·aspect).
   const double theta = 8.0 * kPi / 180.0;
   const std::string light = fmt::format(
-      "[[lights]]\ntype = \"directional\"\ndirection = [{:.17g}, 0, {:.17g}]\nintensity = [1, 1, 1]",
+      "[[lights]]\ntype = \"directional\"\ndirection = [{:.17g}, 0, {:.17g}]\nintensity = [1, 1, "
+      "1]",
       -std::sin(theta), -std::cos(theta));
   for (const char* spec : {"phong", "blinn"}) {
-    const Image im = test::render_raycast(test::scene_from_toml(
-        plane_scene("phong", "ka = [0, 0, 0]\nkd = [0, 0, 0]\nks = [1, 1, 1]\nns = 200", light, spec)));
+    const Image im = test::render_raycast(test::scene_from_toml(plane_scene(
+        "phong", "ka = [0, 0, 0]\nkd = [0, 0, 0]\nks = [1, 1, 1]\nns = 200", light, spec)));
     int best = 0;
     for (int i = 0; i < int(im.pixels.size()); ++i)
       if (im.pixels[i].x > im.pixels[best].x) best = i;
@@ -104,10 +107,13 @@ TEST(Illumination, RenderedHighlightPeaksAtThePredictedPixel) {
 
 TEST(Illumination, PointLightAttenuation) {
   // Light at the eye: on the axis d = 5, N·L = 1 and R = V; f = 1/(1 + 0.1·5 + 0.02·25) = 1/2.
-  const std::string mat = "ka = [0.5, 0.5, 0.5]\nkd = [0.3, 0.4, 0.5]\nks = [0.2, 0.2, 0.2]\nns = 7";
+  const std::string mat =
+      "ka = [0.5, 0.5, 0.5]\nkd = [0.3, 0.4, 0.5]\nks = [0.2, 0.2, 0.2]\nns = 7";
   const auto centre = [&](const std::string& attenuation) {
-    const std::string light = "[[lights]]\ntype = \"point\"\nposition = [0, 0, 5]\nintensity = [1, 1, 1]\n"
-                              "attenuation = " + attenuation;
+    const std::string light =
+        "[[lights]]\ntype = \"point\"\nposition = [0, 0, 5]\nintensity = [1, 1, 1]\n"
+        "attenuation = " +
+        attenuation;
     return test::render_raycast(test::scene_from_toml(plane_scene("phong", mat, light))).at(32, 32);
   };
   const glm::vec3 half = centre("[1, 0.1, 0.02]");
@@ -135,12 +141,19 @@ TEST(Illumination, FloatAgreesWithDoubleReference) {
   std::uniform_real_distribution<float> u(-1.f, 1.f), pos(0.f, 1.f);
   double worst = 0.0;
   for (int i = 0; i < 20000; ++i) {
-    Material m{{pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)},
+    Material m{{pos(rng), pos(rng), pos(rng)},
+               {pos(rng), pos(rng), pos(rng)},
+               {pos(rng), pos(rng), pos(rng)},
                1.f + 100.f * pos(rng)};
     Lighting l;
     l.specular = i % 2 ? SpecularModel::Phong : SpecularModel::Blinn;
-    l.lights = {Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
-                Light{true, {}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng))), glm::vec3(0.5f), {1, 0, 0}}};
+    l.lights = {
+        Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
+        Light{true,
+              {},
+              glm::normalize(glm::vec3(u(rng), u(rng), u(rng))),
+              glm::vec3(0.5f),
+              {1, 0, 0}}};
     const glm::vec3 P = glm::vec3(u(rng), u(rng), -2.f + u(rng));
     const glm::vec3 N = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
     const glm::vec3 got = illuminate(m, l, P, N);

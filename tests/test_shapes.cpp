@@ -24,7 +24,8 @@ TEST(Shapes, SphereIsClosedWithExactNormals) {
   EXPECT_EQ(m.triangle_count(), 2u * 24 * 11);
   EXPECT_EQ(m.positions.size(), 2u + 11 * 24);
   EXPECT_TRUE(closed_and_oriented(m));
-  for (std::size_t i = 0; i < m.normals.size(); ++i) EXPECT_NEAR(glm::length(m.normals[i]), 1.0, 1e-6);
+  for (std::size_t i = 0; i < m.normals.size(); ++i)
+    EXPECT_NEAR(glm::length(m.normals[i]), 1.0, 1e-6);
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
     for (int j = 0; j < 3; ++j) {
       const glm::vec3 p = m.positions[m.triangles[t][j]], n = m.normals[m.normal_corners[t][j]];
@@ -77,7 +78,8 @@ TEST(Shapes, TeapotNormalsAtCollapsedEdgesAreTheirLimits) {
           const double step = 1e-5;
           const double ia = a + (a < 0.5 ? step : -step), ib = b + (b < 0.5 ? step : -step);
           const glm::dvec3 inside = patch.normal(ia, ib);
-          EXPECT_GT(glm::dot(n, inside), 1.0 - 1e-6) << "patch normal jumps at (" << a << ", " << b << ")";
+          EXPECT_GT(glm::dot(n, inside), 1.0 - 1e-6)
+              << "patch normal jumps at (" << a << ", " << b << ")";
         }
       }
   // The lid's knob top and the bottom's centre are where the limit is needed: count them.

@@ -15,7 +15,9 @@
 
 namespace shadelab::test {
 
-std::filesystem::path source_dir() { return SHADELAB_SOURCE_DIR; }
+std::filesystem::path source_dir() {
+  return SHADELAB_SOURCE_DIR;
+}
 
 TempDir::TempDir() {
   static int counter = 0;
@@ -51,7 +53,8 @@ CoreComparison compare_cores(const Scene& scene, Interp interp) {
   CoreComparison c;
   c.raycast = render_frame(ps, FrameOptions{Core::Raycast, interp, 0, false, true});
   c.scanline = render_frame(ps, FrameOptions{Core::Scanline, interp, 0, false, true});
-  c.metrics = compare_images(c.raycast.image, c.scanline.image, 1.0 / 255.0, c.raycast.prims, c.scanline.prims);
+  c.metrics = compare_images(c.raycast.image, c.scanline.image, 1.0 / 255.0, c.raycast.prims,
+                             c.scanline.prims);
   return c;
 }
 
@@ -76,7 +79,8 @@ std::string read_bytes(const std::filesystem::path& path) {
 CliResult run_cli(const std::string& args) {
   TempDir dir;
   const auto out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd = fmt::format("{} {} >{} 2>{}", SHADELAB_EXE, args, out.string(), err.string());
+  const std::string cmd =
+      fmt::format("{} {} >{} 2>{}", SHADELAB_EXE, args, out.string(), err.string());
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_bytes(out), read_bytes(err)};
 }
@@ -84,7 +88,8 @@ CliResult run_cli(const std::string& args) {
 bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dvec3& a,
                      const glm::dvec3& b, const glm::dvec3& c, double& b1, double& b2) {
   const double nx = 2.0 * px / cam.width - 1.0, ny = 1.0 - 2.0 * py / cam.height;
-  const glm::dvec3 d = glm::dvec3(cam.forward) + glm::dvec3(cam.right) * (nx * cam.tan_half_fov * cam.aspect) +
+  const glm::dvec3 d = glm::dvec3(cam.forward) +
+                       glm::dvec3(cam.right) * (nx * cam.tan_half_fov * cam.aspect) +
                        glm::dvec3(cam.up) * (ny * cam.tan_half_fov);
   // Möller–Trumbore in double, origin at the eye (the origin).
   const glm::dvec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
@@ -118,9 +123,8 @@ glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm:
     const double diffuse = std::max(ndl, 0.0);
     double spec = 0.0;
     if (ndl > 0) {
-      const double cosine = l.specular == SpecularModel::Phong
-                                ? glm::dot(2.0 * ndl * N - L, V)
-                                : glm::dot(N, glm::normalize(L + V));
+      const double cosine = l.specular == SpecularModel::Phong ? glm::dot(2.0 * ndl * N - L, V)
+                                                               : glm::dot(N, glm::normalize(L + V));
       spec = std::pow(std::max(cosine, 0.0), double(m.ns));
     }
     I += f * glm::dvec3(light.intensity) * (glm::dvec3(m.kd) * diffuse + glm::dvec3(m.ks) * spec);

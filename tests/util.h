@@ -10,8 +10,8 @@
 
 #include "shadelab/compare.h"
 #include "shadelab/image.h"
-#include "shadelab/render.h"
 #include "shadelab/prepare.h"
+#include "shadelab/render.h"
 #include "shadelab/scene.h"
 
 namespace shadelab::test {

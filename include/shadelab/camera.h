@@ -24,8 +24,8 @@ CameraProblem camera_problem(const CameraDesc& c);
 
 struct CameraFrame {
   glm::vec3 forward{0, 0, -1}, right{1, 0, 0}, up{0, 1, 0};  // orthonormal, right-handed
-  float tan_half_fov = 0.f;  // tan(fov_y / 2)
-  float aspect = 1.f;        // width / height
+  float tan_half_fov = 0.f;                                  // tan(fov_y / 2)
+  float aspect = 1.f;                                        // width / height
   int width = 0, height = 0;
   float near = 0.f;
 

@@ -10,13 +10,13 @@
 namespace shadelab {
 
 struct Comparison {
-  double rmse = 0;            // over every channel of every pixel
-  double psnr = 0;            // 10·log10(1 / MSE), peak 1; infinite when the images are equal
-  double max_error = 0;       // the largest per-pixel error
-  int max_x = 0, max_y = 0;   // where it is
+  double rmse = 0;                 // over every channel of every pixel
+  double psnr = 0;                 // 10·log10(1 / MSE), peak 1; infinite when the images are equal
+  double max_error = 0;            // the largest per-pixel error
+  int max_x = 0, max_y = 0;        // where it is
   std::size_t over_threshold = 0;  // pixels whose error exceeds the threshold
   double over_fraction = 0;        // … as a fraction of all pixels
-  double visibility_agreement = 1; // samples where both saw the same triangle, or both nothing
+  double visibility_agreement = 1;  // samples where both saw the same triangle, or both nothing
 };
 
 // A pixel's error: the largest absolute difference over its three channels.

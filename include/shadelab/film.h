@@ -22,8 +22,12 @@ struct Tile {
 };
 
 // Sub-pixel offsets of sample s at spp = k·k.
-inline int samples_per_side(int spp) { return int(std::lround(std::sqrt(double(spp)))); }
-inline float sample_offset(int i, int k) { return (float(i) + 0.5f) / float(k); }
+inline int samples_per_side(int spp) {
+  return int(std::lround(std::sqrt(double(spp))));
+}
+inline float sample_offset(int i, int k) {
+  return (float(i) + 0.5f) / float(k);
+}
 
 inline std::size_t tile_count(int width, int height, int tile_size) {
   return std::size_t((width + tile_size - 1) / tile_size) * ((height + tile_size - 1) / tile_size);
@@ -50,8 +54,10 @@ void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::ui
 // `threads` threads (FTZ/DAZ on), each with its own scratch of `capacity` hits and colours
 // allocated once. Calls body(tile, hits, colours) for every tile.
 template <class Body>
-void for_each_tile(int width, int height, int tile_size, int threads, std::size_t capacity, Body&& body) {
-  const int tiles_x = (width + tile_size - 1) / tile_size, tiles_y = (height + tile_size - 1) / tile_size;
+void for_each_tile(int width, int height, int tile_size, int threads, std::size_t capacity,
+                   Body&& body) {
+  const int tiles_x = (width + tile_size - 1) / tile_size,
+            tiles_y = (height + tile_size - 1) / tile_size;
   const int tiles = tiles_x * tiles_y;
   const int nthreads = resolve_threads(threads);
   // Tiles are handed out in chunks, ~kChunksPerThread per thread: one atomic per 8×8 tile,
@@ -80,8 +86,8 @@ void for_each_tile(int width, int height, int tile_size, int threads, std::size_
 // Renders into `image`, whose storage is reused when it already has the frame's size (a
 // benchmark's steady state, like a GL framebuffer; a fresh 4K image costs ~25k page faults).
 template <class TraceTile>
-void render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress, Image& image,
-                  TraceTile&& trace, std::uint32_t* prims = nullptr) {
+void render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress,
+                  Image& image, TraceTile&& trace, std::uint32_t* prims = nullptr) {
   const int w = ps.camera.width, h = ps.camera.height;
   if (image.width != w || image.height != h) image = Image(w, h);
   for_each_tile(w, h, tile_size, threads, std::size_t(tile_size) * tile_size * ps.spp,

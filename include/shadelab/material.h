@@ -6,10 +6,10 @@
 namespace shadelab {
 
 struct Material {
-  glm::vec3 ka{0.8f};   // ambient reflectance, per channel
-  glm::vec3 kd{0.8f};   // diffuse reflectance
-  glm::vec3 ks{0.2f};   // specular reflectance
-  float ns = 32.f;      // specular exponent n_s >= 0
+  glm::vec3 ka{0.8f};  // ambient reflectance, per channel
+  glm::vec3 kd{0.8f};  // diffuse reflectance
+  glm::vec3 ks{0.2f};  // specular reflectance
+  float ns = 32.f;     // specular exponent n_s >= 0
 };
 
 }  // namespace shadelab

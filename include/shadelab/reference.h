@@ -23,7 +23,7 @@ struct ReferenceHit {
   glm::dvec3 normal{0};    // the exact surface normal, unit, on the side it was hit from
   int object = -1;
   int newton_iterations = 0;  // spent polishing (torus, teapot)
-  double residual = 0;        // object-space distance to the true surface: |S(u,v) − p|, |f|/|∇f|
+  double residual = 0;  // object-space distance to the true surface: |S(u,v) − p|, |f|/|∇f|
 };
 
 class ReferenceCore {

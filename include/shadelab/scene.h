@@ -18,7 +18,7 @@
 namespace shadelab {
 
 enum class Core { Raycast, Scanline, Reference };  // reference: the true surfaces (reference.h)
-enum class Interp { Perspective, Screen };  // scanline core: attribute interpolation
+enum class Interp { Perspective, Screen };         // scanline core: attribute interpolation
 
 struct RenderSettings {
   Core core = Core::Raycast;
@@ -64,17 +64,17 @@ Mesh tessellate(const AnalyticShape& shape);
 void retessellate(struct Object& object, int t);
 
 struct Object {
-  std::string label;   // "objects[0] (models/bunny.off)", for messages and `info`
+  std::string label;  // "objects[0] (models/bunny.off)", for messages and `info`
   AnalyticShape shape;
-  Mesh mesh;           // object space
+  Mesh mesh;  // object space
   TransformDesc transform;
-  int material = -1;   // into Scene::materials; -1: the mesh's own, else the default
+  int material = -1;  // into Scene::materials; -1: the mesh's own, else the default
   NormalSource normals = NormalSource::Average;
   double crease_deg = 180.0;
 };
 
 struct Scene {
-  std::string name;    // the file, or "<default>"
+  std::string name;  // the file, or "<default>"
   glm::vec3 ambient{0.1f};
   CameraDesc camera;
   ImageSettings image;
@@ -96,7 +96,8 @@ const char* spp_problem(long long spp);
 // "file:line:column: what" on any defect.
 Scene load_scene(const std::filesystem::path& path);
 // The same from text; `name` is used in messages, `base` resolves mesh paths.
-Scene parse_scene(const std::string& text, const std::string& name, const std::filesystem::path& base);
+Scene parse_scene(const std::string& text, const std::string& name,
+                  const std::filesystem::path& base);
 // The built-in default scene (scenes/default.toml, compiled in).
 Scene default_scene();
 

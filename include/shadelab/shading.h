@@ -24,8 +24,8 @@ enum class SpecularModel { Phong, Blinn };
 // A light as the shading core sees it: camera-relative, in float.
 struct Light {
   bool directional = false;
-  glm::vec3 position{0.f};     // point light
-  glm::vec3 to_light{0.f};     // directional light: unit vector towards the light
+  glm::vec3 position{0.f};  // point light
+  glm::vec3 to_light{0.f};  // directional light: unit vector towards the light
   glm::vec3 intensity{1.f};
   glm::vec3 attenuation{1.f, 0.f, 0.f};  // c0, c1, c2
 };
@@ -38,7 +38,8 @@ struct Lighting {
 };
 
 // The model at camera-relative point P (the eye is the origin, so V = −P/|P|) with unit normal N.
-glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P, const glm::vec3& N);
+glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P,
+                     const glm::vec3& N);
 
 // What a core found at one sample: the triangle and the barycentrics of the point on it
 // (P = (1 − b1 − b2)·v0 + b1·v1 + b2·v2, perspective-correct), and its view depth.
@@ -58,19 +59,20 @@ struct PreparedScene {
   glm::vec3 background{0.f};
   int spp = 1;  // samples per pixel, a square k²
 
-  std::vector<glm::vec3> positions;       // camera-relative
-  std::vector<glm::uvec3> triangles;      // into positions
+  std::vector<glm::vec3> positions;   // camera-relative
+  std::vector<glm::uvec3> triangles;  // into positions
   std::vector<Material> materials;
-  std::vector<std::uint32_t> material_of; // per triangle
+  std::vector<std::uint32_t> material_of;  // per triangle
 
-  std::vector<glm::vec3> face_colour;     // flat: the model at each centroid, face normal
+  std::vector<glm::vec3> face_colour;  // flat: the model at each centroid, face normal
   // Gouraud and Phong: per triangle, the three shading vertices (a vertex split by a crease or
   // a file normal is several shading vertices).
   std::vector<glm::uvec3> shade_corners;
-  std::vector<glm::vec3> vertex_normals;  // Phong
-  std::vector<glm::vec3> vertex_colour;   // Gouraud: the model at each shading vertex
+  std::vector<glm::vec3> vertex_normals;      // Phong
+  std::vector<glm::vec3> vertex_colour;       // Gouraud: the model at each shading vertex
   std::vector<glm::vec3> vertex_colour_back;  // Gouraud, two-sided: with −N, where needed
-  std::vector<std::uint8_t> back_facing;  // Gouraud and Phong, two-sided: the face is seen from behind
+  std::vector<std::uint8_t>
+      back_facing;  // Gouraud and Phong, two-sided: the face is seen from behind
 
   std::size_t objects = 0;
   std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end

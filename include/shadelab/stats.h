@@ -30,6 +30,7 @@ class Stopwatch {
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
+
  private:
   std::chrono::steady_clock::time_point start_;
 };

@@ -6,11 +6,11 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/film.h"
 #include "shadelab/image.h"
 #include "shadelab/prepare.h"
-#include "shadelab/compare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
@@ -30,7 +30,9 @@ E pick(const std::string& word, std::initializer_list<const char*> words) {
   throw InputError(fmt::format("unknown value '{}'", word));  // CLI11 has checked already
 }
 
-Scene load(const std::string& path) { return path.empty() ? default_scene() : load_scene(path); }
+Scene load(const std::string& path) {
+  return path.empty() ? default_scene() : load_scene(path);
+}
 
 void apply(const SceneOverrides& o, Scene& scene) {
   RenderSettings& r = scene.render;
@@ -72,14 +74,16 @@ RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, 
 }
 
 FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims) {
-  return FrameOptions{core, scene.render.interp, scene.render.threads, progress, record_prims, &scene};
+  return FrameOptions{core,     scene.render.interp, scene.render.threads,
+                      progress, record_prims,        &scene};
 }
 
 void print_timings(const RenderStats& st) {
   const Timings& t = st.seconds;
-  fmt::print("  load {:.3f} s · prepare {:.3f} s · build {:.3f} s · render {:.3f} s · write {:.3f} s · "
-             "total {:.3f} s ({:.1f} Msamples/s)\n",
-             t.load, t.prepare, t.build, t.render, t.write, t.total, st.samples_per_second() * 1e-6);
+  fmt::print(
+      "  load {:.3f} s · prepare {:.3f} s · build {:.3f} s · render {:.3f} s · write {:.3f} s · "
+      "total {:.3f} s ({:.1f} Msamples/s)\n",
+      t.load, t.prepare, t.build, t.render, t.write, t.total, st.samples_per_second() * 1e-6);
 }
 
 }  // namespace
@@ -108,8 +112,9 @@ int run_render(const RenderArgs& args) {
   st.seconds.total = total.seconds();
   if (!args.stats.empty()) write_file_atomically(args.stats, to_json(st) + "\n");
   if (!args.quiet) {
-    fmt::print("wrote {} ({}×{}, {} spp; {} core, {} shading; {} triangles; {} threads)\n", args.output,
-               st.width, st.height, st.spp, st.core, st.shading, st.triangles, st.threads);
+    fmt::print("wrote {} ({}×{}, {} spp; {} core, {} shading; {} triangles; {} threads)\n",
+               args.output, st.width, st.height, st.spp, st.core, st.shading, st.triangles,
+               st.threads);
     print_timings(st);
   }
   return kExitOk;
@@ -151,25 +156,30 @@ int run_compare(const CompareArgs& args) {
     const std::string psnr = std::isfinite(c.psnr) ? fmt::format("{:.3f}", c.psnr) : "null";
     write_file_atomically(
         args.stats,
-        fmt::format("{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
-                    "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
-                    "  \"visibility_agreement\": {:.9g},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
-                    "  \"a\": {},\n  \"b\": {}\n}}\n",
-                    c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction,
-                    c.visibility_agreement, args.fail, pass ? "true" : "false", to_json(sa, 2), to_json(sb, 2)));
+        fmt::format(
+            "{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
+            "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
+            "  \"visibility_agreement\": {:.9g},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
+            "  \"a\": {},\n  \"b\": {}\n}}\n",
+            c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction,
+            c.visibility_agreement, args.fail, pass ? "true" : "false", to_json(sa, 2),
+            to_json(sb, 2)));
   }
   if (!args.quiet) {
-    fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name, args.a, args.b,
-               to_string(scene.render.shading), ps.camera.width, ps.camera.height, ps.spp, ps.triangle_count());
-    fmt::print("  frame   {} {:.4f} s · {} {:.4f} s · {}/{} = {:.2f}\n", args.a, a.render_seconds, args.b,
-               b.render_seconds, args.b, args.a, b.render_seconds / a.render_seconds);
+    fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name,
+               args.a, args.b, to_string(scene.render.shading), ps.camera.width, ps.camera.height,
+               ps.spp, ps.triangle_count());
+    fmt::print("  frame   {} {:.4f} s · {} {:.4f} s · {}/{} = {:.2f}\n", args.a, a.render_seconds,
+               args.b, b.render_seconds, args.b, args.a, b.render_seconds / a.render_seconds);
     fmt::print("  error   RMSE {:.3g} · PSNR {} · max {:.3g} at ({}, {})\n", c.rmse,
-               std::isfinite(c.psnr) ? fmt::format("{:.1f} dB", c.psnr) : std::string("∞"), c.max_error, c.max_x,
-               c.max_y);
-    fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold, args.fail,
-               100.0 * c.over_fraction, args.fail_percent);
-    fmt::print("  agree   {:.4f} % of samples see the same triangle\n", 100.0 * c.visibility_agreement);
-    if (!args.output.empty()) fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
+               std::isfinite(c.psnr) ? fmt::format("{:.1f} dB", c.psnr) : std::string("∞"),
+               c.max_error, c.max_x, c.max_y);
+    fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold,
+               args.fail, 100.0 * c.over_fraction, args.fail_percent);
+    fmt::print("  agree   {:.4f} % of samples see the same triangle\n",
+               100.0 * c.visibility_agreement);
+    if (!args.output.empty())
+      fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
     fmt::print("  {}\n", pass ? "PASS" : "FAIL");
     (void)write_seconds;
   }
@@ -184,17 +194,18 @@ int run_info(const std::string& path) {
              to_string(scene.render.shading), to_string(scene.render.specular),
              scene.render.two_sided ? "two-sided" : "one-sided");
   const CameraDesc& c = scene.camera;
-  fmt::print("camera     eye ({}, {}, {}) → look_at ({}, {}, {}), fov_y {}°\n", c.eye.x, c.eye.y, c.eye.z,
-             c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg);
+  fmt::print("camera     eye ({}, {}, {}) → look_at ({}, {}, {}), fov_y {}°\n", c.eye.x, c.eye.y,
+             c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg);
   fmt::print("lights     {}\n", scene.lights.size());
   for (std::size_t i = 0; i < scene.lights.size(); ++i) {
     const LightDesc& l = scene.lights[i];
     if (l.directional)
-      fmt::print("  [{}] directional, travelling ({}, {}, {}), intensity ({}, {}, {})\n", i, l.direction.x,
-                 l.direction.y, l.direction.z, l.intensity.x, l.intensity.y, l.intensity.z);
+      fmt::print("  [{}] directional, travelling ({}, {}, {}), intensity ({}, {}, {})\n", i,
+                 l.direction.x, l.direction.y, l.direction.z, l.intensity.x, l.intensity.y,
+                 l.intensity.z);
     else
-      fmt::print("  [{}] point at ({}, {}, {}), intensity ({}, {}, {})\n", i, l.position.x, l.position.y,
-                 l.position.z, l.intensity.x, l.intensity.y, l.intensity.z);
+      fmt::print("  [{}] point at ({}, {}, {}), intensity ({}, {}, {})\n", i, l.position.x,
+                 l.position.y, l.position.z, l.intensity.x, l.intensity.y, l.intensity.z);
   }
   fmt::print("objects    {}\n", scene.objects.size());
   glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
@@ -208,18 +219,21 @@ int run_info(const std::string& path) {
     }
     lo = glm::min(lo, olo), hi = glm::max(hi, ohi);
     degenerate += o.mesh.degenerate;
-    fmt::print("  {}: {} triangles, {} vertices, bounds ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n",
-               o.label, o.mesh.triangle_count(), o.mesh.positions.size(), olo.x, olo.y, olo.z, ohi.x,
-               ohi.y, ohi.z);
+    fmt::print(
+        "  {}: {} triangles, {} vertices, bounds ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, "
+        "{:.4g})\n",
+        o.label, o.mesh.triangle_count(), o.mesh.positions.size(), olo.x, olo.y, olo.z, ohi.x,
+        ohi.y, ohi.z);
     if (o.mesh.degenerate)
       fmt::print("    warning: {} degenerate (zero-area) triangles skipped\n", o.mesh.degenerate);
   }
   fmt::print("triangles  {}\n", scene.triangle_count());
   if (!scene.objects.empty())
-    fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", lo.x, lo.y, lo.z, hi.x,
-               hi.y, hi.z);
-  fmt::print("warnings   {}\n", degenerate ? fmt::format("{} degenerate triangles skipped", degenerate)
-                                           : std::string("none"));
+    fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", lo.x, lo.y, lo.z,
+               hi.x, hi.y, hi.z);
+  fmt::print("warnings   {}\n", degenerate
+                                    ? fmt::format("{} degenerate triangles skipped", degenerate)
+                                    : std::string("none"));
   return kExitOk;
 }
 

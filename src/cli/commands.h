@@ -15,20 +15,20 @@ struct SceneOverrides {
 };
 
 struct RenderArgs {
-  std::string scene;            // empty: the built-in default scene
+  std::string scene;  // empty: the built-in default scene
   std::string output = "out.png";
   SceneOverrides overrides;
   bool quiet = false;
-  std::string stats;            // JSON file, or empty
+  std::string stats;  // JSON file, or empty
 };
 
 struct CompareArgs {
   std::string scene;
   std::string a = "raycast", b = "scanline";
   SceneOverrides overrides;
-  std::string output;           // difference image, or empty
-  double fail = 1.0 / 255.0;    // a pixel whose error exceeds this is "off"
-  double fail_percent = 0.01;   // the comparison fails when more than this % of pixels are off
+  std::string output;          // difference image, or empty
+  double fail = 1.0 / 255.0;   // a pixel whose error exceeds this is "off"
+  double fail_percent = 0.01;  // the comparison fails when more than this % of pixels are off
   bool quiet = false;
   std::string stats;
 };

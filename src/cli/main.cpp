@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <new>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "shadelab/error.h"
@@ -30,7 +30,8 @@ const std::vector<std::string> kCores = {"raycast", "scanline", "reference"};
 
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   if (with_core)
-    cmd->add_option("--core", o.core, "Core: raycast, scanline, or reference (the true surfaces of analytic shapes)")
+    cmd->add_option("--core", o.core,
+                    "Core: raycast, scanline, or reference (the true surfaces of analytic shapes)")
         ->check(CLI::IsMember(kCores));
   cmd->add_option("--shading", o.shading, "Shading: flat, gouraud or phong")
       ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
@@ -38,8 +39,10 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
       ->check(CLI::IsMember({"phong", "blinn"}));
   cmd->add_option("--interp", o.interp, "Scanline interpolation: perspective or screen")
       ->check(CLI::IsMember({"perspective", "screen"}));
-  cmd->add_option("--width", o.width, "Image width in pixels")->check(CLI::Range(1, shadelab::kMaxImageSide));
-  cmd->add_option("--height", o.height, "Image height in pixels")->check(CLI::Range(1, shadelab::kMaxImageSide));
+  cmd->add_option("--width", o.width, "Image width in pixels")
+      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+  cmd->add_option("--height", o.height, "Image height in pixels")
+      ->check(CLI::Range(1, shadelab::kMaxImageSide));
   cmd->add_option("--spp", o.spp, "Samples per pixel: a square k² up to 256")->check(kSquareSpp);
   cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
 }
@@ -48,61 +51,93 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
 
 int main(int argc, char** argv) {
   shadelab::enable_flush_to_zero();  // DESIGN.md: FTZ/DAZ in every thread, this one too
-  CLI::App app{"shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
-               "by scan conversion, shaded flat, Gouraud or Phong.\n"
-               "Exit codes: 0 done, 2 invalid input or usage, 3 failure while running."};
+  CLI::App app{
+      "shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
+      "by scan conversion, shaded flat, Gouraud or Phong.\n"
+      "Exit codes: 0 done, 2 invalid input or usage, 3 failure while running."};
   app.require_subcommand(1);
 
   shadelab::cli::RenderArgs render;
   CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image");
-  render_cmd->add_option("scene", render.scene, "Scene file (TOML); none: the built-in default scene");
-  render_cmd->add_option("-o,--output", render.output,
-                         "Output image; format by extension: .png .exr .tif .jpg (default out.png)");
+  render_cmd->add_option("scene", render.scene,
+                         "Scene file (TOML); none: the built-in default scene");
+  render_cmd->add_option(
+      "-o,--output", render.output,
+      "Output image; format by extension: .png .exr .tif .jpg (default out.png)");
   add_scene_flags(render_cmd, render.overrides, true);
   render_cmd->add_flag("-q,--quiet", render.quiet, "Print nothing but errors");
   render_cmd->add_option("--stats", render.stats, "Write timings and counts to this JSON file");
 
   shadelab::cli::CompareArgs compare;
   CLI::App* compare_cmd = app.add_subcommand(
-      "compare", "Render a scene with two cores and hold the images against each other. Exit 0 when at most "
-                 "--failpercent % of pixels differ by more than --fail, 1 when more, 2 on bad input");
-  compare_cmd->add_option("scene", compare.scene, "Scene file (TOML); none: the built-in default scene");
-  compare_cmd->add_option("--a", compare.a, "First core (default raycast)")->check(CLI::IsMember(kCores));
-  compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")->check(CLI::IsMember(kCores));
+      "compare",
+      "Render a scene with two cores and hold the images against each other. Exit 0 when at most "
+      "--failpercent % of pixels differ by more than --fail, 1 when more, 2 on bad input");
+  compare_cmd->add_option("scene", compare.scene,
+                          "Scene file (TOML); none: the built-in default scene");
+  compare_cmd->add_option("--a", compare.a, "First core (default raycast)")
+      ->check(CLI::IsMember(kCores));
+  compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")
+      ->check(CLI::IsMember(kCores));
   add_scene_flags(compare_cmd, compare.overrides, false);
-  compare_cmd->add_option("-o,--output", compare.output, "Write a heat map of the per-pixel error here");
-  compare_cmd->add_option("--fail", compare.fail, "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
+  compare_cmd->add_option("-o,--output", compare.output,
+                          "Write a heat map of the per-pixel error here");
+  compare_cmd
+      ->add_option("--fail", compare.fail,
+                   "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
       ->check(CLI::NonNegativeNumber);
-  compare_cmd->add_option("--failpercent", compare.fail_percent, "Percent of pixels that may be off (default 0.01)")
+  compare_cmd
+      ->add_option("--failpercent", compare.fail_percent,
+                   "Percent of pixels that may be off (default 0.01)")
       ->check(CLI::Range(0.0, 100.0));
   compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
-  compare_cmd->add_option("--stats", compare.stats, "Write the metrics and both cores' stats to this JSON file");
+  compare_cmd->add_option("--stats", compare.stats,
+                          "Write the metrics and both cores' stats to this JSON file");
 
   shadelab::cli::SweepArgs sweep;
   CLI::App* sweep_cmd = app.add_subcommand(
-      "sweep", "Speed against error: time every combination and measure it against the true surfaces");
+      "sweep",
+      "Speed against error: time every combination and measure it against the true surfaces");
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) of analytic shapes")->required();
-  sweep_cmd->add_option("--tessellation", sweep.tessellations,
-                        "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t; plane: subdivisions t)")
-      ->delimiter(',')->check(CLI::Range(2, 4096));
-  sweep_cmd->add_option("--shading", sweep.shadings, "Shading modes")->delimiter(',')
+  sweep_cmd
+      ->add_option("--tessellation", sweep.tessellations,
+                   "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; "
+                   "teapot: t; plane: subdivisions t)")
+      ->delimiter(',')
+      ->check(CLI::Range(2, 4096));
+  sweep_cmd->add_option("--shading", sweep.shadings, "Shading modes")
+      ->delimiter(',')
       ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
-  sweep_cmd->add_option("--core", sweep.cores, "Cores")->delimiter(',')->check(CLI::IsMember({"raycast", "scanline"}));
-  sweep_cmd->add_option("--spp", sweep.spps, "Samples per pixel (squares)")->delimiter(',')->check(kSquareSpp);
-  sweep_cmd->add_option("--interp", sweep.interps, "Scanline interpolation")->delimiter(',')
-      ->check(CLI::IsMember({"perspective", "screen"}));
-  sweep_cmd->add_option("--reference-spp", sweep.reference_spp, "Samples per pixel of the reference (default 64)")
+  sweep_cmd->add_option("--core", sweep.cores, "Cores")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"raycast", "scanline"}));
+  sweep_cmd->add_option("--spp", sweep.spps, "Samples per pixel (squares)")
+      ->delimiter(',')
       ->check(kSquareSpp);
-  sweep_cmd->add_option("--repeat", sweep.repeat, "Frames timed per combination; the median is kept (default 5)")
+  sweep_cmd->add_option("--interp", sweep.interps, "Scanline interpolation")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"perspective", "screen"}));
+  sweep_cmd
+      ->add_option("--reference-spp", sweep.reference_spp,
+                   "Samples per pixel of the reference (default 64)")
+      ->check(kSquareSpp);
+  sweep_cmd
+      ->add_option("--repeat", sweep.repeat,
+                   "Frames timed per combination; the median is kept (default 5)")
       ->check(CLI::Range(1, 1000));
-  sweep_cmd->add_option("-o,--output", sweep.output, "Directory for sweep.csv, sweep.json and the plots (default sweep/)");
-  sweep_cmd->add_option("--width", sweep.width, "Image width")->check(CLI::Range(1, shadelab::kMaxImageSide));
-  sweep_cmd->add_option("--height", sweep.height, "Image height")->check(CLI::Range(1, shadelab::kMaxImageSide));
-  sweep_cmd->add_option("--threads", sweep.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
+  sweep_cmd->add_option("-o,--output", sweep.output,
+                        "Directory for sweep.csv, sweep.json and the plots (default sweep/)");
+  sweep_cmd->add_option("--width", sweep.width, "Image width")
+      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+  sweep_cmd->add_option("--height", sweep.height, "Image height")
+      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+  sweep_cmd->add_option("--threads", sweep.threads, "Threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "Print nothing but errors");
 
   std::string info_scene;
-  CLI::App* info_cmd = app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
+  CLI::App* info_cmd =
+      app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
   info_cmd->add_option("scene", info_scene, "Scene file (TOML); none: the built-in default scene");
 
   try {
@@ -120,7 +155,8 @@ int main(int argc, char** argv) {
       return shadelab::kExitOk;
     }
     std::string what = e.what();
-    for (char& c : what) if (c == '\n') c = ' ';
+    for (char& c : what)
+      if (c == '\n') c = ' ';
     fmt::print(stderr, "shadelab: error: {} (see shadelab --help)\n", what);
     return shadelab::kExitBadInput;
   }

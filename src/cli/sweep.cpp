@@ -33,7 +33,8 @@ struct Errors {
 };
 
 // Errors against the reference over the pixels `mask` selects (all when empty).
-Errors errors_of(const Image& image, const Image& reference, const std::vector<std::uint8_t>& mask) {
+Errors errors_of(const Image& image, const Image& reference,
+                 const std::vector<std::uint8_t>& mask) {
   std::vector<float> per_pixel;
   double sum_sq = 0;
   std::size_t n = 0;
@@ -50,7 +51,8 @@ Errors errors_of(const Image& image, const Image& reference, const std::vector<s
   e.rmse = std::sqrt(mse);
   e.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 999.0;
   e.max = *std::max_element(per_pixel.begin(), per_pixel.end());
-  const std::size_t k = std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())));
+  const std::size_t k =
+      std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())));
   std::nth_element(per_pixel.begin(), per_pixel.begin() + std::ptrdiff_t(k), per_pixel.end());
   e.p99 = per_pixel[k];
   return e;
@@ -86,14 +88,17 @@ double convergence_order(const std::vector<std::pair<double, double>>& pts) {
 
 std::string run_json(const Run& r) {
   const auto err = [](const Errors& e) {
-    return fmt::format("{{\"rmse\": {:.9g}, \"psnr\": {:.4f}, \"max\": {:.9g}, \"p99\": {:.9g}}}", e.rmse, e.psnr, e.max, e.p99);
+    return fmt::format("{{\"rmse\": {:.9g}, \"psnr\": {:.4f}, \"max\": {:.9g}, \"p99\": {:.9g}}}",
+                       e.rmse, e.psnr, e.max, e.p99);
   };
   return fmt::format(
-      "{{\"tessellation\": {}, \"shading\": \"{}\", \"core\": \"{}\", \"interp\": \"{}\", \"spp\": {}, "
-      "\"triangles\": {}, \"seconds\": {:.6f}, \"rmse\": {:.9g}, \"rmse_interior\": {:.9g}, \"all\": {}, "
+      "{{\"tessellation\": {}, \"shading\": \"{}\", \"core\": \"{}\", \"interp\": \"{}\", \"spp\": "
+      "{}, "
+      "\"triangles\": {}, \"seconds\": {:.6f}, \"rmse\": {:.9g}, \"rmse_interior\": {:.9g}, "
+      "\"all\": {}, "
       "\"interior\": {}}}",
-      r.tessellation, r.shading, r.core, r.interp, r.spp, r.triangles, r.seconds, r.all.rmse, r.interior.rmse,
-      err(r.all), err(r.interior));
+      r.tessellation, r.shading, r.core, r.interp, r.spp, r.triangles, r.seconds, r.all.rmse,
+      r.interior.rmse, err(r.all), err(r.interior));
 }
 
 }  // namespace
@@ -113,7 +118,8 @@ int run_sweep(const SweepArgs& args) {
   const PreparedScene ref_ps = prepare(scene);
   const ReferenceCore reference(scene, ref_ps);
   const int threads = scene.render.threads;
-  Progress ref_progress("reference", tile_count(ref_ps.camera.width, ref_ps.camera.height, 16), !args.quiet);
+  Progress ref_progress("reference", tile_count(ref_ps.camera.width, ref_ps.camera.height, 16),
+                        !args.quiet);
   const Stopwatch ref_clock;
   std::vector<int> ref_objects;
   const Image ref = reference.render(args.reference_spp, threads, ref_progress, &ref_objects);
@@ -138,8 +144,12 @@ int run_sweep(const SweepArgs& args) {
           for (int spp : args.spps) {
             const Core core = c == "raycast" ? Core::Raycast : Core::Scanline;
             const Interp interp = i == "screen" ? Interp::Screen : Interp::Perspective;
-            if (core == Core::Raycast && interp == Interp::Screen) continue;  // only the scanline core interpolates
-            combos.push_back({t, m == "flat" ? ShadingMode::Flat : m == "gouraud" ? ShadingMode::Gouraud : ShadingMode::Phong,
+            if (core == Core::Raycast && interp == Interp::Screen)
+              continue;  // only the scanline core interpolates
+            combos.push_back({t,
+                              m == "flat"      ? ShadingMode::Flat
+                              : m == "gouraud" ? ShadingMode::Gouraud
+                                               : ShadingMode::Phong,
                               core, interp, spp});
           }
   Progress progress("sweep", combos.size() * std::size_t(args.repeat), !args.quiet);
@@ -168,16 +178,20 @@ int run_sweep(const SweepArgs& args) {
     // reference — so that shading error is told apart from silhouette error.
     const auto object_of = [&](std::uint32_t prim) {
       if (prim == Hit::kMiss) return -1;
-      return int(std::upper_bound(ps.object_first.begin(), ps.object_first.end(), prim) - ps.object_first.begin()) - 1;
+      return int(std::upper_bound(ps.object_first.begin(), ps.object_first.end(), prim) -
+                 ps.object_first.begin()) -
+             1;
     };
     std::vector<std::uint8_t> interior(ref_objects.size(), 0);
     for (std::size_t p = 0; p < interior.size(); ++p) {
       bool same = ref_objects[p] >= 0;
-      for (int s = 0; s < c.spp && same; ++s) same = object_of(prims[p * c.spp + s]) == ref_objects[p];
+      for (int s = 0; s < c.spp && same; ++s)
+        same = object_of(prims[p * c.spp + s]) == ref_objects[p];
       interior[p] = same;
     }
-    runs.push_back({c.t, to_string(c.mode), to_string(c.core), to_string(c.interp), c.spp, ps.triangle_count(),
-                    median(times), errors_of(image, ref, {}), errors_of(image, ref, interior)});
+    runs.push_back({c.t, to_string(c.mode), to_string(c.core), to_string(c.interp), c.spp,
+                    ps.triangle_count(), median(times), errors_of(image, ref, {}),
+                    errors_of(image, ref, interior)});
   }
   progress.done();
 
@@ -196,7 +210,8 @@ int run_sweep(const SweepArgs& args) {
   for (const std::string& m : args.shadings) {
     std::vector<std::pair<double, double>> pts;
     for (const Run& r : runs)
-      if (r.core == "raycast" && r.shading == m && r.spp == top_spp) pts.emplace_back(r.tessellation, r.interior.rmse);
+      if (r.core == "raycast" && r.shading == m && r.spp == top_spp)
+        pts.emplace_back(r.tessellation, r.interior.rmse);
     orders.emplace_back(m, convergence_order(pts));
   }
   // Equal-time winners: the least error within each budget.
@@ -209,33 +224,44 @@ int run_sweep(const SweepArgs& args) {
   }
 
   const auto describe = [](const Run& r) {
-    return fmt::format("{} {} t={} {} spp{} ({:.1f} ms, RMSE {:.3g})", r.core, r.shading, r.tessellation, r.spp,
-                       r.interp == "screen" ? " screen" : "", 1e3 * r.seconds, r.all.rmse);
+    return fmt::format("{} {} t={} {} spp{} ({:.1f} ms, RMSE {:.3g})", r.core, r.shading,
+                       r.tessellation, r.spp, r.interp == "screen" ? " screen" : "",
+                       1e3 * r.seconds, r.all.rmse);
   };
   std::string csv =
-      "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,rmse_interior,psnr_interior,"
+      "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,rmse_interior,psnr_"
+      "interior,"
       "max_interior,p99_interior\n";
   for (const Run& r : runs)
-    csv += fmt::format("{},{},{},{},{},{},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},{:.9g}\n", r.tessellation,
-                       r.shading, r.core, r.interp, r.spp, r.triangles, r.seconds, r.all.rmse, r.all.psnr, r.all.max,
-                       r.all.p99, r.interior.rmse, r.interior.psnr, r.interior.max, r.interior.p99);
+    csv += fmt::format(
+        "{},{},{},{},{},{},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},{:.9g}\n",
+        r.tessellation, r.shading, r.core, r.interp, r.spp, r.triangles, r.seconds, r.all.rmse,
+        r.all.psnr, r.all.max, r.all.p99, r.interior.rmse, r.interior.psnr, r.interior.max,
+        r.interior.p99);
   std::string json = fmt::format(
-      "{{\n  \"scene\": {},\n  \"width\": {},\n  \"height\": {},\n  \"threads\": {},\n  \"repeat\": {},\n"
-      "  \"reference\": {{\"spp\": {}, \"seconds\": {:.3f}, \"rmse_against_{}_spp\": {:.9g}, \"max_against_{}_spp\": {:.9g}}},\n",
-      json_string(scene.name), ref_ps.camera.width, ref_ps.camera.height, resolve_threads(threads), args.repeat,
-      args.reference_spp, ref_seconds, quarter_spp, convergence.rmse, quarter_spp, convergence.max_error);
+      "{{\n  \"scene\": {},\n  \"width\": {},\n  \"height\": {},\n  \"threads\": {},\n  "
+      "\"repeat\": {},\n"
+      "  \"reference\": {{\"spp\": {}, \"seconds\": {:.3f}, \"rmse_against_{}_spp\": {:.9g}, "
+      "\"max_against_{}_spp\": {:.9g}}},\n",
+      json_string(scene.name), ref_ps.camera.width, ref_ps.camera.height, resolve_threads(threads),
+      args.repeat, args.reference_spp, ref_seconds, quarter_spp, convergence.rmse, quarter_spp,
+      convergence.max_error);
   json += "  \"orders\": {";
   for (std::size_t i = 0; i < orders.size(); ++i)
-    json += fmt::format("{}\"{}\": {}", i ? ", " : "", orders[i].first,
-                        std::isfinite(orders[i].second) ? fmt::format("{:.4f}", orders[i].second) : "null");
+    json += fmt::format(
+        "{}\"{}\": {}", i ? ", " : "", orders[i].first,
+        std::isfinite(orders[i].second) ? fmt::format("{:.4f}", orders[i].second) : "null");
   json += "},\n  \"equal_time_winners\": [";
   for (std::size_t i = 0; i < winners.size(); ++i)
-    json += fmt::format("{}{{\"budget_seconds\": {}, \"run\": {}}}", i ? ", " : "", winners[i].first,
-                        winners[i].second ? run_json(*winners[i].second) : "null");
+    json +=
+        fmt::format("{}{{\"budget_seconds\": {}, \"run\": {}}}", i ? ", " : "", winners[i].first,
+                    winners[i].second ? run_json(*winners[i].second) : "null");
   json += "],\n  \"pareto\": [\n";
-  for (std::size_t i = 0; i < pareto.size(); ++i) json += "    " + run_json(*pareto[i]) + (i + 1 < pareto.size() ? ",\n" : "\n");
+  for (std::size_t i = 0; i < pareto.size(); ++i)
+    json += "    " + run_json(*pareto[i]) + (i + 1 < pareto.size() ? ",\n" : "\n");
   json += "  ],\n  \"runs\": [\n";
-  for (std::size_t i = 0; i < runs.size(); ++i) json += "    " + run_json(runs[i]) + (i + 1 < runs.size() ? ",\n" : "\n");
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    json += "    " + run_json(runs[i]) + (i + 1 < runs.size() ? ",\n" : "\n");
   json += "  ]\n}\n";
   const std::filesystem::path dir(args.output);
   write_file_atomically((dir / "sweep.csv").string(), csv);
@@ -245,19 +271,25 @@ int run_sweep(const SweepArgs& args) {
   // The plots, by the compiled-in script with Debian's matplotlib.
   const std::filesystem::path script = dir / ".plot_sweep.py";
   { std::ofstream(script) << kPlotSweepPy; }
-  const int status = std::system(fmt::format("/usr/bin/python3 '{}' '{}' 2>&1", script.string(), dir.string()).c_str());
+  const int status = std::system(
+      fmt::format("/usr/bin/python3 '{}' '{}' 2>&1", script.string(), dir.string()).c_str());
   std::filesystem::remove(script, ec);
   const bool plotted = status == 0;
 
   if (!args.quiet) {
-    fmt::print("sweep {}: {} runs at {}×{}, reference {} spp in {:.1f} s ({} → {} spp: RMSE {:.2g}, max {:.2g})\n",
-               scene.name, runs.size(), ref_ps.camera.width, ref_ps.camera.height, args.reference_spp, ref_seconds,
-               quarter_spp, args.reference_spp, convergence.rmse, convergence.max_error);
+    fmt::print(
+        "sweep {}: {} runs at {}×{}, reference {} spp in {:.1f} s ({} → {} spp: RMSE {:.2g}, max "
+        "{:.2g})\n",
+        scene.name, runs.size(), ref_ps.camera.width, ref_ps.camera.height, args.reference_spp,
+        ref_seconds, quarter_spp, args.reference_spp, convergence.rmse, convergence.max_error);
     for (const auto& [m, o] : orders) fmt::print("  order   {:8} {:.2f}\n", m, o);
     for (const auto& [b, r] : winners)
-      fmt::print("  ≤ {:3.0f} ms  {}\n", 1e3 * b, r ? describe(*r) : std::string("nothing that fast"));
-    fmt::print("  Pareto  {} runs; wrote {}/sweep.csv, sweep.json, reference.png{}\n", pareto.size(), args.output,
-               plotted ? ", error_vs_time.png, convergence.png" : " (no plots: /usr/bin/python3 with matplotlib is missing)");
+      fmt::print("  ≤ {:3.0f} ms  {}\n", 1e3 * b,
+                 r ? describe(*r) : std::string("nothing that fast"));
+    fmt::print("  Pareto  {} runs; wrote {}/sweep.csv, sweep.json, reference.png{}\n",
+               pareto.size(), args.output,
+               plotted ? ", error_vs_time.png, convergence.png"
+                       : " (no plots: /usr/bin/python3 with matplotlib is missing)");
   }
   return kExitOk;
 }
