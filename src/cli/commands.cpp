@@ -152,17 +152,21 @@ int run_compare(const CompareArgs& args) {
   }
   sa.seconds.total = sa.seconds.load + sa.seconds.prepare + sa.seconds.build + sa.seconds.render;
   sb.seconds.total = sb.seconds.load + sb.seconds.prepare + sb.seconds.build + sb.seconds.render;
+  // The reference core sees surfaces, not triangles: there is no visibility to compare.
+  const bool has_visibility = !a.prims.empty() && !b.prims.empty();
   if (!args.stats.empty()) {
     const std::string psnr = std::isfinite(c.psnr) ? fmt::format("{:.3f}", c.psnr) : "null";
+    const std::string agreement =
+        has_visibility ? fmt::format("{:.9g}", c.visibility_agreement) : std::string("null");
     write_file_atomically(
         args.stats,
         fmt::format(
             "{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
             "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
-            "  \"visibility_agreement\": {:.9g},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
+            "  \"visibility_agreement\": {},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
             "  \"a\": {},\n  \"b\": {}\n}}\n",
             c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction,
-            c.visibility_agreement, args.fail, pass ? "true" : "false", to_json(sa, 2),
+            agreement, args.fail, pass ? "true" : "false", to_json(sa, 2),
             to_json(sb, 2)));
   }
   if (!args.quiet) {
@@ -176,8 +180,11 @@ int run_compare(const CompareArgs& args) {
                c.max_error, c.max_x, c.max_y);
     fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold,
                args.fail, 100.0 * c.over_fraction, args.fail_percent);
-    fmt::print("  agree   {:.4f} % of samples see the same triangle\n",
-               100.0 * c.visibility_agreement);
+    if (has_visibility)
+      fmt::print("  agree   {:.4f} % of samples see the same triangle\n",
+                 100.0 * c.visibility_agreement);
+    else
+      fmt::print("  agree   — (the reference core sees surfaces, not triangles)\n");
     if (!args.output.empty())
       fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
     fmt::print("  {}\n", pass ? "PASS" : "FAIL");
