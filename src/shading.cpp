@@ -135,15 +135,17 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
   alignas(64) float ksr[kLanes], ksg[kLanes], ksb[kLanes], ns[kLanes];
   alignas(64) float r[kLanes], g[kLanes], b[kLanes], vx[kLanes], vy[kLanes], vz[kLanes];
   alignas(64) float sign[kLanes];
+  std::uint32_t material[kLanes];
   for (std::size_t first = 0; first < n; first += kLanes) {
     const int lanes = int(std::min<std::size_t>(kLanes, n - first));
-    bool any_specular = false;  // a block of ks = 0 materials skips the specular term
     // Gather: the interpolated point and (unnormalised) normal, the side, the material.
+    std::uint32_t shared = std::uint32_t(-1);  // the block's one material, if it has one
+    bool uniform = true;
     for (int i = 0; i < kLanes; ++i) {
       const Hit& h = hits[first + std::min(i, lanes - 1)];
       glm::vec3 P(0.f, 0.f, -1.f), N(0.f, 0.f, 1.f);
       float side = 1.f;
-      const Material* m = &ps.materials[0];
+      material[i] = std::uint32_t(-1);  // a miss: any material will do
       if (i < lanes && h.prim != Hit::kMiss) {
         const float b0 = 1.f - h.b1 - h.b2;
         const glm::uvec3 t = ps.triangles[h.prim], s = ps.shade_corners[h.prim];
@@ -151,13 +153,30 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
         N = b0 * ps.vertex_normals[s.x] + h.b1 * ps.vertex_normals[s.y] +
             h.b2 * ps.vertex_normals[s.z];
         side = two_sided && ps.back_facing[h.prim] ? -1.f : 1.f;
-        m = &ps.materials[ps.material_of[h.prim]];
+        material[i] = ps.material_of[h.prim];
+        if (shared == std::uint32_t(-1)) shared = material[i];
+        uniform = uniform && material[i] == shared;
       }
       px[i] = P.x, py[i] = P.y, pz[i] = P.z, nx[i] = N.x, ny[i] = N.y, nz[i] = N.z, sign[i] = side;
-      kar[i] = m->ka.x, kag[i] = m->ka.y, kab[i] = m->ka.z, kdr[i] = m->kd.x, kdg[i] = m->kd.y,
-      kdb[i] = m->kd.z;
-      ksr[i] = m->ks.x, ksg[i] = m->ks.y, ksb[i] = m->ks.z, ns[i] = m->ns;
-      any_specular = any_specular || m->ks.x != 0.f || m->ks.y != 0.f || m->ks.z != 0.f;
+    }
+    // The material per lane: most blocks lie on one, broadcast in a few vector stores.
+    bool any_specular = false;  // a block of ks = 0 materials skips the specular term
+    const auto has_specular = [](const Material& m) { return m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f; };
+    if (uniform) {
+      const Material& m = ps.materials[shared == std::uint32_t(-1) ? 0 : shared];
+      any_specular = has_specular(m);
+#pragma omp simd
+      for (int i = 0; i < kLanes; ++i) {
+        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y, kdb[i] = m.kd.z;
+        ksr[i] = m.ks.x, ksg[i] = m.ks.y, ksb[i] = m.ks.z, ns[i] = m.ns;
+      }
+    } else {
+      for (int i = 0; i < kLanes; ++i) {
+        const Material& m = ps.materials[material[i] == std::uint32_t(-1) ? shared : material[i]];
+        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y, kdb[i] = m.kd.z;
+        ksr[i] = m.ks.x, ksg[i] = m.ks.y, ksb[i] = m.ks.z, ns[i] = m.ns;
+        any_specular = any_specular || has_specular(m);
+      }
     }
     // Normalise (seen from behind: −N); V = −P/|P|; the ambient term.
     bool cancelled = false;
