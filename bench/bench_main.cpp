@@ -172,6 +172,31 @@ void register_floor(const std::string& key, const std::string& label, Resolution
       ->Unit(benchmark::kMillisecond);
 }
 
+// The floor plus the framebuffer: the same trace, then each hit's depth as its colour written
+// through resolve_tile, no shading — to tell the shading core's cost from the frame's stores.
+void register_floor_write(const std::string& key, const std::string& label, Resolution r, int threads) {
+  const std::string name = fmt::format("floor_write/{}/{}x{}/threads:{}", label, r.width, r.height, threads);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, ShadingMode::Flat);
+    Cache::set_resolution(p, r.width, r.height);
+    Image image(r.width, r.height);
+    const auto frame = [&] {
+      for_each_tile(r.width, r.height, RaycastCore::kTileSize, threads,
+                    std::size_t(RaycastCore::kTileSize) * RaycastCore::kTileSize * p.ps.spp,
+                    [&](const Tile& t, Hit* hits, glm::vec3* colours) {
+                      p.raycast->trace_tile(t, hits);
+                      const std::size_t n = std::size_t(t.width()) * t.height() * p.ps.spp;
+                      for (std::size_t i = 0; i < n; ++i) colours[i] = glm::vec3(hits[i].depth);
+                      resolve_tile(t, p.ps.spp, colours, image);
+                    });
+    };
+    frame();  // warm-up
+    for (auto _ : state) frame();
+    benchmark::DoNotOptimize(image.pixels.data());
+    set_rates(state, p, r.width, r.height);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode,
                        Resolution r) {
 #ifdef SHADELAB_HAVE_OSMESA
@@ -253,6 +278,7 @@ void register_all(bool full) {
     register_setup(key, label);
     for (int threads : {2, 1}) {
       register_floor(key, label, hd, threads);
+      if (threads == 2) register_floor_write(key, label, hd, threads);
       for (ShadingMode mode : modes)
         for (Core core : {Core::Raycast, Core::Scanline})
           if (threads == 2 || mode == ShadingMode::Gouraud)

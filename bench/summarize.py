@@ -49,6 +49,9 @@ def ratio_rows(t):
             f"llvmpipe/{scene}/gouraud/{hd}", "<=")
         add(f"scanline phong ÷ llvmpipe GLSL phong, {scene}", 0.70, f"render/{scene}/phong/{hd}/scanline/threads:2",
             f"llvmpipe/{scene}/phong/{hd}", "<=")
+    for scene in ["teapot", "bunny"]:  # diagnostics: what the framebuffer's stores cost
+        add(f"(floor + framebuffer writes) ÷ floor, {scene}", 99, f"floor_write/{scene}/{hd}/threads:2",
+            f"floor/{scene}/{hd}/threads:2", "<=")
     for scene in ["teapot", "bunny", "sphere16128"]:
         for core in ["raycast", "scanline"]:
             add(f"1 ÷ 2 threads, {core} gouraud, {scene}", 1.85, f"render/{scene}/gouraud/{hd}/{core}/threads:1",
@@ -116,6 +119,8 @@ def main():
     out.append("| ratio | times | measured | target | holds |")
     out.append("|---|---|---|---|---|")
     for label, times, r, target, ok in ratio_rows(t):
+        if target.endswith(" 99"):  # a diagnostic row, not a target
+            target, ok = "(diagnostic)", None
         out.append(f"| {label} | {times} | {'' if r is None else f'{r:.2f}'} | {target} | "
                    f"{'—' if ok is None else ('yes' if ok else '**no**')} |")
     out.append("")

@@ -1,5 +1,5 @@
 // The ray-cast core: Embree finds the nearest triangle for every sample, in coherent packets
-// (16 wide where Embree runs AVX-512, else 8) over 8×8 tiles. It returns hits; the shading core
+// (16 wide where Embree runs AVX-512, else 8) over 32×32 tiles. It returns hits; the shading core
 // colours them.
 #pragma once
 
@@ -12,7 +12,10 @@ namespace shadelab {
 
 class RaycastCore {
  public:
-  static constexpr int kTileSize = 8;  // as Embree's tutorials: 64 pixels, 4 packets of 16
+  // 32×32 pixels, 64 packets of 4×4 rays. Embree's tutorials use 8×8; here a 1080p frame with
+  // 8×8 tiles spent ~20 % of the floor's time writing the float framebuffer in 96-byte row
+  // pieces, with 32×32 ~3 % (bench: floor, floor_write and render at each size, one run).
+  static constexpr int kTileSize = 32;
 
   // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST). Throws RunError
   // on an Embree device error.
