@@ -132,14 +132,9 @@ struct ReferenceCore::Impl {
                    double& v, double& t) const {
     int it = 0;
     for (; it < kMaxNewton; ++it) {
-      const double h = 1e-7;  // Su, Sv by central differences of the exact evaluation
       const glm::dvec3 S = patch.eval(u, v);
-      const glm::dvec3 su =
-          (patch.eval(std::min(1.0, u + h), v) - patch.eval(std::max(0.0, u - h), v)) /
-          (std::min(1.0, u + h) - std::max(0.0, u - h));
-      const glm::dvec3 sv =
-          (patch.eval(u, std::min(1.0, v + h)) - patch.eval(u, std::max(0.0, v - h))) /
-          (std::min(1.0, v + h) - std::max(0.0, v - h));
+      glm::dvec3 su, sv;
+      patch.derivatives(u, v, su, sv);
       const glm::dvec3 F = S - (o + t * d);
       const glm::dmat3 J(su, sv, -d);
       const double det = glm::determinant(J);

@@ -59,6 +59,14 @@ struct ScanlineCore::Frame {
     return {(c.x * q + 1.0) * 0.5 * width, (1.0 - c.y * q) * 0.5 * height, q, c.b1, c.b2};
   }
 
+  // An unclipped triangle's corners, with the barycentrics of corners 1 and 2.
+  void corners(std::uint32_t t, ScreenVertex v[3]) const {
+    for (int j = 0; j < 3; ++j) {
+      const glm::dvec4& s = screen[ps.triangles[t][j]];
+      v[j] = {s.x, s.y, s.z, double(j == 1), double(j == 2)};
+    }
+  }
+
   void project(int threads);
   // Clips triangle t against w = near; appends 0, 1 or 2 pieces to `out`.
   void clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const;
@@ -147,12 +155,6 @@ void ScanlineCore::Frame::bin(int threads) {
   std::vector<std::vector<std::uint32_t>> counts(chunks, std::vector<std::uint32_t>(ntiles, 0));
   std::vector<std::vector<ClippedTriangle>> pieces(chunks);
   const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / chunks); };
-  const auto corners = [&](std::uint32_t t, ScreenVertex v[3]) {
-    for (int j = 0; j < 3; ++j) {
-      const glm::dvec4& s = screen[ps.triangles[t][j]];
-      v[j] = {s.x, s.y, s.z, double(j == 1), double(j == 2)};
-    }
-  };
   const auto needs_clip = [&](std::uint32_t t) {
     const glm::uvec3 tri = ps.triangles[t];
     return screen[tri.x].w < near || screen[tri.y].w < near || screen[tri.z].w < near;
@@ -367,10 +369,7 @@ void ScanlineCore::render(int threads_requested, Progress& progress, Image& imag
       ScreenVertex v[3];
       std::uint32_t prim;
       if (id < nt) {
-        for (int j = 0; j < 3; ++j) {
-          const glm::dvec4& s = frame.screen[ps_.triangles[id][j]];
-          v[j] = {s.x, s.y, s.z, double(j == 1), double(j == 2)};
-        }
+        frame.corners(id, v);
         prim = id;
       } else {
         const ClippedTriangle& c = frame.clipped[id - nt];

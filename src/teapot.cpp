@@ -42,16 +42,28 @@ glm::dvec3 BezierPatch::eval(double u, double v) const {
   return s;
 }
 
-glm::dvec3 BezierPatch::normal(double u, double v) const {
+void BezierPatch::derivatives(double u, double v, glm::dvec3& su, glm::dvec3& sv) const {
   double bu[4], dbu[4], bv[4], dbv[4];
   bernstein(u, bu, dbu);
   bernstein(v, bv, dbv);
-  glm::dvec3 su(0.0), sv(0.0), suv(0.0);
-  double extent = 0.0;
+  su = sv = glm::dvec3(0.0);
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       su += dbu[i] * bv[j] * p[4 * i + j];
       sv += bu[i] * dbv[j] * p[4 * i + j];
+    }
+}
+
+glm::dvec3 BezierPatch::normal(double u, double v) const {
+  glm::dvec3 su, sv;
+  derivatives(u, v, su, sv);
+  double bu[4], dbu[4], bv[4], dbv[4];
+  bernstein(u, bu, dbu);
+  bernstein(v, bv, dbv);
+  glm::dvec3 suv(0.0);
+  double extent = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
       suv += dbu[i] * dbv[j] * p[4 * i + j];
       extent = std::max(extent, glm::length(p[4 * i + j] - p[0]));
     }

@@ -138,26 +138,13 @@ TEST(Illumination, LightBehindTheSurfaceGivesAmbientOnly) {
 TEST(Illumination, FloatAgreesWithDoubleReference) {
   // The shading core against an independent double-precision transcription, random inputs.
   std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(-1.f, 1.f), pos(0.f, 1.f);
   double worst = 0.0;
   for (int i = 0; i < 20000; ++i) {
-    Material m{{pos(rng), pos(rng), pos(rng)},
-               {pos(rng), pos(rng), pos(rng)},
-               {pos(rng), pos(rng), pos(rng)},
-               1.f + 100.f * pos(rng)};
-    Lighting l;
-    l.specular = i % 2 ? SpecularModel::Phong : SpecularModel::Blinn;
-    l.lights = {
-        Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
-        Light{true,
-              {},
-              glm::normalize(glm::vec3(u(rng), u(rng), u(rng))),
-              glm::vec3(0.5f),
-              {1, 0, 0}}};
-    const glm::vec3 P = glm::vec3(u(rng), u(rng), -2.f + u(rng));
-    const glm::vec3 N = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
-    const glm::vec3 got = illuminate(m, l, P, N);
-    const glm::dvec3 want = test::reference_illuminate(m, l, glm::dvec3(P), glm::dvec3(N));
+    const test::ShadingCase k =
+        test::random_shading_case(rng, 100.f, i % 2 ? SpecularModel::Phong : SpecularModel::Blinn);
+    const glm::vec3 got = illuminate(k.material, k.lighting, k.P, k.N);
+    const glm::dvec3 want =
+        test::reference_illuminate(k.material, k.lighting, glm::dvec3(k.P), glm::dvec3(k.N));
     for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(double(got[c]) - want[c]));
   }
   // cos^ns amplifies the rounding of R·V by ns: 100 · a few ulp of 1 ≈ 1e-5.

@@ -103,6 +103,20 @@ bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dv
   return t > 0 && b1 >= 0 && b2 >= 0 && b1 + b2 <= 1;
 }
 
+ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel specular) {
+  std::uniform_real_distribution<float> u(-1.f, 1.f), pos(0.f, 1.f);
+  ShadingCase c;
+  c.material = {{pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)},
+                {pos(rng), pos(rng), pos(rng)}, max_ns * pos(rng)};
+  c.lighting.specular = specular;
+  c.lighting.lights = {
+      Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
+      Light{true, {}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng))), glm::vec3(0.5f), {1, 0, 0}}};
+  c.P = glm::vec3(u(rng), u(rng), -2.f + u(rng));
+  c.N = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+  return c;
+}
+
 glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,
                                 const glm::dvec3& N) {
   glm::dvec3 I = glm::dvec3(m.ka) * glm::dvec3(l.ambient);

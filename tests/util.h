@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,15 @@ std::string read_bytes(const std::filesystem::path& path);
 // returns false when it misses the triangle. b1, b2 are the barycentrics of v1 and v2.
 bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dvec3& a,
                      const glm::dvec3& b, const glm::dvec3& c, double& b1, double& b2);
+
+// A random input to the illumination model: a material (ns up to max_ns), a point and a
+// directional light, a point in front of the eye and a unit normal.
+struct ShadingCase {
+  Material material;
+  Lighting lighting;
+  glm::vec3 P, N;
+};
+ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel specular);
 
 // The illumination model in double precision: a second, independent transcription of DESIGN.md.
 glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,

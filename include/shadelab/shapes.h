@@ -30,6 +30,8 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
 struct BezierPatch {
   std::array<glm::dvec3, 16> p;  // control points, row-major: p[4·i + j], i along u, j along v
   glm::dvec3 eval(double u, double v) const;
+  // ∂S/∂u and ∂S/∂v, exactly.
+  void derivatives(double u, double v, glm::dvec3& su, glm::dvec3& sv) const;
   // The unit surface normal ∂S/∂u × ∂S/∂v, with its limit where a collapsed control row makes
   // the derivatives vanish (the lid's top, the bottom's centre).
   glm::dvec3 normal(double u, double v) const;

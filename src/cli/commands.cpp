@@ -141,9 +141,7 @@ int run_compare(const CompareArgs& args) {
   const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
   const double full_scale = std::max(c.max_error, args.fail);
 
-  sw = Stopwatch();
   if (!args.output.empty()) write_image(error_heat_map(a.image, b.image, full_scale), args.output);
-  const double write_seconds = sw.seconds();
 
   RenderStats sa = frame_stats(scene, ps, core_a, a), sb = frame_stats(scene, ps, core_b, b);
   for (RenderStats* st : {&sa, &sb}) {
@@ -188,7 +186,6 @@ int run_compare(const CompareArgs& args) {
     if (!args.output.empty())
       fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
     fmt::print("  {}\n", pass ? "PASS" : "FAIL");
-    (void)write_seconds;
   }
   return pass ? kExitOk : kExitCompareFailed;
 }
