@@ -13,17 +13,7 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   Frame f;
   f.threads = resolve_threads(options.threads);
   const int w = ps.camera.width, h = ps.camera.height;
-  if (options.record_prims) f.prims.assign(std::size_t(w) * h * ps.spp, Hit::kMiss);
-  std::uint32_t* prims = options.record_prims ? f.prims.data() : nullptr;
-  if (options.core == Core::Raycast) {
-    Stopwatch build;
-    const RaycastCore core(ps);
-    f.build_seconds = build.seconds();
-    Progress progress("raycast", tile_count(w, h, RaycastCore::kTileSize), options.progress);
-    Stopwatch frame;
-    core.render(f.threads, progress, f.image, prims);
-    f.render_seconds = frame.seconds();
-  } else if (options.core == Core::Reference) {
+  if (options.core == Core::Reference) {
     if (!options.scene) throw RunError("the reference core needs the scene");
     Stopwatch build;
     const ReferenceCore core(*options.scene, ps);
@@ -32,14 +22,14 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
     Stopwatch frame;
     f.image = core.render(ps.spp, f.threads, progress);
     f.render_seconds = frame.seconds();
-    if (options.record_prims) f.prims.clear();
-  } else {
-    ScanlineCore core(ps, ScanlineOptions{options.interp == Interp::Screen});
-    Progress progress("scanline", tile_count(w, h, ScanlineCore::kTileSize), options.progress);
-    Stopwatch frame;
-    core.render(f.threads, progress, f.image, prims);
-    f.render_seconds = frame.seconds();
+    return f;  // the reference sees surfaces, not triangles: no prims
   }
+  FrameRenderer renderer(ps, options, false);
+  f.build_seconds = renderer.build_seconds();
+  if (options.record_prims) f.prims.assign(std::size_t(w) * h * ps.spp, Hit::kMiss);
+  Progress progress(to_string(options.core), tile_count(w, h, renderer.tile_size()), options.progress);
+  f.render_seconds = renderer.render(progress, options.record_prims ? f.prims.data() : nullptr);
+  f.image = renderer.take_image();
   return f;
 }
 
@@ -48,28 +38,35 @@ struct FrameRenderer::Cores {
   std::unique_ptr<ScanlineCore> scanline;
 };
 
-FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& options)
+FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up)
     : cores_(std::make_unique<Cores>()), threads_(resolve_threads(options.threads)) {
+  const Stopwatch build;
   if (options.core == Core::Raycast)
     cores_->raycast = std::make_unique<RaycastCore>(ps);
   else if (options.core == Core::Scanline)
-    cores_->scanline =
-        std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
+    cores_->scanline = std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
   else
     throw RunError("FrameRenderer: the reference core renders through ReferenceCore");
-  render();  // the warm-up frame: caches, thread pools and the framebuffer's pages
+  build_seconds_ = build.seconds();
+  if (warm_up) render();  // caches, thread pools and the framebuffer's pages
 }
 
 FrameRenderer::~FrameRenderer() = default;
 
+int FrameRenderer::tile_size() const {
+  return cores_->raycast ? RaycastCore::kTileSize : ScanlineCore::kTileSize;
+}
+
+double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
+  const Stopwatch clock;
+  if (cores_->raycast) cores_->raycast->render(threads_, progress, image_, prims);
+  else cores_->scanline->render(threads_, progress, image_, prims);
+  return clock.seconds();
+}
+
 double FrameRenderer::render(std::uint32_t* prims) {
   Progress quiet("", 1, false);
-  const Stopwatch clock;
-  if (cores_->raycast)
-    cores_->raycast->render(threads_, quiet, image_, prims);
-  else
-    cores_->scanline->render(threads_, quiet, image_, prims);
-  return clock.seconds();
+  return render(quiet, prims);
 }
 
 }  // namespace shadelab

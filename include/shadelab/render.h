@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "shadelab/image.h"
+#include "shadelab/progress.h"
 #include "shadelab/scene.h"
 #include "shadelab/shading.h"
 
@@ -30,21 +31,28 @@ struct Frame {
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
 
-// Frames of one prepared scene by one core (ray-cast or scanline) in the steady state: the core
-// (its BVH, its buffers) and the framebuffer are kept from frame to frame, and a warm-up frame
-// is rendered first, as the benchmarks do. For timing repeated frames.
+// Frames of one prepared scene by one of the two hit-finding cores (ray-cast or scanline): the
+// core (its BVH, its buffers) and the framebuffer are kept from frame to frame. With `warm_up`,
+// a first frame is rendered untimed, as the benchmarks do, so that later frames are the steady
+// state.
 class FrameRenderer {
  public:
-  FrameRenderer(const PreparedScene& ps, const FrameOptions& options);
+  FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up);
   ~FrameRenderer();
   // One frame; returns its seconds. With `prims` (W·H·spp), records each sample's triangle.
+  double render(Progress& progress, std::uint32_t* prims = nullptr);
   double render(std::uint32_t* prims = nullptr);
+  double build_seconds() const { return build_seconds_; }  // the ray-cast core's BVH; 0 for scanline
+  int tile_size() const;
+  int threads() const { return threads_; }
   const Image& image() const { return image_; }
+  Image take_image() { return std::move(image_); }
 
  private:
   struct Cores;
   std::unique_ptr<Cores> cores_;
   int threads_;
+  double build_seconds_ = 0;
   Image image_;
 };
 

@@ -168,7 +168,7 @@ int run_sweep(const SweepArgs& args) {
     ps.spp = c.spp;
     std::vector<double> times;
     std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
-    FrameRenderer renderer(ps, FrameOptions{c.core, c.interp, threads});
+    FrameRenderer renderer(ps, FrameOptions{c.core, c.interp, threads}, true);
     for (int r = 0; r < args.repeat; ++r) {
       times.push_back(renderer.render(r + 1 == args.repeat ? prims.data() : nullptr));
       progress.tick();
