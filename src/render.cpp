@@ -27,7 +27,8 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   FrameRenderer renderer(ps, options, false);
   f.build_seconds = renderer.build_seconds();
   if (options.record_prims) f.prims.assign(std::size_t(w) * h * ps.spp, Hit::kMiss);
-  Progress progress(to_string(options.core), tile_count(w, h, renderer.tile_size()), options.progress);
+  Progress progress(to_string(options.core), tile_count(w, h, renderer.tile_size()),
+                    options.progress);
   f.render_seconds = renderer.render(progress, options.record_prims ? f.prims.data() : nullptr);
   f.image = renderer.take_image();
   return f;
@@ -44,7 +45,8 @@ FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& option
   if (options.core == Core::Raycast)
     cores_->raycast = std::make_unique<RaycastCore>(ps);
   else if (options.core == Core::Scanline)
-    cores_->scanline = std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
+    cores_->scanline =
+        std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
   else
     throw RunError("FrameRenderer: the reference core renders through ReferenceCore");
   build_seconds_ = build.seconds();
@@ -59,8 +61,10 @@ int FrameRenderer::tile_size() const {
 
 double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const Stopwatch clock;
-  if (cores_->raycast) cores_->raycast->render(threads_, progress, image_, prims);
-  else cores_->scanline->render(threads_, progress, image_, prims);
+  if (cores_->raycast)
+    cores_->raycast->render(threads_, progress, image_, prims);
+  else
+    cores_->scanline->render(threads_, progress, image_, prims);
   return clock.seconds();
 }
 

@@ -106,12 +106,15 @@ bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dv
 ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel specular) {
   std::uniform_real_distribution<float> u(-1.f, 1.f), pos(0.f, 1.f);
   ShadingCase c;
-  c.material = {{pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)},
-                {pos(rng), pos(rng), pos(rng)}, max_ns * pos(rng)};
+  c.material = {{pos(rng), pos(rng), pos(rng)},
+                {pos(rng), pos(rng), pos(rng)},
+                {pos(rng), pos(rng), pos(rng)},
+                max_ns * pos(rng)};
   c.lighting.specular = specular;
   c.lighting.lights = {
       Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
-      Light{true, {}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng))), glm::vec3(0.5f), {1, 0, 0}}};
+      Light{
+          true, {}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng))), glm::vec3(0.5f), {1, 0, 0}}};
   c.P = glm::vec3(u(rng), u(rng), -2.f + u(rng));
   c.N = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
   return c;

@@ -14,6 +14,7 @@ struct Comparison {
   double psnr = 0;                 // 10·log10(1 / MSE), peak 1; infinite when the images are equal
   double max_error = 0;            // the largest per-pixel error
   int max_x = 0, max_y = 0;        // where it is
+  double p99 = 0;                  // the 99th percentile of the per-pixel error
   std::size_t over_threshold = 0;  // pixels whose error exceeds the threshold
   double over_fraction = 0;        // … as a fraction of all pixels
   double visibility_agreement = 1;  // samples where both saw the same triangle, or both nothing
@@ -22,10 +23,12 @@ struct Comparison {
 // A pixel's error: the largest absolute difference over its three channels.
 double pixel_error(const glm::vec3& a, const glm::vec3& b);
 
-// prims_a and prims_b may be empty (then visibility_agreement is left at 1).
+// prims_a and prims_b may be empty (then visibility_agreement is left at 1). With `mask`
+// (a flag per pixel), only the flagged pixels count in the errors and fractions.
 Comparison compare_images(const Image& a, const Image& b, double threshold,
                           const std::vector<std::uint32_t>& prims_a = {},
-                          const std::vector<std::uint32_t>& prims_b = {});
+                          const std::vector<std::uint32_t>& prims_b = {},
+                          const std::vector<std::uint8_t>* mask = nullptr);
 
 // A heat map of the per-pixel error: black (none) through red and yellow to white at
 // `full_scale` and above.

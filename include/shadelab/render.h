@@ -42,7 +42,9 @@ class FrameRenderer {
   // One frame; returns its seconds. With `prims` (W·H·spp), records each sample's triangle.
   double render(Progress& progress, std::uint32_t* prims = nullptr);
   double render(std::uint32_t* prims = nullptr);
-  double build_seconds() const { return build_seconds_; }  // the ray-cast core's BVH; 0 for scanline
+  double build_seconds() const {
+    return build_seconds_;
+  }  // the ray-cast core's BVH; 0 for scanline
   int tile_size() const;
   int threads() const { return threads_; }
   const Image& image() const { return image_; }

@@ -32,30 +32,12 @@ struct Errors {
   double rmse = 0, psnr = 0, max = 0, p99 = 0;
 };
 
-// Errors against the reference over the pixels `mask` selects (all when empty).
+// Errors against the reference over the pixels `mask` selects (all when null). Identical
+// images' PSNR is written as 999 dB, so that the CSV stays numeric.
 Errors errors_of(const Image& image, const Image& reference,
-                 const std::vector<std::uint8_t>& mask) {
-  std::vector<float> per_pixel;
-  double sum_sq = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
-    if (!mask.empty() && !mask[i]) continue;
-    const glm::dvec3 d = glm::dvec3(image.pixels[i]) - glm::dvec3(reference.pixels[i]);
-    sum_sq += glm::dot(d, d);
-    per_pixel.push_back(float(pixel_error(image.pixels[i], reference.pixels[i])));
-    ++n;
-  }
-  Errors e;
-  if (n == 0) return e;
-  const double mse = sum_sq / (3.0 * n);
-  e.rmse = std::sqrt(mse);
-  e.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 999.0;
-  e.max = *std::max_element(per_pixel.begin(), per_pixel.end());
-  const std::size_t k =
-      std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())));
-  std::nth_element(per_pixel.begin(), per_pixel.begin() + std::ptrdiff_t(k), per_pixel.end());
-  e.p99 = per_pixel[k];
-  return e;
+                 const std::vector<std::uint8_t>* mask) {
+  const Comparison c = compare_images(image, reference, 1.0 / 255.0, {}, {}, mask);
+  return {c.rmse, std::isfinite(c.psnr) ? c.psnr : 999.0, c.max_error, c.p99};
 }
 
 struct Run {
@@ -190,8 +172,8 @@ int run_sweep(const SweepArgs& args) {
       interior[p] = same;
     }
     runs.push_back({c.t, to_string(c.mode), to_string(c.core), to_string(c.interp), c.spp,
-                    ps.triangle_count(), median(times), errors_of(image, ref, {}),
-                    errors_of(image, ref, interior)});
+                    ps.triangle_count(), median(times), errors_of(image, ref, nullptr),
+                    errors_of(image, ref, &interior)});
   }
   progress.done();
 
