@@ -69,6 +69,7 @@ add_library(shadelab_lib
   src/mesh.cpp
   src/normals.cpp
   src/off.cpp
+  src/output.cpp
   src/prepare.cpp
   src/progress.cpp
   src/raycast.cpp

@@ -3,15 +3,20 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "shadelab/error.h"
+#include "shadelab/output.h"
 
 namespace shadelab {
 
@@ -27,22 +32,19 @@ bool is_float_format(const std::string& ext) {
   return ext == ".exr" || ext == ".hdr";
 }
 
-// A name in the same directory (so the rename is atomic) that keeps the extension (so
-// OpenImageIO picks the same format): dir/.name.tmp.PID.ext
-std::string temporary_beside(const std::string& path) {
-  const std::filesystem::path p(path);
-  return (p.parent_path() /
-          fmt::format(".{}.tmp.{}{}", p.stem().string(), ::getpid(), p.extension().string()))
-      .string();
-}
-
-void commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw RunError(fmt::format("{}: cannot be written: {}", path, ec.message()));
-  }
+// No time stamp (an empty DateTime is omitted), unless SOURCE_DATE_EPOCH asks for one.
+std::string image_date_time() {
+  const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+  if (!epoch || !*epoch) return "";
+  char* end = nullptr;
+  const long long t = std::strtoll(epoch, &end, 10);
+  if (*end != '\0' || t < 0) return "";
+  const std::time_t tt = std::time_t(t);
+  std::tm utc{};
+  gmtime_r(&tt, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &utc);
+  return text;
 }
 
 }  // namespace
@@ -58,22 +60,20 @@ float decode_srgb8(std::uint8_t code) {
   return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
 }
 
-void check_output_path(const std::string& path) {
+void check_output_path(const std::string& path, const std::string& flag) {
+  const std::string name = flag.empty() ? path : flag + " " + path;
   const std::string ext = lower_extension(path);
   if (ext.empty())
     throw InputError(
-        fmt::format("{}: the output needs an extension (.png, .exr, .tif, .jpg)", path));
+        fmt::format("{}: the output needs an extension (.png, .exr, .tif, .jpg)", name));
   auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw InputError(fmt::format("{}: cannot write images of type '{}'", path, ext));
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
-    throw InputError(fmt::format("{}: directory '{}' does not exist", path, dir.string()));
+  if (!out) throw InputError(fmt::format("{}: cannot write images of type '{}'", name, ext));
+  check_output_file(path, flag);
 }
 
-void write_image(const Image& image, const std::string& path) {
+void write_image(const Image& image, OutputFile& file) {
+  const std::string& path = file.path();
   const std::string ext = lower_extension(path);
-  const std::string tmp = temporary_beside(path);
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
   const bool linear = is_float_format(ext);
@@ -81,25 +81,47 @@ void write_image(const Image& image, const std::string& path) {
                        linear ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
   spec.attribute("Software", "shadelab");
-  bool ok = out->open(tmp, spec);
+  // TIFF and OpenEXR would stamp the current time: the same render gives the same bytes.
+  spec.attribute("DateTime", image_date_time());
+  // Encoded into memory, so that every byte reaches the file through OutputFile's checked
+  // writes (OpenImageIO's PNG and JPEG writers ignore a failed write) — except TIFF, whose
+  // writer cannot use a memory proxy in OpenImageIO 2.4 (it re-reads what it wrote; fixed in
+  // 2.5.13) and reports its own write errors: it writes OutputFile's temporary by name.
+  const bool in_memory = ext != ".tif" && ext != ".tiff";
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput proxy(bytes);
+  void* proxy_ptr = &proxy;
+  if (in_memory) spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
+  errno = 0;
+  bool ok = out->open(in_memory ? path : file.temporary(), spec);
   if (ok) {
     if (linear) {
       ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
     } else {
-      std::vector<std::uint8_t> bytes(image.pixels.size() * 3);
+      std::vector<std::uint8_t> codes(image.pixels.size() * 3);
       for (std::size_t i = 0; i < image.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) bytes[3 * i + c] = encode_srgb8(image.pixels[i][c]);
-      ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
+        for (int c = 0; c < 3; ++c) codes[3 * i + c] = encode_srgb8(image.pixels[i][c]);
+      ok = out->write_image(OIIO::TypeDesc::UINT8, codes.data());
     }
     ok = out->close() && ok;
   }
-  if (!ok) {
-    const std::string why = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
+  if (!ok || (in_memory && bytes.empty())) {
+    const int e = errno;
+    std::string why = out->geterror();
+    if (e == ENOSPC || e == EFBIG || e == EIO || e == EDQUOT) why = errno_text(e);  // the cause
+    if (why.empty()) why = "the encoder failed";
+    for (char& c : why)
+      if (c == '\n') c = ' ';
     throw RunError(fmt::format("{}: cannot be written: {}", path, why));
   }
-  commit(tmp, path);
+  if (in_memory)
+    file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+void write_image(const Image& image, const std::string& path) {
+  OutputFile file(path);
+  write_image(image, file);
+  file.commit();
 }
 
 Image read_image(const std::string& path) {
@@ -121,21 +143,6 @@ Image read_image(const std::string& path) {
   for (std::size_t i = 0; i < image.pixels.size(); ++i)
     for (int c = 0; c < 3; ++c) image.pixels[i][c] = data[i * channels + std::min(c, channels - 1)];
   return image;
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = temporary_beside(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw RunError(fmt::format("{}: cannot be written", path));
-    }
-  }
-  commit(tmp, path);
 }
 
 }  // namespace shadelab

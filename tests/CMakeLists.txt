@@ -9,6 +9,7 @@ add_executable(shadelab_tests
   test_modes.cpp
   test_normals.cpp
   test_numerics.cpp
+  test_output.cpp
   test_raycast.cpp
   test_reference.cpp
   test_scanline.cpp

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -76,13 +77,25 @@ std::string read_bytes(const std::filesystem::path& path) {
   return s.str();
 }
 
-CliResult run_cli(const std::string& args) {
+CliResult run_cli(const std::string& args, const std::string& prefix) {
   TempDir dir;
   const auto out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd =
-      fmt::format("{} {} >{} 2>{}", SHADELAB_EXE, args, out.string(), err.string());
+  // exec: the shell's status is the program's own, 128 + N when a signal ended it.
+  const std::string cmd = fmt::format("{} exec {} {} >{} 2>{} </dev/null", prefix, SHADELAB_EXE,
+                                      args, out.string(), err.string());
   const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_bytes(out), read_bytes(err)};
+  const int code = WIFEXITED(status)     ? WEXITSTATUS(status)
+                   : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                                         : -1;
+  return {code, read_bytes(out), read_bytes(err)};
+}
+
+std::vector<std::string> directory_listing(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 bool intersect_pixel(const CameraFrame& cam, double px, double py, const glm::dvec3& a,

@@ -55,8 +55,12 @@ struct CliResult {
   int exit_code;
   std::string out, err;
 };
-// Runs the shadelab binary with `args` (a shell-quoted string).
-CliResult run_cli(const std::string& args);
+// Runs the shadelab binary with `args` (a shell-quoted string), after the shell text `prefix`
+// ("ulimit -f 8;", "SHADELAB_FAULT=oom-write"). exit_code is 128 + N when signal N ended it.
+CliResult run_cli(const std::string& args, const std::string& prefix = "");
+
+// The names in a directory, sorted.
+std::vector<std::string> directory_listing(const std::filesystem::path& dir);
 
 std::string read_bytes(const std::filesystem::path& path);
 

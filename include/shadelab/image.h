@@ -9,6 +9,8 @@
 
 namespace shadelab {
 
+class OutputFile;
+
 struct Image {
   int width = 0, height = 0;
   std::vector<glm::vec3> pixels;  // row 0 at the top
@@ -25,19 +27,19 @@ std::uint8_t encode_srgb8(float linear);
 float decode_srgb8(std::uint8_t code);
 
 // Throws InputError when `path` cannot take an image: an extension OpenImageIO cannot write,
-// or a directory that does not exist. Called before rendering, so no time is wasted.
-void check_output_path(const std::string& path);
+// or a path check_output_file() refuses. Called before rendering, so no time is wasted.
+void check_output_path(const std::string& path, const std::string& flag = "");
 
-// Writes by extension: .png/.jpg/.tif are sRGB-encoded 8-bit (tagged sRGB); .exr is linear
-// 32-bit float, unclamped. Writes to a temporary
-// file beside `path` and renames it into place only when complete; throws RunError on failure,
-// leaving any existing file at `path` untouched.
+// Writes `image` into `file` (not yet committed) by the extension of its path: .png/.jpg/.tif
+// are sRGB-encoded 8-bit (tagged sRGB); .exr is linear 32-bit float, unclamped. No time stamp
+// unless SOURCE_DATE_EPOCH is set, so the same image gives the same bytes. Throws RunError.
+void write_image(const Image& image, OutputFile& file);
+
+// The same through a new OutputFile, committed: the old file at `path` stays until the new one
+// is complete and on the disk. Throws RunError.
 void write_image(const Image& image, const std::string& path);
 
 // Reads an image as linear RGB (8-bit files are decoded from sRGB). Throws InputError.
 Image read_image(const std::string& path);
-
-// Writes `text` to `path` through a temporary file and a rename. Throws RunError.
-void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace shadelab

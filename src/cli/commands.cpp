@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -10,6 +11,7 @@
 #include "shadelab/error.h"
 #include "shadelab/film.h"
 #include "shadelab/image.h"
+#include "shadelab/output.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
@@ -46,12 +48,14 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.height) scene.image.height = *o.height;
 }
 
-void check_stats_path(const std::string& path) {
-  if (path.empty()) return;
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+// Every output is checked before any work: a bad path is exit 2 at once, not after the frame.
+void check_outputs(const std::string& image, bool image_required, const std::string& stats) {
+  if (image_required || !image.empty()) check_output_path(image, "-o");
+  if (stats.empty()) return;
+  check_output_file(stats, "--stats");
   std::error_code ec;
-  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
-    throw InputError(fmt::format("--stats {}: directory '{}' does not exist", path, dir.string()));
+  if (!image.empty() && (image == stats || std::filesystem::equivalent(image, stats, ec)))
+    throw InputError(fmt::format("-o and --stats name the same file, {}", stats));
 }
 
 // The stats of one core's frame of `scene`.
@@ -90,11 +94,10 @@ void print_timings(const RenderStats& st) {
 
 int run_render(const RenderArgs& args) {
   const Stopwatch total;
+  check_outputs(args.output, true, args.stats);
   Stopwatch sw;
   Scene scene = load(args.scene);
   apply(args.overrides, scene);
-  check_output_path(args.output);
-  check_stats_path(args.stats);
   const double load_seconds = sw.seconds();
 
   sw = Stopwatch();
@@ -103,14 +106,24 @@ int run_render(const RenderArgs& args) {
 
   const Frame frame = render_frame(ps, frame_options(scene, scene.render.core, !args.quiet, false));
 
+  // The image and its stats are committed together: neither replaces an old file unless both
+  // were written whole.
   sw = Stopwatch();
-  write_image(frame.image, args.output);
+  OutputFile image_file(args.output);
+  write_image(frame.image, image_file);
+  image_file.finish();
   RenderStats st = frame_stats(scene, ps, scene.render.core, frame);
   st.seconds.load = load_seconds;
   st.seconds.prepare = prepare_seconds;
   st.seconds.write = sw.seconds();
   st.seconds.total = total.seconds();
-  if (!args.stats.empty()) write_file_atomically(args.stats, to_json(st) + "\n");
+  if (!args.stats.empty()) {
+    OutputFile stats_file(args.stats);
+    stats_file.write(to_json(st) + "\n");
+    commit_together({&image_file, &stats_file});
+  } else {
+    image_file.commit();
+  }
   if (!args.quiet) {
     fmt::print("wrote {} ({}×{}, {} spp; {} core, {} shading; {} triangles; {} threads)\n",
                args.output, st.width, st.height, st.spp, st.core, st.shading, st.triangles,
@@ -122,13 +135,12 @@ int run_render(const RenderArgs& args) {
 
 int run_compare(const CompareArgs& args) {
   const Stopwatch total;
+  check_outputs(args.output, false, args.stats);
   Stopwatch sw;
   Scene scene = load(args.scene);
   apply(args.overrides, scene);
   const Core core_a = pick<Core>(args.a, {"raycast", "scanline", "reference"});
   const Core core_b = pick<Core>(args.b, {"raycast", "scanline", "reference"});
-  if (!args.output.empty()) check_output_path(args.output);
-  check_stats_path(args.stats);
   const double load_seconds = sw.seconds();
 
   sw = Stopwatch();
@@ -141,7 +153,12 @@ int run_compare(const CompareArgs& args) {
   const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
   const double full_scale = std::max(c.max_error, args.fail);
 
-  if (!args.output.empty()) write_image(error_heat_map(a.image, b.image, full_scale), args.output);
+  // The heat map and the stats are committed together, as render's image and stats are.
+  std::vector<std::unique_ptr<OutputFile>> files;
+  if (!args.output.empty()) {
+    files.push_back(std::make_unique<OutputFile>(args.output));
+    write_image(error_heat_map(a.image, b.image, full_scale), *files.back());
+  }
 
   RenderStats sa = frame_stats(scene, ps, core_a, a), sb = frame_stats(scene, ps, core_b, b);
   for (RenderStats* st : {&sa, &sb}) {
@@ -156,17 +173,18 @@ int run_compare(const CompareArgs& args) {
     const std::string psnr = std::isfinite(c.psnr) ? fmt::format("{:.3f}", c.psnr) : "null";
     const std::string agreement =
         has_visibility ? fmt::format("{:.9g}", c.visibility_agreement) : std::string("null");
-    write_file_atomically(
-        args.stats,
-        fmt::format(
-            "{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
-            "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
-            "  \"visibility_agreement\": {},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
-            "  \"a\": {},\n  \"b\": {}\n}}\n",
-            c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction,
-            agreement, args.fail, pass ? "true" : "false", to_json(sa, 2),
-            to_json(sb, 2)));
+    files.push_back(std::make_unique<OutputFile>(args.stats));
+    files.back()->write(fmt::format(
+        "{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
+        "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
+        "  \"visibility_agreement\": {},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
+        "  \"a\": {},\n  \"b\": {}\n}}\n",
+        c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction, agreement,
+        args.fail, pass ? "true" : "false", to_json(sa, 2), to_json(sb, 2)));
   }
+  std::vector<OutputFile*> to_commit;
+  for (auto& f : files) to_commit.push_back(f.get());
+  commit_together(to_commit);
   if (!args.quiet) {
     fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name,
                args.a, args.b, to_string(scene.render.shading), ps.camera.width, ps.camera.height,

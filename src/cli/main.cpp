@@ -1,4 +1,5 @@
 // shadelab: renders still images of triangle scenes on the CPU. See README.md.
+#include <cmath>
 #include <cstdio>
 #include <new>
 
@@ -8,6 +9,7 @@
 #include "commands.h"
 #include "shadelab/error.h"
 #include "shadelab/film.h"
+#include "shadelab/output.h"
 #include "shadelab/scene.h"
 
 namespace {
@@ -25,6 +27,24 @@ const CLI::Validator kSquareSpp(
       return "must be a perfect square from 1 to 256 (1, 4, 9, 16, …), not '" + value + "'";
     },
     "SQUARE");
+
+// A finite number in [lo, hi] (NaN and ±inf refused; CLI11's ranges let NaN through). The
+// message prints the bounds as a reader writes them: "≥ 0", not 0 to 1.79769e+308.
+CLI::Validator finite_number(double lo, double hi) {
+  const std::string bounds =
+      std::isinf(hi) ? fmt::format("≥ {}", lo) : fmt::format("from {} to {}", lo, hi);
+  return CLI::Validator(
+      [lo, hi, bounds](std::string& value) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(value, &used);
+          if (used == value.size() && std::isfinite(v) && v >= lo && v <= hi) return "";
+        } catch (const std::exception&) {
+        }
+        return fmt::format("must be a finite number {}, not '{}'", bounds, value);
+      },
+      "NUMBER");
+}
 
 const std::vector<std::string> kCores = {"raycast", "scanline", "reference"};
 
@@ -50,7 +70,8 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  shadelab::enable_flush_to_zero();  // DESIGN.md: FTZ/DAZ in every thread, this one too
+  shadelab::install_signal_cleanup();  // no temporary file outlives a signal
+  shadelab::enable_flush_to_zero();    // DESIGN.md: FTZ/DAZ in every thread, this one too
   CLI::App app{
       "shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
       "by scan conversion, shaded flat, Gouraud or Phong.\n"
@@ -85,11 +106,11 @@ int main(int argc, char** argv) {
   compare_cmd
       ->add_option("--fail", compare.fail,
                    "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_number(0.0, HUGE_VAL));
   compare_cmd
       ->add_option("--failpercent", compare.fail_percent,
                    "Percent of pixels that may be off (default 0.01)")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(finite_number(0.0, 100.0));
   compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
   compare_cmd->add_option("--stats", compare.stats,
                           "Write the metrics and both cores' stats to this JSON file");
@@ -177,6 +198,9 @@ int main(int argc, char** argv) {
     return shadelab::kExitRunFailure;
   } catch (const std::exception& e) {
     fmt::print(stderr, "shadelab: error: {}\n", e.what());
+    return shadelab::kExitRunFailure;
+  } catch (...) {
+    fmt::print(stderr, "shadelab: error: an unexpected failure\n");
     return shadelab::kExitRunFailure;
   }
   return shadelab::kExitBadInput;

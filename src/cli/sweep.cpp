@@ -18,6 +18,7 @@
 #include "shadelab/error.h"
 #include "shadelab/film.h"
 #include "shadelab/image.h"
+#include "shadelab/output.h"
 #include "shadelab/prepare.h"
 #include "shadelab/reference.h"
 #include "shadelab/render.h"
@@ -86,14 +87,21 @@ std::string run_json(const Run& r) {
 }  // namespace
 
 int run_sweep(const SweepArgs& args) {
+  // The output directory first: a path that cannot take the results is exit 2 before any work.
+  std::error_code ec;
+  const std::filesystem::path dir(args.output);
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    throw InputError(fmt::format("-o {}: is not a directory", args.output));
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw InputError(
+        fmt::format("-o {}: cannot create the directory: {}", args.output, ec.message()));
+  check_output_file((dir / "sweep.csv").string(), "-o");
+
   Scene scene = load_scene(args.scene);
   if (args.width) scene.image.width = *args.width;
   if (args.height) scene.image.height = *args.height;
   if (args.threads) scene.render.threads = *args.threads;
-  std::error_code ec;
-  std::filesystem::create_directories(args.output, ec);
-  if (!std::filesystem::is_directory(args.output))
-    throw InputError(fmt::format("-o {}: cannot create the directory", args.output));
 
   // The reference, at --reference-spp, and at a quarter of it to show that it has converged.
   scene.render.shading = ShadingMode::Flat;
@@ -245,10 +253,13 @@ int run_sweep(const SweepArgs& args) {
   for (std::size_t i = 0; i < runs.size(); ++i)
     json += "    " + run_json(runs[i]) + (i + 1 < runs.size() ? ",\n" : "\n");
   json += "  ]\n}\n";
-  const std::filesystem::path dir(args.output);
-  write_file_atomically((dir / "sweep.csv").string(), csv);
-  write_file_atomically((dir / "sweep.json").string(), json);
-  write_image(ref, (dir / "reference.png").string());
+  const std::string ref_path = (dir / "reference.png").string();
+  OutputFile csv_file((dir / "sweep.csv").string()), json_file((dir / "sweep.json").string()),
+      ref_file(ref_path);
+  csv_file.write(csv);
+  json_file.write(json);
+  write_image(ref, ref_file);
+  commit_together({&csv_file, &json_file, &ref_file});
 
   // The plots, by the compiled-in script with Debian's matplotlib.
   const std::filesystem::path script = dir / ".plot_sweep.py";
