@@ -66,7 +66,11 @@ add_library(shadelab_lib
   src/compare.cpp
   src/film.cpp
   src/image.cpp
+  src/input.cpp
+  src/load_mesh.cpp
+  src/memory.cpp
   src/mesh.cpp
+  src/mesh_wire.cpp
   src/normals.cpp
   src/off.cpp
   src/output.cpp
@@ -82,15 +86,29 @@ add_library(shadelab_lib
   src/stats.cpp
   src/teapot.cpp
   src/transform.cpp)
-add_dependencies(shadelab_lib shadelab_embedded)
+add_dependencies(shadelab_lib shadelab_embedded shadelab-import)
 # The shading core's lane loops vectorise only if GCC may speculate floating-point operations
 # (no FP traps are used) and sqrt need not set errno: no other change to the arithmetic.
 set_source_files_properties(src/shading.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX
-  PRIVATE embree PkgConfig::OIIO assimp::assimp tomlplusplus::tomlplusplus)
+  PRIVATE embree PkgConfig::OIIO tomlplusplus::tomlplusplus)
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
+# Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
+# and the fuzz targets, in subdirectories, find it here.
+set_source_files_properties(src/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHADELAB_IMPORTER_BUILD_PATH=\"$<TARGET_FILE:shadelab-import>\"")
+
+# The mesh importer process: Assimp runs only here, under limits (src/load_mesh.cpp).
+add_executable(shadelab-import
+  src/import/importer_main.cpp
+  src/import/assimp_mesh.cpp
+  src/input.cpp
+  src/mesh.cpp
+  src/mesh_wire.cpp)
+target_include_directories(shadelab-import PRIVATE include)
+target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
 add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp)
 add_dependencies(shadelab shadelab_embedded)

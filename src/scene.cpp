@@ -14,6 +14,7 @@
 
 #include "kDefaultSceneToml.h"
 #include "shadelab/error.h"
+#include "shadelab/input.h"
 #include "shadelab/shapes.h"
 
 namespace shadelab {
@@ -426,6 +427,7 @@ std::size_t Scene::triangle_count() const {
 
 Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base) {
+  check_toml_key_depth(text, name);
   toml::table root;
   try {
     root = toml::parse(text, name);
@@ -479,15 +481,8 @@ Scene parse_scene(const std::string& text, const std::string& name,
 
 Scene load_scene(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("{}: no such file", name));
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(fmt::format("{}: is a directory", name));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot be read", name));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_scene(s.str(), name, path.parent_path());
+  return parse_scene(read_regular_file(path, name, kMaxSceneBytes, "a scene"), name,
+                     path.parent_path());
 }
 
 Scene default_scene() {

@@ -33,11 +33,27 @@ struct Mesh {
   void add_polygon(const std::uint32_t* indices, std::size_t count);
 };
 
-// Loads a mesh file: OFF with shadelab's own reader (exact errors, sizes checked before
-// allocating), OBJ/MTL, PLY, STL and glTF through Assimp. Identical positions are welded so
-// that faces share vertices; zero-area triangles are dropped and counted. Throws InputError
-// naming the file (and line or face) on any defect.
+// Loads a mesh file (a regular file of at most 4 GiB): OFF with shadelab's own reader (exact
+// errors, sizes checked before allocating), OBJ/MTL, PLY, STL and glTF through Assimp in the
+// importer process (import_isolated). Identical positions are welded so that faces share
+// vertices; zero-area triangles are dropped and counted. Throws InputError naming the file (and
+// line or face) on any defect, and on an importer that crashed, hung or ran out of memory.
 Mesh load_mesh(const std::filesystem::path& path);
+
+// What the importer process may use for a file of `file_bytes`: 256 MiB + 64 bytes a byte of
+// the file (at most 90 % of the available memory), and 10 s (SHADELAB_IMPORT_TIMEOUT) + 1 s per
+// 4 MiB, of wall-clock and of CPU time.
+struct ImportLimits {
+  std::uint64_t memory_bytes = 0;
+  double seconds = 0;
+};
+ImportLimits import_limits(std::uint64_t file_bytes);
+
+// Runs shadelab-import on `path` under `limits` and returns its mesh, unwelded. Throws
+// InputError for the file's faults and the importer's crash, timeout or memory; RunError when
+// the importer cannot be started.
+Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
+                     const ImportLimits& limits);
 
 // Merges vertices with identical positions, keeping the normals' own indexing.
 void weld_positions(Mesh& mesh);

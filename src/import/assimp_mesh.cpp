@@ -1,0 +1,234 @@
+// Mesh import through Assimp (OBJ/MTL, PLY, STL, glTF), run only inside the importer process
+// (importer_main.cpp): a crash, a hang or an allocation storm in Assimp ends that process, not
+// shadelab. The pre-checks name the line and face of an index out of range, which Assimp
+// reports without either, and refuse a header that declares more than its file can hold.
+#include "assimp_mesh.h"
+
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <sstream>
+
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <fmt/format.h>
+#include <assimp/Importer.hpp>
+
+#include "shadelab/error.h"
+
+namespace shadelab {
+
+namespace {
+
+std::size_t ply_type_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32")
+    return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+// Refuses a PLY whose header declares more elements than the body can hold, before Assimp
+// allocates for them. An ASCII value takes at least two bytes ("0 "); a binary one its size.
+void check_ply_header(const std::string& text, const std::string& name) {
+  // end_header on a line of its own (a comment may mention it)
+  std::size_t end = text.rfind("end_header", 0) == 0 ? 0 : text.find("\nend_header");
+  if (end != std::string::npos && end > 0) ++end;
+  if (end == std::string::npos)
+    throw InputError(fmt::format("{}: PLY header has no end_header", name));
+  std::istringstream header(text.substr(0, end));
+  std::string line, format;
+  long double need = 0, per_element = 0, count = 0;
+  auto flush = [&] { need += count * per_element; };
+  while (std::getline(header, line)) {
+    std::istringstream w(line);
+    std::string word;
+    w >> word;
+    if (word == "format") {
+      w >> format;
+    } else if (word == "element") {
+      flush();
+      std::string what;
+      w >> what >> count;
+      per_element = 0;
+    } else if (word == "property") {
+      std::string type;
+      w >> type;
+      if (type == "list") {
+        std::string count_type;
+        w >> count_type;
+        type = count_type;  // an empty list is the least a list can take
+      }
+      per_element += format == "ascii" ? 2 : std::max<std::size_t>(1, ply_type_size(type));
+    }
+  }
+  flush();
+  if (need > (long double)(text.size() - end))
+    throw InputError(
+        fmt::format("{}: PLY header declares more elements than the file's {} bytes "
+                    "can hold",
+                    name, text.size()));
+}
+
+// A binary STL states its triangle count at byte 80 and takes 50 bytes a triangle; an ASCII one
+// starts with "solid". A binary file may start with "solid" too: it is binary when its size is
+// exactly what its count says (as Assimp decides).
+void check_stl_header(const std::string& text, const std::string& name) {
+  if (text.size() >= 84) {
+    std::uint32_t n;
+    std::memcpy(&n, text.data() + 80, 4);
+    if (84 + 50ull * n == text.size()) return;     // binary, and whole
+    if (text.compare(0, 5, "solid") == 0) return;  // ASCII
+    if (84 + 50ull * n > text.size())
+      throw InputError(
+          fmt::format("{}: STL header declares {} triangles, more than the file's {} "
+                      "bytes can hold",
+                      name, n, text.size()));
+    return;
+  }
+  if (text.compare(0, 5, "solid") == 0) return;
+  throw InputError(fmt::format("{}: truncated STL header", name));
+}
+
+// The OBJ file's logical lines: a line ending in '\\' continues on the next, as the format
+// allows; leading white space is skipped. Calls f(first physical line number, text).
+template <class F>
+void for_each_obj_line(const std::string& text, F&& f) {
+  std::size_t line_no = 0, pos = 0;
+  std::string logical;
+  while (pos < text.size()) {
+    const std::size_t first = line_no + 1;
+    logical.clear();
+    for (;;) {
+      std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) end = text.size();
+      std::size_t stop = end;
+      if (stop > pos && text[stop - 1] == '\r') --stop;
+      ++line_no;
+      const bool continued = stop > pos && text[stop - 1] == '\\';
+      logical.append(text, pos, stop - pos - (continued ? 1 : 0));
+      pos = end + 1;
+      if (!continued || pos >= text.size()) break;
+      logical += ' ';
+    }
+    f(first, logical);
+  }
+}
+
+// Names the face and line of an OBJ index out of range, which Assimp reports without either.
+// Indices count from 1; negative ones count back from the vertices read so far.
+void check_obj_indices(const std::string& text, const std::string& name) {
+  std::size_t total = 0;
+  for_each_obj_line(text, [&](std::size_t, const std::string& line) {
+    std::istringstream w(line);
+    std::string word;
+    if (w >> word && word == "v") ++total;
+  });
+  std::size_t face = 0, seen = 0;
+  for_each_obj_line(text, [&](std::size_t line_no, const std::string& line) {
+    std::istringstream w(line);
+    std::string word;
+    w >> word;
+    if (word == "v") ++seen;
+    if (word != "f") return;
+    for (std::string corner; w >> corner;) {
+      long long i = 0;
+      try {
+        i = std::stoll(corner);  // "7/2/5": the position index comes first
+      } catch (const std::exception&) {
+        throw InputError(
+            fmt::format("{}:{}: face {}: '{}' is not a vertex index", name, line_no, face, corner));
+      }
+      const long long resolved = i < 0 ? (long long)seen + i : i - 1;
+      if (i == 0 || resolved < 0 || resolved >= (long long)total)
+        throw InputError(
+            fmt::format("{}:{}: face {}: index {} out of range (the mesh has {} vertices)", name,
+                        line_no, face, i, total));
+    }
+    ++face;
+  });
+}
+
+}  // namespace
+
+Mesh read_with_assimp(const std::string& text, const std::string& ext,
+                      const std::filesystem::path& path, const std::string& name) {
+  Assimp::Importer importer;
+  if (!importer.IsExtensionSupported(ext))
+    throw InputError(fmt::format("{}: unsupported mesh format '{}'", name, ext));
+  if (ext == ".ply") check_ply_header(text, name);
+  if (ext == ".stl") check_stl_header(text, name);
+  if (ext == ".obj") check_obj_indices(text, name);
+  // No aiProcess_Triangulate: polygons are fanned here, so that each keeps its identity.
+  const aiScene* scene = importer.ReadFile(
+      path.string(), aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure);
+  if (!scene) {
+    const std::string why = importer.GetErrorString();
+    // Assimp catches an allocation failure and reports its what(): the importer's memory limit.
+    if (why.find("bad_alloc") != std::string::npos) throw std::bad_alloc();
+    throw InputError(fmt::format("{}: {}", name, why.empty() ? "Assimp cannot read it" : why));
+  }
+
+  Mesh mesh;
+  std::vector<int> material_slot(scene->mNumMaterials, -1);
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
+    const aiMaterial* mat = scene->mMaterials[m];
+    aiString mat_name;
+    mat->Get(AI_MATKEY_NAME, mat_name);
+    if (std::strcmp(mat_name.C_Str(), AI_DEFAULT_MATERIAL_NAME) == 0) continue;
+    Material out;
+    aiColor3D c;
+    if (mat->Get(AI_MATKEY_COLOR_AMBIENT, c) == AI_SUCCESS) out.ka = {c.r, c.g, c.b};
+    if (mat->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) out.kd = {c.r, c.g, c.b};
+    if (mat->Get(AI_MATKEY_COLOR_SPECULAR, c) == AI_SUCCESS) out.ks = {c.r, c.g, c.b};
+    float ns;
+    if (mat->Get(AI_MATKEY_SHININESS, ns) == AI_SUCCESS && ns >= 0.f) out.ns = ns;
+    material_slot[m] = int(mesh.materials.size());
+    mesh.materials.push_back(out);
+  }
+
+  const bool all_normals = [&] {
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i)
+      if (!scene->mMeshes[i]->HasNormals()) return false;
+    return scene->mNumMeshes > 0;
+  }();
+  std::vector<std::uint32_t> corners;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+    const aiMesh* am = scene->mMeshes[i];
+    const std::uint32_t base = std::uint32_t(mesh.positions.size());
+    for (unsigned v = 0; v < am->mNumVertices; ++v) {
+      const aiVector3D p = am->mVertices[v];
+      mesh.positions.emplace_back(p.x, p.y, p.z);
+      if (all_normals)
+        mesh.normals.emplace_back(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z);
+    }
+    const int slot =
+        am->mMaterialIndex < material_slot.size() ? material_slot[am->mMaterialIndex] : -1;
+    const std::size_t first_triangle = mesh.triangles.size();
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices < 3) continue;  // points and lines are not surfaces
+      corners.resize(face.mNumIndices);
+      for (unsigned j = 0; j < face.mNumIndices; ++j) {
+        if (face.mIndices[j] >= am->mNumVertices)
+          throw InputError(
+              fmt::format("{}: face {}: index {} out of range (the mesh has {} vertices)", name, f,
+                          face.mIndices[j], am->mNumVertices));
+        corners[j] = base + face.mIndices[j];
+      }
+      mesh.add_polygon(corners.data(), corners.size());
+    }
+    if (slot >= 0 || !mesh.material_of.empty()) {
+      // Materials per triangle: earlier meshes without one get the scene's default later.
+      mesh.material_of.resize(first_triangle, std::uint32_t(-1));
+      mesh.material_of.resize(mesh.triangles.size(),
+                              slot >= 0 ? std::uint32_t(slot) : std::uint32_t(-1));
+    }
+  }
+  if (!mesh.material_of.empty()) mesh.material_of.resize(mesh.triangles.size(), std::uint32_t(-1));
+  return mesh;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,235 @@
+// load_mesh: OFF by shadelab's own reader in this process; every other format by the importer
+// process (src/import/), spawned for the one file under a memory limit, a CPU limit and a
+// wall-clock timeout, its reply decoded with every count checked (mesh_wire.h).
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+#include "shadelab/input.h"
+#include "shadelab/memory.h"
+#include "shadelab/mesh.h"
+#include "shadelab/mesh_wire.h"
+
+extern char** environ;
+
+namespace shadelab {
+
+namespace {
+
+bool executable(const std::string& path) {
+  return !path.empty() && ::access(path.c_str(), X_OK) == 0;
+}
+
+std::string importer_path() {
+  if (const char* env = std::getenv("SHADELAB_IMPORTER"); env && *env) return env;
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::string beside = ec ? "" : (self.parent_path() / "shadelab-import").string();
+  if (executable(beside)) return beside;
+#ifdef SHADELAB_IMPORTER_BUILD_PATH
+  if (executable(SHADELAB_IMPORTER_BUILD_PATH)) return SHADELAB_IMPORTER_BUILD_PATH;
+#endif
+  throw RunError(fmt::format("the mesh importer 'shadelab-import' is missing (looked for {})",
+                             beside.empty() ? "it beside shadelab" : beside));
+}
+
+// The resident size of process `pid`, from /proc/PID/statm.
+std::uint64_t resident_bytes(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/statm", pid));
+  std::uint64_t size = 0, resident = 0;
+  in >> size >> resident;
+  return resident * std::uint64_t(::sysconf(_SC_PAGESIZE));
+}
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGSEGV:
+      return "SIGSEGV";
+    case SIGBUS:
+      return "SIGBUS";
+    case SIGABRT:
+      return "SIGABRT";
+    case SIGFPE:
+      return "SIGFPE";
+    case SIGILL:
+      return "SIGILL";
+    case SIGKILL:
+      return "SIGKILL";
+    case SIGXCPU:
+      return "SIGXCPU";
+    default:
+      return "";
+  }
+}
+
+}  // namespace
+
+ImportLimits import_limits(std::uint64_t file_bytes) {
+  ImportLimits l;
+  // Assimp's PLY reader builds a whole document of the file before the mesh: ~40 bytes of
+  // memory a byte of binary PLY, the most of the formats measured (README, "Limits").
+  const double wanted = 256.0 * (1 << 20) + 64.0 * double(file_bytes);
+  l.memory_bytes = std::uint64_t(std::min(wanted, 0.9 * double(available_memory())));
+  double base = 10.0;
+  if (const char* env = std::getenv("SHADELAB_IMPORT_TIMEOUT"); env && *env) {
+    char* end = nullptr;
+    const double v = std::strtod(env, &end);
+    if (*end == '\0' && std::isfinite(v) && v > 0) base = v;
+  }
+  // Assimp reads ASCII formats at 20–60 MB/s here; a second per 4 MiB leaves room for a slow
+  // machine.
+  l.seconds = base + double(file_bytes) / double(4 << 20);
+  return l;
+}
+
+Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
+                     const ImportLimits& limits) {
+  const std::string helper = importer_path();
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw RunError(
+        fmt::format("{}: cannot start the mesh importer: {}", name, std::strerror(errno)));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+#if !defined(__SANITIZE_ADDRESS__)
+  // Assimp may print; shadelab's message is the one line. (A sanitized build shows the
+  // importer's own reports.)
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+#endif
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t all, none;
+  sigfillset(&all);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attr, &all);  // no handler or ignored signal of ours carries over
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  const std::string file = path.string(), memory = std::to_string(limits.memory_bytes),
+                    cpu = std::to_string(std::uint64_t(std::ceil(limits.seconds)));
+  const char* argv[] = {helper.c_str(), file.c_str(), name.c_str(),
+                        memory.c_str(), cpu.c_str(),  nullptr};
+  pid_t pid = 0;
+  const int spawned =
+      ::posix_spawn(&pid, helper.c_str(), &actions, &attr, const_cast<char* const*>(argv), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  ::close(fds[1]);
+  if (spawned != 0) {
+    ::close(fds[0]);
+    throw RunError(fmt::format("{}: cannot start the mesh importer {}: {}", name, helper,
+                               std::strerror(spawned)));
+  }
+
+  // Read the reply while watching the clock and the importer's memory.
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration<double>(limits.seconds);
+  std::string reply;
+  std::string failure;  // set when we stop the importer
+  bool open = true;
+  char buffer[1 << 16];
+  while (open) {
+    pollfd p{fds[0], POLLIN, 0};
+    const int ready = ::poll(&p, 1, 20);
+    if (ready > 0) {
+      const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+      if (n > 0) {
+        reply.append(buffer, std::size_t(n));
+      } else if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
+        open = false;
+      }
+    }
+    if (Clock::now() > deadline) {
+      failure = fmt::format("{}: the mesh importer gave up after {:.0f} s", name, limits.seconds);
+    } else if (resident_bytes(pid) > limits.memory_bytes || reply.size() > limits.memory_bytes) {
+      failure = fmt::format("{}: the mesh importer needed more than {} of memory", name,
+                            human_bytes(double(limits.memory_bytes)));
+    }
+    if (!failure.empty()) {
+      ::kill(pid, SIGKILL);
+      break;
+    }
+  }
+  ::close(fds[0]);
+  int status = 0;
+  // Its output closed: it is exiting, or it closed stdout and goes on; the deadline holds.
+  while (::waitpid(pid, &status, failure.empty() ? WNOHANG : 0) == 0) {
+    if (Clock::now() > deadline) {
+      failure = fmt::format("{}: the mesh importer gave up after {:.0f} s", name, limits.seconds);
+      ::kill(pid, SIGKILL);
+    } else {
+      ::usleep(2000);
+    }
+  }
+  if (!failure.empty()) throw InputError(failure);
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    if (sig == SIGXCPU)
+      throw InputError(fmt::format("{}: the mesh importer gave up after {:.0f} s of CPU time", name,
+                                   std::ceil(limits.seconds)));
+    const char* what = signal_name(sig);
+    throw InputError(fmt::format("{}: the mesh importer crashed (signal {}{}{})", name, sig,
+                                 *what ? ", " : "", what));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw InputError(fmt::format("{}: the mesh importer failed (exit status {})", name,
+                                 WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  ImportReply r;
+  try {
+    r = decode_import_reply(reply);
+  } catch (const RunError& e) {
+    throw InputError(fmt::format("{}: {}", name, e.what()));
+  }
+  if (r.status == ImportStatus::kBadInput) throw InputError(r.message);
+  if (r.status == ImportStatus::kOutOfMemory)
+    throw InputError(fmt::format("{}: the mesh importer ran out of memory (its limit is {})", name,
+                                 human_bytes(double(limits.memory_bytes))));
+  return std::move(r.mesh);
+}
+
+Mesh load_mesh(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  const std::uint64_t size = check_regular_file(path, name, kMaxMeshBytes, "a mesh");
+  if (size == 0) throw InputError(fmt::format("{}: empty file", name));
+  std::string ext = path.extension().string();
+  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  Mesh mesh = ext == ".off"
+                  ? detail::read_off(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name)
+                  : import_isolated(path, name, import_limits(size));
+  for (std::size_t i = 0; i < mesh.materials.size(); ++i) {
+    const Material& m = mesh.materials[i];
+    for (const glm::vec3& c : {m.ka, m.kd, m.ks})
+      if (!std::isfinite(c.x + c.y + c.z) || c.x < 0 || c.y < 0 || c.z < 0)
+        throw InputError(
+            fmt::format("{}: material {}: colours must be finite and ≥ 0, not ({}, {}, {})", name,
+                        i, c.x, c.y, c.z));
+    if (!std::isfinite(m.ns) || m.ns < 0)
+      throw InputError(fmt::format("{}: material {}: the exponent must be finite and ≥ 0, not {}",
+                                   name, i, m.ns));
+  }
+  check_mesh(mesh, name);
+  weld_positions(mesh);
+  remove_degenerate(mesh);
+  check_mesh(mesh, name);
+  return mesh;
+}
+
+}  // namespace shadelab
