@@ -105,6 +105,7 @@ add_executable(shadelab-import
   src/import/importer_main.cpp
   src/import/assimp_mesh.cpp
   src/input.cpp
+  src/memory.cpp
   src/mesh.cpp
   src/mesh_wire.cpp)
 target_include_directories(shadelab-import PRIVATE include)

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/error.h"
+#include "shadelab/memory.h"
 
 namespace shadelab {
 
@@ -31,15 +32,6 @@ void refuse_size(std::uint64_t size, const std::string& name, std::uint64_t limi
 }
 
 }  // namespace
-
-std::string human_bytes(double bytes) {
-  const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
-  int u = 0;
-  while (bytes >= 1024.0 && u < 5) bytes /= 1024.0, ++u;
-  if (u == 0) return fmt::format("{:.0f} bytes", bytes);
-  return bytes == double(std::uint64_t(bytes)) ? fmt::format("{:.0f} {}", bytes, units[u])
-                                               : fmt::format("{:.3g} {}", bytes, units[u]);
-}
 
 std::uint64_t check_regular_file(const std::filesystem::path& path, const std::string& name,
                                  std::uint64_t limit, const char* what) {

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <limits>
 
+#include <fmt/format.h>
+
 namespace shadelab {
 
 std::uint64_t available_memory() {
@@ -26,6 +28,15 @@ std::uint64_t available_memory() {
   if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
     available = std::min<std::uint64_t>(available, as.rlim_cur);
   return available;
+}
+
+std::string human_bytes(double bytes) {
+  const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
+  int u = 0;
+  while (bytes >= 1024.0 && u < 5) bytes /= 1024.0, ++u;
+  if (u == 0) return fmt::format("{:.0f} bytes", bytes);
+  return bytes == double(std::uint64_t(bytes)) ? fmt::format("{:.0f} {}", bytes, units[u])
+                                               : fmt::format("{:.3g} {}", bytes, units[u]);
 }
 
 }  // namespace shadelab

@@ -1,13 +1,63 @@
 #include "shadelab/render.h"
 
+#include <fmt/format.h>
+
 #include "shadelab/error.h"
 #include "shadelab/film.h"
+#include "shadelab/memory.h"
 #include "shadelab/raycast.h"
 #include "shadelab/reference.h"
 #include "shadelab/scanline.h"
 #include "shadelab/stats.h"
 
 namespace shadelab {
+
+FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims, int cores) {
+  std::uint64_t triangles = 0, vertices = 0;
+  for (const Object& o : scene.objects) {
+    triangles += o.mesh.triangles.size();
+    vertices += o.mesh.positions.size() + o.mesh.normals.size();
+  }
+  const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
+  const std::uint64_t samples = pixels * std::uint64_t(scene.render.spp);
+  const int threads = resolve_threads(scene.render.threads);
+  FrameMemory m;
+  // The scene's mesh (indices, polygon ids, positions) and the prepared, camera-relative copy
+  // (indices, shading corners, materials, colours or normals).
+  m.geometry = 64 * triangles + 48 * vertices;
+  const std::uint64_t raycast = 120 * triangles, scanline = 40 * vertices + 4 * triangles;
+  m.core = core == Core::Raycast    ? raycast
+           : core == Core::Scanline ? scanline
+                                    : 0;  // the reference's fine tessellations: small shapes
+  if (cores > 1) m.core = raycast + scanline;
+  // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
+  m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
+  const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
+  m.samples = std::uint64_t(threads) * tile * (sizeof(Hit) + sizeof(glm::vec3));
+  if (record_prims) m.prims = std::uint64_t(cores) * samples * sizeof(std::uint32_t);
+  return m;
+}
+
+std::string FrameMemory::describe() const {
+  std::string parts;
+  const auto part = [&](const char* what, std::uint64_t bytes) {
+    if (bytes == 0) return;
+    parts += fmt::format("{}{} {}", parts.empty() ? "" : ", ", what, human_bytes(double(bytes)));
+  };
+  part("geometry", geometry);
+  part("core", core);
+  part("image", image);
+  part("samples", samples);
+  part("prims", prims);
+  return fmt::format("{} ({})", human_bytes(double(total())), parts);
+}
+
+void check_frame_memory(const FrameMemory& estimate) {
+  const std::uint64_t available = available_memory();
+  if (estimate.total() > available)
+    throw RunError(fmt::format("this frame needs an estimated {}; {} of memory is available",
+                               estimate.describe(), human_bytes(double(available))));
+}
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   Frame f;

@@ -4,6 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+#include "shadelab/memory.h"
 
 namespace shadelab {
 
@@ -40,7 +46,9 @@ struct ScanlineCore::Frame {
   int tiles_x, tiles_y;
   std::vector<glm::dvec4> screen;  // per vertex: x, y, q = 1/w (valid when w >= near), w
   std::vector<ClippedTriangle> clipped;
-  std::vector<std::uint32_t> bin_start;  // per tile, into bin_items; one more at the end
+  // Per tile, into bin_items; one more at the end. 64-bit: a frame's triangle–tile pairs can
+  // number more than 2³² (262,145 triangles that each cover a 4096² image).
+  std::vector<std::uint64_t> bin_start;
   std::vector<std::uint32_t> bin_items;  // triangle t, or triangle_count + clipped index
 
   explicit Frame(const PreparedScene& p) : ps(p) {}
@@ -152,7 +160,7 @@ void ScanlineCore::Frame::bin(int threads) {
   // Each thread bins one contiguous range of triangles; bins are then laid out tile by tile,
   // chunk by chunk, so every bin lists its triangles in ascending order whatever the threads.
   const int chunks = std::max(1, threads);
-  std::vector<std::vector<std::uint32_t>> counts(chunks, std::vector<std::uint32_t>(ntiles, 0));
+  std::vector<std::vector<std::uint64_t>> counts(chunks, std::vector<std::uint64_t>(ntiles, 0));
   std::vector<std::vector<ClippedTriangle>> pieces(chunks);
   const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / chunks); };
   const auto needs_clip = [&](std::uint32_t t) {
@@ -162,7 +170,7 @@ void ScanlineCore::Frame::bin(int threads) {
   // Visits every screen triangle of chunk c in order, as f(item, corners): item is the
   // triangle's index, or for a clipped piece the triangle count plus `piece_base` plus its
   // place in the chunk's pieces.
-  const auto for_each_piece = [&](int c, std::uint32_t piece_base, auto&& f) {
+  const auto for_each_piece = [&](int c, std::uint64_t piece_base, auto&& f) {
     std::size_t next = 0;
     for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t) {
       if (!needs_clip(t)) {
@@ -172,7 +180,7 @@ void ScanlineCore::Frame::bin(int threads) {
         continue;
       }
       for (; next < pieces[c].size() && pieces[c][next].prim == t; ++next)
-        f(nt + piece_base + std::uint32_t(next), pieces[c][next].v);
+        f(std::uint32_t(nt + piece_base + next), pieces[c][next].v);
     }
   };
   const auto add_to = [&](const ScreenVertex v[3], auto&& g) {
@@ -190,24 +198,43 @@ void ScanlineCore::Frame::bin(int threads) {
     });
   }
 
-  std::vector<std::uint32_t> piece_base(chunks + 1, 0);
-  for (int c = 0; c < chunks; ++c)
-    piece_base[c + 1] = piece_base[c] + std::uint32_t(pieces[c].size());
+  std::vector<std::uint64_t> piece_base(chunks + 1, 0);
+  for (int c = 0; c < chunks; ++c) piece_base[c + 1] = piece_base[c] + pieces[c].size();
+  // An item is a triangle's index or the triangle count plus a piece's: both fit 32 bits.
+  if (std::uint64_t(nt) + piece_base[chunks] > std::numeric_limits<std::uint32_t>::max())
+    throw RunError(
+        fmt::format("the scanline core takes fewer than 2³² triangles and clipped "
+                    "pieces; this frame has {}",
+                    std::uint64_t(nt) + piece_base[chunks]));
   clipped.clear();
   clipped.reserve(piece_base[chunks]);
   for (auto& p : pieces) clipped.insert(clipped.end(), p.begin(), p.end());
 
   bin_start.assign(ntiles + 1, 0);
-  std::uint32_t running = 0;
+  std::uint64_t running = 0;
   for (int tile = 0; tile < ntiles; ++tile) {
     bin_start[tile] = running;
     for (int c = 0; c < chunks; ++c) {
-      const std::uint32_t n = counts[c][tile];
+      const std::uint64_t n = counts[c][tile];
       counts[c][tile] = running;  // now: where chunk c writes into this tile's bin
       running += n;
     }
   }
   bin_start[ntiles] = running;
+  // The bins' size is known exactly before they are allocated: a frame whose bins cannot fit
+  // is refused whole, naming the size, rather than dying half-way.
+  const std::uint64_t bytes = running * sizeof(std::uint32_t);
+  const std::uint64_t held = bin_items.capacity() * sizeof(std::uint32_t);  // reused if enough
+  const std::uint64_t available = available_memory();
+  if (bytes > held && bytes > available + held)
+    throw RunError(fmt::format(
+        "scanline bins need {} ({} triangle–tile pairs over {} tiles); {} of memory is "
+        "available (the ray-cast core's memory grows with triangles, not with their pixels)",
+        human_bytes(double(bytes)), running, ntiles, human_bytes(double(available))));
+  if (bytes > held) {
+    bin_items.clear();
+    bin_items.shrink_to_fit();  // the last frame's bins go before the new ones come
+  }
   bin_items.resize(running);
 
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
@@ -364,7 +391,7 @@ void ScanlineCore::render(int threads_requested, Progress& progress, Image& imag
               Hit{Hit::kMiss, 0.f, 0.f, 0.f});  // depth holds q: 0 is infinitely far
     const TileTarget target{tile, frame.k, frame.width, hits, coverage};
     const int index = (tile.y0 / kTileSize) * frame.tiles_x + tile.x0 / kTileSize;
-    for (std::uint32_t it = frame.bin_start[index]; it < frame.bin_start[index + 1]; ++it) {
+    for (std::uint64_t it = frame.bin_start[index]; it < frame.bin_start[index + 1]; ++it) {
       const std::uint32_t id = frame.bin_items[it];
       ScreenVertex v[3];
       std::uint32_t prim;

@@ -31,7 +31,4 @@ std::string read_regular_file(const std::filesystem::path& path, const std::stri
 // has more than kMaxKeyDepth parts.
 void check_toml_key_depth(std::string_view text, const std::string& name);
 
-// "4 GiB", "64 MiB", "1.5 KiB": a byte count as a reader says it.
-std::string human_bytes(double bytes);
-
 }  // namespace shadelab

@@ -11,4 +11,7 @@ namespace shadelab {
 // is one; UINT64_MAX when neither can be read.
 std::uint64_t available_memory();
 
+// "4 GiB", "64 MiB", "1.5 KiB": a byte count as a reader says it.
+std::string human_bytes(double bytes);
+
 }  // namespace shadelab

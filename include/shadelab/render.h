@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "shadelab/image.h"
@@ -30,6 +31,22 @@ struct Frame {
 };
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
+
+// What a frame of `scene` will hold at its peak, estimated before anything is prepared: the
+// geometry (the scene's meshes and the prepared copy), the core's own (Embree's BVH, ~120 bytes a
+// triangle; the scanline core's projected vertices and at least one bin entry a triangle), the
+// framebuffer and the encoded file, each thread's tile of samples, and with `record_prims` the
+// triangle every sample saw. `cores` frames are kept at once (compare: 2).
+struct FrameMemory {
+  std::uint64_t geometry = 0, core = 0, image = 0, samples = 0, prims = 0;
+  std::uint64_t total() const { return geometry + core + image + samples + prims; }
+  std::string describe() const;  // "1.2 GiB (geometry …, BVH …, image …, samples …)"
+};
+FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims = false,
+                                  int cores = 1);
+
+// Throws RunError (exit 3) naming the estimate when it exceeds available_memory().
+void check_frame_memory(const FrameMemory& estimate);
 
 // Frames of one prepared scene by one of the two hit-finding cores (ray-cast or scanline): the
 // core (its BVH, its buffers) and the framebuffer are kept from frame to frame. With `warm_up`,

@@ -11,6 +11,7 @@
 #include "shadelab/error.h"
 #include "shadelab/film.h"
 #include "shadelab/image.h"
+#include "shadelab/memory.h"
 #include "shadelab/output.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
@@ -99,6 +100,8 @@ int run_render(const RenderArgs& args) {
   Scene scene = load(args.scene);
   apply(args.overrides, scene);
   const double load_seconds = sw.seconds();
+  const FrameMemory memory = estimate_frame_memory(scene, scene.render.core);
+  check_frame_memory(memory);
 
   sw = Stopwatch();
   const PreparedScene ps = prepare(scene);
@@ -129,6 +132,7 @@ int run_render(const RenderArgs& args) {
                args.output, st.width, st.height, st.spp, st.core, st.shading, st.triangles,
                st.threads);
     print_timings(st);
+    fmt::print("  memory  estimated {}\n", memory.describe());
   }
   return kExitOk;
 }
@@ -142,6 +146,7 @@ int run_compare(const CompareArgs& args) {
   const Core core_a = pick<Core>(args.a, {"raycast", "scanline", "reference"});
   const Core core_b = pick<Core>(args.b, {"raycast", "scanline", "reference"});
   const double load_seconds = sw.seconds();
+  check_frame_memory(estimate_frame_memory(scene, core_a, true, 2));
 
   sw = Stopwatch();
   const PreparedScene ps = prepare(scene);
@@ -250,6 +255,9 @@ int run_info(const std::string& path) {
       fmt::print("    warning: {} degenerate (zero-area) triangles skipped\n", o.mesh.degenerate);
   }
   fmt::print("triangles  {}\n", scene.triangle_count());
+  fmt::print("memory     estimated {} for a frame with the {} core; {} available\n",
+             estimate_frame_memory(scene, scene.render.core).describe(),
+             to_string(scene.render.core), human_bytes(double(available_memory())));
   if (!scene.objects.empty())
     fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", lo.x, lo.y, lo.z,
                hi.x, hi.y, hi.z);
