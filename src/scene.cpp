@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -252,7 +253,25 @@ LightDesc read_light(TableReader& r) {
 }
 
 // Reads a shape's parameters into `shape`.
-void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape) {
+// The triangles the scene's generated shapes may have together, and how many they have so far.
+struct ShapeBudget {
+  double used = 0, limit = 0;
+  // Charges `triangles` to the budget, or fails at `key` before anything is generated.
+  void charge(TableReader& r, std::string_view key, double triangles) {
+    if (triangles > kMaxShapeTriangles)
+      r.fail_value(key,
+                   fmt::format("asks for {:.3g} triangles, more than the {:.3g} a shape may have",
+                               triangles, kMaxShapeTriangles));
+    if (used + triangles > limit)
+      r.fail_value(key, fmt::format("brings the scene's shapes to {:.3g} triangles, more than "
+                                    "the {:.3g} a scene may generate",
+                                    used + triangles, limit));
+    used += triangles;
+  }
+};
+
+void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape,
+                ShapeBudget& generated) {
   const auto count = [&](std::string_view key, long long fallback, long long lo) {
     return int(r.integer(key, fallback, lo, 1 << 20));
   };
@@ -262,10 +281,7 @@ void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape) {
     return v;
   };
   const auto budget = [&](std::string_view key, double triangles) {
-    if (triangles > kMaxShapeTriangles)
-      r.fail_value(key,
-                   fmt::format("asks for {:.3g} triangles, more than the {:.3g} a shape may have",
-                               triangles, kMaxShapeTriangles));
+    generated.charge(r, key, triangles);
   };
   using Kind = AnalyticShape::Kind;
   if (name == "sphere") {
@@ -293,17 +309,22 @@ void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape) {
   }
 }
 
-Mesh read_terrain(TableReader& r) {
+// The terrain's generator, its parameters read and checked; run once the whole scene is valid.
+std::function<Mesh()> read_terrain(TableReader& r, ShapeBudget& generated) {
   const double size = r.number("size", 10.0);
   if (r.has("size") && !(size > 0.0)) r.fail_value("size", "must be > 0");
   const int levels = int(r.integer("levels", 6, 1, 12));
+  generated.charge(r, r.has("levels") ? "levels" : "shape", 2.0 * std::ldexp(1.0, 2 * levels));
   const double roughness = r.number("roughness", 0.5, 0.0, 1.0, "in [0, 1]");
   const long long seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
-  return make_terrain(size, levels, roughness, std::uint64_t(seed));
+  return [=] { return make_terrain(size, levels, roughness, std::uint64_t(seed)); };
 }
 
+// `generate` receives the generator of a shape's mesh, run only after the whole scene is read:
+// a mistake further down costs no time, and the budget covers every shape before any is made.
 Object read_object(TableReader& r, std::size_t index, const Scene& scene,
-                   const std::filesystem::path& base) {
+                   const std::filesystem::path& base, ShapeBudget& generated,
+                   std::function<Mesh()>& generate) {
   Object o;
   const bool has_mesh = r.has("mesh"), has_shape = r.has("shape");
   if (has_mesh && has_shape) r.fail_value("shape", "cannot be given together with 'mesh'");
@@ -325,10 +346,10 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     shape = shapes[r.choice("shape", 0, shapes)];
     o.label = fmt::format("objects[{}] ({})", index, shape);
     if (shape == "terrain") {
-      o.mesh = read_terrain(r);
+      generate = read_terrain(r, generated);
     } else {
-      read_shape(r, shape, o.shape);
-      o.mesh = tessellate(o.shape);
+      read_shape(r, shape, o.shape, generated);
+      generate = [s = o.shape] { return tessellate(s); };
     }
   }
 
@@ -426,17 +447,18 @@ std::size_t Scene::triangle_count() const {
 }
 
 Scene parse_scene(const std::string& text, const std::string& name,
-                  const std::filesystem::path& base) {
+                  const std::filesystem::path& base, const SceneLimits& limits) {
   check_toml_key_depth(text, name);
   toml::table root;
   try {
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}:{}: {}", name, e.source().begin.line,
-                                 e.source().begin.column, e.description()));
+                                 e.source().begin.column, printable(e.description())));
   }
   Scene scene;
   scene.name = name;
+  ShapeBudget generated{0.0, limits.max_generated_triangles};
   TableReader top(name, root, "");
   scene.ambient = top.colour("ambient", scene.ambient);
   if (const toml::table* t = top.table("camera")) {
@@ -469,13 +491,17 @@ Scene parse_scene(const std::string& text, const std::string& name,
       scene.lights.push_back(read_light(r));
     }
   }
+  std::vector<std::function<Mesh()>> generators;
   if (const toml::array* a = top.array_of_tables("objects")) {
+    generators.resize(a->size());
     for (std::size_t i = 0; i < a->size(); ++i) {
       TableReader r(name, *a->get(i)->as_table(), fmt::format("objects[{}]", i));
-      scene.objects.push_back(read_object(r, i, scene, base));
+      scene.objects.push_back(read_object(r, i, scene, base, generated, generators[i]));
     }
   }
   top.finish();
+  for (std::size_t i = 0; i < generators.size(); ++i)
+    if (generators[i]) scene.objects[i].mesh = generators[i]();
   return scene;
 }
 

@@ -161,19 +161,23 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
     }
     // The material per lane: most blocks lie on one, broadcast in a few vector stores.
     bool any_specular = false;  // a block of ks = 0 materials skips the specular term
-    const auto has_specular = [](const Material& m) { return m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f; };
+    const auto has_specular = [](const Material& m) {
+      return m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f;
+    };
     if (uniform) {
       const Material& m = ps.materials[shared == std::uint32_t(-1) ? 0 : shared];
       any_specular = has_specular(m);
 #pragma omp simd
       for (int i = 0; i < kLanes; ++i) {
-        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y, kdb[i] = m.kd.z;
+        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y,
+        kdb[i] = m.kd.z;
         ksr[i] = m.ks.x, ksg[i] = m.ks.y, ksb[i] = m.ks.z, ns[i] = m.ns;
       }
     } else {
       for (int i = 0; i < kLanes; ++i) {
         const Material& m = ps.materials[material[i] == std::uint32_t(-1) ? shared : material[i]];
-        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y, kdb[i] = m.kd.z;
+        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y,
+        kdb[i] = m.kd.z;
         ksr[i] = m.ks.x, ksg[i] = m.ks.y, ksb[i] = m.ks.z, ns[i] = m.ns;
         any_specular = any_specular || has_specular(m);
       }

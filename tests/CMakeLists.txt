@@ -5,6 +5,8 @@ add_executable(shadelab_tests
   test_camera.cpp
   test_cli.cpp
   test_image.cpp
+  test_input.cpp
+  test_memory.cpp
   test_mesh.cpp
   test_modes.cpp
   test_normals.cpp

@@ -144,6 +144,10 @@ struct BadPath {
   std::string message;
 };
 
+void PrintTo(const BadPath& b, std::ostream* os) {
+  *os << b.what;
+}
+
 class UnwritablePath : public ::testing::TestWithParam<BadPath> {};
 
 // Refused before any work: exit 2, the old image untouched, nothing else written.

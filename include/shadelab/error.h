@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace shadelab {
 
@@ -26,5 +27,9 @@ class RunError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// `text` with its control characters written as escapes (\n, \t, \x01): a message that quotes
+// a file's bytes stays one line.
+std::string printable(std::string_view text);
 
 }  // namespace shadelab

@@ -95,9 +95,14 @@ const char* spp_problem(long long spp);
 // Reads and validates a scene file; mesh paths are relative to it. Throws InputError with
 // "file:line:column: what" on any defect.
 Scene load_scene(const std::filesystem::path& path);
+// What a scene may ask for beyond its files: the shapes it generates, together (the fuzz
+// targets lower it).
+struct SceneLimits {
+  double max_generated_triangles = 64.0 * 1024 * 1024;
+};
 // The same from text; `name` is used in messages, `base` resolves mesh paths.
 Scene parse_scene(const std::string& text, const std::string& name,
-                  const std::filesystem::path& base);
+                  const std::filesystem::path& base, const SceneLimits& limits = {});
 // The built-in default scene (scenes/default.toml, compiled in).
 Scene default_scene();
 

@@ -188,16 +188,16 @@ int main(int argc, char** argv) {
     if (*sweep_cmd) return shadelab::cli::run_sweep(sweep);
     if (*info_cmd) return shadelab::cli::run_info(info_scene);
   } catch (const shadelab::InputError& e) {
-    fmt::print(stderr, "shadelab: error: {}\n", e.what());
+    fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
     return shadelab::kExitBadInput;
   } catch (const shadelab::RunError& e) {
-    fmt::print(stderr, "shadelab: error: {}\n", e.what());
+    fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
     return shadelab::kExitRunFailure;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr, "shadelab: error: out of memory\n");
     return shadelab::kExitRunFailure;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "shadelab: error: {}\n", e.what());
+    fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
     return shadelab::kExitRunFailure;
   } catch (...) {
     fmt::print(stderr, "shadelab: error: an unexpected failure\n");

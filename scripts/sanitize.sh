@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# scripts/sanitize.sh [CTEST ARGS…]: the whole test suite built with AddressSanitizer and UBSan
+# (-DSHADELAB_SANITIZE=ON) in build-asan/; any report fails the test it happens in.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ ! -f build-asan/CMakeCache.txt ]; then
+  cmake -S . -B build-asan -DSHADELAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+fi
+cmake --build build-asan -j"$(nproc)" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- |Built target|Consolidate compiler' || true
+[ "${PIPESTATUS[0]}" -eq 0 ]
+cd build-asan
+# Embree and OpenImageIO keep allocations for the process's life: no leak reports at exit.
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+exec ctest --output-on-failure -j"$(nproc)" "$@"
