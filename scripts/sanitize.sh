@@ -3,6 +3,8 @@
 # (-DSHADELAB_SANITIZE=ON) in build-asan/; any report fails the test it happens in.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/setup.sh
+shadelab_install_missing
 if [ ! -f build-asan/CMakeCache.txt ]; then
   cmake -S . -B build-asan -DSHADELAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 fi

@@ -7,9 +7,15 @@ SHADELAB_PACKAGES=(
   libcli11-dev libfmt-dev libgtest-dev libbenchmark-dev libosmesa6-dev python3-matplotlib
 )
 
+# The sanitizer and fuzz runs (.ci/run) also need clang, its sanitizer runtimes and libFuzzer.
+SHADELAB_FUZZ_PACKAGES=(clang libclang-rt-14-dev)
+
+# shadelab_install_missing [PACKAGE…]: the packages named (default: SHADELAB_PACKAGES).
 shadelab_install_missing() {
+  local wanted=("$@")
+  [ ${#wanted[@]} -eq 0 ] && wanted=("${SHADELAB_PACKAGES[@]}")
   local missing=()
-  for p in "${SHADELAB_PACKAGES[@]}"; do
+  for p in "${wanted[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0

@@ -182,6 +182,17 @@ TEST(Import, AHangingImporterIsStoppedAtItsLimit) {
   EXPECT_EQ(error, mesh.string() + ": the mesh importer gave up after 1 s");
 }
 
+// A 171-byte ASCII PLY on which Assimp 5.2 loops for ever (found by mutating a valid file).
+TEST(Import, AFileThatHangsAssimpIsStoppedAtTheLimit) {
+  test::TempDir dir;
+  std::filesystem::copy(test::source_dir() / "tests/data/assimp-hang.ply", dir / "hang.ply");
+  const auto scene = dir.write("s.toml", mesh_scene("hang.ply"));
+  EXPECT_EQ(render_refused(dir, scene.string(), "SHADELAB_IMPORT_TIMEOUT=1").err,
+            fmt::format("shadelab: error: {}:2:8: objects[0].mesh: {}: the mesh importer gave up "
+                        "after 1 s\n",
+                        scene.string(), (dir / "hang.ply").string()));
+}
+
 TEST(Import, AGarbledReplyIsALocatedError) {
   test::TempDir dir;
   const auto mesh = dir.write("m.stl", "solid\n");

@@ -1,4 +1,4 @@
-// Flat, Gouraud and Phong as DESIGN.md's table states them, pixel by pixel, against a
+// Flat, Gouraud and Phong as docs/DESIGN.md's table states them, pixel by pixel, against a
 // double-precision reference computed from the pixel's own ray.
 #include <gtest/gtest.h>
 

@@ -144,7 +144,7 @@ TEST(Numerics, GrazingLightGivesNoNegativeLightAndIsContinuous) {
 
 TEST(Numerics, ShadingNormalBehindTheViewerFollowsOneRuleInBothCores) {
   // Ng faces the eye but the vertex normals lean so far that Ns·V < 0 over part of each face.
-  // The rule (DESIGN.md, README): the side is the face's (Ng·V); within it Ns is used as
+  // The rule (docs/DESIGN.md, README): the side is the face's (Ng·V); within it Ns is used as
   // interpolated, so the colour is continuous across the shared edge. Both cores apply it.
   Scene s = test::scene_from_toml(R"(
 [camera]

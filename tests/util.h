@@ -78,7 +78,7 @@ struct ShadingCase {
 };
 ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel specular);
 
-// The illumination model in double precision: a second, independent transcription of DESIGN.md.
+// The illumination model in double precision: a second, independent transcription of docs/DESIGN.md.
 glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,
                                 const glm::dvec3& N);
 

@@ -1,4 +1,4 @@
-// A surface's coefficients in the Phong illumination model (course notes; DESIGN.md).
+// A surface's coefficients in the Phong illumination model (docs/DESIGN.md).
 #pragma once
 
 #include <glm/glm.hpp>

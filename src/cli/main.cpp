@@ -71,7 +71,7 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
 
 int main(int argc, char** argv) {
   shadelab::install_signal_cleanup();  // no temporary file outlives a signal
-  shadelab::enable_flush_to_zero();    // DESIGN.md: FTZ/DAZ in every thread, this one too
+  shadelab::enable_flush_to_zero();    // docs/DESIGN.md: FTZ/DAZ in every thread, this one too
   CLI::App app{
       "shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
       "by scan conversion, shaded flat, Gouraud or Phong.\n"
