@@ -8,6 +8,7 @@ shadelab compiles this script in and runs it after a sweep; it can also be run b
 """
 import json
 import math
+import os
 import sys
 
 import matplotlib
@@ -15,6 +16,19 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+
+def save(fig, path):
+    """Writes the figure beside `path`, flushed, then renames it: never a half-written plot."""
+    tmp = os.path.join(os.path.dirname(path), f".{os.path.basename(path)}.tmp.{os.getpid()}.png")
+    try:
+        with open(tmp, "wb") as f:
+            fig.savefig(f, dpi=110, format="png")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
 
 def fit_order(points):
     """-slope of log(error) against log(tessellation): the convergence order."""
@@ -51,7 +65,7 @@ def main(directory):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
-    fig.savefig(f"{directory}/error_vs_time.png", dpi=110)
+    save(fig, f"{directory}/error_vs_time.png")
 
     fig, ax = plt.subplots(figsize=(8, 5.5))
     spp = max(r["spp"] for r in runs)
@@ -69,7 +83,7 @@ def main(directory):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(f"{directory}/convergence.png", dpi=110)
+    save(fig, f"{directory}/convergence.png")
 
 
 if __name__ == "__main__":

@@ -85,8 +85,9 @@ void write_image(const Image& image, OutputFile& file) {
   spec.attribute("DateTime", image_date_time());
   // Encoded into memory, so that every byte reaches the file through OutputFile's checked
   // writes (OpenImageIO's PNG and JPEG writers ignore a failed write) — except TIFF, whose
-  // writer cannot use a memory proxy in OpenImageIO 2.4 (it re-reads what it wrote; fixed in
-  // 2.5.13) and reports its own write errors: it writes OutputFile's temporary by name.
+  // writer cannot use a memory proxy in OpenImageIO 2.4 (it re-reads what it wrote; OpenImageIO
+  // pull request 4300 fixes it) and reports its own write errors: it writes OutputFile's temporary
+  // by name.
   const bool in_memory = ext != ".tif" && ext != ".tiff";
   std::vector<unsigned char> bytes;
   OIIO::Filesystem::IOVecOutput proxy(bytes);

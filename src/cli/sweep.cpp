@@ -263,7 +263,7 @@ int run_sweep(const SweepArgs& args) {
 
   // The plots, by the compiled-in script with Debian's matplotlib.
   const std::filesystem::path script = dir / ".plot_sweep.py";
-  { std::ofstream(script) << kPlotSweepPy; }
+  write_file_atomically(script.string(), kPlotSweepPy);
   const int status = std::system(
       fmt::format("/usr/bin/python3 '{}' '{}' 2>&1", script.string(), dir.string()).c_str());
   std::filesystem::remove(script, ec);
