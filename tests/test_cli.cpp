@@ -81,10 +81,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "scene.toml:4:12: objects[0].material names an unknown material 'clay2' (did you "
                  "mean 'clay'?)"}),
     [](const ::testing::TestParamInfo<BadInput>& info) {
-      std::string name = info.param.what;
-      for (char& ch : name)
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      return name;
+      return test::param_name(info.param.what);
     });
 
 TEST(Cli, UnreadableMeshIsADirectory) {

@@ -156,20 +156,12 @@ class FakeImporter {
   std::filesystem::path path_;
 };
 
-std::string import_error(const std::filesystem::path& mesh) {
-  try {
-    load_mesh(mesh);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(Import, ACrashingImporterIsALocatedError) {
   test::TempDir dir;
   const auto mesh = dir.write("m.ply", "ply\n");
   FakeImporter fake(dir, "kill -SEGV $$");
-  EXPECT_EQ(import_error(mesh), mesh.string() + ": the mesh importer crashed (signal 11, SIGSEGV)");
+  EXPECT_EQ(test::mesh_error(mesh),
+            mesh.string() + ": the mesh importer crashed (signal 11, SIGSEGV)");
 }
 
 TEST(Import, AHangingImporterIsStoppedAtItsLimit) {
@@ -177,7 +169,7 @@ TEST(Import, AHangingImporterIsStoppedAtItsLimit) {
   const auto mesh = dir.write("m.obj", "v 0 0 0\n");
   FakeImporter fake(dir, "exec sleep 600");
   ::setenv("SHADELAB_IMPORT_TIMEOUT", "1", 1);
-  const std::string error = import_error(mesh);
+  const std::string error = test::mesh_error(mesh);
   ::unsetenv("SHADELAB_IMPORT_TIMEOUT");
   EXPECT_EQ(error, mesh.string() + ": the mesh importer gave up after 1 s");
 }
@@ -197,7 +189,7 @@ TEST(Import, AGarbledReplyIsALocatedError) {
   test::TempDir dir;
   const auto mesh = dir.write("m.stl", "solid\n");
   FakeImporter fake(dir, "printf 'SLMESH1\\n\\0\\0\\0\\0\\377\\377\\377\\377'");
-  EXPECT_EQ(import_error(mesh),
+  EXPECT_EQ(test::mesh_error(mesh),
             mesh.string() + ": the mesh importer's reply is malformed (it ends early)");
 }
 
@@ -223,7 +215,7 @@ TEST(Import, AnAllocationStormMeetsTheMemoryLimit) {
   ply.append(reinterpret_cast<const char*>(&count), 4);
   ply.append(reinterpret_cast<const char*>(idx), sizeof idx);
   const auto mesh = dir.write("storm.ply", ply);
-  const std::string error = import_error(mesh);
+  const std::string error = test::mesh_error(mesh);
   // Without a sanitizer the address-space limit stops it ("ran out of memory"); under ASan the
   // parent's watch on its resident size does ("needed more than").
   EXPECT_EQ(error.rfind(mesh.string() + ": the mesh importer ", 0), 0u) << error;
@@ -239,7 +231,7 @@ TEST(Import, ObjLineContinuationsAreAccepted) {
   ASSERT_EQ(m.positions.size(), 4u);
   EXPECT_EQ(m.positions[1], glm::vec3(1, 0, 0));
   // Still located: an index out of range on a continued line names the line it starts on.
-  EXPECT_EQ(import_error(dir.write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 \\\n 2 7\n")),
+  EXPECT_EQ(test::mesh_error(dir.write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 \\\n 2 7\n")),
             (dir / "bad.obj").string() +
                 ":5: face 0: index 7 out of range (the mesh has 3 "
                 "vertices)");

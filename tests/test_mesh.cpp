@@ -9,13 +9,7 @@ namespace shadelab {
 namespace {
 
 std::string load_error(const test::TempDir& dir, const std::string& name, const std::string& text) {
-  const auto path = dir.write(name, text);
-  try {
-    load_mesh(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::mesh_error(dir.write(name, text));
 }
 
 TEST(Mesh, OffQuadIsTwoTrianglesOfOnePolygon) {

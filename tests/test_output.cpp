@@ -188,10 +188,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadPath{"image and stats are one file", "-o {d}/old.png --stats {d}/old.png",
                 "-o and --stats name the same file, {d}/old.png"}),
     [](const ::testing::TestParamInfo<BadPath>& info) {
-      std::string name = info.param.what;
-      for (char& ch : name)
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      return name;
+      return test::param_name(info.param.what);
     });
 
 TEST(Output, ImageThatIsADirectoryIsRefused) {

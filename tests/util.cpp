@@ -12,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/error.h"
+#include "shadelab/mesh.h"
 #include "shadelab/raycast.h"
 
 namespace shadelab::test {
@@ -88,6 +90,22 @@ CliResult run_cli(const std::string& args, const std::string& prefix) {
                    : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
                                          : -1;
   return {code, read_bytes(out), read_bytes(err)};
+}
+
+std::string mesh_error(const std::filesystem::path& path) {
+  try {
+    load_mesh(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string param_name(const std::string& description) {
+  std::string name = description;
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name;
 }
 
 std::vector<std::string> directory_listing(const std::filesystem::path& dir) {

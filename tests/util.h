@@ -59,6 +59,13 @@ struct CliResult {
 // ("ulimit -f 8;", "SHADELAB_FAULT=oom-write"). exit_code is 128 + N when signal N ended it.
 CliResult run_cli(const std::string& args, const std::string& prefix = "");
 
+// The InputError message load_mesh(path) gives, or "(no error)".
+std::string mesh_error(const std::filesystem::path& path);
+
+// A parameterised test's name from its description: every character but letters and digits
+// becomes '_'.
+std::string param_name(const std::string& description);
+
 // The names in a directory, sorted.
 std::vector<std::string> directory_listing(const std::filesystem::path& dir);
 
@@ -78,7 +85,8 @@ struct ShadingCase {
 };
 ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel specular);
 
-// The illumination model in double precision: a second, independent transcription of docs/DESIGN.md.
+// The illumination model in double precision: a second, independent transcription of
+// docs/DESIGN.md.
 glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,
                                 const glm::dvec3& N);
 
