@@ -108,6 +108,10 @@ TEST(Input, ControlCharactersInAParserMessageStayOnOneLine) {
   const test::CliResult r =
       render_refused(dir, dir.write("n.toml", "[camera]\nfov_y  = [n\n").string());
   EXPECT_NE(r.err.find("\\n"), std::string::npos) << r.err;
+  // A string value quoted back in a message (found by fuzz_scene too).
+  const test::CliResult q =
+      render_refused(dir, dir.write("q.toml", "[[lights]]\ntype = \"poi\\nt\"\n").string());
+  EXPECT_NE(q.err.find("not 'poi\\nt'"), std::string::npos) << q.err;
 }
 
 TEST(Input, NonFiniteNumbersAreExitTwo) {

@@ -16,20 +16,21 @@ enum ExitCode : int {
   kExitRunFailure = 3,     // failure while running: out of memory, Embree device error, I/O
 };
 
-// Bad input: a scene, a mesh, a flag. The message names the place.
+// `text` with its control characters written as escapes (\n, \t, \x01): a message that quotes
+// a file's bytes stays one line. Idempotent.
+std::string printable(std::string_view text);
+
+// Bad input: a scene, a mesh, a flag. The message names the place; it is one line whatever
+// the input quoted in it holds.
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit InputError(const std::string& what) : std::runtime_error(printable(what)) {}
 };
 
 // A failure that is not the input's fault: a device error, a write that failed.
 class RunError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit RunError(const std::string& what) : std::runtime_error(printable(what)) {}
 };
-
-// `text` with its control characters written as escapes (\n, \t, \x01): a message that quotes
-// a file's bytes stays one line.
-std::string printable(std::string_view text);
 
 }  // namespace shadelab
