@@ -126,9 +126,26 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
                     cpu = std::to_string(std::uint64_t(std::ceil(limits.seconds)));
   const char* argv[] = {helper.c_str(), file.c_str(), name.c_str(),
                         memory.c_str(), cpu.c_str(),  nullptr};
+  char** envp = environ;
+#if defined(__SANITIZE_ADDRESS__)
+  // A sanitized importer dies of a signal as a release one does (not of a report and exit 1),
+  // and does not report the leaks Assimp has on failed imports.
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e; ++e)
+    if (std::strncmp(*e, "ASAN_OPTIONS=", 13) != 0) env_text.emplace_back(*e);
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  env_text.push_back(
+      fmt::format("ASAN_OPTIONS={}{}detect_leaks=0:handle_segv=0:handle_sigbus=0:handle_abort=0:"
+                  "handle_sigfpe=0:handle_sigill=0",
+                  asan ? asan : "", asan && *asan ? ":" : ""));
+  std::vector<char*> env_ptrs;
+  for (auto& e : env_text) env_ptrs.push_back(e.data());
+  env_ptrs.push_back(nullptr);
+  envp = env_ptrs.data();
+#endif
   pid_t pid = 0;
   const int spawned =
-      ::posix_spawn(&pid, helper.c_str(), &actions, &attr, const_cast<char* const*>(argv), environ);
+      ::posix_spawn(&pid, helper.c_str(), &actions, &attr, const_cast<char* const*>(argv), envp);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   ::close(fds[1]);
