@@ -140,16 +140,16 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
                                  // The framebuffer is reused from frame to frame, as llvmpipe's is;
                                  // a warm-up frame outside the timing first touches it (a fresh 4K
                                  // float image is ~25k page faults, ~0.25 s here).
-                                 Image image;
+                                 FrameBuffers buffers;
                                  if (core == Core::Raycast) {
-                                   p.raycast->render(threads, quiet, image);
-                                   for (auto _ : state) p.raycast->render(threads, quiet, image);
+                                   p.raycast->render(threads, quiet, buffers);
+                                   for (auto _ : state) p.raycast->render(threads, quiet, buffers);
                                  } else {
                                    ScanlineCore scanline(p.ps);
-                                   scanline.render(threads, quiet, image);
-                                   for (auto _ : state) scanline.render(threads, quiet, image);
+                                   scanline.render(threads, quiet, buffers);
+                                   for (auto _ : state) scanline.render(threads, quiet, buffers);
                                  }
-                                 benchmark::DoNotOptimize(image.pixels.data());
+                                 benchmark::DoNotOptimize(buffers.image.pixels.data());
                                  set_rates(state, p, r.width, r.height);
                                })
       ->UseRealTime()

@@ -33,7 +33,8 @@ void Progress::tick(std::size_t n) {
 }
 
 void Progress::done() {
-  if (!enabled_ || finished_) return;
+  // A bar over several frames (--repeat) is done when all of its ticks are.
+  if (!enabled_ || finished_ || count_.load(std::memory_order_relaxed) < total_) return;
   std::lock_guard<std::mutex> lock(draw_mutex_);
   draw(total_, true);
   std::fputs("\n", stderr);

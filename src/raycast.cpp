@@ -205,10 +205,10 @@ std::size_t RaycastCore::embree_peak_bytes() const {
   return impl_->peak_bytes.load();
 }
 
-void RaycastCore::render(int threads, Progress& progress, Image& image,
+void RaycastCore::render(int threads, Progress& progress, FrameBuffers& buffers,
                          std::uint32_t* prims) const {
   render_tiles(
-      impl_->ps, kTileSize, threads, progress, image,
+      impl_->ps, kTileSize, threads, progress, buffers,
       [this](const Tile& tile, Hit* hits) { trace_tile(tile, hits); }, prims);
   impl_->throw_if_error();
 }

@@ -1,5 +1,7 @@
 #include "shadelab/render.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "shadelab/error.h"
@@ -59,27 +61,50 @@ void check_frame_memory(const FrameMemory& estimate) {
                                estimate.describe(), human_bytes(double(available))));
 }
 
+namespace {
+
+// Frame 1 is the warm-up: the median and minimum are of frames 2…N (of frame 1 when N = 1).
+void set_frame_times(Frame& f, std::vector<double> times) {
+  f.frames = int(times.size());
+  f.render_first_seconds = times.front();
+  if (times.size() > 1) times.erase(times.begin());
+  std::sort(times.begin(), times.end());
+  f.render_min_seconds = times.front();
+  const std::size_t n = times.size();
+  f.render_seconds = n % 2 ? times[n / 2] : 0.5 * (times[n / 2 - 1] + times[n / 2]);
+}
+
+}  // namespace
+
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   Frame f;
   f.threads = resolve_threads(options.threads);
   const int w = ps.camera.width, h = ps.camera.height;
+  const int repeat = std::max(1, options.repeat);
+  std::vector<double> times;
   if (options.core == Core::Reference) {
     if (!options.scene) throw RunError("the reference core needs the scene");
     Stopwatch build;
     const ReferenceCore core(*options.scene, ps);
     f.build_seconds = build.seconds();
-    Progress progress("reference", tile_count(w, h, 16), options.progress);
-    Stopwatch frame;
-    f.image = core.render(ps.spp, f.threads, progress);
-    f.render_seconds = frame.seconds();
+    Progress progress("reference", tile_count(w, h, 16) * std::size_t(repeat), options.progress);
+    for (int i = 0; i < repeat; ++i) {
+      Stopwatch frame;
+      f.image = core.render(ps.spp, f.threads, progress);
+      times.push_back(frame.seconds());
+    }
+    set_frame_times(f, times);
     return f;  // the reference sees surfaces, not triangles: no prims
   }
   FrameRenderer renderer(ps, options, false);
   f.build_seconds = renderer.build_seconds();
+  f.setup_seconds = renderer.setup_seconds();
   if (options.record_prims) f.prims.assign(std::size_t(w) * h * ps.spp, Hit::kMiss);
-  Progress progress(to_string(options.core), tile_count(w, h, renderer.tile_size()),
-                    options.progress);
-  f.render_seconds = renderer.render(progress, options.record_prims ? f.prims.data() : nullptr);
+  Progress progress(to_string(options.core),
+                    tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
+  for (int i = 0; i < repeat; ++i)
+    times.push_back(renderer.render(progress, options.record_prims ? f.prims.data() : nullptr));
+  set_frame_times(f, times);
   f.image = renderer.take_image();
   return f;
 }
@@ -100,7 +125,11 @@ FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& option
   else
     throw RunError("FrameRenderer: the reference core renders through ReferenceCore");
   build_seconds_ = build.seconds();
-  if (warm_up) render();  // caches, thread pools and the framebuffer's pages
+  const Stopwatch setup;
+  buffers_.prepare(ps.camera.width, ps.camera.height,
+                   std::size_t(tile_size()) * tile_size() * ps.spp, threads_);
+  setup_seconds_ = setup.seconds();
+  if (warm_up) render();  // caches and the core's own per-frame buffers
 }
 
 FrameRenderer::~FrameRenderer() = default;
@@ -112,9 +141,9 @@ int FrameRenderer::tile_size() const {
 double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const Stopwatch clock;
   if (cores_->raycast)
-    cores_->raycast->render(threads_, progress, image_, prims);
+    cores_->raycast->render(threads_, progress, buffers_, prims);
   else
-    cores_->scanline->render(threads_, progress, image_, prims);
+    cores_->scanline->render(threads_, progress, buffers_, prims);
   return clock.seconds();
 }
 

@@ -368,7 +368,7 @@ ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options)
     : ps_(ps), options_(options) {}
 ScanlineCore::~ScanlineCore() = default;
 
-void ScanlineCore::render(int threads_requested, Progress& progress, Image& image,
+void ScanlineCore::render(int threads_requested, Progress& progress, FrameBuffers& buffers,
                           std::uint32_t* prims) {
   const int threads = resolve_threads(threads_requested);
   if (!frame_) frame_ = std::make_unique<Frame>(ps_);
@@ -425,7 +425,7 @@ void ScanlineCore::render(int threads_requested, Progress& progress, Image& imag
       h.depth = w;
     }
   };
-  render_tiles(ps_, kTileSize, threads, progress, image, trace, prims);
+  render_tiles(ps_, kTileSize, threads, progress, buffers, trace, prims);
 }
 
 }  // namespace shadelab

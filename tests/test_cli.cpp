@@ -142,16 +142,61 @@ TEST(Cli, RenderWritesImageAndStats) {
   EXPECT_EQ(im.height, 48);
   EXPECT_NE(r.out.find("wrote "), std::string::npos);
   const std::string json = test::read_bytes(stats);
-  for (const char* key :
-       {"\"scene\"", "\"core\": \"raycast\"", "\"shading\": \"gouraud\"", "\"specular\": \"phong\"",
-        "\"width\": 64", "\"height\": 48", "\"spp\": 4", "\"threads\": 2", "\"triangles\": 6352",
-        "\"objects\": 2", "\"lights\": 2", "\"load\"", "\"prepare\"", "\"build\"", "\"render\"",
-        "\"write\"", "\"total\"", "\"samples_per_second\""})
+  for (const char* key : {"\"scene\"",
+                          "\"core\": \"raycast\"",
+                          "\"shading\": \"gouraud\"",
+                          "\"specular\": \"phong\"",
+                          "\"width\": 64",
+                          "\"height\": 48",
+                          "\"spp\": 4",
+                          "\"threads\": 2",
+                          "\"triangles\": 6352",
+                          "\"objects\": 2",
+                          "\"lights\": 2",
+                          "\"load\"",
+                          "\"prepare\"",
+                          "\"build\"",
+                          "\"setup\"",
+                          "\"render\"",
+                          "\"frames\": 1",
+                          "\"write\"",
+                          "\"total\"",
+                          "\"samples_per_second\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   const test::CliResult quiet =
       test::run_cli(fmt::format("render -q -o {} --width 8 --height 8", out.string()));
   EXPECT_EQ(quiet.exit_code, 0);
   EXPECT_TRUE(quiet.out.empty() && quiet.err.empty());
+}
+
+// The number after "key": in a flat JSON text.
+double json_number(const std::string& json, const std::string& key) {
+  const std::size_t at = json.find("\"" + key + "\": ");
+  EXPECT_NE(at, std::string::npos) << key << " in " << json;
+  return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+}
+
+TEST(Cli, RepeatRendersFramesAndReportsMedianMinimumAndFirst) {
+  test::TempDir dir;
+  const auto one = dir / "one.png", many = dir / "many.png", stats = dir / "s.json";
+  ASSERT_EQ(
+      test::run_cli(fmt::format("render -q --width 64 --height 48 -o {}", one.string())).exit_code,
+      0);
+  const test::CliResult r = test::run_cli(fmt::format(
+      "render --width 64 --height 48 --repeat 4 -o {} --stats {}", many.string(), stats.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_bytes(one), test::read_bytes(many));  // every frame is the same image
+  const std::string json = test::read_bytes(stats);
+  EXPECT_EQ(json_number(json, "frames"), 4);
+  const double median = json_number(json, "render"), min = json_number(json, "render_min"),
+               first = json_number(json, "render_first"), setup = json_number(json, "setup");
+  EXPECT_GT(min, 0.0);
+  EXPECT_LE(min, median);  // over frames 2–4
+  EXPECT_GT(first, 0.0);
+  EXPECT_GE(setup, 0.0);
+  EXPECT_NE(r.out.find("  frames  4: median "), std::string::npos) << r.out;
+  const test::CliResult bad = test::run_cli("render -q --repeat 0");
+  EXPECT_EQ(bad.exit_code, 2);
 }
 
 TEST(Cli, InfoReportsDegenerateFaces) {

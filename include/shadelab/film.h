@@ -6,7 +6,10 @@
 // Every pixel depends only on its own samples, so any thread count gives the same bytes.
 #pragma once
 
+#include <omp.h>
+
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "shadelab/image.h"
@@ -50,11 +53,25 @@ inline std::size_t image_sample_index(int width, int spp, int x, int y, int s) {
 // Copies each sample's triangle (Hit::kMiss for none) into prims[image_sample_index(…)].
 void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::uint32_t* prims);
 
+// What a frame loop keeps from frame to frame: the framebuffer and each thread's scratch of one
+// tile's hits and colours. prepare() sizes them before the frame — the framebuffer first touched
+// by the threads in parallel (in huge pages where the kernel gives them), each thread's scratch
+// by that thread, OpenMP's threads started — so that a still's timed frame is a steady-state
+// frame. It does nothing when the sizes already match.
+struct FrameBuffers {
+  Image image;
+  std::vector<std::vector<Hit>> hits;  // per thread
+  std::vector<std::vector<glm::vec3>> colours;
+
+  // Returns true when it allocated.
+  bool prepare(int width, int height, std::size_t tile_capacity, int threads);
+};
+
 // The tile schedule every frame uses: tiles of tile_size² pixels, handed out dynamically to
-// `threads` threads (FTZ/DAZ on), each with its own scratch of `capacity` hits and colours
-// allocated once. Calls body(tile, hits, colours) for every tile.
+// `threads` threads (FTZ/DAZ on), thread t using buffers.hits[t] and buffers.colours[t] (sized by
+// FrameBuffers::prepare). Calls body(tile, hits, colours) for every tile.
 template <class Body>
-void for_each_tile(int width, int height, int tile_size, int threads, std::size_t capacity,
+void for_each_tile(int width, int height, int tile_size, int threads, FrameBuffers& buffers,
                    Body&& body) {
   const int tiles_x = (width + tile_size - 1) / tile_size,
             tiles_y = (height + tile_size - 1) / tile_size;
@@ -67,30 +84,40 @@ void for_each_tile(int width, int height, int tile_size, int threads, std::size_
 #pragma omp parallel num_threads(nthreads)
   {
     enable_flush_to_zero();
-    std::vector<Hit> hits(capacity);
-    std::vector<glm::vec3> colours(capacity);
+    const std::size_t me = std::size_t(omp_get_thread_num());
+    Hit* hits = buffers.hits[me].data();
+    glm::vec3* colours = buffers.colours[me].data();
 #pragma omp for schedule(dynamic, chunk)
     for (int t = 0; t < tiles; ++t) {
       const int tx = t % tiles_x, ty = t / tiles_x;
       const Tile tile{tx * tile_size, ty * tile_size, std::min(width, (tx + 1) * tile_size),
                       std::min(height, (ty + 1) * tile_size)};
-      body(tile, hits.data(), colours.data());
+      body(tile, hits, colours);
     }
   }
+}
+
+// The same with scratch of `capacity` hits and colours a thread, made for this one call.
+template <class Body>
+void for_each_tile(int width, int height, int tile_size, int threads, std::size_t capacity,
+                   Body&& body) {
+  FrameBuffers scratch;
+  scratch.prepare(0, 0, capacity, threads);
+  for_each_tile(width, height, tile_size, threads, scratch, std::forward<Body>(body));
 }
 
 // Runs trace(tile, hits) for every tile of the image and everything after it: the shading
 // core, the box filter. `trace` must fill hits[0 … tile pixels · spp) in the layout above.
 // With `prims`, also records which triangle every sample saw (W·H·spp entries), for comparing
-// the cores' visibility.
-// Renders into `image`, whose storage is reused when it already has the frame's size (a
-// benchmark's steady state, like a GL framebuffer; a fresh 4K image costs ~25k page faults).
+// the cores' visibility. Renders into buffers.image; buffers are prepared first if their sizes
+// do not match (a still prepares them outside its timed frame: FrameRenderer).
 template <class TraceTile>
 void render_tiles(const PreparedScene& ps, int tile_size, int threads, Progress& progress,
-                  Image& image, TraceTile&& trace, std::uint32_t* prims = nullptr) {
+                  FrameBuffers& buffers, TraceTile&& trace, std::uint32_t* prims = nullptr) {
   const int w = ps.camera.width, h = ps.camera.height;
-  if (image.width != w || image.height != h) image = Image(w, h);
-  for_each_tile(w, h, tile_size, threads, std::size_t(tile_size) * tile_size * ps.spp,
+  buffers.prepare(w, h, std::size_t(tile_size) * tile_size * ps.spp, threads);
+  Image& image = buffers.image;
+  for_each_tile(w, h, tile_size, threads, buffers,
                 [&](const Tile& tile, Hit* hits, glm::vec3* colours) {
                   const std::size_t n = std::size_t(tile.width()) * tile.height() * ps.spp;
                   trace(tile, hits);

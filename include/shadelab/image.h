@@ -2,7 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -11,13 +14,42 @@ namespace shadelab {
 
 class OutputFile;
 
+// std::allocator, except that a value it makes without arguments is default-initialised, not
+// value-initialised: a vector of floats sized by it is not zero-filled, so a framebuffer can be
+// first touched by the threads that will write it (FrameBuffers::prepare), not by one memset.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 struct Image {
   int width = 0, height = 0;
-  std::vector<glm::vec3> pixels;  // row 0 at the top
+  std::vector<glm::vec3, DefaultInitAllocator<glm::vec3>> pixels;  // row 0 at the top
 
   Image() = default;
   Image(int w, int h, glm::vec3 fill = glm::vec3(0.f))
       : width(w), height(h), pixels(std::size_t(w) * h, fill) {}
+  // Pixels with no value yet, no page touched: for a frame that writes every one.
+  static Image uninitialized(int w, int h) {
+    Image im;
+    im.width = w, im.height = h;
+    im.pixels.resize(std::size_t(w) * h);
+    return im;
+  }
   glm::vec3& at(int x, int y) { return pixels[std::size_t(y) * width + x]; }
   const glm::vec3& at(int x, int y) const { return pixels[std::size_t(y) * width + x]; }
 };

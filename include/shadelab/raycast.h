@@ -26,13 +26,14 @@ class RaycastCore {
 
   // Fills hits for one tile of at most kTileSize² pixels (film.h layout). Thread-safe.
   void trace_tile(const Tile& tile, Hit* hits) const;
-  // The frame: trace, shade and resolve every tile into `image` (storage reused when the size
-  // matches); `prims` as render_tiles() takes it.
-  void render(int threads, Progress& progress, Image& image, std::uint32_t* prims = nullptr) const;
+  // The frame: trace, shade and resolve every tile into buffers.image (the buffers reused when
+  // their sizes match); `prims` as render_tiles() takes it.
+  void render(int threads, Progress& progress, FrameBuffers& buffers,
+              std::uint32_t* prims = nullptr) const;
   Image render(int threads, Progress& progress) const {
-    Image image;
-    render(threads, progress, image);
-    return image;
+    FrameBuffers buffers;
+    render(threads, progress, buffers);
+    return std::move(buffers.image);
   }
 
   // The ray-cast core's floor: the same packets over the same tiles, hits written, no shading.

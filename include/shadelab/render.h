@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "shadelab/film.h"
 #include "shadelab/image.h"
 #include "shadelab/progress.h"
 #include "shadelab/scene.h"
@@ -20,12 +21,19 @@ struct FrameOptions {
   bool progress = false;                // a progress bar on stderr (if it is a terminal)
   bool record_prims = false;            // keep the triangle each sample saw (not the reference)
   const Scene* scene = nullptr;         // the reference core needs the true surfaces
+  int repeat = 1;                       // frames rendered: the first a warm-up (Frame)
 };
 
 struct Frame {
   Image image;
-  double build_seconds = 0;   // the ray-cast core's BVH; the scanline core builds nothing ahead
-  double render_seconds = 0;  // the frame alone: every sample traced or rasterized, and shaded
+  double build_seconds = 0;  // the ray-cast core's BVH; the scanline core builds nothing ahead
+  // The framebuffer and each thread's scratch allocated and first touched, OpenMP's threads
+  // started: outside the timed frame, so that a still's frame is a steady-state one.
+  double setup_seconds = 0;
+  // The frame alone: every sample traced or rasterized, and shaded. With repeat = N > 1, the
+  // median of frames 2…N, and render_min their minimum; render_first is frame 1, the warm-up.
+  double render_seconds = 0, render_min_seconds = 0, render_first_seconds = 0;
+  int frames = 1;
   std::vector<std::uint32_t> prims;  // with record_prims: W·H·spp, image_sample_index order
   int threads = 1;
 };
@@ -49,9 +57,9 @@ FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_pri
 void check_frame_memory(const FrameMemory& estimate);
 
 // Frames of one prepared scene by one of the two hit-finding cores (ray-cast or scanline): the
-// core (its BVH, its buffers) and the framebuffer are kept from frame to frame. With `warm_up`,
-// a first frame is rendered untimed, as the benchmarks do, so that later frames are the steady
-// state.
+// core (its BVH, its buffers) and the framebuffers are kept from frame to frame, and made before
+// the first frame (setup_seconds). With `warm_up`, a first frame is rendered untimed, as the
+// benchmarks do, so that later frames are the steady state.
 class FrameRenderer {
  public:
   FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up);
@@ -59,20 +67,19 @@ class FrameRenderer {
   // One frame; returns its seconds. With `prims` (W·H·spp), records each sample's triangle.
   double render(Progress& progress, std::uint32_t* prims = nullptr);
   double render(std::uint32_t* prims = nullptr);
-  double build_seconds() const {
-    return build_seconds_;
-  }  // the ray-cast core's BVH; 0 for scanline
+  double build_seconds() const { return build_seconds_; }  // the BVH; 0 for scanline
+  double setup_seconds() const { return setup_seconds_; }
   int tile_size() const;
   int threads() const { return threads_; }
-  const Image& image() const { return image_; }
-  Image take_image() { return std::move(image_); }
+  const Image& image() const { return buffers_.image; }
+  Image take_image() { return std::move(buffers_.image); }
 
  private:
   struct Cores;
   std::unique_ptr<Cores> cores_;
   int threads_;
-  double build_seconds_ = 0;
-  Image image_;
+  double build_seconds_ = 0, setup_seconds_ = 0;
+  FrameBuffers buffers_;
 };
 
 }  // namespace shadelab

@@ -37,13 +37,14 @@ class ScanlineCore {
   ScanlineCore& operator=(const ScanlineCore&) = delete;
 
   // The frame: project, clip, bin, then scan-convert, shade and resolve every tile into
-  // `image` (storage reused when the size matches, as are the core's per-frame buffers).
-  // `prims` as render_tiles() takes it.
-  void render(int threads, Progress& progress, Image& image, std::uint32_t* prims = nullptr);
+  // buffers.image (the buffers reused when their sizes match, as are the core's per-frame
+  // ones). `prims` as render_tiles() takes it.
+  void render(int threads, Progress& progress, FrameBuffers& buffers,
+              std::uint32_t* prims = nullptr);
   Image render(int threads, Progress& progress) {
-    Image image;
-    render(threads, progress, image);
-    return image;
+    FrameBuffers buffers;
+    render(threads, progress, buffers);
+    return std::move(buffers.image);
   }
 
   // For tests: count, per image sample, how many times a triangle's span covered it (before the

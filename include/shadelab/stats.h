@@ -8,7 +8,8 @@
 namespace shadelab {
 
 struct Timings {
-  double load = 0, prepare = 0, build = 0, render = 0, write = 0, total = 0;  // seconds
+  double load = 0, prepare = 0, build = 0, setup = 0, render = 0, write = 0, total = 0;  // seconds
+  double render_min = 0, render_first = 0;  // with --repeat (Frame); else = render
 };
 
 struct RenderStats {
@@ -16,6 +17,7 @@ struct RenderStats {
   int width = 0, height = 0, spp = 1, threads = 1;
   std::size_t triangles = 0, objects = 0, lights = 0;
   Timings seconds;
+  int frames = 1;  // --repeat
   // Samples traced and shaded per second of `render` (the frame alone).
   double samples_per_second() const;
 };

@@ -74,21 +74,30 @@ RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, 
   st.objects = ps.objects;
   st.lights = ps.lighting.lights.size();
   st.seconds.build = f.build_seconds;
+  st.seconds.setup = f.setup_seconds;
   st.seconds.render = f.render_seconds;
+  st.seconds.render_min = f.render_min_seconds;
+  st.seconds.render_first = f.render_first_seconds;
+  st.frames = f.frames;
   return st;
 }
 
-FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims) {
-  return FrameOptions{core,     scene.render.interp, scene.render.threads,
-                      progress, record_prims,        &scene};
+FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims,
+                           int repeat = 1) {
+  return FrameOptions{
+      core, scene.render.interp, scene.render.threads, progress, record_prims, &scene, repeat};
 }
 
 void print_timings(const RenderStats& st) {
   const Timings& t = st.seconds;
   fmt::print(
-      "  load {:.3f} s · prepare {:.3f} s · build {:.3f} s · render {:.3f} s · write {:.3f} s · "
-      "total {:.3f} s ({:.1f} Msamples/s)\n",
-      t.load, t.prepare, t.build, t.render, t.write, t.total, st.samples_per_second() * 1e-6);
+      "  load {:.3f} s · prepare {:.3f} s · build {:.3f} s · setup {:.3f} s · render {:.3f} s · "
+      "write {:.3f} s · total {:.3f} s ({:.1f} Msamples/s)\n",
+      t.load, t.prepare, t.build, t.setup, t.render, t.write, t.total,
+      st.samples_per_second() * 1e-6);
+  if (st.frames > 1)
+    fmt::print("  frames  {}: median {:.4f} s · min {:.4f} s (of frames 2–{}) · first {:.4f} s\n",
+               st.frames, t.render, t.render_min, st.frames, t.render_first);
 }
 
 }  // namespace
@@ -107,7 +116,8 @@ int run_render(const RenderArgs& args) {
   const PreparedScene ps = prepare(scene);
   const double prepare_seconds = sw.seconds();
 
-  const Frame frame = render_frame(ps, frame_options(scene, scene.render.core, !args.quiet, false));
+  const Frame frame =
+      render_frame(ps, frame_options(scene, scene.render.core, !args.quiet, false, args.repeat));
 
   // The image and its stats are committed together: neither replaces an old file unless both
   // were written whole.
@@ -170,8 +180,9 @@ int run_compare(const CompareArgs& args) {
     st->seconds.load = load_seconds;
     st->seconds.prepare = prepare_seconds;
   }
-  sa.seconds.total = sa.seconds.load + sa.seconds.prepare + sa.seconds.build + sa.seconds.render;
-  sb.seconds.total = sb.seconds.load + sb.seconds.prepare + sb.seconds.build + sb.seconds.render;
+  for (RenderStats* st : {&sa, &sb})
+    st->seconds.total = st->seconds.load + st->seconds.prepare + st->seconds.build +
+                        st->seconds.setup + st->seconds.render;
   // The reference core sees surfaces, not triangles: there is no visibility to compare.
   const bool has_visibility = !a.prims.empty() && !b.prims.empty();
   if (!args.stats.empty()) {

@@ -20,6 +20,7 @@ struct RenderArgs {
   SceneOverrides overrides;
   bool quiet = false;
   std::string stats;  // JSON file, or empty
+  int repeat = 1;     // frames: the first a warm-up, the median of the rest reported
 };
 
 struct CompareArgs {

@@ -88,6 +88,11 @@ int main(int argc, char** argv) {
   add_scene_flags(render_cmd, render.overrides, true);
   render_cmd->add_flag("-q,--quiet", render.quiet, "Print nothing but errors");
   render_cmd->add_option("--stats", render.stats, "Write timings and counts to this JSON file");
+  render_cmd
+      ->add_option("--repeat", render.repeat,
+                   "Render N frames of the prepared scene; frame 1 is a warm-up and the median "
+                   "of frames 2…N is the render time (default 1: a single still)")
+      ->check(CLI::Range(1, 10000));
 
   shadelab::cli::CompareArgs compare;
   CLI::App* compare_cmd = app.add_subcommand(
