@@ -21,6 +21,13 @@ int resolve_threads(int requested) {
   return requested > 0 ? requested : omp_get_num_procs();
 }
 
+ScopedThreads::ScopedThreads(int threads) : previous_(omp_get_max_threads()) {
+  omp_set_num_threads(resolve_threads(threads));
+}
+ScopedThreads::~ScopedThreads() {
+  omp_set_num_threads(previous_);
+}
+
 bool FrameBuffers::prepare(int width, int height, std::size_t tile_capacity, int threads) {
   const std::size_t nthreads = std::size_t(resolve_threads(threads));
   const bool image_fits = image.width == width && image.height == height;

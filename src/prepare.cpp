@@ -116,6 +116,7 @@ double bounds_diagonal(const std::vector<glm::vec3>& positions) {
 }  // namespace
 
 PreparedScene prepare(const Scene& scene) {
+  const ScopedThreads threads(scene.render.threads);  // normals and evaluation obey --threads
   PreparedScene ps;
   const RenderSettings& rs = scene.render;
   ps.mode = rs.shading;

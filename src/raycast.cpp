@@ -130,9 +130,12 @@ struct RaycastCore::Impl {
   }
 };
 
-RaycastCore::RaycastCore(const PreparedScene& ps) : impl_(std::make_unique<Impl>(ps)) {
+RaycastCore::RaycastCore(const PreparedScene& ps, int threads)
+    : impl_(std::make_unique<Impl>(ps)) {
   Impl& m = *impl_;
-  m.device = rtcNewDevice(nullptr);
+  // Embree's own threads build the BVH: as many as the frame's, so --threads governs it too.
+  const std::string config = threads > 0 ? fmt::format("threads={}", threads) : std::string();
+  m.device = rtcNewDevice(config.empty() ? nullptr : config.c_str());
   if (!m.device)
     throw RunError(
         fmt::format("Embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));

@@ -118,7 +118,7 @@ FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& option
     : cores_(std::make_unique<Cores>()), threads_(resolve_threads(options.threads)) {
   const Stopwatch build;
   if (options.core == Core::Raycast)
-    cores_->raycast = std::make_unique<RaycastCore>(ps);
+    cores_->raycast = std::make_unique<RaycastCore>(ps, options.threads);
   else if (options.core == Core::Scanline)
     cores_->scanline =
         std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});

@@ -42,6 +42,19 @@ void enable_flush_to_zero();
 // 0 → all hardware threads.
 int resolve_threads(int requested);
 
+// For its lifetime, OpenMP's parallel regions started from this thread without a num_threads
+// clause use `threads` threads (0: all): how a stage such as prepare() obeys --threads.
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int threads);
+  ~ScopedThreads();
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int previous_;
+};
+
 // Averages each pixel's samples in `colours` into `image`.
 void resolve_tile(const Tile& tile, int spp, const glm::vec3* colours, Image& image);
 

@@ -17,9 +17,9 @@ class RaycastCore {
   // pieces, with 32×32 ~3 % (bench: floor, floor_write and render at each size, one run).
   static constexpr int kTileSize = 32;
 
-  // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST). Throws RunError
-  // on an Embree device error.
-  explicit RaycastCore(const PreparedScene& ps);
+  // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST) with `threads`
+  // threads (0: all cores). Throws RunError on an Embree device error.
+  explicit RaycastCore(const PreparedScene& ps, int threads = 0);
   ~RaycastCore();
   RaycastCore(const RaycastCore&) = delete;
   RaycastCore& operator=(const RaycastCore&) = delete;
