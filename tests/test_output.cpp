@@ -106,7 +106,8 @@ int signal_mid_write(const test::TempDir& dir, const std::filesystem::path& targ
   if (pid == 0) {
     ::setenv("SHADELAB_FAULT", "stall-write", 1);
     const std::string out = target.string();
-    ::execl(SHADELAB_EXE, SHADELAB_EXE, "render", "-q", "-o", out.c_str(), "--width", "400",
+    const std::string exe = test::shadelab_exe();
+    ::execl(exe.c_str(), exe.c_str(), "render", "-q", "-o", out.c_str(), "--width", "400",
             "--height", "300", static_cast<char*>(nullptr));
     ::_exit(127);
   }

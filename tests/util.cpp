@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -79,11 +80,16 @@ std::string read_bytes(const std::filesystem::path& path) {
   return s.str();
 }
 
+std::string shadelab_exe() {
+  const char* other = std::getenv("SHADELAB_TEST_EXE");
+  return other && *other ? other : SHADELAB_EXE;
+}
+
 CliResult run_cli(const std::string& args, const std::string& prefix) {
   TempDir dir;
   const auto out = dir / "stdout", err = dir / "stderr";
   // exec: the shell's status is the program's own, 128 + N when a signal ended it.
-  const std::string cmd = fmt::format("{} exec {} {} >{} 2>{} </dev/null", prefix, SHADELAB_EXE,
+  const std::string cmd = fmt::format("{} exec {} {} >{} 2>{} </dev/null", prefix, shadelab_exe(),
                                       args, out.string(), err.string());
   const int status = std::system(cmd.c_str());
   const int code = WIFEXITED(status)     ? WEXITSTATUS(status)

@@ -55,6 +55,10 @@ struct CliResult {
   int exit_code;
   std::string out, err;
 };
+// The shadelab program the CLI tests run: the build's, or $SHADELAB_TEST_EXE (to hold another
+// build — an installed one, an earlier commit's — to the same tests).
+std::string shadelab_exe();
+
 // Runs the shadelab binary with `args` (a shell-quoted string), after the shell text `prefix`
 // ("ulimit -f 8;", "SHADELAB_FAULT=oom-write"). exit_code is 128 + N when signal N ended it.
 CliResult run_cli(const std::string& args, const std::string& prefix = "");
