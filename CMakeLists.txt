@@ -73,6 +73,7 @@ add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 add_library(shadelab_lib
   src/camera.cpp
   src/compare.cpp
+  src/error.cpp
   src/film.cpp
   src/image.cpp
   src/input.cpp
@@ -113,6 +114,7 @@ set_source_files_properties(src/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
 add_executable(shadelab-import
   src/import/importer_main.cpp
   src/import/assimp_mesh.cpp
+  src/error.cpp
   src/input.cpp
   src/memory.cpp
   src/mesh.cpp

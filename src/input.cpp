@@ -33,25 +33,6 @@ void refuse_size(std::uint64_t size, const std::string& name, std::uint64_t limi
 
 }  // namespace
 
-std::string printable(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '\n')
-      out += "\\n";
-    else if (c == '\r')
-      out += "\\r";
-    else if (c == '\t')
-      out += "\\t";
-    else if (u < 0x20 || u == 0x7f)
-      out += fmt::format("\\x{:02x}", u);
-    else
-      out += c;
-  }
-  return out;
-}
-
 std::uint64_t check_regular_file(const std::filesystem::path& path, const std::string& name,
                                  std::uint64_t limit, const char* what) {
   struct stat st {};

@@ -159,6 +159,8 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration<double>(limits.seconds);
+  const std::string gave_up =
+      fmt::format("{}: the mesh importer gave up after {:.0f} s", name, limits.seconds);
   std::string reply;
   std::string failure;  // set when we stop the importer
   bool open = true;
@@ -175,7 +177,7 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
       }
     }
     if (Clock::now() > deadline) {
-      failure = fmt::format("{}: the mesh importer gave up after {:.0f} s", name, limits.seconds);
+      failure = gave_up;
     } else if (resident_bytes(pid) > limits.memory_bytes || reply.size() > limits.memory_bytes) {
       failure = fmt::format("{}: the mesh importer needed more than {} of memory", name,
                             human_bytes(double(limits.memory_bytes)));
@@ -190,7 +192,7 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
   // Its output closed: it is exiting, or it closed stdout and goes on; the deadline holds.
   while (::waitpid(pid, &status, failure.empty() ? WNOHANG : 0) == 0) {
     if (Clock::now() > deadline) {
-      failure = fmt::format("{}: the mesh importer gave up after {:.0f} s", name, limits.seconds);
+      failure = gave_up;
       ::kill(pid, SIGKILL);
     } else {
       ::usleep(2000);

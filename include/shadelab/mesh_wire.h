@@ -19,9 +19,9 @@ enum class ImportStatus : std::uint32_t {
 std::string encode_import_reply(const Mesh& mesh);
 std::string encode_import_error(ImportStatus status, std::string_view message);
 
-// The mesh of an kOk reply. Throws InputError with the message of an error reply (with
-// kOutOfMemory prefixed by `name`'s limit text by the caller), RunError("…: the mesh importer's
-// reply is malformed …") when the bytes are not a whole reply.
+// A decoded reply: the mesh (kOk), or the importer's one-line message (kBadInput; empty for
+// kOutOfMemory, whose message the caller writes with the limit). decode_import_reply throws
+// RunError("the mesh importer's reply is malformed (…)") when the bytes are not a whole reply.
 struct ImportReply {
   ImportStatus status = ImportStatus::kOk;
   std::string message;  // for an error
