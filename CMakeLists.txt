@@ -73,6 +73,7 @@ add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 add_library(shadelab_lib
   src/camera.cpp
   src/compare.cpp
+  src/embree_device.cpp
   src/error.cpp
   src/film.cpp
   src/image.cpp

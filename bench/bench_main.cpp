@@ -3,7 +3,8 @@
 //
 //   shadelab_bench [--full] [Google Benchmark flags…]
 //
-// Names: render/<scene>/<mode>/<W>x<H>/<core>/threads:<n>, floor/<scene>/<W>x<H>/threads:<n>,
+// Names: render/<scene>/<mode>/<W>x<H>/<core>/threads:<n>,
+// floor/<scene>/<W>x<H>/tile:<t>/packet:<w>/threads:<n> (embree_floor.h),
 // llvmpipe/<scene>/<mode>/<W>x<H>, build/<scene>, prepare/<scene>/<mode>. Without --full the
 // quick set: every target of the README's table at 1920×1080, and the sphere sweep for the
 // crossover at each resolution (Gouraud). bench/summarize.py turns the JSON into the tables.
@@ -17,9 +18,10 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/film.h"
+#include "embree_floor.h"
 #include "shadelab/prepare.h"
 #include "shadelab/raycast.h"
+#include "shadelab/render.h"
 #include "shadelab/scanline.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
@@ -77,7 +79,7 @@ material = "plastic"
 struct Prepared {
   Scene scene;
   PreparedScene ps;
-  std::unique_ptr<RaycastCore> raycast;
+  std::shared_ptr<RaycastCore> raycast;
   double prepare_seconds = 0, build_seconds = 0;
 };
 
@@ -95,7 +97,7 @@ class Cache {
       slot->ps = prepare(slot->scene);
       slot->prepare_seconds = p.seconds();
       const Stopwatch b;
-      slot->raycast = std::make_unique<RaycastCore>(slot->ps);
+      slot->raycast = std::make_shared<RaycastCore>(slot->ps);
       slot->build_seconds = b.seconds();
     }
     return *slot;
@@ -128,73 +130,48 @@ const char* mode_name(ShadingMode m) {
   return to_string(m);
 }
 
+// A core's frame through the one frame loop (FrameRenderer), in the steady state: the core and
+// the framebuffer kept from frame to frame, as llvmpipe's are, after an untimed warm-up frame.
 void register_render(const std::string& key, const std::string& label, ShadingMode mode,
                      Resolution r, Core core, int threads) {
   const std::string name = fmt::format("render/{}/{}/{}x{}/{}/threads:{}", label, mode_name(mode),
                                        r.width, r.height, to_string(core), threads);
-  benchmark::RegisterBenchmark(name.c_str(),
-                               [=](benchmark::State& state) {
-                                 Prepared& p = cache().get(key, mode);
-                                 Cache::set_resolution(p, r.width, r.height);
-                                 Progress quiet("", 1, false);
-                                 // The framebuffer is reused from frame to frame, as llvmpipe's is;
-                                 // a warm-up frame outside the timing first touches it (a fresh 4K
-                                 // float image is ~25k page faults, ~0.25 s here).
-                                 FrameBuffers buffers;
-                                 if (core == Core::Raycast) {
-                                   p.raycast->render(threads, quiet, buffers);
-                                   for (auto _ : state) p.raycast->render(threads, quiet, buffers);
-                                 } else {
-                                   ScanlineCore scanline(p.ps);
-                                   scanline.render(threads, quiet, buffers);
-                                   for (auto _ : state) scanline.render(threads, quiet, buffers);
-                                 }
-                                 benchmark::DoNotOptimize(buffers.image.pixels.data());
-                                 set_rates(state, p, r.width, r.height);
-                               })
-      ->UseRealTime()
-      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, mode);
+    Cache::set_resolution(p, r.width, r.height);
+    std::shared_ptr<TileKernel> kernel;
+    if (core == Core::Raycast)
+      kernel = p.raycast;  // one BVH for every resolution
+    else
+      kernel = std::make_shared<ScanlineCore>(p.ps);
+    FrameRenderer renderer(p.ps, kernel, threads, true);
+    for (auto _ : state) renderer.render();
+    benchmark::DoNotOptimize(renderer.image().pixels.data());
+    set_rates(state, p, r.width, r.height);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
-void register_floor(const std::string& key, const std::string& label, Resolution r, int threads) {
-  const std::string name =
-      fmt::format("floor/{}/{}x{}/threads:{}", label, r.width, r.height, threads);
-  benchmark::RegisterBenchmark(
-      name.c_str(),
-      [=](benchmark::State& state) {
-        Prepared& p = cache().get(key, ShadingMode::Flat);
-        Cache::set_resolution(p, r.width, r.height);
-        benchmark::DoNotOptimize(p.raycast->trace_frame(threads));  // warm-up, as for render
-        for (auto _ : state) benchmark::DoNotOptimize(p.raycast->trace_frame(threads));
-        set_rates(state, p, r.width, r.height);
-      })
-      ->UseRealTime()
-      ->Unit(benchmark::kMillisecond);
-}
-
-// The floor plus the framebuffer: the same trace, then each hit's depth as its colour written
-// through resolve_tile, no shading — to tell the shading core's cost from the frame's stores.
-void register_floor_write(const std::string& key, const std::string& label, Resolution r, int threads) {
-  const std::string name = fmt::format("floor_write/{}/{}x{}/threads:{}", label, r.width, r.height, threads);
+// The floor (embree_floor.h): a minimal Embree loop over the same triangles and camera. The
+// README's ratios take the fastest of its tile sizes and packet shapes.
+void register_floor(const std::string& key, const std::string& label, Resolution r, int threads,
+                    int tile, int packet_w) {
+  const std::string name = fmt::format("floor/{}/{}x{}/tile:{}/packet:{}/threads:{}", label,
+                                       r.width, r.height, tile, packet_w, threads);
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
     Prepared& p = cache().get(key, ShadingMode::Flat);
     Cache::set_resolution(p, r.width, r.height);
-    Image image(r.width, r.height);
-    const auto frame = [&] {
-      for_each_tile(r.width, r.height, RaycastCore::kTileSize, threads,
-                    std::size_t(RaycastCore::kTileSize) * RaycastCore::kTileSize * p.ps.spp,
-                    [&](const Tile& t, Hit* hits, glm::vec3* colours) {
-                      p.raycast->trace_tile(t, hits);
-                      const std::size_t n = std::size_t(t.width()) * t.height() * p.ps.spp;
-                      for (std::size_t i = 0; i < n; ++i) colours[i] = glm::vec3(hits[i].depth);
-                      resolve_tile(t, p.ps.spp, colours, image);
-                    });
-    };
-    frame();  // warm-up
-    for (auto _ : state) frame();
-    benchmark::DoNotOptimize(image.pixels.data());
+    EmbreeFloor floor(p.ps.positions, p.ps.triangles,
+                      FloorOptions{tile, packet_w, p.ps.triangle_count() < (1u << 18), threads});
+    benchmark::DoNotOptimize(floor.frame(p.ps.camera));  // warm-up, as for render
+    for (auto _ : state) benchmark::DoNotOptimize(floor.frame(p.ps.camera));
     set_rates(state, p, r.width, r.height);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
+// The floor's variants: Embree's tutorials' 8×8 tiles of 4×4 (or 8×2) packets, and 32×32 tiles.
+void register_floors(const std::string& key, const std::string& label, Resolution r, int threads) {
+  for (int tile : {8, 32})
+    for (int packet_w : {4, 8}) register_floor(key, label, r, threads, tile, packet_w);
 }
 
 void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode,
@@ -255,8 +232,7 @@ void register_setup(const std::string& key, const std::string& label) {
                                              ps.face_colour.capacity() * sizeof(glm::vec3) +
                                              ps.shade_corners.capacity() * sizeof(glm::uvec3) +
                                              ps.vertex_normals.capacity() * sizeof(glm::vec3) +
-                                             ps.vertex_colour.capacity() * sizeof(glm::vec3) +
-                                             ps.vertex_colour_back.capacity() * sizeof(glm::vec3) +
+                                             ps.corner_colour.capacity() * sizeof(glm::vec3) +
                                              ps.back_facing.capacity();
                                    }
                                    state.counters["prepared_MB"] = double(bytes) / (1 << 20);
@@ -277,8 +253,7 @@ void register_all(bool full) {
     const std::string label = key == "sphere:64" ? sphere_name(64) : key;
     register_setup(key, label);
     for (int threads : {2, 1}) {
-      register_floor(key, label, hd, threads);
-      if (threads == 2) register_floor_write(key, label, hd, threads);
+      register_floors(key, label, hd, threads);
       for (ShadingMode mode : modes)
         for (Core core : {Core::Raycast, Core::Scanline})
           if (threads == 2 || mode == ShadingMode::Gouraud)
@@ -299,7 +274,7 @@ void register_all(bool full) {
           register_render(key, label, mode, r, core, 2);
         if (mode != ShadingMode::Flat) register_llvmpipe(key, label, mode, r);
       }
-      if (!(stacks == 64 && r.width == hd.width)) register_floor(key, label, r, 2);
+      if (!(stacks == 64 && r.width == hd.width)) register_floor(key, label, r, 2, 32, 4);
     }
   }
   if (full)

@@ -6,7 +6,7 @@
 
 #include <memory>
 
-#include "shadelab/shading.h"
+#include "shadelab/prepare.h"
 
 namespace shadelab::bench {
 

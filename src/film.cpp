@@ -28,12 +28,33 @@ ScopedThreads::~ScopedThreads() {
   omp_set_num_threads(previous_);
 }
 
-bool FrameBuffers::prepare(int width, int height, std::size_t tile_capacity, int threads) {
+void SampleBuffer::resize(std::size_t samples, bool surfaces) {
+  const std::size_t n = round_up_to_lanes(samples);
+  prim_.assign(n, kMiss);
+  for (AlignedVector<float>* a : {&b1_, &b2_, &depth_, &r_, &g_, &b_}) a->assign(n, 0.f);
+  point_.assign(surfaces ? n : 0, glm::vec3(0.f));
+  normal_.assign(surfaces ? n : 0, glm::vec3(0.f, 0.f, 1.f));
+  material_.assign(surfaces ? n : 0, 0);
+}
+
+TileHits SampleBuffer::hits() {
+  TileHits h{prim_.data(), b1_.data(), b2_.data(), depth_.data()};
+  if (!point_.empty()) h.point = point_.data(), h.normal = normal_.data(), h.material = material_.data();
+  return h;
+}
+
+TileColours SampleBuffer::colours() {
+  return {r_.data(), g_.data(), b_.data()};
+}
+
+bool FrameBuffers::prepare(int width, int height, std::size_t tile_samples, int threads,
+                           bool surfaces) {
   const std::size_t nthreads = std::size_t(resolve_threads(threads));
   const bool image_fits = image.width == width && image.height == height;
-  const bool scratch_fits = hits.size() == nthreads && colours.size() == nthreads &&
-                            std::all_of(hits.begin(), hits.end(),
-                                        [&](const auto& h) { return h.size() >= tile_capacity; });
+  const bool scratch_fits =
+      scratch.size() == nthreads && std::all_of(scratch.begin(), scratch.end(), [&](const auto& b) {
+        return b.capacity() >= tile_samples && (!surfaces || b.has_surfaces());
+      });
   if (image_fits && scratch_fits) return false;
   if (!image_fits) {
     image = Image::uninitialized(width, height);
@@ -47,18 +68,15 @@ bool FrameBuffers::prepare(int width, int height, std::size_t tile_capacity, int
       if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
     }
   }
-  hits.resize(nthreads);
-  colours.resize(nthreads);
+  scratch.resize(nthreads);
   glm::vec3* pixels = image.pixels.data();
   const std::ptrdiff_t rows = image_fits ? 0 : height;
   const std::size_t row = std::size_t(width);
 #pragma omp parallel num_threads(int(nthreads))
   {
-    const std::size_t me = std::size_t(omp_get_thread_num());
-    if (hits[me].size() < tile_capacity) {
-      hits[me].assign(tile_capacity, Hit{});
-      colours[me].assign(tile_capacity, glm::vec3(0.f));
-    }
+    SampleBuffer& mine = scratch[std::size_t(omp_get_thread_num())];
+    if (mine.capacity() < tile_samples || (surfaces && !mine.has_surfaces()))
+      mine.resize(tile_samples, surfaces);
 #pragma omp for schedule(static)
     for (std::ptrdiff_t y = 0; y < rows; ++y)
       std::fill(pixels + std::size_t(y) * row, pixels + std::size_t(y + 1) * row, glm::vec3(0.f));
@@ -66,30 +84,28 @@ bool FrameBuffers::prepare(int width, int height, std::size_t tile_capacity, int
   return true;
 }
 
-void record_prims(const Tile& tile, int width, int spp, const Hit* hits, std::uint32_t* prims) {
-  for (int y = tile.y0; y < tile.y1; ++y)
-    for (int x = tile.x0; x < tile.x1; ++x) {
-      std::uint32_t* out = prims + image_sample_index(width, spp, x, y, 0);
-      for (int s = 0; s < spp; ++s) out[s] = hits[s].prim;
-      hits += spp;
-    }
+void record_prims(const Tile& tile, int width, int spp, const TileHits& hits,
+                  std::uint32_t* prims) {
+  for (int s = 0; s < spp; ++s)
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x)
+        prims[image_sample_index(width, spp, x, y, s)] = hits.prim[tile_sample_index(tile, x, y, s)];
 }
 
-void resolve_tile(const Tile& tile, int spp, const glm::vec3* colours, Image& image) {
-  if (spp == 1) {  // one sample a pixel: the tile's rows as they are
-    const std::size_t row = std::size_t(tile.width());
-    for (int y = tile.y0; y < tile.y1; ++y, colours += row)
-      std::memcpy(&image.at(tile.x0, y), colours, row * sizeof(glm::vec3));
-    return;
-  }
+void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& image) {
+  const std::size_t plane = tile.pixels(), row = std::size_t(tile.width());
   const float inv = 1.f / float(spp);
-  for (int y = tile.y0; y < tile.y1; ++y)
-    for (int x = tile.x0; x < tile.x1; ++x) {
-      glm::vec3 sum(0.f);
-      for (int s = 0; s < spp; ++s) sum += colours[s];
-      image.at(x, y) = spp == 1 ? sum : sum * inv;
-      colours += spp;
+  for (int y = tile.y0; y < tile.y1; ++y) {
+    const std::size_t first = std::size_t(y - tile.y0) * row;
+    glm::vec3* out = &image.at(tile.x0, y);
+    for (std::size_t x = 0; x < row; ++x) {
+      const std::size_t i = first + x;
+      float r = colours.r[i], g = colours.g[i], b = colours.b[i];
+      for (int s = 1; s < spp; ++s)
+        r += colours.r[i + s * plane], g += colours.g[i + s * plane], b += colours.b[i + s * plane];
+      out[x] = spp == 1 ? glm::vec3(r, g, b) : glm::vec3(r, g, b) * inv;
     }
+  }
 }
 
 }  // namespace shadelab

@@ -7,8 +7,6 @@
 
 namespace shadelab {
 
-namespace {}  // namespace
-
 Lighting make_lighting(const Scene& scene) {
   const glm::dvec3 eye = scene.camera.eye;
   Lighting l;
@@ -113,6 +111,84 @@ double bounds_diagonal(const std::vector<glm::vec3>& positions) {
   return glm::length(glm::dvec3(hi) - glm::dvec3(lo));
 }
 
+// With the eye at the origin, which side of a triangle's plane the eye is on is one sign for the
+// whole triangle: dot(Ng, v0) > 0 means the eye sees its back.
+bool seen_from_behind(const PreparedScene& ps, std::size_t t) {
+  const glm::uvec3 tri = ps.triangles[t];
+  const glm::dvec3 a(ps.positions[tri.x]), b(ps.positions[tri.y]), c(ps.positions[tri.z]);
+  return glm::dot(glm::cross(b - a, c - a), a) > 0.0;
+}
+
+// Flat: the model once per triangle, at its centroid, with the normal of the side seen.
+void prepare_flat(PreparedScene& ps) {
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  const bool two_sided = ps.lighting.two_sided;
+  ps.face_colour.resize(nt);
+#pragma omp parallel
+  {
+    enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t t = 0; t < nt; ++t) {
+      const glm::uvec3 tri = ps.triangles[t];
+      const glm::vec3 centroid =
+          (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
+      glm::vec3 n = face_normal(ps, std::uint32_t(t));
+      if (two_sided && seen_from_behind(ps, t)) n = -n;
+      ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
+    }
+  }
+}
+
+// Which faces the eye sees from behind (two-sided lighting only).
+void find_back_faces(PreparedScene& ps) {
+  if (!ps.lighting.two_sided) return;
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  ps.back_facing.resize(nt);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t t = 0; t < nt; ++t) ps.back_facing[t] = seen_from_behind(ps, t);
+}
+
+// Gouraud: the model once per shading vertex — at the position of a triangle corner that uses
+// it, with that corner's material, and with −N only for vertices of faces seen from behind —
+// then given to every triangle corner, so that a sample reads its triangle's three colours.
+void prepare_gouraud(PreparedScene& ps) {
+  find_back_faces(ps);
+  const std::size_t nt = ps.triangles.size(), ns = ps.vertex_normals.size();
+  const bool two_sided = !ps.back_facing.empty();
+  std::vector<std::uint32_t> where(ns, std::uint32_t(-1));  // a corner t·3 + j using it
+  std::vector<std::uint8_t> needs(ns, 0);                   // bit 0: front, bit 1: back
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t s = ps.shade_corners[t][j];
+      if (where[s] == std::uint32_t(-1)) where[s] = std::uint32_t(3 * t + j);
+      needs[s] |= two_sided && ps.back_facing[t] ? 2 : 1;
+    }
+  std::vector<glm::vec3> front(ns), back(two_sided ? ns : 0);
+#pragma omp parallel
+  {
+    enable_flush_to_zero();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
+      if (where[s] == std::uint32_t(-1)) continue;
+      const std::uint32_t t = where[s] / 3;
+      const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
+      const Material& m = ps.materials[ps.material_of[t]];
+      if (needs[s] & 1) front[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
+      if (needs[s] & 2) back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
+    }
+  }
+  ps.corner_colour.resize(3 * nt);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
+    const std::vector<glm::vec3>& c = two_sided && ps.back_facing[t] ? back : front;
+    for (int j = 0; j < 3; ++j) ps.corner_colour[3 * t + j] = c[ps.shade_corners[t][j]];
+  }
+  // Gouraud interpolates colours: the normals and the sides are not needed past this point.
+  ps.vertex_normals = {};
+  ps.shade_corners = {};
+  ps.back_facing = {};
+}
+
 }  // namespace
 
 PreparedScene prepare(const Scene& scene) {
@@ -143,69 +219,16 @@ PreparedScene prepare(const Scene& scene) {
       scene.camera.near > 0.0 ? scene.camera.near : kNearFraction * bounds_diagonal(ps.positions);
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
 
-  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
-  const bool two_sided = ps.lighting.two_sided;
-  // With the eye at the origin, which side of a triangle's plane the eye is on is one sign for
-  // the whole triangle: dot(Ng, v0) > 0 means the eye sees its back.
-  const auto seen_from_behind = [&](std::ptrdiff_t t) {
-    const glm::uvec3 tri = ps.triangles[t];
-    const glm::dvec3 a(ps.positions[tri.x]), b(ps.positions[tri.y]), c(ps.positions[tri.z]);
-    return glm::dot(glm::cross(b - a, c - a), a) > 0.0;
-  };
-
-  if (ps.mode == ShadingMode::Flat) {
-    ps.face_colour.resize(nt);
-#pragma omp parallel
-    {
-      enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t t = 0; t < nt; ++t) {
-        const glm::uvec3 tri = ps.triangles[t];
-        const glm::vec3 centroid =
-            (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
-        glm::vec3 n = face_normal(ps, std::uint32_t(t));
-        if (two_sided && seen_from_behind(t)) n = -n;
-        ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
-      }
-    }
-    return ps;
-  }
-
-  if (two_sided) {
-    ps.back_facing.resize(nt);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t t = 0; t < nt; ++t) ps.back_facing[t] = seen_from_behind(t);
-  }
-  if (ps.mode == ShadingMode::Gouraud) {
-    // The model once per shading vertex, at the position of a triangle corner that uses it, with
-    // that corner's material; and with −N only for the vertices of faces seen from behind.
-    const std::size_t ns = ps.vertex_normals.size();
-    std::vector<std::uint32_t> where(ns, std::uint32_t(-1));  // a corner t·3 + j using it
-    std::vector<std::uint8_t> needs_back(ns, 0);
-    for (std::ptrdiff_t t = 0; t < nt; ++t)
-      for (int j = 0; j < 3; ++j) {
-        const std::uint32_t s = ps.shade_corners[t][j];
-        if (where[s] == std::uint32_t(-1)) where[s] = std::uint32_t(3 * t + j);
-        if (two_sided && ps.back_facing[t]) needs_back[s] = 1;
-      }
-    ps.vertex_colour.resize(ns);
-    if (two_sided) ps.vertex_colour_back.resize(ns);
-#pragma omp parallel
-    {
-      enable_flush_to_zero();
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
-        if (where[s] == std::uint32_t(-1)) continue;
-        const std::uint32_t t = where[s] / 3;
-        const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
-        const Material& m = ps.materials[ps.material_of[t]];
-        ps.vertex_colour[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
-        if (needs_back[s])
-          ps.vertex_colour_back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
-      }
-    }
-    // Gouraud interpolates colours; the normals are not needed past this point.
-    ps.vertex_normals = {};
+  switch (ps.mode) {
+    case ShadingMode::Flat:
+      prepare_flat(ps);
+      break;
+    case ShadingMode::Gouraud:
+      prepare_gouraud(ps);
+      break;
+    case ShadingMode::Phong:
+      find_back_faces(ps);
+      break;
   }
   return ps;
 }

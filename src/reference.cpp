@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/error.h"
-#include "shadelab/film.h"
+#include "shadelab/embree_device.h"
 #include "shadelab/shapes.h"
 #include "shadelab/transform.h"
 
@@ -51,11 +51,11 @@ bool smallest_root(double a, double b, double c, double t_min, double& t) {
 struct ReferenceCore::Impl {
   const PreparedScene& ps;
   std::vector<RefObject> objects;
-  RTCDevice device = nullptr;
+  EmbreeDevice device;
   RTCScene scene = nullptr;
   std::vector<int> geom_object;  // Embree geometry → object
 
-  explicit Impl(const PreparedScene& p) : ps(p) {}
+  Impl(const PreparedScene& p, int threads) : ps(p), device(threads) {}
 
   // Closed forms, in object space: t along o + t·d, and the object-space normal.
   bool intersect_closed(const RefObject& ob, const glm::dvec3& o, const glm::dvec3& d, double t_min,
@@ -151,8 +151,8 @@ struct ReferenceCore::Impl {
   }
 };
 
-ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps)
-    : impl_(std::make_unique<Impl>(ps)) {
+ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps, int threads)
+    : impl_(std::make_unique<Impl>(ps, threads)) {
   Impl& m = *impl_;
   const std::uint32_t default_material = std::uint32_t(scene.materials.size());
   for (const Object& o : scene.objects)
@@ -161,10 +161,7 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps)
           fmt::format("{}: {}: the reference core renders only shapes with a true surface "
                       "(sphere, torus, plane, cube, teapot), not meshes or terrain",
                       scene.name, o.label));
-  m.device = rtcNewDevice(nullptr);
-  if (!m.device) throw RunError("Embree: cannot create a device");
-  m.scene = rtcNewScene(m.device);
-  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
+  m.scene = new_robust_scene(m.device, RTC_BUILD_QUALITY_MEDIUM);
   const glm::dmat4 eye = translation(-scene.camera.eye);
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
@@ -204,27 +201,19 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps)
             }
         }
       }
-      RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
-      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles.size()));
-      std::memcpy(v, positions.data(), positions.size() * sizeof(glm::vec3));
-      std::memcpy(t, triangles.data(), triangles.size() * sizeof(glm::uvec3));
-      rtcCommitGeometry(g);
-      const unsigned id = rtcAttachGeometry(m.scene, g);
-      rtcReleaseGeometry(g);
+      const unsigned id = attach_triangles(m.device, m.scene, positions.data(), positions.size(),
+                                           triangles.data(), triangles.size());
       if (m.geom_object.size() <= id) m.geom_object.resize(id + 1, -1);
       m.geom_object[id] = int(i);
     }
     m.objects.push_back(std::move(ob));
   }
   rtcCommitScene(m.scene);
+  m.device.throw_if_error();
 }
 
 ReferenceCore::~ReferenceCore() {
   if (impl_->scene) rtcReleaseScene(impl_->scene);
-  if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
 bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
@@ -291,42 +280,33 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
   return true;
 }
 
-Image ReferenceCore::render(int spp, int threads, Progress& progress,
-                            std::vector<int>* objects) const {
+void ReferenceCore::trace_tile(const Tile& tile, TileHits& hits) const {
   const PreparedScene& ps = impl_->ps;
   const CameraFrame& c = ps.camera;
-  Image image(c.width, c.height);
-  if (objects) objects->assign(std::size_t(c.width) * c.height, -1);
-  const int k = samples_per_side(spp);
+  const int spp = ps.spp, k = samples_per_side(spp);
   const glm::dvec3 fwd(c.forward), right(c.right), up(c.up);
   const double tx = double(c.tan_half_fov) * c.aspect, ty = c.tan_half_fov;
-  constexpr int kTile = 16;
-  for_each_tile(c.width, c.height, kTile, threads, 0, [&](const Tile& tile, Hit*, glm::vec3*) {
+  for (int s = 0; s < spp; ++s)
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {
-        glm::dvec3 sum(0.0);
-        int object = -2;  // −2: no sample yet; −1: a miss or two objects
-        for (int s = 0; s < spp; ++s) {
-          const double px = x + sample_offset(s % k, k), py = y + sample_offset(s / k, k);
-          const double nx = 2.0 * px / c.width - 1.0, ny = 1.0 - 2.0 * py / c.height;
-          const glm::dvec3 d = fwd + right * (nx * tx) + up * (ny * ty);
-          ReferenceHit h;
-          if (intersect(d, h)) {
-            sum += glm::dvec3(illuminate(ps.materials[impl_->objects[h.object].material],
-                                         ps.lighting, glm::vec3(h.position), glm::vec3(h.normal)));
-            object = object == -2 || object == h.object ? h.object : -1;
-          } else {
-            sum += glm::dvec3(ps.background);
-            object = -1;
-          }
+        const std::size_t i = tile_sample_index(tile, x, y, s);
+        // The sample's direction in double, as CameraFrame::ray_direction places it.
+        const double px = x + sample_offset(s % k, k), py = y + sample_offset(s / k, k);
+        const double nx = 2.0 * px / c.width - 1.0, ny = 1.0 - 2.0 * py / c.height;
+        const glm::dvec3 d = fwd + right * (nx * tx) + up * (ny * ty);
+        ReferenceHit h;
+        if (!intersect(d, h)) {
+          hits.prim[i] = kMiss;
+          hits.depth[i] = std::numeric_limits<float>::infinity();
+          continue;
         }
-        image.at(x, y) = glm::vec3(sum / double(spp));
-        if (objects) (*objects)[std::size_t(y) * c.width + x] = object;
+        hits.prim[i] = std::uint32_t(h.object);
+        hits.b1[i] = hits.b2[i] = 0.f;
+        hits.depth[i] = float(h.t);
+        hits.point[i] = glm::vec3(h.position);
+        hits.normal[i] = glm::vec3(h.normal);
+        hits.material[i] = impl_->objects[std::size_t(h.object)].material;
       }
-    progress.tick();
-  });
-  progress.done();
-  return image;
 }
 
 }  // namespace shadelab

@@ -35,7 +35,7 @@ FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_pri
   // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
   m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
   const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
-  m.samples = std::uint64_t(threads) * tile * (sizeof(Hit) + sizeof(glm::vec3));
+  m.samples = std::uint64_t(threads) * tile * (4 * (4 + 3));
   if (record_prims) m.prims = std::uint64_t(cores) * samples * sizeof(std::uint32_t);
   return m;
 }
@@ -78,72 +78,85 @@ void set_frame_times(Frame& f, std::vector<double> times) {
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   Frame f;
-  f.threads = resolve_threads(options.threads);
   const int w = ps.camera.width, h = ps.camera.height;
   const int repeat = std::max(1, options.repeat);
-  std::vector<double> times;
-  if (options.core == Core::Reference) {
-    if (!options.scene) throw RunError("the reference core needs the scene");
-    Stopwatch build;
-    const ReferenceCore core(*options.scene, ps);
-    f.build_seconds = build.seconds();
-    Progress progress("reference", tile_count(w, h, 16) * std::size_t(repeat), options.progress);
-    for (int i = 0; i < repeat; ++i) {
-      Stopwatch frame;
-      f.image = core.render(ps.spp, f.threads, progress);
-      times.push_back(frame.seconds());
-    }
-    set_frame_times(f, times);
-    return f;  // the reference sees surfaces, not triangles: no prims
-  }
   FrameRenderer renderer(ps, options, false);
+  f.threads = renderer.threads();
   f.build_seconds = renderer.build_seconds();
   f.setup_seconds = renderer.setup_seconds();
-  if (options.record_prims) f.prims.assign(std::size_t(w) * h * ps.spp, Hit::kMiss);
+  // The reference sees surfaces, not triangles: its objects are no visibility to compare.
+  const bool record = options.record_prims && options.core != Core::Reference;
+  if (record) f.prims.assign(std::size_t(w) * h * ps.spp, kMiss);
   Progress progress(to_string(options.core),
                     tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
+  std::vector<double> times;
   for (int i = 0; i < repeat; ++i)
-    times.push_back(renderer.render(progress, options.record_prims ? f.prims.data() : nullptr));
+    times.push_back(renderer.render(progress, record ? f.prims.data() : nullptr));
   set_frame_times(f, times);
   f.image = renderer.take_image();
   return f;
 }
 
-struct FrameRenderer::Cores {
-  std::unique_ptr<RaycastCore> raycast;
-  std::unique_ptr<ScanlineCore> scanline;
-};
+std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options) {
+  switch (options.core) {
+    case Core::Raycast:
+      return std::make_unique<RaycastCore>(ps, options.threads);
+    case Core::Scanline:
+      return std::make_unique<ScanlineCore>(ps,
+                                            ScanlineOptions{options.interp == Interp::Screen});
+    case Core::Reference:
+      if (!options.scene) throw RunError("the reference core needs the scene");
+      return std::make_unique<ReferenceCore>(*options.scene, ps, options.threads);
+  }
+  throw RunError("unknown core");
+}
 
 FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up)
-    : cores_(std::make_unique<Cores>()), threads_(resolve_threads(options.threads)) {
+    : ps_(ps), threads_(resolve_threads(options.threads)) {
   const Stopwatch build;
-  if (options.core == Core::Raycast)
-    cores_->raycast = std::make_unique<RaycastCore>(ps, options.threads);
-  else if (options.core == Core::Scanline)
-    cores_->scanline =
-        std::make_unique<ScanlineCore>(ps, ScanlineOptions{options.interp == Interp::Screen});
-  else
-    throw RunError("FrameRenderer: the reference core renders through ReferenceCore");
+  kernel_ = make_kernel(ps, options);
   build_seconds_ = build.seconds();
+  setup(warm_up);
+}
+
+FrameRenderer::FrameRenderer(const PreparedScene& ps, std::shared_ptr<TileKernel> kernel,
+                             int threads, bool warm_up)
+    : ps_(ps), kernel_(std::move(kernel)), threads_(resolve_threads(threads)) {
+  setup(warm_up);
+}
+
+void FrameRenderer::setup(bool warm_up) {
   const Stopwatch setup;
-  buffers_.prepare(ps.camera.width, ps.camera.height,
-                   std::size_t(tile_size()) * tile_size() * ps.spp, threads_);
+  const int ts = kernel_->tile_size();
+  buffers_.prepare(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
+                   kernel_->surface_hits());
   setup_seconds_ = setup.seconds();
   if (warm_up) render();  // caches and the core's own per-frame buffers
 }
 
 FrameRenderer::~FrameRenderer() = default;
 
-int FrameRenderer::tile_size() const {
-  return cores_->raycast ? RaycastCore::kTileSize : ScanlineCore::kTileSize;
-}
-
 double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const Stopwatch clock;
-  if (cores_->raycast)
-    cores_->raycast->render(threads_, progress, buffers_, prims);
-  else
-    cores_->scanline->render(threads_, progress, buffers_, prims);
+  const PreparedScene& ps = ps_;
+  const int w = ps.camera.width, h = ps.camera.height, ts = kernel_->tile_size();
+  // Sized already unless the camera or the samples changed since the last frame.
+  buffers_.prepare(w, h, std::size_t(ts) * ts * ps.spp, threads_, kernel_->surface_hits());
+  kernel_->prepare_frame(threads_);
+  const TileKernel& kernel = *kernel_;
+  Image& image = buffers_.image;
+  for_each_tile(w, h, ts, threads_, [&](const Tile& tile, int thread) {
+    SampleBuffer& scratch = buffers_.scratch[std::size_t(thread)];
+    TileHits hits = scratch.hits();
+    const TileColours colours = scratch.colours();
+    kernel.trace_tile(tile, hits);
+    if (prims) record_prims(tile, w, ps.spp, hits, prims);
+    shade_samples(ps, hits, tile.pixels() * std::size_t(ps.spp), colours);
+    resolve_tile(tile, ps.spp, colours, image);
+    progress.tick();
+  });
+  progress.done();
+  kernel_->finish_frame();
   return clock.seconds();
 }
 

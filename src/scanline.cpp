@@ -40,7 +40,7 @@ constexpr double kGuard = 1 << 20;
 
 }  // namespace
 
-struct ScanlineCore::Frame {
+struct ScanlineCore::Bins {
   const PreparedScene& ps;
   int width, height, k;  // k² samples per pixel
   int tiles_x, tiles_y;
@@ -51,7 +51,7 @@ struct ScanlineCore::Frame {
   std::vector<std::uint64_t> bin_start;
   std::vector<std::uint32_t> bin_items;  // triangle t, or triangle_count + clipped index
 
-  explicit Frame(const PreparedScene& p) : ps(p) {}
+  explicit Bins(const PreparedScene& p) : ps(p) {}
 
   ClipVertex to_clip(const glm::vec3& p) const {
     const CameraFrame& c = ps.camera;
@@ -81,7 +81,7 @@ struct ScanlineCore::Frame {
   void bin(int threads);
 };
 
-void ScanlineCore::Frame::project(int threads) {
+void ScanlineCore::Bins::project(int threads) {
   const std::ptrdiff_t n = std::ptrdiff_t(ps.positions.size());
   screen.resize(n);
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -96,7 +96,7 @@ void ScanlineCore::Frame::project(int threads) {
   }
 }
 
-void ScanlineCore::Frame::clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const {
+void ScanlineCore::Bins::clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const {
   const glm::uvec3 tri = ps.triangles[t];
   const double near = ps.camera.near;
   ClipVertex in[3];
@@ -153,7 +153,7 @@ TileRange tiles_touched(const ScreenVertex& a, const ScreenVertex& b, const Scre
 
 }  // namespace
 
-void ScanlineCore::Frame::bin(int threads) {
+void ScanlineCore::Bins::bin(int threads) {
   const std::uint32_t nt = std::uint32_t(ps.triangles.size());
   const int ntiles = tiles_x * tiles_y;
   const double near = ps.camera.near;
@@ -251,7 +251,7 @@ struct TileTarget {
   Tile tile;
   int k;  // samples per pixel side
   int image_width;
-  Hit* hits;  // tile layout (film.h); during the pass depth holds q = 1/w, b1, b2 a/w or a
+  TileHits hits;  // tiles.h layout; during the pass depth holds q = 1/w, b1, b2 a/w or a
   std::uint32_t* coverage;  // per image sample, or nullptr
 };
 
@@ -328,9 +328,10 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
   const Attr d{(e1.q * y2 - e2.q * y1) * inv, (e1.a1 * y2 - e2.a1 * y1) * inv,
                (e1.a2 * y2 - e2.a2 * y1) * inv};
 
-  const int tile_w = tile.width();
+  const std::ptrdiff_t plane = std::ptrdiff_t(tile.pixels());
   const int spp = k * k;
   const double step = 1.0 / k;
+  const TileHits& hits = target.hits;
   for (int r = r0; r < r1; ++r) {
     const double ys = (r + 0.5) * step;
     const Edge& short_edge = r < rmid ? upper : lower;
@@ -343,21 +344,26 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
     if (c0 >= c1) continue;
     const Attr i4 = left.attr(ys);
     const int py = r / k, j = r % k;
-    Hit* row = target.hits + std::size_t(py - tile.y0) * tile_w * spp + j * k;
-    // Sample column col is sub-sample i of pixel px; both are stepped, not divided out.
+    // Sample column col is sub-sample i of pixel px; both are stepped, not divided out: the
+    // next sub-sample is the next plane, the next pixel's first the next column of plane j·k.
     int px = c0 / k, i = c0 % k;
-    Hit* h = row + std::size_t(px - tile.x0) * spp + i;
+    std::ptrdiff_t at = std::ptrdiff_t(tile_sample_index(tile, px, py, j * k + i));
+    const std::ptrdiff_t next_pixel = 1 - std::ptrdiff_t(k - 1) * plane;
     for (int col = c0; col < c1; ++col) {
       if constexpr (kCount)
         ++target.coverage[image_sample_index(target.image_width, spp, px, py, j * k + i)];
       const double dx = (col + 0.5) * step - x4;  // from the column: no drift along a span
       const double q = i4.q + dx * d.q;
-      if (q > double(h->depth))  // the nearer surface has the larger 1/w
-        *h = Hit{prim, float(i4.a1 + dx * d.a1), float(i4.a2 + dx * d.a2), float(q)};
+      if (q > double(hits.depth[at])) {  // the nearer surface has the larger 1/w
+        hits.prim[at] = prim;
+        hits.b1[at] = float(i4.a1 + dx * d.a1);
+        hits.b2[at] = float(i4.a2 + dx * d.a2);
+        hits.depth[at] = float(q);
+      }
       if (++i == k)
-        i = 0, ++px, h += spp - k + 1;
+        i = 0, ++px, at += next_pixel;
       else
-        ++h;
+        at += plane;
     }
   }
 }
@@ -365,67 +371,65 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
 }  // namespace
 
 ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options)
-    : ps_(ps), options_(options) {}
+    : ps_(ps), bins_(std::make_unique<Bins>(ps)), options_(options) {}
 ScanlineCore::~ScanlineCore() = default;
 
-void ScanlineCore::render(int threads_requested, Progress& progress, FrameBuffers& buffers,
-                          std::uint32_t* prims) {
+void ScanlineCore::prepare_frame(int threads_requested) {
   const int threads = resolve_threads(threads_requested);
-  if (!frame_) frame_ = std::make_unique<Frame>(ps_);
-  Frame& frame = *frame_;
-  frame.width = ps_.camera.width;
-  frame.height = ps_.camera.height;
-  frame.k = samples_per_side(ps_.spp);
-  frame.tiles_x = (frame.width + kTileSize - 1) / kTileSize;
-  frame.tiles_y = (frame.height + kTileSize - 1) / kTileSize;
-  frame.project(threads);
-  frame.bin(threads);
+  Bins& bins = *bins_;
+  bins.width = ps_.camera.width;
+  bins.height = ps_.camera.height;
+  bins.k = samples_per_side(ps_.spp);
+  bins.tiles_x = (bins.width + kTileSize - 1) / kTileSize;
+  bins.tiles_y = (bins.height + kTileSize - 1) / kTileSize;
+  bins.project(threads);
+  bins.bin(threads);
+}
 
+void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
+  const Bins& bins = *bins_;
   const std::uint32_t nt = std::uint32_t(ps_.triangles.size());
   const bool screen_space = options_.screen_space;
-  std::uint32_t* coverage = coverage_;
-  const auto trace = [&](const Tile& tile, Hit* hits) {
-    const int spp = ps_.spp;
-    const std::size_t n = std::size_t(tile.width()) * tile.height() * spp;
-    std::fill(hits, hits + n,
-              Hit{Hit::kMiss, 0.f, 0.f, 0.f});  // depth holds q: 0 is infinitely far
-    const TileTarget target{tile, frame.k, frame.width, hits, coverage};
-    const int index = (tile.y0 / kTileSize) * frame.tiles_x + tile.x0 / kTileSize;
-    for (std::uint64_t it = frame.bin_start[index]; it < frame.bin_start[index + 1]; ++it) {
-      const std::uint32_t id = frame.bin_items[it];
-      ScreenVertex v[3];
-      std::uint32_t prim;
-      if (id < nt) {
-        frame.corners(id, v);
-        prim = id;
-      } else {
-        const ClippedTriangle& c = frame.clipped[id - nt];
-        v[0] = c.v[0], v[1] = c.v[1], v[2] = c.v[2];
-        prim = c.prim;
-      }
-      if (coverage) {
-        if (screen_space)
-          scan_triangle<true, true>(v[0], v[1], v[2], prim, target);
-        else
-          scan_triangle<false, true>(v[0], v[1], v[2], prim, target);
-      } else {
-        if (screen_space)
-          scan_triangle<true, false>(v[0], v[1], v[2], prim, target);
-        else
-          scan_triangle<false, false>(v[0], v[1], v[2], prim, target);
-      }
+  const std::size_t n = tile.pixels() * std::size_t(ps_.spp);
+  std::fill(hits.prim, hits.prim + n, kMiss);
+  std::fill(hits.depth, hits.depth + n, 0.f);  // depth holds q: 0 is infinitely far
+  const TileTarget target{tile, bins.k, bins.width, hits, coverage_};
+  const int index = (tile.y0 / kTileSize) * bins.tiles_x + tile.x0 / kTileSize;
+  for (std::uint64_t it = bins.bin_start[index]; it < bins.bin_start[index + 1]; ++it) {
+    const std::uint32_t id = bins.bin_items[it];
+    ScreenVertex v[3];
+    std::uint32_t prim;
+    if (id < nt) {
+      bins.corners(id, v);
+      prim = id;
+    } else {
+      const ClippedTriangle& c = bins.clipped[id - nt];
+      v[0] = c.v[0], v[1] = c.v[1], v[2] = c.v[2];
+      prim = c.prim;
     }
-    // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
-    // sample that kept a triangle, not one per sample a triangle covered.
-    for (std::size_t s = 0; s < n; ++s) {
-      Hit& h = hits[s];
-      if (h.prim == Hit::kMiss) continue;
-      const float w = 1.f / h.depth;
-      if (!screen_space) h.b1 *= w, h.b2 *= w;
-      h.depth = w;
+    if (coverage_) {
+      if (screen_space)
+        scan_triangle<true, true>(v[0], v[1], v[2], prim, target);
+      else
+        scan_triangle<false, true>(v[0], v[1], v[2], prim, target);
+    } else {
+      if (screen_space)
+        scan_triangle<true, false>(v[0], v[1], v[2], prim, target);
+      else
+        scan_triangle<false, false>(v[0], v[1], v[2], prim, target);
     }
-  };
-  render_tiles(ps_, kTileSize, threads, progress, buffers, trace, prims);
+  }
+  // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
+  // sample that kept a triangle, not one per sample a triangle covered.
+  const float perspective = screen_space ? 0.f : 1.f;
+#pragma omp simd
+  for (std::size_t s = 0; s < n; ++s) {
+    const bool hit = hits.prim[s] != kMiss;
+    const float w = 1.f / (hit ? hits.depth[s] : 1.f);
+    const float scale = perspective * w + (1.f - perspective);
+    hits.b1[s] *= scale, hits.b2[s] *= scale;
+    hits.depth[s] = hit ? w : std::numeric_limits<float>::infinity();
+  }
 }
 
 }  // namespace shadelab

@@ -1,5 +1,7 @@
 #include "shadelab/shading.h"
 
+#include "shadelab/prepare.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -12,9 +14,6 @@ namespace {
 // An interpolated normal shorter than this has cancelled (opposite vertex normals): its
 // direction is noise, so the face normal stands in.
 constexpr float kMinInterpolatedNormal = 1e-6f;
-
-// Samples the Phong path shades together: one AVX-512 vector of floats.
-constexpr int kLanes = 16;
 
 // max(x, 0)^ns, branch-free so that it vectorises: 2^(ns·log2 x) with log2 from the atanh
 // series (|s| ≤ 0.172: the first term left out is below 1e-9) and 2^f from its Taylor series
@@ -123,102 +122,135 @@ glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm
   return {r, g, b};
 }
 
-// Phong: the model at every sample. Samples are gathered kLanes at a time into arrays (the
-// interpolated point and normal, the material), then the model runs over the lanes in `omp
-// simd` loops, one light at a time.
-template <SpecularModel kSpecular>
-void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::vec3* out) {
-  const Lighting& lighting = ps.lighting;
-  const bool two_sided = !ps.back_facing.empty();
-  alignas(64) float px[kLanes], py[kLanes], pz[kLanes], nx[kLanes], ny[kLanes], nz[kLanes];
+// The Phong path works on blocks of kLanes samples: gather, material, model.
+
+// A block's geometry: the interpolated point, the unit normal on the side seen, and V.
+struct PhongLanes {
+  alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
+  alignas(64) float nx[kLanes], ny[kLanes], nz[kLanes];
+  alignas(64) float vx[kLanes], vy[kLanes], vz[kLanes];
+  alignas(64) std::uint32_t prim[kLanes];  // kMiss for a miss and for lanes past the end
+};
+
+// Gather: samples [first, first + kLanes) of the tile, interpolated from their triangles' corners.
+// Lanes past n are misses. A miss gets a harmless point and normal, and is not shown.
+void gather_phong(const PreparedScene& ps, const TileHits& hits, std::size_t first, std::size_t n,
+                  PhongLanes& L) {
+  const float* pos = &ps.positions[0].x;
+  const float* nrm = &ps.vertex_normals[0].x;
+  const std::uint32_t* tri = &ps.triangles[0].x;
+  const std::uint32_t* sc = &ps.shade_corners[0].x;
+  const std::uint8_t* back = ps.back_facing.empty() ? nullptr : ps.back_facing.data();
+  bool cancelled = false;
+#pragma omp simd reduction(|| : cancelled)
+  for (int i = 0; i < kLanes; ++i) {
+    const std::uint32_t p = first + i < n ? hits.prim[first + i] : kMiss;
+    const bool hit = p != kMiss;
+    const std::size_t q = hit ? p : 0;  // a miss reads triangle 0, in range
+    const float b1 = hit ? hits.b1[first + i] : 0.f, b2 = hit ? hits.b2[first + i] : 0.f;
+    const float b0 = 1.f - b1 - b2;
+    const std::uint32_t t0 = tri[3 * q], t1 = tri[3 * q + 1], t2 = tri[3 * q + 2];
+    const std::uint32_t s0 = sc[3 * q], s1 = sc[3 * q + 1], s2 = sc[3 * q + 2];
+    const float px = b0 * pos[3 * t0] + b1 * pos[3 * t1] + b2 * pos[3 * t2];
+    const float py = b0 * pos[3 * t0 + 1] + b1 * pos[3 * t1 + 1] + b2 * pos[3 * t2 + 1];
+    const float pz = b0 * pos[3 * t0 + 2] + b1 * pos[3 * t1 + 2] + b2 * pos[3 * t2 + 2];
+    float nx = b0 * nrm[3 * s0] + b1 * nrm[3 * s1] + b2 * nrm[3 * s2];
+    float ny = b0 * nrm[3 * s0 + 1] + b1 * nrm[3 * s1 + 1] + b2 * nrm[3 * s2 + 1];
+    float nz = b0 * nrm[3 * s0 + 2] + b1 * nrm[3 * s1 + 2] + b2 * nrm[3 * s2 + 2];
+    // Normalise (seen from behind: −N); V = −P/|P|.
+    const float side = back && back[q] ? -1.f : 1.f;
+    const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    const bool ok = len > kMinInterpolatedNormal;
+    cancelled = cancelled || (hit && !ok);
+    const float k = side / (ok ? len : 1.f);
+    nx *= k, ny *= k, nz *= k;
+    const float d = std::sqrt(px * px + py * py + pz * pz);
+    const float inv = -1.f / (d > 0.f ? d : 1.f);
+    L.px[i] = px, L.py[i] = py, L.pz[i] = pz;
+    L.nx[i] = nx, L.ny[i] = ny, L.nz[i] = nz;
+    L.vx[i] = d > 0.f ? px * inv : nx;
+    L.vy[i] = d > 0.f ? py * inv : ny;
+    L.vz[i] = d > 0.f ? pz * inv : nz;
+    L.prim[i] = p;
+  }
+  if (cancelled) {
+    // Rare: a normal that cancelled takes its face's (and V, should the eye sit on P).
+    for (int i = 0; i < kLanes; ++i) {
+      const std::uint32_t p = L.prim[i];
+      if (p == kMiss) continue;
+      const float len2 = L.nx[i] * L.nx[i] + L.ny[i] * L.ny[i] + L.nz[i] * L.nz[i];
+      if (len2 > kMinInterpolatedNormal * kMinInterpolatedNormal) continue;
+      const glm::vec3 N = (back && back[p] ? -1.f : 1.f) * face_normal(ps, p);
+      L.nx[i] = N.x, L.ny[i] = N.y, L.nz[i] = N.z;
+      if (L.px[i] == 0.f && L.py[i] == 0.f && L.pz[i] == 0.f)
+        L.vx[i] = N.x, L.vy[i] = N.y, L.vz[i] = N.z;
+    }
+  }
+}
+
+// A block's materials: one for the whole block (the common case, taken as it is), or one a lane.
+struct MaterialLanes {
   alignas(64) float kar[kLanes], kag[kLanes], kab[kLanes], kdr[kLanes], kdg[kLanes], kdb[kLanes];
   alignas(64) float ksr[kLanes], ksg[kLanes], ksb[kLanes], ns[kLanes];
-  alignas(64) float r[kLanes], g[kLanes], b[kLanes], vx[kLanes], vy[kLanes], vz[kLanes];
-  alignas(64) float sign[kLanes];
-  std::uint32_t material[kLanes];
-  for (std::size_t first = 0; first < n; first += kLanes) {
-    const int lanes = int(std::min<std::size_t>(kLanes, n - first));
-    // Gather: the interpolated point and (unnormalised) normal, the side, the material.
-    std::uint32_t shared = std::uint32_t(-1);  // the block's one material, if it has one
-    bool uniform = true;
-    for (int i = 0; i < kLanes; ++i) {
-      const Hit& h = hits[first + std::min(i, lanes - 1)];
-      glm::vec3 P(0.f, 0.f, -1.f), N(0.f, 0.f, 1.f);
-      float side = 1.f;
-      material[i] = std::uint32_t(-1);  // a miss: any material will do
-      if (i < lanes && h.prim != Hit::kMiss) {
-        const float b0 = 1.f - h.b1 - h.b2;
-        const glm::uvec3 t = ps.triangles[h.prim], s = ps.shade_corners[h.prim];
-        P = b0 * ps.positions[t.x] + h.b1 * ps.positions[t.y] + h.b2 * ps.positions[t.z];
-        N = b0 * ps.vertex_normals[s.x] + h.b1 * ps.vertex_normals[s.y] +
-            h.b2 * ps.vertex_normals[s.z];
-        side = two_sided && ps.back_facing[h.prim] ? -1.f : 1.f;
-        material[i] = ps.material_of[h.prim];
-        if (shared == std::uint32_t(-1)) shared = material[i];
-        uniform = uniform && material[i] == shared;
-      }
-      px[i] = P.x, py[i] = P.y, pz[i] = P.z, nx[i] = N.x, ny[i] = N.y, nz[i] = N.z, sign[i] = side;
-    }
-    // The material per lane: most blocks lie on one, broadcast in a few vector stores.
-    bool any_specular = false;  // a block of ks = 0 materials skips the specular term
-    const auto has_specular = [](const Material& m) {
-      return m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f;
-    };
-    if (uniform) {
-      const Material& m = ps.materials[shared == std::uint32_t(-1) ? 0 : shared];
-      any_specular = has_specular(m);
+};
+
+bool has_specular(const Material& m) {
+  return m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f;
+}
+
+// The material of every hit lane, or nullptr with *single set when all hit lanes share one.
+const Material* block_material(const PreparedScene& ps, const std::uint32_t* prim,
+                               MaterialLanes& per_lane, bool& any_specular) {
+  std::uint32_t shared = kMiss;
+  bool uniform = true;
+  for (int i = 0; i < kLanes; ++i) {
+    if (prim[i] == kMiss) continue;
+    const std::uint32_t m = ps.material_of[prim[i]];
+    if (shared == kMiss) shared = m;
+    uniform = uniform && m == shared;
+  }
+  if (uniform) {
+    const Material& m = ps.materials[shared == kMiss ? 0 : shared];
+    any_specular = has_specular(m);
+    return &m;
+  }
+  any_specular = false;
+  for (int i = 0; i < kLanes; ++i) {
+    const Material& m = ps.materials[prim[i] == kMiss ? shared : ps.material_of[prim[i]]];
+    per_lane.kar[i] = m.ka.x, per_lane.kag[i] = m.ka.y, per_lane.kab[i] = m.ka.z;
+    per_lane.kdr[i] = m.kd.x, per_lane.kdg[i] = m.kd.y, per_lane.kdb[i] = m.kd.z;
+    per_lane.ksr[i] = m.ks.x, per_lane.ksg[i] = m.ks.y, per_lane.ksb[i] = m.ks.z;
+    per_lane.ns[i] = m.ns;
+    any_specular = any_specular || has_specular(m);
+  }
+  return nullptr;
+}
+
+// The model over a block: ambient, then one light at a time in `omp simd` loops; the material a
+// broadcast (`single`) or per lane. Writes the block's colours, misses the background.
+template <SpecularModel kSpecular>
+void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* single,
+                 const MaterialLanes& per_lane, bool any_specular, std::size_t first,
+                 std::size_t n, const TileColours& out) {
+  const Lighting& lighting = ps.lighting;
+  alignas(64) float r[kLanes], g[kLanes], b[kLanes];
+  const auto run = [&](auto material) {
 #pragma omp simd
-      for (int i = 0; i < kLanes; ++i) {
-        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y,
-        kdb[i] = m.kd.z;
-        ksr[i] = m.ks.x, ksg[i] = m.ks.y, ksb[i] = m.ks.z, ns[i] = m.ns;
-      }
-    } else {
-      for (int i = 0; i < kLanes; ++i) {
-        const Material& m = ps.materials[material[i] == std::uint32_t(-1) ? shared : material[i]];
-        kar[i] = m.ka.x, kag[i] = m.ka.y, kab[i] = m.ka.z, kdr[i] = m.kd.x, kdg[i] = m.kd.y,
-        kdb[i] = m.kd.z;
-        ksr[i] = m.ks.x, ksg[i] = m.ks.y, ksb[i] = m.ks.z, ns[i] = m.ns;
-        any_specular = any_specular || has_specular(m);
-      }
-    }
-    // Normalise (seen from behind: −N); V = −P/|P|; the ambient term.
-    bool cancelled = false;
-#pragma omp simd reduction(|| : cancelled)
     for (int i = 0; i < kLanes; ++i) {
-      const float len = std::sqrt(nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]);
-      const bool ok = len > kMinInterpolatedNormal;
-      cancelled = cancelled || !ok;
-      const float k = sign[i] / (ok ? len : 1.f);
-      nx[i] *= k, ny[i] *= k, nz[i] *= k;
-      const float d = std::sqrt(px[i] * px[i] + py[i] * py[i] + pz[i] * pz[i]);
-      const float inv = -1.f / (d > 0.f ? d : 1.f);
-      vx[i] = d > 0.f ? px[i] * inv : nx[i];
-      vy[i] = d > 0.f ? py[i] * inv : ny[i];
-      vz[i] = d > 0.f ? pz[i] * inv : nz[i];
-      r[i] = kar[i] * lighting.ambient.x, g[i] = kag[i] * lighting.ambient.y,
-      b[i] = kab[i] * lighting.ambient.z;
-    }
-    if (cancelled) {
-      // Rare: a normal that cancelled takes its face's (and V, should the eye sit on P).
-      for (int i = 0; i < lanes; ++i) {
-        const Hit& h = hits[first + i];
-        if (h.prim == Hit::kMiss) continue;
-        const float len2 = nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i];
-        if (len2 > kMinInterpolatedNormal * kMinInterpolatedNormal) continue;
-        const glm::vec3 N = sign[i] * face_normal(ps, h.prim);
-        nx[i] = N.x, ny[i] = N.y, nz[i] = N.z;
-        if (px[i] == 0.f && py[i] == 0.f && pz[i] == 0.f) vx[i] = N.x, vy[i] = N.y, vz[i] = N.z;
-      }
+      const auto m = material(i);
+      r[i] = m.kar * lighting.ambient.x, g[i] = m.kag * lighting.ambient.y,
+      b[i] = m.kab * lighting.ambient.z;
     }
     for (const Light& light : lighting.lights) {
       const auto add = [&](auto directional, auto with_specular) {
         const Light l = light;  // a local copy: its loads cannot alias the lanes' stores
 #pragma omp simd
-        for (int i = 0; i < kLanes; ++i)
+        for (int i = 0; i < kLanes; ++i) {
+          const auto m = material(i);
           add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
-              l, px[i], py[i], pz[i], nx[i], ny[i], nz[i], vx[i], vy[i], vz[i], kdr[i], kdg[i],
-              kdb[i], ksr[i], ksg[i], ksb[i], ns[i], r[i], g[i], b[i]);
+              l, L.px[i], L.py[i], L.pz[i], L.nx[i], L.ny[i], L.nz[i], L.vx[i], L.vy[i], L.vz[i],
+              m.kdr, m.kdg, m.kdb, m.ksr, m.ksg, m.ksb, m.ns, r[i], g[i], b[i]);
+        }
       };
       using yes = std::true_type;
       using no = std::false_type;
@@ -227,30 +259,87 @@ void shade_phong(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::v
       else
         any_specular ? add(no{}, yes{}) : add(no{}, no{});
     }
-    for (int i = 0; i < lanes; ++i)
-      out[first + i] =
-          hits[first + i].prim == Hit::kMiss ? ps.background : glm::vec3(r[i], g[i], b[i]);
+  };
+  struct Lane {
+    float kar, kag, kab, kdr, kdg, kdb, ksr, ksg, ksb, ns;
+  };
+  if (single) {
+    const Material& m = *single;
+    const Lane broadcast{m.ka.x, m.ka.y, m.ka.z, m.kd.x, m.kd.y, m.kd.z,
+                         m.ks.x, m.ks.y, m.ks.z, m.ns};
+    run([&](int) { return broadcast; });
+  } else {
+    const MaterialLanes& M = per_lane;
+    run([&](int i) {
+      return Lane{M.kar[i], M.kag[i], M.kab[i], M.kdr[i], M.kdg[i],
+                  M.kdb[i], M.ksr[i], M.ksg[i], M.ksb[i], M.ns[i]};
+    });
+  }
+  const int lanes = int(std::min<std::size_t>(kLanes, n - first));
+  const glm::vec3 bg = ps.background;
+#pragma omp simd
+  for (int i = 0; i < lanes; ++i) {
+    const bool hit = L.prim[i] != kMiss;
+    out.r[first + i] = hit ? r[i] : bg.x;
+    out.g[first + i] = hit ? g[i] : bg.y;
+    out.b[first + i] = hit ? b[i] : bg.z;
   }
 }
 
-void shade_flat(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::vec3* out) {
-  for (std::size_t i = 0; i < n; ++i)
-    out[i] = hits[i].prim == Hit::kMiss ? ps.background : ps.face_colour[hits[i].prim];
+// Phong: the model at every sample, kLanes at a time.
+template <SpecularModel kSpecular>
+void shade_phong(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+                 const TileColours& out) {
+  PhongLanes lanes;
+  MaterialLanes per_lane;
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    gather_phong(ps, hits, first, n, lanes);
+    bool any_specular = false;
+    const Material* single = block_material(ps, lanes.prim, per_lane, any_specular);
+    phong_model<kSpecular>(ps, lanes, single, per_lane, any_specular, first, n, out);
+  }
 }
 
-void shade_gouraud(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::vec3* out) {
-  const bool two_sided = !ps.back_facing.empty();
+void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+                const TileColours& out) {
+  const float* c = &ps.face_colour[0].x;
+  const glm::vec3 bg = ps.background;
+#pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
-    const Hit& h = hits[i];
-    if (h.prim == Hit::kMiss) {
-      out[i] = ps.background;
-      continue;
-    }
-    const float b0 = 1.f - h.b1 - h.b2;
-    const glm::uvec3 s = ps.shade_corners[h.prim];
-    const std::vector<glm::vec3>& c =
-        two_sided && ps.back_facing[h.prim] ? ps.vertex_colour_back : ps.vertex_colour;
-    out[i] = b0 * c[s.x] + h.b1 * c[s.y] + h.b2 * c[s.z];
+    const std::uint32_t p = hits.prim[i];
+    const bool hit = p != kMiss;
+    const std::size_t q = hit ? p : 0;
+    out.r[i] = hit ? c[3 * q] : bg.x;
+    out.g[i] = hit ? c[3 * q + 1] : bg.y;
+    out.b[i] = hit ? c[3 * q + 2] : bg.z;
+  }
+}
+
+void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+                   const TileColours& out) {
+  const float* c = &ps.corner_colour[0].x;  // 9 floats a triangle
+  const glm::vec3 bg = ps.background;
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t p = hits.prim[i];
+    const bool hit = p != kMiss;
+    const std::size_t q = 9 * std::size_t(hit ? p : 0);
+    const float b1 = hits.b1[i], b2 = hits.b2[i], b0 = 1.f - b1 - b2;
+    out.r[i] = hit ? b0 * c[q] + b1 * c[q + 3] + b2 * c[q + 6] : bg.x;
+    out.g[i] = hit ? b0 * c[q + 1] + b1 * c[q + 4] + b2 * c[q + 7] : bg.y;
+    out.b[i] = hit ? b0 * c[q + 2] + b1 * c[q + 5] + b2 * c[q + 8] : bg.z;
+  }
+}
+
+// Surface hits (the reference core): the model at each exact point and normal.
+void shade_surfaces(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+                    const TileColours& out) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 c = hits.prim[i] == kMiss
+                            ? ps.background
+                            : illuminate(ps.materials[hits.material[i]], ps.lighting,
+                                         hits.point[i], hits.normal[i]);
+    out.r[i] = c.x, out.g[i] = c.y, out.b[i] = c.z;
   }
 }
 
@@ -269,7 +358,15 @@ glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim) {
   return glm::vec3(glm::normalize(glm::cross(b - a, c - a)));
 }
 
-void shade_samples(const PreparedScene& ps, const Hit* hits, std::size_t n, glm::vec3* out) {
+void shade_samples(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+                   const TileColours& out) {
+  if (n == 0) return;
+  if (hits.point) return shade_surfaces(ps, hits, n, out);
+  if (ps.triangles.empty()) {  // nothing to hit: every sample is a miss
+    for (std::size_t i = 0; i < n; ++i)
+      out.r[i] = ps.background.x, out.g[i] = ps.background.y, out.b[i] = ps.background.z;
+    return;
+  }
   switch (ps.mode) {
     case ShadingMode::Flat:
       return shade_flat(ps, hits, n, out);
@@ -280,6 +377,16 @@ void shade_samples(const PreparedScene& ps, const Hit* hits, std::size_t n, glm:
                  ? shade_phong<SpecularModel::Phong>(ps, hits, n, out)
                  : shade_phong<SpecularModel::Blinn>(ps, hits, n, out);
   }
+}
+
+glm::vec3 shade_hit(const PreparedScene& ps, const Hit& hit) {
+  alignas(64) std::uint32_t prim[kLanes];
+  alignas(64) float b1[kLanes], b2[kLanes], depth[kLanes], r[kLanes], g[kLanes], b[kLanes];
+  for (int i = 0; i < kLanes; ++i) prim[i] = kMiss, b1[i] = b2[i] = depth[i] = 0.f;
+  TileHits hits{prim, b1, b2, depth};
+  hits.set(0, hit);
+  shade_samples(ps, hits, 1, TileColours{r, g, b});
+  return {r[0], g[0], b[0]};
 }
 
 }  // namespace shadelab

@@ -93,7 +93,7 @@ TEST(ShadingModes, GouraudEqualsTheModelAtVerticesAndInterpolates) {
     const glm::dvec3 n = glm::normalize(glm::dvec3(s.objects[0].mesh.normals[j]));
     vertex[j] =
         test::reference_illuminate(ps.materials[0], ps.lighting, glm::dvec3(ps.positions[t[j]]), n);
-    const glm::vec3 got = ps.vertex_colour[ps.shade_corners[0][j]];
+    const glm::vec3 got = ps.corner_colour[j];  // triangle 0, corner j
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], vertex[j][k], 1e-5) << "vertex " << j;
   }
   const int n = for_interior_pixels(ps, im, [&](double b1, double b2, const glm::vec3& got) {
@@ -119,7 +119,7 @@ TEST(ShadingModes, PhongEqualsTheModelWithTheInterpolatedNormal) {
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(got[k], want[k], 2e-4);
   });
   EXPECT_GT(n, 1000);
-  EXPECT_TRUE(ps.vertex_colour.empty()) << "Phong shading evaluates no vertex colours";
+  EXPECT_TRUE(ps.corner_colour.empty()) << "Phong shading evaluates no vertex colours";
 }
 
 TEST(ShadingModes, CancellingNormalsFallBackToTheFaceNormal) {
@@ -129,8 +129,7 @@ TEST(ShadingModes, CancellingNormalsFallBackToTheFaceNormal) {
   m.normals = {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(0, 0, 1)};
   const PreparedScene ps = prepare(s);
   Hit h{0, 0.5f, 0.f, 1.f};  // b0 = b1 = 0.5: (0,0,1)/2 + (0,0,−1)/2 = 0
-  glm::vec3 got;
-  shade_samples(ps, &h, 1, &got);
+  const glm::vec3 got = shade_hit(ps, h);
   const glm::vec3 fn = face_normal(ps, 0);
   const glm::uvec3 t = ps.triangles[0];
   const glm::vec3 P = 0.5f * (ps.positions[t.x] + ps.positions[t.y]);

@@ -69,8 +69,7 @@ position = [0.5, 0.5, 3]
   s.objects.push_back(test::object_from(m, NormalSource::File));
   const PreparedScene ps = prepare(s);
   const Hit h{0, 0.5f, 0.f, 3.f};  // halfway from vertex 0 (+z) to vertex 2 (−z)
-  glm::vec3 got;
-  shade_samples(ps, &h, 1, &got);
+  const glm::vec3 got = shade_hit(ps, h);
   const glm::uvec3 t = ps.triangles[0];
   const glm::vec3 P = 0.5f * (ps.positions[t.x] + ps.positions[t.y]);
   const glm::vec3 want =

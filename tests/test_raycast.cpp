@@ -120,9 +120,12 @@ rotate = [90, 0, 0]
 )");
   const PreparedScene ps = prepare(s);
   const RaycastCore core(ps);
-  std::vector<Hit> hits(64);
-  core.trace_tile({0, 0, 8, 8}, hits.data());
-  for (const Hit& h : hits) {
+  SampleBuffer buffer;
+  buffer.resize(64, false);
+  TileHits hits = buffer.hits();
+  core.trace_tile({0, 0, 8, 8}, hits);
+  for (std::size_t i = 0; i < 64; ++i) {
+    const Hit h = hits.at(i);
     ASSERT_NE(h.prim, Hit::kMiss);
     EXPECT_NEAR(h.depth, 5.0f, 1e-5);
     // Embree's watertight test may return barycentrics a few ulp outside [0, 1] on an edge.

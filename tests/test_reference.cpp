@@ -93,10 +93,12 @@ TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
   Scene s = load_scene(test::source_dir() / "scenes/teapot.toml");
   s.image.width = 200;
   s.image.height = 112;
-  const PreparedScene ps = prepare(s);
-  const ReferenceCore rc(s, ps);
-  Progress quiet("", 1, false);
-  const Image a = rc.render(16, 0, quiet), b = rc.render(64, 0, quiet);
+  PreparedScene ps = prepare(s);
+  const auto reference_at = [&](int spp) {
+    ps.spp = spp;
+    return render_frame(ps, {Core::Reference, Interp::Perspective, 0, false, false, &s}).image;
+  };
+  const Image a = reference_at(16), b = reference_at(64);
   const Comparison c = compare_images(a, b, 1.0 / 255.0);
   std::printf("reference 16 → 64 spp: RMSE %.3g, max %.3g\n", c.rmse, c.max_error);
   RecordProperty("rmse_16_64", std::to_string(c.rmse));

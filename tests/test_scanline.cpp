@@ -66,10 +66,9 @@ Mesh jittered_grid(int nx, int ny, double sx, double sy, double jitter, unsigned
 std::vector<std::uint32_t> coverage_of(const Scene& s) {
   const PreparedScene ps = prepare(s);
   std::vector<std::uint32_t> counts(std::size_t(ps.camera.width) * ps.camera.height * ps.spp, 0);
-  ScanlineCore core(ps);
-  core.count_coverage(counts.data());
-  Progress quiet("", 1, false);
-  core.render(0, quiet);
+  auto core = std::make_shared<ScanlineCore>(ps);
+  core->count_coverage(counts.data());
+  FrameRenderer(ps, core, 0, false).render();
   return counts;
 }
 

@@ -47,9 +47,7 @@ Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base
 
 Image render_raycast(const Scene& scene, int threads) {
   const PreparedScene ps = prepare(scene);
-  const RaycastCore core(ps);
-  Progress quiet("", 1, false);
-  return core.render(threads, quiet);
+  return render_frame(ps, FrameOptions{Core::Raycast, Interp::Perspective, threads}).image;
 }
 
 CoreComparison compare_cores(const Scene& scene, Interp interp) {

@@ -1,14 +1,54 @@
 // prepare(scene) → PreparedScene: transforms every object to world space in double precision,
 // stores it relative to the eye in float, and computes only what the shading mode needs:
 //   flat     face colours (the model once per triangle, at its centroid, face normal)
-//   gouraud  vertex normals, then the model once per shading vertex
+//   gouraud  vertex normals, then the model once per shading vertex, given to each corner
 //   phong    vertex normals
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shadelab/camera.h"
+#include "shadelab/material.h"
 #include "shadelab/scene.h"
 #include "shadelab/shading.h"
 
 namespace shadelab {
+
+// A scene ready for both cores and the shading core: geometry camera-relative in one triangle
+// list, and only what the shading mode needs precomputed.
+struct PreparedScene {
+  ShadingMode mode = ShadingMode::Phong;
+  Lighting lighting;
+  CameraFrame camera;
+  glm::vec3 background{0.f};
+  int spp = 1;  // samples per pixel, a square k²
+
+  std::vector<glm::vec3> positions;   // camera-relative
+  std::vector<glm::uvec3> triangles;  // into positions
+  std::vector<Material> materials;
+  std::vector<std::uint32_t> material_of;  // per triangle
+
+  std::vector<glm::vec3> face_colour;  // flat: the model at each centroid, face normal
+  // Gouraud: per triangle, the model at its three corners (3·t + j), with the normal of the
+  // side the eye sees (−N for a face seen from behind, two-sided).
+  std::vector<glm::vec3> corner_colour;
+  // Phong: per triangle, the three shading vertices (a vertex split by a crease or a file normal
+  // is several shading vertices), their normals, and whether the face is seen from behind
+  // (two-sided only).
+  std::vector<glm::uvec3> shade_corners;
+  std::vector<glm::vec3> vertex_normals;
+  std::vector<std::uint8_t> back_facing;
+
+  std::size_t objects = 0;
+  std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end
+  std::size_t degenerate = 0;  // triangles dropped as zero-area (in the files or after transform)
+
+  std::size_t triangle_count() const { return triangles.size(); }
+};
 
 // Default near distance, as a fraction of the diagonal of the scene's bounds seen from the eye.
 constexpr double kNearFraction = 1e-5;

@@ -2,7 +2,7 @@
 // error is measured. Spheres, planes and cubes are intersected in closed form; tori and the
 // teapot's Bézier patches are found on a fine tessellation (Embree) and then polished onto the
 // true surface by Newton's method — along the ray for the torus's quartic, in (u, v, t) for a
-// patch. Every hit is shaded with its exact surface normal by the shading core's illuminate().
+// patch. Its hits carry the exact point and normal, which the shading core shades.
 // Scenes with meshes or terrain are refused: they have no true surface to hold the cores to.
 #pragma once
 
@@ -10,10 +10,9 @@
 #include <memory>
 #include <vector>
 
-#include "shadelab/image.h"
-#include "shadelab/progress.h"
+#include "shadelab/kernel.h"
+#include "shadelab/prepare.h"
 #include "shadelab/scene.h"
-#include "shadelab/shading.h"
 
 namespace shadelab {
 
@@ -26,21 +25,26 @@ struct ReferenceHit {
   double residual = 0;  // object-space distance to the true surface: |S(u,v) − p|, |f|/|∇f|
 };
 
-class ReferenceCore {
+class ReferenceCore final : public TileKernel {
  public:
   // The fine tessellations the polished shapes are first found on.
   static constexpr int kTorusSegments = 1024, kTorusSides = 512, kTeapotTessellation = 48;
+  static constexpr int kTileSize = 16;
 
-  // `ps` gives the camera, the lights and the materials (prepare(scene) in any mode). Throws
-  // InputError naming the first object without a true surface.
-  ReferenceCore(const Scene& scene, const PreparedScene& ps);
-  ~ReferenceCore();
+  // `ps` gives the camera, the lights, the materials and the samples per pixel (prepare(scene)
+  // in any mode). Its Embree device builds with `threads` threads (0: all). Throws InputError
+  // naming the first object without a true surface.
+  ReferenceCore(const Scene& scene, const PreparedScene& ps, int threads = 0);
+  ~ReferenceCore() override;
 
   // The nearest hit along camera-relative direction d from the eye beyond the near plane.
   bool intersect(const glm::dvec3& d, ReferenceHit& hit) const;
-  // The frame at `spp` = k² stratified samples per pixel, as the cores place them. With
-  // `objects`, also gives each pixel the object all its samples hit (−1: none, or several).
-  Image render(int spp, int threads, Progress& progress, std::vector<int>* objects = nullptr) const;
+
+  int tile_size() const override { return kTileSize; }
+  bool surface_hits() const override { return true; }
+  // Surface hits: prim is the object hit, depth its view depth, point and normal exact (in
+  // double, then rounded to float), the object's material.
+  void trace_tile(const Tile& tile, TileHits& hits) const override;
 
  private:
   struct Impl;

@@ -1,4 +1,6 @@
-// One frame of a prepared scene with the chosen core: the one place that knows both cores.
+// The frame loop: one frame of a prepared scene with any core. The one place that knows the
+// cores, and the one loop they all run in — tile schedule, shading, box filter, progress, the
+// record of what each sample saw, timing.
 #pragma once
 
 #include <cstdint>
@@ -8,9 +10,10 @@
 
 #include "shadelab/film.h"
 #include "shadelab/image.h"
+#include "shadelab/kernel.h"
+#include "shadelab/prepare.h"
 #include "shadelab/progress.h"
 #include "shadelab/scene.h"
-#include "shadelab/shading.h"
 
 namespace shadelab {
 
@@ -26,7 +29,7 @@ struct FrameOptions {
 
 struct Frame {
   Image image;
-  double build_seconds = 0;  // the ray-cast core's BVH; the scanline core builds nothing ahead
+  double build_seconds = 0;  // the core: the ray-cast core's BVH, the reference's tessellations
   // The framebuffer and each thread's scratch allocated and first touched, OpenMP's threads
   // started: outside the timed frame, so that a still's frame is a steady-state one.
   double setup_seconds = 0;
@@ -56,27 +59,37 @@ FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_pri
 // Throws RunError (exit 3) naming the estimate when it exceeds available_memory().
 void check_frame_memory(const FrameMemory& estimate);
 
-// Frames of one prepared scene by one of the two hit-finding cores (ray-cast or scanline): the
-// core (its BVH, its buffers) and the framebuffers are kept from frame to frame, and made before
-// the first frame (setup_seconds). With `warm_up`, a first frame is rendered untimed, as the
-// benchmarks do, so that later frames are the steady state.
+// The core `options` names, built over `ps` (the reference also needs options.scene). Throws
+// RunError (Embree) or InputError (a scene the reference cannot render).
+std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options);
+
+// Frames of one prepared scene by one core: the core (its BVH, its bins) and the framebuffers
+// are kept from frame to frame, and made before the first frame (build_seconds, setup_seconds).
+// With `warm_up`, a first frame is rendered untimed, as the benchmarks do, so that later frames
+// are the steady state.
 class FrameRenderer {
  public:
   FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up);
+  // With a core made elsewhere (the bench keeps one BVH for several resolutions).
+  FrameRenderer(const PreparedScene& ps, std::shared_ptr<TileKernel> kernel, int threads,
+                bool warm_up);
   ~FrameRenderer();
-  // One frame; returns its seconds. With `prims` (W·H·spp), records each sample's triangle.
+  // One frame; returns its seconds. With `prims` (W·H·spp), records what each sample saw: the
+  // triangle (the reference: the object), kMiss for nothing.
   double render(Progress& progress, std::uint32_t* prims = nullptr);
   double render(std::uint32_t* prims = nullptr);
-  double build_seconds() const { return build_seconds_; }  // the BVH; 0 for scanline
+  double build_seconds() const { return build_seconds_; }
   double setup_seconds() const { return setup_seconds_; }
-  int tile_size() const;
+  int tile_size() const { return kernel_->tile_size(); }
   int threads() const { return threads_; }
   const Image& image() const { return buffers_.image; }
   Image take_image() { return std::move(buffers_.image); }
 
  private:
-  struct Cores;
-  std::unique_ptr<Cores> cores_;
+  void setup(bool warm_up);
+
+  const PreparedScene& ps_;
+  std::shared_ptr<TileKernel> kernel_;
   int threads_;
   double build_seconds_ = 0, setup_seconds_ = 0;
   FrameBuffers buffers_;

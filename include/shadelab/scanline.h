@@ -15,10 +15,9 @@
 
 #include <cstdint>
 #include <memory>
-#include <vector>
 
-#include "shadelab/film.h"
-#include "shadelab/shading.h"
+#include "shadelab/kernel.h"
+#include "shadelab/prepare.h"
 
 namespace shadelab {
 
@@ -26,35 +25,31 @@ struct ScanlineOptions {
   bool screen_space = false;  // interpolate attributes linearly in screen space (the notes' form)
 };
 
-class ScanlineCore {
+class ScanlineCore final : public TileKernel {
  public:
   // Screen tiles a thread owns whole; 32² pixels keep a tile's hits in L2 at 16 spp.
   static constexpr int kTileSize = 32;
 
   explicit ScanlineCore(const PreparedScene& ps, ScanlineOptions options = {});
-  ~ScanlineCore();
+  ~ScanlineCore() override;
   ScanlineCore(const ScanlineCore&) = delete;
   ScanlineCore& operator=(const ScanlineCore&) = delete;
 
-  // The frame: project, clip, bin, then scan-convert, shade and resolve every tile into
-  // buffers.image (the buffers reused when their sizes match, as are the core's per-frame
-  // ones). `prims` as render_tiles() takes it.
-  void render(int threads, Progress& progress, FrameBuffers& buffers,
-              std::uint32_t* prims = nullptr);
-  Image render(int threads, Progress& progress) {
-    FrameBuffers buffers;
-    render(threads, progress, buffers);
-    return std::move(buffers.image);
-  }
+  int tile_size() const override { return kTileSize; }
+  // Projects, clips and bins the frame's triangles (the bins kept, so that the next frame reuses
+  // their memory). Throws RunError when the bins cannot fit in memory.
+  void prepare_frame(int threads) override;
+  // Scan-converts the tile's bin. Needs prepare_frame() first.
+  void trace_tile(const Tile& tile, TileHits& hits) const override;
 
   // For tests: count, per image sample, how many times a triangle's span covered it (before the
   // depth test). `counts` must hold W·H·spp zeros; nullptr stops counting.
   void count_coverage(std::uint32_t* counts) { coverage_ = counts; }
 
  private:
-  struct Frame;
+  struct Bins;  // the frame's projected vertices, clipped pieces and per-tile bins
   const PreparedScene& ps_;
-  std::unique_ptr<Frame> frame_;  // per-frame buffers, kept so the next frame reuses them
+  std::unique_ptr<Bins> bins_;
   ScanlineOptions options_;
   std::uint32_t* coverage_ = nullptr;
 };

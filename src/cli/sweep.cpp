@@ -84,6 +84,33 @@ std::string run_json(const Run& r) {
       r.interior.rmse, err(r.all), err(r.interior));
 }
 
+// The reference's image of the true surfaces, and for each pixel the object all its samples hit
+// (−1: a miss, or several objects).
+struct ReferenceImage {
+  Image image;
+  std::vector<int> objects;
+  double seconds = 0;
+};
+
+ReferenceImage render_reference(const PreparedScene& ps, const FrameOptions& options,
+                                bool show_progress) {
+  const int w = ps.camera.width, h = ps.camera.height, spp = ps.spp;
+  FrameRenderer renderer(ps, options, false);
+  std::vector<std::uint32_t> seen(std::size_t(w) * h * spp);
+  Progress progress("reference", tile_count(w, h, renderer.tile_size()), show_progress);
+  ReferenceImage r;
+  r.seconds = renderer.render(progress, seen.data());
+  r.image = renderer.take_image();
+  r.objects.assign(std::size_t(w) * h, -1);
+  for (std::size_t p = 0; p < r.objects.size(); ++p) {
+    const std::uint32_t first = seen[p * spp];
+    bool one = first != kMiss;
+    for (int s = 1; s < spp && one; ++s) one = seen[p * spp + s] == first;
+    r.objects[p] = one ? int(first) : -1;
+  }
+  return r;
+}
+
 }  // namespace
 
 int run_sweep(const SweepArgs& args) {
@@ -105,18 +132,17 @@ int run_sweep(const SweepArgs& args) {
 
   // The reference, at --reference-spp, and at a quarter of it to show that it has converged.
   scene.render.shading = ShadingMode::Flat;
-  const PreparedScene ref_ps = prepare(scene);
-  const ReferenceCore reference(scene, ref_ps);
+  PreparedScene ref_ps = prepare(scene);
   const int threads = scene.render.threads;
-  Progress ref_progress("reference", tile_count(ref_ps.camera.width, ref_ps.camera.height, 16),
-                        !args.quiet);
-  const Stopwatch ref_clock;
-  std::vector<int> ref_objects;
-  const Image ref = reference.render(args.reference_spp, threads, ref_progress, &ref_objects);
-  const double ref_seconds = ref_clock.seconds();
+  const FrameOptions ref_options{Core::Reference, Interp::Perspective, threads, false, true, &scene};
+  ref_ps.spp = args.reference_spp;
+  const ReferenceImage reference = render_reference(ref_ps, ref_options, !args.quiet);
+  const Image& ref = reference.image;
+  const std::vector<int>& ref_objects = reference.objects;
+  const double ref_seconds = reference.seconds;
   const int quarter_spp = std::max(1, args.reference_spp / 4);
-  Progress quiet("", 1, false);
-  const Image ref_quarter = reference.render(quarter_spp, threads, quiet);
+  ref_ps.spp = quarter_spp;
+  const Image ref_quarter = render_reference(ref_ps, ref_options, false).image;
   const Comparison convergence = compare_images(ref_quarter, ref, 1.0 / 255.0);
 
   struct Combo {

@@ -1,0 +1,51 @@
+// One Embree device for the cores that use Embree (ray-cast, reference): made with the thread
+// count that --threads gives, its errors kept for the caller to throw, its memory counted.
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <atomic>
+#include <cstddef>
+#include <mutex>
+#include <string>
+
+#include <glm/glm.hpp>
+
+namespace shadelab {
+
+class EmbreeDevice {
+ public:
+  // `threads` Embree threads build the BVH (0: all cores). Throws RunError when Embree cannot
+  // make a device.
+  explicit EmbreeDevice(int threads = 0);
+  ~EmbreeDevice();
+  EmbreeDevice(const EmbreeDevice&) = delete;
+  EmbreeDevice& operator=(const EmbreeDevice&) = delete;
+
+  RTCDevice get() const { return device_; }
+  bool native_ray16() const;
+  // Throws RunError naming the first error Embree reported, if any.
+  void throw_if_error();
+  // The most memory Embree held at once (its memory monitor).
+  std::size_t peak_bytes() const { return std::size_t(peak_bytes_.load()); }
+
+ private:
+  static void on_error(void* user, RTCError code, const char* what);
+  static bool on_memory(void* user, std::ptrdiff_t delta, bool);
+
+  RTCDevice device_ = nullptr;
+  std::mutex error_mutex_;
+  std::string error_;
+  std::atomic<std::ptrdiff_t> bytes_{0}, peak_bytes_{0};
+};
+
+// A new scene with RTC_SCENE_FLAG_ROBUST (no ray slips between two triangles sharing an edge).
+RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality);
+
+// Attaches a triangle geometry over `positions` and `triangles` to `scene`, copied into Embree's
+// own (padded) buffers; returns its geometry id. Empty geometry attaches nothing: returns
+// RTC_INVALID_GEOMETRY_ID.
+unsigned attach_triangles(EmbreeDevice& device, RTCScene scene, const glm::vec3* positions,
+                          std::size_t vertices, const glm::uvec3* triangles, std::size_t count);
+
+}  // namespace shadelab

@@ -1,0 +1,108 @@
+// What a core hands the shading core: one tile's hits, as structure of arrays in the tile's
+// sample layout (tiles.h), and the colours the shading core gives back, laid out alike.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <new>
+#include <utility>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace shadelab {
+
+// The shading core reads this many samples at a time (one AVX-512 vector of floats); every
+// array below has room for whole blocks of them.
+constexpr int kLanes = 16;
+
+inline std::size_t round_up_to_lanes(std::size_t n) {
+  return (n + kLanes - 1) / kLanes * kLanes;
+}
+
+// One sample's hit as a value: the triangle (kMiss: none), the barycentrics of the point on it
+// (P = (1 − b1 − b2)·v0 + b1·v1 + b2·v2, perspective-correct) and its view depth.
+struct Hit {
+  static constexpr std::uint32_t kMiss = std::numeric_limits<std::uint32_t>::max();
+  std::uint32_t prim = kMiss;
+  float b1 = 0.f, b2 = 0.f;
+  float depth = 0.f;
+};
+constexpr std::uint32_t kMiss = Hit::kMiss;
+
+// A tile's hits. The triangle cores fill prim, b1, b2 and depth. A core that sees true surfaces
+// (the reference) fills prim with the object it hit, depth, and point, normal and material:
+// the camera-relative point, its exact unit normal on the side seen, and the material to
+// shade it with; the triangle cores leave those null.
+struct TileHits {
+  std::uint32_t* prim = nullptr;
+  float* b1 = nullptr;
+  float* b2 = nullptr;
+  float* depth = nullptr;
+  glm::vec3* point = nullptr;
+  glm::vec3* normal = nullptr;
+  std::uint32_t* material = nullptr;
+
+  Hit at(std::size_t i) const { return {prim[i], b1[i], b2[i], depth[i]}; }
+  void set(std::size_t i, const Hit& h) {
+    prim[i] = h.prim, b1[i] = h.b1, b2[i] = h.b2, depth[i] = h.depth;
+  }
+};
+
+// The shading core's results for a tile: linear RGB per sample.
+struct TileColours {
+  float* r = nullptr;
+  float* g = nullptr;
+  float* b = nullptr;
+};
+
+// std::allocator aligned to a cache line, which leaves a value made without arguments
+// uninitialised (so that the thread that will use an array is the one that first touches it).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, kAlign); }
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const CacheLineAllocator<U>&) const noexcept {
+    return false;
+  }
+};
+template <class T>
+using AlignedVector = std::vector<T, CacheLineAllocator<T>>;
+
+// One thread's scratch for one tile: its hits and its colours, with room for `capacity()`
+// samples (whole blocks of kLanes). resize() fills everything, misses and zeros, in the
+// calling thread.
+class SampleBuffer {
+ public:
+  void resize(std::size_t samples, bool surfaces);
+  std::size_t capacity() const { return prim_.size(); }
+  bool has_surfaces() const { return !point_.empty() || capacity() == 0; }
+  TileHits hits();
+  TileColours colours();
+
+ private:
+  AlignedVector<std::uint32_t> prim_, material_;
+  AlignedVector<float> b1_, b2_, depth_, r_, g_, b_;
+  AlignedVector<glm::vec3> point_, normal_;
+};
+
+}  // namespace shadelab

@@ -1,0 +1,30 @@
+// The one interface every core implements: it finds what each sample of a tile sees. The frame
+// loop (FrameRenderer, render.h) owns everything else — the tile schedule, the shading call, the
+// box filter, progress, the record of what each sample saw, and the timing — so that the cores
+// are peers, and no core shades.
+#pragma once
+
+#include "shadelab/hits.h"
+#include "shadelab/tiles.h"
+
+namespace shadelab {
+
+class TileKernel {
+ public:
+  virtual ~TileKernel() = default;
+
+  // The tile side the core is built for; trace_tile() takes tiles of at most this many pixels
+  // a side.
+  virtual int tile_size() const = 0;
+  // True when the core gives surface hits (hits.h: point, normal and material).
+  virtual bool surface_hits() const { return false; }
+  // Per-frame work before any tile, with `threads` threads (the scanline core projects, clips
+  // and bins). Throws RunError.
+  virtual void prepare_frame(int /*threads*/) {}
+  // Fills every sample of `tile` in `hits` (tiles.h layout). Called from many threads at once.
+  virtual void trace_tile(const Tile& tile, TileHits& hits) const = 0;
+  // After the frame's tiles: throws RunError for an error a tile met (Embree's device errors).
+  virtual void finish_frame() {}
+};
+
+}  // namespace shadelab
