@@ -233,7 +233,7 @@ void register_setup(const std::string& key, const std::string& label) {
                                              ps.shade_corners.capacity() * sizeof(glm::uvec3) +
                                              ps.vertex_normals.capacity() * sizeof(glm::vec3) +
                                              ps.corner_colour.capacity() * sizeof(glm::vec3) +
-                                             ps.back_facing.capacity();
+                                             ps.face_sign.capacity() * sizeof(float);
                                    }
                                    state.counters["prepared_MB"] = double(bytes) / (1 << 20);
                                    state.counters["triangles"] = double(p.ps.triangle_count());

@@ -2,7 +2,10 @@
 
 #include <cmath>
 
-#include "shadelab/film.h"
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+#include "shadelab/tiles.h"
 #include "shadelab/normals.h"
 
 namespace shadelab {
@@ -139,29 +142,38 @@ void prepare_flat(PreparedScene& ps) {
   }
 }
 
-// Which faces the eye sees from behind (two-sided lighting only).
-void find_back_faces(PreparedScene& ps) {
-  if (!ps.lighting.two_sided) return;
+// Which faces the eye sees from behind, with two-sided lighting (empty without).
+std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps) {
+  if (!ps.lighting.two_sided) return {};
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
-  ps.back_facing.resize(nt);
+  std::vector<std::uint8_t> back(nt);
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t t = 0; t < nt; ++t) ps.back_facing[t] = seen_from_behind(ps, t);
+  for (std::ptrdiff_t t = 0; t < nt; ++t) back[t] = seen_from_behind(ps, t);
+  return back;
+}
+
+// Phong: the normal's sign per face, a float, so that the shading core's gather of it vectorises.
+void prepare_phong(PreparedScene& ps) {
+  const std::vector<std::uint8_t> back = find_back_faces(ps);
+  ps.face_sign.assign(ps.triangles.size(), 1.f);
+  for (std::size_t t = 0; t < back.size(); ++t)
+    if (back[t]) ps.face_sign[t] = -1.f;
 }
 
 // Gouraud: the model once per shading vertex — at the position of a triangle corner that uses
 // it, with that corner's material, and with −N only for vertices of faces seen from behind —
 // then given to every triangle corner, so that a sample reads its triangle's three colours.
 void prepare_gouraud(PreparedScene& ps) {
-  find_back_faces(ps);
+  const std::vector<std::uint8_t> back_facing = find_back_faces(ps);
   const std::size_t nt = ps.triangles.size(), ns = ps.vertex_normals.size();
-  const bool two_sided = !ps.back_facing.empty();
+  const bool two_sided = !back_facing.empty();
   std::vector<std::uint32_t> where(ns, std::uint32_t(-1));  // a corner t·3 + j using it
   std::vector<std::uint8_t> needs(ns, 0);                   // bit 0: front, bit 1: back
   for (std::size_t t = 0; t < nt; ++t)
     for (int j = 0; j < 3; ++j) {
       const std::uint32_t s = ps.shade_corners[t][j];
       if (where[s] == std::uint32_t(-1)) where[s] = std::uint32_t(3 * t + j);
-      needs[s] |= two_sided && ps.back_facing[t] ? 2 : 1;
+      needs[s] |= two_sided && back_facing[t] ? 2 : 1;
     }
   std::vector<glm::vec3> front(ns), back(two_sided ? ns : 0);
 #pragma omp parallel
@@ -180,13 +192,12 @@ void prepare_gouraud(PreparedScene& ps) {
   ps.corner_colour.resize(3 * nt);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
-    const std::vector<glm::vec3>& c = two_sided && ps.back_facing[t] ? back : front;
+    const std::vector<glm::vec3>& c = two_sided && back_facing[t] ? back : front;
     for (int j = 0; j < 3; ++j) ps.corner_colour[3 * t + j] = c[ps.shade_corners[t][j]];
   }
   // Gouraud interpolates colours: the normals and the sides are not needed past this point.
   ps.vertex_normals = {};
   ps.shade_corners = {};
-  ps.back_facing = {};
 }
 
 }  // namespace
@@ -215,6 +226,11 @@ PreparedScene prepare(const Scene& scene) {
   }
 
   ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
+  if (ps.triangles.size() > kMaxTriangles || ps.positions.size() > kMaxTriangles ||
+      ps.vertex_normals.size() > kMaxTriangles)
+    throw RunError(fmt::format("{}: {} triangles and {} vertices; a frame takes at most {} of each",
+                               scene.name, ps.triangles.size(), ps.positions.size(),
+                               kMaxTriangles));
   const double near =
       scene.camera.near > 0.0 ? scene.camera.near : kNearFraction * bounds_diagonal(ps.positions);
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
@@ -227,7 +243,7 @@ PreparedScene prepare(const Scene& scene) {
       prepare_gouraud(ps);
       break;
     case ShadingMode::Phong:
-      find_back_faces(ps);
+      prepare_phong(ps);
       break;
   }
   return ps;

@@ -140,17 +140,22 @@ void gather_phong(const PreparedScene& ps, const TileHits& hits, std::size_t fir
   const float* nrm = &ps.vertex_normals[0].x;
   const std::uint32_t* tri = &ps.triangles[0].x;
   const std::uint32_t* sc = &ps.shade_corners[0].x;
-  const std::uint8_t* back = ps.back_facing.empty() ? nullptr : ps.back_facing.data();
-  bool cancelled = false;
-#pragma omp simd reduction(|| : cancelled)
+  const float* sign = ps.face_sign.data();
+  // The arrays have room for whole blocks (hits.h): lanes past n are read, and made misses.
+  const std::uint32_t* prim = hits.prim + first;
+  const float *hb1 = hits.b1 + first, *hb2 = hits.b2 + first;
+  const std::size_t valid = std::min<std::size_t>(kLanes, n - first);
+  int cancelled = 0;
+#pragma omp simd reduction(| : cancelled)
   for (int i = 0; i < kLanes; ++i) {
-    const std::uint32_t p = first + i < n ? hits.prim[first + i] : kMiss;
+    const std::uint32_t p = std::size_t(i) < valid ? prim[i] : kMiss;
     const bool hit = p != kMiss;
-    const std::size_t q = hit ? p : 0;  // a miss reads triangle 0, in range
-    const float b1 = hit ? hits.b1[first + i] : 0.f, b2 = hit ? hits.b2[first + i] : 0.f;
+    const int q = hit ? int(p) : 0;  // a miss reads triangle 0, in range
+    const float b1 = hit ? hb1[i] : 0.f, b2 = hit ? hb2[i] : 0.f;
     const float b0 = 1.f - b1 - b2;
-    const std::uint32_t t0 = tri[3 * q], t1 = tri[3 * q + 1], t2 = tri[3 * q + 2];
-    const std::uint32_t s0 = sc[3 * q], s1 = sc[3 * q + 1], s2 = sc[3 * q + 2];
+    // int indices (prepare() bounds them, kMaxTriangles): 16-lane gathers, not 2 × 8.
+    const int t0 = int(tri[3 * q]), t1 = int(tri[3 * q + 1]), t2 = int(tri[3 * q + 2]);
+    const int s0 = int(sc[3 * q]), s1 = int(sc[3 * q + 1]), s2 = int(sc[3 * q + 2]);
     const float px = b0 * pos[3 * t0] + b1 * pos[3 * t1] + b2 * pos[3 * t2];
     const float py = b0 * pos[3 * t0 + 1] + b1 * pos[3 * t1 + 1] + b2 * pos[3 * t2 + 1];
     const float pz = b0 * pos[3 * t0 + 2] + b1 * pos[3 * t1 + 2] + b2 * pos[3 * t2 + 2];
@@ -158,10 +163,10 @@ void gather_phong(const PreparedScene& ps, const TileHits& hits, std::size_t fir
     float ny = b0 * nrm[3 * s0 + 1] + b1 * nrm[3 * s1 + 1] + b2 * nrm[3 * s2 + 1];
     float nz = b0 * nrm[3 * s0 + 2] + b1 * nrm[3 * s1 + 2] + b2 * nrm[3 * s2 + 2];
     // Normalise (seen from behind: −N); V = −P/|P|.
-    const float side = back && back[q] ? -1.f : 1.f;
+    const float side = sign[q];
     const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
     const bool ok = len > kMinInterpolatedNormal;
-    cancelled = cancelled || (hit && !ok);
+    cancelled |= int(hit & !ok);
     const float k = side / (ok ? len : 1.f);
     nx *= k, ny *= k, nz *= k;
     const float d = std::sqrt(px * px + py * py + pz * pz);
@@ -180,7 +185,7 @@ void gather_phong(const PreparedScene& ps, const TileHits& hits, std::size_t fir
       if (p == kMiss) continue;
       const float len2 = L.nx[i] * L.nx[i] + L.ny[i] * L.ny[i] + L.nz[i] * L.nz[i];
       if (len2 > kMinInterpolatedNormal * kMinInterpolatedNormal) continue;
-      const glm::vec3 N = (back && back[p] ? -1.f : 1.f) * face_normal(ps, p);
+      const glm::vec3 N = sign[p] * face_normal(ps, p);
       L.nx[i] = N.x, L.ny[i] = N.y, L.nz[i] = N.z;
       if (L.px[i] == 0.f && L.py[i] == 0.f && L.pz[i] == 0.f)
         L.vx[i] = N.x, L.vy[i] = N.y, L.vz[i] = N.z;
@@ -264,10 +269,11 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
     float kar, kag, kab, kdr, kdg, kdb, ksr, ksg, ksb, ns;
   };
   if (single) {
+    // Scalars, captured by value: each lane's "load" is a broadcast the compiler hoists.
     const Material& m = *single;
-    const Lane broadcast{m.ka.x, m.ka.y, m.ka.z, m.kd.x, m.kd.y, m.kd.z,
-                         m.ks.x, m.ks.y, m.ks.z, m.ns};
-    run([&](int) { return broadcast; });
+    const float kar = m.ka.x, kag = m.ka.y, kab = m.ka.z, kdr = m.kd.x, kdg = m.kd.y,
+                kdb = m.kd.z, ksr = m.ks.x, ksg = m.ks.y, ksb = m.ks.z, ns = m.ns;
+    run([=](int) { return Lane{kar, kag, kab, kdr, kdg, kdb, ksr, ksg, ksb, ns}; });
   } else {
     const MaterialLanes& M = per_lane;
     run([&](int i) {
@@ -300,6 +306,8 @@ void shade_phong(const PreparedScene& ps, const TileHits& hits, std::size_t n,
   }
 }
 
+// Flat and Gouraud read every lane's triangle unconditionally (a miss reads triangle 0) and
+// then put the background in, so that the loads are plain gathers and the loops vectorise.
 void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                 const TileColours& out) {
   const float* c = &ps.face_colour[0].x;
@@ -307,12 +315,12 @@ void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t p = hits.prim[i];
-    const bool hit = p != kMiss;
-    const std::size_t q = hit ? p : 0;
-    out.r[i] = hit ? c[3 * q] : bg.x;
-    out.g[i] = hit ? c[3 * q + 1] : bg.y;
-    out.b[i] = hit ? c[3 * q + 2] : bg.z;
+    const int q = 3 * (p != kMiss ? int(p) : 0);
+    out.r[i] = c[q], out.g[i] = c[q + 1], out.b[i] = c[q + 2];
   }
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i)
+    if (hits.prim[i] == kMiss) out.r[i] = bg.x, out.g[i] = bg.y, out.b[i] = bg.z;
 }
 
 void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
@@ -323,11 +331,14 @@ void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t p = hits.prim[i];
     const bool hit = p != kMiss;
-    const std::size_t q = 9 * std::size_t(hit ? p : 0);
+    const int q = 9 * (hit ? int(p) : 0);
     const float b1 = hits.b1[i], b2 = hits.b2[i], b0 = 1.f - b1 - b2;
-    out.r[i] = hit ? b0 * c[q] + b1 * c[q + 3] + b2 * c[q + 6] : bg.x;
-    out.g[i] = hit ? b0 * c[q + 1] + b1 * c[q + 4] + b2 * c[q + 7] : bg.y;
-    out.b[i] = hit ? b0 * c[q + 2] + b1 * c[q + 5] + b2 * c[q + 8] : bg.z;
+    const float r = b0 * c[q] + b1 * c[q + 3] + b2 * c[q + 6];
+    const float g = b0 * c[q + 1] + b1 * c[q + 4] + b2 * c[q + 7];
+    const float b = b0 * c[q + 2] + b1 * c[q + 5] + b2 * c[q + 8];
+    out.r[i] = hit ? r : bg.x;
+    out.g[i] = hit ? g : bg.y;
+    out.b[i] = hit ? b : bg.z;
   }
 }
 

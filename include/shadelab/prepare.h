@@ -37,11 +37,11 @@ struct PreparedScene {
   // side the eye sees (−N for a face seen from behind, two-sided).
   std::vector<glm::vec3> corner_colour;
   // Phong: per triangle, the three shading vertices (a vertex split by a crease or a file normal
-  // is several shading vertices), their normals, and whether the face is seen from behind
-  // (two-sided only).
+  // is several shading vertices), their normals, and the sign the interpolated normal takes: −1
+  // for a face seen from behind (two-sided lighting), else +1.
   std::vector<glm::uvec3> shade_corners;
   std::vector<glm::vec3> vertex_normals;
-  std::vector<std::uint8_t> back_facing;
+  std::vector<float> face_sign;
 
   std::size_t objects = 0;
   std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end
@@ -50,10 +50,16 @@ struct PreparedScene {
   std::size_t triangle_count() const { return triangles.size(); }
 };
 
+// The most triangles (and vertices) a prepared scene holds: the shading core indexes its
+// per-triangle arrays (up to 9 floats a triangle) with 32-bit ints, for 16-lane gathers. Embree
+// alone would need ~28 GB for so many.
+constexpr std::size_t kMaxTriangles = (std::size_t(1) << 31) / 9;
+
 // Default near distance, as a fraction of the diagonal of the scene's bounds seen from the eye.
 constexpr double kNearFraction = 1e-5;
 
 // Uses scene.render (mode, specular, two-sidedness, spp) and scene.image (size, background).
+// Throws RunError beyond kMaxTriangles.
 PreparedScene prepare(const Scene& scene);
 
 // The scene's lights relative to the eye, as the shading core takes them.
