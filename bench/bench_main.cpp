@@ -154,24 +154,59 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
 // The floor (embree_floor.h): a minimal Embree loop over the same triangles and camera. The
 // README's ratios take the fastest of its tile sizes and packet shapes.
 void register_floor(const std::string& key, const std::string& label, Resolution r, int threads,
-                    int tile, int packet_w) {
-  const std::string name = fmt::format("floor/{}/{}x{}/tile:{}/packet:{}/threads:{}", label,
-                                       r.width, r.height, tile, packet_w, threads);
+                    int tile, int packet_w, bool image_prims = true) {
+  const std::string name =
+      fmt::format("floor/{}/{}x{}/tile:{}/packet:{}{}/threads:{}", label, r.width, r.height, tile,
+                  packet_w, image_prims ? "" : "/tile_prims", threads);
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
     Prepared& p = cache().get(key, ShadingMode::Flat);
     Cache::set_resolution(p, r.width, r.height);
     EmbreeFloor floor(p.ps.positions, p.ps.triangles,
-                      FloorOptions{tile, packet_w, p.ps.triangle_count() < (1u << 18), threads});
+                      FloorOptions{tile, packet_w, p.ps.triangle_count() < (1u << 18), threads,
+                                   image_prims});
     benchmark::DoNotOptimize(floor.frame(p.ps.camera));  // warm-up, as for render
     for (auto _ : state) benchmark::DoNotOptimize(floor.frame(p.ps.camera));
     set_rates(state, p, r.width, r.height);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
-// The floor's variants: Embree's tutorials' 8×8 tiles of 4×4 (or 8×2) packets, and 32×32 tiles.
+// The ray-cast core's own visibility, as a floor too: its trace_tile over the one schedule
+// into each thread's tile of hits, no shading, no framebuffer.
+void register_core_floor(const std::string& key, const std::string& label, Resolution r,
+                         int threads) {
+  const std::string name =
+      fmt::format("floor/{}/{}x{}/core/threads:{}", label, r.width, r.height, threads);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Prepared& p = cache().get(key, ShadingMode::Flat);
+    Cache::set_resolution(p, r.width, r.height);
+    const int ts = p.raycast->tile_size();
+    std::vector<SampleBuffer> scratch(std::size_t(resolve_threads(threads)));
+    for (SampleBuffer& b : scratch) b.resize(std::size_t(ts) * ts * p.ps.spp, false);
+    std::vector<std::size_t> hit_count(scratch.size() * 8, 0);  // 64 bytes apart
+    const auto frame = [&] {
+      for_each_tile(r.width, r.height, ts, threads, [&](const Tile& tile, int t) {
+        TileHits hits = scratch[std::size_t(t)].hits();
+        p.raycast->trace_tile(tile, hits);
+        const std::size_t n = tile.pixels() * std::size_t(p.ps.spp);
+        std::size_t hit = 0;
+        for (std::size_t i = 0; i < n; ++i) hit += hits.prim[i] != kMiss;
+        hit_count[std::size_t(t) * 8] += hit;
+      });
+    };
+    frame();  // warm-up
+    for (auto _ : state) frame();
+    benchmark::DoNotOptimize(hit_count.data());
+    set_rates(state, p, r.width, r.height);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
+// The floor's variants: Embree's tutorials' 8×8 tiles of 4×4 (or 8×2) packets, 32×32 tiles, and
+// the core's own visibility. The ratios take the fastest.
 void register_floors(const std::string& key, const std::string& label, Resolution r, int threads) {
   for (int tile : {8, 32})
     for (int packet_w : {4, 8}) register_floor(key, label, r, threads, tile, packet_w);
+  register_floor(key, label, r, threads, 32, 4, false);
+  register_core_floor(key, label, r, threads);
 }
 
 void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode,

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 #include <omp.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -61,7 +62,9 @@ std::size_t EmbreeFloor::Impl::trace(const CameraFrame& cam) {
   const int pw = options.packet_w, ph = N / options.packet_w;
   prim.resize(std::size_t(W) * H);
   const int tiles_x = (W + T - 1) / T, tiles = tiles_x * ((H + T - 1) / T);
+  // d = forward + right·(x·sx − ax) + up·(ay − y·sy) at pixel centres: dot(d, forward) = 1.
   const float ax = cam.tan_half_fov * cam.aspect, ay = cam.tan_half_fov;
+  const float sx = 2.f * ax / float(W), sy = 2.f * ay / float(H);
   std::size_t hits = 0;
 #pragma omp parallel num_threads(options.threads) reduction(+ : hits)
   {
@@ -70,6 +73,15 @@ std::size_t EmbreeFloor::Impl::trace(const CameraFrame& cam) {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RayHit rh;
     alignas(64) int valid[N];
+    std::vector<std::uint32_t> tile_prim(std::size_t(T) * T);
+    for (int l = 0; l < N; ++l) {  // what every ray shares, once
+      rh.ray.org_x[l] = rh.ray.org_y[l] = rh.ray.org_z[l] = 0.f;
+      rh.ray.tnear[l] = cam.near;
+      rh.ray.time[l] = 0.f;
+      rh.ray.mask[l] = ~0u;
+      rh.ray.id[l] = 0;
+      rh.ray.flags[l] = 0;
+    }
 #pragma omp for schedule(dynamic, 16)
     for (int t = 0; t < tiles; ++t) {
       const int x0 = (t % tiles_x) * T, y0 = (t / tiles_x) * T;
@@ -79,18 +91,11 @@ std::size_t EmbreeFloor::Impl::trace(const CameraFrame& cam) {
           for (int l = 0; l < N; ++l) {
             const int x = bx + l % pw, y = by + l / pw;
             valid[l] = x < x1 && y < y1 ? -1 : 0;
-            const float u = (2.f * (float(x) + 0.5f) / float(W) - 1.f) * ax;
-            const float v = (1.f - 2.f * (float(y) + 0.5f) / float(H)) * ay;
-            rh.ray.org_x[l] = rh.ray.org_y[l] = rh.ray.org_z[l] = 0.f;
+            const float u = (float(x) + 0.5f) * sx - ax, v = ay - (float(y) + 0.5f) * sy;
             rh.ray.dir_x[l] = cam.forward.x + cam.right.x * u + cam.up.x * v;
             rh.ray.dir_y[l] = cam.forward.y + cam.right.y * u + cam.up.y * v;
             rh.ray.dir_z[l] = cam.forward.z + cam.right.z * u + cam.up.z * v;
-            rh.ray.tnear[l] = cam.near;
             rh.ray.tfar[l] = std::numeric_limits<float>::infinity();
-            rh.ray.time[l] = 0.f;
-            rh.ray.mask[l] = ~0u;
-            rh.ray.id[l] = 0;
-            rh.ray.flags[l] = 0;
             rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
           }
@@ -102,7 +107,10 @@ std::size_t EmbreeFloor::Impl::trace(const CameraFrame& cam) {
             const int x = bx + l % pw, y = by + l / pw;
             if (!valid[l]) continue;
             const bool hit = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID;
-            prim[std::size_t(y) * W + x] = hit ? rh.hit.primID[l] : ~0u;
+            const std::size_t at = options.image_prims ? std::size_t(y) * W + x
+                                                       : std::size_t(y - y0) * T + (x - x0);
+            (options.image_prims ? prim.data() : tile_prim.data())[at] =
+                hit ? rh.hit.primID[l] : ~0u;
             hits += hit;
           }
         }

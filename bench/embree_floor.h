@@ -20,6 +20,9 @@ struct FloorOptions {
   int packet_w = 4;          // a packet's width in pixels; its height 16 / packet_w (or 8 / …)
   bool high_quality = true;  // RTC_BUILD_QUALITY_HIGH, as the core builds below 2^18 triangles
   int threads = 2;
+  // primIDs into one image-sized array (the manual's loop), or into each thread's tile (as the
+  // core keeps its hits: a tile's worth stays in cache).
+  bool image_prims = true;
 };
 
 class EmbreeFloor {

@@ -95,17 +95,33 @@ void record_prims(const Tile& tile, int width, int spp, const TileHits& hits,
 void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& image) {
   const std::size_t plane = tile.pixels(), row = std::size_t(tile.width());
   const float inv = 1.f / float(spp);
-  for (int y = tile.y0; y < tile.y1; ++y) {
-    const std::size_t first = std::size_t(y - tile.y0) * row;
-    glm::vec3* out = &image.at(tile.x0, y);
-    for (std::size_t x = 0; x < row; ++x) {
-      const std::size_t i = first + x;
-      float r = colours.r[i], g = colours.g[i], b = colours.b[i];
-      for (int s = 1; s < spp; ++s)
-        r += colours.r[i + s * plane], g += colours.g[i + s * plane], b += colours.b[i + s * plane];
-      out[x] = spp == 1 ? glm::vec3(r, g, b) : glm::vec3(r, g, b) * inv;
+  constexpr std::size_t kChunk = 64;
+  alignas(64) float r[kChunk], g[kChunk], b[kChunk];
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (std::size_t x0 = 0; x0 < row; x0 += kChunk) {
+      const std::size_t w = std::min(kChunk, row - x0);
+      const std::size_t first = std::size_t(y - tile.y0) * row + x0;
+      // The sample planes summed in vector loops, then averaged and interleaved into RGB.
+#pragma omp simd
+      for (std::size_t x = 0; x < w; ++x)
+        r[x] = colours.r[first + x], g[x] = colours.g[first + x], b[x] = colours.b[first + x];
+      for (int s = 1; s < spp; ++s) {
+        const std::size_t at = first + std::size_t(s) * plane;
+#pragma omp simd
+        for (std::size_t x = 0; x < w; ++x)
+          r[x] += colours.r[at + x], g[x] += colours.g[at + x], b[x] += colours.b[at + x];
+      }
+      float* out = &image.at(tile.x0 + int(x0), y).x;
+      if (spp == 1) {
+#pragma omp simd
+        for (std::size_t x = 0; x < w; ++x)
+          out[3 * x] = r[x], out[3 * x + 1] = g[x], out[3 * x + 2] = b[x];
+      } else {
+#pragma omp simd
+        for (std::size_t x = 0; x < w; ++x)
+          out[3 * x] = r[x] * inv, out[3 * x + 1] = g[x] * inv, out[3 * x + 2] = b[x] * inv;
+      }
     }
-  }
 }
 
 }  // namespace shadelab

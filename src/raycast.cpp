@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "shadelab/embree_device.h"
 
@@ -70,10 +71,7 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
     rh.ray.id[lane] = 0;
     rh.ray.flags[lane] = 0;
   }
-  // d = forward + right·(ndc_x·tan·aspect) + up·(ndc_y·tan), ndc as CameraFrame::ndc.
-  const float sx = 2.f * cam.tan_half_fov * cam.aspect / float(cam.width),
-              sy = 2.f * cam.tan_half_fov / float(cam.height);
-  const float ax = cam.tan_half_fov * cam.aspect, ay = cam.tan_half_fov;
+  const RayGrid grid(cam);
   const std::size_t tile_w = std::size_t(tile.width()), plane = tile.pixels();
   for (int s = 0; s < spp; ++s) {
     const float ox = sample_offset(s % k, k), oy = sample_offset(s / k, k);
@@ -83,10 +81,10 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
         for (int lane = 0; lane < W; ++lane) {
           const int x = bx + lane % BW, y = by + lane / BW;
           valid[lane] = x < tile.x1 && y < tile.y1 ? -1 : 0;
-          const float u = (float(x) + ox) * sx - ax, v = ay - (float(y) + oy) * sy;
-          rh.ray.dir_x[lane] = cam.forward.x + cam.right.x * u + cam.up.x * v;
-          rh.ray.dir_y[lane] = cam.forward.y + cam.right.y * u + cam.up.y * v;
-          rh.ray.dir_z[lane] = cam.forward.z + cam.right.z * u + cam.up.z * v;
+          const float u = grid.u(float(x) + ox), v = grid.v(float(y) + oy);
+          rh.ray.dir_x[lane] = grid.forward.x + grid.right.x * u + grid.up.x * v;
+          rh.ray.dir_y[lane] = grid.forward.y + grid.right.y * u + grid.up.y * v;
+          rh.ray.dir_z[lane] = grid.forward.z + grid.right.z * u + grid.up.z * v;
           rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
           rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
           rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
@@ -97,14 +95,20 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
         // The packet's rows go into the tile's rows as they are: BW lanes, contiguous.
         const std::size_t first = s * plane + std::size_t(by - tile.y0) * tile_w + (bx - tile.x0);
         const int rows = std::min(BH, tile.y1 - by), cols = std::min(BW, tile.x1 - bx);
-        for (int r = 0; r < rows; ++r) {
-          const std::size_t at = first + std::size_t(r) * tile_w;
-          const int l = r * BW;
-          std::memcpy(hits.prim + at, prim + l, cols * sizeof(std::uint32_t));
-          std::memcpy(hits.b1 + at, rh.hit.u + l, cols * sizeof(float));
-          std::memcpy(hits.b2 + at, rh.hit.v + l, cols * sizeof(float));
-          std::memcpy(hits.depth + at, rh.ray.tfar + l, cols * sizeof(float));
-        }
+        const auto copy_rows = [&](auto width) {  // a constant width: the copies inline
+          for (int r = 0; r < rows; ++r) {
+            const std::size_t at = first + std::size_t(r) * tile_w;
+            const int l = r * BW;
+            std::memcpy(hits.prim + at, prim + l, width * sizeof(std::uint32_t));
+            std::memcpy(hits.b1 + at, rh.hit.u + l, width * sizeof(float));
+            std::memcpy(hits.b2 + at, rh.hit.v + l, width * sizeof(float));
+            std::memcpy(hits.depth + at, rh.ray.tfar + l, width * sizeof(float));
+          }
+        };
+        if (cols == BW)
+          copy_rows(std::integral_constant<int, BW>{});
+        else
+          copy_rows(cols);
       }
   }
 }

@@ -151,7 +151,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
     const TileColours colours = scratch.colours();
     kernel.trace_tile(tile, hits);
     if (prims) record_prims(tile, w, ps.spp, hits, prims);
-    shade_samples(ps, hits, tile.pixels() * std::size_t(ps.spp), colours);
+    shade_samples(ps, tile, hits, colours);
     resolve_tile(tile, ps.spp, colours, image);
     progress.tick();
   });

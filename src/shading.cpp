@@ -1,6 +1,7 @@
 #include "shadelab/shading.h"
 
 #include "shadelab/prepare.h"
+#include "shadelab/tiles.h"
 
 #include <algorithm>
 #include <cmath>
@@ -124,7 +125,30 @@ glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm
 
 // The Phong path works on blocks of kLanes samples: gather, material, model.
 
-// A block's geometry: the interpolated point, the unit normal on the side seen, and V.
+// Where a block's samples look: u and v of each lane's ray (camera.h RayGrid), from where the
+// sample sits in its tile (tiles.h). Float arithmetic stands in for the integer divisions, exact
+// here: an index i < 2^24 is ½/plane from the nearest multiple of plane.
+struct BlockRays {
+  alignas(64) float u[kLanes], v[kLanes];
+};
+
+void block_rays(const RayGrid& grid, const Tile& tile, int spp, std::size_t first, BlockRays& R) {
+  const int k = samples_per_side(spp), tw = tile.width(), plane = int(tile.pixels());
+  const float inv_plane = 1.f / float(plane), inv_tw = 1.f / float(tw), inv_k = 1.f / float(k);
+  const float x0 = float(tile.x0), y0 = float(tile.y0);
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const int index = int(first) + i;
+    const int s = int((float(index) + 0.5f) * inv_plane), p = index - s * plane;
+    const int row = int((float(p) + 0.5f) * inv_tw), col = p - row * tw;
+    const int sj = int((float(s) + 0.5f) * inv_k), si = s - sj * k;
+    // As the ray-cast core places sample (si, sj) of pixel (x0 + col, y0 + row).
+    R.u[i] = grid.u(x0 + float(col) + (float(si) + 0.5f) * inv_k);
+    R.v[i] = grid.v(y0 + float(row) + (float(sj) + 0.5f) * inv_k);
+  }
+}
+
+// A block's geometry: the point, the unit normal on the side seen, and V.
 struct PhongLanes {
   alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
   alignas(64) float nx[kLanes], ny[kLanes], nz[kLanes];
@@ -132,33 +156,34 @@ struct PhongLanes {
   alignas(64) std::uint32_t prim[kLanes];  // kMiss for a miss and for lanes past the end
 };
 
-// Gather: samples [first, first + kLanes) of the tile, interpolated from their triangles' corners.
-// Lanes past n are misses. A miss gets a harmless point and normal, and is not shown.
-void gather_phong(const PreparedScene& ps, const TileHits& hits, std::size_t first, std::size_t n,
-                  PhongLanes& L) {
-  const float* pos = &ps.positions[0].x;
+// Gather: samples [first, first + kLanes) of the tile. The point is the hit's depth along the
+// sample's ray (exact where the barycentric blend of the corners would round three times); the
+// normal is interpolated from the triangle's shading vertices. A miss gets a harmless point and
+// normal, and is not shown.
+void gather_phong(const PreparedScene& ps, const RayGrid& grid, const TileHits& hits,
+                  std::size_t first, const BlockRays& R, PhongLanes& L) {
   const float* nrm = &ps.vertex_normals[0].x;
-  const std::uint32_t* tri = &ps.triangles[0].x;
-  const std::uint32_t* sc = &ps.shade_corners[0].x;
+  // As int: the indices fit (kMaxTriangles), and int indices make 16-lane gathers.
+  const int* sc = reinterpret_cast<const int*>(ps.shade_corners.data());
   const float* sign = ps.face_sign.data();
-  // The arrays have room for whole blocks (hits.h): lanes past n are read, and made misses.
-  const std::uint32_t* prim = hits.prim + first;
-  const float *hb1 = hits.b1 + first, *hb2 = hits.b2 + first;
-  const std::size_t valid = std::min<std::size_t>(kLanes, n - first);
+  // Lanes past n are misses (shade_samples pads the last block).
+  const int* prim = reinterpret_cast<const int*>(hits.prim + first);
+  const float *hb1 = hits.b1 + first, *hb2 = hits.b2 + first, *depth = hits.depth + first;
   int cancelled = 0;
 #pragma omp simd reduction(| : cancelled)
   for (int i = 0; i < kLanes; ++i) {
-    const std::uint32_t p = std::size_t(i) < valid ? prim[i] : kMiss;
-    const bool hit = p != kMiss;
-    const int q = hit ? int(p) : 0;  // a miss reads triangle 0, in range
+    const int p = prim[i];  // kMiss is −1 as an int
+    const bool hit = p != -1;
+    const int q = p & ~(p >> 31);  // a miss (−1) reads triangle 0, in range
     const float b1 = hit ? hb1[i] : 0.f, b2 = hit ? hb2[i] : 0.f;
     const float b0 = 1.f - b1 - b2;
     // int indices (prepare() bounds them, kMaxTriangles): 16-lane gathers, not 2 × 8.
-    const int t0 = int(tri[3 * q]), t1 = int(tri[3 * q + 1]), t2 = int(tri[3 * q + 2]);
-    const int s0 = int(sc[3 * q]), s1 = int(sc[3 * q + 1]), s2 = int(sc[3 * q + 2]);
-    const float px = b0 * pos[3 * t0] + b1 * pos[3 * t1] + b2 * pos[3 * t2];
-    const float py = b0 * pos[3 * t0 + 1] + b1 * pos[3 * t1 + 1] + b2 * pos[3 * t2 + 1];
-    const float pz = b0 * pos[3 * t0 + 2] + b1 * pos[3 * t1 + 2] + b2 * pos[3 * t2 + 2];
+    const int q3 = 3 * q;
+    const int s0 = sc[q3], s1 = sc[q3 + 1], s2 = sc[q3 + 2];
+    const float t = hit ? depth[i] : 1.f;
+    const float px = t * (grid.forward.x + grid.right.x * R.u[i] + grid.up.x * R.v[i]);
+    const float py = t * (grid.forward.y + grid.right.y * R.u[i] + grid.up.y * R.v[i]);
+    const float pz = t * (grid.forward.z + grid.right.z * R.u[i] + grid.up.z * R.v[i]);
     float nx = b0 * nrm[3 * s0] + b1 * nrm[3 * s1] + b2 * nrm[3 * s2];
     float ny = b0 * nrm[3 * s0 + 1] + b1 * nrm[3 * s1 + 1] + b2 * nrm[3 * s2 + 1];
     float nz = b0 * nrm[3 * s0 + 2] + b1 * nrm[3 * s1 + 2] + b2 * nrm[3 * s2 + 2];
@@ -176,7 +201,7 @@ void gather_phong(const PreparedScene& ps, const TileHits& hits, std::size_t fir
     L.vx[i] = d > 0.f ? px * inv : nx;
     L.vy[i] = d > 0.f ? py * inv : ny;
     L.vz[i] = d > 0.f ? pz * inv : nz;
-    L.prim[i] = p;
+    L.prim[i] = std::uint32_t(p);
   }
   if (cancelled) {
     // Rare: a normal that cancelled takes its face's (and V, should the eye sit on P).
@@ -292,17 +317,29 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
   }
 }
 
-// Phong: the model at every sample, kLanes at a time.
+// Phong over one block whose rays are known: gather, material, model.
 template <SpecularModel kSpecular>
-void shade_phong(const PreparedScene& ps, const TileHits& hits, std::size_t n,
-                 const TileColours& out) {
+void shade_phong_block(const PreparedScene& ps, const RayGrid& grid, const TileHits& hits,
+                       std::size_t first, std::size_t n, const BlockRays& rays,
+                       const TileColours& out) {
   PhongLanes lanes;
   MaterialLanes per_lane;
+  gather_phong(ps, grid, hits, first, rays, lanes);
+  bool any_specular = false;
+  const Material* single = block_material(ps, lanes.prim, per_lane, any_specular);
+  phong_model<kSpecular>(ps, lanes, single, per_lane, any_specular, first, n, out);
+}
+
+// Phong: the model at every sample, kLanes at a time.
+template <SpecularModel kSpecular>
+void shade_phong(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
+                 const TileColours& out) {
+  const std::size_t n = tile.pixels() * std::size_t(ps.spp);
+  const RayGrid grid(ps.camera);
+  BlockRays rays;
   for (std::size_t first = 0; first < n; first += kLanes) {
-    gather_phong(ps, hits, first, n, lanes);
-    bool any_specular = false;
-    const Material* single = block_material(ps, lanes.prim, per_lane, any_specular);
-    phong_model<kSpecular>(ps, lanes, single, per_lane, any_specular, first, n, out);
+    block_rays(grid, tile, ps.spp, first, rays);
+    shade_phong_block<kSpecular>(ps, grid, hits, first, n, rays, out);
   }
 }
 
@@ -369,9 +406,12 @@ glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim) {
   return glm::vec3(glm::normalize(glm::cross(b - a, c - a)));
 }
 
-void shade_samples(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+void shade_samples(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
                    const TileColours& out) {
+  const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   if (n == 0) return;
+  // The arrays have room for whole blocks (hits.h); the lanes past n are made misses.
+  for (std::size_t i = n; i < round_up_to_lanes(n); ++i) hits.prim[i] = kMiss;
   if (hits.point) return shade_surfaces(ps, hits, n, out);
   if (ps.triangles.empty()) {  // nothing to hit: every sample is a miss
     for (std::size_t i = 0; i < n; ++i)
@@ -385,18 +425,33 @@ void shade_samples(const PreparedScene& ps, const TileHits& hits, std::size_t n,
       return shade_gouraud(ps, hits, n, out);
     case ShadingMode::Phong:
       return ps.lighting.specular == SpecularModel::Phong
-                 ? shade_phong<SpecularModel::Phong>(ps, hits, n, out)
-                 : shade_phong<SpecularModel::Blinn>(ps, hits, n, out);
+                 ? shade_phong<SpecularModel::Phong>(ps, tile, hits, out)
+                 : shade_phong<SpecularModel::Blinn>(ps, tile, hits, out);
   }
 }
 
-glm::vec3 shade_hit(const PreparedScene& ps, const Hit& hit) {
+glm::vec3 shade_hit(const PreparedScene& ps, const Hit& hit, glm::vec2 image_point) {
   alignas(64) std::uint32_t prim[kLanes];
   alignas(64) float b1[kLanes], b2[kLanes], depth[kLanes], r[kLanes], g[kLanes], b[kLanes];
   for (int i = 0; i < kLanes; ++i) prim[i] = kMiss, b1[i] = b2[i] = depth[i] = 0.f;
   TileHits hits{prim, b1, b2, depth};
   hits.set(0, hit);
-  shade_samples(ps, hits, 1, TileColours{r, g, b});
+  const TileColours out{r, g, b};
+  if (ps.mode == ShadingMode::Phong && !ps.triangles.empty()) {
+    const RayGrid grid(ps.camera);
+    BlockRays rays;
+    for (int i = 0; i < kLanes; ++i) rays.u[i] = grid.u(image_point.x), rays.v[i] = grid.v(image_point.y);
+    if (ps.lighting.specular == SpecularModel::Phong)
+      shade_phong_block<SpecularModel::Phong>(ps, grid, hits, 0, 1, rays, out);
+    else
+      shade_phong_block<SpecularModel::Blinn>(ps, grid, hits, 0, 1, rays, out);
+  } else if (ps.mode == ShadingMode::Flat && !ps.triangles.empty()) {
+    shade_flat(ps, hits, 1, out);  // flat and Gouraud look only at the hit
+  } else if (ps.mode == ShadingMode::Gouraud && !ps.triangles.empty()) {
+    shade_gouraud(ps, hits, 1, out);
+  } else {
+    return ps.background;
+  }
   return {r[0], g[0], b[0]};
 }
 

@@ -128,11 +128,12 @@ TEST(ShadingModes, CancellingNormalsFallBackToTheFaceNormal) {
   Mesh& m = s.objects[0].mesh;
   m.normals = {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(0, 0, 1)};
   const PreparedScene ps = prepare(s);
-  Hit h{0, 0.5f, 0.f, 1.f};  // b0 = b1 = 0.5: (0,0,1)/2 + (0,0,−1)/2 = 0
-  const glm::vec3 got = shade_hit(ps, h);
-  const glm::vec3 fn = face_normal(ps, 0);
   const glm::uvec3 t = ps.triangles[0];
   const glm::vec3 P = 0.5f * (ps.positions[t.x] + ps.positions[t.y]);
+  // b0 = b1 = 0.5: (0,0,1)/2 + (0,0,−1)/2 = 0; seen through the image point P projects to.
+  const Hit h{0, 0.5f, 0.f, glm::dot(P, ps.camera.forward)};
+  const glm::vec3 got = shade_hit(ps, h, ps.camera.image_point(P));
+  const glm::vec3 fn = face_normal(ps, 0);
   const glm::vec3 want = illuminate(ps.materials[0], ps.lighting, P, fn);
   for (int k = 0; k < 3; ++k) {
     EXPECT_TRUE(std::isfinite(got[k]));

@@ -68,10 +68,11 @@ position = [0.5, 0.5, 3]
       test::scene_from_toml("[[lights]]\nposition = [0.5, 0.5, 3]\n[camera]\neye = [0, 0, 3]\n");
   s.objects.push_back(test::object_from(m, NormalSource::File));
   const PreparedScene ps = prepare(s);
-  const Hit h{0, 0.5f, 0.f, 3.f};  // halfway from vertex 0 (+z) to vertex 2 (−z)
-  const glm::vec3 got = shade_hit(ps, h);
   const glm::uvec3 t = ps.triangles[0];
   const glm::vec3 P = 0.5f * (ps.positions[t.x] + ps.positions[t.y]);
+  // Halfway from vertex 0 (+z) to vertex 2 (−z), seen through the image point P projects to.
+  const Hit h{0, 0.5f, 0.f, glm::dot(P, ps.camera.forward)};
+  const glm::vec3 got = shade_hit(ps, h, ps.camera.image_point(P));
   const glm::vec3 want =
       illuminate(ps.materials[ps.material_of[0]], ps.lighting, P, face_normal(ps, 0));
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-6);

@@ -39,6 +39,31 @@ struct CameraFrame {
     const glm::vec2 n = ndc(px, py);
     return forward + right * (n.x * tan_half_fov * aspect) + up * (n.y * tan_half_fov);
   }
+  // The inverse: the image point camera-relative point P projects to, and its view depth.
+  glm::vec2 image_point(const glm::vec3& P) const {
+    const float depth = glm::dot(P, forward);
+    const float nx = glm::dot(P, right) / (depth * tan_half_fov * aspect),
+                ny = glm::dot(P, up) / (depth * tan_half_fov);
+    return {(nx + 1.f) * 0.5f * float(width), (1.f - ny) * 0.5f * float(height)};
+  }
+};
+
+// The rays through image points in the one form the ray-cast core and the shading core share:
+// d(px, py) = forward + right·u(px) + up·v(py), u = px·sx − ax, v = ay − py·sy — the same as
+// CameraFrame::ray_direction, with the divisions taken out: dot(d, forward) = 1.
+struct RayGrid {
+  glm::vec3 forward, right, up;
+  float sx, sy, ax, ay;
+  explicit RayGrid(const CameraFrame& c)
+      : forward(c.forward),
+        right(c.right),
+        up(c.up),
+        sx(2.f * c.tan_half_fov * c.aspect / float(c.width)),
+        sy(2.f * c.tan_half_fov / float(c.height)),
+        ax(c.tan_half_fov * c.aspect),
+        ay(c.tan_half_fov) {}
+  float u(float px) const { return px * sx - ax; }
+  float v(float py) const { return ay - py * sy; }
 };
 
 // Throws InputError when camera_problem() finds one.

@@ -14,6 +14,7 @@
 
 #include "shadelab/hits.h"
 #include "shadelab/material.h"
+#include "shadelab/tiles.h"
 
 namespace shadelab {
 
@@ -45,13 +46,15 @@ struct PreparedScene;  // prepare.h
 // The unit geometric normal of triangle `prim` (counter-clockwise front).
 glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim);
 
-// Colours for the first n samples of a tile's hits: the one shading path of every core.
-// Triangle hits are shaded by ps.mode; surface hits (hits.point set) by the model at their point
-// and normal. Misses get the background.
-void shade_samples(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+// Colours for every sample of a tile's hits (tiles.h layout): the one shading path of every
+// core. Triangle hits are shaded by ps.mode — Phong at the point the hit's depth gives along the
+// sample's ray — and surface hits (hits.point set) by the model at their point and normal.
+// Misses get the background.
+void shade_samples(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
                    const TileColours& out);
 
-// One hit's colour, through shade_samples (for tests and tools).
-glm::vec3 shade_hit(const PreparedScene& ps, const Hit& hit);
+// The colour of one hit seen through image point (px, py) (in pixels), as shade_samples gives
+// it: for tests and tools.
+glm::vec3 shade_hit(const PreparedScene& ps, const Hit& hit, glm::vec2 image_point);
 
 }  // namespace shadelab
