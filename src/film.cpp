@@ -94,6 +94,17 @@ void record_prims(const Tile& tile, int width, int spp, const TileHits& hits,
 
 void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& image) {
   const std::size_t plane = tile.pixels(), row = std::size_t(tile.width());
+  if (spp == 1) {  // one sample a pixel: the planes interleaved into RGB as they are
+    for (int y = tile.y0; y < tile.y1; ++y) {
+      const std::size_t first = std::size_t(y - tile.y0) * row;
+      const float *r = colours.r + first, *g = colours.g + first, *b = colours.b + first;
+      float* out = &image.at(tile.x0, y).x;
+#pragma omp simd
+      for (std::size_t x = 0; x < row; ++x)
+        out[3 * x] = r[x], out[3 * x + 1] = g[x], out[3 * x + 2] = b[x];
+    }
+    return;
+  }
   const float inv = 1.f / float(spp);
   constexpr std::size_t kChunk = 64;
   alignas(64) float r[kChunk], g[kChunk], b[kChunk];
@@ -112,15 +123,9 @@ void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& 
           r[x] += colours.r[at + x], g[x] += colours.g[at + x], b[x] += colours.b[at + x];
       }
       float* out = &image.at(tile.x0 + int(x0), y).x;
-      if (spp == 1) {
 #pragma omp simd
-        for (std::size_t x = 0; x < w; ++x)
-          out[3 * x] = r[x], out[3 * x + 1] = g[x], out[3 * x + 2] = b[x];
-      } else {
-#pragma omp simd
-        for (std::size_t x = 0; x < w; ++x)
-          out[3 * x] = r[x] * inv, out[3 * x + 1] = g[x] * inv, out[3 * x + 2] = b[x] * inv;
-      }
+      for (std::size_t x = 0; x < w; ++x)
+        out[3 * x] = r[x] * inv, out[3 * x + 1] = g[x] * inv, out[3 * x + 2] = b[x] * inv;
     }
 }
 

@@ -73,14 +73,16 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
   }
   const RayGrid grid(cam);
   const std::size_t tile_w = std::size_t(tile.width()), plane = tile.pixels();
+  const int x1 = tile.x1, y1 = tile.y1;
   for (int s = 0; s < spp; ++s) {
     const float ox = sample_offset(s % k, k), oy = sample_offset(s / k, k);
     for (int by = tile.y0; by < tile.y1; by += BH)
       for (int bx = tile.x0; bx < tile.x1; bx += BW) {
-        // Branch-free lane loops, so that the compiler can vectorise them.
+        // Branch-free lane loops, so that they vectorise.
+#pragma omp simd
         for (int lane = 0; lane < W; ++lane) {
-          const int x = bx + lane % BW, y = by + lane / BW;
-          valid[lane] = x < tile.x1 && y < tile.y1 ? -1 : 0;
+          const int x = bx + (lane & (BW - 1)), y = by + lane / BW;  // BW a power of 2
+          valid[lane] = (x < x1) & (y < y1) ? -1 : 0;  // & and locals: no branch
           const float u = grid.u(float(x) + ox), v = grid.v(float(y) + oy);
           rh.ray.dir_x[lane] = grid.forward.x + grid.right.x * u + grid.up.x * v;
           rh.ray.dir_y[lane] = grid.forward.y + grid.right.y * u + grid.up.y * v;
@@ -90,6 +92,7 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
           rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
         }
         P::intersect(valid, scene, &context, &rh);
+#pragma omp simd
         for (int lane = 0; lane < W; ++lane)
           prim[lane] = rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID ? rh.hit.primID[lane] : kMiss;
         // The packet's rows go into the tile's rows as they are: BW lanes, contiguous.
