@@ -265,8 +265,7 @@ void register_setup(const std::string& key, const std::string& label) {
                                              ps.triangles.capacity() * sizeof(glm::uvec3) +
                                              ps.material_of.capacity() * 4 +
                                              ps.face_colour.capacity() * sizeof(glm::vec3) +
-                                             ps.shade_corners.capacity() * sizeof(glm::uvec3) +
-                                             ps.vertex_normals.capacity() * sizeof(glm::vec3) +
+                                             ps.corner_normal.capacity() * sizeof(glm::vec3) +
                                              ps.corner_colour.capacity() * sizeof(glm::vec3) +
                                              ps.face_sign.capacity() * sizeof(float);
                                    }

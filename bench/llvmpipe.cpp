@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <map>
+#include <tuple>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -102,7 +103,7 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.width = width, m.height = height, m.mode = mode, m.ps = &ps;
-  if (ps.vertex_normals.empty())
+  if (ps.corner_normal.empty())
     throw std::runtime_error("llvmpipe: the scene must be prepared with normals");
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
@@ -122,15 +123,17 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
 
   const Stopwatch first;
   // One GL vertex per distinct (position, normal) pair; triangles sorted by material.
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> ids;
+  using Key = std::tuple<std::uint32_t, float, float, float>;
+  std::map<Key, std::uint32_t> ids;
   std::vector<float> vertices;
   std::vector<std::vector<std::uint32_t>> by_material(ps.materials.size());
   for (std::size_t t = 0; t < ps.triangles.size(); ++t)
     for (int j = 0; j < 3; ++j) {
-      const std::pair<std::uint32_t, std::uint32_t> key{ps.triangles[t][j], ps.shade_corners[t][j]};
+      const glm::vec3 n = ps.corner_normal[3 * t + j];
+      const Key key{ps.triangles[t][j], n.x, n.y, n.z};
       auto [it, added] = ids.try_emplace(key, std::uint32_t(vertices.size() / 6));
       if (added) {
-        const glm::vec3 p = ps.positions[key.first], n = ps.vertex_normals[key.second];
+        const glm::vec3 p = ps.positions[ps.triangles[t][j]];
         vertices.insert(vertices.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
       }
       by_material[ps.material_of[t]].push_back(it->second);

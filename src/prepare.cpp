@@ -152,12 +152,21 @@ std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps) {
   return back;
 }
 
-// Phong: the normal's sign per face, a float, so that the shading core's gather of it vectorises.
+// Phong: each triangle's corner normals, and the normal's sign per face as a float, so that the
+// shading core's gathers of them vectorise.
 void prepare_phong(PreparedScene& ps) {
   const std::vector<std::uint8_t> back = find_back_faces(ps);
-  ps.face_sign.assign(ps.triangles.size(), 1.f);
-  for (std::size_t t = 0; t < back.size(); ++t)
-    if (back[t]) ps.face_sign[t] = -1.f;
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  ps.face_sign.resize(nt);
+  ps.corner_normal.resize(3 * std::size_t(nt));
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t t = 0; t < nt; ++t) {
+    ps.face_sign[t] = !back.empty() && back[t] ? -1.f : 1.f;
+    for (int j = 0; j < 3; ++j)
+      ps.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
+  }
+  ps.vertex_normals = {};
+  ps.shade_corners = {};
 }
 
 // Gouraud: the model once per shading vertex — at the position of a triangle corner that uses

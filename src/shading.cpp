@@ -123,6 +123,12 @@ glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm
   return {r, g, b};
 }
 
+// A lane's triangle as an index every lane can load: a miss (kMiss, −1 as an int) reads triangle
+// 0. In this form (not `hit ? p : 0`) GCC keeps the gathers' indices 32-bit: 16-lane gathers.
+inline int triangle_or_zero(int p) {
+  return p < 0 ? 0 : p;
+}
+
 // The Phong path works on blocks of kLanes samples: gather, material, model.
 
 // Where a block's samples look: u and v of each lane's ray (camera.h RayGrid), from where the
@@ -158,13 +164,11 @@ struct PhongLanes {
 
 // Gather: samples [first, first + kLanes) of the tile. The point is the hit's depth along the
 // sample's ray (exact where the barycentric blend of the corners would round three times); the
-// normal is interpolated from the triangle's shading vertices. A miss gets a harmless point and
+// normal is interpolated from the triangle's corner normals. A miss gets a harmless point and
 // normal, and is not shown.
 void gather_phong(const PreparedScene& ps, const RayGrid& grid, const TileHits& hits,
                   std::size_t first, const BlockRays& R, PhongLanes& L) {
-  const float* nrm = &ps.vertex_normals[0].x;
-  // As int: the indices fit (kMaxTriangles), and int indices make 16-lane gathers.
-  const int* sc = reinterpret_cast<const int*>(ps.shade_corners.data());
+  const float* nrm = &ps.corner_normal[0].x;  // 9 floats a triangle
   const float* sign = ps.face_sign.data();
   // Lanes past n are misses (shade_samples pads the last block).
   const int* prim = reinterpret_cast<const int*>(hits.prim + first);
@@ -174,19 +178,18 @@ void gather_phong(const PreparedScene& ps, const RayGrid& grid, const TileHits& 
   for (int i = 0; i < kLanes; ++i) {
     const int p = prim[i];  // kMiss is −1 as an int
     const bool hit = p != -1;
-    const int q = p & ~(p >> 31);  // a miss (−1) reads triangle 0, in range
+    const int q = triangle_or_zero(p);
     const float b1 = hit ? hb1[i] : 0.f, b2 = hit ? hb2[i] : 0.f;
     const float b0 = 1.f - b1 - b2;
     // int indices (prepare() bounds them, kMaxTriangles): 16-lane gathers, not 2 × 8.
-    const int q3 = 3 * q;
-    const int s0 = sc[q3], s1 = sc[q3 + 1], s2 = sc[q3 + 2];
+    const int q9 = 9 * q;
     const float t = hit ? depth[i] : 1.f;
     const float px = t * (grid.forward.x + grid.right.x * R.u[i] + grid.up.x * R.v[i]);
     const float py = t * (grid.forward.y + grid.right.y * R.u[i] + grid.up.y * R.v[i]);
     const float pz = t * (grid.forward.z + grid.right.z * R.u[i] + grid.up.z * R.v[i]);
-    float nx = b0 * nrm[3 * s0] + b1 * nrm[3 * s1] + b2 * nrm[3 * s2];
-    float ny = b0 * nrm[3 * s0 + 1] + b1 * nrm[3 * s1 + 1] + b2 * nrm[3 * s2 + 1];
-    float nz = b0 * nrm[3 * s0 + 2] + b1 * nrm[3 * s1 + 2] + b2 * nrm[3 * s2 + 2];
+    float nx = b0 * nrm[q9] + b1 * nrm[q9 + 3] + b2 * nrm[q9 + 6];
+    float ny = b0 * nrm[q9 + 1] + b1 * nrm[q9 + 4] + b2 * nrm[q9 + 7];
+    float nz = b0 * nrm[q9 + 2] + b1 * nrm[q9 + 5] + b2 * nrm[q9 + 8];
     // Normalise (seen from behind: −N); V = −P/|P|.
     const float side = sign[q];
     const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
@@ -344,31 +347,36 @@ void shade_phong(const PreparedScene& ps, const Tile& tile, const TileHits& hits
 }
 
 // Flat and Gouraud read every lane's triangle unconditionally (a miss reads triangle 0) and
-// then put the background in, so that the loads are plain gathers and the loops vectorise.
+// then put the background in, so that the loads are plain gathers and the loops vectorise; the
+// triangle as an int (prepare() bounds it, kMaxTriangles) makes them 16-lane gathers, not 2 × 8.
 void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                 const TileColours& out) {
   const float* c = &ps.face_colour[0].x;
+  const int* prim = reinterpret_cast<const int*>(hits.prim);  // kMiss is −1
   const glm::vec3 bg = ps.background;
+  const int count = int(n);  // a tile's samples: far below 2^31
 #pragma omp simd
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t p = hits.prim[i];
-    const int q = 3 * (p != kMiss ? int(p) : 0);
+  for (int i = 0; i < count; ++i) {
+    const int p = prim[i];
+    const int q = 3 * triangle_or_zero(p);
     out.r[i] = c[q], out.g[i] = c[q + 1], out.b[i] = c[q + 2];
   }
 #pragma omp simd
-  for (std::size_t i = 0; i < n; ++i)
-    if (hits.prim[i] == kMiss) out.r[i] = bg.x, out.g[i] = bg.y, out.b[i] = bg.z;
+  for (int i = 0; i < count; ++i)
+    if (prim[i] == -1) out.r[i] = bg.x, out.g[i] = bg.y, out.b[i] = bg.z;
 }
 
 void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                    const TileColours& out) {
   const float* c = &ps.corner_colour[0].x;  // 9 floats a triangle
+  const int* prim = reinterpret_cast<const int*>(hits.prim);  // kMiss is −1
   const glm::vec3 bg = ps.background;
+  const int count = int(n);  // a tile's samples: far below 2^31
 #pragma omp simd
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t p = hits.prim[i];
-    const bool hit = p != kMiss;
-    const int q = 9 * (hit ? int(p) : 0);
+  for (int i = 0; i < count; ++i) {
+    const int p = prim[i];
+    const bool hit = p != -1;
+    const int q = 9 * triangle_or_zero(p);
     const float b1 = hits.b1[i], b2 = hits.b2[i], b0 = 1.f - b1 - b2;
     const float r = b0 * c[q] + b1 * c[q + 3] + b2 * c[q + 6];
     const float g = b0 * c[q + 1] + b1 * c[q + 4] + b2 * c[q + 7];

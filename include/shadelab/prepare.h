@@ -2,7 +2,7 @@
 // stores it relative to the eye in float, and computes only what the shading mode needs:
 //   flat     face colours (the model once per triangle, at its centroid, face normal)
 //   gouraud  vertex normals, then the model once per shading vertex, given to each corner
-//   phong    vertex normals
+//   phong    vertex normals, given to each triangle corner
 #pragma once
 
 #include <cstddef>
@@ -36,12 +36,15 @@ struct PreparedScene {
   // Gouraud: per triangle, the model at its three corners (3·t + j), with the normal of the
   // side the eye sees (−N for a face seen from behind, two-sided).
   std::vector<glm::vec3> corner_colour;
-  // Phong: per triangle, the three shading vertices (a vertex split by a crease or a file normal
-  // is several shading vertices), their normals, and the sign the interpolated normal takes: −1
-  // for a face seen from behind (two-sided lighting), else +1.
+  // Phong: per triangle, the normals at its three corners (3·t + j: one gather level from the
+  // hit, where shading-vertex indices would make two), and the sign the interpolated normal
+  // takes: −1 for a face seen from behind (two-sided lighting), else +1.
+  std::vector<glm::vec3> corner_normal;
+  std::vector<float> face_sign;
+  // While preparing (Gouraud and Phong), per triangle the three shading vertices (a vertex split
+  // by a crease or a file normal is several) and their normals; freed once used.
   std::vector<glm::uvec3> shade_corners;
   std::vector<glm::vec3> vertex_normals;
-  std::vector<float> face_sign;
 
   std::size_t objects = 0;
   std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end
