@@ -340,7 +340,17 @@ void shade_phong(const PreparedScene& ps, const Tile& tile, const TileHits& hits
   const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   const RayGrid grid(ps.camera);
   BlockRays rays;
+  const glm::vec3 bg = ps.background;
   for (std::size_t first = 0; first < n; first += kLanes) {
+    int any_hit = 0;  // a block of background alone (common round an object) is not shaded
+#pragma omp simd reduction(| : any_hit)
+    for (int i = 0; i < kLanes; ++i) any_hit |= int(hits.prim[first + i] != kMiss);
+    if (!any_hit) {
+      const std::size_t lanes = std::min<std::size_t>(kLanes, n - first);
+      for (std::size_t i = first; i < first + lanes; ++i)
+        out.r[i] = bg.x, out.g[i] = bg.y, out.b[i] = bg.z;
+      continue;
+    }
     block_rays(grid, tile, ps.spp, first, rays);
     shade_phong_block<kSpecular>(ps, grid, hits, first, n, rays, out);
   }
