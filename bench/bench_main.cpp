@@ -19,12 +19,14 @@
 #include <fmt/format.h>
 
 #include "embree_floor.h"
+#include "shadelab/names.h"
 #include "shadelab/prepare.h"
 #include "shadelab/raycast.h"
 #include "shadelab/render.h"
 #include "shadelab/scanline.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
+#include "shadelab/stopwatch.h"
 #ifdef SHADELAB_HAVE_OSMESA
 #include "llvmpipe.h"
 #endif
@@ -127,7 +129,7 @@ void set_rates(benchmark::State& state, const Prepared& p, int width, int height
 }
 
 const char* mode_name(ShadingMode m) {
-  return to_string(m);
+  return name_of(m);
 }
 
 // A core's frame through the one frame loop (FrameRenderer), in the steady state: the core and
@@ -135,7 +137,7 @@ const char* mode_name(ShadingMode m) {
 void register_render(const std::string& key, const std::string& label, ShadingMode mode,
                      Resolution r, Core core, int threads) {
   const std::string name = fmt::format("render/{}/{}/{}x{}/{}/threads:{}", label, mode_name(mode),
-                                       r.width, r.height, to_string(core), threads);
+                                       r.width, r.height, name_of(core), threads);
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
     Prepared& p = cache().get(key, mode);
     Cache::set_resolution(p, r.width, r.height);

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/stats.h"
+#include "shadelab/stopwatch.h"
 
 namespace shadelab::bench {
 

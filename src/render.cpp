@@ -1,3 +1,4 @@
+#include "shadelab/names.h"
 #include "shadelab/render.h"
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "shadelab/reference.h"
 #include "shadelab/scanline.h"
 #include "shadelab/stats.h"
+#include "shadelab/stopwatch.h"
 
 namespace shadelab {
 
@@ -87,7 +89,7 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   // The reference sees surfaces, not triangles: its objects are no visibility to compare.
   const bool record = options.record_prims && options.core != Core::Reference;
   if (record) f.prims.assign(std::size_t(w) * h * ps.spp, kMiss);
-  Progress progress(to_string(options.core),
+  Progress progress(name_of(options.core),
                     tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
   std::vector<double> times;
   for (int i = 0; i < repeat; ++i)

@@ -2,6 +2,8 @@
 // an error, and every error names file:line:column and the key's path.
 #include "shadelab/scene.h"
 
+#include "shadelab/names.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -212,10 +214,10 @@ void read_image(TableReader& r, ImageSettings& im) {
 }
 
 void read_render(TableReader& r, RenderSettings& s) {
-  s.core = Core(r.choice("core", int(s.core), {"raycast", "scanline", "reference"}));
-  s.shading = ShadingMode(r.choice("shading", int(s.shading), {"flat", "gouraud", "phong"}));
-  s.specular = SpecularModel(r.choice("specular", int(s.specular), {"phong", "blinn"}));
-  s.interp = Interp(r.choice("interp", int(s.interp), {"perspective", "screen"}));
+  s.core = Core(r.choice("core", int(s.core), names_of<Core>()));
+  s.shading = ShadingMode(r.choice("shading", int(s.shading), names_of<ShadingMode>()));
+  s.specular = SpecularModel(r.choice("specular", int(s.specular), names_of<SpecularModel>()));
+  s.interp = Interp(r.choice("interp", int(s.interp), names_of<Interp>()));
   s.two_sided = r.boolean("two_sided", s.two_sided);
   const long long spp = r.integer("spp", s.spp, 1, kMaxSpp);
   if (const char* problem = spp_problem(spp)) r.fail_value("spp", problem);
@@ -392,45 +394,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
 
 }  // namespace
 
-Mesh tessellate(const AnalyticShape& s) {
-  using Kind = AnalyticShape::Kind;
-  switch (s.kind) {
-    case Kind::Sphere:
-      return make_sphere(s.radius, s.stacks, s.slices);
-    case Kind::Torus:
-      return make_torus(s.major, s.minor, s.segments, s.sides);
-    case Kind::Plane:
-      return make_plane(s.size, s.subdivisions);
-    case Kind::Cube:
-      return make_cube(s.size);
-    case Kind::Teapot:
-      return make_teapot(s.tessellation);
-    case Kind::None:
-      break;
-  }
-  return {};
-}
-
 void retessellate(Object& o, int t) {
-  using Kind = AnalyticShape::Kind;
-  switch (o.shape.kind) {
-    case Kind::Sphere:
-      o.shape.stacks = t, o.shape.slices = 2 * t;
-      break;
-    case Kind::Torus:
-      o.shape.sides = t, o.shape.segments = 2 * t;
-      break;
-    case Kind::Teapot:
-      o.shape.tessellation = t;
-      break;
-    // A plane's geometry is exact at any size, but its Gouraud and flat shading are not.
-    case Kind::Plane:
-      o.shape.subdivisions = t;
-      break;
-    default:
-      return;  // a cube's faces are its whole truth; meshes are what they are
-  }
-  o.mesh = tessellate(o.shape);
+  if (set_resolution(o.shape, t)) o.mesh = tessellate(o.shape);
 }
 
 const char* spp_problem(long long spp) {
@@ -515,17 +480,5 @@ Scene default_scene() {
   return parse_scene(kDefaultSceneToml, "<default scene>", ".");
 }
 
-const char* to_string(Core c) {
-  return c == Core::Raycast ? "raycast" : c == Core::Scanline ? "scanline" : "reference";
-}
-const char* to_string(ShadingMode m) {
-  return m == ShadingMode::Flat ? "flat" : m == ShadingMode::Gouraud ? "gouraud" : "phong";
-}
-const char* to_string(SpecularModel s) {
-  return s == SpecularModel::Phong ? "phong" : "blinn";
-}
-const char* to_string(Interp i) {
-  return i == Interp::Perspective ? "perspective" : "screen";
-}
 
 }  // namespace shadelab

@@ -1,5 +1,7 @@
 #include "shadelab/shapes.h"
 
+#include "shape_finish.h"
+
 #include <cmath>
 
 namespace shadelab {
@@ -32,7 +34,7 @@ void add_quad(Mesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t c, std::u
 
 }  // namespace
 
-Mesh detail::finish_shape(Mesh m) {
+Mesh finish_shape(Mesh m) {
   weld_positions(m);
   if (!m.normals.empty()) orient_to_normals(m);
   remove_degenerate(m);
@@ -67,7 +69,7 @@ Mesh make_sphere(double radius, int stacks, int slices) {
     const std::uint32_t bottom[3] = {south, ring(stacks - 1, j + 1), ring(stacks - 1, j)};
     m.add_polygon(bottom, 3);
   }
-  return detail::finish_shape(std::move(m));
+  return finish_shape(std::move(m));
 }
 
 Mesh make_torus(double major, double minor, int segments, int sides) {
@@ -84,7 +86,7 @@ Mesh make_torus(double major, double minor, int segments, int sides) {
   for (int i = 0; i < segments; ++i)
     for (int j = 0; j < sides; ++j)
       add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-  return detail::finish_shape(std::move(m));
+  return finish_shape(std::move(m));
 }
 
 Mesh make_plane(double size, int subdivisions) {
@@ -98,7 +100,7 @@ Mesh make_plane(double size, int subdivisions) {
   const auto at = [&](int i, int j) { return std::uint32_t(i * (n + 1) + j); };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-  return detail::finish_shape(std::move(m));
+  return finish_shape(std::move(m));
 }
 
 Mesh make_cube(double size) {
@@ -120,7 +122,7 @@ Mesh make_cube(double size) {
     m.add_polygon(f.v, 4);
     m.normal_corners.resize(m.triangles.size(), glm::uvec3(k));
   }
-  return detail::finish_shape(std::move(m));
+  return finish_shape(std::move(m));
 }
 
 Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed) {
@@ -170,7 +172,48 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
       m.add_polygon(t0, 3);
       m.add_polygon(t1, 3);
     }
-  return detail::finish_shape(std::move(m));
+  return finish_shape(std::move(m));
+}
+
+Mesh tessellate(const AnalyticShape& s) {
+  using Kind = AnalyticShape::Kind;
+  switch (s.kind) {
+    case Kind::Sphere:
+      return make_sphere(s.radius, s.stacks, s.slices);
+    case Kind::Torus:
+      return make_torus(s.major, s.minor, s.segments, s.sides);
+    case Kind::Plane:
+      return make_plane(s.size, s.subdivisions);
+    case Kind::Cube:
+      return make_cube(s.size);
+    case Kind::Teapot:
+      return make_teapot(s.tessellation);
+    case Kind::None:
+      break;
+  }
+  return {};
+}
+
+bool set_resolution(AnalyticShape& s, int t) {
+  using Kind = AnalyticShape::Kind;
+  switch (s.kind) {
+    case Kind::Sphere:
+      s.stacks = t, s.slices = 2 * t;
+      return true;
+    case Kind::Torus:
+      s.sides = t, s.segments = 2 * t;
+      return true;
+    case Kind::Teapot:
+      s.tessellation = t;
+      return true;
+    case Kind::Plane:  // exact at any size, but its Gouraud and flat shading are not
+      s.subdivisions = t;
+      return true;
+    case Kind::Cube:
+    case Kind::None:
+      break;
+  }
+  return false;
 }
 
 }  // namespace shadelab

@@ -6,6 +6,7 @@
 
 #include "kTeapotPatches.h"
 #include "shadelab/error.h"
+#include "shape_finish.h"
 #include "shadelab/shapes.h"
 
 namespace shadelab {
@@ -132,7 +133,7 @@ Mesh make_teapot(int tessellation) {
         m.add_polygon(q, 4);
       }
   }
-  return detail::finish_shape(std::move(m));  // welds the patch seams
+  return finish_shape(std::move(m));  // welds the patch seams
 }
 
 }  // namespace shadelab

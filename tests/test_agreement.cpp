@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/names.h"
 #include "util.h"
 
 namespace shadelab {
@@ -15,7 +16,7 @@ struct Case {
 };
 
 void PrintTo(const Case& c, std::ostream* os) {
-  *os << c.scene << " " << to_string(c.mode) << " " << c.spp << "spp";
+  *os << c.scene << " " << name_of(c.mode) << " " << c.spp << "spp";
 }
 
 class Agreement : public ::testing::TestWithParam<Case> {};
@@ -32,7 +33,7 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
   if (!r.passes()) {
     const auto diff =
         std::filesystem::temp_directory_path() /
-        fmt::format("shadelab-agreement-{}-{}-{}spp-diff.png", c.scene, to_string(c.mode), c.spp);
+        fmt::format("shadelab-agreement-{}-{}-{}spp-diff.png", c.scene, name_of(c.mode), c.spp);
     write_image(
         error_heat_map(r.raycast.image, r.scanline.image, std::max(r.metrics.max_error, 1 / 255.0)),
         diff.string());
@@ -50,7 +51,7 @@ std::vector<Case> all_cases() {
 
 INSTANTIATE_TEST_SUITE_P(EveryScene, Agreement, ::testing::ValuesIn(all_cases()),
                          [](const ::testing::TestParamInfo<Case>& info) {
-                           return info.param.scene + "_" + to_string(info.param.mode) + "_" +
+                           return info.param.scene + "_" + name_of(info.param.mode) + "_" +
                                   std::to_string(info.param.spp) + "spp";
                          });
 

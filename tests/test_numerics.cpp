@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/names.h"
 #include "util.h"
 
 namespace shadelab {
@@ -59,9 +60,9 @@ position = [0.5, 0.5, 3]
     s.render.shading = mode;
     s.objects.push_back(test::object_from(m, NormalSource::File));
     const test::CoreComparison r = test::compare_cores(s);
-    EXPECT_TRUE(finite(r.raycast.image)) << to_string(mode);
-    EXPECT_TRUE(finite(r.scanline.image)) << to_string(mode);
-    EXPECT_TRUE(r.passes()) << to_string(mode) << " max " << r.metrics.max_error;
+    EXPECT_TRUE(finite(r.raycast.image)) << name_of(mode);
+    EXPECT_TRUE(finite(r.scanline.image)) << name_of(mode);
+    EXPECT_TRUE(r.passes()) << name_of(mode) << " max " << r.metrics.max_error;
   }
   // Where the normal cancels exactly, the colour is the model with the face normal.
   Scene s =

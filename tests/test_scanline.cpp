@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/names.h"
 #include "shadelab/scanline.h"
 #include "util.h"
 
@@ -141,8 +142,8 @@ subdivisions = 2
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
     s.render.shading = mode;
     const test::CoreComparison r = test::compare_cores(s);
-    EXPECT_TRUE(r.passes()) << to_string(mode) << " max " << r.metrics.max_error;
-    EXPECT_GE(r.metrics.visibility_agreement, 0.9999) << to_string(mode);
+    EXPECT_TRUE(r.passes()) << name_of(mode) << " max " << r.metrics.max_error;
+    EXPECT_GE(r.metrics.visibility_agreement, 0.9999) << name_of(mode);
     // The top row is sky in both: a wrapped-around triangle would paint it.
     for (int x = 0; x < 160; ++x)
       ASSERT_EQ(r.scanline.image.at(x, 0), glm::vec3(0.1f, 0.2f, 0.3f)) << x;

@@ -13,6 +13,7 @@
 #include "shadelab/mesh.h"
 #include "shadelab/normals.h"
 #include "shadelab/shading.h"
+#include "shadelab/shapes.h"
 #include "shadelab/transform.h"
 
 namespace shadelab {
@@ -43,24 +44,8 @@ struct LightDesc {
   glm::vec3 attenuation{1.f, 0.f, 0.f};
 };
 
-// The true surface behind a generated shape, for the reference core and for re-tessellating.
-struct AnalyticShape {
-  enum class Kind { None, Sphere, Torus, Plane, Cube, Teapot };  // None: a mesh file or terrain
-  Kind kind = Kind::None;
-  double radius = 1.0;               // sphere
-  double major = 1.0, minor = 0.25;  // torus
-  double size = 1.0;                 // plane, cube
-  int stacks = 32, slices = 64;      // sphere
-  int segments = 64, sides = 32;     // torus
-  int subdivisions = 1;              // plane
-  int tessellation = 8;              // teapot
-};
-
-// The shape's mesh for its current parameters.
-Mesh tessellate(const AnalyticShape& shape);
-// Sets the resolution of an analytic shape as `shadelab sweep --tessellation t` defines it
-// (sphere: stacks t, slices 2t; torus: sides t, segments 2t; teapot: t; plane: subdivisions t)
-// and regenerates its mesh.
+// Sets the resolution of the object's analytic shape (set_resolution, shapes.h) and regenerates
+// its mesh; a mesh file, terrain or cube is left as it is.
 void retessellate(struct Object& object, int t);
 
 struct Object {
@@ -105,10 +90,5 @@ Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits = {});
 // The built-in default scene (scenes/default.toml, compiled in).
 Scene default_scene();
-
-const char* to_string(Core c);
-const char* to_string(ShadingMode m);
-const char* to_string(SpecularModel s);
-const char* to_string(Interp i);
 
 }  // namespace shadelab

@@ -13,6 +13,21 @@
 
 namespace shadelab {
 
+// The true surface behind a generated shape, for the reference core and for re-tessellating.
+struct AnalyticShape {
+  enum class Kind { None, Sphere, Torus, Plane, Cube, Teapot };  // None: a mesh file or terrain
+  Kind kind = Kind::None;
+  double radius = 1.0;               // sphere
+  double major = 1.0, minor = 0.25;  // torus
+  double size = 1.0;                 // plane, cube
+  int stacks = 32, slices = 64;      // sphere
+  int segments = 64, sides = 32;     // torus
+  int subdivisions = 1;              // plane
+  int tessellation = 8;              // teapot
+};
+
+// The shape's mesh for its current parameters.
+Mesh tessellate(const AnalyticShape& shape);
 // A UV sphere about the origin: `stacks` bands from pole to pole, `slices` around y.
 // stacks >= 2, slices >= 3; 2·slices·(stacks − 1) triangles.
 Mesh make_sphere(double radius, int stacks, int slices);
@@ -43,10 +58,9 @@ const std::vector<BezierPatch>& teapot_patches();
 // Each patch as a tessellation × tessellation grid of quads.
 Mesh make_teapot(int tessellation);
 
-namespace detail {
-// The last steps every generated shape shares: weld, orient triangles to the exact normals,
-// drop the cells that collapsed (the sphere's poles, the teapot's collapsed rows).
-Mesh finish_shape(Mesh m);
-}  // namespace detail
+// The resolution `shadelab sweep --tessellation t` gives a shape (sphere: stacks t, slices 2t;
+// torus: sides t, segments 2t; teapot: t; plane: subdivisions t). Returns false, and leaves the
+// shape, for a cube (its faces are its whole truth) and for no shape.
+bool set_resolution(AnalyticShape& shape, int t);
 
 }  // namespace shadelab

@@ -1,7 +1,6 @@
 // What a render measured, and its JSON form (`--stats FILE.json`).
 #pragma once
 
-#include <chrono>
 #include <cstddef>
 #include <string>
 
@@ -24,17 +23,5 @@ struct RenderStats {
 
 std::string to_json(const RenderStats& s, int indent = 0);
 std::string json_string(const std::string& s);  // quoted and escaped
-
-// Seconds since construction.
-class Stopwatch {
- public:
-  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
-  double seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_;
-};
 
 }  // namespace shadelab

@@ -17,6 +17,8 @@
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
+#include "shadelab/stopwatch.h"
+#include "shadelab/names.h"
 #include "shadelab/transform.h"
 
 namespace shadelab::cli {
@@ -24,12 +26,8 @@ namespace shadelab::cli {
 namespace {
 
 template <class E>
-E pick(const std::string& word, std::initializer_list<const char*> words) {
-  int i = 0;
-  for (const char* w : words) {
-    if (word == w) return E(i);
-    ++i;
-  }
+E pick(const std::string& word) {
+  if (const std::optional<E> e = from_name<E>(word)) return *e;
   throw InputError(fmt::format("unknown value '{}'", word));  // CLI11 has checked already
 }
 
@@ -39,10 +37,10 @@ Scene load(const std::string& path) {
 
 void apply(const SceneOverrides& o, Scene& scene) {
   RenderSettings& r = scene.render;
-  if (o.core) r.core = pick<Core>(*o.core, {"raycast", "scanline", "reference"});
-  if (o.shading) r.shading = pick<ShadingMode>(*o.shading, {"flat", "gouraud", "phong"});
-  if (o.specular) r.specular = pick<SpecularModel>(*o.specular, {"phong", "blinn"});
-  if (o.interp) r.interp = pick<Interp>(*o.interp, {"perspective", "screen"});
+  if (o.core) r.core = pick<Core>(*o.core);
+  if (o.shading) r.shading = pick<ShadingMode>(*o.shading);
+  if (o.specular) r.specular = pick<SpecularModel>(*o.specular);
+  if (o.interp) r.interp = pick<Interp>(*o.interp);
   if (o.spp) r.spp = *o.spp;
   if (o.threads) r.threads = *o.threads;
   if (o.width) scene.image.width = *o.width;
@@ -63,9 +61,9 @@ void check_outputs(const std::string& image, bool image_required, const std::str
 RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, const Frame& f) {
   RenderStats st;
   st.scene = scene.name;
-  st.core = to_string(core);
-  st.shading = to_string(scene.render.shading);
-  st.specular = to_string(scene.render.specular);
+  st.core = name_of(core);
+  st.shading = name_of(scene.render.shading);
+  st.specular = name_of(scene.render.specular);
   st.width = ps.camera.width;
   st.height = ps.camera.height;
   st.spp = ps.spp;
@@ -153,8 +151,8 @@ int run_compare(const CompareArgs& args) {
   Stopwatch sw;
   Scene scene = load(args.scene);
   apply(args.overrides, scene);
-  const Core core_a = pick<Core>(args.a, {"raycast", "scanline", "reference"});
-  const Core core_b = pick<Core>(args.b, {"raycast", "scanline", "reference"});
+  const Core core_a = pick<Core>(args.a);
+  const Core core_b = pick<Core>(args.b);
   const double load_seconds = sw.seconds();
   check_frame_memory(estimate_frame_memory(scene, core_a, true, 2));
 
@@ -203,7 +201,7 @@ int run_compare(const CompareArgs& args) {
   commit_together(to_commit);
   if (!args.quiet) {
     fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name,
-               args.a, args.b, to_string(scene.render.shading), ps.camera.width, ps.camera.height,
+               args.a, args.b, name_of(scene.render.shading), ps.camera.width, ps.camera.height,
                ps.spp, ps.triangle_count());
     fmt::print("  frame   {} {:.4f} s · {} {:.4f} s · {}/{} = {:.2f}\n", args.a, a.render_seconds,
                args.b, b.render_seconds, args.b, args.a, b.render_seconds / a.render_seconds);
@@ -228,8 +226,8 @@ int run_info(const std::string& path) {
   const Scene scene = load(path);
   fmt::print("scene      {}\n", scene.name);
   fmt::print("image      {}×{}, {} spp; {} core, {} shading, {} specular, {}\n", scene.image.width,
-             scene.image.height, scene.render.spp, to_string(scene.render.core),
-             to_string(scene.render.shading), to_string(scene.render.specular),
+             scene.image.height, scene.render.spp, name_of(scene.render.core),
+             name_of(scene.render.shading), name_of(scene.render.specular),
              scene.render.two_sided ? "two-sided" : "one-sided");
   const CameraDesc& c = scene.camera;
   fmt::print("camera     eye ({}, {}, {}) → look_at ({}, {}, {}), fov_y {}°\n", c.eye.x, c.eye.y,
@@ -268,7 +266,7 @@ int run_info(const std::string& path) {
   fmt::print("triangles  {}\n", scene.triangle_count());
   fmt::print("memory     estimated {} for a frame with the {} core; {} available\n",
              estimate_frame_memory(scene, scene.render.core).describe(),
-             to_string(scene.render.core), human_bytes(double(available_memory())));
+             name_of(scene.render.core), human_bytes(double(available_memory())));
   if (!scene.objects.empty())
     fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", lo.x, lo.y, lo.z,
                hi.x, hi.y, hi.z);

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "shadelab/error.h"
+#include "shadelab/names.h"
 #include "shadelab/film.h"
 #include "shadelab/output.h"
 #include "shadelab/scene.h"
@@ -46,7 +47,7 @@ CLI::Validator finite_number(double lo, double hi) {
       "NUMBER");
 }
 
-const std::vector<std::string> kCores = {"raycast", "scanline", "reference"};
+const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
 
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   if (with_core)
@@ -54,11 +55,11 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
                     "Core: raycast, scanline, or reference (the true surfaces of analytic shapes)")
         ->check(CLI::IsMember(kCores));
   cmd->add_option("--shading", o.shading, "Shading: flat, gouraud or phong")
-      ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
+      ->check(CLI::IsMember(shadelab::names_of<shadelab::ShadingMode>()));
   cmd->add_option("--specular", o.specular, "Specular term: phong or blinn")
-      ->check(CLI::IsMember({"phong", "blinn"}));
+      ->check(CLI::IsMember(shadelab::names_of<shadelab::SpecularModel>()));
   cmd->add_option("--interp", o.interp, "Scanline interpolation: perspective or screen")
-      ->check(CLI::IsMember({"perspective", "screen"}));
+      ->check(CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
   cmd->add_option("--width", o.width, "Image width in pixels")
       ->check(CLI::Range(1, shadelab::kMaxImageSide));
   cmd->add_option("--height", o.height, "Image height in pixels")
@@ -133,16 +134,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 4096));
   sweep_cmd->add_option("--shading", sweep.shadings, "Shading modes")
       ->delimiter(',')
-      ->check(CLI::IsMember({"flat", "gouraud", "phong"}));
+      ->check(CLI::IsMember(shadelab::names_of<shadelab::ShadingMode>()));
   sweep_cmd->add_option("--core", sweep.cores, "Cores")
       ->delimiter(',')
-      ->check(CLI::IsMember({"raycast", "scanline"}));
+      ->check(CLI::IsMember({shadelab::name_of(shadelab::Core::Raycast),
+                                  shadelab::name_of(shadelab::Core::Scanline)}));
   sweep_cmd->add_option("--spp", sweep.spps, "Samples per pixel (squares)")
       ->delimiter(',')
       ->check(kSquareSpp);
   sweep_cmd->add_option("--interp", sweep.interps, "Scanline interpolation")
       ->delimiter(',')
-      ->check(CLI::IsMember({"perspective", "screen"}));
+      ->check(CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
   sweep_cmd
       ->add_option("--reference-spp", sweep.reference_spp,
                    "Samples per pixel of the reference (default 64)")

@@ -14,6 +14,7 @@
 
 #include "commands.h"
 #include "kPlotSweepPy.h"
+#include "shadelab/names.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/film.h"
@@ -205,7 +206,7 @@ int run_sweep(const SweepArgs& args) {
         same = object_of(prims[p * c.spp + s]) == ref_objects[p];
       interior[p] = same;
     }
-    runs.push_back({c.t, to_string(c.mode), to_string(c.core), to_string(c.interp), c.spp,
+    runs.push_back({c.t, name_of(c.mode), name_of(c.core), name_of(c.interp), c.spp,
                     ps.triangle_count(), median(times), errors_of(image, ref, nullptr),
                     errors_of(image, ref, &interior)});
   }

@@ -1,0 +1,20 @@
+// Wall-clock time of a stage (steady_clock: never goes back).
+#pragma once
+
+#include <chrono>
+
+namespace shadelab {
+
+// Seconds since construction.
+class Stopwatch {
+ public:
+  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace shadelab
