@@ -95,6 +95,7 @@ add_library(shadelab_lib
   src/shading.cpp
   src/shapes.cpp
   src/stats.cpp
+  src/sweep.cpp
   src/teapot.cpp
   src/transform.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import)

@@ -70,10 +70,8 @@ void set_frame_times(Frame& f, std::vector<double> times) {
   f.frames = int(times.size());
   f.render_first_seconds = times.front();
   if (times.size() > 1) times.erase(times.begin());
-  std::sort(times.begin(), times.end());
-  f.render_min_seconds = times.front();
-  const std::size_t n = times.size();
-  f.render_seconds = n % 2 ? times[n / 2] : 0.5 * (times[n / 2 - 1] + times[n / 2]);
+  f.render_min_seconds = *std::min_element(times.begin(), times.end());
+  f.render_seconds = median(times);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "shadelab/stats.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 namespace shadelab {
@@ -51,6 +53,12 @@ std::string to_json(const RenderStats& s, int indent) {
       json_string(s.specular), s.width, s.height, s.spp, s.threads, s.triangles, s.objects,
       s.lights, t.load, t.prepare, t.build, t.render, t.write, t.total, s.samples_per_second(),
       s.frames, t.setup, t.render_min, t.render_first);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace shadelab

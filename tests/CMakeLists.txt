@@ -18,6 +18,7 @@ add_executable(shadelab_tests
   test_scene.cpp
   test_shading.cpp
   test_shapes.cpp
+  test_sweep.cpp
   test_transform.cpp
   util.cpp)
 target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main)

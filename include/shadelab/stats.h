@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace shadelab {
 
@@ -22,6 +23,9 @@ struct RenderStats {
 };
 
 std::string to_json(const RenderStats& s, int indent = 0);
+
+// The median of v (the mean of the middle two for an even count); v must not be empty.
+double median(std::vector<double> v);
 std::string json_string(const std::string& s);  // quoted and escaped
 
 }  // namespace shadelab

@@ -1,0 +1,95 @@
+// The sweep's analysis (sweep.h) on runs whose answers are known by construction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "shadelab/hits.h"
+#include "shadelab/names.h"
+#include "shadelab/stats.h"
+#include "shadelab/sweep.h"
+
+namespace shadelab {
+namespace {
+
+SweepRun run(double seconds, double rmse) {
+  SweepRun r;
+  r.c = {8, ShadingMode::Flat, Core::Raycast, Interp::Perspective, 1};
+  r.seconds = seconds;
+  r.all.rmse = rmse;
+  return r;
+}
+
+TEST(Sweep, CombinationsLeaveOutScreenSpaceRayCasting) {
+  const auto combos = sweep_combinations({4, 8}, {ShadingMode::Gouraud}, {Core::Raycast, Core::Scanline},
+                                         {Interp::Perspective, Interp::Screen}, {1, 4});
+  // 2 tessellations × (ray-cast perspective + scanline × 2 interps) × 2 spp.
+  ASSERT_EQ(combos.size(), 2u * 3u * 2u);
+  for (const SweepCombination& c : combos)
+    EXPECT_FALSE(c.core == Core::Raycast && c.interp == Interp::Screen);
+  EXPECT_EQ(combos.front().tessellation, 4);  // tessellation outermost
+  EXPECT_EQ(combos.back().tessellation, 8);
+  EXPECT_EQ(combos[combos.size() / 2].tessellation, 8);
+}
+
+TEST(Sweep, ParetoFrontKeepsOnlyUndominatedRuns) {
+  // (time, error): b is dominated by a (slower and worse); c is the fastest; d the most accurate;
+  // e ties a's time with a worse error.
+  const std::vector<SweepRun> runs = {run(2, 0.2), run(3, 0.3), run(1, 0.5), run(5, 0.05),
+                                      run(2, 0.25)};
+  const std::vector<const SweepRun*> front = pareto_front(runs);
+  ASSERT_EQ(front.size(), 3u);
+  EXPECT_EQ(front[0], &runs[0]);
+  EXPECT_EQ(front[1], &runs[2]);
+  EXPECT_EQ(front[2], &runs[3]);
+}
+
+TEST(Sweep, ConvergenceOrderOfAnExactPowerLaw) {
+  std::vector<std::pair<double, double>> pts;
+  for (double t : {4.0, 8.0, 16.0, 32.0}) pts.emplace_back(t, 3.0 / (t * t));
+  EXPECT_NEAR(convergence_order(pts), 2.0, 1e-12);
+  pts.emplace_back(64.0, 0.0);  // an exact run carries no slope: left out
+  EXPECT_NEAR(convergence_order(pts), 2.0, 1e-12);
+  EXPECT_TRUE(std::isnan(convergence_order({{4.0, 0.1}})));
+}
+
+TEST(Sweep, EqualTimeWinnersTakeTheLeastErrorWithinEachBudget) {
+  const std::vector<SweepRun> runs = {run(0.005, 0.3), run(0.02, 0.1), run(0.08, 0.01)};
+  const auto w = equal_time_winners(runs, {0.001, 0.010, 0.030, 0.100});
+  ASSERT_EQ(w.size(), 4u);
+  EXPECT_EQ(w[0].second, nullptr);
+  EXPECT_EQ(w[1].second, &runs[0]);
+  EXPECT_EQ(w[2].second, &runs[1]);
+  EXPECT_EQ(w[3].second, &runs[2]);
+}
+
+TEST(Sweep, InteriorIsWhereEverySampleSeesTheReferencesObject) {
+  // Two objects: triangles [0, 10) and [10, 20). Four pixels at 2 spp.
+  const std::vector<std::uint32_t> object_first = {0, 10, 20};
+  const std::vector<int> reference = {0, 1, 1, -1};
+  const std::vector<std::uint32_t> prims = {
+      3, 9,       // both on object 0, as the reference: interior
+      12, 5,      // one sample on object 0: a silhouette
+      kMiss, 15,  // a miss: not interior
+      1, 2};      // the reference saw nothing (or several objects) there
+  EXPECT_EQ(interior_mask(reference, prims, 2, object_first),
+            (std::vector<std::uint8_t>{1, 0, 0, 0}));
+}
+
+TEST(Sweep, MedianOfOddAndEvenCounts) {
+  EXPECT_EQ(median({3, 1, 2}), 2);
+  EXPECT_EQ(median({4, 1, 3, 2}), 2.5);
+}
+
+TEST(Names, EveryNameRoundTrips) {
+  for (const std::string& n : names_of<Core>()) EXPECT_EQ(name_of(*from_name<Core>(n)), n);
+  for (const std::string& n : names_of<ShadingMode>())
+    EXPECT_EQ(name_of(*from_name<ShadingMode>(n)), n);
+  for (const std::string& n : names_of<SpecularModel>())
+    EXPECT_EQ(name_of(*from_name<SpecularModel>(n)), n);
+  for (const std::string& n : names_of<Interp>()) EXPECT_EQ(name_of(*from_name<Interp>(n)), n);
+  EXPECT_EQ(name_of(Core::Reference), std::string("reference"));
+  EXPECT_FALSE(from_name<ShadingMode>("Phong").has_value());  // names are exact
+}
+
+}  // namespace
+}  // namespace shadelab
