@@ -1,16 +1,20 @@
 // shadelab_bench: both cores side by side over scenes × shading × resolution, against the
 // ray-cast core's floor (Embree visibility alone) and against llvmpipe, in one run.
 //
-//   shadelab_bench [--full] [Google Benchmark flags…]
+//   shadelab_bench [--full | --scene FILE.toml …] [Google Benchmark flags…]
 //
 // Names: render/<scene>/<mode>/<W>x<H>/<core>/threads:<n>,
 // floor/<scene>/<W>x<H>/tile:<t>/packet:<w>/threads:<n> (embree_floor.h),
 // llvmpipe/<scene>/<mode>/<W>x<H>, build/<scene>, prepare/<scene>/<mode>. Without --full the
 // quick set: every target of the README's table at 1920×1080, and the sphere sweep for the
-// crossover at each resolution (Gouraud). bench/summarize.py turns the JSON into the tables.
+// crossover at each resolution (Gouraud). With --scene, the user's scenes instead: each one's
+// floor and ray-cast frames in every mode at its own image size (the scene's label is its file
+// name without .toml). bench/summarize.py turns the JSON into the tables.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -47,6 +51,7 @@ std::string sphere_name(int stacks) {
 }
 
 Scene make_scene(const std::string& name) {
+  if (name.size() > 5 && name.compare(name.size() - 5, 5, ".toml") == 0) return load_scene(name);
   if (name == "teapot" || name == "bunny")
     return load_scene(std::string(SHADELAB_SOURCE_DIR) + "/scenes/" + name + ".toml");
   const int stacks = std::stoi(name.substr(name.find(':') + 1));
@@ -281,6 +286,20 @@ void register_setup(const std::string& key, const std::string& label) {
   }
 }
 
+// A user's scene: the floor's variants and the ray-cast core in every mode (2 threads), and
+// Gouraud at 1 thread, at the scene's own image size.
+void register_user_scene(const std::string& path) {
+  const std::string label = std::filesystem::path(path).stem().string();
+  const Scene scene = load_scene(path);
+  const Resolution r{scene.image.width, scene.image.height};
+  register_floors(path, label, r, 2);
+  for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
+    for (Core core : {Core::Raycast, Core::Scanline}) register_render(path, label, mode, r, core, 2);
+  register_render(path, label, ShadingMode::Gouraud, r, Core::Raycast, 1);
+  register_floor(path, label, r, 1, 32, 4);
+  register_core_floor(path, label, r, 1);
+}
+
 void register_all(bool full) {
   const Resolution hd{1920, 1080};
   const ShadingMode modes[] = {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong};
@@ -327,10 +346,13 @@ void register_all(bool full) {
 
 int main(int argc, char** argv) {
   bool full = false;
+  std::vector<std::string> scenes;
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--full") == 0)
       full = true;
+    else if (std::strcmp(argv[i], "--scene") == 0 && i + 1 < argc)
+      scenes.push_back(argv[++i]);
     else
       args.push_back(argv[i]);
   }
@@ -338,7 +360,15 @@ int main(int argc, char** argv) {
   shadelab::bench::Llvmpipe::set_threads(2);
 #endif
   shadelab::enable_flush_to_zero();
-  shadelab::bench::register_all(full);
+  try {
+    if (scenes.empty())
+      shadelab::bench::register_all(full);
+    else
+      for (const std::string& path : scenes) shadelab::bench::register_user_scene(path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shadelab_bench: %s\n", e.what());
+    return 2;
+  }
   int n = int(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;

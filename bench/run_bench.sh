@@ -11,8 +11,18 @@ if ! /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
 fi
 mkdir -p bench/results
 stamp=$(date +%Y%m%d-%H%M%S)
-out=bench/results/bench-$stamp.json
-build/bench/shadelab_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-  --benchmark_min_time=0.05 --benchmark_out="$out" --benchmark_out_format=json "$@"
-cp "$out" bench/results/latest.json
-/usr/bin/python3 bench/summarize.py "$out" --plot bench/results/crossover.png --markdown bench/results/summary.md
+out=bench/results/bench-$stamp
+common=(--benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_min_time=0.05
+        --benchmark_out_format=json)
+# The targets' ratios from repetitions interleaved at random (a shared machine's slow spells then
+# fall on both sides of a ratio); everything else — the sphere sweep, build, prepare — in order,
+# so that each scene is prepared once.
+targets='^(render|floor|llvmpipe)/(teapot|bunny|sphere16128)/[^/]*/?1920x1080'
+build/bench/shadelab_bench "${common[@]}" --benchmark_enable_random_interleaving=true \
+  --benchmark_filter="$targets" --benchmark_out="$out-targets.json" "$@"
+build/bench/shadelab_bench "${common[@]}" --benchmark_filter="-$targets" \
+  --benchmark_out="$out-rest.json" "$@"
+cp "$out-targets.json" bench/results/latest-targets.json
+cp "$out-rest.json" bench/results/latest-rest.json
+/usr/bin/python3 bench/summarize.py "$out-targets.json" "$out-rest.json" \
+  --plot bench/results/crossover.png --markdown bench/results/summary.md

@@ -2,7 +2,7 @@
 """Summarises a shadelab_bench JSON run: the README's target ratios (medians, one run), the
 crossover triangle count at each resolution, the fitted growth exponents, and a plot.
 
-    bench/summarize.py RESULTS.json [--plot OUT.png] [--markdown OUT.md]
+    bench/summarize.py RESULTS.json… [--plot OUT.png] [--markdown OUT.md]
 """
 import argparse
 import json
@@ -11,8 +11,12 @@ import re
 import sys
 
 
-def load(path):
-    data = json.load(open(path))
+def load(*paths):
+    data = {"benchmarks": []}
+    for path in paths:
+        d = json.load(open(path))
+        data.setdefault("context", d.get("context", {}))
+        data["benchmarks"] += d["benchmarks"]
     medians = {}
     counters = {}
     for b in data["benchmarks"]:
@@ -23,6 +27,18 @@ def load(path):
         ms = b["real_time"] * {"ms": 1.0, "us": 1e-3, "ns": 1e-6, "s": 1e3}[b["time_unit"]]
         medians[name] = ms
         counters[name] = b
+    # The floor is the fastest visibility-only loop measured for a scene and resolution: the
+    # manual's minimal loop in each tile size and packet shape, and the core's own trace.
+    floors = {}
+    for name, ms in medians.items():
+        m = re.match(r"floor/([^/]+)/([^/]+)/(.+)/(threads:\d+)$", name)
+        if m:
+            key = f"floor/{m.group(1)}/{m.group(2)}/{m.group(4)}"
+            if key not in floors or ms < floors[key][0]:
+                floors[key] = (ms, m.group(3))
+    for key, (ms, variant) in floors.items():
+        medians[key] = ms
+        counters[key] = dict(counters.get(key, {}), variant=variant)
     return data.get("context", {}), medians, counters
 
 
@@ -38,9 +54,9 @@ def ratio_rows(t):
             rows.append((label, "not measured", None, f"{cmp} {target}", None))
 
     hd = "1920x1080"
-    for scene in ["teapot", "bunny"]:
+    for scene in ["teapot", "bunny", "sphere16128"]:
         for mode in ["flat", "gouraud"]:
-            add(f"ray-cast {mode} ÷ floor, {scene}", 1.15, f"render/{scene}/{mode}/{hd}/raycast/threads:2",
+            add(f"ray-cast {mode} ÷ floor, {scene}", 1.10, f"render/{scene}/{mode}/{hd}/raycast/threads:2",
                 f"floor/{scene}/{hd}/threads:2", "<=")
         add(f"ray-cast phong ÷ floor, {scene}", 1.30, f"render/{scene}/phong/{hd}/raycast/threads:2",
             f"floor/{scene}/{hd}/threads:2", "<=")
@@ -49,9 +65,9 @@ def ratio_rows(t):
             f"llvmpipe/{scene}/gouraud/{hd}", "<=")
         add(f"scanline phong ÷ llvmpipe GLSL phong, {scene}", 0.70, f"render/{scene}/phong/{hd}/scanline/threads:2",
             f"llvmpipe/{scene}/phong/{hd}", "<=")
-    for scene in ["teapot", "bunny"]:  # diagnostics: what the framebuffer's stores cost
-        add(f"(floor + framebuffer writes) ÷ floor, {scene}", 99, f"floor_write/{scene}/{hd}/threads:2",
-            f"floor/{scene}/{hd}/threads:2", "<=")
+    for scene in ["teapot", "bunny"]:  # diagnostics: the manual's minimal loop against the floor
+        add(f"(manual minimal loop, 8×8 tiles, 4×4 packets) ÷ floor, {scene}", 99,
+            f"floor/{scene}/{hd}/tile:8/packet:4/threads:2", f"floor/{scene}/{hd}/threads:2", "<=")
     for scene in ["teapot", "bunny", "sphere16128"]:
         for core in ["raycast", "scanline"]:
             add(f"1 ÷ 2 threads, {core} gouraud, {scene}", 1.85, f"render/{scene}/gouraud/{hd}/{core}/threads:1",
@@ -107,11 +123,11 @@ def crossover(rc, sl):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("results")
+    ap.add_argument("results", nargs="+")
     ap.add_argument("--plot")
     ap.add_argument("--markdown")
     args = ap.parse_args()
-    context, t, counters = load(args.results)
+    context, t, counters = load(*args.results)
     out = []
     host = context.get("host_name", "?")
     out.append(f"Machine: {context.get('num_cpus', '?')} CPUs at {context.get('mhz_per_cpu', '?')} MHz ({host}), "
@@ -124,6 +140,11 @@ def main():
         out.append(f"| {label} | {times} | {'' if r is None else f'{r:.2f}'} | {target} | "
                    f"{'—' if ok is None else ('yes' if ok else '**no**')} |")
     out.append("")
+    fl = [(n, counters[n]["variant"]) for n in sorted(t) if "variant" in counters.get(n, {})
+          and "1920x1080" in n]
+    if fl:
+        out.append("The floor, fastest of its variants: " +
+                   ", ".join(f"{n.split('/')[1]} {v.replace('/', ' ')} ({t[n]:.2f} ms)" for n, v in fl) + "\n")
     resolutions = ["640x360", "1920x1080", "3840x2160"]
     out.append("| resolution | crossover (triangles) | ray-cast ∝ N^b | scanline ∝ N^b | floor ∝ N^b | llvmpipe ∝ N^b |")
     out.append("|---|---|---|---|---|---|")
