@@ -129,6 +129,29 @@ inline int triangle_or_zero(int p) {
   return p < 0 ? 0 : p;
 }
 
+// Calls block(first) for every block of kLanes samples [first, first + kLanes) with a hit in it;
+// a block of background alone (common round an object) gets the background and is not shaded.
+// Blocks may compute and write all kLanes lanes: the arrays have room for whole blocks, and the
+// lanes past n are misses (shade_samples pads them).
+template <class Block>
+void for_each_hit_block(const PreparedScene& ps, const TileHits& hits, std::size_t n,
+                        const TileColours& out, Block&& block) {
+  const glm::vec3 bg = ps.background;
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    const std::uint32_t* prim = hits.prim + first;
+    int any_hit = 0;
+#pragma omp simd reduction(| : any_hit)
+    for (int i = 0; i < kLanes; ++i) any_hit |= int(prim[i] != kMiss);
+    if (any_hit) {
+      block(first);
+      continue;
+    }
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i)
+      out.r[first + i] = bg.x, out.g[first + i] = bg.y, out.b[first + i] = bg.z;
+  }
+}
+
 // The Phong path works on blocks of kLanes samples: gather, material, model.
 
 // Where a block's samples look: u and v of each lane's ray (camera.h RayGrid), from where the
@@ -154,6 +177,27 @@ void block_rays(const RayGrid& grid, const Tile& tile, int spp, std::size_t firs
   }
 }
 
+// A block's per-corner attribute (9 floats a triangle: three corners' x, y, z), interpolated by
+// the lanes' barycentrics: Gouraud's colours, Phong's normals. Every lane reads its triangle (a
+// miss reads triangle 0: its result is not used); int indices (prepare() bounds them,
+// kMaxTriangles) make 16-lane gathers. A function of its own, with plain pointers: inlined into
+// its callers GCC fell back to 8-lane gathers of 64-bit indices.
+__attribute__((noinline)) void interpolate_corners(const float* __restrict corner,
+                                                   const int* __restrict prim,
+                                                   const float* __restrict b1,
+                                                   const float* __restrict b2,
+                                                   float* __restrict x, float* __restrict y,
+                                                   float* __restrict z) {
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const int q = 9 * triangle_or_zero(prim[i]);
+    const float c1 = b1[i], c2 = b2[i], c0 = 1.f - c1 - c2;
+    x[i] = c0 * corner[q] + c1 * corner[q + 3] + c2 * corner[q + 6];
+    y[i] = c0 * corner[q + 1] + c1 * corner[q + 4] + c2 * corner[q + 7];
+    z[i] = c0 * corner[q + 2] + c1 * corner[q + 5] + c2 * corner[q + 8];
+  }
+}
+
 // A block's geometry: the point, the unit normal on the side seen, and V.
 struct PhongLanes {
   alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
@@ -168,28 +212,23 @@ struct PhongLanes {
 // normal, and is not shown.
 void gather_phong(const PreparedScene& ps, const RayGrid& grid, const TileHits& hits,
                   std::size_t first, const BlockRays& R, PhongLanes& L) {
-  const float* nrm = &ps.corner_normal[0].x;  // 9 floats a triangle
   const float* sign = ps.face_sign.data();
   // Lanes past n are misses (shade_samples pads the last block).
   const int* prim = reinterpret_cast<const int*>(hits.prim + first);
-  const float *hb1 = hits.b1 + first, *hb2 = hits.b2 + first, *depth = hits.depth + first;
+  const float* depth = hits.depth + first;
+  interpolate_corners(&ps.corner_normal[0].x, prim, hits.b1 + first, hits.b2 + first, L.nx, L.ny,
+                      L.nz);
   int cancelled = 0;
 #pragma omp simd reduction(| : cancelled)
   for (int i = 0; i < kLanes; ++i) {
     const int p = prim[i];  // kMiss is −1 as an int
     const bool hit = p != -1;
     const int q = triangle_or_zero(p);
-    const float b1 = hit ? hb1[i] : 0.f, b2 = hit ? hb2[i] : 0.f;
-    const float b0 = 1.f - b1 - b2;
-    // int indices (prepare() bounds them, kMaxTriangles): 16-lane gathers, not 2 × 8.
-    const int q9 = 9 * q;
     const float t = hit ? depth[i] : 1.f;
     const float px = t * (grid.forward.x + grid.right.x * R.u[i] + grid.up.x * R.v[i]);
     const float py = t * (grid.forward.y + grid.right.y * R.u[i] + grid.up.y * R.v[i]);
     const float pz = t * (grid.forward.z + grid.right.z * R.u[i] + grid.up.z * R.v[i]);
-    float nx = b0 * nrm[q9] + b1 * nrm[q9 + 3] + b2 * nrm[q9 + 6];
-    float ny = b0 * nrm[q9 + 1] + b1 * nrm[q9 + 4] + b2 * nrm[q9 + 7];
-    float nz = b0 * nrm[q9 + 2] + b1 * nrm[q9 + 5] + b2 * nrm[q9 + 8];
+    float nx = L.nx[i], ny = L.ny[i], nz = L.nz[i];
     // Normalise (seen from behind: −N); V = −P/|P|.
     const float side = sign[q];
     const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
@@ -340,61 +379,49 @@ void shade_phong(const PreparedScene& ps, const Tile& tile, const TileHits& hits
   const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   const RayGrid grid(ps.camera);
   BlockRays rays;
-  const glm::vec3 bg = ps.background;
-  for (std::size_t first = 0; first < n; first += kLanes) {
-    int any_hit = 0;  // a block of background alone (common round an object) is not shaded
-#pragma omp simd reduction(| : any_hit)
-    for (int i = 0; i < kLanes; ++i) any_hit |= int(hits.prim[first + i] != kMiss);
-    if (!any_hit) {
-      const std::size_t lanes = std::min<std::size_t>(kLanes, n - first);
-      for (std::size_t i = first; i < first + lanes; ++i)
-        out.r[i] = bg.x, out.g[i] = bg.y, out.b[i] = bg.z;
-      continue;
-    }
+  for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
     block_rays(grid, tile, ps.spp, first, rays);
     shade_phong_block<kSpecular>(ps, grid, hits, first, n, rays, out);
+  });
+}
+
+// Flat reads every lane's triangle unconditionally (a miss reads triangle 0) and then puts the
+// background in, so that the loads are plain gathers (as interpolate_corners does).
+__attribute__((noinline)) void flat_block(const float* __restrict c, const int* __restrict prim, glm::vec3 bg,
+                float* __restrict r, float* __restrict g, float* __restrict b) {
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const int p = prim[i];
+    const int q = 3 * triangle_or_zero(p);
+    const float cr = c[q], cg = c[q + 1], cb = c[q + 2];
+    r[i] = p != -1 ? cr : bg.x;
+    g[i] = p != -1 ? cg : bg.y;
+    b[i] = p != -1 ? cb : bg.z;
   }
 }
 
-// Flat and Gouraud read every lane's triangle unconditionally (a miss reads triangle 0) and
-// then put the background in, so that the loads are plain gathers and the loops vectorise; the
-// triangle as an int (prepare() bounds it, kMaxTriangles) makes them 16-lane gathers, not 2 × 8.
 void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                 const TileColours& out) {
   const float* c = &ps.face_colour[0].x;
-  const int* prim = reinterpret_cast<const int*>(hits.prim);  // kMiss is −1
-  const glm::vec3 bg = ps.background;
-  const int count = int(n);  // a tile's samples: far below 2^31
-#pragma omp simd
-  for (int i = 0; i < count; ++i) {
-    const int p = prim[i];
-    const int q = 3 * triangle_or_zero(p);
-    out.r[i] = c[q], out.g[i] = c[q + 1], out.b[i] = c[q + 2];
-  }
-#pragma omp simd
-  for (int i = 0; i < count; ++i)
-    if (prim[i] == -1) out.r[i] = bg.x, out.g[i] = bg.y, out.b[i] = bg.z;
+  for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
+    flat_block(c, reinterpret_cast<const int*>(hits.prim + first), ps.background, out.r + first,
+               out.g + first, out.b + first);
+  });
 }
 
 void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                    const TileColours& out) {
   const float* c = &ps.corner_colour[0].x;  // 9 floats a triangle
-  const int* prim = reinterpret_cast<const int*>(hits.prim);  // kMiss is −1
   const glm::vec3 bg = ps.background;
-  const int count = int(n);  // a tile's samples: far below 2^31
+  for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
+    const std::uint32_t* prim = hits.prim + first;
+    float *r = out.r + first, *g = out.g + first, *b = out.b + first;
+    interpolate_corners(c, reinterpret_cast<const int*>(prim), hits.b1 + first, hits.b2 + first,
+                        r, g, b);
 #pragma omp simd
-  for (int i = 0; i < count; ++i) {
-    const int p = prim[i];
-    const bool hit = p != -1;
-    const int q = 9 * triangle_or_zero(p);
-    const float b1 = hits.b1[i], b2 = hits.b2[i], b0 = 1.f - b1 - b2;
-    const float r = b0 * c[q] + b1 * c[q + 3] + b2 * c[q + 6];
-    const float g = b0 * c[q + 1] + b1 * c[q + 4] + b2 * c[q + 7];
-    const float b = b0 * c[q + 2] + b1 * c[q + 5] + b2 * c[q + 8];
-    out.r[i] = hit ? r : bg.x;
-    out.g[i] = hit ? g : bg.y;
-    out.b[i] = hit ? b : bg.z;
-  }
+    for (int i = 0; i < kLanes; ++i)
+      if (prim[i] == kMiss) r[i] = bg.x, g[i] = bg.y, b[i] = bg.z;
+  });
 }
 
 // Surface hits (the reference core): the model at each exact point and normal.
