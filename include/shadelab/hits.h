@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "shadelab/allocator.h"
+
 namespace shadelab {
 
 // The shading core reads this many samples at a time (one AVX-512 vector of floats); every
@@ -56,37 +58,6 @@ struct TileColours {
   float* g = nullptr;
   float* b = nullptr;
 };
-
-// std::allocator aligned to a cache line, which leaves a value made without arguments
-// uninitialised (so that the thread that will use an array is the one that first touches it).
-template <class T>
-struct CacheLineAllocator {
-  using value_type = T;
-  static constexpr std::align_val_t kAlign{64};
-  CacheLineAllocator() = default;
-  template <class U>
-  CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
-  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, kAlign); }
-  template <class U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-  template <class U>
-  bool operator==(const CacheLineAllocator<U>&) const noexcept {
-    return true;
-  }
-  template <class U>
-  bool operator!=(const CacheLineAllocator<U>&) const noexcept {
-    return false;
-  }
-};
-template <class T>
-using AlignedVector = std::vector<T, CacheLineAllocator<T>>;
 
 // One thread's scratch for one tile: its hits and its colours, with room for `capacity()`
 // samples (whole blocks of kLanes). resize() fills everything, misses and zeros, in the

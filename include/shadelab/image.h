@@ -10,35 +10,15 @@
 
 #include <glm/glm.hpp>
 
+#include "shadelab/allocator.h"
+
 namespace shadelab {
 
 class OutputFile;
 
-// std::allocator, except that a value it makes without arguments is default-initialised, not
-// value-initialised: a vector of floats sized by it is not zero-filled, so a framebuffer can be
-// first touched by the threads that will write it (FrameBuffers::prepare), not by one memset.
-template <class T>
-struct DefaultInitAllocator : std::allocator<T> {
-  template <class U>
-  struct rebind {
-    using other = DefaultInitAllocator<U>;
-  };
-  DefaultInitAllocator() = default;
-  template <class U>
-  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
-  template <class U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
-
 struct Image {
   int width = 0, height = 0;
-  std::vector<glm::vec3, DefaultInitAllocator<glm::vec3>> pixels;  // row 0 at the top
+  AlignedVector<glm::vec3> pixels;  // row 0 at the top
 
   Image() = default;
   Image(int w, int h, glm::vec3 fill = glm::vec3(0.f))
