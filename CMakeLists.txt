@@ -99,9 +99,11 @@ add_library(shadelab_lib
   src/teapot.cpp
   src/transform.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import)
-# The shading core's lane loops vectorise only if GCC may speculate floating-point operations
-# (no FP traps are used) and sqrt need not set errno: no other change to the arithmetic.
-set_source_files_properties(src/shading.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
+# The shading core's lane loops and the scanline core's spans vectorise only if GCC may
+# speculate floating-point operations (no FP traps are used) and sqrt need not set errno: no
+# other change to the arithmetic.
+set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX

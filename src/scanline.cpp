@@ -290,6 +290,27 @@ inline int first_sample_at_or_after(double v, int k) {
   return int(std::ceil(std::clamp(v, -kGuard, kGuard) * k - 0.5));
 }
 
+// One span at one sample a pixel (k = 1), where the span's samples are contiguous: the loop of
+// scan_triangle's general case with the same arithmetic (dx = (c + ½)·1 − x4, in double), as a
+// vector loop of selects. A function of its own, with restrict pointers, so that it vectorises.
+__attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
+                                         float* __restrict b1, float* __restrict b2,
+                                         float* __restrict depth, int c0, int c1, double x4,
+                                         Attr i4, Attr d, std::uint32_t prim) {
+#pragma omp simd
+  for (int c = c0; c < c1; ++c) {
+    const int j = c - c0;
+    const double dx = (c + 0.5) - x4;
+    const double q = i4.q + dx * d.q;
+    const float a1 = float(i4.a1 + dx * d.a1), a2 = float(i4.a2 + dx * d.a2), fq = float(q);
+    const bool nearer = q > double(depth[j]);  // the nearer surface has the larger 1/w
+    prim_out[j] = nearer ? prim : prim_out[j];  // selects: the tile is this thread's alone
+    b1[j] = nearer ? a1 : b1[j];
+    b2[j] = nearer ? a2 : b2[j];
+    depth[j] = nearer ? fq : depth[j];
+  }
+}
+
 template <bool kScreenSpace, bool kCount>
 void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
                    std::uint32_t prim, const TileTarget& target) {
@@ -348,6 +369,11 @@ void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVer
     // next sub-sample is the next plane, the next pixel's first the next column of plane j·k.
     int px = c0 / k, i = c0 % k;
     std::ptrdiff_t at = std::ptrdiff_t(tile_sample_index(tile, px, py, j * k + i));
+    if (!kCount && k == 1) {
+      fill_span(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, c0, c1, x4, i4, d,
+                prim);
+      continue;
+    }
     const std::ptrdiff_t next_pixel = 1 - std::ptrdiff_t(k - 1) * plane;
     for (int col = c0; col < c1; ++col) {
       if constexpr (kCount)
