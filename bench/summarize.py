@@ -156,6 +156,21 @@ def main():
         fits = [fit(s) for s in (rc, sl, fl, gl)]
         out.append(f"| {res} | {cs} | " + " | ".join("—" if f is None else f"{f[0]:.2f}" for f in fits) + " |")
     out.append("")
+    # The scanline core against llvmpipe at every point of the sweep (issue targets: Gouraud ≤ 0.50,
+    # Phong ≤ 0.70; Phong is swept with --full only).
+    out.append("| triangles | " + " | ".join(f"{r} Gouraud" for r in resolutions) + " | " +
+               " | ".join(f"{r} Phong" for r in resolutions) + " |")
+    out.append("|---" * (1 + 2 * len(resolutions)) + "|")
+    counts = sorted(set(x for r in resolutions for x, _ in sweep(t, "render:scanline", r)))
+    for n in counts:
+        cells = []
+        for mode in ["gouraud", "phong"]:
+            for r in resolutions:
+                sl = dict(sweep(t, "render:scanline", r, mode)).get(n)
+                gl = dict(sweep(t, "llvmpipe", r, mode)).get(n)
+                cells.append(f"{sl / gl:.2f}" if sl and gl else "—")
+        out.append(f"| {n:,} | " + " | ".join(cells) + " |")
+    out.append("")
     # Growth with pixels: at each triangle count, slope of log time against log pixels.
     pix = {r: int(r.split("x")[0]) * int(r.split("x")[1]) for r in resolutions}
     out.append("| triangles | ray-cast ∝ pixels^a | scanline ∝ pixels^a |")

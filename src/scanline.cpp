@@ -50,6 +50,9 @@ struct ScanlineCore::Bins {
   // number more than 2³² (262,145 triangles that each cover a 4096² image).
   std::vector<std::uint64_t> bin_start;
   std::vector<std::uint32_t> bin_items;  // triangle t, or triangle_count + clipped index
+  // bin()'s scratch per chunk of triangles: its bin counts (then write positions) and pieces.
+  std::vector<std::vector<std::uint64_t>> counts;
+  std::vector<std::vector<ClippedTriangle>> pieces;
 
   explicit Bins(const PreparedScene& p) : ps(p) {}
 
@@ -160,8 +163,11 @@ void ScanlineCore::Bins::bin(int threads) {
   // Each thread bins one contiguous range of triangles; bins are then laid out tile by tile,
   // chunk by chunk, so every bin lists its triangles in ascending order whatever the threads.
   const int chunks = std::max(1, threads);
-  std::vector<std::vector<std::uint64_t>> counts(chunks, std::vector<std::uint64_t>(ntiles, 0));
-  std::vector<std::vector<ClippedTriangle>> pieces(chunks);
+  // Kept from frame to frame (members): sized again, not allocated again.
+  counts.resize(chunks);
+  for (std::vector<std::uint64_t>& c : counts) c.assign(ntiles, 0);
+  pieces.resize(chunks);
+  for (std::vector<ClippedTriangle>& p : pieces) p.clear();
   const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / chunks); };
   const auto needs_clip = [&](std::uint32_t t) {
     const glm::uvec3 tri = ps.triangles[t];
