@@ -91,7 +91,7 @@ std::size_t EmbreeFloor::Impl::trace(const CameraFrame& cam) {
 #pragma omp simd
           for (int l = 0; l < N; ++l) {
             const int x = bx + l % pw, y = by + l / pw;
-            valid[l] = (x < x1) & (y < y1) ? -1 : 0;  // no branch: the lanes vectorise
+            valid[l] = ((x < x1) & (y < y1)) ? -1 : 0;  // no branch: the lanes vectorise
             const float u = (float(x) + 0.5f) * sx - ax, v = ay - (float(y) + 0.5f) * sy;
             rh.ray.dir_x[l] = cam.forward.x + cam.right.x * u + cam.up.x * v;
             rh.ray.dir_y[l] = cam.forward.y + cam.right.y * u + cam.up.y * v;

@@ -82,7 +82,7 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
 #pragma omp simd
         for (int lane = 0; lane < W; ++lane) {
           const int x = bx + (lane & (BW - 1)), y = by + lane / BW;  // BW a power of 2
-          valid[lane] = (x < x1) & (y < y1) ? -1 : 0;  // & and locals: no branch
+          valid[lane] = ((x < x1) & (y < y1)) ? -1 : 0;  // & and locals: no branch
           const float u = grid.u(float(x) + ox), v = grid.v(float(y) + oy);
           rh.ray.dir_x[lane] = grid.forward.x + grid.right.x * u + grid.up.x * v;
           rh.ray.dir_y[lane] = grid.forward.y + grid.right.y * u + grid.up.y * v;

@@ -74,13 +74,18 @@ class TableReader {
   std::string key_path(std::string_view key) const {
     return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
   }
-  // "file:l:c: camera.fov_y must be …" at the key's value.
+  // "file:l:c: camera.fov_y must be …" at the key's value — or, for a key left at its default
+  // (a shape's default tessellation over the scene's budget), at the table that lacks it.
   [[noreturn]] void fail_value(std::string_view key, const std::string& what) const {
-    fail_at(table_.get(key)->source(), fmt::format("{} {}", key_path(key), what));
+    fail_at(source_of(key), fmt::format("{} {}", key_path(key), what));
   }
-  // "file:l:c: objects[0].mesh: …" at the key's value.
+  // "file:l:c: objects[0].mesh: …" at the key's value (or its table, as above).
   [[noreturn]] void fail_key(std::string_view key, const std::string& what) const {
-    fail_at(table_.get(key)->source(), fmt::format("{}: {}", key_path(key), what));
+    fail_at(source_of(key), fmt::format("{}: {}", key_path(key), what));
+  }
+  const toml::source_region& source_of(std::string_view key) const {
+    const toml::node* n = table_.get(key);
+    return n ? n->source() : table_.source();
   }
 
   const toml::node* take(std::string_view key) {

@@ -146,6 +146,22 @@ TEST(Input, ShapesTogetherMayNotExceedTheScenesBudget) {
                         (dir / "s.toml").string()));
 }
 
+TEST(Input, AShapeAtItsDefaultResolutionOverTheBudgetIsLocatedAtItsTable) {
+  // Found by the scene fuzzer: the plane's subdivisions left at their default charged the budget
+  // past its limit, and the error looked up a key the table did not have (a null dereference).
+  const std::string scene =
+      "[[objects]]\nshape = \"teapot\"\ntessellation = 32\n"
+      "[[objects]]\nshape = \"sphere\"\n";  // stacks and slices at their defaults
+  try {
+    parse_scene(scene, "s.toml", ".", SceneLimits{2.0 * 32 * 32 * 32 + 100});
+    ADD_FAILURE() << "the scene was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.toml:4:1: objects[1].stacks brings the scene's shapes to 6.95e+04 triangles, "
+              "more than the 6.56e+04 a scene may generate");
+  }
+}
+
 // A stand-in importer: a shell script, named by SHADELAB_IMPORTER for one load_mesh call.
 class FakeImporter {
  public:
