@@ -329,7 +329,10 @@ void register_all(bool full) {
           register_render(key, label, mode, r, core, 2);
         if (mode != ShadingMode::Flat) register_llvmpipe(key, label, mode, r);
       }
-      if (!(stacks == 64 && r.width == hd.width)) register_floor(key, label, r, 2, 32, 4);
+      if (!(stacks == 64 && r.width == hd.width)) {
+        register_floor(key, label, r, 2, 32, 4);
+        register_core_floor(key, label, r, 2);  // the floor is the faster of the two
+      }
     }
   }
   if (full)
