@@ -47,7 +47,7 @@ TileColours SampleBuffer::colours() {
   return {r_.data(), g_.data(), b_.data()};
 }
 
-bool FrameBuffers::prepare(int width, int height, std::size_t tile_samples, int threads,
+void FrameBuffers::prepare(int width, int height, std::size_t tile_samples, int threads,
                            bool surfaces) {
   const std::size_t nthreads = std::size_t(resolve_threads(threads));
   const bool image_fits = image.width == width && image.height == height;
@@ -55,7 +55,7 @@ bool FrameBuffers::prepare(int width, int height, std::size_t tile_samples, int 
       scratch.size() == nthreads && std::all_of(scratch.begin(), scratch.end(), [&](const auto& b) {
         return b.capacity() >= tile_samples && (!surfaces || b.has_surfaces());
       });
-  if (image_fits && scratch_fits) return false;
+  if (image_fits && scratch_fits) return;
   if (!image_fits) {
     image = Image::uninitialized(width, height);
     // Huge pages: a 1080p float framebuffer is 6,075 small pages to fault in, 12 huge ones.
@@ -81,7 +81,6 @@ bool FrameBuffers::prepare(int width, int height, std::size_t tile_samples, int 
     for (std::ptrdiff_t y = 0; y < rows; ++y)
       std::fill(pixels + std::size_t(y) * row, pixels + std::size_t(y + 1) * row, glm::vec3(0.f));
   }
-  return true;
 }
 
 void record_prims(const Tile& tile, int width, int spp, const TileHits& hits,

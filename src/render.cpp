@@ -127,21 +127,24 @@ FrameRenderer::FrameRenderer(const PreparedScene& ps, std::shared_ptr<TileKernel
 
 void FrameRenderer::setup(bool warm_up) {
   const Stopwatch setup;
-  const int ts = kernel_->tile_size();
-  buffers_.prepare(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
-                   kernel_->surface_hits());
+  prepare_buffers();
   setup_seconds_ = setup.seconds();
   if (warm_up) render();  // caches and the core's own per-frame buffers
 }
 
 FrameRenderer::~FrameRenderer() = default;
 
+void FrameRenderer::prepare_buffers() {
+  const int ts = kernel_->tile_size();
+  buffers_.prepare(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
+                   kernel_->surface_hits());
+}
+
 double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const Stopwatch clock;
   const PreparedScene& ps = ps_;
   const int w = ps.camera.width, h = ps.camera.height, ts = kernel_->tile_size();
-  // Sized already unless the camera or the samples changed since the last frame.
-  buffers_.prepare(w, h, std::size_t(ts) * ts * ps.spp, threads_, kernel_->surface_hits());
+  prepare_buffers();  // sized already unless the camera or the samples changed since last frame
   kernel_->prepare_frame(threads_);
   const TileKernel& kernel = *kernel_;
   Image& image = buffers_.image;

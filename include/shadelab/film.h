@@ -26,8 +26,8 @@ struct FrameBuffers {
   Image image;
   std::vector<SampleBuffer> scratch;  // per thread
 
-  // Returns true when it allocated. `surfaces`: the scratch has the reference's arrays too.
-  bool prepare(int width, int height, std::size_t tile_samples, int threads,
+  // `surfaces`: the scratch has the reference's arrays too.
+  void prepare(int width, int height, std::size_t tile_samples, int threads,
                bool surfaces = false);
 };
 

@@ -87,6 +87,7 @@ class FrameRenderer {
 
  private:
   void setup(bool warm_up);
+  void prepare_buffers();  // FrameBuffers::prepare for ps_'s camera and samples
 
   const PreparedScene& ps_;
   std::shared_ptr<TileKernel> kernel_;

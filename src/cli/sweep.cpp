@@ -257,8 +257,9 @@ int run_sweep(const SweepArgs& args) {
   const Image ref_quarter = render_reference(ref_ps, ref_options, false).image;
   const Comparison convergence = compare_images(ref_quarter, ref, 1.0 / 255.0);
 
+  const std::vector<ShadingMode> shadings = values_named<ShadingMode>(args.shadings);
   const std::vector<SweepCombination> combos = sweep_combinations(
-      args.tessellations, values_named<ShadingMode>(args.shadings), values_named<Core>(args.cores),
+      args.tessellations, shadings, values_named<Core>(args.cores),
       values_named<Interp>(args.interps), args.spps);
   const std::vector<SweepRun> runs = measure_runs(scene, combos, reference, args.repeat, args.quiet);
 
@@ -266,7 +267,7 @@ int run_sweep(const SweepArgs& args) {
                      resolve_threads(threads), args.repeat, args.reference_spp, ref_seconds,
                      quarter_spp, convergence, runs};
   const int top_spp = *std::max_element(args.spps.begin(), args.spps.end());
-  analyse(report, values_named<ShadingMode>(args.shadings), top_spp);
+  analyse(report, shadings, top_spp);
   const bool plotted = write_sweep(report, ref, dir);
   if (!args.quiet) print_sweep(report, args.output, plotted);
   return kExitOk;
