@@ -1,6 +1,7 @@
 #include "shadelab/film.h"
 
 #include <omp.h>
+#include <immintrin.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
@@ -11,6 +12,10 @@
 #include <cstring>
 
 namespace shadelab {
+
+void fence_streaming_stores() {
+  _mm_sfence();
+}
 
 void enable_flush_to_zero() {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
@@ -29,7 +34,7 @@ ScopedThreads::~ScopedThreads() {
 }
 
 void SampleBuffer::resize(std::size_t samples, bool surfaces) {
-  const std::size_t n = round_up_to_lanes(samples);
+  const std::size_t n = round_up_to_lanes(samples) + kLanes;
   prim_.assign(n, kMiss);
   for (AlignedVector<float>* a : {&b1_, &b2_, &depth_, &r_, &g_, &b_}) a->assign(n, 0.f);
   point_.assign(surfaces ? n : 0, glm::vec3(0.f));
@@ -91,22 +96,41 @@ void record_prims(const Tile& tile, int width, int spp, const TileHits& hits,
         prims[image_sample_index(width, spp, x, y, s)] = hits.prim[tile_sample_index(tile, x, y, s)];
 }
 
+namespace {
+
+// Copies n floats from a tile's row buffer to the framebuffer. The framebuffer is written once a
+// frame and not read again until the frame is done, and a frame's is larger than the caches: its
+// whole cache lines are written with non-temporal stores, which do not first read the line from
+// memory (a plain store's read-for-ownership doubles the traffic). Plain stores do the ends.
+void write_row(float* __restrict out, const float* __restrict in, std::size_t n) {
+  std::size_t i = 0;
+#if defined(__AVX512F__) || defined(__AVX__)
+#if defined(__AVX512F__)
+  constexpr std::size_t kWidth = 16;
+#else
+  constexpr std::size_t kWidth = 8;
+#endif
+  const std::size_t misaligned = reinterpret_cast<std::uintptr_t>(out) % 64 / sizeof(float);
+  const std::size_t head = std::min(n, misaligned ? 16 - misaligned : 0);
+  for (; i < head; ++i) out[i] = in[i];
+  for (; i + kWidth <= n; i += kWidth) {
+#if defined(__AVX512F__)
+    _mm512_stream_ps(out + i, _mm512_loadu_ps(in + i));
+#else
+    _mm256_stream_ps(out + i, _mm256_loadu_ps(in + i));
+#endif
+  }
+#endif
+  for (; i < n; ++i) out[i] = in[i];
+}
+
+}  // namespace
+
 void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& image) {
   const std::size_t plane = tile.pixels(), row = std::size_t(tile.width());
-  if (spp == 1) {  // one sample a pixel: the planes interleaved into RGB as they are
-    for (int y = tile.y0; y < tile.y1; ++y) {
-      const std::size_t first = std::size_t(y - tile.y0) * row;
-      const float *r = colours.r + first, *g = colours.g + first, *b = colours.b + first;
-      float* out = &image.at(tile.x0, y).x;
-#pragma omp simd
-      for (std::size_t x = 0; x < row; ++x)
-        out[3 * x] = r[x], out[3 * x + 1] = g[x], out[3 * x + 2] = b[x];
-    }
-    return;
-  }
   const float inv = 1.f / float(spp);
   constexpr std::size_t kChunk = 64;
-  alignas(64) float r[kChunk], g[kChunk], b[kChunk];
+  alignas(64) float r[kChunk], g[kChunk], b[kChunk], rgb[3 * kChunk];
   for (int y = tile.y0; y < tile.y1; ++y)
     for (std::size_t x0 = 0; x0 < row; x0 += kChunk) {
       const std::size_t w = std::min(kChunk, row - x0);
@@ -121,10 +145,16 @@ void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& 
         for (std::size_t x = 0; x < w; ++x)
           r[x] += colours.r[at + x], g[x] += colours.g[at + x], b[x] += colours.b[at + x];
       }
-      float* out = &image.at(tile.x0 + int(x0), y).x;
+      if (spp == 1) {  // one sample a pixel: the planes interleaved as they are
 #pragma omp simd
-      for (std::size_t x = 0; x < w; ++x)
-        out[3 * x] = r[x] * inv, out[3 * x + 1] = g[x] * inv, out[3 * x + 2] = b[x] * inv;
+        for (std::size_t x = 0; x < w; ++x)
+          rgb[3 * x] = r[x], rgb[3 * x + 1] = g[x], rgb[3 * x + 2] = b[x];
+      } else {
+#pragma omp simd
+        for (std::size_t x = 0; x < w; ++x)
+          rgb[3 * x] = r[x] * inv, rgb[3 * x + 1] = g[x] * inv, rgb[3 * x + 2] = b[x] * inv;
+      }
+      write_row(&image.at(tile.x0 + int(x0), y).x, rgb, 3 * w);
     }
 }
 

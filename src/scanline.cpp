@@ -38,6 +38,111 @@ struct ClipVertex {
 // into integer rows and columns: far enough to change nothing, near enough never to overflow.
 constexpr double kGuard = 1 << 20;
 
+// The attributes interpolated over a triangle: q = 1/w and the two barycentric terms (a/w in
+// the perspective-correct form, a itself in the screen-space form).
+struct Attr {
+  double q, a1, a2;
+  Attr operator-(const Attr& o) const { return {q - o.q, a1 - o.a1, a2 - o.a2}; }
+  Attr operator*(double s) const { return {q * s, a1 * s, a2 * s}; }
+  Attr operator+(const Attr& o) const { return {q + o.q, a1 + o.a1, a2 + o.a2}; }
+};
+inline Attr attr_of(const ScreenVertex& v, bool screen_space) {
+  return screen_space ? Attr{v.q, v.b1, v.b2} : Attr{v.q, v.b1 * v.q, v.b2 * v.q};
+}
+
+// An edge from p0 (the upper end, p0.y < p1.y) to p1: where it crosses row y, and the
+// attributes there (the notes' I4 = ((y − y2)·I1 + (y1 − y)·I2)/(y1 − y2), as a step from p0).
+// The same two endpoints always give the same intercept bits, whichever triangle asks: that is
+// what makes the fill rule hold across shared edges.
+struct Edge {
+  double x0, y0, slope;  // x(y) = x0 + (y − y0)·slope
+  Attr a0, da_dy;
+  Edge() = default;
+  Edge(const ScreenVertex& p0, const ScreenVertex& p1, const Attr& a_0, const Attr& a_1)
+      : x0(p0.x),
+        y0(p0.y),
+        slope((p1.x - p0.x) / (p1.y - p0.y)),
+        a0(a_0),
+        da_dy((a_1 - a_0) * (1.0 / (p1.y - p0.y))) {}
+  double x(double y) const { return x0 + (y - y0) * slope; }
+  Attr attr(double y) const { return a0 + da_dy * (y - y0); }
+};
+
+// The first sample index at or after coordinate v (in pixels) on an axis with k samples per
+// pixel: samples sit at (c + 0.5)/k. Clamped, so far-off vertices cannot overflow.
+inline int first_sample_at_or_after(double v, int k) {
+  return int(std::ceil(std::clamp(v, -kGuard, kGuard) * k - 0.5));
+}
+
+// A screen triangle set up for scan conversion, once a frame: its edges, sorted top to bottom,
+// and the attributes' gradient across a span.
+struct TriangleSetup {
+  Edge long_edge, upper, lower;  // top→bottom, and the short edges top→mid, mid→bottom
+  Attr d;                        // ∂(q, a1, a2)/∂x
+  int r0, r1, rmid;              // sample rows [r0, r1); the lower short edge from rmid on
+  std::uint32_t prim;
+  bool long_edge_left;
+};
+
+// Sets up the triangle (a, b, c) at k samples per pixel side. False when it covers no sample:
+// no area on screen (then no ray hits it either) or no sample row between its top and bottom.
+__attribute__((always_inline)) inline bool set_up(const ScreenVertex& a, const ScreenVertex& b,
+                                                  const ScreenVertex& c, std::uint32_t prim,
+                                                  int k, bool screen_space, TriangleSetup& t) {
+  // Sort by y, then x: the same order for every triangle sharing an edge.
+  const ScreenVertex* v[3] = {&a, &b, &c};
+  const auto above = [](const ScreenVertex* p, const ScreenVertex* q) {
+    return p->y < q->y || (p->y == q->y && p->x < q->x);
+  };
+  if (above(v[1], v[0])) std::swap(v[0], v[1]);
+  if (above(v[2], v[1])) std::swap(v[1], v[2]);
+  if (above(v[1], v[0])) std::swap(v[0], v[1]);
+  const ScreenVertex &top = *v[0], &mid = *v[1], &bot = *v[2];
+  const double cross = (bot.x - top.x) * (mid.y - top.y) - (bot.y - top.y) * (mid.x - top.x);
+  if (!(cross != 0.0)) return false;
+  // Sample rows r with top.y ≤ (r + ½)/k < bot.y: a row through the top vertex is in, through
+  // the bottom one out (the top-left rule's "top"); mid.y splits the two short edges alike.
+  t.r0 = first_sample_at_or_after(top.y, k);
+  t.r1 = first_sample_at_or_after(bot.y, k);
+  if (t.r0 >= t.r1) return false;
+  t.rmid = first_sample_at_or_after(mid.y, k);
+  t.long_edge_left = cross < 0.0;
+  t.prim = prim;
+  const Attr at_top = attr_of(top, screen_space), at_mid = attr_of(mid, screen_space),
+             at_bot = attr_of(bot, screen_space);
+  t.long_edge = Edge(top, bot, at_top, at_bot);
+  // A short edge with no row of its own (mid.y == top.y or bot.y) is never asked for.
+  t.upper = mid.y > top.y ? Edge(top, mid, at_top, at_mid) : t.long_edge;
+  t.lower = bot.y > mid.y ? Edge(mid, bot, at_mid, at_bot) : t.long_edge;
+  // Across a span Ip = I4 + (x − x4)·(I5 − I4)/(x5 − x4): on a plane the last factor is the
+  // same on every row, so it is computed once, from the corners.
+  const double inv = -1.0 / cross;
+  const Attr e1 = at_mid - at_top, e2 = at_bot - at_top;
+  const double y1 = mid.y - top.y, y2 = bot.y - top.y;
+  t.d = {(e1.q * y2 - e2.q * y1) * inv, (e1.a1 * y2 - e2.a1 * y1) * inv,
+         (e1.a2 * y2 - e2.a2 * y1) * inv};
+  return true;
+}
+
+struct TileRange {
+  int x0, x1, y0, y1;  // inclusive tile indices
+};
+
+// The tiles a screen triangle's bounding box reaches, clamped to the image. False when it
+// misses the image.
+bool tiles_touched(const ScreenVertex v[3], int width, int height, int tiles_x, int tiles_y,
+                   TileRange& r) {
+  const double minx = std::min({v[0].x, v[1].x, v[2].x}), maxx = std::max({v[0].x, v[1].x, v[2].x});
+  const double miny = std::min({v[0].y, v[1].y, v[2].y}), maxy = std::max({v[0].y, v[1].y, v[2].y});
+  if (!(maxx >= 0.0 && minx < width && maxy >= 0.0 && miny < height)) return false;
+  const auto tile = [](double c, int tiles) {
+    return std::clamp(int(std::floor(std::clamp(c, 0.0, kGuard) / ScanlineCore::kTileSize)), 0,
+                      tiles - 1);
+  };
+  r = {tile(minx, tiles_x), tile(maxx, tiles_x), tile(miny, tiles_y), tile(maxy, tiles_y)};
+  return true;
+}
+
 }  // namespace
 
 struct ScanlineCore::Bins {
@@ -49,10 +154,16 @@ struct ScanlineCore::Bins {
   // Per tile, into bin_items; one more at the end. 64-bit: a frame's triangle–tile pairs can
   // number more than 2³² (262,145 triangles that each cover a 4096² image).
   std::vector<std::uint64_t> bin_start;
-  std::vector<std::uint32_t> bin_items;  // triangle t, or triangle_count + clipped index
-  // bin()'s scratch per chunk of triangles: its bin counts (then write positions) and pieces.
+  // An item is a triangle t (set up by the tile that scans it), or triangle_count + a clipped
+  // piece's index (likewise), or triangle_count + clipped.size() + a set-up's index.
+  std::vector<std::uint32_t> bin_items;
+  // The frame's triangles and pieces that reach more than one tile, set up once for them all.
+  std::vector<TriangleSetup> setups;
+  // bin()'s scratch per chunk of triangles, kept from frame to frame (sized again, not
+  // allocated again): its bin counts (then write positions), pieces and set-ups.
   std::vector<std::vector<std::uint64_t>> counts;
   std::vector<std::vector<ClippedTriangle>> pieces;
+  std::vector<std::vector<TriangleSetup>> chunk_setups;
 
   explicit Bins(const PreparedScene& p) : ps(p) {}
 
@@ -81,7 +192,7 @@ struct ScanlineCore::Bins {
   void project(int threads);
   // Clips triangle t against w = near; appends 0, 1 or 2 pieces to `out`.
   void clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const;
-  void bin(int threads);
+  void bin(int threads, bool screen_space);
 };
 
 void ScanlineCore::Bins::project(int threads) {
@@ -136,85 +247,93 @@ void ScanlineCore::Bins::clip(std::uint32_t t, std::vector<ClippedTriangle>& out
   if (n == 4) out.push_back({{s[0], s[2], s[3]}, t});
 }
 
-namespace {
-
-struct TileRange {
-  int x0, x1, y0, y1;  // inclusive tile indices; empty when x0 > x1
-};
-
-TileRange tiles_touched(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
-                        int width, int height, int tiles_x, int tiles_y) {
-  const double minx = std::min({a.x, b.x, c.x}), maxx = std::max({a.x, b.x, c.x});
-  const double miny = std::min({a.y, b.y, c.y}), maxy = std::max({a.y, b.y, c.y});
-  if (!(maxx >= 0.0 && minx < width && maxy >= 0.0 && miny < height)) return {1, 0, 1, 0};
-  const auto tile = [](double v, int tiles) {
-    return std::clamp(int(std::floor(std::clamp(v, 0.0, kGuard) / ScanlineCore::kTileSize)), 0,
-                      tiles - 1);
-  };
-  return {tile(minx, tiles_x), tile(maxx, tiles_x), tile(miny, tiles_y), tile(maxy, tiles_y)};
-}
-
-}  // namespace
-
-void ScanlineCore::Bins::bin(int threads) {
+void ScanlineCore::Bins::bin(int threads, bool screen_space) {
   const std::uint32_t nt = std::uint32_t(ps.triangles.size());
   const int ntiles = tiles_x * tiles_y;
   const double near = ps.camera.near;
   // Each thread bins one contiguous range of triangles; bins are then laid out tile by tile,
   // chunk by chunk, so every bin lists its triangles in ascending order whatever the threads.
   const int chunks = std::max(1, threads);
-  // Kept from frame to frame (members): sized again, not allocated again.
   counts.resize(chunks);
-  for (std::vector<std::uint64_t>& c : counts) c.assign(ntiles, 0);
   pieces.resize(chunks);
-  for (std::vector<ClippedTriangle>& p : pieces) p.clear();
+  chunk_setups.resize(chunks);
   const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / chunks); };
   const auto needs_clip = [&](std::uint32_t t) {
     const glm::uvec3 tri = ps.triangles[t];
     return screen[tri.x].w < near || screen[tri.y].w < near || screen[tri.z].w < near;
   };
-  // Visits every screen triangle of chunk c in order, as f(item, corners): item is the
-  // triangle's index, or for a clipped piece the triangle count plus `piece_base` plus its
-  // place in the chunk's pieces.
-  const auto for_each_piece = [&](int c, std::uint64_t piece_base, auto&& f) {
+  // Visits every screen triangle of chunk c in order, as f(corners, prim, piece): piece is the
+  // index of a clipped piece in the chunk's pieces, or −1 for a whole triangle.
+  const auto for_each_piece = [&](int c, auto&& f) {
     std::size_t next = 0;
     for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t) {
       if (!needs_clip(t)) {
         ScreenVertex v[3];
         corners(t, v);
-        f(t, v);
+        f(v, t, std::ptrdiff_t(-1));
         continue;
       }
       for (; next < pieces[c].size() && pieces[c][next].prim == t; ++next)
-        f(std::uint32_t(nt + piece_base + next), pieces[c][next].v);
+        f(pieces[c][next].v, t, std::ptrdiff_t(next));
     }
   };
-  const auto add_to = [&](const ScreenVertex v[3], auto&& g) {
-    const TileRange r = tiles_touched(v[0], v[1], v[2], width, height, tiles_x, tiles_y);
+  // A set-up is ~250 bytes: written and read back it costs about what setting up the triangle
+  // again costs (measured: storing every multi-tile triangle's made a frame of 4M triangles
+  // ~15 % slower). So a triangle is set up once for all its tiles when it reaches four or more,
+  // and by each tile otherwise.
+  const auto shared_set_up = [](const TileRange& r) {
+    return (r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1) >= 4;
+  };
+  const auto for_each_tile_in = [&](const TileRange& r, auto&& g) {
     for (int ty = r.y0; ty <= r.y1; ++ty)
-      for (int tx = r.x0; tx <= r.x1; ++tx) g(ty * tiles_x + tx);
+      for (int tx = r.x0; tx <= r.x1; ++tx) g(std::size_t(ty) * tiles_x + tx);
   };
 
+  // Pass 1: clip what crosses the near plane; count each screen triangle into the bins of the
+  // tiles its box reaches; set up those that reach more than one tile (a set-up that covers no
+  // sample is kept, empty, so that pass 2 can count its way to each triangle's).
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
   for (int c = 0; c < chunks; ++c) {
+    std::vector<std::uint64_t>& count = counts[c];
+    count.assign(ntiles, 0);
+    pieces[c].clear();
+    chunk_setups[c].clear();
     for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t)
       if (needs_clip(t)) clip(t, pieces[c]);
-    for_each_piece(c, 0, [&](std::uint32_t, const ScreenVertex* v) {
-      add_to(v, [&](int tile) { ++counts[c][tile]; });
+    for_each_piece(c, [&](const ScreenVertex* v, std::uint32_t prim, std::ptrdiff_t) {
+      TileRange r;
+      if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
+      if (shared_set_up(r)) {
+        TriangleSetup& s = chunk_setups[c].emplace_back();
+        if (!set_up(v[0], v[1], v[2], prim, k, screen_space, s)) {
+          s.r0 = s.r1 = 0;  // covers nothing: binned nowhere
+          return;
+        }
+      }
+      for_each_tile_in(r, [&](std::size_t tile) { ++count[tile]; });
     });
   }
 
-  std::vector<std::uint64_t> piece_base(chunks + 1, 0);
-  for (int c = 0; c < chunks; ++c) piece_base[c + 1] = piece_base[c] + pieces[c].size();
-  // An item is a triangle's index or the triangle count plus a piece's: both fit 32 bits.
-  if (std::uint64_t(nt) + piece_base[chunks] > std::numeric_limits<std::uint32_t>::max())
+  // The chunks' pieces and set-ups, concatenated; where each chunk's start.
+  std::vector<std::uint64_t> piece_base(chunks + 1, 0), setup_base(chunks + 1, 0);
+  for (int c = 0; c < chunks; ++c) {
+    piece_base[c + 1] = piece_base[c] + pieces[c].size();
+    setup_base[c + 1] = setup_base[c] + chunk_setups[c].size();
+  }
+  // An item is a triangle's index, or the triangle count plus a piece's or a set-up's: all fit
+  // 32 bits.
+  const std::uint64_t items = std::uint64_t(nt) + piece_base[chunks] + setup_base[chunks];
+  if (items > std::numeric_limits<std::uint32_t>::max())
     throw RunError(
-        fmt::format("the scanline core takes fewer than 2³² triangles and clipped "
-                    "pieces; this frame has {}",
-                    std::uint64_t(nt) + piece_base[chunks]));
+        fmt::format("the scanline core takes fewer than 2³² triangles, clipped pieces and "
+                    "set-ups; this frame has {}",
+                    items));
   clipped.clear();
   clipped.reserve(piece_base[chunks]);
   for (auto& p : pieces) clipped.insert(clipped.end(), p.begin(), p.end());
+  setups.clear();
+  setups.reserve(setup_base[chunks]);
+  for (auto& t : chunk_setups) setups.insert(setups.end(), t.begin(), t.end());
 
   bin_start.assign(ntiles + 1, 0);
   std::uint64_t running = 0;
@@ -243,11 +362,26 @@ void ScanlineCore::Bins::bin(int threads) {
   }
   bin_items.resize(running);
 
+  // Pass 2: every screen triangle into the bins of its tiles.
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
-  for (int c = 0; c < chunks; ++c)
-    for_each_piece(c, piece_base[c], [&](std::uint32_t item, const ScreenVertex* v) {
-      add_to(v, [&](int tile) { bin_items[counts[c][tile]++] = item; });
+  for (int c = 0; c < chunks; ++c) {
+    const std::uint64_t first_piece = nt + piece_base[c],
+                        first_setup = nt + piece_base[chunks] + setup_base[c];
+    std::uint64_t next_setup = 0;
+    for_each_piece(c, [&](const ScreenVertex* v, std::uint32_t prim, std::ptrdiff_t piece) {
+      TileRange r;
+      if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
+      std::uint64_t item = piece < 0 ? prim : first_piece + std::uint64_t(piece);
+      if (shared_set_up(r)) {
+        const TriangleSetup& s = chunk_setups[c][next_setup];
+        item = first_setup + next_setup++;
+        if (s.r0 >= s.r1) return;
+      }
+      for_each_tile_in(r, [&](std::size_t tile) {
+        bin_items[counts[c][tile]++] = std::uint32_t(item);
+      });
     });
+  }
 }
 
 namespace {
@@ -261,141 +395,109 @@ struct TileTarget {
   std::uint32_t* coverage;  // per image sample, or nullptr
 };
 
-// The attributes interpolated over a triangle: q = 1/w and the two barycentric terms (a/w in
-// the perspective-correct form, a itself in the screen-space form).
-struct Attr {
-  double q, a1, a2;
-  Attr operator-(const Attr& o) const { return {q - o.q, a1 - o.a1, a2 - o.a2}; }
-  Attr operator*(double s) const { return {q * s, a1 * s, a2 * s}; }
-  Attr operator+(const Attr& o) const { return {q + o.q, a1 + o.a1, a2 + o.a2}; }
-};
-inline Attr attr_of(const ScreenVertex& v, bool screen_space) {
-  return screen_space ? Attr{v.q, v.b1, v.b2} : Attr{v.q, v.b1 * v.q, v.b2 * v.q};
-}
-
-// An edge from p0 (the upper end, p0.y < p1.y) to p1: where it crosses row y, and the
-// attributes there (the notes' I4 = ((y − y2)·I1 + (y1 − y)·I2)/(y1 − y2), as a step from p0).
-// The same two endpoints always give the same intercept bits, whichever triangle asks: that is
-// what makes the fill rule hold across shared edges.
-struct Edge {
-  double x0, y0, slope;  // x(y) = x0 + (y − y0)·slope
-  Attr a0, da_dy;
-  Edge(const ScreenVertex& p0, const ScreenVertex& p1, const Attr& a_0, const Attr& a_1)
-      : x0(p0.x),
-        y0(p0.y),
-        slope((p1.x - p0.x) / (p1.y - p0.y)),
-        a0(a_0),
-        da_dy((a_1 - a_0) * (1.0 / (p1.y - p0.y))) {}
-  double x(double y) const { return x0 + (y - y0) * slope; }
-  Attr attr(double y) const { return a0 + da_dy * (y - y0); }
-};
-
-// The first sample index at or after coordinate v (in pixels) on an axis with k samples per
-// pixel: samples sit at (c + 0.5)/k. Clamped, so far-off vertices cannot overflow.
-inline int first_sample_at_or_after(double v, int k) {
-  return int(std::ceil(std::clamp(v, -kGuard, kGuard) * k - 0.5));
-}
-
-// One span at one sample a pixel (k = 1), where the span's samples are contiguous: the loop of
-// scan_triangle's general case with the same arithmetic (dx = (c + ½)·1 − x4, in double), as a
-// vector loop of selects. A function of its own, with restrict pointers, so that it vectorises.
+// A run of one plane's samples along one sample row: n pixels from the one at `prim_out` etc.,
+// whose sample columns are col0, col0 + k, …; depth-tested and written a vector at a time, as
+// selects (the tile is this thread's alone), with dx = (col + ½)/k − x4 in double from the
+// column, as the general loop of scan() computes it. Lanes past n read (and keep) the samples
+// after the run: the buffers have a block of kLanes to spare (hits.h). A function of its own, with
+// restrict pointers, so that it vectorises.
+// kOne: one sample a pixel (k = 1, and the step 1/k is 1 exactly).
+template <bool kOne>
 __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
                                          float* __restrict b1, float* __restrict b2,
-                                         float* __restrict depth, int c0, int c1, double x4,
-                                         Attr i4, Attr d, std::uint32_t prim) {
+                                         float* __restrict depth, int n, int col0, int k_any,
+                                         double x4, Attr i4, Attr d, std::uint32_t prim) {
+  const int k = kOne ? 1 : k_any;
+  const double step = kOne ? 1.0 : 1.0 / k;
+  if (n <= 2) {  // tiny triangles' spans: a vector's set-up costs more than it saves
+    for (int j = 0; j < n; ++j) {
+      const double dx = (double(col0 + j * k) + 0.5) * step - x4;
+      const double q = i4.q + dx * d.q;
+      if (q > double(depth[j])) {
+        prim_out[j] = prim;
+        b1[j] = float(i4.a1 + dx * d.a1);
+        b2[j] = float(i4.a2 + dx * d.a2);
+        depth[j] = float(q);
+      }
+    }
+    return;
+  }
+  constexpr int kBlock = 8;  // one vector of doubles (AVX-512): short spans are the common case
+  for (int p0 = 0; p0 < n; p0 += kBlock) {
 #pragma omp simd
-  for (int c = c0; c < c1; ++c) {
-    const int j = c - c0;
-    const double dx = (c + 0.5) - x4;
-    const double q = i4.q + dx * d.q;
-    const float a1 = float(i4.a1 + dx * d.a1), a2 = float(i4.a2 + dx * d.a2), fq = float(q);
-    const bool nearer = q > double(depth[j]);  // the nearer surface has the larger 1/w
-    prim_out[j] = nearer ? prim : prim_out[j];  // selects: the tile is this thread's alone
-    b1[j] = nearer ? a1 : b1[j];
-    b2[j] = nearer ? a2 : b2[j];
-    depth[j] = nearer ? fq : depth[j];
+    for (int j = p0; j < p0 + kBlock; ++j) {
+      const double dx = (double(col0 + j * k) + 0.5) * step - x4;
+      const double q = i4.q + dx * d.q;
+      const float a1 = float(i4.a1 + dx * d.a1), a2 = float(i4.a2 + dx * d.a2), fq = float(q);
+      const bool nearer = (j < n) & (q > double(depth[j]));  // nearer: the larger 1/w
+      prim_out[j] = nearer ? prim : prim_out[j];
+      b1[j] = nearer ? a1 : b1[j];
+      b2[j] = nearer ? a2 : b2[j];
+      depth[j] = nearer ? fq : depth[j];
+    }
   }
 }
 
-template <bool kScreenSpace, bool kCount>
-void scan_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
-                   std::uint32_t prim, const TileTarget& target) {
-  // Sort by y, then x: the same order for every triangle sharing an edge.
-  const ScreenVertex* v[3] = {&a, &b, &c};
-  const auto above = [](const ScreenVertex* p, const ScreenVertex* q) {
-    return p->y < q->y || (p->y == q->y && p->x < q->x);
-  };
-  if (above(v[1], v[0])) std::swap(v[0], v[1]);
-  if (above(v[2], v[1])) std::swap(v[1], v[2]);
-  if (above(v[1], v[0])) std::swap(v[0], v[1]);
-  const ScreenVertex &top = *v[0], &mid = *v[1], &bot = *v[2];
-  const double cross = (bot.x - top.x) * (mid.y - top.y) - (bot.y - top.y) * (mid.x - top.x);
-  if (!(cross != 0.0)) return;  // zero area on screen: it covers no sample (and no ray hits it)
-  const bool long_edge_left = cross < 0.0;
-
+// Scan-converts a set-up triangle over one tile: its sample rows in the tile, each row's span
+// between the edge intercepts x4 and x5 (samples with x4 ≤ (c + ½)/k < x5: on a left edge in,
+// on a right edge out), the attributes from the left edge's (I4) across the span (Ip).
+template <bool kCount>
+void scan(const TriangleSetup& t, const TileTarget& target) {
   const int k = target.k;
   const Tile& tile = target.tile;
-  // Sample rows r with top.y ≤ (r + ½)/k < bot.y: a row through the top vertex is in, through
-  // the bottom one out (the top-left rule's "top"); mid.y splits the two short edges alike.
-  const int r0 = std::max(first_sample_at_or_after(top.y, k), tile.y0 * k);
-  const int r1 = std::min(first_sample_at_or_after(bot.y, k), tile.y1 * k);
-  if (r0 >= r1) return;
-  const int rmid = first_sample_at_or_after(mid.y, k);
-  const Attr at_top = attr_of(top, kScreenSpace), at_mid = attr_of(mid, kScreenSpace),
-             at_bot = attr_of(bot, kScreenSpace);
-  const Edge long_edge(top, bot, at_top, at_bot);
-  // A short edge with no row of its own (mid.y == top.y or bot.y) is never asked for.
-  const Edge upper = mid.y > top.y ? Edge(top, mid, at_top, at_mid) : long_edge;
-  const Edge lower = bot.y > mid.y ? Edge(mid, bot, at_mid, at_bot) : long_edge;
-  // Across a span Ip = I4 + (x − x4)·(I5 − I4)/(x5 − x4): on a plane the last factor is the
-  // same on every row, so it is computed once, from the corners.
-  const double inv = -1.0 / cross;
-  const Attr e1 = at_mid - at_top, e2 = at_bot - at_top;
-  const double y1 = mid.y - top.y, y2 = bot.y - top.y;
-  const Attr d{(e1.q * y2 - e2.q * y1) * inv, (e1.a1 * y2 - e2.a1 * y1) * inv,
-               (e1.a2 * y2 - e2.a2 * y1) * inv};
-
+  const int r0 = std::max(t.r0, tile.y0 * k), r1 = std::min(t.r1, tile.y1 * k);
   const std::ptrdiff_t plane = std::ptrdiff_t(tile.pixels());
   const int spp = k * k;
   const double step = 1.0 / k;
   const TileHits& hits = target.hits;
   for (int r = r0; r < r1; ++r) {
     const double ys = (r + 0.5) * step;
-    const Edge& short_edge = r < rmid ? upper : lower;
-    const Edge& left = long_edge_left ? long_edge : short_edge;
-    const Edge& right = long_edge_left ? short_edge : long_edge;
+    const Edge& short_edge = r < t.rmid ? t.upper : t.lower;
+    const Edge& left = t.long_edge_left ? t.long_edge : short_edge;
+    const Edge& right = t.long_edge_left ? short_edge : t.long_edge;
     const double x4 = left.x(ys), x5 = right.x(ys);
-    // Samples with x4 ≤ (c + ½)/k < x5: on a left edge in, on a right edge out.
     const int c0 = std::max(first_sample_at_or_after(x4, k), tile.x0 * k);
     const int c1 = std::min(first_sample_at_or_after(x5, k), tile.x1 * k);
     if (c0 >= c1) continue;
     const Attr i4 = left.attr(ys);
     const int py = r / k, j = r % k;
-    // Sample column col is sub-sample i of pixel px; both are stepped, not divided out: the
-    // next sub-sample is the next plane, the next pixel's first the next column of plane j·k.
-    int px = c0 / k, i = c0 % k;
-    std::ptrdiff_t at = std::ptrdiff_t(tile_sample_index(tile, px, py, j * k + i));
-    if (!kCount && k == 1) {
-      fill_span(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, c0, c1, x4, i4, d,
-                prim);
-      continue;
-    }
-    const std::ptrdiff_t next_pixel = 1 - std::ptrdiff_t(k - 1) * plane;
-    for (int col = c0; col < c1; ++col) {
-      if constexpr (kCount)
-        ++target.coverage[image_sample_index(target.image_width, spp, px, py, j * k + i)];
-      const double dx = (col + 0.5) * step - x4;  // from the column: no drift along a span
-      const double q = i4.q + dx * d.q;
-      if (q > double(hits.depth[at])) {  // the nearer surface has the larger 1/w
-        hits.prim[at] = prim;
-        hits.b1[at] = float(i4.a1 + dx * d.a1);
-        hits.b2[at] = float(i4.a2 + dx * d.a2);
-        hits.depth[at] = float(q);
+    if constexpr (!kCount) {
+      if (k == 1) {
+        const std::size_t at = tile_sample_index(tile, c0, py, 0);
+        fill_span<true>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, c1 - c0, c0,
+                        1, x4, i4, t.d, t.prim);
+        continue;
       }
-      if (++i == k)
-        i = 0, ++px, at += next_pixel;
-      else
-        at += plane;
+      // Sub-column i of the row's pixels is one plane's run: pixels [pa, pb).
+      for (int i = 0; i < k; ++i) {
+        const int pa = (c0 - i + k - 1) / k, pb = (c1 - i + k - 1) / k;
+        if (pa >= pb) continue;
+        const std::size_t at = tile_sample_index(tile, pa, py, j * k + i);
+        fill_span<false>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa,
+                  pa * k + i, k, x4, i4, t.d, t.prim);
+      }
+    } else {
+      // Counting every covered sample (tests): one sample at a time. Sample column col is
+      // sub-sample i of pixel px; both are stepped: the next sub-sample is the next plane, the
+      // next pixel's first the next column of plane j·k.
+      int px = c0 / k, i = c0 % k;
+      std::ptrdiff_t at = std::ptrdiff_t(tile_sample_index(tile, px, py, j * k + i));
+      const std::ptrdiff_t next_pixel = 1 - std::ptrdiff_t(k - 1) * plane;
+      for (int col = c0; col < c1; ++col) {
+        ++target.coverage[image_sample_index(target.image_width, spp, px, py, j * k + i)];
+        const double dx = (col + 0.5) * step - x4;  // from the column: no drift along a span
+        const double q = i4.q + dx * t.d.q;
+        if (q > double(hits.depth[at])) {
+          hits.prim[at] = t.prim;
+          hits.b1[at] = float(i4.a1 + dx * t.d.a1);
+          hits.b2[at] = float(i4.a2 + dx * t.d.a2);
+          hits.depth[at] = float(q);
+        }
+        if (++i == k)
+          i = 0, ++px, at += next_pixel;
+        else
+          at += plane;
+      }
     }
   }
 }
@@ -415,12 +517,13 @@ void ScanlineCore::prepare_frame(int threads_requested) {
   bins.tiles_x = (bins.width + kTileSize - 1) / kTileSize;
   bins.tiles_y = (bins.height + kTileSize - 1) / kTileSize;
   bins.project(threads);
-  bins.bin(threads);
+  bins.bin(threads, options_.screen_space);
 }
 
 void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
   const Bins& bins = *bins_;
   const std::uint32_t nt = std::uint32_t(ps_.triangles.size());
+  const std::uint32_t first_setup = nt + std::uint32_t(bins.clipped.size());
   const bool screen_space = options_.screen_space;
   const std::size_t n = tile.pixels() * std::size_t(ps_.spp);
   std::fill(hits.prim, hits.prim + n, kMiss);
@@ -429,27 +532,22 @@ void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
   const int index = (tile.y0 / kTileSize) * bins.tiles_x + tile.x0 / kTileSize;
   for (std::uint64_t it = bins.bin_start[index]; it < bins.bin_start[index + 1]; ++it) {
     const std::uint32_t id = bins.bin_items[it];
-    ScreenVertex v[3];
-    std::uint32_t prim;
-    if (id < nt) {
+    TriangleSetup own;
+    const TriangleSetup* t = &own;
+    if (id >= first_setup) {
+      t = &bins.setups[id - first_setup];
+    } else if (id < nt) {
+      ScreenVertex v[3];
       bins.corners(id, v);
-      prim = id;
+      if (!set_up(v[0], v[1], v[2], id, bins.k, screen_space, own)) continue;
     } else {
       const ClippedTriangle& c = bins.clipped[id - nt];
-      v[0] = c.v[0], v[1] = c.v[1], v[2] = c.v[2];
-      prim = c.prim;
+      if (!set_up(c.v[0], c.v[1], c.v[2], c.prim, bins.k, screen_space, own)) continue;
     }
-    if (coverage_) {
-      if (screen_space)
-        scan_triangle<true, true>(v[0], v[1], v[2], prim, target);
-      else
-        scan_triangle<false, true>(v[0], v[1], v[2], prim, target);
-    } else {
-      if (screen_space)
-        scan_triangle<true, false>(v[0], v[1], v[2], prim, target);
-      else
-        scan_triangle<false, false>(v[0], v[1], v[2], prim, target);
-    }
+    if (coverage_)
+      scan<true>(*t, target);
+    else
+      scan<false>(*t, target);
   }
   // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
   // sample that kept a triangle, not one per sample a triangle covered.

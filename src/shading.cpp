@@ -182,12 +182,39 @@ void block_rays(const RayGrid& grid, const Tile& tile, int spp, std::size_t firs
 // miss reads triangle 0: its result is not used); int indices (prepare() bounds them,
 // kMaxTriangles) make 16-lane gathers. A function of its own, with plain pointers: inlined into
 // its callers GCC fell back to 8-lane gathers of 64-bit indices.
+// The one triangle a block's hits all lie on (lanes that miss aside), or −1 when they lie on
+// several or the block is all misses. Large triangles make most blocks single-triangle ones:
+// their per-triangle data is then loaded once, not gathered per lane.
+inline int block_triangle(const int* __restrict prim) {
+  int top = -1;
+#pragma omp simd reduction(max : top)
+  for (int i = 0; i < kLanes; ++i) top = prim[i] > top ? prim[i] : top;
+  int others = 0;
+#pragma omp simd reduction(| : others)
+  for (int i = 0; i < kLanes; ++i) others |= int((prim[i] != top) & (prim[i] != -1));
+  return others ? -1 : top;
+}
+
 __attribute__((noinline)) void interpolate_corners(const float* __restrict corner,
                                                    const int* __restrict prim,
                                                    const float* __restrict b1,
                                                    const float* __restrict b2,
                                                    float* __restrict x, float* __restrict y,
                                                    float* __restrict z) {
+  if (const int one = block_triangle(prim); one >= 0) {
+    // The same arithmetic on the one triangle's corners, loaded once (misses are not shown).
+    const float* c = corner + 9 * std::ptrdiff_t(one);
+    const float c0x = c[0], c0y = c[1], c0z = c[2], c1x = c[3], c1y = c[4], c1z = c[5],
+                c2x = c[6], c2y = c[7], c2z = c[8];
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) {
+      const float c1 = b1[i], c2 = b2[i], c0 = 1.f - c1 - c2;
+      x[i] = c0 * c0x + c1 * c1x + c2 * c2x;
+      y[i] = c0 * c0y + c1 * c1y + c2 * c2y;
+      z[i] = c0 * c0z + c1 * c1z + c2 * c2z;
+    }
+    return;
+  }
 #pragma omp simd
   for (int i = 0; i < kLanes; ++i) {
     const int q = 9 * triangle_or_zero(prim[i]);
@@ -389,6 +416,17 @@ void shade_phong(const PreparedScene& ps, const Tile& tile, const TileHits& hits
 // background in, so that the loads are plain gathers (as interpolate_corners does).
 __attribute__((noinline)) void flat_block(const float* __restrict c, const int* __restrict prim, glm::vec3 bg,
                 float* __restrict r, float* __restrict g, float* __restrict b) {
+  if (const int one = block_triangle(prim); one >= 0) {
+    const float cr = c[3 * one], cg = c[3 * one + 1], cb = c[3 * one + 2];
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) {
+      const bool hit = prim[i] != -1;
+      r[i] = hit ? cr : bg.x;
+      g[i] = hit ? cg : bg.y;
+      b[i] = hit ? cb : bg.z;
+    }
+    return;
+  }
 #pragma omp simd
   for (int i = 0; i < kLanes; ++i) {
     const int p = prim[i];

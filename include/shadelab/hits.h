@@ -60,12 +60,13 @@ struct TileColours {
 };
 
 // One thread's scratch for one tile: its hits and its colours, with room for `capacity()`
-// samples (whole blocks of kLanes). resize() fills everything, misses and zeros, in the
+// samples: whole blocks of kLanes, and one block more, as a block of a span may start at any
+// sample (the scanline core's) and read (not change) up to kLanes − 1 samples past it. resize() fills everything, misses and zeros, in the
 // calling thread.
 class SampleBuffer {
  public:
   void resize(std::size_t samples, bool surfaces);
-  std::size_t capacity() const { return prim_.size(); }
+  std::size_t capacity() const { return prim_.empty() ? 0 : prim_.size() - kLanes; }
   bool has_surfaces() const { return !point_.empty() || capacity() == 0; }
   TileHits hits();
   TileColours colours();

@@ -47,6 +47,9 @@ inline std::size_t image_sample_index(int width, int spp, int x, int y, int s) {
 
 // Denormals flushed to zero in this thread (Embree's advice; the shading core's pow relies on it).
 void enable_flush_to_zero();
+// Orders this thread's non-temporal stores (resolve_tile's, film.h) before what follows: a
+// frame's last act in each thread, so that the image is whole when the frame returns.
+void fence_streaming_stores();
 
 // 0 → all hardware threads.
 int resolve_threads(int requested);
@@ -80,13 +83,14 @@ void for_each_tile(int width, int height, int tile_size, int threads, Body&& bod
   {
     enable_flush_to_zero();
     const int me = omp_get_thread_num();
-#pragma omp for schedule(dynamic, chunk)
+#pragma omp for schedule(dynamic, chunk) nowait
     for (int t = 0; t < tiles; ++t) {
       const int tx = t % tiles_x, ty = t / tiles_x;
       const Tile tile{tx * tile_size, ty * tile_size, std::min(width, (tx + 1) * tile_size),
                       std::min(height, (ty + 1) * tile_size)};
       body(tile, me);
     }
+    fence_streaming_stores();  // once a thread, before the region's closing barrier
   }
 }
 
