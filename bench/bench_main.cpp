@@ -155,6 +155,19 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
     for (auto _ : state) renderer.render();
     benchmark::DoNotOptimize(renderer.image().pixels.data());
     set_rates(state, p, r.width, r.height);
+    // Where the time goes (outside the timed loop): medians of five frames timed by stage.
+    renderer.time_stages(true);
+    std::vector<FrameStages> frames(5);
+    for (FrameStages& f : frames) renderer.render(), f = renderer.stages();
+    const auto median_ms = [&](double FrameStages::*stage) {
+      std::vector<double> v;
+      for (const FrameStages& f : frames) v.push_back(f.*stage * 1e3);
+      return median(v);
+    };
+    state.counters["prepare_ms"] = median_ms(&FrameStages::prepare);
+    state.counters["trace_ms"] = median_ms(&FrameStages::trace);
+    state.counters["shade_ms"] = median_ms(&FrameStages::shade);
+    state.counters["resolve_ms"] = median_ms(&FrameStages::resolve);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 

@@ -146,20 +146,42 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const int w = ps.camera.width, h = ps.camera.height, ts = kernel_->tile_size();
   prepare_buffers();  // sized already unless the camera or the samples changed since last frame
   kernel_->prepare_frame(threads_);
+  const double prepared = clock.seconds();
   const TileKernel& kernel = *kernel_;
   Image& image = buffers_.image;
+  // Per thread, when timed: seconds in trace, shade and resolve (a cache line each).
+  struct alignas(64) Spent {
+    double trace = 0, shade = 0, resolve = 0;
+  };
+  std::vector<Spent> spent(time_stages_ ? std::size_t(threads_) : 0);
+  const auto stage = [&](double Spent::*field, int thread, auto&& run) {
+    if (spent.empty()) return run();
+    const Stopwatch s;
+    run();
+    spent[std::size_t(thread)].*field += s.seconds();
+  };
   for_each_tile(w, h, ts, threads_, [&](const Tile& tile, int thread) {
     SampleBuffer& scratch = buffers_.scratch[std::size_t(thread)];
     TileHits hits = scratch.hits();
     const TileColours colours = scratch.colours();
-    kernel.trace_tile(tile, hits);
-    if (prims) record_prims(tile, w, ps.spp, hits, prims);
-    shade_samples(ps, tile, hits, colours);
-    resolve_tile(tile, ps.spp, colours, image);
+    stage(&Spent::trace, thread, [&] {
+      kernel.trace_tile(tile, hits);
+      if (prims) record_prims(tile, w, ps.spp, hits, prims);
+    });
+    stage(&Spent::shade, thread, [&] { shade_samples(ps, tile, hits, colours); });
+    stage(&Spent::resolve, thread, [&] { resolve_tile(tile, ps.spp, colours, image); });
     progress.tick();
   });
   progress.done();
   kernel_->finish_frame();
+  if (!spent.empty()) {
+    stages_ = {prepared, 0, 0, 0};
+    for (const Spent& t : spent) {
+      stages_.trace += t.trace / threads_;
+      stages_.shade += t.shade / threads_;
+      stages_.resolve += t.resolve / threads_;
+    }
+  }
   return clock.seconds();
 }
 

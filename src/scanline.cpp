@@ -150,20 +150,23 @@ struct ScanlineCore::Bins {
   int width, height, k;  // k² samples per pixel
   int tiles_x, tiles_y;
   std::vector<glm::dvec4> screen;  // per vertex: x, y, q = 1/w (valid when w >= near), w
-  std::vector<ClippedTriangle> clipped;
-  // Per tile, into bin_items; one more at the end. 64-bit: a frame's triangle–tile pairs can
-  // number more than 2³² (262,145 triangles that each cover a 4096² image).
-  std::vector<std::uint64_t> bin_start;
-  // An item is a triangle t (set up by the tile that scans it), or triangle_count + a clipped
-  // piece's index (likewise), or triangle_count + clipped.size() + a set-up's index.
-  std::vector<std::uint32_t> bin_items;
-  // The frame's triangles and pieces that reach more than one tile, set up once for them all.
-  std::vector<TriangleSetup> setups;
-  // bin()'s scratch per chunk of triangles, kept from frame to frame (sized again, not
-  // allocated again): its bin counts (then write positions), pieces and set-ups.
-  std::vector<std::vector<std::uint64_t>> counts;
-  std::vector<std::vector<ClippedTriangle>> pieces;
-  std::vector<std::vector<TriangleSetup>> chunk_setups;
+  // Per chunk of triangles (one a thread, binned in one pass), kept from frame to frame so
+  // that the next frame reuses the memory: the pieces its triangles were clipped into, the
+  // set-ups of its triangles that reach four or more tiles, and per tile the chunk's items in
+  // ascending triangle order (a tile's bin is its items of chunk 0, then of chunk 1, …).
+  // An item's top two bits say what its other 30 index: a triangle (set up by the tile that
+  // scans it), a piece of the chunk (likewise), or a set-up of the chunk.
+  static constexpr std::uint32_t kTriangle = 0u << 30, kPiece = 1u << 30, kSetUp = 2u << 30,
+                                 kKind = 3u << 30;
+  static_assert(3 * kMaxTriangles < (std::size_t(1) << 30),
+                "a chunk's triangles, pieces (two a triangle at most) and set-ups fit 30 bits");
+  struct Chunk {
+    std::vector<ClippedTriangle> pieces;
+    std::vector<TriangleSetup> setups;
+    std::vector<std::vector<std::uint32_t>> bins;  // per tile
+  };
+  std::vector<Chunk> chunks;
+  int binned_tiles = 0;  // the tile count the chunks' bins were made for
 
   explicit Bins(const PreparedScene& p) : ps(p) {}
 
@@ -251,32 +254,24 @@ void ScanlineCore::Bins::bin(int threads, bool screen_space) {
   const std::uint32_t nt = std::uint32_t(ps.triangles.size());
   const int ntiles = tiles_x * tiles_y;
   const double near = ps.camera.near;
-  // Each thread bins one contiguous range of triangles; bins are then laid out tile by tile,
-  // chunk by chunk, so every bin lists its triangles in ascending order whatever the threads.
-  const int chunks = std::max(1, threads);
-  counts.resize(chunks);
-  pieces.resize(chunks);
-  chunk_setups.resize(chunks);
-  const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / chunks); };
-  const auto needs_clip = [&](std::uint32_t t) {
-    const glm::uvec3 tri = ps.triangles[t];
-    return screen[tri.x].w < near || screen[tri.y].w < near || screen[tri.z].w < near;
-  };
-  // Visits every screen triangle of chunk c in order, as f(corners, prim, piece): piece is the
-  // index of a clipped piece in the chunk's pieces, or −1 for a whole triangle.
-  const auto for_each_piece = [&](int c, auto&& f) {
-    std::size_t next = 0;
-    for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t) {
-      if (!needs_clip(t)) {
-        ScreenVertex v[3];
-        corners(t, v);
-        f(v, t, std::ptrdiff_t(-1));
-        continue;
-      }
-      for (; next < pieces[c].size() && pieces[c][next].prim == t; ++next)
-        f(pieces[c][next].v, t, std::ptrdiff_t(next));
-    }
-  };
+  // Each thread bins one contiguous range of triangles, in order, so every bin lists its
+  // triangles in ascending order whatever the threads.
+  const int nchunks = std::max(1, threads);
+  if (int(chunks.size()) != nchunks || binned_tiles != ntiles) {
+    chunks.assign(nchunks, {});
+    for (Chunk& c : chunks) c.bins.resize(ntiles);
+    binned_tiles = ntiles;
+  }
+  const auto first_of = [&](int c) { return std::uint32_t(std::uint64_t(nt) * c / nchunks); };
+  // The bins may hold as many triangle–tile pairs as they hold already, and a third of the
+  // memory there is (a bin that grows needs its old and its new room); a frame with more is
+  // refused whole, naming its count, rather than dying half-way. Past the limit the pairs are
+  // counted, not stored.
+  std::uint64_t held = 0;
+  for (const Chunk& c : chunks)
+    for (const auto& b : c.bins) held += b.capacity();
+  const std::uint64_t limit = held + available_memory() / 3 / sizeof(std::uint32_t);
+  std::vector<std::uint64_t> pairs(nchunks, 0);
   // A set-up is ~250 bytes: written and read back it costs about what setting up the triangle
   // again costs (measured: storing every multi-tile triangle's made a frame of 4M triangles
   // ~15 % slower). So a triangle is set up once for all its tiles when it reaches four or more,
@@ -284,103 +279,59 @@ void ScanlineCore::Bins::bin(int threads, bool screen_space) {
   const auto shared_set_up = [](const TileRange& r) {
     return (r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1) >= 4;
   };
-  const auto for_each_tile_in = [&](const TileRange& r, auto&& g) {
-    for (int ty = r.y0; ty <= r.y1; ++ty)
-      for (int tx = r.x0; tx <= r.x1; ++tx) g(std::size_t(ty) * tiles_x + tx);
-  };
 
-  // Pass 1: clip what crosses the near plane; count each screen triangle into the bins of the
-  // tiles its box reaches; set up those that reach more than one tile (a set-up that covers no
-  // sample is kept, empty, so that pass 2 can count its way to each triangle's).
-#pragma omp parallel for schedule(static, 1) num_threads(chunks)
-  for (int c = 0; c < chunks; ++c) {
-    std::vector<std::uint64_t>& count = counts[c];
-    count.assign(ntiles, 0);
-    pieces[c].clear();
-    chunk_setups[c].clear();
-    for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t)
-      if (needs_clip(t)) clip(t, pieces[c]);
-    for_each_piece(c, [&](const ScreenVertex* v, std::uint32_t prim, std::ptrdiff_t) {
+#pragma omp parallel for schedule(static, 1) num_threads(nchunks)
+  for (int c = 0; c < nchunks; ++c) {
+    Chunk& chunk = chunks[c];
+    chunk.pieces.clear();
+    chunk.setups.clear();
+    for (auto& b : chunk.bins) b.clear();
+    std::uint64_t& count = pairs[c];
+    const std::uint64_t my_limit = limit / nchunks;
+    const auto add = [&](const ScreenVertex v[3], std::uint32_t prim, std::uint32_t item) {
       TileRange r;
       if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
       if (shared_set_up(r)) {
-        TriangleSetup& s = chunk_setups[c].emplace_back();
+        TriangleSetup& s = chunk.setups.emplace_back();
         if (!set_up(v[0], v[1], v[2], prim, k, screen_space, s)) {
-          s.r0 = s.r1 = 0;  // covers nothing: binned nowhere
+          chunk.setups.pop_back();  // covers no sample: binned nowhere
           return;
         }
+        item = kSetUp | std::uint32_t(chunk.setups.size() - 1);
       }
-      for_each_tile_in(r, [&](std::size_t tile) { ++count[tile]; });
-    });
-  }
-
-  // The chunks' pieces and set-ups, concatenated; where each chunk's start.
-  std::vector<std::uint64_t> piece_base(chunks + 1, 0), setup_base(chunks + 1, 0);
-  for (int c = 0; c < chunks; ++c) {
-    piece_base[c + 1] = piece_base[c] + pieces[c].size();
-    setup_base[c + 1] = setup_base[c] + chunk_setups[c].size();
-  }
-  // An item is a triangle's index, or the triangle count plus a piece's or a set-up's: all fit
-  // 32 bits.
-  const std::uint64_t items = std::uint64_t(nt) + piece_base[chunks] + setup_base[chunks];
-  if (items > std::numeric_limits<std::uint32_t>::max())
-    throw RunError(
-        fmt::format("the scanline core takes fewer than 2³² triangles, clipped pieces and "
-                    "set-ups; this frame has {}",
-                    items));
-  clipped.clear();
-  clipped.reserve(piece_base[chunks]);
-  for (auto& p : pieces) clipped.insert(clipped.end(), p.begin(), p.end());
-  setups.clear();
-  setups.reserve(setup_base[chunks]);
-  for (auto& t : chunk_setups) setups.insert(setups.end(), t.begin(), t.end());
-
-  bin_start.assign(ntiles + 1, 0);
-  std::uint64_t running = 0;
-  for (int tile = 0; tile < ntiles; ++tile) {
-    bin_start[tile] = running;
-    for (int c = 0; c < chunks; ++c) {
-      const std::uint64_t n = counts[c][tile];
-      counts[c][tile] = running;  // now: where chunk c writes into this tile's bin
-      running += n;
+      count += std::uint64_t(r.x1 - r.x0 + 1) * std::uint64_t(r.y1 - r.y0 + 1);
+      if (count > my_limit) return;
+      for (int ty = r.y0; ty <= r.y1; ++ty)
+        for (int tx = r.x0; tx <= r.x1; ++tx)
+          chunk.bins[std::size_t(ty) * tiles_x + tx].push_back(item);
+    };
+    for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t) {
+      const glm::uvec3 tri = ps.triangles[t];
+      if (screen[tri.x].w >= near && screen[tri.y].w >= near && screen[tri.z].w >= near) {
+        ScreenVertex v[3];
+        corners(t, v);
+        add(v, t, kTriangle | t);
+        continue;
+      }
+      // Crosses the near plane: clipped, its pieces binned in its place.
+      const std::size_t before = chunk.pieces.size();
+      clip(t, chunk.pieces);
+      for (std::size_t i = before; i < chunk.pieces.size(); ++i)
+        add(chunk.pieces[i].v, t, kPiece | std::uint32_t(i));
     }
   }
-  bin_start[ntiles] = running;
-  // The bins' size is known exactly before they are allocated: a frame whose bins cannot fit
-  // is refused whole, naming the size, rather than dying half-way.
-  const std::uint64_t bytes = running * sizeof(std::uint32_t);
-  const std::uint64_t held = bin_items.capacity() * sizeof(std::uint32_t);  // reused if enough
-  const std::uint64_t available = available_memory();
-  if (bytes > held && bytes > available + held)
+
+  std::uint64_t total = 0;
+  bool over = false;
+  for (int c = 0; c < nchunks; ++c) total += pairs[c], over = over || pairs[c] > limit / nchunks;
+  if (over) {
+    for (Chunk& c : chunks) c = Chunk{};  // what was binned goes
+    chunks.clear();
     throw RunError(fmt::format(
         "scanline bins need {} ({} triangle–tile pairs over {} tiles); {} of memory is "
         "available (the ray-cast core's memory grows with triangles, not with their pixels)",
-        human_bytes(double(bytes)), running, ntiles, human_bytes(double(available))));
-  if (bytes > held) {
-    bin_items.clear();
-    bin_items.shrink_to_fit();  // the last frame's bins go before the new ones come
-  }
-  bin_items.resize(running);
-
-  // Pass 2: every screen triangle into the bins of its tiles.
-#pragma omp parallel for schedule(static, 1) num_threads(chunks)
-  for (int c = 0; c < chunks; ++c) {
-    const std::uint64_t first_piece = nt + piece_base[c],
-                        first_setup = nt + piece_base[chunks] + setup_base[c];
-    std::uint64_t next_setup = 0;
-    for_each_piece(c, [&](const ScreenVertex* v, std::uint32_t prim, std::ptrdiff_t piece) {
-      TileRange r;
-      if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
-      std::uint64_t item = piece < 0 ? prim : first_piece + std::uint64_t(piece);
-      if (shared_set_up(r)) {
-        const TriangleSetup& s = chunk_setups[c][next_setup];
-        item = first_setup + next_setup++;
-        if (s.r0 >= s.r1) return;
-      }
-      for_each_tile_in(r, [&](std::size_t tile) {
-        bin_items[counts[c][tile]++] = std::uint32_t(item);
-      });
-    });
+        human_bytes(double(total) * sizeof(std::uint32_t)), total, ntiles,
+        human_bytes(double(available_memory()))));
   }
 }
 
@@ -522,33 +473,37 @@ void ScanlineCore::prepare_frame(int threads_requested) {
 
 void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
   const Bins& bins = *bins_;
-  const std::uint32_t nt = std::uint32_t(ps_.triangles.size());
-  const std::uint32_t first_setup = nt + std::uint32_t(bins.clipped.size());
   const bool screen_space = options_.screen_space;
   const std::size_t n = tile.pixels() * std::size_t(ps_.spp);
   std::fill(hits.prim, hits.prim + n, kMiss);
   std::fill(hits.depth, hits.depth + n, 0.f);  // depth holds q: 0 is infinitely far
   const TileTarget target{tile, bins.k, bins.width, hits, coverage_};
   const int index = (tile.y0 / kTileSize) * bins.tiles_x + tile.x0 / kTileSize;
-  for (std::uint64_t it = bins.bin_start[index]; it < bins.bin_start[index + 1]; ++it) {
-    const std::uint32_t id = bins.bin_items[it];
-    TriangleSetup own;
-    const TriangleSetup* t = &own;
-    if (id >= first_setup) {
-      t = &bins.setups[id - first_setup];
-    } else if (id < nt) {
-      ScreenVertex v[3];
-      bins.corners(id, v);
-      if (!set_up(v[0], v[1], v[2], id, bins.k, screen_space, own)) continue;
-    } else {
-      const ClippedTriangle& c = bins.clipped[id - nt];
-      if (!set_up(c.v[0], c.v[1], c.v[2], c.prim, bins.k, screen_space, own)) continue;
+  for (const Bins::Chunk& chunk : bins.chunks)
+    for (const std::uint32_t item : chunk.bins[std::size_t(index)]) {
+      const std::uint32_t i = item & ~Bins::kKind;
+      TriangleSetup own;
+      const TriangleSetup* t = &own;
+      switch (item & Bins::kKind) {
+        case Bins::kSetUp:
+          t = &chunk.setups[i];
+          break;
+        case Bins::kTriangle: {
+          ScreenVertex v[3];
+          bins.corners(i, v);
+          if (!set_up(v[0], v[1], v[2], i, bins.k, screen_space, own)) continue;
+          break;
+        }
+        default: {
+          const ClippedTriangle& c = chunk.pieces[i];
+          if (!set_up(c.v[0], c.v[1], c.v[2], c.prim, bins.k, screen_space, own)) continue;
+        }
+      }
+      if (coverage_)
+        scan<true>(*t, target);
+      else
+        scan<false>(*t, target);
     }
-    if (coverage_)
-      scan<true>(*t, target);
-    else
-      scan<false>(*t, target);
-  }
   // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
   // sample that kept a triangle, not one per sample a triangle covered.
   const float perspective = screen_space ? 0.f : 1.f;

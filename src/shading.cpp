@@ -300,13 +300,24 @@ bool has_specular(const Material& m) {
 // The material of every hit lane, or nullptr with *single set when all hit lanes share one.
 const Material* block_material(const PreparedScene& ps, const std::uint32_t* prim,
                                MaterialLanes& per_lane, bool& any_specular) {
-  std::uint32_t shared = kMiss;
-  bool uniform = true;
-  for (int i = 0; i < kLanes; ++i) {
-    if (prim[i] == kMiss) continue;
-    const std::uint32_t m = ps.material_of[prim[i]];
-    if (shared == kMiss) shared = m;
-    uniform = uniform && m == shared;
+  // The lanes' materials as one vector gather (a miss reads triangle 0's and is then ignored),
+  // and whether the hits share one; a block on one triangle needs one load.
+  const int* p = reinterpret_cast<const int*>(prim);
+  const int one = block_triangle(p);
+  std::uint32_t shared = one >= 0 ? ps.material_of[std::size_t(one)] : kMiss;
+  bool uniform = one >= 0;
+  if (!uniform) {
+    alignas(64) std::uint32_t material[kLanes];
+    const std::uint32_t* of = ps.material_of.data();
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) material[i] = of[triangle_or_zero(p[i])];
+    std::uint32_t top = 0, differ = 0;
+#pragma omp simd reduction(max : top)
+    for (int i = 0; i < kLanes; ++i) top = p[i] != -1 && material[i] > top ? material[i] : top;
+#pragma omp simd reduction(| : differ)
+    for (int i = 0; i < kLanes; ++i) differ |= std::uint32_t((p[i] != -1) & (material[i] != top));
+    uniform = !differ;
+    shared = top;
   }
   if (uniform) {
     const Material& m = ps.materials[shared == kMiss ? 0 : shared];

@@ -67,6 +67,14 @@ std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOpti
 // are kept from frame to frame, and made before the first frame (build_seconds, setup_seconds).
 // With `warm_up`, a first frame is rendered untimed, as the benchmarks do, so that later frames
 // are the steady state.
+// Where a frame's time went, in seconds: the core's per-frame preparation (wall time: the
+// scanline core's projection and binning; nothing for the ray-cast core), then the tiles'
+// stages as thread-seconds summed over the threads and divided by their number — comparable to
+// wall time, and summing with `prepare` to about the frame's.
+struct FrameStages {
+  double prepare = 0, trace = 0, shade = 0, resolve = 0;
+};
+
 class FrameRenderer {
  public:
   FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up);
@@ -84,6 +92,10 @@ class FrameRenderer {
   int threads() const { return threads_; }
   const Image& image() const { return buffers_.image; }
   Image take_image() { return std::move(buffers_.image); }
+  // Times each stage of every tile from now on (two clock reads a stage a tile, ~1 % of a
+  // frame), into stages(): the last frame's.
+  void time_stages(bool on) { time_stages_ = on; }
+  const FrameStages& stages() const { return stages_; }
 
  private:
   void setup(bool warm_up);
@@ -94,6 +106,8 @@ class FrameRenderer {
   int threads_;
   double build_seconds_ = 0, setup_seconds_ = 0;
   FrameBuffers buffers_;
+  bool time_stages_ = false;
+  FrameStages stages_;
 };
 
 }  // namespace shadelab
