@@ -7,7 +7,8 @@
 // floor/<scene>/<W>x<H>/tile:<t>/packet:<w>/threads:<n> (embree_floor.h),
 // llvmpipe/<scene>/<mode>/<W>x<H>, build/<scene>, prepare/<scene>/<mode>. Without --full the
 // quick set: every target of the README's table at 1920×1080, and the sphere sweep for the
-// crossover at each resolution (Gouraud). With --scene, the user's scenes instead: each one's
+// crossover at each resolution (Gouraud; and the scanline core's Phong against llvmpipe's at
+// 1080p and 4K). With --scene, the user's scenes instead: each one's
 // floor and ray-cast frames in every mode at its own image size (the scene's label is its file
 // name without .toml). bench/summarize.py turns the JSON into the tables.
 #include <benchmark/benchmark.h>
@@ -299,8 +300,8 @@ void register_setup(const std::string& key, const std::string& label) {
   }
 }
 
-// A user's scene: the floor's variants and the ray-cast core in every mode (2 threads), and
-// Gouraud at 1 thread, at the scene's own image size.
+// A user's scene: the floor's variants and both cores in every mode (2 threads), llvmpipe's
+// Gouraud and Phong, and Gouraud at 1 thread, at the scene's own image size.
 void register_user_scene(const std::string& path) {
   const std::string label = std::filesystem::path(path).stem().string();
   const Scene scene = load_scene(path);
@@ -308,6 +309,8 @@ void register_user_scene(const std::string& path) {
   register_floors(path, label, r, 2);
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
     for (Core core : {Core::Raycast, Core::Scanline}) register_render(path, label, mode, r, core, 2);
+  register_llvmpipe(path, label, ShadingMode::Gouraud, r);
+  register_llvmpipe(path, label, ShadingMode::Phong, r);
   register_render(path, label, ShadingMode::Gouraud, r, Core::Raycast, 1);
   register_floor(path, label, r, 1, 32, 4);
   register_core_floor(path, label, r, 1);
@@ -336,10 +339,14 @@ void register_all(bool full) {
     if (stacks != 64) register_setup(key, label);
     for (Resolution r : kResolutions) {
       for (ShadingMode mode : modes) {
-        if (!full && mode != ShadingMode::Gouraud) continue;
         if (stacks == 64 && r.width == hd.width) continue;  // registered above
+        // Quick: Gouraud for both cores; Phong for the scanline core against llvmpipe's GLSL
+        // Phong at 1080p and 4K.
+        const bool phong_pair = mode == ShadingMode::Phong && r.width >= hd.width;
+        if (!full && mode != ShadingMode::Gouraud && !phong_pair) continue;
         for (Core core : {Core::Raycast, Core::Scanline})
-          register_render(key, label, mode, r, core, 2);
+          if (full || mode == ShadingMode::Gouraud || core == Core::Scanline)
+            register_render(key, label, mode, r, core, 2);
         if (mode != ShadingMode::Flat) register_llvmpipe(key, label, mode, r);
       }
       if (!(stacks == 64 && r.width == hd.width)) {

@@ -156,8 +156,8 @@ def main():
         fits = [fit(s) for s in (rc, sl, fl, gl)]
         out.append(f"| {res} | {cs} | " + " | ".join("—" if f is None else f"{f[0]:.2f}" for f in fits) + " |")
     out.append("")
-    # The scanline core against llvmpipe at every point of the sweep (issue targets: Gouraud ≤ 0.50,
-    # Phong ≤ 0.70; Phong is swept with --full only).
+    # The scanline core against llvmpipe at every point of the sweep (targets: Gouraud ≤ 0.50,
+    # Phong ≤ 0.70; Phong at 1080p and 4K).
     out.append("| triangles | " + " | ".join(f"{r} Gouraud" for r in resolutions) + " | " +
                " | ".join(f"{r} Phong" for r in resolutions) + " |")
     out.append("|---" * (1 + 2 * len(resolutions)) + "|")
@@ -171,6 +171,28 @@ def main():
                 cells.append(f"{sl / gl:.2f}" if sl and gl else "—")
         out.append(f"| {n:,} | " + " | ".join(cells) + " |")
     out.append("")
+    # Where the scanline core's time goes: its frame split by stage (FrameRenderer::time_stages,
+    # medians of five frames timed after the benchmark's own), at each sweep point.
+    stage_rows = []
+    for mode in ["gouraud", "phong"]:
+        for r in resolutions[1:]:
+            for n in counts:
+                name = next((k for k in counters if re.fullmatch(
+                    rf"render/sphere{n}/{mode}/{r}/scanline/threads:2", k)), None)
+                c = counters.get(name, {})
+                if "trace_ms" not in c:
+                    continue
+                gl = dict(sweep(t, "llvmpipe", r, mode)).get(n)
+                stage_rows.append(
+                    f"| {n:,} | {mode} | {r} | {t[name]:.2f} | {c['prepare_ms']:.2f} | "
+                    f"{c['trace_ms']:.2f} | {c['shade_ms']:.2f} | {c['resolve_ms']:.2f} | "
+                    f"{'—' if not gl else f'{gl:.2f}'} |")
+    if stage_rows:
+        out.append("| triangles | shading | resolution | scanline frame ms | prepare (project, clip, bin) "
+                   "| trace (set-up, spans) | shade | resolve | llvmpipe ms |")
+        out.append("|---" * 9 + "|")
+        out += stage_rows
+        out.append("")
     # Growth with pixels: at each triangle count, slope of log time against log pixels.
     pix = {r: int(r.split("x")[0]) * int(r.split("x")[1]) for r in resolutions}
     out.append("| triangles | ray-cast ∝ pixels^a | scanline ∝ pixels^a |")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # bench/user_scenes.sh MESH… : the targets on meshes the project does not contain. Each mesh is
 # framed in a 1920×1080 scene (eye on +z, 35° fov, two lights, plastic), then
-#   1. shadelab_bench --scene: the floor's variants and both cores in every mode, 2 threads, and
-#      Gouraud and the floor at 1 thread (medians of 5, interleaved, one run);
+#   1. shadelab_bench --scene: the floor's variants, both cores in every mode and llvmpipe's
+#      Gouraud and Phong, 2 threads, and Gouraud and the floor at 1 thread (medians of 5,
+#      interleaved, one run);
 #   2. shadelab render --repeat 6 --stats (steady state) and a single still (seconds.render),
 #      5 runs each, medians — so that still ÷ warm is a user's number too.
 set -euo pipefail
@@ -66,6 +67,15 @@ for l in labels:
     g1 = t[f"render/{l}/gouraud/{res}/raycast/threads:1"] / t[f"render/{l}/gouraud/{res}/raycast/threads:2"]
     f1 = t[f"floor/{l}/{res}/threads:1"] / f
     print(f"| {l} | {tri:,} | {f:.2f} ms ({c[fk]['variant'].replace('/', ' ')}) | {r('flat'):.2f} | {r('gouraud'):.2f} | {r('phong'):.2f} | {g1:.2f} | {f1:.2f} |")
+print()
+print("| mesh | scanline gouraud ÷ llvmpipe gouraud | scanline phong ÷ llvmpipe GLSL phong |")
+print("|---|---|---|")
+for l in labels:
+    res = next(n for n in t if re.match(rf"floor/{l}/[^/]+/threads:2$", n)).split("/")[2]
+    cell = lambda m: (f"{t[f'render/{l}/{m}/{res}/scanline/threads:2']:.2f} / {t[f'llvmpipe/{l}/{m}/{res}']:.2f} ms = "
+                      f"{t[f'render/{l}/{m}/{res}/scanline/threads:2'] / t[f'llvmpipe/{l}/{m}/{res}']:.2f}"
+                      if f"llvmpipe/{l}/{m}/{res}" in t else "—")
+    print(f"| {l} | {cell('gouraud')} | {cell('phong')} |")
 PY
 median_ms() { python3 -c 'import statistics,sys; print("%.1f" % (1e3 * statistics.median(map(float, sys.argv[1:]))))' "$@"; }
 field() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["seconds"][sys.argv[2]])' "$1" "$2"; }
