@@ -72,6 +72,7 @@ add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 
 add_library(shadelab_lib
   src/camera.cpp
+  src/companion.cpp
   src/compare.cpp
   src/embree_device.cpp
   src/error.cpp
@@ -98,7 +99,7 @@ add_library(shadelab_lib
   src/sweep.cpp
   src/teapot.cpp
   src/transform.cpp)
-add_dependencies(shadelab_lib shadelab_embedded shadelab-import)
+add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
 # speculate floating-point operations (no FP traps are used) and sqrt need not set errno: no
 # other change to the arithmetic.
@@ -107,12 +108,20 @@ set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
 target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX
-  PRIVATE embree PkgConfig::OIIO tomlplusplus::tomlplusplus)
+  PRIVATE embree tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
 # and the fuzz targets, in subdirectories, find it here.
 set_source_files_properties(src/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHADELAB_IMPORTER_BUILD_PATH=\"$<TARGET_FILE:shadelab-import>\"")
+set_source_files_properties(src/image.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHADELAB_IMAGEIO_BUILD_PATH=\"$<TARGET_FILE:shadelab-imageio>\"")
+
+# The image I/O module: OpenImageIO is linked only here and loaded on first use (image.cpp), so
+# that a process that writes no image does not pay the ~200 ms OpenImageIO costs to start.
+add_library(shadelab-imageio MODULE src/imageio/oiio_codec.cpp)
+target_link_libraries(shadelab-imageio PRIVATE PkgConfig::OIIO)
+set_target_properties(shadelab-imageio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
 
 # The mesh importer process: Assimp runs only here, under limits (src/load_mesh.cpp).
 add_executable(shadelab-import

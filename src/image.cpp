@@ -11,10 +11,15 @@
 #include <filesystem>
 #include <fstream>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
+
+#include <future>
+#include <mutex>
+
 #include <fmt/format.h>
 
+#include "image_codec.h"
+#include "shadelab/companion.h"
 #include "shadelab/error.h"
 #include "shadelab/output.h"
 
@@ -26,6 +31,40 @@ std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   return ext;
+}
+
+// The image I/O module, loaded once (image_codec.h); a RunError when it cannot be.
+const ImageCodec* load_codec() {
+#ifdef SHADELAB_IMAGEIO_BUILD_PATH
+  const char* build_path = SHADELAB_IMAGEIO_BUILD_PATH;
+#else
+  const char* build_path = nullptr;
+#endif
+  std::string beside;
+  const std::string path =
+      find_companion("libshadelab-imageio.so", "SHADELAB_IMAGEIO", build_path, false, beside);
+  if (path.empty())
+    throw RunError(fmt::format("the image module 'libshadelab-imageio.so' is missing (looked for {})",
+                               beside.empty() ? "it beside shadelab" : beside));
+  void* module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process's life
+  if (!module) throw RunError(fmt::format("{}: cannot be loaded: {}", path, ::dlerror()));
+  using Entry = const ImageCodec* (*)();
+  const auto entry = reinterpret_cast<Entry>(::dlsym(module, "shadelab_image_codec_v1"));
+  if (!entry) throw RunError(fmt::format("{}: is not shadelab's image module", path));
+  return entry();
+}
+
+std::mutex codec_mutex;
+std::shared_future<const ImageCodec*> codec_future;
+
+std::shared_future<const ImageCodec*> start_loading(std::launch how) {
+  const std::lock_guard<std::mutex> lock(codec_mutex);
+  if (!codec_future.valid()) codec_future = std::async(how, load_codec).share();
+  return codec_future;
+}
+
+const ImageCodec& codec() {
+  return *start_loading(std::launch::deferred).get();
 }
 
 bool is_float_format(const std::string& ext) {
@@ -60,57 +99,57 @@ float decode_srgb8(std::uint8_t code) {
   return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
 }
 
+const std::vector<std::string>& writable_without_loading() {
+  static const std::vector<std::string> list = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".exr",
+                                                ".hdr", ".bmp", ".tga", ".ppm", ".pnm"};
+  return list;
+}
+
 void check_output_path(const std::string& path, const std::string& flag) {
   const std::string name = flag.empty() ? path : flag + " " + path;
   const std::string ext = lower_extension(path);
   if (ext.empty())
     throw InputError(
         fmt::format("{}: the output needs an extension (.png, .exr, .tif, .jpg)", name));
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw InputError(fmt::format("{}: cannot write images of type '{}'", name, ext));
+  const auto& known = writable_without_loading();
+  if (std::find(known.begin(), known.end(), ext) == known.end() && !codec().can_write(path))
+    throw InputError(fmt::format("{}: cannot write images of type '{}'", name, ext));
   check_output_file(path, flag);
 }
+
+void preload_image_io() {
+  start_loading(std::launch::async);
+}
+
 
 void write_image(const Image& image, OutputFile& file) {
   const std::string& path = file.path();
   const std::string ext = lower_extension(path);
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
+  const ImageCodec& io = codec();
+  if (!io.can_write(path)) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
   const bool linear = is_float_format(ext);
-  OIIO::ImageSpec spec(image.width, image.height, 3,
-                       linear ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
-  spec.attribute("Software", "shadelab");
-  // TIFF and OpenEXR would stamp the current time: the same render gives the same bytes.
-  spec.attribute("DateTime", image_date_time());
   // Encoded into memory, so that every byte reaches the file through OutputFile's checked
   // writes (OpenImageIO's PNG and JPEG writers ignore a failed write) — except TIFF, whose
   // writer cannot use a memory proxy in OpenImageIO 2.4 (it re-reads what it wrote; OpenImageIO
   // pull request 4300 fixes it) and reports its own write errors: it writes OutputFile's temporary
-  // by name.
+  // by name. TIFF and OpenEXR would stamp the current time: image_date_time() is empty unless
+  // SOURCE_DATE_EPOCH asks for one, so the same render gives the same bytes.
   const bool in_memory = ext != ".tif" && ext != ".tiff";
-  std::vector<unsigned char> bytes;
-  OIIO::Filesystem::IOVecOutput proxy(bytes);
-  void* proxy_ptr = &proxy;
-  if (in_memory) spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
-  errno = 0;
-  bool ok = out->open(in_memory ? path : file.temporary(), spec);
-  if (ok) {
-    if (linear) {
-      ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-    } else {
-      std::vector<std::uint8_t> codes(image.pixels.size() * 3);
-      for (std::size_t i = 0; i < image.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) codes[3 * i + c] = encode_srgb8(image.pixels[i][c]);
-      ok = out->write_image(OIIO::TypeDesc::UINT8, codes.data());
-    }
-    ok = out->close() && ok;
+  std::vector<std::uint8_t> codes;
+  if (!linear) {
+    codes.resize(image.pixels.size() * 3);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i)
+      for (int c = 0; c < 3; ++c) codes[3 * i + c] = encode_srgb8(image.pixels[i][c]);
   }
-  if (!ok || (in_memory && bytes.empty())) {
+  const ImageCodec::Pixels pixels{image.width, image.height, linear,
+                                  linear ? static_cast<const void*>(image.pixels.data())
+                                         : static_cast<const void*>(codes.data())};
+  std::vector<unsigned char> bytes;
+  errno = 0;
+  std::string why = io.write(path, file.temporary(), in_memory, pixels, image_date_time(), bytes);
+  if (!why.empty()) {
     const int e = errno;
-    std::string why = out->geterror();
     if (e == ENOSPC || e == EFBIG || e == EIO || e == EDQUOT) why = errno_text(e);  // the cause
-    if (why.empty()) why = "the encoder failed";
     for (char& c : why)
       if (c == '\n') c = ' ';
     throw RunError(fmt::format("{}: cannot be written: {}", path, why));
@@ -126,23 +165,17 @@ void write_image(const Image& image, const std::string& path) {
 }
 
 Image read_image(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw InputError(fmt::format("{}: cannot be read: {}", path, OIIO::geterror()));
-  const OIIO::ImageSpec& spec = in->spec();
-  const int channels = spec.nchannels;
-  Image image(spec.width, spec.height);
-  const bool encoded = spec.format.basetype == OIIO::TypeDesc::UINT8;
-  std::vector<float> data(std::size_t(spec.width) * spec.height * channels);
-  if (encoded) {
-    std::vector<std::uint8_t> bytes(data.size());
-    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, bytes.data()))
-      throw InputError(fmt::format("{}: cannot be read: {}", path, in->geterror()));
-    for (std::size_t i = 0; i < bytes.size(); ++i) data[i] = decode_srgb8(bytes[i]);
-  } else if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, data.data())) {
-    throw InputError(fmt::format("{}: cannot be read: {}", path, in->geterror()));
-  }
-  for (std::size_t i = 0; i < image.pixels.size(); ++i)
-    for (int c = 0; c < 3; ++c) image.pixels[i][c] = data[i * channels + std::min(c, channels - 1)];
+  ImageCodec::Decoded d;
+  if (const std::string why = codec().read(path, d); !why.empty())
+    throw InputError(fmt::format("{}: cannot be read: {}", path, why));
+  Image image(d.width, d.height);
+  const int channels = d.channels;
+  const std::size_t n = std::size_t(d.width) * d.height;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t at = i * channels + std::min(c, channels - 1);
+      image.pixels[i][c] = d.encoded ? decode_srgb8(d.codes[at]) : d.values[at];
+    }
   return image;
 }
 

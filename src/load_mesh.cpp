@@ -22,6 +22,7 @@
 
 #include "shadelab/error.h"
 #include "shadelab/input.h"
+#include "shadelab/companion.h"
 #include "shadelab/memory.h"
 #include "shadelab/mesh.h"
 #include "shadelab/mesh_wire.h"
@@ -32,21 +33,18 @@ namespace shadelab {
 
 namespace {
 
-bool executable(const std::string& path) {
-  return !path.empty() && ::access(path.c_str(), X_OK) == 0;
-}
-
 std::string importer_path() {
-  if (const char* env = std::getenv("SHADELAB_IMPORTER"); env && *env) return env;
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::string beside = ec ? "" : (self.parent_path() / "shadelab-import").string();
-  if (executable(beside)) return beside;
 #ifdef SHADELAB_IMPORTER_BUILD_PATH
-  if (executable(SHADELAB_IMPORTER_BUILD_PATH)) return SHADELAB_IMPORTER_BUILD_PATH;
+  const char* build_path = SHADELAB_IMPORTER_BUILD_PATH;
+#else
+  const char* build_path = nullptr;
 #endif
-  throw RunError(fmt::format("the mesh importer 'shadelab-import' is missing (looked for {})",
-                             beside.empty() ? "it beside shadelab" : beside));
+  std::string beside;
+  std::string path = find_companion("shadelab-import", "SHADELAB_IMPORTER", build_path, true, beside);
+  if (path.empty())
+    throw RunError(fmt::format("the mesh importer 'shadelab-import' is missing (looked for {})",
+                               beside.empty() ? "it beside shadelab" : beside));
+  return path;
 }
 
 // The resident size of process `pid`, from /proc/PID/statm.

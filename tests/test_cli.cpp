@@ -2,6 +2,8 @@
 // no output file; a good render writes its image and its stats.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "util.h"
@@ -319,6 +321,43 @@ TEST(CliSweep, RefusesScenesWithoutTrueSurfaces) {
   EXPECT_NE(r.err.find("the reference core renders only shapes with a true surface"),
             std::string::npos)
       << r.err;
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// OpenImageIO lives in the image module, loaded on first use: the program does not link it, a
+// command that writes no image runs without the module, and one that does says why it cannot.
+TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
+  std::string needed;
+  {
+    FILE* pipe = ::popen(fmt::format("readelf -d {}", test::shadelab_exe()).c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) needed.append(buffer, n);
+    ::pclose(pipe);
+  }
+  EXPECT_NE(needed.find("NEEDED"), std::string::npos) << "readelf printed nothing";
+  EXPECT_EQ(needed.find("OpenImageIO"), std::string::npos) << needed;
+
+  test::TempDir dir;
+  const auto scene = dir.write("scene.toml", "[image]\nwidth = 32\nheight = 24\n");
+  const std::string missing = "SHADELAB_IMAGEIO=/nonexistent/libshadelab-imageio.so";
+  EXPECT_EQ(test::run_cli("--help", missing).exit_code, 0);
+  const test::CliResult info = test::run_cli("info " + scene.string(), missing);
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  const auto out = dir / "out.png";
+  const test::CliResult r =
+      test::run_cli(fmt::format("render {} -q -o {}", scene.string(), out.string()), missing);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err,
+            "shadelab: error: /nonexistent/libshadelab-imageio.so: cannot be loaded: "
+            "/nonexistent/libshadelab-imageio.so: cannot open shared object file: No such file "
+            "or directory\n");
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

@@ -79,3 +79,24 @@ TEST(Image, FailedWriteLeavesExistingFileUntouched) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The extensions check_output_path() takes without loading the image module are ones the module
+// writes: each gives a whole file that OpenImageIO reads back at the right size.
+TEST(Image, EveryExtensionTakenWithoutLoadingTheModuleIsWritten) {
+  test::TempDir dir;
+  const Image image(5, 3, glm::vec3(0.25f, 0.5f, 0.75f));
+  for (const std::string& ext : writable_without_loading()) {
+    const std::string path = (dir / ("x" + ext)).string();
+    ASSERT_NO_THROW(write_image(image, path)) << ext;
+    auto in = OIIO::ImageInput::open(path);
+    ASSERT_TRUE(in) << ext << ": " << OIIO::geterror();
+    EXPECT_EQ(in->spec().width, 5) << ext;
+    EXPECT_EQ(in->spec().height, 3) << ext;
+  }
+}
+
+}  // namespace
+}  // namespace shadelab

@@ -1,4 +1,5 @@
-// Images: linear RGB floats in memory; written through OpenImageIO, never half-written.
+// Images: linear RGB floats in memory; written and read through OpenImageIO — in a module of its
+// own, loaded on first use (src/image_codec.h) — and never half-written.
 #pragma once
 
 #include <cstdint>
@@ -39,8 +40,15 @@ std::uint8_t encode_srgb8(float linear);
 float decode_srgb8(std::uint8_t code);
 
 // Throws InputError when `path` cannot take an image: an extension OpenImageIO cannot write,
-// or a path check_output_file() refuses. Called before rendering, so no time is wasted.
+// or a path check_output_file() refuses. Called before rendering, so no time is wasted. The
+// extensions of writable_without_loading() are taken without loading the image module.
 void check_output_path(const std::string& path, const std::string& flag = "");
+const std::vector<std::string>& writable_without_loading();
+
+// Starts loading the image module in the background (a program that will write or read an
+// image calls it early, so that the ~200 ms load overlaps its other work); the first read or
+// write waits for it. A failure to load is thrown by that first use.
+void preload_image_io();
 
 // Writes `image` into `file` (not yet committed) by the extension of its path: .png/.jpg/.tif
 // are sRGB-encoded 8-bit (tagged sRGB); .exr is linear 32-bit float, unclamped. No time stamp

@@ -109,6 +109,8 @@ int run_render(const RenderArgs& args) {
   const double load_seconds = sw.seconds();
   const FrameMemory memory = estimate_frame_memory(scene, scene.render.core);
   check_frame_memory(memory);
+  // The scene is good: the image module loads while it is prepared and rendered.
+  preload_image_io();
 
   sw = Stopwatch();
   const PreparedScene ps = prepare(scene);

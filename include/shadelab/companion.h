@@ -1,0 +1,17 @@
+// Files that ship beside the shadelab executable: the mesh importer process (load_mesh.cpp) and
+// the image I/O module (image.cpp).
+#pragma once
+
+#include <string>
+
+namespace shadelab {
+
+// Where companion `name` is: the value of environment variable `env` when set and not empty;
+// else `name` in the directory of the running executable (/proc/self/exe), if there; else
+// `build_path` (the build tree's copy, for programs in its subdirectories: tests, bench, fuzz
+// targets), if there. "There" means executable when `executable`, else readable. Returns "" when
+// none is; `beside` is set to the path looked for beside the executable (for the message).
+std::string find_companion(const std::string& name, const char* env, const char* build_path,
+                           bool executable, std::string& beside);
+
+}  // namespace shadelab

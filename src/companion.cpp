@@ -1,0 +1,24 @@
+#include "shadelab/companion.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace shadelab {
+
+std::string find_companion(const std::string& name, const char* env, const char* build_path,
+                           bool executable, std::string& beside) {
+  if (const char* e = std::getenv(env); e && *e) return e;
+  const auto there = [&](const std::string& path) {
+    return !path.empty() && ::access(path.c_str(), executable ? X_OK : R_OK) == 0;
+  };
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  beside = ec ? "" : (self.parent_path() / name).string();
+  if (there(beside)) return beside;
+  if (build_path && there(build_path)) return build_path;
+  return "";
+}
+
+}  // namespace shadelab

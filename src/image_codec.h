@@ -1,0 +1,47 @@
+// The image I/O module's interface. OpenImageIO is linked into a module of its own
+// (libshadelab-imageio.so, src/imageio/), which image.cpp loads with dlopen on first use: linking
+// Debian's OpenImageIO into the program costs ~200 ms at every start (its 260 shared libraries'
+// loading and constructors), which `--help`, `info` and bad-input errors would otherwise pay.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace shadelab {
+
+struct ImageCodec {
+  virtual ~ImageCodec() = default;
+
+  // Whether OpenImageIO has a writer for the extension of `path`.
+  virtual bool can_write(const std::string& path) const = 0;
+
+  // RGB pixels, row 0 at the top: linear floats (written as 32-bit float) or sRGB bytes.
+  struct Pixels {
+    int width = 0, height = 0;
+    bool linear = false;
+    const void* data = nullptr;
+  };
+  // Encodes `pixels` in the format of `path`'s extension: into `bytes` when in_memory, else to
+  // the file `file_path`. Tags the colour space, "Software" and DateTime (empty: none). Returns
+  // "" on success, else the writer's message ("" messages become "the encoder failed"); errno as
+  // the writer left it.
+  virtual std::string write(const std::string& path, const std::string& file_path, bool in_memory,
+                            const Pixels& pixels, const std::string& date_time,
+                            std::vector<unsigned char>& bytes) const = 0;
+
+  // A decoded image: 8-bit codes (an 8-bit file) or floats, `channels` a pixel.
+  struct Decoded {
+    int width = 0, height = 0, channels = 0;
+    bool encoded = false;
+    std::vector<std::uint8_t> codes;
+    std::vector<float> values;
+  };
+  // Returns "" on success, else why the file cannot be read.
+  virtual std::string read(const std::string& path, Decoded& out) const = 0;
+};
+
+}  // namespace shadelab
+
+// The module's one entry point.
+extern "C" const shadelab::ImageCodec* shadelab_image_codec_v1();
