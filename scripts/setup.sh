@@ -19,20 +19,40 @@ shadelab_install_missing() {
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
-  echo "setup: installing ${missing[*]}" >&2
-  local sudo=""
+  echo "setup: installing ${#missing[@]} Debian packages (on a fresh machine a few minutes): ${missing[*]}" >&2
+  local sudo="" start=$SECONDS
   if [ "$(id -u)" -ne 0 ]; then
     command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; return 1; }
     sudo=sudo
   fi
+  echo "setup: apt-get update" >&2
   $sudo apt-get update -qq
+  echo "setup: apt-get install" >&2
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  echo "setup: packages installed in $((SECONDS - start)) s" >&2
 }
 
+# shadelab_build: configures (once) and builds into build/, saying what it compiles — one line a
+# file, or one line rewritten on a terminal — and nothing when everything is up to date.
 shadelab_build() {
   if [ ! -f build/CMakeCache.txt ]; then
+    echo "setup: configuring build/ (the first build takes ~4 minutes on 2 cores)" >&2
     cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
   fi
-  cmake --build build -j"$(nproc)" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- |Built target|Consolidate compiler' || true
-  [ "${PIPESTATUS[0]}" -eq 0 ]
+  local tty=0
+  [ -t 2 ] && tty=1
+  cmake --build build -j"$(nproc)" 2>&1 | while IFS= read -r line; do
+    if [[ $line =~ ^\[\ *([0-9]+)%\]\ Building\ CXX\ object\ .*/(src|tests|bench)/(.*)\.o$ ]]; then
+      if [ $tty -eq 1 ]; then
+        printf '\rsetup: building %3s%% %-60s' "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}/${BASH_REMATCH[3]}" >&2
+      else
+        echo "setup: building ${BASH_REMATCH[1]}% ${BASH_REMATCH[2]}/${BASH_REMATCH[3]}" >&2
+      fi
+    elif ! [[ $line =~ ^\[\ *[0-9]+%\]|^--\ |Built\ target|Consolidate\ compiler ]]; then
+      printf '%s\n' "$line"
+    fi
+  done
+  local status=${PIPESTATUS[0]}
+  [ $tty -eq 1 ] && printf '\r%-80s\r' '' >&2
+  return "$status"
 }

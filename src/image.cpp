@@ -122,7 +122,7 @@ void preload_image_io() {
 }
 
 
-void write_image(const Image& image, OutputFile& file) {
+void write_image(const Image& image, OutputFile& file, const WriteOptions& options) {
   const std::string& path = file.path();
   const std::string ext = lower_extension(path);
   const ImageCodec& io = codec();
@@ -143,7 +143,8 @@ void write_image(const Image& image, OutputFile& file) {
   }
   const ImageCodec::Pixels pixels{image.width, image.height, linear,
                                   linear ? static_cast<const void*>(image.pixels.data())
-                                         : static_cast<const void*>(codes.data())};
+                                         : static_cast<const void*>(codes.data()),
+                                  options.png_compression};
   std::vector<unsigned char> bytes;
   errno = 0;
   std::string why = io.write(path, file.temporary(), in_memory, pixels, image_date_time(), bytes);
@@ -158,9 +159,9 @@ void write_image(const Image& image, OutputFile& file) {
     file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
-void write_image(const Image& image, const std::string& path) {
+void write_image(const Image& image, const std::string& path, const WriteOptions& options) {
   OutputFile file(path);
-  write_image(image, file);
+  write_image(image, file, options);
   file.commit();
 }
 

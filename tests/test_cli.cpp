@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/image.h"
 #include "util.h"
 
 namespace shadelab {
@@ -358,6 +359,35 @@ TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
             "/nonexistent/libshadelab-imageio.so: cannot open shared object file: No such file "
             "or directory\n");
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// --png-compression trades size for time and nothing else: level 0 stores, 9 compresses most,
+// and both decode to the same pixels; a level outside 0–9 is a usage error.
+TEST(Cli, PngCompressionChangesTheSizeNotThePixels) {
+  test::TempDir dir;
+  const auto scene = dir.write("scene.toml", "[image]\nwidth = 96\nheight = 64\n");
+  const auto stored = dir / "stored.png", smallest = dir / "smallest.png";
+  for (const auto& [level, out] : {std::pair{0, stored}, std::pair{9, smallest}}) {
+    const test::CliResult r = test::run_cli(fmt::format(
+        "render {} -q --png-compression {} -o {}", scene.string(), level, out.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  // Stored: at least the 3 bytes of each of the 96·64 pixels, and a filter byte a row.
+  EXPECT_GE(std::filesystem::file_size(stored), 96u * 64u * 3u + 64u);
+  EXPECT_LT(std::filesystem::file_size(smallest), std::filesystem::file_size(stored) / 2);
+  const Image a = read_image(stored.string()), b = read_image(smallest.string());
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) ASSERT_EQ(a.pixels[i], b.pixels[i]) << i;
+  const test::CliResult bad = test::run_cli(
+      fmt::format("render {} -q --png-compression 10 -o {}", scene.string(), (dir / "x.png").string()));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 
 }  // namespace

@@ -50,14 +50,21 @@ const std::vector<std::string>& writable_without_loading();
 // write waits for it. A failure to load is thrown by that first use.
 void preload_image_io();
 
+// How images are written. png_compression: zlib's level for PNG, 0 (none) to 9 (smallest);
+// the default is chosen by measurement (README, "Time to image").
+struct WriteOptions {
+  static constexpr int kDefaultPngCompression = 6;
+  int png_compression = kDefaultPngCompression;
+};
+
 // Writes `image` into `file` (not yet committed) by the extension of its path: .png/.jpg/.tif
 // are sRGB-encoded 8-bit (tagged sRGB); .exr is linear 32-bit float, unclamped. No time stamp
 // unless SOURCE_DATE_EPOCH is set, so the same image gives the same bytes. Throws RunError.
-void write_image(const Image& image, OutputFile& file);
+void write_image(const Image& image, OutputFile& file, const WriteOptions& options = {});
 
 // The same through a new OutputFile, committed: the old file at `path` stays until the new one
 // is complete and on the disk. Throws RunError.
-void write_image(const Image& image, const std::string& path);
+void write_image(const Image& image, const std::string& path, const WriteOptions& options = {});
 
 // Reads an image as linear RGB (8-bit files are decoded from sRGB). Throws InputError.
 Image read_image(const std::string& path);

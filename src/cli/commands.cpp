@@ -123,7 +123,7 @@ int run_render(const RenderArgs& args) {
   // were written whole.
   sw = Stopwatch();
   OutputFile image_file(args.output);
-  write_image(frame.image, image_file);
+  write_image(frame.image, image_file, WriteOptions{args.png_compression});
   image_file.finish();
   RenderStats st = frame_stats(scene, ps, scene.render.core, frame);
   st.seconds.load = load_seconds;

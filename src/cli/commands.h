@@ -3,6 +3,8 @@
 #pragma once
 
 #include <optional>
+
+#include "shadelab/image.h"
 #include <string>
 #include <vector>
 
@@ -21,6 +23,7 @@ struct RenderArgs {
   bool quiet = false;
   std::string stats;  // JSON file, or empty
   int repeat = 1;     // frames: the first a warm-up, the median of the rest reported
+  int png_compression = WriteOptions::kDefaultPngCompression;
 };
 
 struct CompareArgs {

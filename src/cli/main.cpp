@@ -94,6 +94,12 @@ int main(int argc, char** argv) {
                    "Render N frames of the prepared scene; frame 1 is a warm-up and the median "
                    "of frames 2…N is the render time (default 1: a single still)")
       ->check(CLI::Range(1, 10000));
+  render_cmd
+      ->add_option("--png-compression", render.png_compression,
+                   fmt::format("zlib level of a PNG output, 0 (none, fastest) to 9 (smallest) "
+                               "(default {})",
+                               shadelab::WriteOptions::kDefaultPngCompression))
+      ->check(CLI::Range(0, 9));
 
   shadelab::cli::CompareArgs compare;
   CLI::App* compare_cmd = app.add_subcommand(

@@ -23,6 +23,7 @@ class OiioCodec final : public ImageCodec {
     spec.attribute("oiio:ColorSpace", pixels.linear ? "linear" : "sRGB");
     spec.attribute("Software", "shadelab");
     spec.attribute("DateTime", date_time);
+    spec.attribute("png:compressionLevel", pixels.png_compression);
     OIIO::Filesystem::IOVecOutput proxy(bytes);
     void* proxy_ptr = &proxy;
     if (in_memory) spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
