@@ -10,11 +10,11 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <stdexcept>
 
 #include <dlfcn.h>
 
-#include <future>
-#include <mutex>
 
 #include <fmt/format.h>
 
@@ -54,17 +54,13 @@ const ImageCodec* load_codec() {
   return entry();
 }
 
-std::mutex codec_mutex;
-std::shared_future<const ImageCodec*> codec_future;
-
-std::shared_future<const ImageCodec*> start_loading(std::launch how) {
-  const std::lock_guard<std::mutex> lock(codec_mutex);
-  if (!codec_future.valid()) codec_future = std::async(how, load_codec).share();
-  return codec_future;
-}
-
+// Loaded by the first image read or written, on that thread. (Loading it in the background
+// while a render prepares was tried: glibc's loader lock, held while OpenImageIO's constructors
+// run, stalled the new OpenMP and Embree threads, and the bunny's prepare went from 0.05 to
+// 0.37 s.)
 const ImageCodec& codec() {
-  return *start_loading(std::launch::deferred).get();
+  static const ImageCodec* const loaded = load_codec();
+  return *loaded;
 }
 
 bool is_float_format(const std::string& ext) {
@@ -94,6 +90,70 @@ std::uint8_t encode_srgb8(float linear) {
   return std::uint8_t(std::lround(s * 255.f));
 }
 
+namespace {
+
+// The table behind the many-value encode_srgb8: [2⁻¹³, 1) cut into buckets by a float's
+// exponent and the top kMantissaBits of its mantissa; each bucket has the code at its first
+// float and the first float (if any) where the code is one more. Below 2⁻¹³ every code is 0
+// (12.92 · 255 · 2⁻¹³ < ½); from 1 up, 255. Buckets are narrower than the gaps between codes
+// (the narrowest gap, near 1, is ~0.009 wide; a bucket there 2⁻⁸), so one step each is enough;
+// building the table checks it.
+struct SrgbTable {
+  static constexpr int kMinExponent = -13, kMantissaBits = 7;
+  static constexpr int kBuckets = -kMinExponent << kMantissaBits;
+  std::uint8_t base[kBuckets];
+  float step[kBuckets];  // +inf where the code does not change within the bucket
+
+  static std::uint32_t bits(float v) { return __builtin_bit_cast(std::uint32_t, v); }
+  static float value(std::uint32_t b) { return __builtin_bit_cast(float, b); }
+  static std::uint32_t first_bits(int bucket) {
+    return bits(std::ldexp(1.f, kMinExponent)) + (std::uint32_t(bucket) << (23 - kMantissaBits));
+  }
+
+  SrgbTable() {
+    for (int i = 0; i < kBuckets; ++i) {
+      std::uint32_t lo = first_bits(i), hi = first_bits(i + 1) - 1;  // the bucket's floats
+      base[i] = encode_srgb8(value(lo));
+      const int rise = encode_srgb8(value(hi)) - base[i];
+      if (rise > 1) throw std::logic_error("sRGB table: a bucket holds two code steps");
+      step[i] = std::numeric_limits<float>::infinity();
+      if (rise == 0) continue;
+      while (lo < hi) {  // the first float of the bucket with the higher code
+        const std::uint32_t mid = lo + (hi - lo) / 2;
+        if (encode_srgb8(value(mid)) > base[i])
+          hi = mid;
+        else
+          lo = mid + 1;
+      }
+      step[i] = value(lo);
+    }
+  }
+};
+
+const SrgbTable& srgb_table() {
+  static const SrgbTable table;
+  return table;
+}
+
+}  // namespace
+
+void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n) {
+  const SrgbTable& t = srgb_table();
+  const std::uint32_t first = SrgbTable::first_bits(0);
+  const float lowest = SrgbTable::value(first);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float v = linear[i];
+    if (v >= 1.f) {
+      codes[i] = 255;
+    } else if (v >= lowest) {
+      const std::uint32_t bucket = (SrgbTable::bits(v) - first) >> (23 - SrgbTable::kMantissaBits);
+      codes[i] = std::uint8_t(t.base[bucket] + (v >= t.step[bucket] ? 1 : 0));
+    } else {
+      codes[i] = v == v ? 0 : encode_srgb8(v);  // below 2⁻¹³, −0 and negatives: 0; NaN as ever
+    }
+  }
+}
+
 float decode_srgb8(std::uint8_t code) {
   const float s = code / 255.f;
   return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
@@ -117,9 +177,6 @@ void check_output_path(const std::string& path, const std::string& flag) {
   check_output_file(path, flag);
 }
 
-void preload_image_io() {
-  start_loading(std::launch::async);
-}
 
 
 void write_image(const Image& image, OutputFile& file, const WriteOptions& options) {
@@ -138,8 +195,7 @@ void write_image(const Image& image, OutputFile& file, const WriteOptions& optio
   std::vector<std::uint8_t> codes;
   if (!linear) {
     codes.resize(image.pixels.size() * 3);
-    for (std::size_t i = 0; i < image.pixels.size(); ++i)
-      for (int c = 0; c < 3; ++c) codes[3 * i + c] = encode_srgb8(image.pixels[i][c]);
+    encode_srgb8(&image.pixels[0].x, codes.data(), codes.size());
   }
   const ImageCodec::Pixels pixels{image.width, image.height, linear,
                                   linear ? static_cast<const void*>(image.pixels.data())

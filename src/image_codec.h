@@ -21,7 +21,7 @@ struct ImageCodec {
     int width = 0, height = 0;
     bool linear = false;
     const void* data = nullptr;
-    int png_compression = 6;  // zlib's level, 0–9, for a PNG
+    int png_compression = 2;  // zlib's level, 0–9, for a PNG (image.h WriteOptions)
   };
   // Encodes `pixels` in the format of `path`'s extension: into `bytes` when in_memory, else to
   // the file `file_path`. Tags the colour space, "Software" and DateTime (empty: none). Returns

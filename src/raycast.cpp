@@ -1,17 +1,34 @@
 #include "shadelab/raycast.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <limits>
 #include <type_traits>
 
+#include <fmt/format.h>
+
 #include "shadelab/embree_device.h"
+#include "shadelab/names.h"
+#include "shadelab/progress.h"
 
 namespace shadelab {
 
 namespace {
 
 // Below this many triangles the SAH builder with spatial splits pays for itself within a frame.
-constexpr std::size_t kHighQualityBelow = 1u << 18;
+constexpr double kHighQualityBelow = 1u << 18;
+
+RTCBuildQuality embree_quality(BvhQuality q) {
+  switch (q) {
+    case BvhQuality::Low:
+      return RTC_BUILD_QUALITY_LOW;
+    case BvhQuality::High:
+      return RTC_BUILD_QUALITY_HIGH;
+    default:
+      return RTC_BUILD_QUALITY_MEDIUM;
+  }
+}
 
 template <int W>
 struct Packet;
@@ -39,6 +56,8 @@ struct RaycastCore::Impl {
   EmbreeDevice device;
   RTCScene scene = nullptr;
   bool sixteen = false;
+
+  BvhQuality quality = BvhQuality::Medium;
 
   Impl(const PreparedScene& p, int threads) : ps(p), device(threads) {}
   ~Impl() {
@@ -116,17 +135,52 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
   }
 }
 
-RaycastCore::RaycastCore(const PreparedScene& ps, int threads)
+BvhQuality auto_bvh_quality(double triangles, double rays) {
+  (void)rays;
+  return triangles < kHighQualityBelow ? BvhQuality::High : BvhQuality::Medium;
+}
+
+RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality quality, double rays,
+                         bool progress)
     : impl_(std::make_unique<Impl>(ps, threads)) {
   Impl& m = *impl_;
   m.sixteen = m.device.native_ray16();
-  m.scene = new_robust_scene(m.device, ps.triangle_count() < kHighQualityBelow
-                                           ? RTC_BUILD_QUALITY_HIGH
-                                           : RTC_BUILD_QUALITY_MEDIUM);
+  if (rays <= 0) rays = double(ps.camera.width) * ps.camera.height * ps.spp;
+  m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()), rays)
+                                          : quality;
+  m.scene = new_robust_scene(m.device, embree_quality(m.quality));
   attach_triangles(m.device, m.scene, ps.positions.data(), ps.positions.size(),
                    ps.triangles.data(), ps.triangles.size());
+  // The build's progress from Embree's monitor (called from its build threads, with the
+  // fraction done): a bar for builds long enough to want one.
+  constexpr std::size_t kSteps = 1000;
+  Progress bar(fmt::format("BVH ({})", name_of(m.quality)), kSteps, progress);
+  std::atomic<std::size_t> shown{0};
+  struct Monitor {
+    Progress& bar;
+    std::atomic<std::size_t>& shown;
+  } monitor{bar, shown};
+  if (progress)
+    rtcSetSceneProgressMonitorFunction(
+        m.scene,
+        [](void* ptr, double n) {
+          Monitor& mon = *static_cast<Monitor*>(ptr);
+          const std::size_t target = std::size_t(std::clamp(n, 0.0, 1.0) * kSteps);
+          std::size_t was = mon.shown.load();
+          while (target > was && !mon.shown.compare_exchange_weak(was, target)) {
+          }
+          if (target > was) mon.bar.tick(target - was);
+          return true;
+        },
+        &monitor);
   rtcCommitScene(m.scene);
+  if (progress) rtcSetSceneProgressMonitorFunction(m.scene, nullptr, nullptr);
+  bar.done();
   m.device.throw_if_error();
+}
+
+BvhQuality RaycastCore::quality() const {
+  return impl_->quality;
 }
 
 RaycastCore::~RaycastCore() = default;

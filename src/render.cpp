@@ -100,7 +100,10 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
 std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options) {
   switch (options.core) {
     case Core::Raycast:
-      return std::make_unique<RaycastCore>(ps, options.threads);
+      return std::make_unique<RaycastCore>(
+          ps, options.threads, options.bvh,
+          double(ps.camera.width) * ps.camera.height * ps.spp * std::max(1, options.repeat),
+          options.progress);
     case Core::Scanline:
       return std::make_unique<ScanlineCore>(ps,
                                             ScanlineOptions{options.interp == Interp::Screen});

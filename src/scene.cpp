@@ -223,6 +223,8 @@ void read_render(TableReader& r, RenderSettings& s) {
   s.shading = ShadingMode(r.choice("shading", int(s.shading), names_of<ShadingMode>()));
   s.specular = SpecularModel(r.choice("specular", int(s.specular), names_of<SpecularModel>()));
   s.interp = Interp(r.choice("interp", int(s.interp), names_of<Interp>()));
+  s.bvh_quality =
+      BvhQuality(r.choice("bvh_quality", int(s.bvh_quality), names_of<BvhQuality>()));
   s.two_sided = r.boolean("two_sided", s.two_sided);
   const long long spp = r.integer("spp", s.spp, 1, kMaxSpp);
   if (const char* problem = spp_problem(spp)) r.fail_value("spp", problem);

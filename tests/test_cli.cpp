@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -388,6 +389,40 @@ TEST(Cli, PngCompressionChangesTheSizeNotThePixels) {
       fmt::format("render {} -q --png-compression 10 -o {}", scene.string(), (dir / "x.png").string()));
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The BVH's build quality changes how Embree finds the nearest triangle, not which it is: every
+// quality renders the same image (as pixels), and an unknown one is a usage error.
+TEST(Cli, EveryBvhQualityRendersTheSameImage) {
+  test::TempDir dir;
+  const std::string scene = (test::source_dir() / "scenes/teapot.toml").string();
+  std::vector<Image> images;
+  for (const char* q : {"auto", "low", "medium", "high"}) {
+    const auto out = dir / fmt::format("{}.exr", q);
+    const test::CliResult r = test::run_cli(fmt::format(
+        "render {} -q --width 160 --height 120 --bvh-quality {} -o {}", scene, q, out.string()));
+    ASSERT_EQ(r.exit_code, 0) << q << ": " << r.err;
+    images.push_back(read_image(out.string()));
+  }
+  for (std::size_t i = 1; i < images.size(); ++i)
+    EXPECT_TRUE(images[i].pixels == images[0].pixels) << i;
+  EXPECT_EQ(test::run_cli(fmt::format("render {} -q --bvh-quality best -o {}", scene,
+                                      (dir / "x.png").string()))
+                .exit_code,
+            2);
+  const auto bad = dir.write("bad.toml", "[render]\nbvh_quality = \"best\"\n");
+  const test::CliResult r = test::run_cli(fmt::format("render {} -q -o {}", bad.string(),
+                                                      (dir / "x.png").string()));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "shadelab: error: " + bad.string() +
+                       ":2:15: render.bvh_quality must be one of 'auto', 'low', 'medium' or "
+                       "'high', not 'best'\n");
 }
 
 }  // namespace

@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <vector>
+
 #include <OpenImageIO/imageio.h>
 
 #include "shadelab/error.h"
@@ -96,6 +101,40 @@ TEST(Image, EveryExtensionTakenWithoutLoadingTheModuleIsWritten) {
     EXPECT_EQ(in->spec().width, 5) << ext;
     EXPECT_EQ(in->spec().height, 3) << ext;
   }
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The table encoder gives the formula's code on every float from 2⁻¹³ to 1 (109 million of
+// them) and on the values around them: below 2⁻¹³, 0 and −0, negatives, above 1, infinities.
+TEST(Image, TableSrgbEncodingEqualsTheFormulaOnEveryFloat) {
+  constexpr std::size_t kChunk = 1 << 20;
+  std::vector<float> values(kChunk);
+  std::vector<std::uint8_t> codes(kChunk);
+  const std::uint32_t first = __builtin_bit_cast(std::uint32_t, std::ldexp(1.f, -13));
+  const std::uint32_t last = __builtin_bit_cast(std::uint32_t, 1.f);
+  std::size_t mismatches = 0;
+  for (std::uint32_t b = first; b <= last; b += kChunk) {
+    const std::size_t n = std::min<std::size_t>(kChunk, std::size_t(last - b) + 1);
+    for (std::size_t i = 0; i < n; ++i) values[i] = __builtin_bit_cast(float, b + std::uint32_t(i));
+    encode_srgb8(values.data(), codes.data(), n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (codes[i] != encode_srgb8(values[i]) && mismatches++ < 5)
+        ADD_FAILURE() << values[i] << ": " << int(codes[i]) << " vs " << int(encode_srgb8(values[i]));
+  }
+  EXPECT_EQ(mismatches, 0u);
+  const float edge[] = {0.f, -0.f, -1.f, 1e-30f, std::ldexp(1.f, -13) * 0.999f, 1.5e-4f, 1.f,
+                        1.0001f, 7.f, std::numeric_limits<float>::infinity(),
+                        -std::numeric_limits<float>::infinity(),
+                        std::numeric_limits<float>::denorm_min()};
+  std::uint8_t out[std::size(edge)];
+  encode_srgb8(edge, out, std::size(edge));
+  for (std::size_t i = 0; i < std::size(edge); ++i)
+    EXPECT_EQ(int(out[i]), int(encode_srgb8(edge[i]))) << edge[i];
 }
 
 }  // namespace

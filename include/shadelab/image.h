@@ -37,6 +37,10 @@ struct Image {
 
 // Linear [0, 1] → 8-bit sRGB (clamped, rounded to nearest): 0.5 → 188.
 std::uint8_t encode_srgb8(float linear);
+// The same codes for n values at once, from a table (no pow a value): the code steps where the
+// formula's does, at thresholds found from encode_srgb8 itself, one at most in each of the
+// table's buckets (a test holds the two equal on every float from 2⁻¹³ to 1).
+void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n);
 float decode_srgb8(std::uint8_t code);
 
 // Throws InputError when `path` cannot take an image: an extension OpenImageIO cannot write,
@@ -45,15 +49,10 @@ float decode_srgb8(std::uint8_t code);
 void check_output_path(const std::string& path, const std::string& flag = "");
 const std::vector<std::string>& writable_without_loading();
 
-// Starts loading the image module in the background (a program that will write or read an
-// image calls it early, so that the ~200 ms load overlaps its other work); the first read or
-// write waits for it. A failure to load is thrown by that first use.
-void preload_image_io();
-
 // How images are written. png_compression: zlib's level for PNG, 0 (none) to 9 (smallest);
 // the default is chosen by measurement (README, "Time to image").
 struct WriteOptions {
-  static constexpr int kDefaultPngCompression = 6;
+  static constexpr int kDefaultPngCompression = 2;
   int png_compression = kDefaultPngCompression;
 };
 

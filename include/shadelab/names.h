@@ -32,6 +32,10 @@ template <>
 struct EnumNames<Interp> {
   static constexpr const char* names[] = {"perspective", "screen"};
 };
+template <>
+struct EnumNames<BvhQuality> {
+  static constexpr const char* names[] = {"auto", "low", "medium", "high"};
+};
 
 template <class E>
 const char* name_of(E e) {

@@ -10,6 +10,10 @@
 
 namespace shadelab {
 
+// The build quality that makes build + trace least for `rays` primary rays over `triangles`
+// (README, "Time to image": the measurements behind the rule).
+BvhQuality auto_bvh_quality(double triangles, double rays);
+
 class RaycastCore final : public TileKernel {
  public:
   // 32×32 pixels, 64 packets of 4×4 rays. Embree's tutorials use 8×8; here a 1080p frame with
@@ -19,8 +23,12 @@ class RaycastCore final : public TileKernel {
   static constexpr int kTileSize = 32;
 
   // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST) with `threads`
-  // threads (0: all cores). Throws RunError on an Embree device error.
-  explicit RaycastCore(const PreparedScene& ps, int threads = 0);
+  // threads (0: all cores), at `quality` (auto: auto_bvh_quality for `rays` primary rays over
+  // the frames to come; 0: one frame of ps's camera); with a progress bar on stderr when
+  // `progress` and stderr is a terminal. Throws RunError on an Embree device error.
+  explicit RaycastCore(const PreparedScene& ps, int threads = 0,
+                       BvhQuality quality = BvhQuality::Auto, double rays = 0,
+                       bool progress = false);
   ~RaycastCore() override;
   RaycastCore(const RaycastCore&) = delete;
   RaycastCore& operator=(const RaycastCore&) = delete;
@@ -31,6 +39,7 @@ class RaycastCore final : public TileKernel {
 
   // The most memory Embree held at once (the BVH build's peak).
   std::size_t embree_peak_bytes() const;
+  BvhQuality quality() const;  // the quality built (never auto)
 
  private:
   struct Impl;

@@ -25,6 +25,7 @@ struct FrameOptions {
   bool record_prims = false;            // keep the triangle each sample saw (not the reference)
   const Scene* scene = nullptr;         // the reference core needs the true surfaces
   int repeat = 1;                       // frames rendered: the first a warm-up (Frame)
+  BvhQuality bvh = BvhQuality::Auto;    // ray-cast only
 };
 
 struct Frame {

@@ -20,12 +20,15 @@ namespace shadelab {
 
 enum class Core { Raycast, Scanline, Reference };  // reference: the true surfaces (reference.h)
 enum class Interp { Perspective, Screen };         // scanline core: attribute interpolation
+// The ray-cast core's BVH: Embree's build quality, or auto (raycast.h: chosen from the work).
+enum class BvhQuality { Auto, Low, Medium, High };
 
 struct RenderSettings {
   Core core = Core::Raycast;
   ShadingMode shading = ShadingMode::Phong;
   SpecularModel specular = SpecularModel::Phong;
   Interp interp = Interp::Perspective;
+  BvhQuality bvh_quality = BvhQuality::Auto;
   bool two_sided = true;
   int spp = 1;      // a square k², at most kMaxSpp
   int threads = 0;  // 0: all cores

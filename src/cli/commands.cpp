@@ -41,6 +41,7 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.shading) r.shading = pick<ShadingMode>(*o.shading);
   if (o.specular) r.specular = pick<SpecularModel>(*o.specular);
   if (o.interp) r.interp = pick<Interp>(*o.interp);
+  if (o.bvh_quality) r.bvh_quality = pick<BvhQuality>(*o.bvh_quality);
   if (o.spp) r.spp = *o.spp;
   if (o.threads) r.threads = *o.threads;
   if (o.width) scene.image.width = *o.width;
@@ -82,8 +83,8 @@ RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, 
 
 FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims,
                            int repeat = 1) {
-  return FrameOptions{
-      core, scene.render.interp, scene.render.threads, progress, record_prims, &scene, repeat};
+  return FrameOptions{core,   scene.render.interp, scene.render.threads,    progress,
+                      record_prims, &scene,      repeat, scene.render.bvh_quality};
 }
 
 void print_timings(const RenderStats& st) {
@@ -109,8 +110,6 @@ int run_render(const RenderArgs& args) {
   const double load_seconds = sw.seconds();
   const FrameMemory memory = estimate_frame_memory(scene, scene.render.core);
   check_frame_memory(memory);
-  // The scene is good: the image module loads while it is prepared and rendered.
-  preload_image_io();
 
   sw = Stopwatch();
   const PreparedScene ps = prepare(scene);

@@ -12,7 +12,7 @@ namespace shadelab::cli {
 
 // Flags that override the scene's [render] and [image] tables.
 struct SceneOverrides {
-  std::optional<std::string> core, shading, specular, interp;
+  std::optional<std::string> core, shading, specular, interp, bvh_quality;
   std::optional<int> width, height, spp, threads;
 };
 

@@ -60,6 +60,10 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
       ->check(CLI::IsMember(shadelab::names_of<shadelab::SpecularModel>()));
   cmd->add_option("--interp", o.interp, "Scanline interpolation: perspective or screen")
       ->check(CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
+  cmd->add_option("--bvh-quality", o.bvh_quality,
+                  "Ray-cast BVH build quality: auto (chosen from rays and triangles), low, "
+                  "medium or high")
+      ->check(CLI::IsMember(shadelab::names_of<shadelab::BvhQuality>()));
   cmd->add_option("--width", o.width, "Image width in pixels")
       ->check(CLI::Range(1, shadelab::kMaxImageSide));
   cmd->add_option("--height", o.height, "Image height in pixels")
