@@ -40,12 +40,8 @@ const ImageCodec* load_codec() {
 #else
   const char* build_path = nullptr;
 #endif
-  std::string beside;
-  const std::string path =
-      find_companion("libshadelab-imageio.so", "SHADELAB_IMAGEIO", build_path, false, beside);
-  if (path.empty())
-    throw RunError(fmt::format("the image module 'libshadelab-imageio.so' is missing (looked for {})",
-                               beside.empty() ? "it beside shadelab" : beside));
+  const std::string path = find_companion("libshadelab-imageio.so", "image module",
+                                          "SHADELAB_IMAGEIO", build_path, false);
   void* module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process's life
   if (!module) throw RunError(fmt::format("{}: cannot be loaded: {}", path, ::dlerror()));
   using Entry = const ImageCodec* (*)();

@@ -39,12 +39,8 @@ std::string importer_path() {
 #else
   const char* build_path = nullptr;
 #endif
-  std::string beside;
-  std::string path = find_companion("shadelab-import", "SHADELAB_IMPORTER", build_path, true, beside);
-  if (path.empty())
-    throw RunError(fmt::format("the mesh importer 'shadelab-import' is missing (looked for {})",
-                               beside.empty() ? "it beside shadelab" : beside));
-  return path;
+  return find_companion("shadelab-import", "mesh importer", "SHADELAB_IMPORTER", build_path,
+                        true);
 }
 
 // The resident size of process `pid`, from /proc/PID/statm.

@@ -6,12 +6,12 @@
 
 namespace shadelab {
 
-// Where companion `name` is: the value of environment variable `env` when set and not empty;
-// else `name` in the directory of the running executable (/proc/self/exe), if there; else
-// `build_path` (the build tree's copy, for programs in its subdirectories: tests, bench, fuzz
-// targets), if there. "There" means executable when `executable`, else readable. Returns "" when
-// none is; `beside` is set to the path looked for beside the executable (for the message).
-std::string find_companion(const std::string& name, const char* env, const char* build_path,
-                           bool executable, std::string& beside);
+// Where companion `name` (a `what`: "mesh importer", "image module") is: the value of
+// environment variable `env` when set and not empty; else `name` in the directory of the
+// running executable (/proc/self/exe), if there; else `build_path` (the build tree's copy, for
+// programs in its subdirectories: tests, bench, fuzz targets; may be null), if there. "There"
+// means executable when `executable`, else readable. Throws RunError naming where it looked.
+std::string find_companion(const std::string& name, const std::string& what, const char* env,
+                           const char* build_path, bool executable);
 
 }  // namespace shadelab
