@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <cstring>
-#include <unordered_map>
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -24,28 +27,42 @@ bool is_degenerate(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
 }
 
 void weld_positions(Mesh& mesh) {
-  struct Key {
-    float x, y, z;
-    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+  // An open-addressing table of welded indices (linear probing, at most half full): no
+  // allocation a position, as std::unordered_map's nodes cost (it was 30 % of generating a
+  // 4M-triangle sphere). Positions keep the order of their first occurrence.
+  const std::size_t n = mesh.positions.size();
+  std::size_t size = 16;
+  int shift = 64 - 4;  // a slot is the hash's top log2(size) bits (Fibonacci hashing)
+  while (size < 2 * n) size *= 2, --shift;
+  constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> table(size, kEmpty);
+  const auto bits = [](const glm::vec3& p) {
+    std::uint32_t b[3];
+    std::memcpy(b, &p, sizeof b);
+    return std::array<std::uint32_t, 3>{b[0], b[1], b[2]};
   };
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::uint32_t b[3];
-      std::memcpy(b, &k, sizeof b);
-      return (std::size_t(b[0]) * 73856093u) ^ (std::size_t(b[1]) * 19349663u) ^
-             (std::size_t(b[2]) * 83492791u);
-    }
-  };
-  std::unordered_map<Key, std::uint32_t, Hash> seen;
-  seen.reserve(mesh.positions.size());
-  std::vector<std::uint32_t> remap(mesh.positions.size());
+  std::vector<std::uint32_t> remap(n);
   std::vector<glm::vec3> welded;
-  welded.reserve(mesh.positions.size());
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+  welded.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
     const glm::vec3 p = mesh.positions[i] + glm::vec3(0.f);  // -0 and +0 are one position
-    auto [it, inserted] = seen.try_emplace(Key{p.x, p.y, p.z}, std::uint32_t(welded.size()));
-    if (inserted) welded.push_back(p);
-    remap[i] = it->second;
+    const auto b = bits(p);
+    // Whole coordinates have all-zero low mantissa bits: the mix keeps the top bits.
+    const std::uint64_t h = ((std::uint64_t(b[0]) << 32 | b[1]) ^ (std::uint64_t(b[2]) * 0xC2B2AE3Du)) *
+                            0x9E3779B97F4A7C15ull;
+    std::size_t slot = std::size_t(h >> shift);
+    for (;; slot = (slot + 1) & (size - 1)) {
+      const std::uint32_t w = table[slot];
+      if (w == kEmpty) {
+        table[slot] = remap[i] = std::uint32_t(welded.size());
+        welded.push_back(p);
+        break;
+      }
+      if (bits(welded[w]) == b) {
+        remap[i] = w;
+        break;
+      }
+    }
   }
   if (!mesh.normals.empty() && mesh.normal_corners.empty()) mesh.normal_corners = mesh.triangles;
   for (auto& t : mesh.triangles) t = {remap[t.x], remap[t.y], remap[t.z]};
