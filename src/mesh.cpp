@@ -13,6 +13,13 @@
 
 namespace shadelab {
 
+void Mesh::reserve(std::size_t vertices, std::size_t triangle_count, bool with_normals) {
+  positions.reserve(vertices);
+  if (with_normals) normals.reserve(vertices);
+  triangles.reserve(triangle_count);
+  polygons.reserve(triangle_count);
+}
+
 void Mesh::add_polygon(const std::uint32_t* idx, std::size_t count) {
   const std::uint32_t id = polygons.empty() ? 0 : polygons.back() + 1;
   for (std::size_t j = 1; j + 1 < count; ++j) {

@@ -44,6 +44,7 @@ Mesh finish_shape(Mesh m) {
 
 Mesh make_sphere(double radius, int stacks, int slices) {
   Mesh m;
+  m.reserve(std::size_t(stacks - 1) * slices + 2, 2 * std::size_t(stacks - 1) * slices, true);
   const auto vertex = [&](double theta, double phi) {
     const glm::dvec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
                        -std::sin(theta) * std::sin(phi));
@@ -74,6 +75,7 @@ Mesh make_sphere(double radius, int stacks, int slices) {
 
 Mesh make_torus(double major, double minor, int segments, int sides) {
   Mesh m;
+  m.reserve(std::size_t(segments) * sides, 2 * std::size_t(segments) * sides, true);
   for (int i = 0; i < segments; ++i)
     for (int j = 0; j < sides; ++j) {
       const double u = 2.0 * kPi * i / segments, v = 2.0 * kPi * j / sides;

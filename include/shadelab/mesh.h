@@ -29,6 +29,9 @@ struct Mesh {
   std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()
 
   std::size_t triangle_count() const { return triangles.size(); }
+  // Room for this many positions (and normals, when `with_normals`) and triangles: a generator
+  // that knows its counts fills its arrays without regrowing them.
+  void reserve(std::size_t vertices, std::size_t triangle_count, bool with_normals);
   // Appends a polygon as a fan of triangles (v0 v1 v2, v0 v2 v3, …), all of one polygon id.
   void add_polygon(const std::uint32_t* indices, std::size_t count);
 };
