@@ -47,9 +47,10 @@ void EmbreeDevice::throw_if_error() {
   if (!error_.empty()) throw RunError(error_);
 }
 
-RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality) {
+RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality, bool compact) {
   RTCScene scene = rtcNewScene(device.get());
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneFlags(scene, compact ? RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT)
+                                  : RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(scene, quality);
   return scene;
 }

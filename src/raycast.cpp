@@ -18,6 +18,11 @@ namespace {
 
 // Below this many triangles the SAH builder with spatial splits pays for itself within a frame.
 constexpr double kHighQualityBelow = 1u << 18;
+// Embree's compact BVH: on the 4M-triangle sphere (flat, 1080p) the still's peak memory went
+// from 621 to 388 MB and the build from ~2.8 to ~1.4–1.9 s, while a frame took ~12 % longer
+// (130 → ~148 ms). Building saved ~0.3 µs a triangle, tracing cost ~8 ns more a ray: the compact
+// BVH is the faster to an image below ~40 rays a triangle, and is taken below 16.
+constexpr double kCompactBelowRaysPerTriangle = 16;
 
 RTCBuildQuality embree_quality(BvhQuality q) {
   switch (q) {
@@ -58,6 +63,7 @@ struct RaycastCore::Impl {
   bool sixteen = false;
 
   BvhQuality quality = BvhQuality::Medium;
+  bool compact = false;
 
   Impl(const PreparedScene& p, int threads) : ps(p), device(threads) {}
   ~Impl() {
@@ -148,7 +154,8 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
   if (rays <= 0) rays = double(ps.camera.width) * ps.camera.height * ps.spp;
   m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()), rays)
                                           : quality;
-  m.scene = new_robust_scene(m.device, embree_quality(m.quality));
+  m.compact = rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
+  m.scene = new_robust_scene(m.device, embree_quality(m.quality), m.compact);
   attach_triangles(m.device, m.scene, ps.positions.data(), ps.positions.size(),
                    ps.triangles.data(), ps.triangles.size());
   // The build's progress from Embree's monitor (called from its build threads, with the

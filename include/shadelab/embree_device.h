@@ -39,8 +39,9 @@ class EmbreeDevice {
   std::atomic<std::ptrdiff_t> bytes_{0}, peak_bytes_{0};
 };
 
-// A new scene with RTC_SCENE_FLAG_ROBUST (no ray slips between two triangles sharing an edge).
-RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality);
+// A new scene with RTC_SCENE_FLAG_ROBUST (no ray slips between two triangles sharing an edge),
+// and RTC_SCENE_FLAG_COMPACT when `compact` (a smaller BVH, built faster, traced slower).
+RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality, bool compact = false);
 
 // Attaches a triangle geometry over `positions` and `triangles` to `scene`, copied into Embree's
 // own (padded) buffers; returns its geometry id. Empty geometry attaches nothing: returns

@@ -24,8 +24,9 @@ class RaycastCore final : public TileKernel {
 
   // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST) with `threads`
   // threads (0: all cores), at `quality` (auto: auto_bvh_quality for `rays` primary rays over
-  // the frames to come; 0: one frame of ps's camera); with a progress bar on stderr when
-  // `progress` and stderr is a terminal. Throws RunError on an Embree device error.
+  // the frames to come; 0: one frame of ps's camera), compact (RTC_SCENE_FLAG_COMPACT) when
+  // the rays are fewer than 16 a triangle; with a progress bar on stderr when `progress` and
+  // stderr is a terminal. Throws RunError on an Embree device error.
   explicit RaycastCore(const PreparedScene& ps, int threads = 0,
                        BvhQuality quality = BvhQuality::Auto, double rays = 0,
                        bool progress = false);
