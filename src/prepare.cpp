@@ -35,7 +35,7 @@ namespace {
 // Appends one object's triangles, camera-relative; returns its first triangle.
 struct Appended {
   std::size_t first_vertex, first_triangle;
-  std::vector<std::size_t> kept;  // for each appended triangle, its index in the object's mesh
+  std::vector<std::uint32_t> kept;  // for each appended triangle, its index in the object's mesh
 };
 
 Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye,
@@ -43,6 +43,10 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
   const glm::dmat4 m = object_to_world(o.transform);
   const bool mirrored = glm::determinant(glm::dmat3(m)) < 0.0;  // keeps front faces in front
   Appended a{ps.positions.size(), ps.triangles.size(), {}};
+  ps.positions.reserve(ps.positions.size() + o.mesh.positions.size());
+  ps.triangles.reserve(ps.triangles.size() + o.mesh.triangles.size());
+  ps.material_of.reserve(ps.material_of.size() + o.mesh.triangles.size());
+  a.kept.reserve(o.mesh.triangles.size());
   for (const glm::vec3& p : o.mesh.positions) {
     const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(p), 1.0));
     ps.positions.emplace_back(w - eye);
@@ -69,7 +73,7 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
     }
     ps.triangles.push_back(t);
     ps.material_of.push_back(mat);
-    a.kept.push_back(i);
+    a.kept.push_back(std::uint32_t(i));
   }
   return a;
 }
@@ -78,12 +82,22 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
 void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
   const std::size_t nt = a.kept.size();
   const bool mirrored = glm::determinant(glm::dmat3(object_to_world(o.transform))) < 0.0;
-  // The object's triangles in prepared space, indexed from its first vertex.
-  std::vector<glm::uvec3> tris(nt);
-  const std::uint32_t base = std::uint32_t(a.first_vertex);
-  for (std::size_t i = 0; i < nt; ++i)
-    tris[i] = ps.triangles[a.first_triangle + i] - glm::uvec3(base);
-  const std::vector<glm::vec3> positions(ps.positions.begin() + a.first_vertex, ps.positions.end());
+  // The object's triangles in prepared space, indexed from its first vertex, and its positions:
+  // the prepared scene's own arrays when the object is all of them (no copy), else copies.
+  const bool whole = a.first_vertex == 0 && a.first_triangle == 0 &&
+                     ps.triangles.size() == nt;
+  std::vector<glm::uvec3> tris_copy;
+  std::vector<glm::vec3> positions_copy;
+  if (!whole) {
+    tris_copy.resize(nt);
+    const std::uint32_t base = std::uint32_t(a.first_vertex);
+    for (std::size_t i = 0; i < nt; ++i)
+      tris_copy[i] = ps.triangles[a.first_triangle + i] - glm::uvec3(base);
+    positions_copy.assign(ps.positions.begin() + std::ptrdiff_t(a.first_vertex),
+                          ps.positions.end());
+  }
+  const std::vector<glm::uvec3>& tris = whole ? ps.triangles : tris_copy;
+  const std::vector<glm::vec3>& positions = whole ? ps.positions : positions_copy;
 
   CornerNormals cn;
   if (o.normals == NormalSource::File || o.normals == NormalSource::Exact) {
@@ -103,7 +117,13 @@ void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
     cn = smooth_normals(positions, tris, polygons, o.normals, o.crease_deg);
   }
   const std::uint32_t nbase = std::uint32_t(ps.vertex_normals.size());
+  if (nbase == 0 && ps.shade_corners.empty()) {  // the first object: taken as it is
+    ps.vertex_normals = std::move(cn.normals);
+    ps.shade_corners = std::move(cn.corners);
+    return;
+  }
   ps.vertex_normals.insert(ps.vertex_normals.end(), cn.normals.begin(), cn.normals.end());
+  ps.shade_corners.reserve(ps.shade_corners.size() + cn.corners.size());
   for (const glm::uvec3& c : cn.corners) ps.shade_corners.push_back(c + glm::uvec3(nbase));
 }
 
