@@ -191,7 +191,7 @@ void write_image(const Image& image, OutputFile& file, const WriteOptions& optio
   std::vector<std::uint8_t> codes;
   if (!linear) {
     codes.resize(image.pixels.size() * 3);
-    encode_srgb8(&image.pixels[0].x, codes.data(), codes.size());
+    encode_srgb8(reinterpret_cast<const float*>(image.pixels.data()), codes.data(), codes.size());
   }
   const ImageCodec::Pixels pixels{image.width, image.height, linear,
                                   linear ? static_cast<const void*>(image.pixels.data())
