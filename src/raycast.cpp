@@ -19,7 +19,7 @@ namespace {
 // Below this many triangles the SAH builder with spatial splits pays for itself within a frame.
 constexpr double kHighQualityBelow = 1u << 18;
 // Embree's compact BVH: on the 4M-triangle sphere (flat, 1080p) the still's peak memory went
-// from 621 to 388 MB and the build from ~2.8 to ~1.4–1.9 s, while a frame took ~12 % longer
+// from 607 to 380 MiB and the build from ~2.8 to ~1.4–1.9 s, while a frame took ~12 % longer
 // (130 → ~148 ms). Building saved ~0.3 µs a triangle, tracing cost ~8 ns more a ray: the compact
 // BVH is the faster to an image below ~40 rays a triangle, and is taken below 16.
 constexpr double kCompactBelowRaysPerTriangle = 16;
