@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -105,7 +106,10 @@ class Cache {
       slot->ps = prepare(slot->scene);
       slot->prepare_seconds = p.seconds();
       const Stopwatch b;
-      slot->raycast = std::make_shared<RaycastCore>(slot->ps);
+      // Built for the steady state the benchmarks time (many frames): the auto quality, never
+      // the compact BVH a single still of a large mesh gets (raycast.h).
+      slot->raycast = std::make_shared<RaycastCore>(slot->ps, 0, BvhQuality::Auto,
+                                                    std::numeric_limits<double>::infinity());
       slot->build_seconds = b.seconds();
     }
     return *slot;
