@@ -61,8 +61,9 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   cmd->add_option("--interp", o.interp, "Scanline interpolation: perspective or screen")
       ->check(CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
   cmd->add_option("--bvh-quality", o.bvh_quality,
-                  "Ray-cast BVH build quality: auto (chosen from rays and triangles), low, "
-                  "medium or high")
+                  "Ray-cast BVH build quality: auto (high below 2^18 triangles, else medium), "
+                  "low, medium or high; compact (smaller, faster to build) below 16 rays a "
+                  "triangle")
       ->check(CLI::IsMember(shadelab::names_of<shadelab::BvhQuality>()));
   cmd->add_option("--width", o.width, "Image width in pixels")
       ->check(CLI::Range(1, shadelab::kMaxImageSide));
@@ -100,8 +101,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10000));
   render_cmd
       ->add_option("--png-compression", render.png_compression,
-                   fmt::format("zlib level of a PNG output, 0 (none, fastest) to 9 (smallest) "
-                               "(default {})",
+                   fmt::format("zlib level of a PNG output, 0 (stored) to 9 (smallest) "
+                               "(default {}, the fastest measured)",
                                shadelab::WriteOptions::kDefaultPngCompression))
       ->check(CLI::Range(0, 9));
 
