@@ -413,19 +413,15 @@ void scan(const TriangleSetup& t, const TileTarget& target) {
     const Attr i4 = left.attr(ys);
     const int py = r / k, j = r % k;
     if constexpr (!kCount) {
-      if (k == 1) {
-        const std::size_t at = tile_sample_index(tile, c0, py, 0);
-        fill_span<true>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, c1 - c0, c0,
-                        1, x4, i4, t.d, t.prim);
-        continue;
-      }
-      // Sub-column i of the row's pixels is one plane's run: pixels [pa, pb).
+      // Sub-column i of the row's pixels is one plane's run: pixels [pa, pb) (at one sample a
+      // pixel the span itself, with no division).
       for (int i = 0; i < k; ++i) {
-        const int pa = (c0 - i + k - 1) / k, pb = (c1 - i + k - 1) / k;
+        const int pa = k == 1 ? c0 : (c0 - i + k - 1) / k, pb = k == 1 ? c1 : (c1 - i + k - 1) / k;
         if (pa >= pb) continue;
         const std::size_t at = tile_sample_index(tile, pa, py, j * k + i);
-        fill_span<false>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa,
-                  pa * k + i, k, x4, i4, t.d, t.prim);
+        const auto fill = k == 1 ? fill_span<true> : fill_span<false>;
+        fill(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa, pa * k + i, k,
+             x4, i4, t.d, t.prim);
       }
     } else {
       // Counting every covered sample (tests): one sample at a time. Sample column col is
