@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "image_codec.h"
+#include "png.h"
 #include "shadelab/companion.h"
 #include "shadelab/error.h"
 #include "shadelab/output.h"
@@ -178,6 +179,19 @@ void check_output_path(const std::string& path, const std::string& flag) {
 void write_image(const Image& image, OutputFile& file, const WriteOptions& options) {
   const std::string& path = file.path();
   const std::string ext = lower_extension(path);
+  if (ext == ".png") {  // the common case, written without loading the module (png.h)
+    std::vector<std::uint8_t> codes(image.pixels.size() * 3);
+    encode_srgb8(reinterpret_cast<const float*>(image.pixels.data()), codes.data(), codes.size());
+    std::vector<std::uint8_t> bytes;
+    try {
+      bytes = encode_png(codes.data(), image.width, image.height, options.png_compression,
+                         image_date_time());
+    } catch (const std::exception& e) {
+      throw RunError(fmt::format("{}: cannot be written: {}", path, e.what()));
+    }
+    file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    return;
+  }
   const ImageCodec& io = codec();
   if (!io.can_write(path)) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
   const bool linear = is_float_format(ext);

@@ -351,7 +351,13 @@ TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
   EXPECT_EQ(test::run_cli("--help", missing).exit_code, 0);
   const test::CliResult info = test::run_cli("info " + scene.string(), missing);
   EXPECT_EQ(info.exit_code, 0) << info.err;
-  const auto out = dir / "out.png";
+  // PNG is shadelab's own writer (png.h); every other format needs the module.
+  const auto png = dir / "out.png";
+  const test::CliResult p =
+      test::run_cli(fmt::format("render {} -q -o {}", scene.string(), png.string()), missing);
+  EXPECT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_TRUE(std::filesystem::exists(png));
+  const auto out = dir / "out.exr";
   const test::CliResult r =
       test::run_cli(fmt::format("render {} -q -o {}", scene.string(), out.string()), missing);
   EXPECT_EQ(r.exit_code, 3);

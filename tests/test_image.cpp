@@ -8,7 +8,10 @@
 #include <OpenImageIO/imageio.h>
 
 #include "shadelab/error.h"
+#include <fmt/format.h>
+
 #include "shadelab/image.h"
+#include "shadelab/tiles.h"
 #include "util.h"
 
 namespace shadelab {
@@ -74,8 +77,10 @@ TEST(Image, UnwritableOutputsAreRefusedBeforeRendering) {
 TEST(Image, FailedWriteLeavesExistingFileUntouched) {
   test::TempDir dir;
   const auto path = dir.write("keep.png", "precious bytes");
-  // An image OpenImageIO cannot encode (no pixels): the write fails after opening its file.
+  // An image no encoder takes (no pixels): the write fails after opening its file, in
+  // shadelab's own PNG writer and in OpenImageIO's.
   EXPECT_THROW(write_image(Image(0, 0), path.string()), RunError);
+  EXPECT_THROW(write_image(Image(0, 0), (dir / "keep.tif").string()), RunError);
   EXPECT_EQ(test::read_bytes(path), "precious bytes");
   int files = 0;
   for (auto& e : std::filesystem::directory_iterator(dir.path())) ++files, (void)e;
@@ -135,6 +140,50 @@ TEST(Image, TableSrgbEncodingEqualsTheFormulaOnEveryFloat) {
   encode_srgb8(edge, out, std::size(edge));
   for (std::size_t i = 0; i < std::size(edge); ++i)
     EXPECT_EQ(int(out[i]), int(encode_srgb8(edge[i]))) << edge[i];
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// shadelab's own PNG writer (png.h), read back by OpenImageIO's (libpng's) decoder: every level
+// gives the pixels' sRGB codes, on an image of several 32-row strips (the last one short) whose
+// rows make every filter worth choosing; and the bytes do not depend on the thread count.
+TEST(Image, BuiltInPngDecodesToTheSrgbCodesAtEveryLevelAndThreadCount) {
+  test::TempDir dir;
+  const int w = 67, h = 101;  // 3 full strips and a short one; an odd row length
+  Image im(w, h);
+  std::uint64_t state = 12345;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      const float noise = float(state >> 40) / float(1u << 24);
+      // Flat bands, ramps across and down, and noise: None, Sub, Up, Average and Paeth rows.
+      const float v = y < 20 ? 0.25f : y < 50 ? float(x) / w : y < 80 ? float(y) / h : noise;
+      im.pixels[std::size_t(y) * w + x] = glm::vec3(v, 1.f - v, 0.5f * v);
+    }
+  std::vector<std::uint8_t> codes(im.pixels.size() * 3);
+  encode_srgb8(&im.pixels[0].x, codes.data(), codes.size());
+  for (const int level : {0, 1, 2, 6, 9}) {
+    std::string bytes[2];
+    for (const int threads : {1, 2}) {
+      const ScopedThreads scoped(threads);
+      const std::string path = (dir / fmt::format("l{}t{}.png", level, threads)).string();
+      write_image(im, path, WriteOptions{level});
+      bytes[threads - 1] = test::read_bytes(path);
+      auto in = OIIO::ImageInput::open(path);
+      ASSERT_TRUE(in) << OIIO::geterror();
+      ASSERT_EQ(in->spec().width, w);
+      ASSERT_EQ(in->spec().height, h);
+      EXPECT_EQ(in->spec().get_string_attribute("Software"), "shadelab");
+      std::vector<std::uint8_t> read(codes.size());
+      ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, read.data())) << level;
+      EXPECT_EQ(read, codes) << "level " << level << ", " << threads << " threads";
+    }
+    EXPECT_EQ(bytes[0], bytes[1]) << "level " << level;
+  }
 }
 
 }  // namespace
