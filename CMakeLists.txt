@@ -27,6 +27,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(ZLIB REQUIRED)  # the built-in PNG writer (src/png.cpp)
 # Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 and fails to generate without
 # OpenCV; its pkg-config file has no such problem.
 find_package(PkgConfig REQUIRED)
@@ -78,6 +79,7 @@ add_library(shadelab_lib
   src/error.cpp
   src/film.cpp
   src/image.cpp
+  src/png.cpp
   src/input.cpp
   src/load_mesh.cpp
   src/memory.cpp
@@ -108,7 +110,7 @@ set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
 target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX
-  PRIVATE embree tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
+  PRIVATE embree tomlplusplus::tomlplusplus ZLIB::ZLIB ${CMAKE_DL_LIBS})
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
 # and the fuzz targets, in subdirectories, find it here.
@@ -135,7 +137,11 @@ add_executable(shadelab-import
 target_include_directories(shadelab-import PRIVATE include)
 target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
-add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp)
+# The program's operator new (large blocks on huge pages), also linked into the tests and the
+# bench so that they run the allocator the program runs.
+add_library(shadelab_large_pages OBJECT src/large_pages.cpp)
+add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
+  $<TARGET_OBJECTS:shadelab_large_pages>)
 add_dependencies(shadelab shadelab_embedded)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11)

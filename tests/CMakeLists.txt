@@ -6,6 +6,7 @@ add_executable(shadelab_tests
   test_cli.cpp
   test_image.cpp
   test_input.cpp
+  test_large_pages.cpp
   test_memory.cpp
   test_mesh.cpp
   test_modes.cpp
@@ -20,7 +21,8 @@ add_executable(shadelab_tests
   test_shapes.cpp
   test_sweep.cpp
   test_transform.cpp
-  util.cpp)
+  util.cpp
+  $<TARGET_OBJECTS:shadelab_large_pages>)
 # The tests read images back through OpenImageIO directly, independently of the image module.
 target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main PkgConfig::OIIO)
 target_compile_definitions(shadelab_tests PRIVATE
