@@ -1,6 +1,9 @@
 #include "shadelab/normals.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include <omp.h>
 
 namespace shadelab {
 
@@ -16,13 +19,24 @@ struct Face {
   double angle[3];  // interior angle at each corner
 };
 
-Face face_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+struct FaceNormal {
+  glm::dvec3 n;  // unit
+  double area;
+};
+
+FaceNormal face_normal_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
   const glm::dvec3 A(a), B(b), C(c);
   const glm::dvec3 cr = glm::cross(B - A, C - A);
   const double len = glm::length(cr);
+  return {len > 0.0 ? cr / len : glm::dvec3(0.0), 0.5 * len};
+}
+
+Face face_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::dvec3 A(a), B(b), C(c);
+  const FaceNormal fn = face_normal_of(a, b, c);
   Face f;
-  f.n = len > 0.0 ? cr / len : glm::dvec3(0.0);
-  f.area = 0.5 * len;
+  f.n = fn.n;
+  f.area = fn.area;
   const auto angle = [](const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {
     const glm::dvec3 u = q - p, v = r - p;
     return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
@@ -40,6 +54,92 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
                              const std::vector<std::uint32_t>& polygons, NormalSource weighting,
                              double crease_deg) {
   const std::size_t nt = triangles.size(), nv = positions.size();
+  const auto polygon = [&](std::size_t t) {
+    return polygons.empty() ? std::uint32_t(t) : polygons[t];
+  };
+  const bool creased = crease_deg < 180.0;
+  CornerNormals out;
+  out.corners.resize(nt);
+  if (!creased) {
+    // One normal a vertex: Σ w_k N_k scattered from the faces to their corners in triangle
+    // order — the order, and so the rounding, of a sum over each vertex's faces. Each thread
+    // owns a range of vertices and takes the faces that touch it, computing only the weight the
+    // rule needs (the angles' atan2 were most of a 4M-triangle sphere's normals), and no face
+    // normals are stored. For the notes' plain average a polygon counts once: its triangles at
+    // a vertex are consecutive, so a vertex remembers the last polygon it took.
+    std::vector<glm::dvec3> sum(nv, glm::dvec3(0.0));
+    std::vector<double> total(nv, 0.0);
+    std::vector<std::uint32_t> last_polygon(weighting == NormalSource::Average ? nv : 0,
+                                            std::uint32_t(-1));
+#pragma omp parallel
+    {
+      const std::size_t threads = std::size_t(omp_get_num_threads());
+      const std::size_t me = std::size_t(omp_get_thread_num());
+      const std::uint32_t lo = std::uint32_t(nv * me / threads);
+      const std::uint32_t hi = std::uint32_t(nv * (me + 1) / threads);
+      for (std::size_t t = 0; t < nt; ++t) {
+        const glm::uvec3 tri = triangles[t];
+        const bool mine[3] = {tri.x >= lo && tri.x < hi, tri.y >= lo && tri.y < hi,
+                              tri.z >= lo && tri.z < hi};
+        if (!(mine[0] || mine[1] || mine[2])) continue;
+        glm::dvec3 n;
+        double w[3] = {1.0, 1.0, 1.0};
+        if (weighting == NormalSource::Angle) {
+          const Face f = face_of(positions[tri.x], positions[tri.y], positions[tri.z]);
+          n = f.n;
+          for (int j = 0; j < 3; ++j) w[j] = f.angle[j];
+        } else {
+          const FaceNormal f = face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]);
+          n = f.n;
+          if (weighting == NormalSource::Area) w[0] = w[1] = w[2] = f.area;
+        }
+        const std::uint32_t poly = polygon(t);
+        for (int j = 0; j < 3; ++j) {
+          if (!mine[j]) continue;
+          const std::uint32_t v = tri[j];
+          if (weighting == NormalSource::Average) {
+            if (last_polygon[v] == poly) continue;
+            last_polygon[v] = poly;
+          }
+          sum[v] += w[j] * n;
+          total[v] += w[j];
+        }
+      }
+    }
+    // A vertex whose sum cancels gets each face's own normal instead.
+    out.normals.resize(nv);
+    std::vector<std::uint8_t> cancelled(nv, 0);
+    std::uint8_t any_cancelled = 0;
+#pragma omp parallel for schedule(static) reduction(| : any_cancelled)
+    for (std::ptrdiff_t v = 0; v < std::ptrdiff_t(nv); ++v) {
+      const double len = glm::length(sum[v]);
+      if (len > kCancelled * total[v]) {
+        out.normals[v] = glm::vec3(sum[v] / len);
+      } else {
+        cancelled[v] = 1;
+        any_cancelled = 1;
+      }
+    }
+    if (!any_cancelled) {
+      std::copy(triangles.begin(), triangles.end(), out.corners.begin());
+      return out;
+    }
+    for (std::size_t t = 0; t < nt; ++t) {
+      for (int j = 0; j < 3; ++j) {
+        const std::uint32_t v = triangles[t][j];
+        if (cancelled[v]) {
+          out.corners[t][j] = std::uint32_t(out.normals.size());
+          const glm::uvec3 tri = triangles[t];
+          out.normals.push_back(
+              glm::vec3(face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]).n));
+        } else {
+          out.corners[t][j] = v;
+        }
+      }
+    }
+    return out;
+  }
+
   std::vector<Face> faces(nt);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
@@ -58,7 +158,6 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
       for (int j = 0; j < 3; ++j) incident[fill[triangles[t][j]]++] = std::uint32_t(3 * t + j);
   }
 
-  const auto polygon = [&](std::uint32_t t) { return polygons.empty() ? t : polygons[t]; };
   const auto weight = [&](std::uint32_t corner) {
     const std::uint32_t t = corner / 3;
     switch (weighting) {
@@ -72,15 +171,14 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
   };
   // Σ w_k N_k over the corners at v whose face bends from `reference` by at most the crease.
   // For the notes' plain average a polygon counts once: its triangles at v are consecutive.
-  const bool creased = crease_deg < 180.0;
   const double cos_crease = std::cos(crease_deg * 3.14159265358979323846 / 180.0);
-  const auto sum_at = [&](std::size_t v, const glm::dvec3* reference, double& total) {
+  const auto sum_at = [&](std::size_t v, const glm::dvec3& reference, double& total) {
     glm::dvec3 sum(0.0);
     total = 0.0;
     std::uint32_t last_polygon = std::uint32_t(-1);
     for (std::uint32_t k = first[v]; k < first[v + 1]; ++k) {
       const std::uint32_t corner = incident[k], t = corner / 3;
-      if (reference && glm::dot(faces[t].n, *reference) < cos_crease) continue;
+      if (glm::dot(faces[t].n, reference) < cos_crease) continue;
       if (weighting == NormalSource::Average) {
         if (polygon(t) == last_polygon) continue;
         last_polygon = polygon(t);
@@ -92,36 +190,6 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
     return sum;
   };
 
-  CornerNormals out;
-  out.corners.resize(nt);
-  if (!creased) {
-    // One normal a vertex; a vertex whose sum cancels gets each face's own normal instead.
-    out.normals.resize(nv);
-    std::vector<std::uint8_t> cancelled(nv, 0);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t v = 0; v < std::ptrdiff_t(nv); ++v) {
-      double total;
-      const glm::dvec3 sum = sum_at(v, nullptr, total);
-      const double len = glm::length(sum);
-      if (len > kCancelled * total)
-        out.normals[v] = glm::vec3(sum / len);
-      else
-        cancelled[v] = 1;
-    }
-    for (std::size_t t = 0; t < nt; ++t) {
-      for (int j = 0; j < 3; ++j) {
-        const std::uint32_t v = triangles[t][j];
-        if (cancelled[v]) {
-          out.corners[t][j] = std::uint32_t(out.normals.size());
-          out.normals.push_back(glm::vec3(faces[t].n));
-        } else {
-          out.corners[t][j] = v;
-        }
-      }
-    }
-    return out;
-  }
-
   // Creased: a normal per corner, shared by the corners at one vertex that come out equal.
   out.normals.reserve(nv);
   for (std::size_t v = 0; v < nv; ++v) {
@@ -129,7 +197,7 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
     for (std::uint32_t k = first[v]; k < first[v + 1]; ++k) {
       const std::uint32_t corner = incident[k], t = corner / 3;
       double total;
-      const glm::dvec3 sum = sum_at(v, &faces[t].n, total);
+      const glm::dvec3 sum = sum_at(v, faces[t].n, total);
       const double len = glm::length(sum);
       const glm::vec3 n = len > kCancelled * total ? glm::vec3(sum / len) : glm::vec3(faces[t].n);
       std::size_t id = first_here;
@@ -161,7 +229,7 @@ CornerNormals given_normals(const std::vector<glm::vec3>& positions,
     glm::uvec3& c = out.corners[t];
     if (!(zero[c.x] || zero[c.y] || zero[c.z])) continue;
     const glm::uvec3 tri = triangles[t];
-    const glm::vec3 fn(face_of(positions[tri.x], positions[tri.y], positions[tri.z]).n);
+    const glm::vec3 fn(face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]).n);
     for (int j = 0; j < 3; ++j)
       if (zero[c[j]]) {
         c[j] = std::uint32_t(out.normals.size());
