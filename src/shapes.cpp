@@ -16,7 +16,7 @@ void orient_to_normals(Mesh& m) {
   for (std::size_t i = 0; i < m.triangles.size(); ++i) {
     glm::uvec3& t = m.triangles[i];
     const glm::dvec3 a(m.positions[t.x]), b(m.positions[t.y]), c(m.positions[t.z]);
-    const glm::uvec3 nc = m.normal_corners.empty() ? t : m.normal_corners[i];
+    const glm::uvec3 nc = m.normal_corner(i);
     const glm::dvec3 n =
         glm::dvec3(m.normals[nc.x]) + glm::dvec3(m.normals[nc.y]) + glm::dvec3(m.normals[nc.z]);
     if (glm::dot(glm::cross(b - a, c - a), n) < 0.0) {
@@ -36,59 +36,102 @@ void add_quad(Mesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t c, std::u
 
 Mesh finish_shape(Mesh m) {
   weld_positions(m);
+  return finish_grid_shape(std::move(m));
+}
+
+Mesh finish_grid_shape(Mesh m) {
   if (!m.normals.empty()) orient_to_normals(m);
   remove_degenerate(m);
   m.degenerate = 0;  // a generator's collapsed cells are by construction, not defects to report
   return m;
 }
 
+namespace {
+
+// A grid shape's arrays sized for its vertices (with normals) and triangles, filled by index:
+// rows of the grid in parallel, no reallocation.
+void size_grid(Mesh& m, std::size_t vertices, std::size_t triangles) {
+  m.positions.resize(vertices);
+  m.normals.resize(vertices);
+  m.triangles.resize(triangles);
+  m.polygons.resize(triangles);
+}
+
+// Quad (a, b, c, d) as polygon `id`, triangles t and t + 1: the fan Mesh::add_polygon cuts.
+void put_quad(Mesh& m, std::size_t t, std::uint32_t id, std::uint32_t a, std::uint32_t b,
+              std::uint32_t c, std::uint32_t d) {
+  m.triangles[t] = {a, b, c};
+  m.triangles[t + 1] = {a, c, d};
+  m.polygons[t] = m.polygons[t + 1] = id;
+}
+
+// +0 for −0: one position has one bit pattern (as welding makes it for other meshes).
+glm::vec3 grid_point(const glm::dvec3& p) { return glm::vec3(p + glm::dvec3(0.0)); }
+
+}  // namespace
+
 Mesh make_sphere(double radius, int stacks, int slices) {
   Mesh m;
-  m.reserve(std::size_t(stacks - 1) * slices + 2, 2 * std::size_t(stacks - 1) * slices, true);
-  const auto vertex = [&](double theta, double phi) {
+  const std::size_t rings = std::size_t(stacks - 1), cols = std::size_t(slices);
+  // Triangles: a fan at each pole, two a quad between rings; polygons in that order.
+  size_grid(m, rings * cols + 2, 2 * rings * cols);
+  const auto vertex = [&](std::size_t k, double theta, double phi) {
     const glm::dvec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
                        -std::sin(theta) * std::sin(phi));
-    m.positions.emplace_back(radius * n);
-    m.normals.emplace_back(n);
+    m.positions[k] = grid_point(radius * n);
+    m.normals[k] = glm::vec3(n);
   };
-  vertex(0.0, 0.0);  // north pole
-  for (int i = 1; i < stacks; ++i)
-    for (int j = 0; j < slices; ++j) vertex(kPi * i / stacks, 2.0 * kPi * j / slices);
-  vertex(kPi, 0.0);  // south pole
-  const auto ring = [&](int i, int j) {
-    return std::uint32_t(1 + (i - 1) * slices + (j % slices));
+  vertex(0, 0.0, 0.0);  // north pole
+  const std::size_t south = rings * cols + 1;
+  vertex(south, kPi, 0.0);
+  const auto ring = [&](std::size_t i, std::size_t j) {
+    return std::uint32_t(1 + (i - 1) * cols + (j % cols));
   };
-  const std::uint32_t south = std::uint32_t(m.positions.size() - 1);
-  for (int j = 0; j < slices; ++j) {
-    const std::uint32_t top[3] = {0, ring(1, j), ring(1, j + 1)};
-    m.add_polygon(top, 3);
+#pragma omp parallel
+  {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 1; i <= std::ptrdiff_t(rings); ++i)
+      for (std::size_t j = 0; j < cols; ++j)
+        vertex(ring(std::size_t(i), j), kPi * double(i) / stacks, 2.0 * kPi * double(j) / slices);
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i <= std::ptrdiff_t(rings); ++i)
+      for (std::size_t j = 0; j < cols; ++j) {
+        if (i == 0) {  // the north fan: triangles and polygons 0 … slices − 1
+          m.triangles[j] = {0, ring(1, j), ring(1, j + 1)};
+          m.polygons[j] = std::uint32_t(j);
+        } else if (std::size_t(i) == rings) {  // the south fan, last
+          const std::size_t t = cols + 2 * (rings - 1) * cols + j;
+          m.triangles[t] = {std::uint32_t(south), ring(rings, j + 1), ring(rings, j)};
+          m.polygons[t] = std::uint32_t(cols + (rings - 1) * cols + j);
+        } else {
+          const std::size_t q = (std::size_t(i) - 1) * cols + j;  // the quad's number
+          put_quad(m, cols + 2 * q, std::uint32_t(cols + q), ring(i, j), ring(i + 1, j),
+                   ring(i + 1, j + 1), ring(i, j + 1));
+        }
+      }
   }
-  for (int i = 1; i + 1 < stacks; ++i)
-    for (int j = 0; j < slices; ++j)
-      add_quad(m, ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
-  for (int j = 0; j < slices; ++j) {
-    const std::uint32_t bottom[3] = {south, ring(stacks - 1, j + 1), ring(stacks - 1, j)};
-    m.add_polygon(bottom, 3);
-  }
-  return finish_shape(std::move(m));
+  return finish_grid_shape(std::move(m));
 }
 
 Mesh make_torus(double major, double minor, int segments, int sides) {
   Mesh m;
-  m.reserve(std::size_t(segments) * sides, 2 * std::size_t(segments) * sides, true);
-  for (int i = 0; i < segments; ++i)
-    for (int j = 0; j < sides; ++j) {
-      const double u = 2.0 * kPi * i / segments, v = 2.0 * kPi * j / sides;
+  const std::size_t rows = std::size_t(segments), cols = std::size_t(sides);
+  size_grid(m, rows * cols, 2 * rows * cols);
+  const auto at = [&](std::size_t i, std::size_t j) {
+    return std::uint32_t((i % rows) * cols + (j % cols));
+  };
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(rows); ++i)
+    for (std::size_t j = 0; j < cols; ++j) {
+      const double u = 2.0 * kPi * double(i) / segments, v = 2.0 * kPi * double(j) / sides;
       const glm::dvec3 n(std::cos(v) * std::cos(u), std::sin(v), -std::cos(v) * std::sin(u));
       const glm::dvec3 centre(major * std::cos(u), 0.0, -major * std::sin(u));
-      m.positions.emplace_back(centre + minor * n);
-      m.normals.emplace_back(n);
+      const std::uint32_t k = at(std::size_t(i), j);
+      m.positions[k] = grid_point(centre + minor * n);
+      m.normals[k] = glm::vec3(n);
+      put_quad(m, 2 * std::size_t(k), k, k, at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
     }
-  const auto at = [&](int i, int j) { return std::uint32_t((i % segments) * sides + (j % sides)); };
-  for (int i = 0; i < segments; ++i)
-    for (int j = 0; j < sides; ++j)
-      add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-  return finish_shape(std::move(m));
+  return finish_grid_shape(std::move(m));
 }
 
 Mesh make_plane(double size, int subdivisions) {
@@ -96,13 +139,14 @@ Mesh make_plane(double size, int subdivisions) {
   const int n = subdivisions;
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j) {
-      m.positions.emplace_back(size * (double(j) / n - 0.5), 0.0, size * (double(i) / n - 0.5));
+      m.positions.push_back(
+          grid_point({size * (double(j) / n - 0.5), 0.0, size * (double(i) / n - 0.5)}));
       m.normals.emplace_back(0.f, 1.f, 0.f);
     }
   const auto at = [&](int i, int j) { return std::uint32_t(i * (n + 1) + j); };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) add_quad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-  return finish_shape(std::move(m));
+  return finish_grid_shape(std::move(m));
 }
 
 Mesh make_cube(double size) {
@@ -163,8 +207,8 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
   Mesh m;
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j)
-      m.positions.emplace_back(size * (double(j) / n - 0.5), at(i, j),
-                               size * (double(i) / n - 0.5));
+      m.positions.push_back(
+          grid_point({size * (double(j) / n - 0.5), at(i, j), size * (double(i) / n - 0.5)}));
   const auto idx = [&](int i, int j) { return std::uint32_t(i * stride + j); };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
@@ -174,7 +218,7 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
       m.add_polygon(t0, 3);
       m.add_polygon(t1, 3);
     }
-  return finish_shape(std::move(m));
+  return finish_grid_shape(std::move(m));
 }
 
 Mesh tessellate(const AnalyticShape& s) {

@@ -28,7 +28,7 @@ TEST(Shapes, SphereIsClosedWithExactNormals) {
     EXPECT_NEAR(glm::length(m.normals[i]), 1.0, 1e-6);
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
     for (int j = 0; j < 3; ++j) {
-      const glm::vec3 p = m.positions[m.triangles[t][j]], n = m.normals[m.normal_corners[t][j]];
+      const glm::vec3 p = m.positions[m.triangles[t][j]], n = m.normals[m.normal_corner(t)[j]];
       for (int k = 0; k < 3; ++k) EXPECT_NEAR(n[k], p[k] / 2.0, 1e-6);
     }
 }

@@ -20,7 +20,8 @@ struct Mesh {
   // the normals of the *polygons* sharing a vertex; a quad split in two counts once.
   std::vector<std::uint32_t> polygons;
   // Optional normals carried by the source: the file's (normals = "file") or a shape's exact
-  // surface normals (normals = "exact"); per triangle corner, indices into `normals`.
+  // surface normals (normals = "exact"); per triangle corner, indices into `normals` — empty
+  // when they are the triangles' own indices (a generated grid's: one normal a vertex).
   std::vector<glm::vec3> normals;
   std::vector<glm::uvec3> normal_corners;
   // Optional materials of the file's own (MTL), with one index per triangle.
@@ -29,6 +30,10 @@ struct Mesh {
   std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()
 
   std::size_t triangle_count() const { return triangles.size(); }
+  // Triangle t's three indices into `normals`.
+  glm::uvec3 normal_corner(std::size_t t) const {
+    return normal_corners.empty() ? triangles[t] : normal_corners[t];
+  }
   // Room for this many positions (and normals, when `with_normals`) and triangles: a generator
   // that knows its counts fills its arrays without regrowing them.
   void reserve(std::size_t vertices, std::size_t triangle_count, bool with_normals);
