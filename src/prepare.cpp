@@ -1,5 +1,6 @@
 #include "shadelab/prepare.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -32,55 +33,84 @@ Lighting make_lighting(const Scene& scene) {
 
 namespace {
 
-// Appends one object's triangles, camera-relative; returns its first triangle.
+// Frees a vector's memory (`v = {}` would assign an empty initializer list and keep it).
+template <class T>
+void free_vector(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
+
+// One object's triangles as appended: where they start, and which of the object's triangles
+// each one is (`kept` empty when none was dropped: triangle i is the object's i).
 struct Appended {
-  std::size_t first_vertex, first_triangle;
-  std::vector<std::uint32_t> kept;  // for each appended triangle, its index in the object's mesh
+  std::size_t first_vertex, first_triangle, count;
+  std::vector<std::uint32_t> kept;
+  std::size_t source(std::size_t i) const { return kept.empty() ? i : kept[i]; }
 };
 
+// Appends one object's vertices (camera-relative) and its triangles (less those degenerate in
+// float), in parallel where the order allows.
 Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye,
                        std::uint32_t default_material, std::vector<int>& file_material_slot) {
   const glm::dmat4 m = object_to_world(o.transform);
   const bool mirrored = glm::determinant(glm::dmat3(m)) < 0.0;  // keeps front faces in front
-  Appended a{ps.positions.size(), ps.triangles.size(), {}};
-  ps.positions.reserve(ps.positions.size() + o.mesh.positions.size());
-  ps.triangles.reserve(ps.triangles.size() + o.mesh.triangles.size());
-  ps.material_of.reserve(ps.material_of.size() + o.mesh.triangles.size());
-  a.kept.reserve(o.mesh.triangles.size());
-  for (const glm::vec3& p : o.mesh.positions) {
-    const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(p), 1.0));
-    ps.positions.emplace_back(w - eye);
+  const std::size_t nv = o.mesh.positions.size(), nt = o.mesh.triangles.size();
+  Appended a{ps.positions.size(), ps.triangles.size(), 0, {}};
+  ps.positions.resize(a.first_vertex + nv);
+  glm::vec3* const positions = ps.positions.data() + a.first_vertex;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nv); ++i) {
+    const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(o.mesh.positions[i]), 1.0));
+    positions[i] = glm::vec3(w - eye);
   }
+  // Far from the eye two corners can round to one float: such a triangle is never seen.
   const std::uint32_t base = std::uint32_t(a.first_vertex);
-  for (std::size_t i = 0; i < o.mesh.triangles.size(); ++i) {
+  const auto moved = [&](std::size_t i) {
     glm::uvec3 t = o.mesh.triangles[i] + glm::uvec3(base);
     if (mirrored) std::swap(t.y, t.z);
-    // Far from the eye two corners can round to one float: such a triangle is never seen.
-    if (is_degenerate(ps.positions[t.x], ps.positions[t.y], ps.positions[t.z])) {
-      ++ps.degenerate;
-      continue;
-    }
-    std::uint32_t mat = default_material;
-    if (o.material >= 0) {
-      mat = std::uint32_t(o.material);
-    } else if (!o.mesh.material_of.empty() && o.mesh.material_of[i] != std::uint32_t(-1)) {
-      int& slot = file_material_slot[o.mesh.material_of[i]];
+    return t;
+  };
+  std::vector<std::uint8_t> dropped(nt);
+  std::size_t degenerate = 0;
+#pragma omp parallel for schedule(static) reduction(+ : degenerate)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nt); ++i) {
+    const glm::uvec3 t = moved(std::size_t(i));
+    dropped[i] = is_degenerate(ps.positions[t.x], ps.positions[t.y], ps.positions[t.z]);
+    degenerate += dropped[i];
+  }
+  ps.degenerate += degenerate;
+  a.count = nt - degenerate;
+  if (degenerate > 0) {
+    a.kept.reserve(a.count);
+    for (std::size_t i = 0; i < nt; ++i)
+      if (!dropped[i]) a.kept.push_back(std::uint32_t(i));
+  }
+  ps.triangles.resize(a.first_triangle + a.count);
+  ps.material_of.resize(a.first_triangle + a.count, default_material);
+  glm::uvec3* const triangles = ps.triangles.data() + a.first_triangle;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(a.count); ++i) triangles[i] = moved(a.source(i));
+  std::uint32_t* const material = ps.material_of.data() + a.first_triangle;
+  if (o.material >= 0) {
+    std::fill(material, material + a.count, std::uint32_t(o.material));
+  } else if (!o.mesh.material_of.empty()) {
+    // The file's materials join the scene's in the order the triangles first use them.
+    for (std::size_t i = 0; i < a.count; ++i) {
+      const std::uint32_t file_material = o.mesh.material_of[a.source(i)];
+      if (file_material == std::uint32_t(-1)) continue;
+      int& slot = file_material_slot[file_material];
       if (slot < 0) {
         slot = int(ps.materials.size());
-        ps.materials.push_back(o.mesh.materials[o.mesh.material_of[i]]);
+        ps.materials.push_back(o.mesh.materials[file_material]);
       }
-      mat = std::uint32_t(slot);
+      material[i] = std::uint32_t(slot);
     }
-    ps.triangles.push_back(t);
-    ps.material_of.push_back(mat);
-    a.kept.push_back(std::uint32_t(i));
   }
   return a;
 }
 
 // The object's shading vertices, appended to ps.vertex_normals and ps.shade_corners.
 void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
-  const std::size_t nt = a.kept.size();
+  const std::size_t nt = a.count;
   const bool mirrored = glm::determinant(glm::dmat3(object_to_world(o.transform))) < 0.0;
   // The object's triangles in prepared space, indexed from its first vertex, and its positions:
   // the prepared scene's own arrays when the object is all of them (no copy), else copies.
@@ -107,14 +137,18 @@ void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
     for (const glm::vec3& n : o.mesh.normals) normals.emplace_back(nm * glm::dvec3(n));
     std::vector<glm::uvec3> corners(nt);
     for (std::size_t i = 0; i < nt; ++i) {
-      corners[i] = o.mesh.normal_corners[a.kept[i]];
+      corners[i] = o.mesh.normal_corner(a.source(i));
       if (mirrored) std::swap(corners[i].y, corners[i].z);
     }
     cn = given_normals(positions, tris, std::move(normals), corners);
   } else {
-    std::vector<std::uint32_t> polygons(nt);
-    for (std::size_t i = 0; i < nt; ++i) polygons[i] = o.mesh.polygons[a.kept[i]];
-    cn = smooth_normals(positions, tris, polygons, o.normals, o.crease_deg);
+    std::vector<std::uint32_t> polygons_copy;
+    if (!a.kept.empty()) {
+      polygons_copy.resize(nt);
+      for (std::size_t i = 0; i < nt; ++i) polygons_copy[i] = o.mesh.polygons[a.kept[i]];
+    }
+    cn = smooth_normals(positions, tris, a.kept.empty() ? o.mesh.polygons : polygons_copy,
+                        o.normals, o.crease_deg);
   }
   const std::uint32_t nbase = std::uint32_t(ps.vertex_normals.size());
   if (nbase == 0 && ps.shade_corners.empty()) {  // the first object: taken as it is
@@ -185,8 +219,8 @@ void prepare_phong(PreparedScene& ps) {
     for (int j = 0; j < 3; ++j)
       ps.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
   }
-  ps.vertex_normals = {};
-  ps.shade_corners = {};
+  free_vector(ps.vertex_normals);
+  free_vector(ps.shade_corners);
 }
 
 // Gouraud: the model once per shading vertex — at the position of a triangle corner that uses
@@ -225,13 +259,12 @@ void prepare_gouraud(PreparedScene& ps) {
     for (int j = 0; j < 3; ++j) ps.corner_colour[3 * t + j] = c[ps.shade_corners[t][j]];
   }
   // Gouraud interpolates colours: the normals and the sides are not needed past this point.
-  ps.vertex_normals = {};
-  ps.shade_corners = {};
+  free_vector(ps.vertex_normals);
+  free_vector(ps.shade_corners);
 }
 
-}  // namespace
-
-PreparedScene prepare(const Scene& scene) {
+// prepare(), and with `release` (the same scene) each object's mesh freed once prepared.
+PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const ScopedThreads threads(scene.render.threads);  // normals and evaluation obey --threads
   PreparedScene ps;
   const RenderSettings& rs = scene.render;
@@ -247,11 +280,13 @@ PreparedScene prepare(const Scene& scene) {
   ps.materials.push_back(Material{});
 
   const bool needs_normals = ps.mode != ShadingMode::Flat;
-  for (const Object& o : scene.objects) {
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const Object& o = scene.objects[i];
     ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
     std::vector<int> file_material_slot(o.mesh.materials.size(), -1);
     const Appended a = append_object(ps, o, eye, default_material, file_material_slot);
     if (needs_normals) append_normals(ps, o, a);
+    if (release) release->objects[i].mesh = Mesh{};
   }
 
   ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
@@ -277,5 +312,11 @@ PreparedScene prepare(const Scene& scene) {
   }
   return ps;
 }
+
+}  // namespace
+
+PreparedScene prepare(const Scene& scene) { return prepare_scene(scene, nullptr); }
+
+PreparedScene prepare_and_release(Scene& scene) { return prepare_scene(scene, &scene); }
 
 }  // namespace shadelab

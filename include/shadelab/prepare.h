@@ -64,6 +64,11 @@ constexpr double kNearFraction = 1e-5;
 // Uses scene.render (mode, specular, two-sidedness, spp) and scene.image (size, background).
 // Throws RunError beyond kMaxTriangles.
 PreparedScene prepare(const Scene& scene);
+// prepare(), freeing each object's mesh as soon as it is prepared, for a caller that renders
+// with the triangle cores only (they read the prepared scene alone): a 4M-triangle scene's
+// object-space copy (~110 MB) is gone before the shading mode's arrays are made, where
+// preparing would otherwise peak. The objects keep everything but their meshes.
+PreparedScene prepare_and_release(Scene& scene);
 
 // The scene's lights relative to the eye, as the shading core takes them.
 Lighting make_lighting(const Scene& scene);

@@ -112,12 +112,11 @@ int run_render(const RenderArgs& args) {
   check_frame_memory(memory);
 
   sw = Stopwatch();
-  const PreparedScene ps = prepare(scene);
+  // The triangle cores render from the prepared scene alone: the object-space meshes go as
+  // soon as they are prepared (the reference core reads them).
+  const PreparedScene ps =
+      scene.render.core == Core::Reference ? prepare(scene) : prepare_and_release(scene);
   const double prepare_seconds = sw.seconds();
-  // The triangle cores render from the prepared scene alone: the object-space meshes go before
-  // the BVH is built, which is when a still's memory peaks (the reference core reads them).
-  if (scene.render.core != Core::Reference)
-    for (Object& o : scene.objects) o.mesh = Mesh{};
 
   const Frame frame =
       render_frame(ps, frame_options(scene, scene.render.core, !args.quiet, false, args.repeat));
