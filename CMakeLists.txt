@@ -125,6 +125,10 @@ add_library(shadelab-imageio MODULE src/imageio/oiio_codec.cpp)
 target_link_libraries(shadelab-imageio PRIVATE PkgConfig::OIIO)
 set_target_properties(shadelab-imageio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
 
+# The programs' operator new (large blocks on huge pages): the program's, the importer's, and
+# the tests' and the bench's, so that they run the allocator the program runs.
+add_library(shadelab_large_pages OBJECT src/large_pages.cpp)
+
 # The mesh importer process: Assimp runs only here, under limits (src/load_mesh.cpp).
 add_executable(shadelab-import
   src/import/importer_main.cpp
@@ -133,13 +137,11 @@ add_executable(shadelab-import
   src/input.cpp
   src/memory.cpp
   src/mesh.cpp
-  src/mesh_wire.cpp)
+  src/mesh_wire.cpp
+  $<TARGET_OBJECTS:shadelab_large_pages>)
 target_include_directories(shadelab-import PRIVATE include)
 target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
-# The program's operator new (large blocks on huge pages), also linked into the tests and the
-# bench so that they run the allocator the program runs.
-add_library(shadelab_large_pages OBJECT src/large_pages.cpp)
 add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
 add_dependencies(shadelab shadelab_embedded)

@@ -9,3 +9,7 @@ if(OSMESA_FOUND)
   target_link_libraries(shadelab_bench PRIVATE PkgConfig::OSMESA)
   target_compile_definitions(shadelab_bench PRIVATE SHADELAB_HAVE_OSMESA)
 endif()
+
+# The time-to-image baseline (bench/time_to_image.sh): a minimal Embree program, no shadelab code.
+add_executable(embree_still embree_still.cpp)
+target_link_libraries(embree_still PRIVATE embree OpenMP::OpenMP_CXX)
