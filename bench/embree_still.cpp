@@ -3,15 +3,15 @@
 // 2·(STACKS−1)·SLICES triangles (Embree's default build: a static scene, MEDIUM quality) and
 // traces one WIDTH×HEIGHT frame of primary rays from (0, 0, 3) towards the origin with
 // rtcIntersect1, one OpenMP thread per core. Prints {"generate_s", "build_s", "trace_s", "hits"}
-// as JSON: build_s counts the device, the buffers and rtcCommitScene; generate_s (the sphere's
-// vertices and indices, written into Embree's buffers) is apart, as a user's mesh would come
-// from elsewhere.
+// as JSON: build_s counts the device, Embree's buffers filled from the mesh and rtcCommitScene;
+// generate_s (the sphere's arrays) is apart, as a user's mesh would come from elsewhere.
 #include <embree3/rtcore.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <vector>
 
 namespace {
@@ -31,18 +31,13 @@ int main(int argc, char** argv) {
   const int width = std::atoi(argv[3]), height = std::atoi(argv[4]);
   const double pi = 3.14159265358979323846;
 
+  // The sphere, as a user's mesh arrives (from a file, a generator): poles, then rings; a fan
+  // at each pole and two triangles a quad between rings.
   const double t0 = now();
-  RTCDevice device = rtcNewDevice(nullptr);
-  RTCScene scene = rtcNewScene(device);
-  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   const std::size_t vertices = std::size_t(stacks - 1) * slices + 2;
   const std::size_t triangles = 2 * std::size_t(stacks - 1) * slices;
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertices));
-  auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles));
-  const double t1 = now();
-  // The sphere: poles, then rings; a fan at each pole and two triangles a quad between rings.
+  std::vector<float> v(3 * vertices);
+  std::vector<unsigned> t(3 * triangles);
   const auto put = [&](std::size_t k, double theta, double phi) {
     v[3 * k] = float(std::sin(theta) * std::cos(phi));
     v[3 * k + 1] = float(std::cos(theta));
@@ -66,7 +61,19 @@ int main(int argc, char** argv) {
     }
   for (int j = 0; j < slices; ++j)
     tri(unsigned(vertices - 1), ring(stacks - 1, j + 1), ring(stacks - 1, j));
-  const double t2 = now();
+
+  // The manual's way: a device, a scene, a triangle geometry with Embree's own buffers filled
+  // from the mesh, committed.
+  const double t1 = now();
+  RTCDevice device = rtcNewDevice(nullptr);
+  RTCScene scene = rtcNewScene(device);
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  std::memcpy(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                      3 * sizeof(float), vertices),
+              v.data(), v.size() * sizeof(float));
+  std::memcpy(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                      3 * sizeof(unsigned), triangles),
+              t.data(), t.size() * sizeof(unsigned));
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(scene, geometry);
   rtcReleaseGeometry(geometry);
@@ -98,7 +105,7 @@ int main(int argc, char** argv) {
   }
   const double t4 = now();
   std::printf("{\"generate_s\": %.6f, \"build_s\": %.6f, \"trace_s\": %.6f, \"hits\": %ld}\n",
-              t2 - t1, (t1 - t0) + (t3 - t2), t4 - t3, hits);
+              t1 - t0, t3 - t1, t4 - t3, hits);
   rtcReleaseScene(scene);
   rtcReleaseDevice(device);
   return 0;

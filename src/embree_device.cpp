@@ -56,9 +56,21 @@ RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality, bool co
 }
 
 unsigned attach_triangles(EmbreeDevice& device, RTCScene scene, const glm::vec3* positions,
-                          std::size_t vertices, const glm::uvec3* triangles, std::size_t count) {
+                          std::size_t vertices, const glm::uvec3* triangles, std::size_t count,
+                          bool shared) {
   if (count == 0) return RTC_INVALID_GEOMETRY_ID;
   RTCGeometry g = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (shared) {
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions, 0,
+                               sizeof(glm::vec3), vertices);
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, triangles, 0,
+                               sizeof(glm::uvec3), count);
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    device.throw_if_error();
+    return id;
+  }
   // Embree's own buffers: it pads them so that its 16-byte loads of the last vertex stay inside.
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),

@@ -279,6 +279,15 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const std::uint32_t default_material = std::uint32_t(ps.materials.size());
   ps.materials.push_back(Material{});
 
+  // Every object's vertices, and one more: Embree loads the last vertex as 16 bytes, and reads
+  // these arrays in place when there is room (RaycastCore).
+  std::size_t vertices = 1, triangles = 0;
+  for (const Object& o : scene.objects)
+    vertices += o.mesh.positions.size(), triangles += o.mesh.triangles.size();
+  ps.positions.reserve(vertices);
+  ps.triangles.reserve(triangles);
+  ps.material_of.reserve(triangles);
+
   const bool needs_normals = ps.mode != ShadingMode::Flat;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];

@@ -156,8 +156,11 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
                                           : quality;
   m.compact = rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
   m.scene = new_robust_scene(m.device, embree_quality(m.quality), m.compact);
+  // The prepared arrays themselves when prepare() left the vertex of room Embree's loads need
+  // (it does): no copy of the scene, and 28 bytes a vertex and 12 a triangle less.
   attach_triangles(m.device, m.scene, ps.positions.data(), ps.positions.size(),
-                   ps.triangles.data(), ps.triangles.size());
+                   ps.triangles.data(), ps.triangles.size(),
+                   ps.positions.capacity() > ps.positions.size());
   // The build's progress from Embree's monitor (called from its build threads, with the
   // fraction done): a bar for builds long enough to want one.
   constexpr std::size_t kSteps = 1000;

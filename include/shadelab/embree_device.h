@@ -43,10 +43,13 @@ class EmbreeDevice {
 // and RTC_SCENE_FLAG_COMPACT when `compact` (a smaller BVH, built faster, traced slower).
 RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality, bool compact = false);
 
-// Attaches a triangle geometry over `positions` and `triangles` to `scene`, copied into Embree's
-// own (padded) buffers; returns its geometry id. Empty geometry attaches nothing: returns
-// RTC_INVALID_GEOMETRY_ID.
+// Attaches a triangle geometry over `positions` and `triangles` to `scene`; returns its
+// geometry id. `shared`: Embree reads the caller's arrays, which must outlive the scene, and
+// `positions` must have one readable vertex past the last (Embree loads the last vertex's 12
+// bytes as 16); otherwise they are copied into Embree's own padded buffers. Empty geometry
+// attaches nothing: returns RTC_INVALID_GEOMETRY_ID.
 unsigned attach_triangles(EmbreeDevice& device, RTCScene scene, const glm::vec3* positions,
-                          std::size_t vertices, const glm::uvec3* triangles, std::size_t count);
+                          std::size_t vertices, const glm::uvec3* triangles, std::size_t count,
+                          bool shared = false);
 
 }  // namespace shadelab

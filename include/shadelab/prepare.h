@@ -27,7 +27,9 @@ struct PreparedScene {
   glm::vec3 background{0.f};
   int spp = 1;  // samples per pixel, a square k²
 
-  std::vector<glm::vec3> positions;   // camera-relative
+  // Camera-relative; with room for one more vertex, so that the ray-cast core's BVH can be
+  // built over these arrays in place (RaycastCore).
+  std::vector<glm::vec3> positions;
   std::vector<glm::uvec3> triangles;  // into positions
   std::vector<Material> materials;
   std::vector<std::uint32_t> material_of;  // per triangle
