@@ -87,6 +87,7 @@ add_library(shadelab_lib
   src/mesh_wire.cpp
   src/normals.cpp
   src/off.cpp
+  src/ply.cpp
   src/output.cpp
   src/prepare.cpp
   src/progress.cpp

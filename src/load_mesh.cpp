@@ -1,5 +1,5 @@
-// load_mesh: OFF by shadelab's own reader in this process; every other format by the importer
-// process (src/import/), spawned for the one file under a memory limit, a CPU limit and a
+// load_mesh: OFF and PLY by shadelab's own readers in this process; every other format by the
+// importer process (src/import/), spawned for the one file under a memory limit, a CPU limit and a
 // wall-clock timeout, its reply decoded with every count checked (mesh_wire.h).
 #include <fcntl.h>
 #include <poll.h>
@@ -20,9 +20,9 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/companion.h"
 #include "shadelab/error.h"
 #include "shadelab/input.h"
-#include "shadelab/companion.h"
 #include "shadelab/memory.h"
 #include "shadelab/mesh.h"
 #include "shadelab/mesh_wire.h"
@@ -39,8 +39,7 @@ std::string importer_path() {
 #else
   const char* build_path = nullptr;
 #endif
-  return find_companion("shadelab-import", "mesh importer", "SHADELAB_IMPORTER", build_path,
-                        true);
+  return find_companion("shadelab-import", "mesh importer", "SHADELAB_IMPORTER", build_path, true);
 }
 
 // The resident size of process `pid`, from /proc/PID/statm.
@@ -226,6 +225,8 @@ Mesh load_mesh(const std::filesystem::path& path) {
   for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
   Mesh mesh = ext == ".off"
                   ? detail::read_off(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name)
+              : ext == ".ply"
+                  ? detail::read_ply(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name)
                   : import_isolated(path, name, import_limits(size));
   for (std::size_t i = 0; i < mesh.materials.size(); ++i) {
     const Material& m = mesh.materials[i];

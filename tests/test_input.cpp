@@ -178,7 +178,7 @@ class FakeImporter {
 
 TEST(Import, ACrashingImporterIsALocatedError) {
   test::TempDir dir;
-  const auto mesh = dir.write("m.ply", "ply\n");
+  const auto mesh = dir.write("m.stl", "solid\n");
   FakeImporter fake(dir, "kill -SEGV $$");
   EXPECT_EQ(test::mesh_error(mesh),
             mesh.string() + ": the mesh importer crashed (signal 11, SIGSEGV)");
@@ -194,14 +194,15 @@ TEST(Import, AHangingImporterIsStoppedAtItsLimit) {
   EXPECT_EQ(error, mesh.string() + ": the mesh importer gave up after 1 s");
 }
 
-// A 171-byte ASCII PLY on which Assimp 5.2 loops for ever (found by mutating a valid file).
-TEST(Import, AFileThatHangsAssimpIsStoppedAtTheLimit) {
+// A 171-byte ASCII PLY on which Assimp 5.2 looped for ever (found by mutating a valid file):
+// shadelab's own PLY reader refuses it at once, naming the header line that is garbled.
+TEST(Import, AFileThatHungAssimpIsRefusedAtOnce) {
   test::TempDir dir;
   std::filesystem::copy(test::source_dir() / "tests/data/assimp-hang.ply", dir / "hang.ply");
   const auto scene = dir.write("s.toml", mesh_scene("hang.ply"));
   EXPECT_EQ(render_refused(dir, scene.string(), "SHADELAB_IMPORT_TIMEOUT=1").err,
-            fmt::format("shadelab: error: {}:2:8: objects[0].mesh: {}: the mesh importer gave up "
-                        "after 1 s\n",
+            fmt::format("shadelab: error: {}:2:8: objects[0].mesh: {}:4: expected 'property TYPE "
+                        "NAME' or 'property list COUNT_TYPE TYPE NAME'\n",
                         scene.string(), (dir / "hang.ply").string()));
 }
 
@@ -215,15 +216,15 @@ TEST(Import, AGarbledReplyIsALocatedError) {
 
 TEST(Import, AMissingImporterIsARunError) {
   test::TempDir dir;
-  const auto mesh = dir.write("m.ply", "ply\n");
+  const auto mesh = dir.write("m.stl", "solid\n");
   ::setenv("SHADELAB_IMPORTER", (dir / "nonexistent").c_str(), 1);
   EXPECT_THROW(load_mesh(mesh), RunError);
   ::unsetenv("SHADELAB_IMPORTER");
 }
 
 // A PLY face whose list claims 2³⁰ indices made Assimp allocate 8.5 GB for 13 s and fail with
-// the text "std::bad_alloc"; now the importer meets its memory limit.
-TEST(Import, AnAllocationStormMeetsTheMemoryLimit) {
+// the text "std::bad_alloc"; shadelab's own PLY reader checks the list against the file first.
+TEST(Import, APlyAllocationStormIsRefusedBeforeAllocating) {
   test::TempDir dir;
   std::string ply =
       "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float "
@@ -235,11 +236,20 @@ TEST(Import, AnAllocationStormMeetsTheMemoryLimit) {
   ply.append(reinterpret_cast<const char*>(&count), 4);
   ply.append(reinterpret_cast<const char*>(idx), sizeof idx);
   const auto mesh = dir.write("storm.ply", ply);
+  EXPECT_EQ(test::mesh_error(mesh),
+            mesh.string() + ": face 0: 1073741824 vertices (a face needs 3 to 65536)");
+}
+
+// An importer that grows past its memory limit is stopped by the parent's watch on its
+// resident size (the real importer also runs under an address-space limit of that size).
+TEST(Import, AnImporterGrowingPastItsMemoryLimitIsStopped) {
+  test::TempDir dir;
+  const auto mesh = dir.write("m.obj", "v 0 0 0\n");
+  FakeImporter fake(dir,
+                    "exec /usr/bin/python3 -c 'import time; b = bytearray(400 << 20); "
+                    "time.sleep(60)'");
   const std::string error = test::mesh_error(mesh);
-  // Without a sanitizer the address-space limit stops it ("ran out of memory"); under ASan the
-  // parent's watch on its resident size does ("needed more than").
   EXPECT_EQ(error.rfind(mesh.string() + ": the mesh importer ", 0), 0u) << error;
-  EXPECT_NE(error.find("memory"), std::string::npos) << error;
   EXPECT_NE(error.find("256 MiB"), std::string::npos) << error;
 }
 

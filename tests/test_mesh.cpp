@@ -1,5 +1,10 @@
-// Mesh files: the OFF reader's exact errors, Assimp's formats, welding and degenerate faces.
+// Mesh files: the OFF and PLY readers' exact errors, Assimp's formats, welding and degenerate faces.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include <fmt/format.h>
 
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
@@ -90,7 +95,10 @@ TEST(Mesh, PlyAndStlHeadersThatLieAreRefusedBeforeAllocating) {
   const std::string ply =
       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n"
       "property float x\nproperty float y\nproperty float z\nend_header\n";
-  EXPECT_NE(load_error(dir, "big.ply", ply).find("more elements than the file"), std::string::npos);
+  EXPECT_EQ(load_error(dir, "big.ply", ply),
+            (dir / "big.ply").string() +
+                ": the header declares 4000000000 vertex elements, more than the file's " +
+                std::to_string(ply.size()) + " bytes can hold");
   std::string stl(84, '\0');
   stl[80] = char(0xff), stl[81] = char(0xff), stl[82] = char(0xff), stl[83] = char(0x7f);
   EXPECT_NE(load_error(dir, "big.stl", stl).find("STL header declares"), std::string::npos);
@@ -117,6 +125,102 @@ TEST(Mesh, WeldingJoinsIdenticalPositions) {
   weld_positions(m);
   EXPECT_EQ(m.positions.size(), 4u);
   EXPECT_EQ(m.triangles[1], glm::uvec3(1, 3, 2));
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// shadelab's own PLY reader (src/ply.cpp).
+std::string ply_header(const std::string& format, const std::string& elements) {
+  return "ply\nformat " + format + " 1.0\ncomment made by hand\n" + elements + "end_header\n";
+}
+
+template <class T>
+void put(std::string& out, T v, bool big_endian) {
+  char b[sizeof v];
+  std::memcpy(b, &v, sizeof v);
+  if (big_endian) std::reverse(b, b + sizeof v);
+  out.append(b, sizeof v);
+}
+
+// A quad and a triangle, with extra properties and an element the reader passes over, in every
+// format: the same mesh, the quad one polygon of two triangles.
+TEST(Mesh, PlyInEveryFormatGivesTheSameMesh) {
+  test::TempDir dir;
+  const std::string elements =
+      "element vertex 5\nproperty double x\nproperty float y\nproperty float z\n"
+      "property uchar red\nelement edge 1\nproperty int a\nproperty list uchar int b\n"
+      "element face 2\nproperty uchar flags\nproperty list uchar uint vertex_indices\n";
+  const float p[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0.5f, -1}};
+  std::string ascii = ply_header("ascii", elements);
+  for (const auto& v : p) ascii += fmt::format("{} {} {} 255\n", v[0], v[1], v[2]);
+  ascii += "7 2 0 1\n1 4 0 1 2 3\n0 3 1 4 2\n";
+  std::vector<std::string> files = {ascii};
+  for (const bool big : {false, true}) {
+    std::string bin = ply_header(big ? "binary_big_endian" : "binary_little_endian", elements);
+    for (const auto& v : p) {
+      put(bin, double(v[0]), big), put(bin, v[1], big), put(bin, v[2], big);
+      put(bin, std::uint8_t(255), big);
+    }
+    put(bin, std::int32_t(7), big), put(bin, std::uint8_t(2), big);
+    put(bin, std::int32_t(0), big), put(bin, std::int32_t(1), big);
+    put(bin, std::uint8_t(1), big), put(bin, std::uint8_t(4), big);
+    for (std::uint32_t i : {0u, 1u, 2u, 3u}) put(bin, i, big);
+    put(bin, std::uint8_t(0), big), put(bin, std::uint8_t(3), big);
+    for (std::uint32_t i : {1u, 4u, 2u}) put(bin, i, big);
+    files.push_back(bin);
+  }
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    const Mesh m = load_mesh(dir.write(fmt::format("m{}.ply", f), files[f]));
+    ASSERT_EQ(m.positions.size(), 5u) << f;
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(m.positions[i], glm::vec3(p[i][0], p[i][1], p[i][2]));
+    ASSERT_EQ(m.triangles.size(), 3u) << f;
+    EXPECT_EQ(m.triangles[0], glm::uvec3(0, 1, 2));
+    EXPECT_EQ(m.triangles[1], glm::uvec3(0, 2, 3));
+    EXPECT_EQ(m.triangles[2], glm::uvec3(1, 4, 2));
+    EXPECT_EQ(m.polygons, (std::vector<std::uint32_t>{0, 0, 1}));
+    EXPECT_TRUE(m.normals.empty());
+  }
+}
+
+TEST(Mesh, PlyErrorsSayWhere) {
+  test::TempDir dir;
+  const std::string tri = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string file = (dir / "m.ply").string();
+  // In an ASCII body, the line (the header's 10 lines, then a vertex or face a line); in a binary
+  // one, the element.
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"),
+            file + ":14: face 0: index 9 out of range (the mesh has 3 vertices)");
+  std::string bin = ply_header("binary_little_endian", tri);
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(bin, v, false);
+  put(bin, std::uint8_t(3), false);
+  for (int i : {0, 1, -1}) put(bin, std::int32_t(i), false);
+  EXPECT_EQ(load_error(dir, "m.ply", bin),
+            file + ": face 0: index -1 out of range (the mesh has 3 vertices)");
+  EXPECT_EQ(load_error(dir, "m.ply", bin.substr(0, bin.size() - 4)),
+            file + ": face 0: a list of 3 values, more than the file has left");
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n"),
+            file + ":12: 'x' is not a number");
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
+            file + ":14: face 0: 2 vertices (a face needs 3 to 65536)");
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1e39 0\n3 0 1 2\n"),
+            file + ":13: vertex 2: coordinate is not finite");
+  EXPECT_EQ(load_error(dir, "m.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"),
+            file + ":4: the header has no 'end_header'");
+  EXPECT_EQ(load_error(dir, "m.ply", "ply\nformat ascii 2.0\nend_header\n"),
+            file + ":2: expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+  EXPECT_EQ(load_error(dir, "m.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
+            file + ":3: a property before any element");
+  EXPECT_EQ(load_error(dir, "m.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\n"
+                                     "end_header\n0\n"),
+            file + ":4: unknown type 'half'");
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", "element vertex 1\nproperty float x\n") + "0\n"),
+            file + ": the vertex element needs properties x, y and z");
+  EXPECT_EQ(load_error(dir, "m.ply", "obj\n"), file + ":1: not a PLY file (it must start with 'ply')");
 }
 
 }  // namespace

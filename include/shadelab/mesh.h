@@ -41,8 +41,8 @@ struct Mesh {
   void add_polygon(const std::uint32_t* indices, std::size_t count);
 };
 
-// Loads a mesh file (a regular file of at most 4 GiB): OFF with shadelab's own reader (exact
-// errors, sizes checked before allocating), OBJ/MTL, PLY, STL and glTF through Assimp in the
+// Loads a mesh file (a regular file of at most 4 GiB): OFF and PLY with shadelab's own readers
+// (exact errors, sizes checked before allocating), OBJ/MTL, STL and glTF through Assimp in the
 // importer process (import_isolated). Identical positions are welded so that faces share
 // vertices; zero-area triangles are dropped and counted. Throws InputError naming the file (and
 // line or face) on any defect, and on an importer that crashed, hung or ran out of memory.
@@ -75,6 +75,7 @@ bool is_degenerate(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
 namespace detail {
 Mesh read_off(const std::string& text, const std::string& name);
+Mesh read_ply(const std::string& data, const std::string& name);
 }  // namespace detail
 
 }  // namespace shadelab

@@ -1,4 +1,4 @@
-// Mesh import through Assimp (OBJ/MTL, PLY, STL, glTF), run only inside the importer process
+// Mesh import through Assimp (OBJ/MTL, STL, glTF), run only inside the importer process
 // (importer_main.cpp): a crash, a hang or an allocation storm in Assimp ends that process, not
 // shadelab. The pre-checks name the line and face of an index out of range, which Assimp
 // reports without either, and refuse a header that declares more than its file can hold.
@@ -20,57 +20,6 @@
 namespace shadelab {
 
 namespace {
-
-std::size_t ply_type_size(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32")
-    return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
-// Refuses a PLY whose header declares more elements than the body can hold, before Assimp
-// allocates for them. An ASCII value takes at least two bytes ("0 "); a binary one its size.
-void check_ply_header(const std::string& text, const std::string& name) {
-  // end_header on a line of its own (a comment may mention it)
-  std::size_t end = text.rfind("end_header", 0) == 0 ? 0 : text.find("\nend_header");
-  if (end != std::string::npos && end > 0) ++end;
-  if (end == std::string::npos)
-    throw InputError(fmt::format("{}: PLY header has no end_header", name));
-  std::istringstream header(text.substr(0, end));
-  std::string line, format;
-  long double need = 0, per_element = 0, count = 0;
-  auto flush = [&] { need += count * per_element; };
-  while (std::getline(header, line)) {
-    std::istringstream w(line);
-    std::string word;
-    w >> word;
-    if (word == "format") {
-      w >> format;
-    } else if (word == "element") {
-      flush();
-      std::string what;
-      w >> what >> count;
-      per_element = 0;
-    } else if (word == "property") {
-      std::string type;
-      w >> type;
-      if (type == "list") {
-        std::string count_type;
-        w >> count_type;
-        type = count_type;  // an empty list is the least a list can take
-      }
-      per_element += format == "ascii" ? 2 : std::max<std::size_t>(1, ply_type_size(type));
-    }
-  }
-  flush();
-  if (need > (long double)(text.size() - end))
-    throw InputError(
-        fmt::format("{}: PLY header declares more elements than the file's {} bytes "
-                    "can hold",
-                    name, text.size()));
-}
 
 // A binary STL states its triangle count at byte 80 and takes 50 bytes a triangle; an ASCII one
 // starts with "solid". A binary file may start with "solid" too: it is binary when its size is
@@ -158,7 +107,9 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
   Assimp::Importer importer;
   if (!importer.IsExtensionSupported(ext))
     throw InputError(fmt::format("{}: unsupported mesh format '{}'", name, ext));
-  if (ext == ".ply") check_ply_header(text, name);
+  // shadelab reads these itself (src/off.cpp, src/ply.cpp) and never sends them here.
+  if (ext == ".ply" || ext == ".off")
+    throw InputError(fmt::format("{}: '{}' is read by shadelab, not the importer", name, ext));
   if (ext == ".stl") check_stl_header(text, name);
   if (ext == ".obj") check_obj_indices(text, name);
   // No aiProcess_Triangulate: polygons are fanned here, so that each keeps its identity.
