@@ -138,6 +138,7 @@ void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n) {
   const SrgbTable& t = srgb_table();
   const std::uint32_t first = SrgbTable::first_bits(0);
   const float lowest = SrgbTable::value(first);
+#pragma omp parallel for schedule(static) if (n >= (std::size_t(1) << 16))
   for (std::size_t i = 0; i < n; ++i) {
     const float v = linear[i];
     if (v >= 1.f) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 
 #include <zlib.h>
@@ -37,66 +38,113 @@ void put_text(std::vector<std::uint8_t>& out, const std::string& key, const std:
   put_chunk(out, "tEXt", body.data(), body.size());
 }
 
-int paeth(int a, int b, int c) {
-  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+// The Paeth predictor, without branches (so that the filter loops vectorise).
+inline int paeth(int a, int b, int c) {
+  const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
   return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
 }
 
+inline int magnitude(int filtered) { return std::abs(int(std::int8_t(std::uint8_t(filtered)))); }
+
 // One row filtered (its filter-type byte first) into `out`: the filter of the five whose bytes,
 // read as signed, have the least absolute sum — the heuristic the PNG specification suggests.
-// Level 0 stores rows unfiltered: filtering would only cost time.
+// One pass sums all five, a second writes the chosen one. Level 0 stores rows unfiltered:
+// filtering would only cost time.
 void filter_row(const std::uint8_t* row, const std::uint8_t* above, std::size_t n, int level,
-                std::uint8_t* out, std::vector<std::uint8_t>& scratch) {
+                std::uint8_t* out, std::vector<std::uint8_t>& zeros) {
   if (level == 0) {
     out[0] = 0;
     std::memcpy(out + 1, row, n);
     return;
   }
-  scratch.resize(5 * n);
-  std::uint8_t* f[5];
-  for (int k = 0; k < 5; ++k) f[k] = scratch.data() + k * n;
-  for (std::size_t i = 0; i < n; ++i) {
-    const int x = row[i], a = i >= kBytesPerPixel ? row[i - kBytesPerPixel] : 0;
-    const int b = above ? above[i] : 0;
-    const int c = above && i >= kBytesPerPixel ? above[i - kBytesPerPixel] : 0;
-    f[0][i] = std::uint8_t(x);
-    f[1][i] = std::uint8_t(x - a);
-    f[2][i] = std::uint8_t(x - b);
-    f[3][i] = std::uint8_t(x - ((a + b) >> 1));
-    f[4][i] = std::uint8_t(x - paeth(a, b, c));
+  if (!above) {  // the first row: the row above is zeros
+    zeros.assign(n, 0);
+    above = zeros.data();
   }
+  // a: the byte a pixel to the left (0 for the first pixel), b: above, c: above and left.
+  const auto left = [&](const std::uint8_t* r, std::size_t i) {
+    return i >= std::size_t(kBytesPerPixel) ? int(r[i - kBytesPerPixel]) : 0;
+  };
+  int sum[5] = {0, 0, 0, 0, 0};
+  int s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0;
+  for (std::size_t i = 0; i < std::size_t(kBytesPerPixel) && i < n; ++i) {
+    const int x = row[i], b = above[i];
+    s0 += magnitude(x), s1 += magnitude(x), s2 += magnitude(x - b);
+    s3 += magnitude(x - (b >> 1)), s4 += magnitude(x - paeth(0, b, 0));
+  }
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4)
+  for (std::size_t i = kBytesPerPixel; i < n; ++i) {
+    const int x = row[i], a = row[i - kBytesPerPixel], b = above[i],
+              c = above[i - kBytesPerPixel];
+    s0 += magnitude(x);
+    s1 += magnitude(x - a);
+    s2 += magnitude(x - b);
+    s3 += magnitude(x - ((a + b) >> 1));
+    s4 += magnitude(x - paeth(a, b, c));
+  }
+  sum[0] = s0, sum[1] = s1, sum[2] = s2, sum[3] = s3, sum[4] = s4;
   int best = 0;
-  std::uint64_t best_sum = ~std::uint64_t(0);
-  for (int k = 0; k < 5; ++k) {
-    std::uint64_t sum = 0;
-    for (std::size_t i = 0; i < n; ++i) sum += std::uint64_t(std::abs(int(std::int8_t(f[k][i]))));
-    if (sum < best_sum) best_sum = sum, best = k;
-  }
+  for (int k = 1; k < 5; ++k)
+    if (sum[k] < sum[best]) best = k;
   out[0] = std::uint8_t(best);
-  std::memcpy(out + 1, f[best], n);
+  std::uint8_t* f = out + 1;
+  switch (best) {
+    case 0:
+      std::memcpy(f, row, n);
+      break;
+    case 1:
+      for (std::size_t i = 0; i < n; ++i) f[i] = std::uint8_t(row[i] - left(row, i));
+      break;
+    case 2:
+#pragma omp simd
+      for (std::size_t i = 0; i < n; ++i) f[i] = std::uint8_t(row[i] - above[i]);
+      break;
+    case 3:
+      for (std::size_t i = 0; i < n; ++i)
+        f[i] = std::uint8_t(row[i] - ((left(row, i) + above[i]) >> 1));
+      break;
+    default:
+      for (std::size_t i = 0; i < n; ++i)
+        f[i] = std::uint8_t(row[i] - paeth(left(row, i), above[i], left(above, i)));
+      break;
+  }
 }
 
-// A strip's filtered rows deflated (raw, no zlib header): ended by a sync flush so that the next
-// strip's deflate stream continues it byte-aligned, or by the final block for the last strip.
-std::vector<std::uint8_t> deflate_strip(const std::uint8_t* data, std::size_t n,
-                                        const std::uint8_t* dictionary, std::size_t dict_n,
-                                        int level, bool last) {
-  z_stream z{};
-  if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-    throw std::runtime_error("zlib: deflateInit2 failed");
-  if (dict_n > 0) deflateSetDictionary(&z, dictionary, uInt(dict_n));
-  std::vector<std::uint8_t> out(deflateBound(&z, uLong(n)) + 16);
-  z.next_in = const_cast<Bytef*>(data);
-  z.avail_in = uInt(n);
-  z.next_out = out.data();
-  z.avail_out = uInt(out.size());
-  const int r = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
-  const bool ok = last ? r == Z_STREAM_END : r == Z_OK && z.avail_in == 0;
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  if (!ok) throw std::runtime_error("zlib: deflate failed");
-  return out;
-}
+// A thread's deflate stream (raw, no zlib header), kept from strip to strip: deflateReset
+// keeps its ~300 KiB of tables, which deflateInit2 would allocate and clear anew for each.
+class StripDeflater {
+ public:
+  explicit StripDeflater(int level) {
+    if (deflateInit2(&z_, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+      throw std::runtime_error("zlib: deflateInit2 failed");
+  }
+  ~StripDeflater() { deflateEnd(&z_); }
+  StripDeflater(const StripDeflater&) = delete;
+  StripDeflater& operator=(const StripDeflater&) = delete;
+
+  // A strip's filtered rows deflated after `dictionary` (the bytes before them): ended by a sync
+  // flush so that the next strip's deflate stream continues it byte-aligned, or by the final
+  // block for the last strip.
+  std::vector<std::uint8_t> strip(const std::uint8_t* data, std::size_t n,
+                                  const std::uint8_t* dictionary, std::size_t dict_n,
+                                  bool last) {
+    if (deflateReset(&z_) != Z_OK) throw std::runtime_error("zlib: deflateReset failed");
+    if (dict_n > 0) deflateSetDictionary(&z_, dictionary, uInt(dict_n));
+    std::vector<std::uint8_t> out(deflateBound(&z_, uLong(n)) + 16);
+    z_.next_in = const_cast<Bytef*>(data);
+    z_.avail_in = uInt(n);
+    z_.next_out = out.data();
+    z_.avail_out = uInt(out.size());
+    const int r = deflate(&z_, last ? Z_FINISH : Z_SYNC_FLUSH);
+    if (!(last ? r == Z_STREAM_END : r == Z_OK && z_.avail_in == 0))
+      throw std::runtime_error("zlib: deflate failed");
+    out.resize(z_.total_out);
+    return out;
+  }
+
+ private:
+  z_stream z_{};
+};
 
 }  // namespace
 
@@ -115,12 +163,13 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
   bool failed = false;
 #pragma omp parallel
   {
-    std::vector<std::uint8_t> scratch;
+    std::vector<std::uint8_t> zeros;
+    std::unique_ptr<StripDeflater> deflater;
 #pragma omp for schedule(static)
     for (int y = 0; y < height; ++y)
       filter_row(rgb + std::size_t(y) * row_bytes,
                  y > 0 ? rgb + std::size_t(y - 1) * row_bytes : nullptr, row_bytes, level,
-                 filtered.data() + std::size_t(y) * filtered_row, scratch);
+                 filtered.data() + std::size_t(y) * filtered_row, zeros);
 #pragma omp for schedule(dynamic, 1)
     for (int s = 0; s < strips; ++s) {
       const std::size_t first = std::size_t(s) * kStripRows * filtered_row;
@@ -129,8 +178,9 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
       const std::size_t dict_n = std::min(first, kWindow);
       adler[s] = adler32(adler32(0, nullptr, 0), filtered.data() + first, uInt(n));
       try {
-        deflated[s] = deflate_strip(filtered.data() + first, n, filtered.data() + first - dict_n,
-                                    dict_n, level, s + 1 == strips);
+        if (!deflater) deflater = std::make_unique<StripDeflater>(level);
+        deflated[s] = deflater->strip(filtered.data() + first, n, filtered.data() + first - dict_n,
+                                      dict_n, s + 1 == strips);
       } catch (const std::exception&) {
 #pragma omp atomic write
         failed = true;
