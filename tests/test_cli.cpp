@@ -314,6 +314,27 @@ TEST(CliSweep, WritesCsvJsonAndPlots) {
   EXPECT_NE(r.out.find("order"), std::string::npos);
 }
 
+// The plot script runs with an argument vector, not through a shell: an output directory
+// named with a quote and a command substitution is a name, nothing more.
+TEST(CliSweep, AnOutputNameIsNeverRunAsACommand) {
+  test::TempDir dir;
+  const auto out = dir / "it's $(touch pwned)";
+  std::string quoted = "'";
+  for (char c : out.string()) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  quoted += "'";
+  const test::CliResult r = test::run_cli(fmt::format(
+      "sweep {} --width 32 --height 18 --tessellation 4 --shading flat --spp 1 --interp "
+      "perspective --reference-spp 4 --repeat 1 -q -o {}",
+      (test::source_dir() / "scenes/sphere.toml").string(), quoted));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(std::filesystem::exists(out / "sweep.json"));
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") == 0) {
+    EXPECT_TRUE(std::filesystem::exists(out / "convergence.png"));
+  }
+  EXPECT_FALSE(std::filesystem::exists("pwned"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "pwned"));
+}
+
 TEST(CliSweep, RefusesScenesWithoutTrueSurfaces) {
   test::TempDir dir;
   const test::CliResult r = test::run_cli(

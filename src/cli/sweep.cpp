@@ -6,8 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -23,6 +30,8 @@
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
 #include "shadelab/sweep.h"
+
+extern char** environ;
 
 namespace shadelab::cli {
 
@@ -154,6 +163,26 @@ std::string describe(const SweepRun& r) {
 
 // sweep.csv, sweep.json and reference.png, committed together; then the plots. Returns whether
 // the plots were made.
+// Runs a program with these arguments — no shell, so a path is never parsed as a command —
+// its stderr on our stdout, and waits for it; true when it exits 0.
+bool run_program(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::fflush(stdout);
+  pid_t pid = 0;
+  const int err = ::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (err != 0) return false;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::path& dir) {
   std::string csv =
       "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,rmse_interior,psnr_"
@@ -201,11 +230,10 @@ bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::
   // The plots, by the compiled-in script with Debian's matplotlib.
   const std::filesystem::path script = dir / ".plot_sweep.py";
   write_file_atomically(script.string(), kPlotSweepPy);
-  const int status = std::system(
-      fmt::format("/usr/bin/python3 '{}' '{}' 2>&1", script.string(), dir.string()).c_str());
+  const bool plotted = run_program({"/usr/bin/python3", script.string(), dir.string()});
   std::error_code ec;
   std::filesystem::remove(script, ec);
-  return status == 0;
+  return plotted;
 }
 
 void print_sweep(const SweepReport& r, const std::string& output, bool plotted) {
