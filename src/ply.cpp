@@ -342,8 +342,8 @@ Mesh read_ply(const std::string& data, const std::string& name) {
         }
       }
       if (is_vertex) {
-        const glm::vec3 p(float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
-                          float(values[std::size_t(xyz[2])]));
+        const glm::vec3 p{float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
+                          float(values[std::size_t(xyz[2])])};
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
           in.fail(fmt::format("vertex {}: coordinate is not finite", i));
         mesh.positions.push_back(p);
