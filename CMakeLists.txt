@@ -28,6 +28,7 @@ find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(ZLIB REQUIRED)  # the built-in PNG writer (src/png.cpp)
+find_package(nlohmann_json REQUIRED)
 # Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 and fails to generate without
 # OpenCV; its pkg-config file has no such problem.
 find_package(PkgConfig REQUIRED)
@@ -72,6 +73,7 @@ embed_text(${CMAKE_SOURCE_DIR}/bench/plot_sweep.py kPlotSweepPy)
 add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 
 add_library(shadelab_lib
+  src/animation.cpp
   src/camera.cpp
   src/companion.cpp
   src/compare.cpp
@@ -147,7 +149,7 @@ add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
 add_dependencies(shadelab shadelab_embedded)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
-target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11)
+target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 if(SHADELAB_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -57,9 +57,10 @@ RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality, bool co
 
 unsigned attach_triangles(EmbreeDevice& device, RTCScene scene, const glm::vec3* positions,
                           std::size_t vertices, const glm::uvec3* triangles, std::size_t count,
-                          bool shared) {
+                          bool shared, RTCBuildQuality geometry_quality) {
   if (count == 0) return RTC_INVALID_GEOMETRY_ID;
   RTCGeometry g = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetGeometryBuildQuality(g, geometry_quality);
   if (shared) {
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions, 0,
                                sizeof(glm::vec3), vertices);

@@ -1,4 +1,5 @@
 #include "shadelab/raycast.h"
+#include "shadelab/stopwatch.h"
 
 #include <algorithm>
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/embree_device.h"
+#include "shadelab/error.h"
 #include "shadelab/names.h"
 #include "shadelab/progress.h"
 
@@ -64,6 +66,8 @@ struct RaycastCore::Impl {
 
   BvhQuality quality = BvhQuality::Medium;
   bool compact = false;
+  bool refittable = false;
+  unsigned geometry = RTC_INVALID_GEOMETRY_ID;
 
   Impl(const PreparedScene& p, int threads) : ps(p), device(threads) {}
   ~Impl() {
@@ -147,7 +151,7 @@ BvhQuality auto_bvh_quality(double triangles, double rays) {
 }
 
 RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality quality, double rays,
-                         bool progress)
+                         bool progress, bool refittable)
     : impl_(std::make_unique<Impl>(ps, threads)) {
   Impl& m = *impl_;
   m.sixteen = m.device.native_ray16();
@@ -155,12 +159,20 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
   m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()), rays)
                                           : quality;
   m.compact = rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
-  m.scene = new_robust_scene(m.device, embree_quality(m.quality), m.compact);
+  m.refittable = refittable;
+  // Refit needs Embree's two-level BVH (scene quality LOW), the geometry's own built for refit.
+  m.scene = new_robust_scene(m.device,
+                             refittable ? RTC_BUILD_QUALITY_LOW : embree_quality(m.quality),
+                             m.compact);
   // The prepared arrays themselves when prepare() left the vertex of room Embree's loads need
-  // (it does): no copy of the scene, and 28 bytes a vertex and 12 a triangle less.
-  attach_triangles(m.device, m.scene, ps.positions.data(), ps.positions.size(),
-                   ps.triangles.data(), ps.triangles.size(),
-                   ps.positions.capacity() > ps.positions.size());
+  // (it does): no copy of the scene, and 28 bytes a vertex and 12 a triangle less. A refittable
+  // BVH must read them in place: refit() follows the array.
+  const bool shared = ps.positions.capacity() > ps.positions.size();
+  if (refittable && !shared)
+    throw RunError("a refittable BVH needs the prepared positions with a vertex of room");
+  m.geometry = attach_triangles(m.device, m.scene, ps.positions.data(), ps.positions.size(),
+                                ps.triangles.data(), ps.triangles.size(), shared,
+                                refittable ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_MEDIUM);
   // The build's progress from Embree's monitor (called from its build threads, with the
   // fraction done): a bar for builds long enough to want one.
   constexpr std::size_t kSteps = 1000;
@@ -187,6 +199,23 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
   if (progress) rtcSetSceneProgressMonitorFunction(m.scene, nullptr, nullptr);
   bar.done();
   m.device.throw_if_error();
+}
+
+double RaycastCore::update_positions() {
+  Impl& m = *impl_;
+  const Stopwatch clock;
+  if (m.geometry != RTC_INVALID_GEOMETRY_ID) {
+    RTCGeometry g = rtcGetGeometry(m.scene, m.geometry);
+    rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(g);
+  }
+  rtcCommitScene(m.scene);
+  m.device.throw_if_error();
+  return clock.seconds();
+}
+
+bool RaycastCore::refittable() const {
+  return impl_->refittable;
 }
 
 BvhQuality RaycastCore::quality() const {

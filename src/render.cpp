@@ -103,7 +103,7 @@ std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOpti
       return std::make_unique<RaycastCore>(
           ps, options.threads, options.bvh,
           double(ps.camera.width) * ps.camera.height * ps.spp * std::max(1, options.repeat),
-          options.progress);
+          options.progress, options.refittable);
     case Core::Scanline:
       return std::make_unique<ScanlineCore>(ps,
                                             ScanlineOptions{options.interp == Interp::Screen});

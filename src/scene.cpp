@@ -3,6 +3,7 @@
 #include "shadelab/scene.h"
 
 #include "shadelab/names.h"
+#include "shadelab/animation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -196,12 +197,34 @@ class TableReader {
   std::vector<std::string> known_;
 };
 
-void read_camera(TableReader& r, CameraDesc& c) {
+// [[camera.keys]]: frame (in the animation's), and eye and/or look_at; in frame order.
+void read_camera_keys(TableReader& camera, const std::string& file, Animation& animation) {
+  const toml::array* a = camera.array_of_tables("keys");
+  if (!a) return;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    TableReader r(file, *a->get(i)->as_table(), fmt::format("camera.keys[{}]", i));
+    CameraKey k;
+    if (!r.has("frame")) r.fail_value("frame", "is needed: the frame the key is at");
+    k.frame = int(r.integer("frame", 0, 0, animation.frames - 1));
+    if (!animation.camera_keys.empty() && k.frame <= animation.camera_keys.back().frame)
+      r.fail_value("frame", fmt::format("must come after the previous key's {}",
+                                        animation.camera_keys.back().frame));
+    k.has_eye = r.has("eye"), k.has_look_at = r.has("look_at");
+    if (!k.has_eye && !k.has_look_at) r.fail_value("frame", "has a key without eye or look_at");
+    k.eye = r.vec3("eye", k.eye);
+    k.look_at = r.vec3("look_at", k.look_at);
+    r.finish();
+    animation.camera_keys.push_back(k);
+  }
+}
+
+void read_camera(TableReader& r, CameraDesc& c, const std::string& file, Animation& animation) {
   c.eye = r.vec3("eye", c.eye);
   c.look_at = r.vec3("look_at", c.look_at);
   c.up = r.vec3("up", c.up);
   c.fov_y_deg = r.number("fov_y", c.fov_y_deg);
   c.near = r.number("near", c.near, 0.0, HUGE_VAL, "≥ 0");
+  read_camera_keys(r, file, animation);
   r.finish();
   const CameraProblem problem = camera_problem(c);
   if (!problem.what) return;
@@ -209,6 +232,12 @@ void read_camera(TableReader& r, CameraDesc& c) {
   for (const char* key : {problem.key, "look_at", "eye", "up", "fov_y"})
     if (r.has(key)) r.fail_at(r.node(key)->source(), fmt::format("camera: {}", problem.what));
   throw InputError(fmt::format("camera: {}", problem.what));
+}
+
+void read_animation(TableReader& r, Animation& a) {
+  a.frames = int(r.integer("frames", a.frames, 1, 100000));
+  a.fps = r.number("fps", a.fps, 1e-3, 1e6, "in [0.001, 10⁶]");
+  r.finish();
 }
 
 void read_image(TableReader& r, ImageSettings& im) {
@@ -331,9 +360,72 @@ std::function<Mesh()> read_terrain(TableReader& r, ShapeBudget& generated) {
 
 // `generate` receives the generator of a shape's mesh, run only after the whole scene is read:
 // a mistake further down costs no time, and the budget covers every shape before any is made.
+// What an object morphs to (`morph_to`): its mesh's generator, run once the whole scene is
+// read, and where the key is, for the check that the two meshes match.
+struct MorphSource {
+  std::function<Mesh()> generate;
+  std::string where;  // "file:line:column: objects[i].morph_to"
+};
+
+// `morph_to = "file"` or `morph_to = { shape = …, … }`: read and checked here, generated later.
+MorphSource read_morph(TableReader& r, std::size_t index, const Scene& scene,
+                       const std::filesystem::path& base, ShapeBudget& generated) {
+  MorphSource m;
+  const toml::node* n = r.node("morph_to");
+  m.where = fmt::format("{}:{}:{}: objects[{}].morph_to", scene.name, n->source().begin.line,
+                        n->source().begin.column, index);
+  if (n->is_string()) {
+    const std::filesystem::path path = base / r.string("morph_to", "");
+    Mesh mesh;
+    try {
+      mesh = load_mesh(path);
+    } catch (const InputError& e) {
+      r.fail_key("morph_to", e.what());
+    }
+    m.generate = [mesh = std::move(mesh)]() mutable { return std::move(mesh); };
+    return m;
+  }
+  const toml::table* t = r.table("morph_to");
+  if (!t) r.fail_value("morph_to", "must be a mesh file or a table { shape = …, … }");
+  TableReader shape_reader(scene.name, *t, fmt::format("objects[{}].morph_to", index));
+  const std::vector<std::string> shapes = {"sphere", "torus", "plane", "teapot", "terrain"};
+  if (!shape_reader.has("shape")) shape_reader.fail_value("shape", "is needed");
+  const std::string shape = shapes[shape_reader.choice("shape", 0, shapes)];
+  if (shape == "terrain") {
+    m.generate = read_terrain(shape_reader, generated);
+  } else {
+    AnalyticShape a;
+    read_shape(shape_reader, shape, a, generated);
+    m.generate = [a] { return tessellate(a); };
+  }
+  shape_reader.finish();
+  return m;
+}
+
+// The morph's target against the object's mesh: the same vertices and triangles, or an error
+// at `morph_to` naming the first difference. Returns the target's positions.
+std::vector<glm::vec3> check_morph(const Mesh& mesh, Mesh target, const std::string& where) {
+  if (target.positions.size() != mesh.positions.size())
+    throw InputError(fmt::format("{}: has {} vertices, the object {}: a morph needs the same "
+                                 "vertices and triangles",
+                                 where, target.positions.size(), mesh.positions.size()));
+  if (target.triangles.size() != mesh.triangles.size())
+    throw InputError(fmt::format("{}: has {} triangles, the object {}: a morph needs the same "
+                                 "vertices and triangles",
+                                 where, target.triangles.size(), mesh.triangles.size()));
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    if (target.triangles[t] != mesh.triangles[t]) {
+      const glm::uvec3 a = target.triangles[t], b = mesh.triangles[t];
+      throw InputError(fmt::format("{}: triangle {} is ({}, {}, {}), the object's ({}, {}, {}): a "
+                                   "morph needs the same vertices and triangles",
+                                   where, t, a.x, a.y, a.z, b.x, b.y, b.z));
+    }
+  return std::move(target.positions);
+}
+
 Object read_object(TableReader& r, std::size_t index, const Scene& scene,
                    const std::filesystem::path& base, ShapeBudget& generated,
-                   std::function<Mesh()>& generate) {
+                   std::function<Mesh()>& generate, MorphSource& morph) {
   Object o;
   const bool has_mesh = r.has("mesh"), has_shape = r.has("shape");
   if (has_mesh && has_shape) r.fail_value("shape", "cannot be given together with 'mesh'");
@@ -384,6 +476,17 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     r.fail_value("normals", "= \"file\", but the mesh file has no normals");
   o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
 
+  if (r.has("morph_to")) {
+    if (o.normals == NormalSource::Exact || o.normals == NormalSource::File)
+      r.fail_value("normals", fmt::format("= \"{}\" cannot follow a morph: its surface changes "
+                                          "(the normals are averaged every frame)",
+                                          o.normals == NormalSource::Exact ? "exact" : "file"));
+    morph = read_morph(r, index, scene, base, generated);
+    o.ease = Ease(r.choice("ease", 0, names_of<Ease>()));
+  } else if (r.has("ease")) {
+    r.fail_value("ease", "needs morph_to");
+  }
+
   o.transform.translate = r.vec3("translate", o.transform.translate);
   o.transform.rotate_deg = r.vec3("rotate", o.transform.rotate_deg);
   if (r.has("scale")) {
@@ -412,6 +515,8 @@ const char* spp_problem(long long spp) {
   return nullptr;
 }
 
+bool Scene::animated() const { return animation.frames > 1; }
+
 std::size_t Scene::triangle_count() const {
   std::size_t n = 0;
   for (const Object& o : objects) n += o.mesh.triangle_count();
@@ -433,9 +538,18 @@ Scene parse_scene(const std::string& text, const std::string& name,
   ShapeBudget generated{0.0, limits.max_generated_triangles};
   TableReader top(name, root, "");
   scene.ambient = top.colour("ambient", scene.ambient);
+  if (const toml::table* t = top.table("animation")) {
+    TableReader r(name, *t, "animation");
+    read_animation(r, scene.animation);
+  }
   if (const toml::table* t = top.table("camera")) {
     TableReader r(name, *t, "camera");
-    read_camera(r, scene.camera);
+    read_camera(r, scene.camera, name, scene.animation);
+    // The camera must be one at every frame of its path.
+    for (int f = 0; f < scene.animation.frames && !scene.animation.camera_keys.empty(); ++f)
+      if (const CameraProblem p = camera_problem(camera_at(scene, f)); p.what)
+        r.fail_value("keys", fmt::format("put the camera where it cannot be at frame {}: {}", f,
+                                         p.what));
   }
   if (const toml::table* t = top.table("image")) {
     TableReader r(name, *t, "image");
@@ -464,16 +578,22 @@ Scene parse_scene(const std::string& text, const std::string& name,
     }
   }
   std::vector<std::function<Mesh()>> generators;
+  std::vector<MorphSource> morphs;
   if (const toml::array* a = top.array_of_tables("objects")) {
     generators.resize(a->size());
+    morphs.resize(a->size());
     for (std::size_t i = 0; i < a->size(); ++i) {
       TableReader r(name, *a->get(i)->as_table(), fmt::format("objects[{}]", i));
-      scene.objects.push_back(read_object(r, i, scene, base, generated, generators[i]));
+      scene.objects.push_back(read_object(r, i, scene, base, generated, generators[i], morphs[i]));
     }
   }
   top.finish();
-  for (std::size_t i = 0; i < generators.size(); ++i)
+  for (std::size_t i = 0; i < generators.size(); ++i) {
     if (generators[i]) scene.objects[i].mesh = generators[i]();
+    if (morphs[i].generate)
+      scene.objects[i].morph_to =
+          check_morph(scene.objects[i].mesh, morphs[i].generate(), morphs[i].where);
+  }
   return scene;
 }
 

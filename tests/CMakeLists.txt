@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(shadelab_tests
   test_agreement.cpp
+  test_animation.cpp
   test_camera.cpp
   test_cli.cpp
   test_image.cpp

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/animation.h"
 #include "shadelab/names.h"
 #include "util.h"
 
@@ -24,6 +25,8 @@ class Agreement : public ::testing::TestWithParam<Case> {};
 TEST_P(Agreement, ComparePassesWithTheDefaults) {
   const Case& c = GetParam();
   Scene s = load_scene(test::source_dir() / "scenes" / (c.scene + ".toml"));
+  // A sequence is held to it halfway, where the morph is a blend of its two meshes.
+  if (s.animated()) s = scene_at_frame(s, s.animation.frames / 2);
   s.render.shading = c.mode;
   s.render.spp = c.spp;
   const test::CoreComparison r = test::compare_cores(s);
@@ -43,7 +46,7 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
 
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
-  for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres", "sphere"})
+  for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres", "sphere", "morph"})
     for (ShadingMode m : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
       for (int spp : {1, 4}) cases.push_back({scene, m, spp});
   return cases;
@@ -61,8 +64,8 @@ TEST(Agreement, EveryExampleSceneIsCovered) {
   for (const auto& e : std::filesystem::directory_iterator(test::source_dir() / "scenes"))
     if (e.path().extension() == ".toml") found.push_back(e.path().stem().string());
   std::sort(found.begin(), found.end());
-  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "sphere", "spheres",
-                                             "teapot"}));
+  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "morph", "sphere",
+                                             "spheres", "teapot"}));
 }
 
 }  // namespace

@@ -46,10 +46,12 @@ RTCScene new_robust_scene(EmbreeDevice& device, RTCBuildQuality quality, bool co
 // Attaches a triangle geometry over `positions` and `triangles` to `scene`; returns its
 // geometry id. `shared`: Embree reads the caller's arrays, which must outlive the scene, and
 // `positions` must have one readable vertex past the last (Embree loads the last vertex's 12
-// bytes as 16); otherwise they are copied into Embree's own padded buffers. Empty geometry
+// bytes as 16); otherwise they are copied into Embree's own padded buffers. `geometry_quality`
+// is the geometry's own (REFIT for a BVH that follows moving vertices). Empty geometry
 // attaches nothing: returns RTC_INVALID_GEOMETRY_ID.
 unsigned attach_triangles(EmbreeDevice& device, RTCScene scene, const glm::vec3* positions,
                           std::size_t vertices, const glm::uvec3* triangles, std::size_t count,
-                          bool shared = false);
+                          bool shared = false,
+                          RTCBuildQuality geometry_quality = RTC_BUILD_QUALITY_MEDIUM);
 
 }  // namespace shadelab

@@ -37,6 +37,11 @@ struct EnumNames<BvhQuality> {
   static constexpr const char* names[] = {"auto", "low", "medium", "high"};
 };
 
+template <>
+struct EnumNames<Ease> {
+  static constexpr const char* names[] = {"linear", "smoothstep"};
+};
+
 template <class E>
 const char* name_of(E e) {
   return EnumNames<E>::names[std::size_t(e)];

@@ -27,9 +27,11 @@ class RaycastCore final : public TileKernel {
   // the frames to come; 0: one frame of ps's camera), compact (RTC_SCENE_FLAG_COMPACT) when
   // the rays are fewer than 16 a triangle; with a progress bar on stderr when `progress` and
   // stderr is a terminal. Throws RunError on an Embree device error.
+  // With `refittable`, the BVH is built for refit() (a two-level BVH, Embree's scene quality
+  // LOW, the geometry's REFIT): for frames whose vertices move and whose triangles do not.
   explicit RaycastCore(const PreparedScene& ps, int threads = 0,
                        BvhQuality quality = BvhQuality::Auto, double rays = 0,
-                       bool progress = false);
+                       bool progress = false, bool refittable = false);
   ~RaycastCore() override;
   RaycastCore(const RaycastCore&) = delete;
   RaycastCore& operator=(const RaycastCore&) = delete;
@@ -37,6 +39,11 @@ class RaycastCore final : public TileKernel {
   int tile_size() const override { return kTileSize; }
   void trace_tile(const Tile& tile, TileHits& hits) const override;
   void finish_frame() override;
+
+  // After ps's positions changed in place (the same array, the same triangles): refits the
+  // BVH to them (a refittable core), or builds it again. Returns the seconds it took.
+  double update_positions();
+  bool refittable() const;
 
   // The most memory Embree held at once (the BVH build's peak).
   std::size_t embree_peak_bytes() const;

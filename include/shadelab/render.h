@@ -26,6 +26,7 @@ struct FrameOptions {
   const Scene* scene = nullptr;         // the reference core needs the true surfaces
   int repeat = 1;                       // frames rendered: the first a warm-up (Frame)
   BvhQuality bvh = BvhQuality::Auto;    // ray-cast only
+  bool refittable = false;              // ray-cast only: a BVH for RaycastCore::update_positions
 };
 
 struct Frame {
@@ -90,6 +91,7 @@ class FrameRenderer {
   double build_seconds() const { return build_seconds_; }
   double setup_seconds() const { return setup_seconds_; }
   int tile_size() const { return kernel_->tile_size(); }
+  TileKernel& kernel() { return *kernel_; }
   int threads() const { return threads_; }
   const Image& image() const { return buffers_.image; }
   Image take_image() { return std::move(buffers_.image); }

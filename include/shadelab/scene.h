@@ -51,6 +51,9 @@ struct LightDesc {
 // its mesh; a mesh file, terrain or cube is left as it is.
 void retessellate(struct Object& object, int t);
 
+// How a morph moves from its first frame to its last: s = t, or s = 3t² − 2t³ (at rest at both).
+enum class Ease { Linear, Smoothstep };
+
 struct Object {
   std::string label;  // "objects[0] (models/bunny.off)", for messages and `info`
   AnalyticShape shape;
@@ -59,6 +62,24 @@ struct Object {
   int material = -1;  // into Scene::materials; -1: the mesh's own, else the default
   NormalSource normals = NormalSource::Average;
   double crease_deg = 180.0;
+  // `morph_to`: the positions the mesh's vertices move to over the animation (the same vertex
+  // count and triangles as `mesh`, checked when the scene is read); empty: no morph.
+  std::vector<glm::vec3> morph_to;
+  Ease ease = Ease::Linear;
+};
+
+// A key of the camera's path: at `frame`, the eye and/or the point looked at.
+struct CameraKey {
+  int frame = 0;
+  bool has_eye = false, has_look_at = false;
+  glm::dvec3 eye{0.0}, look_at{0.0};
+};
+
+// [animation]: frames 0 … frames − 1, the morphs' t = i / (frames − 1), and the camera's keys.
+struct Animation {
+  int frames = 1;
+  double fps = 24.0;
+  std::vector<CameraKey> camera_keys;  // in frame order
 };
 
 struct Scene {
@@ -71,8 +92,10 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<LightDesc> lights;
   std::vector<Object> objects;
+  Animation animation;
 
   std::size_t triangle_count() const;
+  bool animated() const;  // more than one frame
 };
 
 constexpr int kMaxImageSide = 16384;

@@ -7,6 +7,9 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
+#include "shadelab/animation.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/film.h"
@@ -14,6 +17,8 @@
 #include "shadelab/memory.h"
 #include "shadelab/output.h"
 #include "shadelab/prepare.h"
+#include "shadelab/progress.h"
+#include "shadelab/raycast.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
@@ -101,13 +106,121 @@ void print_timings(const RenderStats& st) {
 
 }  // namespace
 
+// The frames of an animated scene (or --frames of any scene), each written to its own file as
+// soon as it is rendered (atomically, as every image), with a progress bar over the frames.
+// The ray-cast core refits its BVH from frame to frame while the triangles stay the same
+// (--bvh-update refit), else builds it again; the scanline core bins every frame anyway.
+int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds,
+                 const Stopwatch& total) {
+  const FrameRange range = parse_frame_range(
+      args.frames.empty() ? fmt::format("0:{}", scene.animation.frames - 1) : args.frames,
+      scene.animation.frames);
+  if (range.count() > 1 && !has_frame_field(args.output, "-o"))
+    throw InputError(fmt::format("-o {}: {} frames need a frame number in the name, e.g. "
+                                 "frame_%04d.png",
+                                 args.output, range.count()));
+  const Core core = scene.render.core;
+  const bool refit = args.bvh_update == "refit" && core == Core::Raycast;
+  const FrameMemory memory = estimate_frame_memory(scene, core);
+  check_frame_memory(memory);
+
+  struct FrameTimes {
+    int frame;
+    double prepare, build, render, write;
+    bool refitted;
+  };
+  std::vector<FrameTimes> times;
+  Progress bar(fmt::format("{} frames", range.count()), std::size_t(range.count()), !args.quiet);
+  PreparedScene ps;  // at one address for the whole sequence: the BVH reads its positions
+  std::unique_ptr<FrameRenderer> renderer;
+  FrameOptions options = frame_options(scene, core, false, false);
+  options.refittable = refit;
+  for (int f = range.first; f <= range.last; ++f) {
+    FrameTimes t{f, 0, 0, 0, 0, false};
+    Stopwatch sw;
+    Scene frame = scene_at_frame(scene, f);
+    PreparedScene next = core == Core::Reference ? prepare(frame) : prepare_and_release(frame);
+    t.prepare = sw.seconds();
+    sw = Stopwatch();
+    if (refit && renderer && next.triangles == ps.triangles) {
+      // The same triangles: the new positions go into the array the BVH reads, then refit.
+      // (The BVH reads ps's positions and triangles in place: both keep their buffers.)
+      std::copy(next.positions.begin(), next.positions.end(), ps.positions.begin());
+      next.positions = std::move(ps.positions);
+      next.triangles = std::move(ps.triangles);
+      ps = std::move(next);
+      static_cast<RaycastCore&>(renderer->kernel()).update_positions();
+      t.refitted = true;
+    } else {
+      renderer.reset();
+      ps = std::move(next);
+      options.scene = &frame;
+      renderer = std::make_unique<FrameRenderer>(ps, options, false);
+    }
+    t.build = sw.seconds();
+    t.render = renderer->render();
+    sw = Stopwatch();
+    write_image(renderer->image(), frame_file(args.output, f),
+                WriteOptions{args.png_compression});
+    t.write = sw.seconds();
+    times.push_back(t);
+    bar.tick();
+  }
+  bar.done();
+
+  if (!args.stats.empty()) {
+    nlohmann::ordered_json j;
+    j["scene"] = scene.name;
+    j["core"] = name_of(core);
+    j["shading"] = name_of(scene.render.shading);
+    j["width"] = scene.image.width;
+    j["height"] = scene.image.height;
+    j["spp"] = scene.render.spp;
+    j["triangles"] = ps.triangle_count();
+    j["frames"] = scene.animation.frames;
+    j["first"] = range.first;
+    j["last"] = range.last;
+    j["bvh_update"] = core == Core::Raycast ? args.bvh_update : "none";
+    j["seconds"] = {{"load", load_seconds}, {"total", total.seconds()}};
+    nlohmann::ordered_json per_frame = nlohmann::ordered_json::array();
+    for (const FrameTimes& t : times)
+      per_frame.push_back({{"frame", t.frame},
+                           {"prepare", t.prepare},
+                           {"build", t.build},
+                           {"refit", t.refitted},
+                           {"render", t.render},
+                           {"write", t.write}});
+    j["per_frame"] = per_frame;
+    write_file_atomically(args.stats, j.dump(2) + "\n");
+  }
+  if (!args.quiet) {
+    double build = 0, render = 0;
+    for (const FrameTimes& t : times) build += t.build, render += t.render;
+    fmt::print("wrote {} frames, {} … {} ({}×{}, {} core, {} shading; {} triangles)\n",
+               range.count(), frame_file(args.output, range.first),
+               frame_file(args.output, range.last), scene.image.width, scene.image.height,
+               name_of(core), name_of(scene.render.shading), ps.triangle_count());
+    fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
+               "total {:.3f} s\n",
+               load_seconds, build / double(times.size()),
+               refit ? "refit" : core == Core::Raycast ? "rebuilt" : "none",
+               render / double(times.size()), total.seconds());
+  }
+  return kExitOk;
+}
+
 int run_render(const RenderArgs& args) {
   const Stopwatch total;
-  check_outputs(args.output, true, args.stats);
   Stopwatch sw;
+  if (!has_frame_field(args.output, "-o")) check_outputs(args.output, true, args.stats);
   Scene scene = load(args.scene);
   apply(args.overrides, scene);
   const double load_seconds = sw.seconds();
+  if (scene.animated() || !args.frames.empty()) {
+    check_output_path(frame_file(args.output, 0), "-o");
+    if (!args.stats.empty()) check_output_file(args.stats, "--stats");
+    return run_sequence(args, scene, load_seconds, total);
+  }
   const FrameMemory memory = estimate_frame_memory(scene, scene.render.core);
   check_frame_memory(memory);
 
@@ -153,7 +266,7 @@ int run_compare(const CompareArgs& args) {
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
   Stopwatch sw;
-  Scene scene = load(args.scene);
+  Scene scene = still_of(load(args.scene), args.frame);
   apply(args.overrides, scene);
   const Core core_a = pick<Core>(args.a);
   const Core core_b = pick<Core>(args.b);

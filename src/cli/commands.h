@@ -24,6 +24,8 @@ struct RenderArgs {
   std::string stats;  // JSON file, or empty
   int repeat = 1;     // frames: the first a warm-up, the median of the rest reported
   int png_compression = WriteOptions::kDefaultPngCompression;
+  std::string frames;                // "a:b" or "a" of an animated scene; empty: all of them
+  std::string bvh_update = "refit";  // a sequence's ray-cast BVH from frame to frame: or rebuild
 };
 
 struct CompareArgs {
@@ -35,6 +37,7 @@ struct CompareArgs {
   double fail_percent = 0.01;  // the comparison fails when more than this % of pixels are off
   bool quiet = false;
   std::string stats;
+  std::optional<int> frame;  // of an animated scene (default 0)
 };
 
 struct SweepArgs {
@@ -49,6 +52,7 @@ struct SweepArgs {
   std::string output = "sweep";
   std::optional<int> width, height, threads;
   bool quiet = false;
+  std::optional<int> frame;  // of an animated scene (default 0)
 };
 
 int run_render(const RenderArgs& args);

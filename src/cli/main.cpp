@@ -99,6 +99,14 @@ int main(int argc, char** argv) {
                    "Render N frames of the prepared scene; frame 1 is a warm-up and the median "
                    "of frames 2…N is the render time (default 1: a single still)")
       ->check(CLI::Range(1, 10000));
+  render_cmd->add_option("--frames", render.frames,
+                         "Frames A:B (or A) of an animated scene, numbered from 0 (default: all); "
+                         "-o then needs a frame number field, e.g. frame_%04d.png");
+  render_cmd
+      ->add_option("--bvh-update", render.bvh_update,
+                   "A sequence's ray-cast BVH from frame to frame: refit (while the triangles "
+                   "stay the same; the default) or rebuild")
+      ->check(CLI::IsMember({"refit", "rebuild"}));
   render_cmd
       ->add_option("--png-compression", render.png_compression,
                    fmt::format("zlib level of a PNG output, 0 (stored) to 9 (smallest) "
@@ -129,6 +137,8 @@ int main(int argc, char** argv) {
                    "Percent of pixels that may be off (default 0.01)")
       ->check(finite_number(0.0, 100.0));
   compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
+  compare_cmd->add_option("--frame", compare.frame,
+                          "The frame of an animated scene to compare (default 0)");
   compare_cmd->add_option("--stats", compare.stats,
                           "Write the metrics and both cores' stats to this JSON file");
 
@@ -173,6 +183,8 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--threads", sweep.threads, "Threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "Print nothing but errors");
+  sweep_cmd->add_option("--frame", sweep.frame,
+                        "The frame of an animated scene (its camera path) to sweep (default 0)");
 
   std::string info_scene;
   CLI::App* info_cmd =

@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "shadelab/animation.h"
 #include "kPlotSweepPy.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
@@ -267,6 +268,11 @@ int run_sweep(const SweepArgs& args) {
   check_output_file((dir / "sweep.csv").string(), "-o");
 
   Scene scene = load_scene(args.scene);
+  for (const Object& o : scene.objects)
+    if (!o.morph_to.empty())
+      throw InputError(fmt::format("{}: {} morphs: a blend has no true surface to sweep against",
+                                   args.scene, o.label));
+  scene = still_of(scene, args.frame);
   if (args.width) scene.image.width = *args.width;
   if (args.height) scene.image.height = *args.height;
   if (args.threads) scene.render.threads = *args.threads;
