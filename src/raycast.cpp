@@ -158,7 +158,7 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
   if (rays <= 0) rays = double(ps.camera.width) * ps.camera.height * ps.spp;
   m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()), rays)
                                           : quality;
-  m.compact = rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
+  m.compact = !refittable && rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
   m.refittable = refittable;
   // Refit needs Embree's two-level BVH (scene quality LOW), the geometry's own built for refit.
   m.scene = new_robust_scene(m.device,

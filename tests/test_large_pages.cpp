@@ -47,6 +47,8 @@ TEST(LargePages, AlignedAndNothrowFormsKeepTheirContracts) {
     ::operator delete(p, std::align_val_t(align));
   }
   // More than the address space: nullptr from the nothrow form, bad_alloc from the other.
+  // (A sanitizer's allocator aborts on such a size instead, as the sanitizer run asks it to.)
+  if (!kReplaced) return;
   const std::size_t absurd = std::numeric_limits<std::size_t>::max() / 2;
   EXPECT_EQ(::operator new(absurd, std::nothrow), nullptr);
   EXPECT_THROW(::operator delete(::operator new(absurd)), std::bad_alloc);

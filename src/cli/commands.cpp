@@ -108,8 +108,9 @@ void print_timings(const RenderStats& st) {
 
 // The frames of an animated scene (or --frames of any scene), each written to its own file as
 // soon as it is rendered (atomically, as every image), with a progress bar over the frames.
-// The ray-cast core refits its BVH from frame to frame while the triangles stay the same
-// (--bvh-update refit), else builds it again; the scanline core bins every frame anyway.
+// The ray-cast core builds its BVH again each frame, or with --bvh-update refit refits it while
+// the triangles stay the same (measured no faster with Embree 3.13: README, "Sequences"); the
+// scanline core bins every frame anyway.
 int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds,
                  const Stopwatch& total) {
   const FrameRange range = parse_frame_range(

@@ -25,7 +25,7 @@ struct RenderArgs {
   int repeat = 1;     // frames: the first a warm-up, the median of the rest reported
   int png_compression = WriteOptions::kDefaultPngCompression;
   std::string frames;                // "a:b" or "a" of an animated scene; empty: all of them
-  std::string bvh_update = "refit";  // a sequence's ray-cast BVH from frame to frame: or rebuild
+  std::string bvh_update = "rebuild";  // a sequence's ray-cast BVH from frame to frame, or refit
 };
 
 struct CompareArgs {

@@ -104,8 +104,8 @@ int main(int argc, char** argv) {
                          "-o then needs a frame number field, e.g. frame_%04d.png");
   render_cmd
       ->add_option("--bvh-update", render.bvh_update,
-                   "A sequence's ray-cast BVH from frame to frame: refit (while the triangles "
-                   "stay the same; the default) or rebuild")
+                   "A sequence's ray-cast BVH from frame to frame: rebuild (the default, "
+                   "measured the faster) or refit (while the triangles stay the same)")
       ->check(CLI::IsMember({"refit", "rebuild"}));
   render_cmd
       ->add_option("--png-compression", render.png_compression,
