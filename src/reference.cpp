@@ -33,7 +33,15 @@ struct RefObject {
   // Teapot: for each fine triangle, the (u, v) of its corners and its patch.
   std::vector<glm::vec2> corner_uv;
   std::vector<std::uint16_t> patch_of;
+  // Curve: for each fine triangle, the curve parameter u at its corners.
+  std::vector<double> corner_u;
 };
+
+// Shapes found on a fine tessellation first, then polished onto their true surface.
+bool polished(AnalyticShape::Kind k) {
+  return k == AnalyticShape::Kind::Torus || k == AnalyticShape::Kind::Teapot ||
+         k == AnalyticShape::Kind::Curve;
+}
 
 // Smallest root of a·t² + 2b·t + c = 0 above t_min, in the cancellation-free form.
 bool smallest_root(double a, double b, double c, double t_min, double& t) {
@@ -127,6 +135,33 @@ struct ReferenceCore::Impl {
     return it + 1;
   }
 
+  // A curve's tube: p = o + t·d on the circle at u — (p − c)·c′ = 0 and |p − c|² = r² — by
+  // Newton in (u, t). Returns the iterations; `residual` is p's distance to that circle.
+  int polish_curve(const CubicCurve& curve, const glm::dvec3& o, const glm::dvec3& d, double& u,
+                   double& t, double& residual) const {
+    int it = 0;
+    glm::dvec3 c, d1, d2;
+    double r, dr;
+    for (; it < kMaxNewton; ++it) {
+      curve.eval(u, c, d1, d2, r, dr);
+      const glm::dvec3 q = o + t * d - c;
+      const double f1 = glm::dot(q, d1), f2 = glm::dot(q, q) - r * r;
+      const double a = -glm::dot(d1, d1) + glm::dot(q, d2), b = glm::dot(d, d1);
+      const double e = -2.0 * glm::dot(q, d1) - 2.0 * r * dr, g = 2.0 * glm::dot(q, d);
+      const double det = a * g - b * e;
+      if (det == 0) break;
+      const double du = (f1 * g - b * f2) / det, dt = (a * f2 - e * f1) / det;
+      u = std::clamp(u - du, 0.0, double(curve.spans()));
+      t -= dt;
+      if (std::abs(dt) <= kNewtonTolerance * std::abs(t) && std::abs(du) < 1e-12) break;
+    }
+    curve.eval(u, c, d1, d2, r, dr);
+    const glm::dvec3 q = o + t * d - c, T = glm::normalize(d1);
+    const double along = glm::dot(q, T);
+    residual = std::hypot(along, glm::length(q - along * T) - r);
+    return it + 1;
+  }
+
   // A patch: S(u, v) = o + t·d, Newton in (u, v, t) with the Jacobian [Su, Sv, −d].
   int polish_patch(const BezierPatch& patch, const glm::dvec3& o, const glm::dvec3& d, double& u,
                    double& v, double& t) const {
@@ -159,7 +194,7 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps, int th
     if (o.shape.kind == Kind::None)
       throw InputError(
           fmt::format("{}: {}: the reference core renders only shapes with a true surface "
-                      "(sphere, torus, plane, cube, teapot), not meshes or terrain",
+                      "(sphere, torus, plane, cube, teapot, curve), not meshes or terrain",
                       scene.name, o.label));
   m.scene = new_robust_scene(m.device, RTC_BUILD_QUALITY_MEDIUM);
   const glm::dmat4 eye = translation(-scene.camera.eye);
@@ -171,11 +206,19 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps, int th
     ob.to_object = glm::inverse(to_camera);
     ob.normals = normal_matrix(to_camera);
     ob.material = o.material >= 0 ? std::uint32_t(o.material) : default_material;
-    if (o.shape.kind == Kind::Torus || o.shape.kind == Kind::Teapot) {
+    if (polished(o.shape.kind)) {
       // The fine tessellation the hit is first found on, camera-relative.
       std::vector<glm::vec3> positions;
       std::vector<glm::uvec3> triangles;
-      if (o.shape.kind == Kind::Torus) {
+      if (o.shape.kind == Kind::Curve) {
+        std::vector<double> vertex_u;
+        const Mesh fine = make_curve(o.shape.curve, kCurveSegments, kCurveSides, &vertex_u);
+        for (const glm::vec3& p : fine.positions)
+          positions.emplace_back(to_camera * glm::dvec4(glm::dvec3(p), 1.0));
+        triangles = fine.triangles;
+        for (const glm::uvec3& t : triangles)
+          for (int j = 0; j < 3; ++j) ob.corner_u.push_back(vertex_u[t[j]]);
+      } else if (o.shape.kind == Kind::Torus) {
         const Mesh fine = make_torus(o.shape.major, o.shape.minor, kTorusSegments, kTorusSides);
         for (const glm::vec3& p : fine.positions)
           positions.emplace_back(to_camera * glm::dvec4(glm::dvec3(p), 1.0));
@@ -225,7 +268,7 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
   double best_residual = 0;
   for (std::size_t i = 0; i < m.objects.size(); ++i) {
     const RefObject& ob = m.objects[i];
-    if (ob.shape.kind == Kind::Torus || ob.shape.kind == Kind::Teapot) continue;
+    if (polished(ob.shape.kind)) continue;
     const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)),
                      od = glm::dmat3(ob.to_object) * d;
     double t;
@@ -253,6 +296,13 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
       glm::dvec3 n;
       if (ob.shape.kind == Kind::Torus) {
         iterations = m.polish_torus(ob.shape, o, od, t, n, residual);
+      } else if (ob.shape.kind == Kind::Curve) {
+        const std::size_t p = rh.hit.primID;
+        const double b1 = rh.hit.u, b2 = rh.hit.v;
+        double u = (1.0 - b1 - b2) * ob.corner_u[3 * p] + b1 * ob.corner_u[3 * p + 1] +
+                   b2 * ob.corner_u[3 * p + 2];
+        iterations = m.polish_curve(ob.shape.curve, o, od, u, t, residual);
+        n = ob.shape.curve.normal(u, o + t * od);
       } else {
         const std::size_t p = rh.hit.primID;
         const float b1 = rh.hit.u, b2 = rh.hit.v;

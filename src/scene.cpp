@@ -308,6 +308,54 @@ struct ShapeBudget {
   }
 };
 
+// A curve's control points, basis and radius (a number, or one a point).
+void read_curve(TableReader& r, CubicCurve& curve) {
+  curve.bezier = r.choice("basis", 0, {"bspline", "bezier"}) == 1;
+  const toml::node* n = r.take("points");
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a) r.fail_value("points", "is needed: an array of [x, y, z] control points");
+  std::vector<glm::dvec4> points;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::array* p = a->get(i)->as_array();
+    glm::dvec4 q(0.0);
+    bool ok = p && p->size() == 3;
+    for (int k = 0; ok && k < 3; ++k) {
+      if (auto x = p->get(std::size_t(k))->value_exact<std::int64_t>())
+        q[k] = double(*x);
+      else if (auto d = p->get(std::size_t(k))->value_exact<double>())
+        q[k] = *d;
+      else
+        ok = false;
+      ok = ok && std::isfinite(q[k]);
+    }
+    if (!ok) r.fail_value("points", fmt::format("[{}] must be an array of 3 finite numbers", i));
+    points.push_back(q);
+  }
+  if (curve.bezier ? points.size() < 4 || (points.size() - 1) % 3 != 0 : points.size() < 4)
+    r.fail_value("points", fmt::format("has {} points; {}", points.size(),
+                                       curve.bezier ? "a Bézier curve needs 3k + 1 (4, 7, 10, …)"
+                                                    : "a B-spline needs at least 4"));
+  const toml::node* rn = r.node("radius");
+  if (rn && rn->is_array()) {
+    const toml::array* ra = rn->as_array();
+    if (ra->size() != points.size())
+      r.fail_value("radius", fmt::format("has {} radii for {} points", ra->size(), points.size()));
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const toml::node* e = ra->get(i);
+      const auto x = e->value<double>();
+      if (!x || !std::isfinite(*x) || *x < 0)
+        r.fail_value("radius", fmt::format("[{}] must be a number ≥ 0", i));
+      points[i].w = *x;
+    }
+    r.take("radius");
+  } else {
+    const double radius = r.number("radius", 0.1);
+    if (!(radius > 0)) r.fail_value("radius", "must be > 0");
+    for (glm::dvec4& q : points) q.w = radius;
+  }
+  curve.points = std::move(points);
+}
+
 void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape,
                 ShapeBudget& generated) {
   const auto count = [&](std::string_view key, long long fallback, long long lo) {
@@ -344,6 +392,12 @@ void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape,
     shape.kind = Kind::Teapot;
     shape.tessellation = count("tessellation", 8, 1);
     budget("tessellation", 2.0 * 32 * shape.tessellation * shape.tessellation);
+  } else if (name == "curve") {
+    shape.kind = Kind::Curve;
+    read_curve(r, shape.curve);
+    shape.segments = count("segments", 16, 1), shape.sides = count("sides", 12, 3);
+    budget(r.has("sides") ? "sides" : "segments",
+           2.0 * shape.curve.spans() * shape.segments * shape.sides);
   }
 }
 
@@ -388,7 +442,8 @@ MorphSource read_morph(TableReader& r, std::size_t index, const Scene& scene,
   const toml::table* t = r.table("morph_to");
   if (!t) r.fail_value("morph_to", "must be a mesh file or a table { shape = …, … }");
   TableReader shape_reader(scene.name, *t, fmt::format("objects[{}].morph_to", index));
-  const std::vector<std::string> shapes = {"sphere", "torus", "plane", "teapot", "terrain"};
+  const std::vector<std::string> shapes = {"sphere", "torus", "plane", "teapot", "terrain",
+                                           "curve"};
   if (!shape_reader.has("shape")) shape_reader.fail_value("shape", "is needed");
   const std::string shape = shapes[shape_reader.choice("shape", 0, shapes)];
   if (shape == "terrain") {
@@ -440,8 +495,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
       r.fail_key("mesh", e.what());
     }
   } else {
-    const std::vector<std::string> shapes = {"sphere", "torus",  "plane",
-                                             "cube",   "teapot", "terrain"};
+    const std::vector<std::string> shapes = {"sphere", "torus",   "plane", "cube",
+                                             "teapot", "terrain", "curve"};
     if (!has_shape)
       throw InputError(fmt::format("{}: objects[{}] needs 'mesh' or 'shape'", scene.name, index));
     shape = shapes[r.choice("shape", 0, shapes)];

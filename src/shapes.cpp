@@ -2,6 +2,7 @@
 
 #include "shape_finish.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace shadelab {
@@ -221,6 +222,117 @@ Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed)
   return finish_grid_shape(std::move(m));
 }
 
+int CubicCurve::spans() const {
+  const int n = int(points.size());
+  return bezier ? (n - 1) / 3 : n - 3;
+}
+
+void CubicCurve::eval(double u, glm::dvec3& c, glm::dvec3& d1, glm::dvec3& d2, double& r,
+                      double& dr) const {
+  const int span = std::clamp(int(std::floor(u)), 0, spans() - 1);
+  const double t = u - span, s = 1.0 - t;
+  // The basis weights of the span's four points, and their first and second derivatives.
+  double w[4], w1[4], w2[4];
+  if (bezier) {
+    w[0] = s * s * s, w[1] = 3 * s * s * t, w[2] = 3 * s * t * t, w[3] = t * t * t;
+    w1[0] = -3 * s * s, w1[1] = 3 * s * s - 6 * s * t, w1[2] = 6 * s * t - 3 * t * t,
+    w1[3] = 3 * t * t;
+    w2[0] = 6 * s, w2[1] = 18 * t - 12, w2[2] = 6 - 18 * t, w2[3] = 6 * t;
+  } else {
+    w[0] = s * s * s / 6, w[1] = (3 * t * t * t - 6 * t * t + 4) / 6,
+    w[2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6, w[3] = t * t * t / 6;
+    w1[0] = -s * s / 2, w1[1] = (3 * t * t - 4 * t) / 2, w1[2] = (-3 * t * t + 2 * t + 1) / 2,
+    w1[3] = t * t / 2;
+    w2[0] = s, w2[1] = 3 * t - 2, w2[2] = 1 - 3 * t, w2[3] = t;
+  }
+  const int first = bezier ? 3 * span : span;
+  glm::dvec4 p(0.0), p1(0.0), p2(0.0);
+  for (int k = 0; k < 4; ++k) {
+    const glm::dvec4& q = points[std::size_t(first + k)];
+    p += w[k] * q, p1 += w1[k] * q, p2 += w2[k] * q;
+  }
+  c = glm::dvec3(p), d1 = glm::dvec3(p1), d2 = glm::dvec3(p2);
+  r = p.w, dr = p1.w;
+}
+
+glm::dvec3 CubicCurve::normal(double u, const glm::dvec3& p) const {
+  glm::dvec3 c, d1, d2;
+  double r, dr;
+  eval(u, c, d1, d2, r, dr);
+  const double speed = glm::length(d1);
+  const glm::dvec3 T = d1 / speed;
+  // κ = (c″ − (c″·T)T) / |c′|²: the curvature vector, towards the centre of curvature.
+  const glm::dvec3 kappa = (d2 - glm::dot(d2, T) * T) / (speed * speed);
+  glm::dvec3 n = p - c;
+  n -= glm::dot(n, T) * T;
+  n = glm::normalize(n);
+  return glm::normalize(speed * (1.0 - r * glm::dot(n, kappa)) * n - dr * T);
+}
+
+CubicCurve CubicCurve::as_bezier() const {
+  if (bezier) return *this;
+  CubicCurve out;
+  out.bezier = true;
+  for (int span = 0; span < spans(); ++span) {
+    const glm::dvec4 &a = points[std::size_t(span)], &b = points[std::size_t(span + 1)],
+                     &c = points[std::size_t(span + 2)], &d = points[std::size_t(span + 3)];
+    if (span == 0) out.points.push_back((a + 4.0 * b + c) / 6.0);
+    out.points.push_back((2.0 * b + c) / 3.0);
+    out.points.push_back((b + 2.0 * c) / 3.0);
+    out.points.push_back((b + 4.0 * c + d) / 6.0);
+  }
+  return out;
+}
+
+Mesh make_curve(const CubicCurve& curve, int segments, int sides, std::vector<double>* ring_u) {
+  const int rings = curve.spans() * segments + 1;
+  Mesh m;
+  size_grid(m, std::size_t(rings) * sides, 2 * std::size_t(rings - 1) * sides);
+  if (ring_u) ring_u->assign(m.positions.size(), 0.0);
+  // The frame: N at the first ring ⟂ T (from the axis least along T), carried to each next
+  // ring by Wang et al.'s double reflection, which keeps it rotation-minimising.
+  glm::dvec3 c, d1, d2, N(0.0);
+  double r, dr;
+  glm::dvec3 last_c(0.0), last_T(0.0);
+  for (int i = 0; i < rings; ++i) {
+    const double u = double(i) / segments;
+    curve.eval(u, c, d1, d2, r, dr);
+    const glm::dvec3 T = glm::normalize(d1);
+    if (i == 0) {
+      const glm::dvec3 a = std::abs(T.x) < 0.6 ? glm::dvec3(1, 0, 0)
+                           : std::abs(T.y) < 0.6 ? glm::dvec3(0, 1, 0)
+                                                 : glm::dvec3(0, 0, 1);
+      N = glm::normalize(a - glm::dot(a, T) * T);
+    } else {
+      const glm::dvec3 v1 = c - last_c;
+      const double c1 = glm::dot(v1, v1);
+      glm::dvec3 rl = N, tl = last_T;
+      if (c1 > 0) rl -= (2.0 / c1) * glm::dot(v1, N) * v1, tl -= (2.0 / c1) * glm::dot(v1, last_T) * v1;
+      const glm::dvec3 v2 = T - tl;
+      const double c2 = glm::dot(v2, v2);
+      N = c2 > 0 ? rl - (2.0 / c2) * glm::dot(v2, rl) * v2 : rl;
+      N = glm::normalize(N - glm::dot(N, T) * T);
+    }
+    const glm::dvec3 B = glm::cross(T, N);
+    for (int j = 0; j < sides; ++j) {
+      const double phi = 2.0 * kPi * j / sides;
+      const glm::dvec3 n = std::cos(phi) * N + std::sin(phi) * B;
+      const std::size_t k = std::size_t(i) * sides + j;
+      m.positions[k] = grid_point(c + r * n);
+      m.normals[k] = glm::vec3(curve.normal(u, c + n));
+      if (ring_u) (*ring_u)[k] = u;
+    }
+    last_c = c, last_T = T;
+  }
+  for (int i = 0; i + 1 < rings; ++i)
+    for (int j = 0; j < sides; ++j) {
+      const auto at = [&](int a, int b) { return std::uint32_t(a * sides + (b % sides)); };
+      const std::uint32_t id = std::uint32_t(i * sides + j);
+      put_quad(m, 2 * std::size_t(id), id, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return finish_grid_shape(std::move(m));
+}
+
 Mesh tessellate(const AnalyticShape& s) {
   using Kind = AnalyticShape::Kind;
   switch (s.kind) {
@@ -234,6 +346,8 @@ Mesh tessellate(const AnalyticShape& s) {
       return make_cube(s.size);
     case Kind::Teapot:
       return make_teapot(s.tessellation);
+    case Kind::Curve:
+      return make_curve(s.curve, s.segments, s.sides);
     case Kind::None:
       break;
   }
@@ -251,6 +365,9 @@ bool set_resolution(AnalyticShape& s, int t) {
       return true;
     case Kind::Teapot:
       s.tessellation = t;
+      return true;
+    case Kind::Curve:  // as the torus: t around, 2t along each span
+      s.sides = t, s.segments = 2 * t;
       return true;
     case Kind::Plane:  // exact at any size, but its Gouraud and flat shading are not
       s.subdivisions = t;

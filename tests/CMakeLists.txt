@@ -5,6 +5,7 @@ add_executable(shadelab_tests
   test_animation.cpp
   test_camera.cpp
   test_cli.cpp
+  test_curves.cpp
   test_image.cpp
   test_input.cpp
   test_large_pages.cpp

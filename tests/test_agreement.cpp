@@ -46,7 +46,8 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
 
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
-  for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres", "sphere", "morph"})
+  for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres", "sphere", "morph",
+                            "curve"})
     for (ShadingMode m : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
       for (int spp : {1, 4}) cases.push_back({scene, m, spp});
   return cases;
@@ -64,8 +65,8 @@ TEST(Agreement, EveryExampleSceneIsCovered) {
   for (const auto& e : std::filesystem::directory_iterator(test::source_dir() / "scenes"))
     if (e.path().extension() == ".toml") found.push_back(e.path().stem().string());
   std::sort(found.begin(), found.end());
-  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "default", "fandisk", "morph", "sphere",
-                                             "spheres", "teapot"}));
+  EXPECT_EQ(found, (std::vector<std::string>{"bunny", "curve", "default", "fandisk", "morph",
+                                             "sphere", "spheres", "teapot"}));
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // The reference core: the true surfaces of the analytic shapes, against which the two cores'
-// error is measured. Spheres, planes and cubes are intersected in closed form; tori and the
-// teapot's Bézier patches are found on a fine tessellation (Embree) and then polished onto the
-// true surface by Newton's method — along the ray for the torus's quartic, in (u, v, t) for a
-// patch. Its hits carry the exact point and normal, which the shading core shades.
+// error is measured. Spheres, planes and cubes are intersected in closed form; tori, the
+// teapot's Bézier patches and curves' tubes are found on a fine tessellation (Embree) and then
+// polished onto the true surface by Newton's method — along the ray for the torus's quartic, in
+// (u, v, t) for a patch, in (u, t) for a tube (the point on the circle normal to the curve at u). Its hits carry the exact point and normal, which the shading core shades.
 // Scenes with meshes or terrain are refused: they have no true surface to hold the cores to.
 #pragma once
 
@@ -29,6 +29,7 @@ class ReferenceCore final : public TileKernel {
  public:
   // The fine tessellations the polished shapes are first found on.
   static constexpr int kTorusSegments = 1024, kTorusSides = 512, kTeapotTessellation = 48;
+  static constexpr int kCurveSegments = 128, kCurveSides = 256;  // a span; around
   static constexpr int kTileSize = 16;
 
   // `ps` gives the camera, the lights, the materials and the samples per pixel (prepare(scene)

@@ -13,9 +13,30 @@
 
 namespace shadelab {
 
+// A cubic curve with a radius at each control point: a uniform cubic B-spline (spans of four
+// consecutive points, n − 3 of them) or a piecewise cubic Bézier (spans of four points sharing
+// their ends, (n − 1) / 3 of them). The radius follows the same basis as the position.
+struct CubicCurve {
+  std::vector<glm::dvec4> points;  // x, y, z and the radius
+  bool bezier = false;
+
+  int spans() const;
+  // At u in [0, spans()]: the centre c, c′ and c″, the radius r and r′ (d/du).
+  void eval(double u, glm::dvec3& c, glm::dvec3& d1, glm::dvec3& d2, double& r,
+            double& dr) const;
+  // The swept tube's exact unit normal at point p of the circle at u (in the plane normal to
+  // c′(u), of radius r(u)): normalize(|c′|(1 − r·n·κ) n − r′ T), n the unit direction from c to p,
+  // T = c′/|c′|, κ the curvature vector — ∂S/∂φ × ∂S/∂u of S(u, φ) = c + r·n(u, φ), for any
+  // rotation-minimising frame.
+  glm::dvec3 normal(double u, const glm::dvec3& p) const;
+  // The same control polygon's curve in the other basis: B-spline spans converted to Bézier
+  // spans (each span's four Bézier points from its four B-spline points), the same curve.
+  CubicCurve as_bezier() const;
+};
+
 // The true surface behind a generated shape, for the reference core and for re-tessellating.
 struct AnalyticShape {
-  enum class Kind { None, Sphere, Torus, Plane, Cube, Teapot };  // None: a mesh file or terrain
+  enum class Kind { None, Sphere, Torus, Plane, Cube, Teapot, Curve };  // None: a mesh, terrain
   Kind kind = Kind::None;
   double radius = 1.0;               // sphere
   double major = 1.0, minor = 0.25;  // torus
@@ -24,6 +45,7 @@ struct AnalyticShape {
   int segments = 64, sides = 32;     // torus
   int subdivisions = 1;              // plane
   int tessellation = 8;              // teapot
+  CubicCurve curve;                  // curve: segments a span, sides around
 };
 
 // The shape's mesh for its current parameters.
@@ -40,6 +62,12 @@ Mesh make_cube(double size);
 // Fractal midpoint-displacement terrain over a square of side `size` in the xz-plane:
 // (2^levels + 1)² vertices; each level's displacement is `roughness` times the last.
 Mesh make_terrain(double size, int levels, double roughness, std::uint64_t seed);
+
+// The tube swept by a circle of radius r(u) in the plane normal to the curve (no caps): rings
+// at `segments` steps a span, `sides` vertices a ring on a rotation-minimising frame (double
+// reflection), the curve's exact normals. With `ring_u`, each vertex's curve parameter.
+Mesh make_curve(const CubicCurve& curve, int segments, int sides,
+                std::vector<double>* ring_u = nullptr);
 
 // Newell's teapot: bicubic Bézier patches (scenes/teapot.bpt, compiled in), turned y-up.
 struct BezierPatch {
