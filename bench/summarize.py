@@ -130,8 +130,11 @@ def main():
     context, t, counters = load(*args.results)
     out = []
     host = context.get("host_name", "?")
+    # How many repetitions each median is of, as the results record it.
+    reps = sorted({b.get("repetitions") for b in counters.values() if b.get("repetitions")})
+    of = "/".join(str(r) for r in reps) if reps else "?"
     out.append(f"Machine: {context.get('num_cpus', '?')} CPUs at {context.get('mhz_per_cpu', '?')} MHz ({host}), "
-               f"{context.get('date', '')}; medians of {5} repetitions from one run.\n")
+               f"{context.get('date', '')}; medians of {of} repetitions from one run.\n")
     out.append("| ratio | times | measured | target | holds |")
     out.append("|---|---|---|---|---|")
     for label, times, r, target, ok in ratio_rows(t):

@@ -18,8 +18,8 @@ class RaycastCore final : public TileKernel {
  public:
   // 32×32 pixels, 64 packets of 4×4 rays. Embree's tutorials use 8×8; here a 1080p frame with
   // 8×8 tiles spent ~20 % of the floor's time writing the float framebuffer in 96-byte row
-  // pieces, with 32×32 ~3 % (a diagnostic benchmark of the floor plus framebuffer writes at each
-  // tile size, one run, when this was chosen).
+  // pieces, much less with 32×32 (the README's Benchmarks measure the framebuffer's share of a
+  // frame at 32×32: 9–11 %).
   static constexpr int kTileSize = 32;
 
   // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST) with `threads`

@@ -6,9 +6,10 @@
 // in homogeneous space against w = near (nothing behind the eye wraps around); the rest divided
 // to screen coordinates in double precision (vertices 10⁶ pixels off screen lose nothing);
 // triangles binned to tiles. Per tile, each triangle is scan-converted row by row at the sample
-// rows: span ends from the edge intercepts, attributes stepped along the edges (I4, I5) and
-// across the span (Ip) — as a/w and 1/w (perspective-correct, default) or as a (screen-space,
-// the notes' classic form). A top-left fill rule makes a sample on an edge shared by two
+// rows: span ends from the edge intercepts; the notes' I4, I5 (the edges' values at the row)
+// and Ip (across the span) evaluated at each sample from the span's start and its column, not
+// stepped, so nothing accumulates along an edge or a span — as a/w and 1/w
+// (perspective-correct, default) or as a (screen-space, the notes' classic form). A top-left fill rule makes a sample on an edge shared by two
 // triangles belong to exactly one; the depth test keeps the largest 1/w, i.e. the nearest view
 // depth, the quantity the ray-cast core's t is.
 #pragma once

@@ -83,7 +83,7 @@ struct Animation {
 };
 
 struct Scene {
-  std::string name;  // the file, or "<default>"
+  std::string name;  // the file, or "<default scene>"
   glm::vec3 ambient{0.1f};
   CameraDesc camera;
   ImageSettings image;
