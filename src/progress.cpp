@@ -52,8 +52,9 @@ void Progress::draw(std::size_t done_count, bool final) {
   // Below 1 % done the rate is too uncertain to extrapolate.
   const std::string remaining =
       final || fraction < 0.01 ? "" : fmt::format(", {:.1f}s left", elapsed / fraction - elapsed);
-  fmt::print(stderr, "\r{} [{}] {:3.0f}% {:.1f}s{}   ", title_, bar, 100.0 * fraction, elapsed,
-             remaining);
+  // \033[K erases what a longer earlier line left ("…, 12.3s left") after this one.
+  fmt::print(stderr, "\r{} [{}] {:3.0f}% {:.1f}s{}\033[K", title_, bar, 100.0 * fraction,
+             elapsed, remaining);
   std::fflush(stderr);
 }
 

@@ -454,3 +454,22 @@ TEST(Cli, EveryBvhQualityRendersTheSameImage) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The usage lines name the program `shadelab` however it was started (here by its build path),
+// and the top-level help lists every exit code.
+TEST(Cli, HelpNamesTheProgramAndEveryExitCode) {
+  const test::CliResult top = test::run_cli("--help");
+  ASSERT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.out.find("Usage: shadelab [OPTIONS] SUBCOMMAND"), std::string::npos) << top.out;
+  for (const char* code : {"0 done", "1 compare", "2 invalid input", "3 failure", "128 + N"})
+    EXPECT_NE(top.out.find(code), std::string::npos) << code;
+  const test::CliResult render = test::run_cli("render --help");
+  EXPECT_NE(render.out.find("Usage: shadelab render"), std::string::npos) << render.out;
+  EXPECT_EQ(render.out.find(test::shadelab_exe()), std::string::npos);
+}
+
+}  // namespace
+}  // namespace shadelab

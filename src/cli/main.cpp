@@ -81,7 +81,10 @@ int main(int argc, char** argv) {
   CLI::App app{
       "shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
       "by scan conversion, shaded flat, Gouraud or Phong.\n"
-      "Exit codes: 0 done, 2 invalid input or usage, 3 failure while running."};
+      "Exit codes: 0 done, 1 compare: the images differ by more than it allows, 2 invalid input "
+      "or usage, 3 failure while running, 128 + N signal N."};
+  // The usage lines name the program as users call it, not the path it was started by.
+  app.name("shadelab");
   app.require_subcommand(1);
 
   shadelab::cli::RenderArgs render;
