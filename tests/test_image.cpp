@@ -7,6 +7,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include <fmt/format.h>
 
@@ -184,6 +185,30 @@ TEST(Image, BuiltInPngDecodesToTheSrgbCodesAtEveryLevelAndThreadCount) {
     }
     EXPECT_EQ(bytes[0], bytes[1]) << "level " << level;
   }
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// compare_images with a mask counts only the flagged pixels: a difference outside the mask is
+// no error, the same difference inside it is.
+TEST(Compare, AMaskKeepsOutThePixelsItDoesNotFlag) {
+  Image a(4, 2, glm::vec3(0.5f)), b = a;
+  b.pixels[1] = glm::vec3(0.9f, 0.5f, 0.5f);  // one pixel off by 0.4
+  std::vector<std::uint8_t> mask(8, 1);
+  mask[1] = 0;
+  const Comparison masked = compare_images(a, b, 0.01, {}, {}, &mask);
+  EXPECT_EQ(masked.max_error, 0.0);
+  EXPECT_EQ(masked.over_threshold, 0u);
+  EXPECT_EQ(masked.rmse, 0.0);
+  mask[1] = 1, mask[0] = 0;
+  const Comparison counted = compare_images(a, b, 0.01, {}, {}, &mask);
+  EXPECT_NEAR(counted.max_error, 0.4, 1e-6);
+  EXPECT_EQ(counted.over_threshold, 1u);
+  EXPECT_NEAR(counted.over_fraction, 1.0 / 7.0, 1e-12);  // of the 7 flagged pixels
 }
 
 }  // namespace

@@ -110,3 +110,27 @@ TEST(VertexNormals, ZeroFileNormalFallsBackToTheFaceNormal) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The notes' plain average weights each polygon 1, whatever its size: a vertex shared by a big
+// face facing +z (area 50) and a small one facing +x (area 0.005) gets (1, 0, 1)/√2 — area
+// weighting would give nearly +z, angle weighting (90° and 90° here) the same as the average.
+TEST(VertexNormals, TheAverageCountsFacesOfUnequalAreaAlike) {
+  const std::vector<glm::vec3> p = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 0.1f, 0}, {0, 0, -0.1f}};
+  // (0, 1, 2) in z = 0, normal +z; (0, 4, 3) in x = 0, normal +x ((−z) × y).
+  const std::vector<glm::uvec3> t = {{0, 1, 2}, {0, 4, 3}};
+  const CornerNormals average = smooth_normals(p, t, {}, NormalSource::Average, 180.0);
+  const glm::vec3 n = average.normals[average.corners[0][0]];
+  EXPECT_NEAR(n.x, 1.0 / std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(n.y, 0.0, 1e-6);
+  EXPECT_NEAR(n.z, 1.0 / std::sqrt(2.0), 1e-6);
+  const CornerNormals area = smooth_normals(p, t, {}, NormalSource::Area, 180.0);
+  const glm::vec3 a = area.normals[area.corners[0][0]];
+  EXPECT_NEAR(a.z, 1.0, 1e-7);  // 50 : 0.005
+  EXPECT_NEAR(a.x, 0.005 / 50.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace shadelab

@@ -121,6 +121,51 @@ position = [0.3, 0.2, 2]
   EXPECT_TRUE(r.passes()) << r.metrics.max_error;
 }
 
+// The top-left rule itself, not only that a shared edge's sample has one owner: a lone triangle
+// whose three edges run through pixel centres (fov 90° at distance 1 puts world (x, y) on pixel
+// (32 + 32x, 32 − 32y) exactly) owns the samples on its top and left edges and not those on its
+// bottom-right edge or its bottom and right corners.
+TEST(Watertight, TheFillRuleIsTopLeft) {
+  Scene s = test::scene_from_toml(R"(
+[camera]
+eye = [0, 0, 1]
+look_at = [0, 0, 0]
+fov_y = 90
+[image]
+width = 64
+height = 64
+[render]
+shading = "flat"
+[[lights]]
+position = [0.3, 0.2, 2]
+)");
+  // Pixel (8.5, 8.5), (8.5, 24.5), (24.5, 8.5): a top edge on row 8's centres, a left edge on
+  // column 8's, and the hypotenuse x + y = 33 through centres such as (16.5, 16.5).
+  const auto world = [](double px, double py) {
+    return glm::vec3(float((px - 32) / 32), float((32 - py) / 32), 0.f);
+  };
+  Mesh m;
+  m.positions = {world(8.5, 8.5), world(8.5, 24.5), world(24.5, 8.5)};
+  m.triangles = {{0, 1, 2}};
+  m.polygons = {0};
+  s.objects.push_back(test::object_from(m));
+  const std::vector<std::uint32_t> counts = coverage_of(s);
+  const auto covered = [&](int i, int j) { return counts[std::size_t(j) * 64 + i] == 1; };
+  EXPECT_TRUE(covered(8, 8));    // the top-left corner
+  EXPECT_TRUE(covered(16, 8));   // on the top edge
+  EXPECT_TRUE(covered(23, 8));   // the top edge's last sample before the right corner
+  EXPECT_FALSE(covered(24, 8));  // the right corner (on the hypotenuse)
+  EXPECT_TRUE(covered(8, 16));   // on the left edge
+  EXPECT_TRUE(covered(8, 23));
+  EXPECT_FALSE(covered(8, 24));  // the bottom corner
+  EXPECT_FALSE(covered(16, 16)); // on the hypotenuse: a bottom-right edge
+  EXPECT_FALSE(covered(12, 20)); // on it too
+  EXPECT_TRUE(covered(15, 16));  // just inside it
+  EXPECT_TRUE(covered(12, 12));  // inside
+  EXPECT_FALSE(covered(7, 12));  // left of the left edge
+  EXPECT_FALSE(covered(12, 7));  // above the top edge
+}
+
 TEST(HardCases, TriangleCrossingTheNearPlane) {
   // A floor that runs from behind the eye to the horizon: cut at the near plane, nothing wraps.
   Scene s = test::scene_from_toml(R"(
