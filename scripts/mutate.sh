@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# scripts/mutate.sh [PATTERN]: mutation testing. Each mutant in tests/mutants/mutants.txt (or
+# those whose description matches PATTERN) is planted alone in a scratch copy of the tree, which
+# is rebuilt and tested (ctest, every test); a mutant the suite does not fail on "survived".
+# Prints one line a mutant and the score; exits 1 if any survived or is stale (its expression
+# no longer changes its file: mend the list as the code moves). Slow (a rebuild and the suite a
+# mutant): run it when a change touches the shading model, a core or the comparison, not in CI.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root="$PWD"
+pattern="${1:-}"
+scratch="${SHADELAB_MUTATE_DIR:-/tmp/shadelab-mutate}"
+mkdir -p "$scratch"
+echo "mutate: copying the tree to $scratch/src-tree" >&2
+rm -rf "$scratch/src-tree" && mkdir -p "$scratch/src-tree"
+tar -C "$root" --exclude='./build*' --exclude='./.git' -cf - . | tar -C "$scratch/src-tree" -xf -
+if [ ! -f "$scratch/build/CMakeCache.txt" ]; then
+  cmake -S "$scratch/src-tree" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+echo "mutate: building the unmutated tree" >&2
+cmake --build "$scratch/build" -j"$(nproc)" >/dev/null
+killed=0 survived=0 stale=0 total=0
+while IFS='|' read -r file expr what; do
+  file="$(echo "$file" | xargs)"; expr="$(echo "$expr" | sed 's/^ *//; s/ *$//')"; what="$(echo "$what" | xargs)"
+  [ -z "$file" ] && continue
+  case "$file" in \#*) continue ;; esac
+  if [ -n "$pattern" ] && [[ "$what" != *"$pattern"* ]]; then continue; fi
+  total=$((total + 1))
+  target="$scratch/src-tree/$file"
+  cp "$root/$file" "$target"
+  sed -i -e "$expr" "$target"
+  if cmp -s "$root/$file" "$target"; then
+    echo "STALE     $file: $what (the expression no longer matches)"
+    stale=$((stale + 1))
+    continue
+  fi
+  if ! cmake --build "$scratch/build" -j"$(nproc)" >/dev/null 2>&1; then
+    echo "killed    $file: $what (it does not compile)"
+    killed=$((killed + 1))
+  elif (cd "$scratch/build" && ctest -j"$(nproc)" --timeout 600 >/dev/null 2>&1); then
+    echo "SURVIVED  $file: $what"
+    survived=$((survived + 1))
+  else
+    echo "killed    $file: $what"
+    killed=$((killed + 1))
+  fi
+  cp "$root/$file" "$target"
+done < tests/mutants/mutants.txt
+cmake --build "$scratch/build" -j"$(nproc)" >/dev/null  # the tree as it is, for the next run
+echo "mutate: $killed of $total killed, $survived survived, $stale stale"
+[ "$survived" -eq 0 ] && [ "$stale" -eq 0 ]
