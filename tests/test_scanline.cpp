@@ -93,11 +93,10 @@ TEST(Watertight, JitteredGridIsCoveredExactlyOnceAndRaysMissNothing) {
   }
 }
 
-TEST(Watertight, EdgesThroughPixelCentres) {
-  // fov 90° and a camera 1 unit away put NDC on the world's x and y: with 64×64 pixels, vertex
-  // (x, y) lands on pixel centre (32 + 32x, 32 − 32y), so grid edges at multiples of 1/32
-  // offset by 1/64 run along rows and columns of pixel centres.
-  Scene s = test::scene_from_toml(R"(
+// fov 90° and a camera 1 unit away put NDC on the world's x and y: with 64×64 pixels, vertex
+// (x, y) lands on pixel (32 + 32x, 32 − 32y) exactly.
+Scene pixel_aligned(const char* shading) {
+  return test::scene_from_toml(fmt::format(R"(
 [camera]
 eye = [0, 0, 1]
 look_at = [0, 0, 0]
@@ -106,10 +105,16 @@ fov_y = 90
 width = 64
 height = 64
 [render]
-shading = "gouraud"
+shading = "{}"
 [[lights]]
 position = [0.3, 0.2, 2]
-)");
+)",
+                                           shading));
+}
+
+TEST(Watertight, EdgesThroughPixelCentres) {
+  // Grid edges at multiples of 1/32 offset by 1/64 run along rows and columns of pixel centres.
+  Scene s = pixel_aligned("gouraud");
   Mesh m = jittered_grid(32, 32, 1.0 + 1.0 / 64, 1.0 + 1.0 / 64, 0.0, 3);
   s.objects.push_back(test::object_from(m));
   const std::vector<std::uint32_t> counts = coverage_of(s);
@@ -122,23 +127,10 @@ position = [0.3, 0.2, 2]
 }
 
 // The top-left rule itself, not only that a shared edge's sample has one owner: a lone triangle
-// whose three edges run through pixel centres (fov 90° at distance 1 puts world (x, y) on pixel
-// (32 + 32x, 32 − 32y) exactly) owns the samples on its top and left edges and not those on its
-// bottom-right edge or its bottom and right corners.
+// whose three edges run through pixel centres owns the samples on its top and left edges and
+// not those on its bottom-right edge or its bottom and right corners.
 TEST(Watertight, TheFillRuleIsTopLeft) {
-  Scene s = test::scene_from_toml(R"(
-[camera]
-eye = [0, 0, 1]
-look_at = [0, 0, 0]
-fov_y = 90
-[image]
-width = 64
-height = 64
-[render]
-shading = "flat"
-[[lights]]
-position = [0.3, 0.2, 2]
-)");
+  Scene s = pixel_aligned("flat");
   // Pixel (8.5, 8.5), (8.5, 24.5), (24.5, 8.5): a top edge on row 8's centres, a left edge on
   // column 8's, and the hypotenuse x + y = 33 through centres such as (16.5, 16.5).
   const auto world = [](double px, double py) {
