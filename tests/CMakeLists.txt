@@ -26,7 +26,8 @@ add_executable(shadelab_tests
   util.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
 # The tests read images back through OpenImageIO directly, independently of the image module.
-target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main PkgConfig::OIIO)
+target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main PkgConfig::OIIO
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(shadelab_tests PRIVATE
   SHADELAB_EXE="$<TARGET_FILE:shadelab>"
   SHADELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

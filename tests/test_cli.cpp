@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "shadelab/image.h"
 #include "util.h"
@@ -310,8 +311,13 @@ TEST(CliSweep, WritesCsvJsonAndPlots) {
     EXPECT_TRUE(std::filesystem::exists(out / "error_vs_time.png"));
     EXPECT_TRUE(std::filesystem::exists(out / "convergence.png"));
   }
-  // Finer tessellation is closer to the true sphere, in the same run.
-  EXPECT_NE(r.out.find("order"), std::string::npos);
+  // Finer tessellation is closer to the true sphere, in the same run: a positive fitted order
+  // of convergence (error ∝ t^−order) for each shading mode.
+  const nlohmann::json report = nlohmann::json::parse(json);
+  for (const char* mode : {"flat", "phong"}) {
+    ASSERT_TRUE(report["orders"].contains(mode)) << mode;
+    EXPECT_GT(report["orders"][mode].get<double>(), 0.5) << mode;
+  }
 }
 
 // The plot script runs with an argument vector, not through a shell: an output directory

@@ -34,10 +34,24 @@ TEST(Transform, RotationOrderIsXThenYThenZ) {
   EXPECT_NEAR(q.y, 1, 1e-12);
 }
 
+// M = T · Rz · Ry · Rx · S against points worked by hand, not against the same product: scale
+// (2, 3, 4), then Rx(90): (x, y, z) → (x, −z, y), then Rz(90): (x, y, z) → (−y, x, z), then
+// translate (1, 2, 3). The point (1, 1, 1) scales to (2, 3, 4), turns to (2, −4, 3), then to
+// (4, 2, 3), and lands on (5, 4, 6); any other order lands elsewhere.
 TEST(Transform, MatrixIsTranslateRotateScale) {
-  TransformDesc t{{1, 2, 3}, {10, 20, 30}, {2, 3, 4}};
-  expect_near(object_to_world(t), translation(t.translate) * rotation_z(30) * rotation_y(20) *
-                                      rotation_x(10) * scaling(t.scale));
+  const TransformDesc t{{1, 2, 3}, {90, 0, 90}, {2, 3, 4}};
+  const glm::dvec4 p = object_to_world(t) * glm::dvec4(1, 1, 1, 1);
+  EXPECT_NEAR(p.x, 5, 1e-12);
+  EXPECT_NEAR(p.y, 4, 1e-12);
+  EXPECT_NEAR(p.z, 6, 1e-12);
+  EXPECT_EQ(p.w, 1.0);
+  // Ry(90): (x, y, z) → (z, y, −x): (1, 0, 0) with rotate (0, 90, 0) goes to (0, 0, −1).
+  const glm::dvec4 q = object_to_world({{0, 0, 0}, {0, 90, 0}, {1, 1, 1}}) * glm::dvec4(1, 0, 0, 1);
+  EXPECT_NEAR(q.x, 0, 1e-12);
+  EXPECT_NEAR(q.z, -1, 1e-12);
+  // Translation applies last: it is not scaled.
+  const glm::dvec4 o = object_to_world({{1, 2, 3}, {0, 0, 0}, {10, 10, 10}}) * glm::dvec4(0, 0, 0, 1);
+  EXPECT_NEAR(glm::length(glm::dvec3(o) - glm::dvec3(1, 2, 3)), 0, 1e-12);
 }
 
 TEST(Transform, NormalsStayPerpendicularUnderNonUniformScale) {
