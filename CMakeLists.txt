@@ -145,8 +145,16 @@ add_executable(shadelab-import
 target_include_directories(shadelab-import PRIVATE include)
 target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
-add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
+add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp src/cli/ranks.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
+# MPI (OpenMPI from Debian) for several processes (src/cli/ranks.h); the binary runs alone too.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SHADELAB_MPI "Build the program with MPI (mpirun -n R shadelab …)" ${MPI_CXX_FOUND})
+if(SHADELAB_MPI)
+  find_package(MPI COMPONENTS CXX REQUIRED)
+  target_link_libraries(shadelab PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(shadelab PRIVATE SHADELAB_HAVE_MPI)
+endif()
 add_dependencies(shadelab shadelab_embedded)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11 nlohmann_json::nlohmann_json)

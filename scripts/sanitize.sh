@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 source scripts/setup.sh
 shadelab_install_missing
 if [ ! -f build-asan/CMakeCache.txt ]; then
-  cmake -S . -B build-asan -DSHADELAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  # Without MPI: OpenMPI's own allocations at exit are leaks to LeakSanitizer (the MPI tests skip).
+  cmake -S . -B build-asan -DSHADELAB_SANITIZE=ON -DSHADELAB_MPI=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 fi
 cmake --build build-asan -j"$(nproc)" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- |Built target|Consolidate compiler' || true
 [ "${PIPESTATUS[0]}" -eq 0 ]

@@ -4,7 +4,8 @@
 SHADELAB_PACKAGES=(
   build-essential cmake pkg-config
   libembree-dev libopenimageio-dev libglm-dev libassimp-dev libtomlplusplus-dev
-  libcli11-dev libfmt-dev zlib1g-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libosmesa6-dev python3-matplotlib
+  libcli11-dev libfmt-dev zlib1g-dev nlohmann-json3-dev
+  libopenmpi-dev openmpi-bin libgtest-dev libbenchmark-dev libosmesa6-dev python3-matplotlib
 )
 
 # The sanitizer and fuzz runs (.ci/run) also need clang, its sanitizer runtimes and libFuzzer.

@@ -81,6 +81,7 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   const int w = ps.camera.width, h = ps.camera.height;
   const int repeat = std::max(1, options.repeat);
   FrameRenderer renderer(ps, options, false);
+  renderer.share_tiles(options.tile_part, options.tile_parts);
   f.threads = renderer.threads();
   f.build_seconds = renderer.build_seconds();
   f.setup_seconds = renderer.setup_seconds();
@@ -163,7 +164,15 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
     run();
     spent[std::size_t(thread)].*field += s.seconds();
   };
+  const int tiles_x = (w + ts - 1) / ts;
   for_each_tile(w, h, ts, threads_, [&](const Tile& tile, int thread) {
+    if (tile_parts_ > 1 && ((tile.y0 / ts) * tiles_x + tile.x0 / ts) % tile_parts_ != tile_part_) {
+      for (int y = tile.y0; y < tile.y1; ++y)  // another process's tile
+        std::fill(image.pixels.begin() + std::ptrdiff_t(y) * w + tile.x0,
+                  image.pixels.begin() + std::ptrdiff_t(y) * w + tile.x1, glm::vec3(0.f));
+      progress.tick();
+      return;
+    }
     SampleBuffer& scratch = buffers_.scratch[std::size_t(thread)];
     TileHits hits = scratch.hits();
     const TileColours colours = scratch.colours();

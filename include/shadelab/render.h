@@ -27,6 +27,9 @@ struct FrameOptions {
   int repeat = 1;                       // frames rendered: the first a warm-up (Frame)
   BvhQuality bvh = BvhQuality::Auto;    // ray-cast only
   bool refittable = false;              // ray-cast only: a BVH for RaycastCore::update_positions
+  // This process renders the tiles whose index i has i % tile_parts == tile_part and leaves the
+  // others' pixels 0, so that the parts' images summed are the whole frame (several processes).
+  int tile_part = 0, tile_parts = 1;
 };
 
 struct Frame {
@@ -92,6 +95,8 @@ class FrameRenderer {
   double setup_seconds() const { return setup_seconds_; }
   int tile_size() const { return kernel_->tile_size(); }
   TileKernel& kernel() { return *kernel_; }
+  // Renders only the tiles of index i with i % parts == part (the rest of the image is 0).
+  void share_tiles(int part, int parts) { tile_part_ = part, tile_parts_ = parts; }
   int threads() const { return threads_; }
   const Image& image() const { return buffers_.image; }
   Image take_image() { return std::move(buffers_.image); }
@@ -111,6 +116,7 @@ class FrameRenderer {
   FrameBuffers buffers_;
   bool time_stages_ = false;
   FrameStages stages_;
+  int tile_part_ = 0, tile_parts_ = 1;
 };
 
 }  // namespace shadelab

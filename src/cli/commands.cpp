@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "ranks.h"
 
 #include <cmath>
 #include <cstdio>
@@ -131,12 +132,18 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
     bool refitted;
   };
   std::vector<FrameTimes> times;
-  Progress bar(fmt::format("{} frames", range.count()), std::size_t(range.count()), !args.quiet);
+  // Under mpirun each rank takes the next frame from a counter on rank 0 until none is left;
+  // rank 0's bar counts the frames it rendered.
+  const Ranks& mpi = ranks();
+  SharedCounter next_frame;
+  Progress bar(fmt::format("{} frames", range.count()),
+               std::size_t(mpi.size > 1 ? (range.count() + mpi.size - 1) / mpi.size : range.count()),
+               !args.quiet && mpi.root());
   PreparedScene ps;  // at one address for the whole sequence: the BVH reads its positions
   std::unique_ptr<FrameRenderer> renderer;
   FrameOptions options = frame_options(scene, core, false, false);
   options.refittable = refit;
-  for (int f = range.first; f <= range.last; ++f) {
+  for (int f; (f = range.first + int(next_frame.next())) <= range.last;) {
     FrameTimes t{f, 0, 0, 0, 0, false};
     Stopwatch sw;
     Scene frame = scene_at_frame(scene, f);
@@ -168,6 +175,20 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
     bar.tick();
   }
   bar.done();
+  // Every rank's frames, in one list on rank 0: frame, rank and the five times.
+  std::vector<double> rows;
+  for (const FrameTimes& t : times)
+    rows.insert(rows.end(), {double(t.frame), double(mpi.rank), t.prepare, t.build,
+                             t.refitted ? 1.0 : 0.0, t.render, t.write});
+  rows = gather_to_root(rows);
+  if (!mpi.root()) return kExitOk;
+  times.clear();
+  std::vector<int> rank_of;
+  for (std::size_t i = 0; i + 7 <= rows.size(); i += 7) {
+    times.push_back({int(rows[i]), rows[i + 2], rows[i + 3], rows[i + 5], rows[i + 6],
+                     rows[i + 4] != 0.0});
+    rank_of.push_back(int(rows[i + 1]));
+  }
 
   if (!args.stats.empty()) {
     nlohmann::ordered_json j;
@@ -184,13 +205,17 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
     j["bvh_update"] = core == Core::Raycast ? args.bvh_update : "none";
     j["seconds"] = {{"load", load_seconds}, {"total", total.seconds()}};
     nlohmann::ordered_json per_frame = nlohmann::ordered_json::array();
-    for (const FrameTimes& t : times)
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      const FrameTimes& t = times[i];
       per_frame.push_back({{"frame", t.frame},
+                           {"rank", rank_of[i]},
                            {"prepare", t.prepare},
                            {"build", t.build},
                            {"refit", t.refitted},
                            {"render", t.render},
                            {"write", t.write}});
+    }
+    j["ranks"] = mpi.size;
     j["per_frame"] = per_frame;
     write_file_atomically(args.stats, j.dump(2) + "\n");
   }
@@ -232,8 +257,16 @@ int run_render(const RenderArgs& args) {
       scene.render.core == Core::Reference ? prepare(scene) : prepare_and_release(scene);
   const double prepare_seconds = sw.seconds();
 
-  const Frame frame =
-      render_frame(ps, frame_options(scene, scene.render.core, !args.quiet, false, args.repeat));
+  // Under mpirun the ranks share the tiles, and rank 0 sums their images and writes the file.
+  const Ranks& mpi = ranks();
+  FrameOptions options =
+      frame_options(scene, scene.render.core, !args.quiet && mpi.size == 1, false, args.repeat);
+  options.tile_part = mpi.rank, options.tile_parts = mpi.size;
+  Frame frame = render_frame(ps, options);
+  if (mpi.size > 1) {
+    sum_to_root(&frame.image.pixels[0].x, frame.image.pixels.size() * 3);
+    if (!mpi.root()) return kExitOk;
+  }
 
   // The image and its stats are committed together: neither replaces an old file unless both
   // were written whole.

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "ranks.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
 #include "shadelab/film.h"
@@ -76,6 +77,10 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  shadelab::cli::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
+  struct StopRanks {
+    ~StopRanks() { shadelab::cli::stop_ranks(); }
+  } stop_ranks_on_return;
   shadelab::install_signal_cleanup();  // no temporary file outlives a signal
   shadelab::enable_flush_to_zero();    // docs/DESIGN.md: FTZ/DAZ in every thread, this one too
   CLI::App app{
@@ -215,26 +220,36 @@ int main(int argc, char** argv) {
     return shadelab::kExitBadInput;
   }
 
+  // One line for the first error; under mpirun every rank meets the same bad input, so rank 0
+  // alone reports it, and a rank that fails ends them all (the others would wait for it).
+  int code = shadelab::kExitBadInput;
+  std::string error;
   try {
-    if (*render_cmd) return shadelab::cli::run_render(render);
-    if (*compare_cmd) return shadelab::cli::run_compare(compare);
-    if (*sweep_cmd) return shadelab::cli::run_sweep(sweep);
-    if (*info_cmd) return shadelab::cli::run_info(info_scene);
+    if (*render_cmd) code = shadelab::cli::run_render(render);
+    if (*compare_cmd) code = shadelab::cli::run_compare(compare);
+    if (*sweep_cmd) code = shadelab::cli::run_sweep(sweep);
+    if (*info_cmd) code = shadelab::cli::run_info(info_scene);
   } catch (const shadelab::InputError& e) {
-    fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
-    return shadelab::kExitBadInput;
+    error = shadelab::printable(e.what()), code = shadelab::kExitBadInput;
   } catch (const shadelab::RunError& e) {
-    fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
-    return shadelab::kExitRunFailure;
+    error = shadelab::printable(e.what()), code = shadelab::kExitRunFailure;
   } catch (const std::bad_alloc&) {
-    fmt::print(stderr, "shadelab: error: out of memory\n");
-    return shadelab::kExitRunFailure;
+    error = "out of memory", code = shadelab::kExitRunFailure;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
-    return shadelab::kExitRunFailure;
+    error = shadelab::printable(e.what()), code = shadelab::kExitRunFailure;
   } catch (...) {
-    fmt::print(stderr, "shadelab: error: an unexpected failure\n");
-    return shadelab::kExitRunFailure;
+    error = "an unexpected failure", code = shadelab::kExitRunFailure;
   }
-  return shadelab::kExitBadInput;
+  const shadelab::cli::Ranks& r = shadelab::cli::ranks();
+  if (!error.empty()) {
+    if (r.root() || code != shadelab::kExitBadInput)
+      fmt::print(stderr, "shadelab: error: {}\n", error);
+    // Bad input is every rank's, met before any rank waits for another: each ends with it.
+    if (r.size > 1 && code != shadelab::kExitBadInput) {
+      std::fflush(stderr);
+      shadelab::cli::abort_ranks(code);
+    }
+  }
+  shadelab::cli::stop_ranks();
+  return code;
 }

@@ -1,0 +1,120 @@
+#include "ranks.h"
+
+#include <cstdlib>
+#include <vector>
+
+#ifdef SHADELAB_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace shadelab::cli {
+
+namespace {
+
+Ranks g_ranks;
+bool g_started = false;
+
+}  // namespace
+
+void start_ranks(int& argc, char**& argv) {
+#ifdef SHADELAB_HAVE_MPI
+  // mpirun (OpenMPI) or a PMIx launcher sets these; a process started by hand has neither.
+  if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMIX_RANK")) return;
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  g_started = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_ranks.rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_ranks.size);
+#else
+  (void)argc, (void)argv;
+#endif
+}
+
+void stop_ranks() {
+#ifdef SHADELAB_HAVE_MPI
+  if (g_started) MPI_Finalize();
+  g_started = false;
+#endif
+}
+
+const Ranks& ranks() { return g_ranks; }
+
+void abort_ranks(int code) {
+#ifdef SHADELAB_HAVE_MPI
+  if (g_started && g_ranks.size > 1) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
+void sum_to_root(float* data, std::size_t n) {
+#ifdef SHADELAB_HAVE_MPI
+  if (!g_started || g_ranks.size == 1) return;
+  constexpr std::size_t kPiece = std::size_t(1) << 28;  // MPI counts are ints
+  for (std::size_t at = 0; at < n; at += kPiece) {
+    const int count = int(n - at < kPiece ? n - at : kPiece);
+    if (g_ranks.root())
+      MPI_Reduce(MPI_IN_PLACE, data + at, count, MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
+    else
+      MPI_Reduce(data + at, nullptr, count, MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
+  }
+#else
+  (void)data, (void)n;
+#endif
+}
+
+std::vector<double> gather_to_root(const std::vector<double>& values) {
+#ifdef SHADELAB_HAVE_MPI
+  if (g_started && g_ranks.size > 1) {
+    const int mine = int(values.size());
+    std::vector<int> counts(g_ranks.root() ? std::size_t(g_ranks.size) : 0);
+    MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::vector<int> offsets(counts.size(), 0);
+    int total = 0;
+    for (std::size_t i = 0; i < counts.size(); ++i) offsets[i] = total, total += counts[i];
+    std::vector<double> all(static_cast<std::size_t>(total));
+    MPI_Gatherv(values.data(), mine, MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
+                MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    return all;
+  }
+#endif
+  return values;
+}
+
+SharedCounter::SharedCounter() {
+#ifdef SHADELAB_HAVE_MPI
+  if (!g_started || g_ranks.size == 1) return;
+  MPI_Win win;
+  MPI_Win_allocate(g_ranks.root() ? MPI_Aint(sizeof(long)) : 0, sizeof(long), MPI_INFO_NULL,
+                   MPI_COMM_WORLD, &cell_, &win);
+  if (g_ranks.root()) *cell_ = 0;
+  MPI_Barrier(MPI_COMM_WORLD);  // the counter is 0 before anyone takes from it
+  window_ = new MPI_Win(win);
+#endif
+}
+
+SharedCounter::~SharedCounter() {
+#ifdef SHADELAB_HAVE_MPI
+  if (!window_) return;
+  MPI_Win* win = static_cast<MPI_Win*>(window_);
+  MPI_Barrier(MPI_COMM_WORLD);
+  MPI_Win_free(win);
+  delete win;
+#endif
+}
+
+long SharedCounter::next() {
+#ifdef SHADELAB_HAVE_MPI
+  if (window_) {
+    MPI_Win win = *static_cast<MPI_Win*>(window_);
+    const long one = 1;
+    long got = 0;
+    MPI_Win_lock(MPI_LOCK_SHARED, 0, 0, win);
+    MPI_Fetch_and_op(&one, &got, MPI_LONG, 0, 0, MPI_SUM, win);
+    MPI_Win_unlock(0, win);
+    return got;
+  }
+#endif
+  return local_++;
+}
+
+}  // namespace shadelab::cli

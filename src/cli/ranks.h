@@ -1,0 +1,51 @@
+// Several processes, one image or one sequence: the program's MPI layer. The same binary runs
+// alone (no MPI is started unless the process was launched by mpirun) and under
+// `mpirun -n R shadelab …`:
+//   - a still: the tiles are shared round-robin (tile i to rank i % R), each rank leaves the
+//     other ranks' pixels 0, and the float images are summed onto rank 0, which writes the file:
+//     every pixel comes from exactly one rank, so the bytes are the single process's;
+//   - a sequence: frames are taken from a counter on rank 0 (MPI_Fetch_and_op), so a rank that
+//     finishes early takes the next frame; each rank writes the frames it rendered.
+// Built without MPI (no libopenmpi-dev, or -DSHADELAB_MPI=OFF) every process is rank 0 of 1.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace shadelab::cli {
+
+struct Ranks {
+  int rank = 0, size = 1;
+  bool root() const { return rank == 0; }
+};
+
+// Starts MPI when mpirun started this process (OpenMPI's or PMIx's environment); else rank 0 of
+// 1. Call once, before any thread is started.
+void start_ranks(int& argc, char**& argv);
+// Finalises MPI (if it was started).
+void stop_ranks();
+const Ranks& ranks();
+// Ends every rank with `code` after one rank failed (the others would wait for it for ever).
+[[noreturn]] void abort_ranks(int code);
+
+// Sums n floats of every rank into rank 0's `data` (the others' are left as they were).
+void sum_to_root(float* data, std::size_t n);
+// Every rank's `values`, concatenated in rank order, on rank 0 (empty elsewhere).
+std::vector<double> gather_to_root(const std::vector<double>& values);
+
+// A counter shared by the ranks, on rank 0: next() returns 0, 1, 2, … across all of them.
+class SharedCounter {
+ public:
+  SharedCounter();
+  ~SharedCounter();
+  SharedCounter(const SharedCounter&) = delete;
+  SharedCounter& operator=(const SharedCounter&) = delete;
+  long next();
+
+ private:
+  long local_ = 0;  // without MPI
+  void* window_ = nullptr;
+  long* cell_ = nullptr;
+};
+
+}  // namespace shadelab::cli

@@ -1,0 +1,108 @@
+// Several processes (src/cli/ranks.h): `mpirun -n R shadelab render` gives the single process's
+// bytes, for a still (the tiles shared) and for a sequence (the frames shared). Each test sets
+// OpenMPI's run-as-root variables for its own mpirun only.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include <sys/wait.h>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "util.h"
+
+namespace shadelab {
+namespace {
+
+// Whether the program was built with MPI and mpirun is there to start it.
+bool have_mpi() {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) return false;
+  FILE* pipe = ::popen(fmt::format("readelf -d {}", test::shadelab_exe()).c_str(), "r");
+  if (!pipe) return false;
+  std::string needed;
+  char buffer[4096];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) needed.append(buffer, n);
+  ::pclose(pipe);
+  return needed.find("libmpi") != std::string::npos;
+}
+
+// `shadelab ARGS` under mpirun with `ranks` processes (more than the cores: oversubscribed).
+test::CliResult under_mpirun(int ranks, const std::string& args) {
+  test::TempDir dir;
+  const auto out = dir / "stdout", err = dir / "stderr";
+  const std::string cmd = fmt::format(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec mpirun --oversubscribe "
+      "-n {} {} {} >{} 2>{} </dev/null",
+      ranks, test::shadelab_exe(), args, out.string(), err.string());
+  const int status = std::system(cmd.c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return {code, test::read_bytes(out), test::read_bytes(err)};
+}
+
+// The bunny and the teapot, each core, 4 samples a pixel: the same bytes from 1, 2 and 3 ranks.
+TEST(Mpi, AStillFromSeveralRanksIsTheSingleProcessesBytes) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto scene = dir.write(
+      "s.toml", fmt::format("[camera]\neye = [0.5, 1.2, 4]\n[image]\nwidth = 200\nheight = 120\n"
+                            "[render]\nspp = 4\n[[lights]]\nposition = [-2, 3, 4]\n[[objects]]\n"
+                            "mesh = \"{}\"\nscale = 6\ntranslate = [-0.8, -0.4, 0]\n[[objects]]\n"
+                            "shape = \"teapot\"\nscale = 0.4\ntranslate = [0.8, -0.3, 0]\n",
+                            (test::source_dir() / "scenes/models/bunny.off").string()));
+  for (const char* core : {"raycast", "scanline"}) {
+    const auto one = dir / fmt::format("{}-1.png", core);
+    ASSERT_EQ(test::run_cli(fmt::format("render {} --core {} -q -o {}", scene.string(), core,
+                                        one.string()))
+                  .exit_code,
+              0);
+    for (int ranks : {2, 3}) {
+      const auto many = dir / fmt::format("{}-{}.png", core, ranks);
+      const test::CliResult r = under_mpirun(
+          ranks, fmt::format("render {} --core {} -q -o {}", scene.string(), core, many.string()));
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      EXPECT_EQ(test::read_bytes(many), test::read_bytes(one)) << core << ", " << ranks << " ranks";
+    }
+  }
+}
+
+// A morph's frames shared by two ranks: every frame written once, each the single process's.
+TEST(Mpi, ASequenceFromTwoRanksIsTheSingleProcessesFrames) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const std::string scene = (test::source_dir() / "scenes/morph.toml").string();
+  const std::string args = "--frames 3:10 --width 96 --height 54 -q";
+  ASSERT_EQ(test::run_cli(fmt::format("render {} {} -o {}", scene, args,
+                                      (dir / "one_%02d.png").string()))
+                .exit_code,
+            0);
+  const auto stats = dir / "s.json";
+  const test::CliResult r = under_mpirun(
+      2, fmt::format("render {} {} -o {} --stats {}", scene, args, (dir / "two_%02d.png").string(),
+                     stats.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int f = 0; f < 14; ++f) {
+    const bool asked = f >= 3 && f <= 10;
+    EXPECT_EQ(std::filesystem::exists(dir / fmt::format("two_{:02d}.png", f)), asked) << f;
+    if (asked) {
+      EXPECT_EQ(test::read_bytes(dir / fmt::format("two_{:02d}.png", f)),
+                test::read_bytes(dir / fmt::format("one_{:02d}.png", f)))
+          << f;
+    }
+  }
+  const std::string json = test::read_bytes(stats);
+  EXPECT_NE(json.find("\"ranks\": 2"), std::string::npos) << json;
+}
+
+// The same binary without mpirun is one process (no MPI is started).
+TEST(Mpi, WithoutMpirunTheProgramRunsAlone) {
+  test::TempDir dir;
+  const test::CliResult r = test::run_cli(
+      fmt::format("render -q --width 16 --height 16 -o {}", (dir / "a.png").string()));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
+}  // namespace
+}  // namespace shadelab
