@@ -23,16 +23,6 @@ std::string sphere_morph(int frames, const std::string& target, const std::strin
                      kLit, frames, target, extra);
 }
 
-// The message of the InputError parsing `toml` throws, or "(no error)".
-std::string parse_error(const std::string& toml) {
-  try {
-    test::scene_from_toml(toml);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(Animation, EasingAndFrameTimes) {
   EXPECT_EQ(eased(Ease::Linear, 0.25), 0.25);
   EXPECT_EQ(eased(Ease::Smoothstep, 0.0), 0.0);
@@ -69,14 +59,14 @@ TEST(Animation, AMorphBlendsTheVerticesAndEndsOnEachMeshExactly) {
 }
 
 TEST(Animation, AMorphToADifferentMeshIsRefusedNamingTheDifference) {
-  EXPECT_EQ(parse_error(sphere_morph(3, "{ shape = \"sphere\", stacks = 9, slices = 16 }")),
+  EXPECT_EQ(test::parse_error(sphere_morph(3, "{ shape = \"sphere\", stacks = 9, slices = 16 }")),
             "test.toml:14:12: objects[0].morph_to: has 130 vertices, the object 114: a morph needs "
             "the same vertices and triangles");
-  EXPECT_EQ(parse_error(sphere_morph(3, "{ shape = \"sphere\", stacks = 8, slices = 16 }",
+  EXPECT_EQ(test::parse_error(sphere_morph(3, "{ shape = \"sphere\", stacks = 8, slices = 16 }",
                                "normals = \"exact\"\n")),
             "test.toml:15:11: objects[0].normals = \"exact\" cannot follow a morph: its surface "
             "changes (the normals are averaged every frame)");
-  EXPECT_EQ(parse_error(std::string(kLit) + "[[objects]]\nshape = \"cube\"\nease = \"smoothstep\"\n"),
+  EXPECT_EQ(test::parse_error(std::string(kLit) + "[[objects]]\nshape = \"cube\"\nease = \"smoothstep\"\n"),
             "test.toml:10:8: objects[0].ease needs morph_to");
   // Two OFF files of four vertices whose triangles differ.
   test::TempDir dir;
@@ -105,13 +95,13 @@ TEST(Animation, TheCameraFollowsItsKeys) {
   EXPECT_EQ(camera_at(s, 4).eye, glm::dvec3(2, 0, 2));  // halfway from frame 2 to 6
   EXPECT_EQ(camera_at(s, 10).eye, glm::dvec3(4, 0, 0));
   EXPECT_EQ(camera_at(s, 0).look_at, glm::dvec3(0, 1, 0));  // its one key, at every frame
-  EXPECT_EQ(parse_error("[animation]\nframes = 4\n[camera]\n[[camera.keys]]\nframe = 4\n"
+  EXPECT_EQ(test::parse_error("[animation]\nframes = 4\n[camera]\n[[camera.keys]]\nframe = 4\n"
                   "eye = [1, 2, 3]\n"),
             "test.toml:5:9: camera.keys[0].frame must be an integer from 0 to 3");
-  EXPECT_EQ(parse_error("[animation]\nframes = 4\n[camera]\n[[camera.keys]]\nframe = 2\n"
+  EXPECT_EQ(test::parse_error("[animation]\nframes = 4\n[camera]\n[[camera.keys]]\nframe = 2\n"
                   "eye = [1, 2, 3]\n[[camera.keys]]\nframe = 1\neye = [1, 2, 4]\n"),
             "test.toml:8:9: camera.keys[1].frame must come after the previous key's 2");
-  EXPECT_EQ(parse_error("[animation]\nframes = 4\n[camera]\nlook_at = [0, 0, 0]\n[[camera.keys]]\n"
+  EXPECT_EQ(test::parse_error("[animation]\nframes = 4\n[camera]\nlook_at = [0, 0, 0]\n[[camera.keys]]\n"
                   "frame = 3\neye = [0, 0, 0]\n"),
             "test.toml:5:1: camera.keys put the camera where it cannot be at frame 0: eye and "
             "look_at must differ");

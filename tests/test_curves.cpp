@@ -154,12 +154,7 @@ TEST(Curves, ReferenceHitsLieOnTheTrueTube) {
 
 TEST(Curves, BadCurvesAreRefusedAtTheirKeys) {
   const auto error = [](const std::string& body) {
-    try {
-      test::scene_from_toml("[[objects]]\nshape = \"curve\"\n" + body);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return test::parse_error("[[objects]]\nshape = \"curve\"\n" + body);
   };
   EXPECT_EQ(error("basis = \"bezier\"\npoints = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 1, 0], "
                   "[4, 0, 0]]\n"),

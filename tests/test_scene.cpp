@@ -8,15 +8,6 @@
 namespace shadelab {
 namespace {
 
-std::string parse_error(const std::string& toml) {
-  try {
-    test::scene_from_toml(toml);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(Scene, EmptySceneHasTheDocumentedDefaults) {
   const Scene s = test::scene_from_toml("");
   EXPECT_EQ(s.image.width, 1280);
@@ -96,58 +87,58 @@ scale = [1, 2, 3]
 }
 
 TEST(Scene, ErrorsSayWhereAndWhat) {
-  EXPECT_EQ(parse_error("ambient = [0.1, 0.1"),
+  EXPECT_EQ(test::parse_error("ambient = [0.1, 0.1"),
             "test.toml:1:20: Error while parsing array: encountered end-of-file");
-  EXPECT_EQ(parse_error("[[lights]]\nintensity = [1, 1, 1]\n[[lights]]\nintensty = [1, 1, 1]\n"),
+  EXPECT_EQ(test::parse_error("[[lights]]\nintensity = [1, 1, 1]\n[[lights]]\nintensty = [1, 1, 1]\n"),
             "test.toml:4:1: lights[1]: unknown key 'intensty' (did you mean 'intensity'?)");
-  EXPECT_EQ(parse_error("[[lights]]\nintensity = [1, -1, 1]\n"),
+  EXPECT_EQ(test::parse_error("[[lights]]\nintensity = [1, -1, 1]\n"),
             "test.toml:2:13: lights[0].intensity must be ≥ 0");
-  EXPECT_EQ(parse_error("[materials.m]\nns = -1\n"),
+  EXPECT_EQ(test::parse_error("[materials.m]\nns = -1\n"),
             "test.toml:2:6: materials.m.ns must be ≥ 0 (and at most 1e6)");
-  EXPECT_EQ(parse_error("[camera]\nfov_y = 180\n"),
+  EXPECT_EQ(test::parse_error("[camera]\nfov_y = 180\n"),
             "test.toml:2:9: camera: fov_y must lie in (0, 180) degrees");
-  EXPECT_EQ(parse_error("[camera]\nfov_y = 0\n"),
+  EXPECT_EQ(test::parse_error("[camera]\nfov_y = 0\n"),
             "test.toml:2:9: camera: fov_y must lie in (0, 180) degrees");
-  EXPECT_EQ(parse_error("[camera]\nup = [0, 0, 0]\n"),
+  EXPECT_EQ(test::parse_error("[camera]\nup = [0, 0, 0]\n"),
             "test.toml:2:6: camera: up must not be zero");
-  EXPECT_EQ(parse_error("[camera]\neye = [0, 5, 0]\nlook_at = [0, 0, 0]\n"),
+  EXPECT_EQ(test::parse_error("[camera]\neye = [0, 5, 0]\nlook_at = [0, 0, 0]\n"),
             "test.toml:3:11: camera: up must not be parallel to the view direction");
-  EXPECT_EQ(parse_error("[camera]\neye = [1, 2, 3]\nlook_at = [1, 2, 3]\n"),
+  EXPECT_EQ(test::parse_error("[camera]\neye = [1, 2, 3]\nlook_at = [1, 2, 3]\n"),
             "test.toml:3:11: camera: eye and look_at must differ");
-  EXPECT_EQ(parse_error("[image]\nwidth = 0\n"),
+  EXPECT_EQ(test::parse_error("[image]\nwidth = 0\n"),
             "test.toml:2:9: image.width must be an integer from 1 to 16384");
-  EXPECT_EQ(parse_error("[image]\nheight = 16385\n"),
+  EXPECT_EQ(test::parse_error("[image]\nheight = 16385\n"),
             "test.toml:2:10: image.height must be an integer from 1 to 16384");
-  EXPECT_EQ(parse_error("[image]\nwidth = 10.5\n"),
+  EXPECT_EQ(test::parse_error("[image]\nwidth = 10.5\n"),
             "test.toml:2:9: image.width must be an integer");
-  EXPECT_EQ(parse_error("[render]\nspp = 3\n"),
+  EXPECT_EQ(test::parse_error("[render]\nspp = 3\n"),
             "test.toml:2:7: render.spp must be a perfect square from 1 to 256 (1, 4, 9, 16, …)");
-  EXPECT_EQ(parse_error("[render]\nspp = 1024\n"),
+  EXPECT_EQ(test::parse_error("[render]\nspp = 1024\n"),
             "test.toml:2:7: render.spp must be an integer from 1 to 256");
-  EXPECT_EQ(parse_error("[render]\nshading = \"phog\"\n"),
+  EXPECT_EQ(test::parse_error("[render]\nshading = \"phog\"\n"),
             "test.toml:2:11: render.shading must be one of 'flat', 'gouraud' or 'phong', not "
             "'phog' (did you mean 'phong'?)");
   EXPECT_EQ(
-      parse_error("[materials.clay]\n[[objects]]\nshape = \"cube\"\nmaterial = \"cly\"\n"),
+      test::parse_error("[materials.clay]\n[[objects]]\nshape = \"cube\"\nmaterial = \"cly\"\n"),
       "test.toml:4:12: objects[0].material names an unknown material 'cly' (did you mean 'clay'?)");
-  EXPECT_EQ(parse_error("[[objects]]\nshape = \"sphere\"\nradius = 0\n"),
+  EXPECT_EQ(test::parse_error("[[objects]]\nshape = \"sphere\"\nradius = 0\n"),
             "test.toml:3:10: objects[0].radius must be > 0");
-  EXPECT_EQ(parse_error("[[objects]]\nshape = \"cube\"\nradius = 1\n"),
+  EXPECT_EQ(test::parse_error("[[objects]]\nshape = \"cube\"\nradius = 1\n"),
             "test.toml:3:1: objects[0]: unknown key 'radius'");
-  EXPECT_EQ(parse_error("[[objects]]\nscale = 2\n"),
+  EXPECT_EQ(test::parse_error("[[objects]]\nscale = 2\n"),
             "test.toml: objects[0] needs 'mesh' or 'shape'");
   EXPECT_EQ(
-      parse_error("[[objects]]\nshape = \"terrain\"\nnormals = \"exact\"\n"),
+      test::parse_error("[[objects]]\nshape = \"terrain\"\nnormals = \"exact\"\n"),
       "test.toml:3:11: objects[0].normals = \"exact\": the terrain has no exact surface normal");
-  EXPECT_EQ(parse_error("[[objects]]\nshape = \"cube\"\nscale = [1, 0, 1]\n"),
+  EXPECT_EQ(test::parse_error("[[objects]]\nshape = \"cube\"\nscale = [1, 0, 1]\n"),
             "test.toml:3:9: objects[0].scale must not be zero");
-  EXPECT_EQ(parse_error("[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n"),
+  EXPECT_EQ(test::parse_error("[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n"),
             "test.toml:3:13: lights[0].direction must not be zero");
-  EXPECT_EQ(parse_error("[[lights]]\nattenuation = [0, 0, 0]\n"),
+  EXPECT_EQ(test::parse_error("[[lights]]\nattenuation = [0, 0, 0]\n"),
             "test.toml:2:15: lights[0].attenuation must be ≥ 0 with at least one coefficient > 0");
-  EXPECT_EQ(parse_error("camera = 3\n"), "test.toml:1:10: camera must be a table");
-  EXPECT_EQ(parse_error("bogus = 1\n"), "test.toml:1:1: unknown key 'bogus'");
-  EXPECT_EQ(parse_error("[[objects]]\nshape = \"sphere\"\nstacks = 100000\nslices = 100000\n"),
+  EXPECT_EQ(test::parse_error("camera = 3\n"), "test.toml:1:10: camera must be a table");
+  EXPECT_EQ(test::parse_error("bogus = 1\n"), "test.toml:1:1: unknown key 'bogus'");
+  EXPECT_EQ(test::parse_error("[[objects]]\nshape = \"sphere\"\nstacks = 100000\nslices = 100000\n"),
             "test.toml:4:10: objects[0].slices asks for 2e+10 triangles, more than the 6.71e+07 a "
             "shape may have");
 }

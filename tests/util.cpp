@@ -45,6 +45,15 @@ Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base
   return parse_scene(toml, "test.toml", base);
 }
 
+std::string parse_error(const std::string& toml) {
+  try {
+    scene_from_toml(toml);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 Image render_raycast(const Scene& scene, int threads) {
   const PreparedScene ps = prepare(scene);
   return render_frame(ps, FrameOptions{Core::Raycast, Interp::Perspective, threads}).image;

@@ -35,6 +35,8 @@ class TempDir {
 };
 
 Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base = ".");
+// The message of the InputError scene_from_toml(toml) throws, or "(no error)".
+std::string parse_error(const std::string& toml);
 
 // The ray-cast core's frame of `scene`, with `threads` threads.
 Image render_raycast(const Scene& scene, int threads = 0);
