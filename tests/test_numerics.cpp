@@ -225,21 +225,14 @@ int max_code_difference(const Image& a, const Image& b) {
   return worst;
 }
 
-TEST(Numerics, DistanceFromTheOriginLosesNothingUpTo1e6) {
+// The README's table: every offset up to 10⁷, in both cores, the image at the origin's codes.
+TEST(Numerics, DistanceFromTheOriginLosesNothingUpTo1e7) {
   const test::CoreComparison origin = test::compare_cores(offset_teapot(0.0));
-  std::string table = "offset | raycast max |Δcode| | scanline max |Δcode|\n";
   for (double offset : {1e4, 1e5, 1e6, 1e7}) {
     const test::CoreComparison far = test::compare_cores(offset_teapot(offset));
-    const int rc = max_code_difference(origin.raycast.image, far.raycast.image);
-    const int sl = max_code_difference(origin.scanline.image, far.scanline.image);
-    table += fmt::format("{:g} | {} | {}\n", offset, rc, sl);
-    if (offset <= 1e6) {
-      EXPECT_EQ(rc, 0) << offset;
-      EXPECT_EQ(sl, 0) << offset;
-    }
+    EXPECT_EQ(max_code_difference(origin.raycast.image, far.raycast.image), 0) << offset;
+    EXPECT_EQ(max_code_difference(origin.scanline.image, far.scanline.image), 0) << offset;
   }
-  std::printf("%s", table.c_str());
-  RecordProperty("distance_table", table);
 }
 
 TEST(Numerics, ScaleDoesNotChangeTheImage) {
