@@ -1,6 +1,8 @@
 // The reference core's own accuracy: hits on the true surfaces, exact normals, convergence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 
 #include <fmt/format.h>
@@ -79,13 +81,43 @@ TEST(Reference, TeapotHitsLieOnThePatches) {
   const Scene s = analytic_scene("[[objects]]\nshape = \"teapot\"\nscale = 0.5\n");
   const PreparedScene ps = prepare(s);
   const ReferenceCore rc(s, ps);
+  const glm::dmat4 to_object =
+      glm::inverse(translation(-s.camera.eye) * object_to_world(s.objects[0].transform));
+  // The distance from p to the nearest patch, found here and not by the core: on each patch
+  // the nearest of a 33×33 grid, then Gauss-Newton on |S(u, v) − p|² from there; the least.
+  const auto distance_to_patches = [](const glm::dvec3& p) {
+    double nearest = HUGE_VAL;
+    for (const BezierPatch& patch : teapot_patches()) {
+      double bu = 0, bv = 0, bd = HUGE_VAL;
+      for (int i = 0; i <= 32; ++i)
+        for (int j = 0; j <= 32; ++j) {
+          const double d = glm::length(patch.eval(i / 32.0, j / 32.0) - p);
+          if (d < bd) bd = d, bu = i / 32.0, bv = j / 32.0;
+        }
+      for (int it = 0; it < 30; ++it) {
+        glm::dvec3 su, sv;
+        patch.derivatives(bu, bv, su, sv);
+        const glm::dvec3 r = patch.eval(bu, bv) - p;
+        const double a = glm::dot(su, su), b = glm::dot(su, sv), c = glm::dot(sv, sv);
+        const double det = a * c - b * b;
+        if (det == 0) break;
+        const double gu = glm::dot(su, r), gv = glm::dot(sv, r);
+        bu = std::clamp(bu - (c * gu - b * gv) / det, 0.0, 1.0);
+        bv = std::clamp(bv - (a * gv - b * gu) / det, 0.0, 1.0);
+      }
+      nearest = std::min(nearest, glm::length(patch.eval(bu, bv) - p));
+    }
+    return nearest;
+  };
   double worst = 0;
   const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
-    worst = std::max(worst, h.residual);
+    const glm::dvec3 p(to_object * glm::dvec4(h.position, 1.0));
+    worst = std::max(worst, distance_to_patches(p));
     EXPECT_NEAR(glm::length(h.normal), 1.0, 1e-12);
   });
   EXPECT_GT(n, 80);
-  // Object-space distance to the patch after Newton: far below a float's resolution at this size.
+  // Object-space distance to the patches after Newton: far below a float's resolution at this
+  // size (the teapot is ~3 units across).
   EXPECT_LT(worst, 1e-9);
 }
 

@@ -60,6 +60,14 @@ TEST(Shapes, TeapotPatchesAreThirtyTwoAndOutward) {
   const glm::dvec3 p = body.eval(0.5, 0.5), n = body.normal(0.5, 0.5);
   EXPECT_GT(glm::dot(glm::dvec3(p.x, 0, p.z), n), 0.0);
   EXPECT_GT(m.triangle_count(), 32u * 6 * 6);
+  // Every triangle's winding (its face normal) agrees with the exact normals at its corners.
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const glm::uvec3 tri = m.triangles[t], nc = m.normal_corner(t);
+    const glm::dvec3 a(m.positions[tri.x]), b(m.positions[tri.y]), c(m.positions[tri.z]);
+    const glm::dvec3 exact =
+        glm::dvec3(m.normals[nc.x]) + glm::dvec3(m.normals[nc.y]) + glm::dvec3(m.normals[nc.z]);
+    EXPECT_GT(glm::dot(glm::cross(b - a, c - a), exact), 0.0) << "triangle " << t;
+  }
 }
 
 TEST(Shapes, TeapotNormalsAtCollapsedEdgesAreTheirLimits) {
