@@ -146,28 +146,25 @@ TEST(Cli, RenderWritesImageAndStats) {
   EXPECT_EQ(im.width, 64);
   EXPECT_EQ(im.height, 48);
   EXPECT_NE(r.out.find("wrote "), std::string::npos);
-  const std::string json = test::read_bytes(stats);
-  for (const char* key : {"\"scene\"",
-                          "\"core\": \"raycast\"",
-                          "\"shading\": \"gouraud\"",
-                          "\"specular\": \"phong\"",
-                          "\"width\": 64",
-                          "\"height\": 48",
-                          "\"spp\": 4",
-                          "\"threads\": 2",
-                          "\"triangles\": 6352",
-                          "\"objects\": 2",
-                          "\"lights\": 2",
-                          "\"load\"",
-                          "\"prepare\"",
-                          "\"build\"",
-                          "\"setup\"",
-                          "\"render\"",
-                          "\"frames\": 1",
-                          "\"write\"",
-                          "\"total\"",
-                          "\"samples_per_second\""})
-    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  // The stats parsed, their counts against the scene's own: the teapot's patches and the plane,
+  // less the degenerate triangles of the patches' collapsed rows.
+  const nlohmann::json st = nlohmann::json::parse(test::read_bytes(stats));
+  const Scene scene = load_scene(test::source_dir() / "scenes/teapot.toml");
+  EXPECT_EQ(st["core"], "raycast");
+  EXPECT_EQ(st["shading"], "gouraud");
+  EXPECT_EQ(st["specular"], "phong");
+  EXPECT_EQ(st["width"], 64);
+  EXPECT_EQ(st["height"], 48);
+  EXPECT_EQ(st["spp"], 4);
+  EXPECT_EQ(st["threads"], 2);
+  EXPECT_EQ(st["triangles"].get<std::size_t>(), scene.triangle_count());
+  EXPECT_EQ(st["objects"].get<std::size_t>(), scene.objects.size());
+  EXPECT_EQ(st["lights"].get<std::size_t>(), scene.lights.size());
+  EXPECT_EQ(st["frames"], 1);
+  EXPECT_TRUE(st["scene"].is_string());
+  for (const char* key : {"load", "prepare", "build", "setup", "render", "write", "total"})
+    EXPECT_GE(st["seconds"][key].get<double>(), 0.0) << key;
+  EXPECT_GT(st["samples_per_second"].get<double>(), 0.0);
   const test::CliResult quiet =
       test::run_cli(fmt::format("render -q -o {} --width 8 --height 8", out.string()));
   EXPECT_EQ(quiet.exit_code, 0);
