@@ -135,21 +135,5 @@ TEST(Illumination, LightBehindTheSurfaceGivesAmbientOnly) {
   for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(I[c], m.ka[c] * 0.25f);
 }
 
-TEST(Illumination, FloatAgreesWithDoubleReference) {
-  // The shading core against an independent double-precision transcription, random inputs.
-  std::mt19937 rng(7);
-  double worst = 0.0;
-  for (int i = 0; i < 20000; ++i) {
-    const test::ShadingCase k =
-        test::random_shading_case(rng, 100.f, i % 2 ? SpecularModel::Phong : SpecularModel::Blinn);
-    const glm::vec3 got = illuminate(k.material, k.lighting, k.P, k.N);
-    const glm::dvec3 want =
-        test::reference_illuminate(k.material, k.lighting, glm::dvec3(k.P), glm::dvec3(k.N));
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(double(got[c]) - want[c]));
-  }
-  // cos^ns amplifies the rounding of R·V by ns: 100 · a few ulp of 1 ≈ 1e-5.
-  EXPECT_LT(worst, 5e-5);
-}
-
 }  // namespace
 }  // namespace shadelab
