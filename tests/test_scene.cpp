@@ -87,8 +87,10 @@ scale = [1, 2, 3]
 }
 
 TEST(Scene, ErrorsSayWhereAndWhat) {
-  EXPECT_EQ(test::parse_error("ambient = [0.1, 0.1"),
-            "test.toml:1:20: Error while parsing array: encountered end-of-file");
+  // A syntax error: shadelab's location, then toml++'s own words (not asserted: its text).
+  const std::string syntax = test::parse_error("ambient = [0.1, 0.1");
+  EXPECT_EQ(syntax.rfind("test.toml:1:20: ", 0), 0u) << syntax;
+  EXPECT_EQ(syntax.find('\n'), std::string::npos) << syntax;
   EXPECT_EQ(test::parse_error("[[lights]]\nintensity = [1, 1, 1]\n[[lights]]\nintensty = [1, 1, 1]\n"),
             "test.toml:4:1: lights[1]: unknown key 'intensty' (did you mean 'intensity'?)");
   EXPECT_EQ(test::parse_error("[[lights]]\nintensity = [1, -1, 1]\n"),
