@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#define GLM_ENABLE_EXPERIMENTAL  // gtx/euler_angles
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtx/euler_angles.hpp>
+
 namespace shadelab {
 
 namespace {
@@ -11,49 +15,15 @@ double radians(double degrees) {
 }
 }  // namespace
 
-glm::dmat4 translation(const glm::dvec3& t) {
-  glm::dmat4 m(1.0);
-  m[3] = glm::dvec4(t, 1.0);
-  return m;
-}
+glm::dmat4 translation(const glm::dvec3& t) { return glm::translate(glm::dmat4(1.0), t); }
 
-glm::dmat4 rotation_x(double degrees) {
-  const double c = std::cos(radians(degrees)), s = std::sin(radians(degrees));
-  glm::dmat4 m(1.0);
-  m[1][1] = c;
-  m[1][2] = s;  // glm is column-major: m[col][row]
-  m[2][1] = -s;
-  m[2][2] = c;
-  return m;
-}
+// GLM's rotations about one axis (gtx/euler_angles: cos and sin placed as in the notes), from
+// degrees converted with this file's own π/180, as before GLM was used: the same bits.
+glm::dmat4 rotation_x(double degrees) { return glm::eulerAngleX(radians(degrees)); }
+glm::dmat4 rotation_y(double degrees) { return glm::eulerAngleY(radians(degrees)); }
+glm::dmat4 rotation_z(double degrees) { return glm::eulerAngleZ(radians(degrees)); }
 
-glm::dmat4 rotation_y(double degrees) {
-  const double c = std::cos(radians(degrees)), s = std::sin(radians(degrees));
-  glm::dmat4 m(1.0);
-  m[0][0] = c;
-  m[0][2] = -s;
-  m[2][0] = s;
-  m[2][2] = c;
-  return m;
-}
-
-glm::dmat4 rotation_z(double degrees) {
-  const double c = std::cos(radians(degrees)), s = std::sin(radians(degrees));
-  glm::dmat4 m(1.0);
-  m[0][0] = c;
-  m[0][1] = s;
-  m[1][0] = -s;
-  m[1][1] = c;
-  return m;
-}
-
-glm::dmat4 scaling(const glm::dvec3& s) {
-  glm::dmat4 m(1.0);
-  m[0][0] = s.x;
-  m[1][1] = s.y;
-  m[2][2] = s.z;
-  return m;
-}
+glm::dmat4 scaling(const glm::dvec3& s) { return glm::scale(glm::dmat4(1.0), s); }
 
 glm::dmat4 object_to_world(const TransformDesc& t) {
   return translation(t.translate) * rotation_z(t.rotate_deg.z) * rotation_y(t.rotate_deg.y) *
