@@ -112,7 +112,7 @@ set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
-  PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX
+  PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
   PRIVATE embree tomlplusplus::tomlplusplus ZLIB::ZLIB ${CMAKE_DL_LIBS})
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks

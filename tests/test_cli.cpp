@@ -171,13 +171,6 @@ TEST(Cli, RenderWritesImageAndStats) {
   EXPECT_TRUE(quiet.out.empty() && quiet.err.empty());
 }
 
-// The number after "key": in a flat JSON text.
-double json_number(const std::string& json, const std::string& key) {
-  const std::size_t at = json.find("\"" + key + "\": ");
-  EXPECT_NE(at, std::string::npos) << key << " in " << json;
-  return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
-}
-
 TEST(Cli, RepeatRendersFramesAndReportsMedianMinimumAndFirst) {
   test::TempDir dir;
   const auto one = dir / "one.png", many = dir / "many.png", stats = dir / "s.json";
@@ -188,10 +181,11 @@ TEST(Cli, RepeatRendersFramesAndReportsMedianMinimumAndFirst) {
       "render --width 64 --height 48 --repeat 4 -o {} --stats {}", many.string(), stats.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(test::read_bytes(one), test::read_bytes(many));  // every frame is the same image
-  const std::string json = test::read_bytes(stats);
-  EXPECT_EQ(json_number(json, "frames"), 4);
-  const double median = json_number(json, "render"), min = json_number(json, "render_min"),
-               first = json_number(json, "render_first"), setup = json_number(json, "setup");
+  const nlohmann::json st = nlohmann::json::parse(test::read_bytes(stats));
+  EXPECT_EQ(st["frames"], 4);
+  const nlohmann::json& sec = st["seconds"];
+  const double median = sec["render"], min = sec["render_min"], first = sec["render_first"],
+               setup = sec["setup"];
   EXPECT_GT(min, 0.0);
   EXPECT_LE(min, median);  // over frames 2–4
   EXPECT_GT(first, 0.0);
@@ -228,12 +222,16 @@ TEST(CliCompare, PassingReportWithTimesJsonAndHeatMap) {
        {"raycast", "scanline", "RMSE", "PSNR", "max", "agree", "PASS", "scanline/raycast = "})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
   EXPECT_EQ(read_image(diff.string()).width, 320);
-  const std::string json = test::read_bytes(stats);
-  for (const char* key :
-       {"\"rmse\"", "\"psnr\"", "\"max_error\"", "\"max_at\"", "\"over_threshold\"",
-        "\"over_fraction\"", "\"visibility_agreement\"", "\"a\": {", "\"b\": {",
-        "\"core\": \"raycast\"", "\"core\": \"scanline\""})
-    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  const nlohmann::json c = nlohmann::json::parse(test::read_bytes(stats));
+  for (const char* key : {"rmse", "psnr", "max_error", "over_fraction", "visibility_agreement",
+                          "threshold"})
+    EXPECT_TRUE(c[key].is_number()) << key;
+  EXPECT_EQ(c["max_at"].size(), 2u);
+  EXPECT_EQ(c["over_threshold"], 0);
+  EXPECT_EQ(c["pass"], true);  // exit 0: the comparison passed
+  EXPECT_DOUBLE_EQ(c["threshold"].get<double>(), 1.0 / 255.0);
+  EXPECT_EQ(c["a"]["core"], "raycast");
+  EXPECT_EQ(c["b"]["core"], "scanline");
 }
 
 TEST(CliCompare, ExitsOneWhenTooManyPixelsDiffer) {

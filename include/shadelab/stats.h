@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace shadelab {
 
 struct Timings {
@@ -22,10 +24,11 @@ struct RenderStats {
   double samples_per_second() const;
 };
 
-std::string to_json(const RenderStats& s, int indent = 0);
+// The stats as JSON (nlohmann-json, every JSON shadelab writes): the keys in the order the
+// README lists them.
+nlohmann::ordered_json stats_json(const RenderStats& s);
 
 // The median of v (the mean of the middle two for an even count); v must not be empty.
 double median(std::vector<double> v);
-std::string json_string(const std::string& s);  // quoted and escaped
 
 }  // namespace shadelab

@@ -281,7 +281,7 @@ int run_render(const RenderArgs& args) {
   st.seconds.total = total.seconds();
   if (!args.stats.empty()) {
     OutputFile stats_file(args.stats);
-    stats_file.write(to_json(st) + "\n");
+    stats_file.write(stats_json(st).dump(2) + "\n");
     commit_together({&image_file, &stats_file});
   } else {
     image_file.commit();
@@ -335,17 +335,22 @@ int run_compare(const CompareArgs& args) {
   // The reference core sees surfaces, not triangles: there is no visibility to compare.
   const bool has_visibility = !a.prims.empty() && !b.prims.empty();
   if (!args.stats.empty()) {
-    const std::string psnr = std::isfinite(c.psnr) ? fmt::format("{:.3f}", c.psnr) : "null";
-    const std::string agreement =
-        has_visibility ? fmt::format("{:.9g}", c.visibility_agreement) : std::string("null");
+    // Identical images have an infinite PSNR, which JSON writes as null (nlohmann-json does).
+    nlohmann::ordered_json j;
+    j["rmse"] = c.rmse;
+    j["psnr"] = c.psnr;
+    j["max_error"] = c.max_error;
+    j["max_at"] = {c.max_x, c.max_y};
+    j["over_threshold"] = c.over_threshold;
+    j["over_fraction"] = c.over_fraction;
+    j["visibility_agreement"] =
+        has_visibility ? nlohmann::ordered_json(c.visibility_agreement) : nlohmann::ordered_json();
+    j["threshold"] = args.fail;
+    j["pass"] = pass;
+    j["a"] = stats_json(sa);
+    j["b"] = stats_json(sb);
     files.push_back(std::make_unique<OutputFile>(args.stats));
-    files.back()->write(fmt::format(
-        "{{\n  \"rmse\": {:.9g},\n  \"psnr\": {},\n  \"max_error\": {:.9g},\n"
-        "  \"max_at\": [{}, {}],\n  \"over_threshold\": {},\n  \"over_fraction\": {:.9g},\n"
-        "  \"visibility_agreement\": {},\n  \"threshold\": {:.9g},\n  \"pass\": {},\n"
-        "  \"a\": {},\n  \"b\": {}\n}}\n",
-        c.rmse, psnr, c.max_error, c.max_x, c.max_y, c.over_threshold, c.over_fraction, agreement,
-        args.fail, pass ? "true" : "false", to_json(sa, 2), to_json(sb, 2)));
+    files.back()->write(j.dump(2) + "\n");
   }
   std::vector<OutputFile*> to_commit;
   for (auto& f : files) to_commit.push_back(f.get());

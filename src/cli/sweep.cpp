@@ -46,17 +46,16 @@ SweepErrors errors_of(const Image& image, const Image& reference,
   return {c.rmse, std::isfinite(c.psnr) ? c.psnr : 999.0, c.max_error, c.p99};
 }
 
-std::string run_json(const SweepRun& r) {
+nlohmann::ordered_json run_json(const SweepRun& r) {
   const auto err = [](const SweepErrors& e) {
-    return fmt::format("{{\"rmse\": {:.9g}, \"psnr\": {:.4f}, \"max\": {:.9g}, \"p99\": {:.9g}}}",
-                       e.rmse, e.psnr, e.max, e.p99);
+    return nlohmann::ordered_json{{"rmse", e.rmse}, {"psnr", e.psnr}, {"max", e.max}, {"p99", e.p99}};
   };
-  return fmt::format(
-      "{{\"tessellation\": {}, \"shading\": \"{}\", \"core\": \"{}\", \"interp\": \"{}\", "
-      "\"spp\": {}, \"triangles\": {}, \"seconds\": {:.6f}, \"rmse\": {:.9g}, "
-      "\"rmse_interior\": {:.9g}, \"all\": {}, \"interior\": {}}}",
-      r.c.tessellation, name_of(r.c.shading), name_of(r.c.core), name_of(r.c.interp), r.c.spp,
-      r.triangles, r.seconds, r.all.rmse, r.interior.rmse, err(r.all), err(r.interior));
+  return {{"tessellation", r.c.tessellation}, {"shading", name_of(r.c.shading)},
+          {"core", name_of(r.c.core)},         {"interp", name_of(r.c.interp)},
+          {"spp", r.c.spp},                    {"triangles", r.triangles},
+          {"seconds", r.seconds},              {"rmse", r.all.rmse},
+          {"rmse_interior", r.interior.rmse},  {"all", err(r.all)},
+          {"interior", err(r.interior)}};
 }
 
 // The reference's image of the true surfaces, and for each pixel the object all its samples hit
@@ -195,31 +194,27 @@ bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::
         run.c.tessellation, name_of(run.c.shading), name_of(run.c.core), name_of(run.c.interp),
         run.c.spp, run.triangles, run.seconds, run.all.rmse, run.all.psnr, run.all.max,
         run.all.p99, run.interior.rmse, run.interior.psnr, run.interior.max, run.interior.p99);
-  std::string json = fmt::format(
-      "{{\n  \"scene\": {},\n  \"width\": {},\n  \"height\": {},\n  \"threads\": {},\n  "
-      "\"repeat\": {},\n"
-      "  \"reference\": {{\"spp\": {}, \"seconds\": {:.3f}, \"rmse_against_{}_spp\": {:.9g}, "
-      "\"max_against_{}_spp\": {:.9g}}},\n",
-      json_string(r.scene), r.width, r.height, r.threads,
-      r.repeat, r.reference_spp, r.reference_seconds, r.quarter_spp, r.convergence.rmse, r.quarter_spp,
-      r.convergence.max_error);
-  json += "  \"orders\": {";
-  for (std::size_t i = 0; i < r.orders.size(); ++i)
-    json += fmt::format(
-        "{}\"{}\": {}", i ? ", " : "", r.orders[i].first,
-        std::isfinite(r.orders[i].second) ? fmt::format("{:.4f}", r.orders[i].second) : "null");
-  json += "},\n  \"equal_time_winners\": [";
-  for (std::size_t i = 0; i < r.winners.size(); ++i)
-    json +=
-        fmt::format("{}{{\"budget_seconds\": {}, \"run\": {}}}", i ? ", " : "", r.winners[i].first,
-                    r.winners[i].second ? run_json(*r.winners[i].second) : "null");
-  json += "],\n  \"pareto\": [\n";
-  for (std::size_t i = 0; i < r.pareto.size(); ++i)
-    json += "    " + run_json(*r.pareto[i]) + (i + 1 < r.pareto.size() ? ",\n" : "\n");
-  json += "  ],\n  \"runs\": [\n";
-  for (std::size_t i = 0; i < r.runs.size(); ++i)
-    json += "    " + run_json(r.runs[i]) + (i + 1 < r.runs.size() ? ",\n" : "\n");
-  json += "  ]\n}\n";
+  nlohmann::ordered_json j;
+  j["scene"] = r.scene;
+  j["width"] = r.width;
+  j["height"] = r.height;
+  j["threads"] = r.threads;
+  j["repeat"] = r.repeat;
+  j["reference"] = {{"spp", r.reference_spp},
+                    {"seconds", r.reference_seconds},
+                    {fmt::format("rmse_against_{}_spp", r.quarter_spp), r.convergence.rmse},
+                    {fmt::format("max_against_{}_spp", r.quarter_spp), r.convergence.max_error}};
+  j["orders"] = nlohmann::ordered_json::object();
+  for (const auto& [mode, order] : r.orders) j["orders"][mode] = order;  // NaN/inf: null
+  j["equal_time_winners"] = nlohmann::ordered_json::array();
+  for (const auto& [budget, run] : r.winners)
+    j["equal_time_winners"].push_back(
+        {{"budget_seconds", budget}, {"run", run ? run_json(*run) : nlohmann::ordered_json()}});
+  j["pareto"] = nlohmann::ordered_json::array();
+  for (const SweepRun* run : r.pareto) j["pareto"].push_back(run_json(*run));
+  j["runs"] = nlohmann::ordered_json::array();
+  for (const SweepRun& run : r.runs) j["runs"].push_back(run_json(run));
+  const std::string json = j.dump(2) + "\n";
   const std::string ref_path = (dir / "reference.png").string();
   OutputFile csv_file((dir / "sweep.csv").string()), json_file((dir / "sweep.json").string()),
       ref_file(ref_path);
