@@ -13,6 +13,7 @@ double pixel_error(const glm::vec3& a, const glm::vec3& b) {
   return double(std::max({d.x, d.y, d.z}));
 }
 
+// Hand-written: OpenImageIO's ImageBufAlgo::compare has no pixel mask and no percentile.
 Comparison compare_images(const Image& a, const Image& b, double threshold,
                           const std::vector<std::uint32_t>& prims_a,
                           const std::vector<std::uint32_t>& prims_b,

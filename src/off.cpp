@@ -1,6 +1,7 @@
 // The OFF reader: `OFF`, then `nverts nfaces nedges`, the vertices, then faces `k i0 … ik-1`.
 // '#' starts a comment. Sizes in the header are checked against the file before anything is
-// allocated, so a lying header costs nothing.
+// allocated, so a lying header costs nothing. Hand-written rather than Assimp's: the line and
+// face in every error are the feature.
 #include <charconv>
 #include <cmath>
 #include <cstdint>
