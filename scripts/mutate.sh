@@ -21,7 +21,8 @@ echo "mutate: building the unmutated tree" >&2
 cmake --build "$scratch/build" -j"$(nproc)" >/dev/null
 killed=0 survived=0 stale=0 total=0
 while IFS='|' read -r file expr what; do
-  file="$(echo "$file" | xargs)"; expr="$(echo "$expr" | sed 's/^ *//; s/ *$//')"; what="$(echo "$what" | xargs)"
+  trim() { sed 's/^ *//; s/ *$//' <<<"$1"; }
+  file="$(trim "$file")" expr="$(trim "$expr")" what="$(trim "$what")"
   [ -z "$file" ] && continue
   case "$file" in \#*) continue ;; esac
   if [ -n "$pattern" ] && [[ "$what" != *"$pattern"* ]]; then continue; fi
