@@ -74,26 +74,27 @@ const Header* large_header(void* p) {
   return h->magic == kMagic && h->mapping == h ? h : nullptr;
 }
 
-void* allocate(std::size_t n) {
+// `get()` until it gives memory, calling the new-handler between tries, as operator new does.
+template <class Get>
+void* with_new_handler(Get get) {
   for (;;) {
-    void* p = n >= kLargeBlock ? map_large(n) : std::malloc(n == 0 ? 1 : n);
-    if (p) return p;
+    if (void* p = get()) return p;
     const std::new_handler handler = std::get_new_handler();
     if (!handler) throw std::bad_alloc();
     handler();
   }
 }
 
+void* allocate(std::size_t n) {
+  return with_new_handler(
+      [n] { return n >= kLargeBlock ? map_large(n) : std::malloc(n == 0 ? 1 : n); });
+}
+
 // Aligned to `align` (a power of two): large blocks are 64-byte aligned, and more when asked.
 void* allocate_aligned(std::size_t n, std::size_t align) {
   if (align <= kHeader) return allocate(n);
-  for (;;) {
-    void* p = std::aligned_alloc(align, (n + align - 1) / align * align);
-    if (p) return p;
-    const std::new_handler handler = std::get_new_handler();
-    if (!handler) throw std::bad_alloc();
-    handler();
-  }
+  return with_new_handler(
+      [n, align] { return std::aligned_alloc(align, (n + align - 1) / align * align); });
 }
 
 void release(void* p) noexcept {
@@ -107,8 +108,12 @@ void release(void* p) noexcept {
 
 }  // namespace
 
-void* operator new(std::size_t n) { return allocate(n); }
-void* operator new[](std::size_t n) { return allocate(n); }
+void* operator new(std::size_t n) {
+  return allocate(n);
+}
+void* operator new[](std::size_t n) {
+  return allocate(n);
+}
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   try {
     return allocate(n);
@@ -119,19 +124,41 @@ void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
 void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept {
   return operator new(n, t);
 }
-void* operator new(std::size_t n, std::align_val_t a) { return allocate_aligned(n, std::size_t(a)); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  return allocate_aligned(n, std::size_t(a));
+}
 void* operator new[](std::size_t n, std::align_val_t a) {
   return allocate_aligned(n, std::size_t(a));
 }
-void operator delete(void* p) noexcept { release(p); }
-void operator delete[](void* p) noexcept { release(p); }
-void operator delete(void* p, std::size_t) noexcept { release(p); }
-void operator delete[](void* p, std::size_t) noexcept { release(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { release(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { release(p); }
-void operator delete(void* p, std::align_val_t) noexcept { release(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { release(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { release(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete(void* p) noexcept {
+  release(p);
+}
+void operator delete[](void* p) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  release(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  release(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  release(p);
+}
 
 #endif  // SHADELAB_LARGE_PAGES
