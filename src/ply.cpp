@@ -183,7 +183,7 @@ Mesh read_ply(const std::string& data, const std::string& name) {
     const std::size_t end = std::min(data.find('\n', pos), data.size());
     line = std::string_view(data.data() + pos, end - pos);
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos = end + 1;
+    pos = std::min(end + 1, data.size());  // a last line without '\n' ends the data
     ++line_no;
     return true;
   };
@@ -211,7 +211,10 @@ Mesh read_ply(const std::string& data, const std::string& name) {
     if (!next_line()) fail("the header has no 'end_header'");
     const std::vector<std::string_view> w = words(line);
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
-    if (w[0] == "end_header") break;
+    if (w[0] == "end_header") {
+      if (w.size() != 1) fail("expected 'end_header' alone on its line");
+      break;
+    }
     if (w[0] == "format") {
       if (w.size() != 3 || w[2] != "1.0")
         fail("expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");

@@ -221,6 +221,17 @@ TEST(Mesh, PlyErrorsSayWhere) {
   EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", "element vertex 1\nproperty float x\n") + "0\n"),
             file + ": the vertex element needs properties x, y and z");
   EXPECT_EQ(load_error(dir, "m.ply", "obj\n"), file + ":1: not a PLY file (it must start with 'ply')");
+  // Found by the fuzzer: a header whose last line runs to the end of the file (no '\n' after
+  // it) read past the data; and binary bytes on the end_header line were taken as the body.
+  std::string unended = ply_header("binary_little_endian", tri);
+  unended.pop_back();
+  EXPECT_EQ(load_error(dir, "m.ply", unended),
+            fmt::format("{}: the header declares 3 vertex elements, more than the file's {} bytes "
+                        "can hold",
+                        file, unended.size()));
+  std::string trailing = ply_header("binary_little_endian", tri);
+  trailing.insert(trailing.size() - 1, "\t\xff\xf6");
+  EXPECT_EQ(load_error(dir, "m.ply", trailing), file + ":10: expected 'end_header' alone on its line");
 }
 
 }  // namespace
