@@ -100,6 +100,7 @@ add_library(shadelab_lib
   src/scene.cpp
   src/shading.cpp
   src/shapes.cpp
+  src/share.cpp
   src/stats.cpp
   src/sweep.cpp
   src/teapot.cpp

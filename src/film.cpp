@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 namespace shadelab {
 
@@ -156,6 +157,50 @@ void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& 
       }
       write_row(&image.at(tile.x0 + int(x0), y).x, rgb, 3 * w);
     }
+}
+
+void SampleFilm::prepare(int w, int h, int ts, int samples_per_pixel) {
+  width = w, height = h, tile_size = ts, spp = samples_per_pixel;
+  const std::size_t n = tile_count(w, h, ts) * std::size_t(ts) * ts * std::size_t(spp);
+  const float far = -std::numeric_limits<float>::infinity();
+  samples.assign(n, DepthSample{far, 0.f, 0.f, 0.f});
+}
+
+std::size_t SampleFilm::first(const Tile& tile) const {
+  const int tiles_x = (width + tile_size - 1) / tile_size;
+  const std::size_t index = std::size_t(tile.y0 / tile_size) * tiles_x + tile.x0 / tile_size;
+  return index * std::size_t(tile_size) * tile_size * std::size_t(spp);
+}
+
+void SampleFilm::keep(const Tile& tile, const TileHits& hits, const TileColours& colours) {
+  DepthSample* out = samples.data() + first(tile);
+  const std::size_t n = tile.pixels() * std::size_t(spp);
+  const float miss = -std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float nearness = hits.prim[i] == kMiss ? miss : -hits.depth[i];
+    out[i] = {nearness, colours.r[i], colours.g[i], colours.b[i]};
+  }
+}
+
+void composite_nearer(const DepthSample* front, DepthSample* back, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (front[i].nearness >= back[i].nearness) back[i] = front[i];
+}
+
+void SampleFilm::resolve(Image& image, int threads) const {
+  if (image.width != width || image.height != height) image = Image::uninitialized(width, height);
+  const std::size_t capacity = std::size_t(tile_size) * tile_size * std::size_t(spp);
+  std::vector<std::vector<float>> scratch(std::size_t(resolve_threads(threads)));
+  for_each_tile(width, height, tile_size, threads, [&](const Tile& tile, int thread) {
+    std::vector<float>& rgb = scratch[std::size_t(thread)];
+    rgb.resize(3 * capacity);
+    const DepthSample* in = samples.data() + first(tile);
+    const std::size_t n = tile.pixels() * std::size_t(spp);
+    const TileColours colours{rgb.data(), rgb.data() + capacity, rgb.data() + 2 * capacity};
+    for (std::size_t i = 0; i < n; ++i)
+      colours.r[i] = in[i].r, colours.g[i] = in[i].g, colours.b[i] = in[i].b;
+    resolve_tile(tile, spp, colours, image);
+  });
 }
 
 }  // namespace shadelab

@@ -15,7 +15,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <cctype>
 #include <fstream>
+#include <sstream>
 #include <vector>
 
 #include <fmt/format.h>
@@ -215,6 +217,42 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
     throw InputError(fmt::format("{}: the mesh importer ran out of memory (its limit is {})", name,
                                  human_bytes(double(limits.memory_bytes))));
   return std::move(r.mesh);
+}
+
+std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return 1;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(std::size_t(std::min<std::uint64_t>(size, 64 * 1024)), '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(in.gcount()));
+  std::string ext = path.extension().string();
+  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  std::uint64_t n = size / 32;
+  if (ext == ".ply") {
+    if (const std::size_t at = head.find("element face "); at != std::string::npos)
+      n = std::strtoull(head.c_str() + at + 13, nullptr, 10);
+  } else if (ext == ".off") {
+    // "OFF" (perhaps with its counts on the same line), then the vertex and face counts.
+    std::istringstream words(head);
+    std::string word;
+    std::uint64_t counts[2] = {0, 0};
+    int have = 0;
+    while (have < 2 && words >> word) {
+      if (word[0] == '#') {
+        std::getline(words, word);
+        continue;
+      }
+      if (std::isdigit(static_cast<unsigned char>(word[0]))) counts[have++] = std::strtoull(word.c_str(), nullptr, 10);
+    }
+    if (have == 2) n = counts[1];
+  } else if (ext == ".stl" && size >= 84 && head.size() >= 84) {
+    std::uint32_t count = 0;
+    std::memcpy(&count, head.data() + 80, sizeof count);
+    if (84 + 50 * std::uint64_t(count) == size) n = count;
+  }
+  return std::max<std::uint64_t>(n, 1);
 }
 
 Mesh load_mesh(const std::filesystem::path& path) {

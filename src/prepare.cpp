@@ -161,12 +161,6 @@ void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
   for (const glm::uvec3& c : cn.corners) ps.shade_corners.push_back(c + glm::uvec3(nbase));
 }
 
-double bounds_diagonal(const std::vector<glm::vec3>& positions) {
-  if (positions.empty()) return 1.0;
-  glm::vec3 lo(HUGE_VALF), hi(-HUGE_VALF);
-  for (const glm::vec3& p : positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
-  return glm::length(glm::dvec3(hi) - glm::dvec3(lo));
-}
 
 // With the eye at the origin, which side of a triangle's plane the eye is on is one sign for the
 // whole triangle: dot(Ng, v0) > 0 means the eye sees its back.
@@ -304,8 +298,7 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
     throw RunError(fmt::format("{}: {} triangles and {} vertices; a frame takes at most {} of each",
                                scene.name, ps.triangles.size(), ps.positions.size(),
                                kMaxTriangles));
-  const double near =
-      scene.camera.near > 0.0 ? scene.camera.near : kNearFraction * bounds_diagonal(ps.positions);
+  const double near = near_distance(scene.camera, bounds_of(ps.positions));
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
 
   switch (ps.mode) {
@@ -323,6 +316,18 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
 }
 
 }  // namespace
+
+Bounds bounds_of(const std::vector<glm::vec3>& positions) {
+  Bounds b;
+  for (const glm::vec3& p : positions) b.lo = glm::min(b.lo, p), b.hi = glm::max(b.hi, p);
+  return b;
+}
+
+double near_distance(const CameraDesc& camera, const Bounds& b) {
+  if (camera.near > 0.0) return camera.near;
+  if (!(b.lo.x <= b.hi.x)) return kNearFraction;  // no vertices: the diagonal is taken as 1
+  return kNearFraction * glm::length(glm::dvec3(b.hi) - glm::dvec3(b.lo));
+}
 
 PreparedScene prepare(const Scene& scene) { return prepare_scene(scene, nullptr); }
 

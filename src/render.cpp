@@ -82,6 +82,7 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   const int repeat = std::max(1, options.repeat);
   FrameRenderer renderer(ps, options, false);
   renderer.share_tiles(options.tile_part, options.tile_parts);
+  renderer.keep_samples(options.samples);
   f.threads = renderer.threads();
   f.build_seconds = renderer.build_seconds();
   f.setup_seconds = renderer.setup_seconds();
@@ -149,6 +150,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const PreparedScene& ps = ps_;
   const int w = ps.camera.width, h = ps.camera.height, ts = kernel_->tile_size();
   prepare_buffers();  // sized already unless the camera or the samples changed since last frame
+  if (film_) film_->prepare(w, h, ts, ps.spp);
   kernel_->prepare_frame(threads_);
   const double prepared = clock.seconds();
   const TileKernel& kernel = *kernel_;
@@ -181,6 +183,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
       if (prims) record_prims(tile, w, ps.spp, hits, prims);
     });
     stage(&Spent::shade, thread, [&] { shade_samples(ps, tile, hits, colours); });
+    if (film_) film_->keep(tile, hits, colours);
     stage(&Spent::resolve, thread, [&] { resolve_tile(tile, ps.spp, colours, image); });
     progress.tick();
   });

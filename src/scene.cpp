@@ -478,19 +478,22 @@ std::vector<glm::vec3> check_morph(const Mesh& mesh, Mesh target, const std::str
   return std::move(target.positions);
 }
 
+// `load`: the object's geometry is loaded or generated; else only its settings are read.
 Object read_object(TableReader& r, std::size_t index, const Scene& scene,
-                   const std::filesystem::path& base, ShapeBudget& generated,
+                   const std::filesystem::path& base, ShapeBudget& generated, bool load,
                    std::function<Mesh()>& generate, MorphSource& morph) {
   Object o;
   const bool has_mesh = r.has("mesh"), has_shape = r.has("shape");
   if (has_mesh && has_shape) r.fail_value("shape", "cannot be given together with 'mesh'");
   std::string shape;
+  const double generated_before = generated.used;
   if (has_mesh) {
     const std::string rel = r.string("mesh", "");
     const std::filesystem::path path = base / rel;
     o.label = fmt::format("objects[{}] ({})", index, rel);
     try {
-      o.mesh = load_mesh(path);
+      if (load) o.mesh = load_mesh(path);
+      o.triangles = load ? double(o.mesh.triangle_count()) : double(estimate_mesh_triangles(path));
     } catch (const InputError& e) {
       r.fail_key("mesh", e.what());
     }
@@ -507,6 +510,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
       read_shape(r, shape, o.shape, generated);
       generate = [s = o.shape] { return tessellate(s); };
     }
+    o.triangles = generated.used - generated_before;
+    if (!load) generate = nullptr;
   }
 
   if (r.has("material")) {
@@ -527,7 +532,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
                           : "= \"exact\": the terrain has no exact surface normal");
   if (o.normals == NormalSource::File && !has_mesh)
     r.fail_value("normals", "= \"file\" needs a mesh file (a shape's own normals are \"exact\")");
-  if (o.normals == NormalSource::File && o.mesh.normals.empty())
+  if (load && o.normals == NormalSource::File && o.mesh.normals.empty())
     r.fail_value("normals", "= \"file\", but the mesh file has no normals");
   o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
 
@@ -536,7 +541,10 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
       r.fail_value("normals", fmt::format("= \"{}\" cannot follow a morph: its surface changes "
                                           "(the normals are averaged every frame)",
                                           o.normals == NormalSource::Exact ? "exact" : "file"));
-    morph = read_morph(r, index, scene, base, generated);
+    if (load)
+      morph = read_morph(r, index, scene, base, generated);
+    else
+      r.take("morph_to");
     o.ease = Ease(r.choice("ease", 0, names_of<Ease>()));
   } else if (r.has("ease")) {
     r.fail_value("ease", "needs morph_to");
@@ -639,7 +647,9 @@ Scene parse_scene(const std::string& text, const std::string& name,
     morphs.resize(a->size());
     for (std::size_t i = 0; i < a->size(); ++i) {
       TableReader r(name, *a->get(i)->as_table(), fmt::format("objects[{}]", i));
-      scene.objects.push_back(read_object(r, i, scene, base, generated, generators[i], morphs[i]));
+      const bool load = !limits.load_geometry || limits.load_geometry(i);
+      scene.objects.push_back(
+          read_object(r, i, scene, base, generated, load, generators[i], morphs[i]));
     }
   }
   top.finish();
@@ -652,14 +662,16 @@ Scene parse_scene(const std::string& text, const std::string& name,
   return scene;
 }
 
-Scene load_scene(const std::filesystem::path& path) {
+Scene load_scene(const std::filesystem::path& path) { return load_scene(path, SceneLimits{}); }
+
+Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits) {
   const std::string name = path.string();
   return parse_scene(read_regular_file(path, name, kMaxSceneBytes, "a scene"), name,
-                     path.parent_path());
+                     path.parent_path(), limits);
 }
 
-Scene default_scene() {
-  return parse_scene(kDefaultSceneToml, "<default scene>", ".");
+Scene default_scene(const SceneLimits& limits) {
+  return parse_scene(kDefaultSceneToml, "<default scene>", ".", limits);
 }
 
 

@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(shadelab_tests
   test_agreement.cpp
   test_animation.cpp
+  test_distribute.cpp
   test_camera.cpp
   test_cli.cpp
   test_curves.cpp

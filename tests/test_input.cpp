@@ -153,7 +153,7 @@ TEST(Input, AShapeAtItsDefaultResolutionOverTheBudgetIsLocatedAtItsTable) {
       "[[objects]]\nshape = \"teapot\"\ntessellation = 32\n"
       "[[objects]]\nshape = \"sphere\"\n";  // stacks and slices at their defaults
   try {
-    parse_scene(scene, "s.toml", ".", SceneLimits{2.0 * 32 * 32 * 32 + 100});
+    parse_scene(scene, "s.toml", ".", SceneLimits{2.0 * 32 * 32 * 32 + 100, nullptr});
     ADD_FAILURE() << "the scene was accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),

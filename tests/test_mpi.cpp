@@ -9,7 +9,10 @@
 #include <sys/wait.h>
 #include <filesystem>
 
+#include <set>
+
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "util.h"
 
@@ -41,16 +44,24 @@ test::CliResult under_mpirun(int ranks, const std::string& args) {
   return {code, test::read_bytes(out), test::read_bytes(err)};
 }
 
-// The bunny and the teapot, each core, 4 samples a pixel: the same bytes from 1, 2 and 3 ranks.
-TEST(Mpi, AStillFromSeveralRanksIsTheSingleProcessesBytes) {
-  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
-  test::TempDir dir;
-  const auto scene = dir.write(
+// The bunny and the teapot, 4 samples a pixel; `mesh` for the bunny's file.
+std::filesystem::path bunny_and_teapot(const test::TempDir& dir,
+                                       const std::string& mesh = (test::source_dir() /
+                                                                  "scenes/models/bunny.off")
+                                                                     .string()) {
+  return dir.write(
       "s.toml", fmt::format("[camera]\neye = [0.5, 1.2, 4]\n[image]\nwidth = 200\nheight = 120\n"
                             "[render]\nspp = 4\n[[lights]]\nposition = [-2, 3, 4]\n[[objects]]\n"
                             "mesh = \"{}\"\nscale = 6\ntranslate = [-0.8, -0.4, 0]\n[[objects]]\n"
                             "shape = \"teapot\"\nscale = 0.4\ntranslate = [0.8, -0.3, 0]\n",
-                            (test::source_dir() / "scenes/models/bunny.off").string()));
+                            mesh));
+}
+
+// Each core: the same bytes from 1, 2 and 3 ranks sharing the tiles.
+TEST(Mpi, AStillFromSeveralRanksIsTheSingleProcessesBytes) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto scene = bunny_and_teapot(dir);
   for (const char* core : {"raycast", "scanline"}) {
     const auto one = dir / fmt::format("{}-1.png", core);
     ASSERT_EQ(test::run_cli(fmt::format("render {} --core {} -q -o {}", scene.string(), core,
@@ -91,8 +102,74 @@ TEST(Mpi, ASequenceFromTwoRanksIsTheSingleProcessesFrames) {
           << f;
     }
   }
-  const std::string json = test::read_bytes(stats);
-  EXPECT_NE(json.find("\"ranks\": 2"), std::string::npos) << json;
+  const nlohmann::json j = nlohmann::json::parse(test::read_bytes(stats));
+  EXPECT_EQ(j.at("ranks"), 2);
+  std::set<int> frames, ranks_seen;
+  for (const auto& f : j.at("per_frame"))
+    frames.insert(f.at("frame").get<int>()), ranks_seen.insert(f.at("rank").get<int>());
+  EXPECT_EQ(frames, (std::set<int>{3, 4, 5, 6, 7, 8, 9, 10}));
+  EXPECT_EQ(ranks_seen, (std::set<int>{0, 1}));
+}
+
+// Data-parallel: each rank loads and renders its share of the objects (the bunny on one, the
+// teapot on another, nothing on a third) and the samples are composited by depth: the single
+// process's bytes, with either core.
+TEST(Mpi, AStillWithItsObjectsSharedIsTheSingleProcessesBytes) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto scene = bunny_and_teapot(dir);
+  for (const char* core : {"raycast", "scanline"}) {
+    const auto one = dir / fmt::format("{}-1.png", core);
+    const auto one_stats = dir / fmt::format("{}-1.json", core);
+    ASSERT_EQ(test::run_cli(fmt::format("render {} --core {} -q -o {} --stats {}", scene.string(),
+                                        core, one.string(), one_stats.string()))
+                  .exit_code,
+              0);
+    const std::size_t triangles =
+        nlohmann::json::parse(test::read_bytes(one_stats)).at("triangles").get<std::size_t>();
+    for (int ranks : {2, 3}) {
+      SCOPED_TRACE(fmt::format("{}, {} ranks", core, ranks));
+      const auto many = dir / fmt::format("{}-{}.png", core, ranks);
+      const auto stats = dir / fmt::format("{}-{}.json", core, ranks);
+      const test::CliResult r =
+          under_mpirun(ranks, fmt::format("render {} --core {} -q --distribute objects -o {} "
+                                          "--stats {}",
+                                          scene.string(), core, many.string(), stats.string()));
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      EXPECT_EQ(test::read_bytes(many), test::read_bytes(one));
+      const nlohmann::json j = nlohmann::json::parse(test::read_bytes(stats));
+      EXPECT_EQ(j.at("distribute"), "objects");
+      EXPECT_EQ(j.at("triangles").get<std::size_t>(), triangles);
+      ASSERT_EQ(j.at("ranks").size(), std::size_t(ranks));
+      std::vector<std::size_t> per_rank;
+      for (const auto& rank : j.at("ranks")) per_rank.push_back(rank.at("triangles"));
+      // One object a rank, the heavier (the bunny) on rank 0; a third rank has none.
+      EXPECT_GT(per_rank[0], per_rank[1]);
+      EXPECT_GT(per_rank[1], 0u);
+      EXPECT_EQ(per_rank[0] + per_rank[1], triangles);
+      if (ranks == 3) {
+        EXPECT_EQ(per_rank[2], 0u);
+      }
+    }
+  }
+}
+
+// A file only one rank loads is bad: every rank ends with its message, printed once, exit 2.
+TEST(Mpi, AnErrorInOneRanksShareEndsEveryRankWithOneMessage) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto scene = bunny_and_teapot(dir, "missing.off");
+  const auto out = dir / "out.png";
+  const test::CliResult r = under_mpirun(
+      2, fmt::format("render {} -q --distribute objects -o {}", scene.string(), out.string()));
+  EXPECT_EQ(r.exit_code, 2);
+  const std::string message =
+      fmt::format("shadelab: error: {}:11:8: objects[0].mesh: {}: no such file\n",
+                  scene.string(), (dir / "missing.off").string());
+  const std::size_t at = r.err.find(message);
+  EXPECT_EQ(at, 0u) << r.err;
+  EXPECT_EQ(r.err.find("shadelab: error:", at + 1), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 // The same binary without mpirun is one process (no MPI is started).

@@ -48,6 +48,13 @@ struct Mesh {
 // line or face) on any defect, and on an importer that crashed, hung or ran out of memory.
 Mesh load_mesh(const std::filesystem::path& path);
 
+// About how many triangles a mesh file holds, without loading it: the face count of a PLY or OFF
+// header (a polygon counted as one) or of a binary STL; else the size over 32 bytes (an OBJ's
+// vertex and face lines, a glTF's buffers, near enough). At least 1; 1 for a file that cannot
+// be read. For sharing the objects of a scene between processes by their work (render
+// --distribute objects); the file's defects are found when it is loaded.
+std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path);
+
 // What the importer process may use for a file of `file_bytes`: 256 MiB + 64 bytes a byte of
 // the file (at most 90 % of the available memory), and 10 s (SHADELAB_IMPORT_TIMEOUT) + 1 s per
 // 4 MiB, of wall-clock and of CPU time.

@@ -5,6 +5,7 @@
 //   phong    vertex normals, given to each triangle corner
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -62,6 +63,16 @@ constexpr std::size_t kMaxTriangles = (std::size_t(1) << 31) / 9;
 
 // Default near distance, as a fraction of the diagonal of the scene's bounds seen from the eye.
 constexpr double kNearFraction = 1e-5;
+
+// The camera-relative box of a prepared scene's vertices (empty: lo > hi), and the near distance
+// a camera with `near = 0` gets from it: kNearFraction of its diagonal (1 when it is empty).
+// Processes that each prepared part of a scene combine their boxes (min, max) to agree on it.
+struct Bounds {
+  glm::vec3 lo{HUGE_VALF}, hi{-HUGE_VALF};
+  Bounds& add(const Bounds& b) { return lo = glm::min(lo, b.lo), hi = glm::max(hi, b.hi), *this; }
+};
+Bounds bounds_of(const std::vector<glm::vec3>& positions);
+double near_distance(const CameraDesc& camera, const Bounds& bounds);
 
 // Uses scene.render (mode, specular, two-sidedness, spp) and scene.image (size, background).
 // Throws RunError beyond kMaxTriangles.

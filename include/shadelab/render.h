@@ -30,6 +30,9 @@ struct FrameOptions {
   // This process renders the tiles whose index i has i % tile_parts == tile_part and leaves the
   // others' pixels 0, so that the parts' images summed are the whole frame (several processes).
   int tile_part = 0, tile_parts = 1;
+  // Keeps every shaded sample with its nearness (film.h), for compositing with other processes'
+  // frames of other objects; the image is rendered as always.
+  SampleFilm* samples = nullptr;
 };
 
 struct Frame {
@@ -97,6 +100,8 @@ class FrameRenderer {
   TileKernel& kernel() { return *kernel_; }
   // Renders only the tiles of index i with i % parts == part (the rest of the image is 0).
   void share_tiles(int part, int parts) { tile_part_ = part, tile_parts_ = parts; }
+  // Keeps every shaded sample of the frames from now on in `film` (null: none).
+  void keep_samples(SampleFilm* film) { film_ = film; }
   int threads() const { return threads_; }
   const Image& image() const { return buffers_.image; }
   Image take_image() { return std::move(buffers_.image); }
@@ -117,6 +122,7 @@ class FrameRenderer {
   bool time_stages_ = false;
   FrameStages stages_;
   int tile_part_ = 0, tile_parts_ = 1;
+  SampleFilm* film_ = nullptr;
 };
 
 }  // namespace shadelab

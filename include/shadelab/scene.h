@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,9 @@ struct Object {
   // count and triangles as `mesh`, checked when the scene is read); empty: no morph.
   std::vector<glm::vec3> morph_to;
   Ease ease = Ease::Linear;
+  // The triangles it has; for an object whose geometry was not loaded, a shape's exact count or
+  // a mesh file's estimate (estimate_mesh_triangles).
+  double triangles = 0;
 };
 
 // A key of the camera's path: at `frame`, the eye and/or the point looked at.
@@ -110,11 +114,17 @@ Scene load_scene(const std::filesystem::path& path);
 // targets lower it).
 struct SceneLimits {
   double max_generated_triangles = 64.0 * 1024 * 1024;
+  // Which objects get their geometry, loaded or generated (null: all). The others keep their
+  // settings and an empty mesh, and nothing that needs their mesh is checked (render
+  // --distribute objects: each process loads its share of the objects).
+  std::function<bool(std::size_t object)> load_geometry;
 };
 // The same from text; `name` is used in messages, `base` resolves mesh paths.
 Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits = {});
+// The same, read under `limits`.
+Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits);
 // The built-in default scene (scenes/default.toml, compiled in).
-Scene default_scene();
+Scene default_scene(const SceneLimits& limits = {});
 
 }  // namespace shadelab

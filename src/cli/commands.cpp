@@ -1,6 +1,8 @@
 #include "commands.h"
 #include "ranks.h"
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,6 +24,7 @@
 #include "shadelab/raycast.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
+#include "shadelab/share.h"
 #include "shadelab/stats.h"
 #include "shadelab/stopwatch.h"
 #include "shadelab/names.h"
@@ -235,11 +238,53 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
   return kExitOk;
 }
 
+// --distribute objects: the scene is read once without geometry, to weigh its objects by their
+// triangles, then again with this rank's share loaded; the other ranks' objects are dropped.
+Scene load_share(const RenderArgs& args) {
+  const auto read = [&](const SceneLimits& limits) {
+    return args.scene.empty() ? default_scene(limits) : load_scene(args.scene, limits);
+  };
+  SceneLimits outline_limits;
+  outline_limits.load_geometry = [](std::size_t) { return false; };
+  const Scene outline = read(outline_limits);
+  if (outline.animated() || !args.frames.empty())
+    throw InputError(fmt::format("{}: --distribute objects renders a still; a sequence's frames "
+                                 "are shared between the ranks without it",
+                                 outline.name));
+  std::vector<double> weights;
+  for (const Object& o : outline.objects) weights.push_back(o.triangles);
+  const Ranks& mpi = ranks();
+  const std::vector<int> owner = share_by_weight(weights, mpi.size);
+  SceneLimits mine;
+  mine.load_geometry = [&](std::size_t i) { return owner[i] == mpi.rank; };
+  // Each rank reads other files: one may fail alone, and then all end with its message.
+  Scene scene;
+  std::string error;
+  try {
+    scene = read(mine);
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  if (const std::string first = first_error(error); !first.empty()) throw InputError(first);
+  std::vector<Object> kept;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i)
+    if (owner[i] == mpi.rank) kept.push_back(std::move(scene.objects[i]));
+  scene.objects = std::move(kept);
+  return scene;
+}
+
+double peak_memory_bytes() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return 1024.0 * double(u.ru_maxrss);
+}
+
 int run_render(const RenderArgs& args) {
   const Stopwatch total;
   Stopwatch sw;
   if (!has_frame_field(args.output, "-o")) check_outputs(args.output, true, args.stats);
-  Scene scene = load(args.scene);
+  const bool by_objects = args.distribute == "objects";
+  Scene scene = by_objects ? load_share(args) : load(args.scene);
   apply(args.overrides, scene);
   const double load_seconds = sw.seconds();
   if (scene.animated() || !args.frames.empty()) {
@@ -253,20 +298,52 @@ int run_render(const RenderArgs& args) {
   sw = Stopwatch();
   // The triangle cores render from the prepared scene alone: the object-space meshes go as
   // soon as they are prepared (the reference core reads them).
-  const PreparedScene ps =
+  PreparedScene ps =
       scene.render.core == Core::Reference ? prepare(scene) : prepare_and_release(scene);
+  const Ranks& mpi = ranks();
+  // Each rank prepared part of the scene: the near plane is the whole scene's.
+  if (by_objects)
+    ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height,
+                                  near_distance(scene.camera, union_of_bounds(bounds_of(ps.positions))));
   const double prepare_seconds = sw.seconds();
 
-  // Under mpirun the ranks share the tiles, and rank 0 sums their images and writes the file.
-  const Ranks& mpi = ranks();
+  // Under mpirun the ranks share the tiles, and rank 0 sums their images and writes the file;
+  // or (--distribute objects) each renders its objects, keeping every sample with its depth,
+  // and rank 0 keeps the nearest of each sample and averages them into pixels.
   FrameOptions options =
-      frame_options(scene, scene.render.core, !args.quiet && mpi.size == 1, false, args.repeat);
-  options.tile_part = mpi.rank, options.tile_parts = mpi.size;
-  Frame frame = render_frame(ps, options);
-  if (mpi.size > 1) {
-    sum_to_root(&frame.image.pixels[0].x, frame.image.pixels.size() * 3);
-    if (!mpi.root()) return kExitOk;
+      frame_options(scene, scene.render.core, !args.quiet && mpi.root(), false, args.repeat);
+  SampleFilm film;
+  if (by_objects)
+    options.samples = &film;
+  else
+    options.tile_part = mpi.rank, options.tile_parts = mpi.size;
+  Frame frame;
+  if (!by_objects) {
+    frame = render_frame(ps, options);
+  } else {
+    // A rank's share can be bad input that the others' is not (a mesh for the reference core).
+    std::string error;
+    try {
+      frame = render_frame(ps, options);
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+    if (const std::string first = first_error(error); !first.empty()) throw InputError(first);
   }
+  if (by_objects) {
+    sw = Stopwatch();
+    nearest_to_root(film.samples.data(), film.samples.size());
+    if (mpi.root()) film.resolve(frame.image, scene.render.threads);
+    frame.render_seconds += sw.seconds();  // the composite is part of the frame
+    film = SampleFilm{};
+  } else if (mpi.size > 1) {
+    sum_to_root(&frame.image.pixels[0].x, frame.image.pixels.size() * 3);
+  }
+  // Each rank's triangles and peak memory, on rank 0.
+  const std::vector<double> per_rank =
+      gather_to_root({double(ps.triangle_count()), peak_memory_bytes()});
+  const std::vector<std::string> hosts = host_names();
+  if (!mpi.root()) return kExitOk;
 
   // The image and its stats are committed together: neither replaces an old file unless both
   // were written whole.
@@ -279,9 +356,23 @@ int run_render(const RenderArgs& args) {
   st.seconds.prepare = prepare_seconds;
   st.seconds.write = sw.seconds();
   st.seconds.total = total.seconds();
+  if (by_objects) {
+    st.triangles = 0;
+    for (std::size_t r = 0; r < per_rank.size(); r += 2) st.triangles += std::size_t(per_rank[r]);
+  }
   if (!args.stats.empty()) {
+    nlohmann::ordered_json j = stats_json(st);
+    if (mpi.size > 1) {
+      j["distribute"] = by_objects ? "objects" : "tiles";
+      j["ranks"] = nlohmann::ordered_json::array();
+      for (int r = 0; r < mpi.size; ++r)
+        j["ranks"].push_back({{"rank", r},
+                              {"host", hosts[std::size_t(r)]},
+                              {"triangles", std::size_t(per_rank[2 * std::size_t(r)])},
+                              {"peak_bytes", per_rank[2 * std::size_t(r) + 1]}});
+    }
     OutputFile stats_file(args.stats);
-    stats_file.write(stats_json(st).dump(2) + "\n");
+    stats_file.write(j.dump(2) + "\n");
     commit_together({&image_file, &stats_file});
   } else {
     image_file.commit();
@@ -292,6 +383,10 @@ int run_render(const RenderArgs& args) {
                st.threads);
     print_timings(st);
     fmt::print("  memory  estimated {}\n", memory.describe());
+    for (int r = 0; r < mpi.size && mpi.size > 1; ++r)
+      fmt::print("  rank {}  {}: {} triangles, peak {}\n", r, hosts[std::size_t(r)],
+                 std::size_t(per_rank[2 * std::size_t(r)]),
+                 human_bytes(per_rank[2 * std::size_t(r) + 1]));
   }
   return kExitOk;
 }

@@ -26,6 +26,7 @@ struct RenderArgs {
   int png_compression = WriteOptions::kDefaultPngCompression;
   std::string frames;                // "a:b" or "a" of an animated scene; empty: all of them
   std::string bvh_update = "rebuild";  // a sequence's ray-cast BVH from frame to frame, or refit
+  std::string distribute = "tiles";    // under mpirun: a still's tiles, or its objects
 };
 
 struct CompareArgs {

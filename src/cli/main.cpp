@@ -116,6 +116,13 @@ int main(int argc, char** argv) {
                    "measured the faster) or refit (while the triangles stay the same)")
       ->check(CLI::IsMember({"refit", "rebuild"}));
   render_cmd
+      ->add_option("--distribute", render.distribute,
+                   "Under mpirun, what the ranks share of a still: tiles (the default: each "
+                   "renders its tiles of the whole scene) or objects (each loads and renders "
+                   "its share of the objects, balanced by triangles, and the images are "
+                   "composited by depth)")
+      ->check(CLI::IsMember({"tiles", "objects"}));
+  render_cmd
       ->add_option("--png-compression", render.png_compression,
                    fmt::format("zlib level of a PNG output, 0 (stored) to 9 (smallest) "
                                "(default {}, the fastest measured)",

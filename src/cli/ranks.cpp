@@ -1,5 +1,7 @@
 #include "ranks.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <vector>
 
@@ -78,6 +80,87 @@ std::vector<double> gather_to_root(const std::vector<double>& values) {
   }
 #endif
   return values;
+}
+
+#ifdef SHADELAB_HAVE_MPI
+namespace {
+
+// An operation MPI is told is not commutative: it then combines the ranks' data in rank order,
+// `in` (the lower ranks') in front of `inout`.
+void nearer(void* in, void* inout, int* len, MPI_Datatype*) {
+  composite_nearer(static_cast<const DepthSample*>(in), static_cast<DepthSample*>(inout),
+                   std::size_t(*len));
+}
+
+}  // namespace
+#endif
+
+void nearest_to_root(DepthSample* samples, std::size_t n) {
+#ifdef SHADELAB_HAVE_MPI
+  if (!g_started || g_ranks.size == 1) return;
+  MPI_Datatype type;
+  MPI_Type_contiguous(4, MPI_FLOAT, &type);
+  MPI_Type_commit(&type);
+  MPI_Op op;
+  MPI_Op_create(&nearer, 0, &op);
+  constexpr std::size_t kPiece = std::size_t(1) << 26;  // MPI counts are ints
+  for (std::size_t at = 0; at < n; at += kPiece) {
+    const int count = int(n - at < kPiece ? n - at : kPiece);
+    if (g_ranks.root())
+      MPI_Reduce(MPI_IN_PLACE, samples + at, count, type, op, 0, MPI_COMM_WORLD);
+    else
+      MPI_Reduce(samples + at, nullptr, count, type, op, 0, MPI_COMM_WORLD);
+  }
+  MPI_Op_free(&op);
+  MPI_Type_free(&type);
+#else
+  (void)samples, (void)n;
+#endif
+}
+
+Bounds union_of_bounds(const Bounds& mine) {
+  Bounds all = mine;
+#ifdef SHADELAB_HAVE_MPI
+  if (g_started && g_ranks.size > 1) {
+    MPI_Allreduce(&mine.lo.x, &all.lo.x, 3, MPI_FLOAT, MPI_MIN, MPI_COMM_WORLD);
+    MPI_Allreduce(&mine.hi.x, &all.hi.x, 3, MPI_FLOAT, MPI_MAX, MPI_COMM_WORLD);
+  }
+#endif
+  return all;
+}
+
+std::string first_error(const std::string& mine) {
+#ifdef SHADELAB_HAVE_MPI
+  if (g_started && g_ranks.size > 1) {
+    const int me = mine.empty() ? g_ranks.size : g_ranks.rank;
+    int first = 0;
+    MPI_Allreduce(&me, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    if (first == g_ranks.size) return {};
+    int length = int(mine.size());
+    MPI_Bcast(&length, 1, MPI_INT, first, MPI_COMM_WORLD);
+    std::string message = first == g_ranks.rank ? mine : std::string(std::size_t(length), ' ');
+    MPI_Bcast(message.data(), length, MPI_CHAR, first, MPI_COMM_WORLD);
+    return message;
+  }
+#endif
+  return mine;
+}
+
+std::vector<std::string> host_names() {
+  char name[256] = {};
+  ::gethostname(name, sizeof name - 1);
+  std::vector<std::string> hosts{name};
+#ifdef SHADELAB_HAVE_MPI
+  if (g_started && g_ranks.size > 1) {
+    std::vector<char> all(g_ranks.root() ? sizeof name * std::size_t(g_ranks.size) : 0);
+    MPI_Gather(name, sizeof name, MPI_CHAR, all.data(), sizeof name, MPI_CHAR, 0, MPI_COMM_WORLD);
+    if (g_ranks.root()) {
+      hosts.clear();
+      for (int r = 0; r < g_ranks.size; ++r) hosts.emplace_back(all.data() + sizeof name * r);
+    }
+  }
+#endif
+  return hosts;
 }
 
 SharedCounter::SharedCounter() {

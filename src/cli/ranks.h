@@ -4,13 +4,22 @@
 //   - a still: the tiles are shared round-robin (tile i to rank i % R), each rank leaves the
 //     other ranks' pixels 0, and the float images are summed onto rank 0, which writes the file:
 //     every pixel comes from exactly one rank, so the bytes are the single process's;
+//   - a still with --distribute objects: each rank loads and renders its share of the objects,
+//     keeping every sample's colour and nearness, and rank 0 keeps, sample by sample, the
+//     nearest of the ranks' (a reduction), then averages the samples into pixels as one process
+//     would: the bytes are the single process's except where two objects' hits are exactly as
+//     near (a tie goes to the lower rank);
 //   - a sequence: frames are taken from a counter on rank 0 (MPI_Fetch_and_op), so a rank that
 //     finishes early takes the next frame; each rank writes the frames it rendered.
 // Built without MPI (no libopenmpi-dev, or -DSHADELAB_MPI=OFF) every process is rank 0 of 1.
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
+
+#include "shadelab/film.h"
+#include "shadelab/prepare.h"
 
 namespace shadelab::cli {
 
@@ -32,6 +41,17 @@ const Ranks& ranks();
 void sum_to_root(float* data, std::size_t n);
 // Every rank's `values`, concatenated in rank order, on rank 0 (empty elsewhere).
 std::vector<double> gather_to_root(const std::vector<double>& values);
+
+// Every rank's samples composited on rank 0: each sample becomes the nearest of the ranks'
+// (film.h), a tie going to the lower rank (the others' are left as they were).
+void nearest_to_root(DepthSample* samples, std::size_t n);
+// The box around every rank's box, on every rank.
+Bounds union_of_bounds(const Bounds& mine);
+// The lowest failing rank's error message on every rank, "" when no rank failed: for a stage
+// where ranks meet different input (each loads its own files), so that all end with one error.
+std::string first_error(const std::string& mine);
+// Every rank's host name, in rank order, on rank 0 (this host's alone elsewhere).
+std::vector<std::string> host_names();
 
 // A counter shared by the ranks, on rank 0: next() returns 0, 1, 2, … across all of them.
 class SharedCounter {

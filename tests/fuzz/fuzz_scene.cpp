@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }();
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    parse_scene(text, "fuzz.toml", base, SceneLimits{double(1 << 16)});
+    parse_scene(text, "fuzz.toml", base, SceneLimits{double(1 << 16), nullptr});
   } catch (const InputError& e) {
     fuzz::expect_located_message(e.what(), "fuzz.toml");
   } catch (const std::exception& e) {
