@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include <sys/wait.h>
+#include <unistd.h>
 #include <filesystem>
 
 #include <set>
@@ -170,6 +171,48 @@ TEST(Mpi, AnErrorInOneRanksShareEndsEveryRankWithOneMessage) {
   EXPECT_EQ(at, 0u) << r.err;
   EXPECT_EQ(r.err.find("shadelab: error:", at + 1), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// A sweep's runs shared by 2 and 3 ranks: the same reference and the same errors as one process,
+// one report, every row naming the rank and the host that timed it.
+TEST(Mpi, ASweepFromSeveralRanksMeasuresWhatOneProcessDoes) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const std::string args = fmt::format(
+      "sweep {} --width 64 --height 48 --tessellation 4 8 --spp 1 --repeat 1 "
+      "--reference-spp 4 -q",
+      (test::source_dir() / "scenes/sphere.toml").string());
+  ASSERT_EQ(test::run_cli(fmt::format("{} -o {}", args, (dir / "one").string())).exit_code, 0);
+  const nlohmann::json one = nlohmann::json::parse(test::read_bytes(dir / "one/sweep.json"));
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  for (int ranks : {2, 3}) {
+    SCOPED_TRACE(fmt::format("{} ranks", ranks));
+    const auto out = dir / fmt::format("ranks{}", ranks);
+    const test::CliResult r = under_mpirun(ranks, fmt::format("{} -o {}", args, out.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(test::read_bytes(out / "reference.png"), test::read_bytes(dir / "one/reference.png"));
+    const nlohmann::json many = nlohmann::json::parse(test::read_bytes(out / "sweep.json"));
+    EXPECT_EQ(many.at("ranks"), ranks);
+    ASSERT_EQ(many.at("runs").size(), one.at("runs").size());
+    std::set<int> timed_by;
+    for (std::size_t i = 0; i < one.at("runs").size(); ++i) {
+      const nlohmann::json &a = one["runs"][i], &b = many["runs"][i];
+      for (const char* key : {"tessellation", "shading", "core", "spp", "triangles", "all",
+                              "interior"})
+        EXPECT_EQ(a.at(key), b.at(key)) << i << " " << key;
+      EXPECT_EQ(b.at("host"), host);
+      timed_by.insert(b.at("rank").get<int>());
+    }
+    for (int rank : timed_by) {
+      EXPECT_GE(rank, 0);
+      EXPECT_LT(rank, ranks);
+    }
+    const std::string csv = test::read_bytes(out / "sweep.csv");
+    EXPECT_EQ(csv.substr(0, csv.find('\n')),
+              "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,"
+              "rmse_interior,psnr_interior,max_interior,p99_interior,rank,host");
+  }
 }
 
 // The same binary without mpirun is one process (no MPI is started).

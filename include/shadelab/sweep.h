@@ -39,6 +39,8 @@ struct SweepRun {
   std::size_t triangles = 0;
   double seconds = 0;  // the median frame
   SweepErrors all, interior;
+  int rank = 0;      // the process that timed it (under mpirun; else 0)
+  std::string host;  // and the machine it ran on
 };
 
 // The pixels where shading error is told apart from silhouette error: every one of the pixel's

@@ -223,7 +223,9 @@ int main(int argc, char** argv) {
     std::string what = e.what();
     for (char& c : what)
       if (c == '\n') c = ' ';
-    fmt::print(stderr, "shadelab: error: {} (see shadelab --help)\n", what);
+    // Every rank parses the same arguments: rank 0 alone says what is wrong with them.
+    if (shadelab::cli::ranks().root())
+      fmt::print(stderr, "shadelab: error: {} (see shadelab --help)\n", what);
     return shadelab::kExitBadInput;
   }
 

@@ -64,6 +64,38 @@ void sum_to_root(float* data, std::size_t n) {
 #endif
 }
 
+namespace {
+
+#ifdef SHADELAB_HAVE_MPI
+// An all-reduce in pieces, as MPI counts are ints.
+template <class T>
+void reduce_everywhere(T* data, std::size_t n, MPI_Datatype type, MPI_Op op) {
+  if (!g_started || g_ranks.size == 1) return;
+  constexpr std::size_t kPiece = std::size_t(1) << 28;
+  for (std::size_t at = 0; at < n; at += kPiece)
+    MPI_Allreduce(MPI_IN_PLACE, data + at, int(n - at < kPiece ? n - at : kPiece), type, op,
+                  MPI_COMM_WORLD);
+}
+#endif
+
+}  // namespace
+
+void sum_everywhere(float* data, std::size_t n) {
+#ifdef SHADELAB_HAVE_MPI
+  reduce_everywhere(data, n, MPI_FLOAT, MPI_SUM);
+#else
+  (void)data, (void)n;
+#endif
+}
+
+void max_everywhere(int* data, std::size_t n) {
+#ifdef SHADELAB_HAVE_MPI
+  reduce_everywhere(data, n, MPI_INT, MPI_MAX);
+#else
+  (void)data, (void)n;
+#endif
+}
+
 std::vector<double> gather_to_root(const std::vector<double>& values) {
 #ifdef SHADELAB_HAVE_MPI
   if (g_started && g_ranks.size > 1) {

@@ -39,6 +39,9 @@ const Ranks& ranks();
 
 // Sums n floats of every rank into rank 0's `data` (the others' are left as they were).
 void sum_to_root(float* data, std::size_t n);
+// Sums n floats (or takes the maximum of n ints) of every rank, into every rank's `data`.
+void sum_everywhere(float* data, std::size_t n);
+void max_everywhere(int* data, std::size_t n);
 // Every rank's `values`, concatenated in rank order, on rank 0 (empty elsewhere).
 std::vector<double> gather_to_root(const std::vector<double>& values);
 

@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "ranks.h"
 #include "shadelab/animation.h"
 #include "kPlotSweepPy.h"
 #include "shadelab/compare.h"
@@ -39,11 +40,11 @@ namespace shadelab::cli {
 namespace {
 
 // Errors against the reference over the pixels `mask` selects (all when null). Identical
-// images' PSNR is written as 999 dB, so that the CSV stays numeric.
+// images' PSNR is infinite: "inf" in the CSV, null in the JSON.
 SweepErrors errors_of(const Image& image, const Image& reference,
                       const std::vector<std::uint8_t>* mask) {
   const Comparison c = compare_images(image, reference, 1.0 / 255.0, {}, {}, mask);
-  return {c.rmse, std::isfinite(c.psnr) ? c.psnr : 999.0, c.max_error, c.p99};
+  return {c.rmse, c.psnr, c.max_error, c.p99};
 }
 
 nlohmann::ordered_json run_json(const SweepRun& r) {
@@ -55,7 +56,8 @@ nlohmann::ordered_json run_json(const SweepRun& r) {
           {"spp", r.c.spp},                    {"triangles", r.triangles},
           {"seconds", r.seconds},              {"rmse", r.all.rmse},
           {"rmse_interior", r.interior.rmse},  {"all", err(r.all)},
-          {"interior", err(r.interior)}};
+          {"interior", err(r.interior)},       {"rank", r.rank},
+          {"host", r.host}};
 }
 
 // The reference's image of the true surfaces, and for each pixel the object all its samples hit
@@ -66,11 +68,14 @@ struct ReferenceImage {
   double seconds = 0;
 };
 
+// Under mpirun the ranks share its tiles, and every rank gets the whole image.
 ReferenceImage render_reference(const PreparedScene& ps, const FrameOptions& options,
                                 bool show_progress) {
   const int w = ps.camera.width, h = ps.camera.height, spp = ps.spp;
+  const Ranks& mpi = ranks();
   FrameRenderer renderer(ps, options, false);
-  std::vector<std::uint32_t> seen(std::size_t(w) * h * spp);
+  renderer.share_tiles(mpi.rank, mpi.size);
+  std::vector<std::uint32_t> seen(std::size_t(w) * h * spp, kMiss);  // another rank's: a miss
   Progress progress("reference", tile_count(w, h, renderer.tile_size()), show_progress);
   ReferenceImage r;
   r.seconds = renderer.render(progress, seen.data());
@@ -82,6 +87,9 @@ ReferenceImage render_reference(const PreparedScene& ps, const FrameOptions& opt
     for (int s = 1; s < spp && one; ++s) one = seen[p * spp + s] == first;
     r.objects[p] = one ? int(first) : -1;
   }
+  // Each pixel is one rank's; the others' are 0 (colour) and −1 (object).
+  sum_everywhere(&r.image.pixels[0].x, r.image.pixels.size() * 3);
+  max_everywhere(r.objects.data(), r.objects.size());
   return r;
 }
 
@@ -93,15 +101,23 @@ std::vector<E> values_named(const std::vector<std::string>& names) {
   return out;
 }
 
-// Renders every combination and measures it against the reference.
+// Renders every combination and measures it against the reference. Under mpirun each rank takes
+// the next combination from a counter on rank 0, and rank 0 gets every run, in the
+// combinations' order, each naming the rank and host that timed it (the others get none).
 std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCombination>& combos,
                                    const ReferenceImage& reference, int repeat, bool quiet) {
-  Progress progress("sweep", combos.size() * std::size_t(repeat), !quiet);
+  const Ranks& mpi = ranks();
+  const std::size_t share = (combos.size() + std::size_t(mpi.size) - 1) / std::size_t(mpi.size);
+  Progress progress("sweep", share * std::size_t(repeat), !quiet && mpi.root());
   std::vector<SweepRun> runs;
+  std::vector<std::size_t> taken;
   int prepared_t = -1;
   ShadingMode prepared_mode = ShadingMode::Flat;
   PreparedScene ps;
-  for (const SweepCombination& c : combos) {
+  SharedCounter next_run;
+  for (std::size_t i; (i = std::size_t(next_run.next())) < combos.size();) {
+    const SweepCombination& c = combos[i];
+    taken.push_back(i);
     if (c.tessellation != prepared_t || c.shading != prepared_mode) {
       Scene s = scene;
       for (Object& o : s.objects) retessellate(o, c.tessellation);
@@ -121,10 +137,40 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
         interior_mask(reference.objects, prims, c.spp, ps.object_first);
     runs.push_back({c, ps.triangle_count(), median(times),
                     errors_of(renderer.image(), reference.image, nullptr),
-                    errors_of(renderer.image(), reference.image, &interior)});
+                    errors_of(renderer.image(), reference.image, &interior), mpi.rank,
+                    std::string()});
   }
   progress.done();
-  return runs;
+  const std::vector<std::string> hosts = host_names();
+  if (mpi.size == 1) {
+    for (SweepRun& r : runs) r.host = hosts.front();
+    return runs;
+  }
+  // Rank 0 gets each run as numbers: its combination, the rank, the triangles, the time and the
+  // eight errors.
+  constexpr std::size_t kFields = 12;
+  std::vector<double> rows;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const SweepRun& r = runs[k];
+    rows.insert(rows.end(), {double(taken[k]), double(mpi.rank), double(r.triangles), r.seconds,
+                             r.all.rmse, r.all.psnr, r.all.max, r.all.p99, r.interior.rmse,
+                             r.interior.psnr, r.interior.max, r.interior.p99});
+  }
+  rows = gather_to_root(rows);
+  if (!mpi.root()) return {};
+  std::vector<SweepRun> all(combos.size());
+  for (std::size_t at = 0; at + kFields <= rows.size(); at += kFields) {
+    const double* v = rows.data() + at;
+    SweepRun& r = all[std::size_t(v[0])];
+    r.c = combos[std::size_t(v[0])];
+    r.rank = int(v[1]);
+    r.host = hosts[std::size_t(r.rank)];
+    r.triangles = std::size_t(v[2]);
+    r.seconds = v[3];
+    r.all = {v[4], v[5], v[6], v[7]};
+    r.interior = {v[8], v[9], v[10], v[11]};
+  }
+  return all;
 }
 
 // What a sweep found, as it is written and printed.
@@ -185,21 +231,22 @@ bool run_program(const std::vector<std::string>& args) {
 
 bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::path& dir) {
   std::string csv =
-      "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,rmse_interior,psnr_"
-      "interior,"
-      "max_interior,p99_interior\n";
+      "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,rmse_interior,"
+      "psnr_interior,max_interior,p99_interior,rank,host\n";
   for (const SweepRun& run : r.runs)
     csv += fmt::format(
-        "{},{},{},{},{},{},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},{:.9g}\n",
+        "{},{},{},{},{},{},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},{:.9g},{},{}\n",
         run.c.tessellation, name_of(run.c.shading), name_of(run.c.core), name_of(run.c.interp),
         run.c.spp, run.triangles, run.seconds, run.all.rmse, run.all.psnr, run.all.max,
-        run.all.p99, run.interior.rmse, run.interior.psnr, run.interior.max, run.interior.p99);
+        run.all.p99, run.interior.rmse, run.interior.psnr, run.interior.max, run.interior.p99,
+        run.rank, run.host);
   nlohmann::ordered_json j;
   j["scene"] = r.scene;
   j["width"] = r.width;
   j["height"] = r.height;
   j["threads"] = r.threads;
   j["repeat"] = r.repeat;
+  j["ranks"] = ranks().size;
   j["reference"] = {{"spp", r.reference_spp},
                     {"seconds", r.reference_seconds},
                     {fmt::format("rmse_against_{}_spp", r.quarter_spp), r.convergence.rmse},
@@ -278,7 +325,7 @@ int run_sweep(const SweepArgs& args) {
   const int threads = scene.render.threads;
   const FrameOptions ref_options{Core::Reference, Interp::Perspective, threads, false, true, &scene};
   ref_ps.spp = args.reference_spp;
-  const ReferenceImage reference = render_reference(ref_ps, ref_options, !args.quiet);
+  const ReferenceImage reference = render_reference(ref_ps, ref_options, !args.quiet && ranks().root());
   const Image& ref = reference.image;
   const double ref_seconds = reference.seconds;
   const int quarter_spp = std::max(1, args.reference_spp / 4);
@@ -291,6 +338,7 @@ int run_sweep(const SweepArgs& args) {
       args.tessellations, shadings, values_named<Core>(args.cores),
       values_named<Interp>(args.interps), args.spps);
   const std::vector<SweepRun> runs = measure_runs(scene, combos, reference, args.repeat, args.quiet);
+  if (!ranks().root()) return kExitOk;  // rank 0 writes the one report
 
   SweepReport report{scene.name, ref_ps.camera.width, ref_ps.camera.height,
                      resolve_threads(threads), args.repeat, args.reference_spp, ref_seconds,
