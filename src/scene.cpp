@@ -5,6 +5,7 @@
 #include "shadelab/names.h"
 #include "shadelab/animation.h"
 
+#include <cctype>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -224,7 +225,10 @@ void read_camera(TableReader& r, CameraDesc& c, const std::string& file, Animati
   c.up = r.vec3("up", c.up);
   c.fov_y_deg = r.number("fov_y", c.fov_y_deg);
   c.near = r.number("near", c.near, 0.0, HUGE_VAL, "≥ 0");
+  c.fit = r.boolean("fit", c.fit);
   read_camera_keys(r, file, animation);
+  if (c.fit && !animation.camera_keys.empty())
+    r.fail_value("fit", "cannot frame a camera that follows keys");
   r.finish();
   const CameraProblem problem = camera_problem(c);
   if (!problem.what) return;
@@ -525,7 +529,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     r.take("material");
   }
 
-  o.normals = NormalSource(r.choice("normals", 0, {"average", "area", "angle", "file", "exact"}));
+  o.normals = NormalSource(
+      r.choice("normals", 5, {"average", "area", "angle", "file", "exact", "auto"}));
   if (o.normals == NormalSource::Exact && (has_mesh || shape == "terrain"))
     r.fail_value("normals",
                  has_mesh ? "= \"exact\" needs a shape; a mesh has no exact surface (use \"file\")"
@@ -536,6 +541,12 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     r.fail_value("normals", "= \"file\", but the mesh file has no normals");
   o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
 
+  // The author's normals where the file gives them (and the surface does not change), else the
+  // notes' average.
+  if (o.normals == NormalSource::Auto)
+    o.normals = has_mesh && load && !o.mesh.normals.empty() && !r.has("morph_to")
+                    ? NormalSource::File
+                    : NormalSource::Average;
   if (r.has("morph_to")) {
     if (o.normals == NormalSource::Exact || o.normals == NormalSource::File)
       r.fail_value("normals", fmt::format("= \"{}\" cannot follow a morph: its surface changes "
@@ -659,6 +670,65 @@ Scene parse_scene(const std::string& text, const std::string& name,
       scene.objects[i].morph_to =
           check_morph(scene.objects[i].mesh, morphs[i].generate(), morphs[i].where);
   }
+  // A scene read in part (limits.load_geometry) cannot see all its bounds: its reader frames it.
+  if (scene.camera.fit && !limits.load_geometry) fit_camera(scene);
+  return scene;
+}
+
+void fit_camera(Scene& scene) {
+  glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+  for (const Object& o : scene.objects) {
+    const glm::dmat4 m = object_to_world(o.transform);
+    for (const glm::vec3& p : o.mesh.positions) {
+      const glm::dvec3 w(m * glm::dvec4(glm::dvec3(p), 1.0));
+      lo = glm::min(lo, w), hi = glm::max(hi, w);
+    }
+  }
+  if (!(lo.x <= hi.x)) return;
+  CameraDesc& c = scene.camera;
+  const glm::dvec3 centre = 0.5 * (lo + hi);
+  const double radius = std::max(0.5 * glm::length(hi - lo), 1e-9 * glm::length(centre) + 1e-30);
+  const double tan_y = std::tan(c.fov_y_deg * 3.14159265358979323846 / 360.0);
+  const double aspect = double(scene.image.width) / double(scene.image.height);
+  const double half = std::atan(std::min(tan_y, aspect * tan_y));
+  const glm::dvec3 direction = glm::normalize(c.eye - c.look_at);
+  c.look_at = centre;
+  c.eye = centre + direction * (radius / std::sin(half));
+}
+
+bool is_model_file(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  for (const char* e : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"})
+    if (ext == e) return true;
+  return false;
+}
+
+Scene model_scene(const std::filesystem::path& path) {
+  Scene scene;
+  scene.name = path.string();
+  Object o;
+  o.label = fmt::format("objects[0] ({})", path.filename().string());
+  o.mesh = load_mesh(path);
+  o.normals = o.mesh.normals.empty() ? NormalSource::Average : NormalSource::File;
+  o.triangles = double(o.mesh.triangle_count());
+  scene.objects.push_back(std::move(o));
+  CameraDesc& c = scene.camera;
+  c.look_at = glm::dvec3(0.0);
+  c.eye = glm::dvec3(0.4, 0.3, 1.0);
+  c.fit = true;
+  fit_camera(scene);
+  // The rig, in the camera's frame: right, up and back (towards the eye).
+  const glm::dvec3 back = glm::normalize(c.eye - c.look_at);
+  const glm::dvec3 right = glm::normalize(glm::cross(c.up, back));
+  const glm::dvec3 up = glm::cross(back, right);
+  const double distance = glm::length(c.eye - c.look_at);
+  LightDesc key, fill;
+  key.position = c.eye + distance * glm::normalize(0.8 * up - 0.6 * right);
+  key.intensity = glm::vec3(0.75f);
+  fill.position = c.eye + distance * glm::normalize(0.8 * right - 0.2 * up);
+  fill.intensity = glm::vec3(0.3f);
+  scene.lights = {key, fill};
   return scene;
 }
 

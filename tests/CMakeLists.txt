@@ -13,6 +13,7 @@ add_executable(shadelab_tests
   test_memory.cpp
   test_mesh.cpp
   test_modes.cpp
+  test_models.cpp
   test_mpi.cpp
   test_normals.cpp
   test_numerics.cpp

@@ -12,6 +12,7 @@ struct CameraDesc {
   glm::dvec3 up{0.0, 1.0, 0.0};
   double fov_y_deg = 40.0;  // vertical, in (0, 180)
   double near = 0.0;        // view depth below which geometry is ignored; 0: chosen from the scene
+  bool fit = false;         // [camera] fit: eye and look_at moved to frame the scene (fit_camera)
 };
 
 // Why a camera cannot be built ({nullptr, nullptr} when it can), and the key it is about, so

@@ -13,7 +13,9 @@
 
 namespace shadelab {
 
-enum class NormalSource { Average, Area, Angle, File, Exact };
+// Auto (a scene's default): File where the mesh file gives every vertex a normal, else Average;
+// resolved when the scene is read, so that prepare() never sees it.
+enum class NormalSource { Average, Area, Angle, File, Exact, Auto };
 
 struct CornerNormals {
   std::vector<glm::vec3> normals;   // unit

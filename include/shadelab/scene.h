@@ -124,6 +124,23 @@ Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits = {});
 // The same, read under `limits`.
 Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits);
+// Frames the scene: look_at becomes the centre of the sphere around the objects' world-space
+// bounding box, and the eye moves along its direction from look_at (eye − look_at, kept) to the
+// distance at which that sphere just fits the narrower of the two fields of view. Nothing
+// changes for a scene without vertices.
+void fit_camera(Scene& scene);
+
+// Whether `path` names a mesh file that `model_scene` takes (by its extension: .obj .ply .stl
+// .off .gltf .glb).
+bool is_model_file(const std::filesystem::path& path);
+// A model file as the scene (`shadelab render bunny.obj`): the model as one object with its
+// file's materials and normals ("auto"), the default image and render settings, the camera
+// looking at it from the front, a little right and above (eye − look_at along (0.4, 0.3, 1)),
+// fitted (fit_camera), and a light rig around the eye: a key light above and to the left
+// (intensity 0.75) and a fill to the right (0.3), each at the eye's distance from it. Throws
+// InputError for the file's defects.
+Scene model_scene(const std::filesystem::path& path);
+
 // The built-in default scene (scenes/default.toml, compiled in).
 Scene default_scene(const SceneLimits& limits = {});
 

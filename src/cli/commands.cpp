@@ -40,8 +40,10 @@ E pick(const std::string& word) {
   throw InputError(fmt::format("unknown value '{}'", word));  // CLI11 has checked already
 }
 
+// The scene a command names: the built-in default, a model file as the scene, or a scene file.
 Scene load(const std::string& path) {
-  return path.empty() ? default_scene() : load_scene(path);
+  if (path.empty()) return default_scene();
+  return is_model_file(path) ? model_scene(path) : load_scene(path);
 }
 
 void apply(const SceneOverrides& o, Scene& scene) {
@@ -244,9 +246,17 @@ Scene load_share(const RenderArgs& args) {
   const auto read = [&](const SceneLimits& limits) {
     return args.scene.empty() ? default_scene(limits) : load_scene(args.scene, limits);
   };
+  if (is_model_file(args.scene))
+    throw InputError(fmt::format("{}: --distribute objects shares a scene's objects; a model file "
+                                 "is one object",
+                                 args.scene));
   SceneLimits outline_limits;
   outline_limits.load_geometry = [](std::size_t) { return false; };
   const Scene outline = read(outline_limits);
+  if (outline.camera.fit)
+    throw InputError(fmt::format("{}: [camera] fit needs every object's bounds, which no rank "
+                                 "has with --distribute objects: give the camera",
+                                 outline.name));
   if (outline.animated() || !args.frames.empty())
     throw InputError(fmt::format("{}: --distribute objects renders a still; a sequence's frames "
                                  "are shared between the ranks without it",
@@ -473,6 +483,24 @@ int run_compare(const CompareArgs& args) {
   return pass ? kExitOk : kExitCompareFailed;
 }
 
+// Which normals an object's vertices get, as `info` says it.
+std::string describe_normals(const Object& o) {
+  switch (o.normals) {
+    case NormalSource::File:
+      return "from the file";
+    case NormalSource::Exact:
+      return "exact (the shape's)";
+    case NormalSource::Area:
+      return "averaged by area";
+    case NormalSource::Angle:
+      return "averaged by angle";
+    default:
+      return o.crease_deg < 180.0 ? fmt::format("averaged (the notes' rule), crease {}°",
+                                                o.crease_deg)
+                                  : std::string("averaged (the notes' rule)");
+  }
+}
+
 int run_info(const std::string& path) {
   const Scene scene = load(path);
   fmt::print("scene      {}\n", scene.name);
@@ -481,8 +509,9 @@ int run_info(const std::string& path) {
              name_of(scene.render.shading), name_of(scene.render.specular),
              scene.render.two_sided ? "two-sided" : "one-sided");
   const CameraDesc& c = scene.camera;
-  fmt::print("camera     eye ({}, {}, {}) → look_at ({}, {}, {}), fov_y {}°\n", c.eye.x, c.eye.y,
-             c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg);
+  fmt::print("camera     eye ({:.6g}, {:.6g}, {:.6g}) → look_at ({:.6g}, {:.6g}, {:.6g}), fov_y {}°{}\n",
+             c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg,
+             c.fit ? " (fitted to the bounds)" : "");
   fmt::print("lights     {}\n", scene.lights.size());
   for (std::size_t i = 0; i < scene.lights.size(); ++i) {
     const LightDesc& l = scene.lights[i];
@@ -491,7 +520,7 @@ int run_info(const std::string& path) {
                  l.direction.x, l.direction.y, l.direction.z, l.intensity.x, l.intensity.y,
                  l.intensity.z);
     else
-      fmt::print("  [{}] point at ({}, {}, {}), intensity ({}, {}, {})\n", i, l.position.x,
+      fmt::print("  [{}] point at ({:.6g}, {:.6g}, {:.6g}), intensity ({}, {}, {})\n", i, l.position.x,
                  l.position.y, l.position.z, l.intensity.x, l.intensity.y, l.intensity.z);
   }
   fmt::print("objects    {}\n", scene.objects.size());
@@ -508,9 +537,9 @@ int run_info(const std::string& path) {
     degenerate += o.mesh.degenerate;
     fmt::print(
         "  {}: {} triangles, {} vertices, bounds ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, "
-        "{:.4g})\n",
+        "{:.4g}); normals {}\n",
         o.label, o.mesh.triangle_count(), o.mesh.positions.size(), olo.x, olo.y, olo.z, ohi.x,
-        ohi.y, ohi.z);
+        ohi.y, ohi.z, describe_normals(o));
     if (o.mesh.degenerate)
       fmt::print("    warning: {} degenerate (zero-area) triangles skipped\n", o.mesh.degenerate);
   }

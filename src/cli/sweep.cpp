@@ -309,6 +309,10 @@ int run_sweep(const SweepArgs& args) {
         fmt::format("-o {}: cannot create the directory: {}", args.output, ec.message()));
   check_output_file((dir / "sweep.csv").string(), "-o");
 
+  if (is_model_file(args.scene))
+    throw InputError(fmt::format("{}: a sweep measures tessellations against true surfaces, and "
+                                 "a model file has none (sweep a scene of shapes)",
+                                 args.scene));
   Scene scene = load_scene(args.scene);
   for (const Object& o : scene.objects)
     if (!o.morph_to.empty())
