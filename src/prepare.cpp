@@ -246,11 +246,29 @@ void prepare_gouraud(PreparedScene& ps) {
       if (needs[s] & 2) back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
     }
   }
+  // A lit vertex is a (shading vertex, material) pair: a corner whose triangle's material is not
+  // that of the first triangle at its vertex (faces of two materials meet there) is lit with its
+  // own material.
   ps.corner_colour.resize(3 * nt);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
-    const std::vector<glm::vec3>& c = two_sided && back_facing[t] ? back : front;
-    for (int j = 0; j < 3; ++j) ps.corner_colour[3 * t + j] = c[ps.shade_corners[t][j]];
+#pragma omp parallel
+  {
+    enable_flush_to_zero();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
+      const bool from_behind = two_sided && back_facing[t];
+      const std::vector<glm::vec3>& c = from_behind ? back : front;
+      const std::uint32_t material = ps.material_of[std::size_t(t)];
+      for (int j = 0; j < 3; ++j) {
+        const std::uint32_t s = ps.shade_corners[t][j];
+        if (ps.material_of[where[s] / 3] == material) {
+          ps.corner_colour[3 * t + j] = c[s];
+        } else {
+          const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
+          ps.corner_colour[3 * t + j] =
+              illuminate(ps.materials[material], ps.lighting, ps.positions[ps.triangles[t][j]], N);
+        }
+      }
+    }
   }
   // Gouraud interpolates colours: the normals and the sides are not needed past this point.
   free_vector(ps.vertex_normals);

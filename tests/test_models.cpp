@@ -9,6 +9,8 @@
 #include "shadelab/camera.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
+#include "shadelab/prepare.h"
+#include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "util.h"
 
@@ -139,6 +141,34 @@ TEST(Model, AuthoredNormalsAreTheDefault) {
   EXPECT_NEAR(centre("mesh = \"plain.obj\"\n").x, 0.5f / std::sqrt(3.f), 1e-6f);
   const Scene s = test::scene_from_toml(lit + "[[objects]]\nmesh = \"box.obj\"\n", dir.path());
   EXPECT_EQ(s.objects[0].normals, NormalSource::File);
+}
+
+// Two quads of two materials sharing an edge, Gouraud: each face's corners on the shared edge are
+// lit with its own material, so no colour crosses the edge (it did: a vertex took the material
+// of the first face at it).
+TEST(Model, GouraudVerticesAreLitPerMaterial) {
+  test::TempDir dir;
+  dir.write("two.mtl",
+            "newmtl red\nKa 0 0 0\nKd 1 0 0\nKs 0 0 0\nnewmtl blue\nKa 0 0 0\nKd 0 0 1\nKs 0 0 0\n");
+  dir.write("two.obj",
+            "mtllib two.mtl\nv -1 -1 0\nv 0 -1 0\nv 0 1 0\nv -1 1 0\nv 1 -1 0\nv 1 1 0\n"
+            "usemtl red\nf 1 2 3 4\nusemtl blue\nf 2 5 6 3\n");
+  for (const char* core : {"raycast", "scanline"}) {
+    Scene s = test::scene_from_toml(
+        fmt::format("ambient = [0, 0, 0]\n[camera]\neye = [0, 0, 3]\n[image]\nwidth = 64\n"
+                    "height = 64\n[render]\nshading = \"gouraud\"\ncore = \"{}\"\n"
+                    "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n"
+                    "[[objects]]\nmesh = \"two.obj\"\n",
+                    core),
+        dir.path());
+    const Image im = render_frame(prepare(s), FrameOptions{s.render.core}).image;
+    for (int y = 20; y < 44; ++y) {
+      EXPECT_EQ(im.at(30, y).z, 0.f) << core << " y " << y;  // red, just left of the edge
+      EXPECT_GT(im.at(30, y).x, 0.9f) << core << " y " << y;
+      EXPECT_EQ(im.at(33, y).x, 0.f) << core << " y " << y;  // blue, just right of it
+      EXPECT_GT(im.at(33, y).z, 0.9f) << core << " y " << y;
+    }
+  }
 }
 
 }  // namespace
