@@ -17,6 +17,7 @@
 #include <cstring>
 #include <cctype>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -24,6 +25,7 @@
 
 #include "shadelab/companion.h"
 #include "shadelab/error.h"
+#include "shadelab/image.h"
 #include "shadelab/input.h"
 #include "shadelab/memory.h"
 #include "shadelab/mesh.h"
@@ -255,6 +257,60 @@ std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path) {
   return std::max<std::uint64_t>(n, 1);
 }
 
+namespace {
+
+// The materials' base-colour textures decoded (image.h: sRGB files to linear), each file once.
+// An embedded image goes through a temporary file, as the image module reads files.
+void load_textures(Mesh& mesh, const std::string& name) {
+  mesh.textures.assign(mesh.texture_files.size(), nullptr);
+  std::map<std::string, std::shared_ptr<const Texture>> decoded;
+  for (std::size_t i = 0; i < mesh.texture_files.size(); ++i) {
+    const std::string& file = mesh.texture_files[i];
+    if (file.empty()) continue;
+    std::shared_ptr<const Texture>& t = decoded[file];
+    if (!t) {
+      const std::string where = fmt::format("{}: material {}'s texture", name, i);
+      Image image;
+      try {
+        if (file[0] == '*') {
+          char* end = nullptr;
+          const unsigned long n = std::strtoul(file.c_str() + 1, &end, 10);
+          if (*end != '\0' || n >= mesh.embedded.size())
+            throw InputError(fmt::format("{} is embedded image {}, which the file does not have",
+                                         where, file.substr(1)));
+          const std::string& bytes = mesh.embedded[n];
+          const bool png = bytes.compare(0, 4, "\x89PNG") == 0;
+          const std::filesystem::path temp =
+              std::filesystem::temp_directory_path() /
+              fmt::format("shadelab-texture-{}-{}{}", ::getpid(), n, png ? ".png" : ".jpg");
+          std::ofstream(temp, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+          try {
+            image = read_image(temp.string());
+          } catch (const InputError&) {
+            std::filesystem::remove(temp);
+            throw InputError(fmt::format("{}: embedded image {} cannot be decoded", where, n));
+          }
+          std::filesystem::remove(temp);
+        } else {
+          check_regular_file(file, file, kMaxMeshBytes, "a texture");
+          image = read_image(file);
+        }
+      } catch (const InputError& e) {
+        if (file[0] == '*') throw;
+        throw InputError(fmt::format("{}: {}", where, e.what()));
+      }
+      auto texture = std::make_shared<Texture>();
+      texture->width = image.width, texture->height = image.height;
+      texture->texels.assign(image.pixels.begin(), image.pixels.end());
+      t = std::move(texture);
+    }
+    mesh.textures[i] = t;
+  }
+  mesh.embedded.clear();
+}
+
+}  // namespace
+
 Mesh load_mesh(const std::filesystem::path& path) {
   const std::string name = path.string();
   const std::uint64_t size = check_regular_file(path, name, kMaxMeshBytes, "a mesh");
@@ -278,9 +334,13 @@ Mesh load_mesh(const std::filesystem::path& path) {
                                    name, i, m.ns));
   }
   check_mesh(mesh, name);
+  for (std::size_t i = 0; i < mesh.uvs.size(); ++i)
+    if (!std::isfinite(mesh.uvs[i].x + mesh.uvs[i].y))
+      throw InputError(fmt::format("{}: texture coordinate {} is not finite", name, i));
   weld_positions(mesh);
   remove_degenerate(mesh);
   check_mesh(mesh, name);
+  load_textures(mesh, name);
   return mesh;
 }
 

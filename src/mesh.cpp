@@ -72,6 +72,7 @@ void weld_positions(Mesh& mesh) {
     }
   }
   if (!mesh.normals.empty() && mesh.normal_corners.empty()) mesh.normal_corners = mesh.triangles;
+  if (!mesh.uvs.empty() && mesh.uv_corners.empty()) mesh.uv_corners = mesh.triangles;
   for (auto& t : mesh.triangles) t = {remap[t.x], remap[t.y], remap[t.z]};
   mesh.positions = std::move(welded);
 }
@@ -79,6 +80,7 @@ void weld_positions(Mesh& mesh) {
 void remove_degenerate(Mesh& mesh) {
   std::size_t kept = 0;
   const bool has_normals = !mesh.normal_corners.empty();
+  const bool has_uvs = !mesh.uv_corners.empty();
   const bool has_materials = !mesh.material_of.empty();
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const glm::uvec3 t = mesh.triangles[i];
@@ -91,12 +93,14 @@ void remove_degenerate(Mesh& mesh) {
     mesh.triangles[kept] = t;
     mesh.polygons[kept] = mesh.polygons[i];
     if (has_normals) mesh.normal_corners[kept] = mesh.normal_corners[i];
+    if (has_uvs) mesh.uv_corners[kept] = mesh.uv_corners[i];
     if (has_materials) mesh.material_of[kept] = mesh.material_of[i];
     ++kept;
   }
   mesh.triangles.resize(kept);
   mesh.polygons.resize(kept);
   if (has_normals) mesh.normal_corners.resize(kept);
+  if (has_uvs) mesh.uv_corners.resize(kept);
   if (has_materials) mesh.material_of.resize(kept);
 }
 

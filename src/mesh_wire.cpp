@@ -21,6 +21,10 @@ template <class T>
 void put_array(std::string& out, const std::vector<T>& v) {
   if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
+void put_strings(std::string& out, const std::vector<std::string>& v) {
+  put(out, std::uint64_t(v.size()));
+  for (const std::string& s : v) put(out, std::uint64_t(s.size())), out += s;
+}
 
 class Reader {
  public:
@@ -47,6 +51,17 @@ class Reader {
     return s;
   }
   bool done() const { return rest_.empty(); }
+  std::vector<std::string> get_strings() {
+    const std::uint64_t n = get<std::uint64_t>();
+    if (n > rest_.size() / 8) malformed("more strings than bytes");
+    std::vector<std::string> v(static_cast<std::size_t>(n));
+    for (std::string& s : v) {
+      const std::uint64_t length = get<std::uint64_t>();
+      if (length > rest_.size()) malformed("a string longer than the reply");
+      s = std::string(take(std::size_t(length)));
+    }
+    return v;
+  }
   [[noreturn]] static void malformed(const char* what) {
     throw RunError(fmt::format("the mesh importer's reply is malformed ({})", what));
   }
@@ -76,6 +91,11 @@ std::string encode_import_reply(const Mesh& m) {
     put(out, mat.ka), put(out, mat.kd), put(out, mat.ks), put(out, mat.ns);
   }
   put_array(out, m.material_of);
+  put(out, std::uint64_t(m.uvs.size())), put(out, std::uint64_t(m.uv_corners.size()));
+  put_array(out, m.uvs);
+  put_array(out, m.uv_corners);
+  put_strings(out, m.texture_files);
+  put_strings(out, m.embedded);
   return out;
 }
 
@@ -119,6 +139,20 @@ ImportReply decode_import_reply(std::string_view bytes) {
     }
     r.get_array(m.material_of, n[6]);
     m.degenerate = std::size_t(n[7]);
+    const std::uint64_t uvs = r.get<std::uint64_t>(), uv_corners = r.get<std::uint64_t>();
+    r.get_array(m.uvs, uvs);
+    r.get_array(m.uv_corners, uv_corners);
+    m.texture_files = r.get_strings();
+    m.embedded = r.get_strings();
+    if (!m.uv_corners.empty() && m.uv_corners.size() != m.triangles.size())
+      Reader::malformed("uv corners ≠ triangles");
+    if (!m.uvs.empty() && m.uv_corners.empty() && m.uvs.size() != m.positions.size())
+      Reader::malformed("uvs ≠ positions");
+    for (const glm::uvec3& c : m.uv_corners)
+      if (c.x >= m.uvs.size() || c.y >= m.uvs.size() || c.z >= m.uvs.size())
+        Reader::malformed("a uv index out of range");
+    if (!m.texture_files.empty() && m.texture_files.size() != m.materials.size())
+      Reader::malformed("textures ≠ materials");
     // What the rest of shadelab relies on: one polygon per triangle, corners for every triangle.
     if (m.polygons.size() != m.triangles.size()) Reader::malformed("polygons ≠ triangles");
     if (!m.normal_corners.empty() && m.normal_corners.size() != m.triangles.size())

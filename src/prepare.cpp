@@ -101,11 +101,36 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
       if (slot < 0) {
         slot = int(ps.materials.size());
         ps.materials.push_back(o.mesh.materials[file_material]);
+        if (file_material < o.mesh.textures.size() && o.mesh.textures[file_material]) {
+          ps.materials.back().texture = int(ps.textures.size());
+          ps.textures.push_back(o.mesh.textures[file_material]);
+        }
       }
       material[i] = std::uint32_t(slot);
     }
+    // Texture coordinates for the corners, when the object's materials have textures.
+    const bool textured =
+        std::any_of(o.mesh.textures.begin(), o.mesh.textures.end(), [](const auto& t) { return bool(t); });
+    if (textured && !o.mesh.uvs.empty()) {
+      ps.corner_uv.resize(3 * (a.first_triangle + a.count));  // earlier objects' (0, 0)
+      for (std::size_t i = 0; i < a.count; ++i) {
+        glm::uvec3 c = o.mesh.uv_corner(a.source(i));
+        if (mirrored) std::swap(c.y, c.z);
+        for (int j = 0; j < 3; ++j) ps.corner_uv[3 * (a.first_triangle + i) + j] = o.mesh.uvs[c[j]];
+      }
+    }
   }
   return a;
+}
+
+// A textured material's two parts (prepare.h): lit white without specular, and the specular.
+Material lit_white(Material m) {
+  m.ka = m.kd = glm::vec3(1.f), m.ks = glm::vec3(0.f);
+  return m;
+}
+Material specular_only(Material m) {
+  m.ka = m.kd = glm::vec3(0.f);
+  return m;
 }
 
 // The object's shading vertices, appended to ps.vertex_normals and ps.shade_corners.
@@ -175,6 +200,7 @@ void prepare_flat(PreparedScene& ps) {
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   const bool two_sided = ps.lighting.two_sided;
   ps.face_colour.resize(nt);
+  if (!ps.textures.empty()) ps.face_specular.assign(nt, glm::vec3(0.f));
 #pragma omp parallel
   {
     enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
@@ -185,7 +211,13 @@ void prepare_flat(PreparedScene& ps) {
           (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
       glm::vec3 n = face_normal(ps, std::uint32_t(t));
       if (two_sided && seen_from_behind(ps, t)) n = -n;
-      ps.face_colour[t] = illuminate(ps.materials[ps.material_of[t]], ps.lighting, centroid, n);
+      const Material& m = ps.materials[ps.material_of[t]];
+      if (m.texture < 0) {
+        ps.face_colour[t] = illuminate(m, ps.lighting, centroid, n);
+      } else {
+        ps.face_colour[t] = illuminate(lit_white(m), ps.lighting, centroid, n);
+        ps.face_specular[t] = illuminate(specular_only(m), ps.lighting, centroid, n);
+      }
     }
   }
 }
@@ -249,7 +281,9 @@ void prepare_gouraud(PreparedScene& ps) {
   // A lit vertex is a (shading vertex, material) pair: a corner whose triangle's material is not
   // that of the first triangle at its vertex (faces of two materials meet there) is lit with its
   // own material.
+  // A textured material's corners are lit apart, in its two parts.
   ps.corner_colour.resize(3 * nt);
+  if (!ps.textures.empty()) ps.corner_specular.assign(3 * nt, glm::vec3(0.f));
 #pragma omp parallel
   {
     enable_flush_to_zero();
@@ -258,9 +292,15 @@ void prepare_gouraud(PreparedScene& ps) {
       const bool from_behind = two_sided && back_facing[t];
       const std::vector<glm::vec3>& c = from_behind ? back : front;
       const std::uint32_t material = ps.material_of[std::size_t(t)];
+      const Material& m = ps.materials[material];
       for (int j = 0; j < 3; ++j) {
         const std::uint32_t s = ps.shade_corners[t][j];
-        if (ps.material_of[where[s] / 3] == material) {
+        if (m.texture >= 0) {
+          const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
+          const glm::vec3 P = ps.positions[ps.triangles[t][j]];
+          ps.corner_colour[3 * t + j] = illuminate(lit_white(m), ps.lighting, P, N);
+          ps.corner_specular[3 * t + j] = illuminate(specular_only(m), ps.lighting, P, N);
+        } else if (ps.material_of[where[s] / 3] == material) {
           ps.corner_colour[3 * t + j] = c[s];
         } else {
           const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
@@ -311,6 +351,7 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   }
 
   ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
+  if (!ps.corner_uv.empty()) ps.corner_uv.resize(3 * ps.triangles.size());  // later objects' (0, 0)
   if (ps.triangles.size() > kMaxTriangles || ps.positions.size() > kMaxTriangles ||
       ps.vertex_normals.size() > kMaxTriangles)
     throw RunError(fmt::format("{}: {} triangles and {} vertices; a frame takes at most {} of each",

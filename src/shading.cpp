@@ -336,6 +336,60 @@ const Material* block_material(const PreparedScene& ps, const std::uint32_t* pri
   return nullptr;
 }
 
+// The texel a hit sees: its triangle's corner texture coordinates blended by its barycentrics
+// (perspective-correct as the cores give them, or screen-linear with --interp screen).
+glm::vec3 texel_at(const PreparedScene& ps, std::uint32_t prim, float b1, float b2, int texture) {
+  const glm::vec2* uv = ps.corner_uv.data() + 3 * std::size_t(prim);
+  const glm::vec2 at = (1.f - b1 - b2) * uv[0] + b1 * uv[1] + b2 * uv[2];
+  return ps.textures[std::size_t(texture)]->sample(at.x, at.y);
+}
+
+// Textured materials in Phong: each textured lane's texel replaces its ka and kd, so the block's
+// materials become per lane. Untextured blocks pass through as they are.
+const Material* texture_materials(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                                  const Material* single, MaterialLanes& M) {
+  if (ps.textures.empty() || (single && single->texture < 0)) return single;
+  for (int i = 0; i < kLanes; ++i) {
+    if (single) {
+      const Material& m = *single;
+      M.kar[i] = m.ka.x, M.kag[i] = m.ka.y, M.kab[i] = m.ka.z;
+      M.kdr[i] = m.kd.x, M.kdg[i] = m.kd.y, M.kdb[i] = m.kd.z;
+      M.ksr[i] = m.ks.x, M.ksg[i] = m.ks.y, M.ksb[i] = m.ks.z;
+      M.ns[i] = m.ns;
+    }
+    const std::uint32_t p = hits.prim[first + i];
+    if (p == kMiss) continue;
+    const int texture = ps.materials[ps.material_of[p]].texture;
+    if (texture < 0) continue;
+    const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i], texture);
+    M.kar[i] = M.kdr[i] = t.x, M.kag[i] = M.kdg[i] = t.y, M.kab[i] = M.kdb[i] = t.z;
+  }
+  return nullptr;
+}
+
+// Textured materials in flat and Gouraud: a textured lane's colour (the model with ka = kd = 1,
+// no specular) becomes texel · colour + its specular — per face, or blended from the corners.
+void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                     bool per_corner, float* r, float* g, float* b) {
+  if (ps.textures.empty()) return;
+  for (int i = 0; i < kLanes; ++i) {
+    const std::uint32_t p = hits.prim[first + i];
+    if (p == kMiss) continue;
+    const int texture = ps.materials[ps.material_of[p]].texture;
+    if (texture < 0) continue;
+    const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
+    const glm::vec3 t = texel_at(ps, p, b1, b2, texture);
+    glm::vec3 s;
+    if (per_corner) {
+      const glm::vec3* c = ps.corner_specular.data() + 3 * std::size_t(p);
+      s = (1.f - b1 - b2) * c[0] + b1 * c[1] + b2 * c[2];
+    } else {
+      s = ps.face_specular[p];
+    }
+    r[i] = t.x * r[i] + s.x, g[i] = t.y * g[i] + s.y, b[i] = t.z * b[i] + s.z;
+  }
+}
+
 // The model over a block: ambient, then one light at a time in `omp simd` loops; the material a
 // broadcast (`single`) or per lane. Writes the block's colours, misses the background.
 template <SpecularModel kSpecular>
@@ -407,6 +461,7 @@ void shade_phong_block(const PreparedScene& ps, const RayGrid& grid, const TileH
   gather_phong(ps, grid, hits, first, rays, lanes);
   bool any_specular = false;
   const Material* single = block_material(ps, lanes.prim, per_lane, any_specular);
+  single = texture_materials(ps, hits, first, single, per_lane);
   phong_model<kSpecular>(ps, lanes, single, per_lane, any_specular, first, n, out);
 }
 
@@ -455,6 +510,7 @@ void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
   for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
     flat_block(c, reinterpret_cast<const int*>(hits.prim + first), ps.background, out.r + first,
                out.g + first, out.b + first);
+    texture_colours(ps, hits, first, false, out.r + first, out.g + first, out.b + first);
   });
 }
 
@@ -470,6 +526,7 @@ void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i)
       if (prim[i] == kMiss) r[i] = bg.x, g[i] = bg.y, b[i] = bg.z;
+    texture_colours(ps, hits, first, true, r, g, b);
   });
 }
 

@@ -12,6 +12,7 @@
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
+#include "shadelab/texture.h"
 #include "util.h"
 
 namespace shadelab {
@@ -169,6 +170,74 @@ TEST(Model, GouraudVerticesAreLitPerMaterial) {
       EXPECT_GT(im.at(33, y).z, 0.9f) << core << " y " << y;
     }
   }
+}
+
+// A 2×2 texture of four colours, written as a PNG (8-bit sRGB), and what shadelab decodes it to.
+Image four_colours(const test::TempDir& dir, const std::string& name) {
+  Image t(2, 2);
+  t.pixels = {glm::vec3(0.9f, 0.1f, 0.1f), glm::vec3(0.1f, 0.8f, 0.2f),
+              glm::vec3(0.2f, 0.3f, 0.9f), glm::vec3(0.7f, 0.7f, 0.1f)};
+  write_image(t, (dir.path() / name).string());
+  return read_image((dir.path() / name).string());
+}
+
+// A unit quad in z = 0, u along x and v along y, its material textured (map_Kd).
+void textured_quad(const test::TempDir& dir) {
+  dir.write("quad.mtl", "newmtl tex\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd four.png\n");
+  dir.write("quad.obj",
+            "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\n"
+            "vt 0 1\nusemtl tex\nf 1/1 2/2 3/3 4/4\n");
+}
+
+const char* const kHeadOn =
+    "ambient = [0, 0, 0]\n[image]\nwidth = 64\nheight = 64\n[camera]\neye = [0, 0, 2]\n"
+    "fov_y = 60\n[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n";
+
+// Bilinear between texel centres, v up (row 0 is the image's top), repeating.
+TEST(Texture, SamplesBilinearlyBetweenTexelCentresAndRepeats) {
+  Texture t;
+  t.width = 2, t.height = 2;
+  t.texels = {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), glm::vec3(1, 1, 1)};
+  EXPECT_EQ(t.sample(0.25f, 0.75f), glm::vec3(1, 0, 0));  // texel (0, 0), the top left
+  EXPECT_EQ(t.sample(0.75f, 0.75f), glm::vec3(0, 1, 0));
+  EXPECT_EQ(t.sample(0.25f, 0.25f), glm::vec3(0, 0, 1));  // the bottom left
+  EXPECT_EQ(t.sample(0.5f, 0.75f), glm::vec3(0.5f, 0.5f, 0));  // halfway along the top row
+  EXPECT_EQ(t.sample(0.f, 0.75f), glm::vec3(0.5f, 0.5f, 0));   // the edge blends with the far side
+  EXPECT_EQ(t.sample(1.25f, -0.25f), t.sample(0.25f, 0.75f));  // repeat
+  EXPECT_EQ(t.sample(0.5f, 0.5f), glm::vec3(0.5f, 0.5f, 0.5f));
+}
+
+// Lit head-on with no ambient or specular, every pixel of the quad is the texture at the
+// pixel centre's texture coordinates (u, v) = ((x + 1)/2, (y + 1)/2), in every mode and core.
+TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
+  test::TempDir dir;
+  four_colours(dir, "four.png");
+  textured_quad(dir);
+  for (const char* shading : {"flat", "gouraud", "phong"})
+    for (const char* core : {"raycast", "scanline"}) {
+      SCOPED_TRACE(fmt::format("{} {}", shading, core));
+      const Scene s = test::scene_from_toml(
+          fmt::format("{}[render]\nshading = \"{}\"\ncore = \"{}\"\n[[objects]]\n"
+                      "mesh = \"quad.obj\"\n",
+                      kHeadOn, shading, core),
+          dir.path());
+      const PreparedScene ps = prepare(s);
+      ASSERT_EQ(ps.textures.size(), 1u);
+      const Texture& texture = *ps.textures[0];
+      const Image im = render_frame(ps, FrameOptions{s.render.core}).image;
+      // The image spans ±2·tan 30° at the quad's depth.
+      const double extent = 2.0 * std::tan(30.0 * kPi / 180.0);
+      int checked = 0;
+      for (int y = 0; y < 64; y += 3)
+        for (int x = 0; x < 64; x += 3) {
+          const double qx = ((x + 0.5) / 32.0 - 1.0) * extent, qy = (1.0 - (y + 0.5) / 32.0) * extent;
+          if (std::abs(qx) > 0.97 || std::abs(qy) > 0.97) continue;
+          const glm::vec3 want = texture.sample(float((qx + 1) / 2), float((qy + 1) / 2));
+          EXPECT_LT(glm::length(im.at(x, y) - want), 1e-4f) << x << ", " << y;
+          ++checked;
+        }
+      EXPECT_GT(checked, 200);
+    }
 }
 
 }  // namespace

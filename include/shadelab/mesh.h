@@ -4,12 +4,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "shadelab/material.h"
+#include "shadelab/texture.h"
 
 namespace shadelab {
 
@@ -24,15 +26,28 @@ struct Mesh {
   // when they are the triangles' own indices (a generated grid's: one normal a vertex).
   std::vector<glm::vec3> normals;
   std::vector<glm::uvec3> normal_corners;
-  // Optional materials of the file's own (MTL), with one index per triangle.
+  // Optional texture coordinates, indexed like the normals: per corner into `uvs`, or (empty
+  // uv_corners) by the triangles' own indices.
+  std::vector<glm::vec2> uvs;
+  std::vector<glm::uvec3> uv_corners;
+  // Optional materials of the file's own (MTL, glTF), with one index per triangle.
   std::vector<Material> materials;
   std::vector<std::uint32_t> material_of;
+  // Per material (empty: none has one), its base-colour texture: as the importer found it, the
+  // file (a path) or "*N" for the file's embedded image N (`embedded`: its encoded bytes); once
+  // loaded (load_mesh), decoded into `textures` (null: the material has none).
+  std::vector<std::string> texture_files;
+  std::vector<std::string> embedded;
+  std::vector<std::shared_ptr<const Texture>> textures;
   std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()
 
   std::size_t triangle_count() const { return triangles.size(); }
   // Triangle t's three indices into `normals`.
   glm::uvec3 normal_corner(std::size_t t) const {
     return normal_corners.empty() ? triangles[t] : normal_corners[t];
+  }
+  glm::uvec3 uv_corner(std::size_t t) const {
+    return uv_corners.empty() ? triangles[t] : uv_corners[t];
   }
   // Room for this many positions (and normals, when `with_normals`) and triangles: a generator
   // that knows its counts fills its arrays without regrowing them.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -16,6 +17,7 @@
 #include "shadelab/material.h"
 #include "shadelab/scene.h"
 #include "shadelab/shading.h"
+#include "shadelab/texture.h"
 
 namespace shadelab {
 
@@ -35,7 +37,16 @@ struct PreparedScene {
   std::vector<Material> materials;
   std::vector<std::uint32_t> material_of;  // per triangle
 
+  // A scene with textured materials: the textures (Material::texture) and, per triangle corner
+  // (3·t + j), its texture coordinates ((0, 0) on untextured objects).
+  std::vector<std::shared_ptr<const Texture>> textures;
+  std::vector<glm::vec2> corner_uv;
+
   std::vector<glm::vec3> face_colour;  // flat: the model at each centroid, face normal
+  // Flat and Gouraud on a textured material: face_colour / corner_colour are the model with
+  // ka = kd = 1 and no specular, and these the specular term alone (0 where untextured), so that
+  // a sample's colour is texel · colour + specular: the model with ka = kd = texel.
+  std::vector<glm::vec3> face_specular, corner_specular;
   // Gouraud: per triangle, the model at its three corners (3·t + j), with the normal of the
   // side the eye sees (−N for a face seen from behind, two-sided).
   std::vector<glm::vec3> corner_colour;

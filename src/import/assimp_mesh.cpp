@@ -4,8 +4,10 @@
 // reports without either, and refuse a header that declares more than its file can hold.
 #include "assimp_mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <new>
 #include <sstream>
 
@@ -136,8 +138,44 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
     if (mat->Get(AI_MATKEY_COLOR_SPECULAR, c) == AI_SUCCESS) out.ks = {c.r, c.g, c.b};
     float ns;
     if (mat->Get(AI_MATKEY_SHININESS, ns) == AI_SUCCESS && ns >= 0.f) out.ns = ns;
+    // glTF's metallic-roughness model (the README's mapping): the base colour is the diffuse and
+    // ambient reflectance of the dielectric part; the specular is 4 % grey for a dielectric and
+    // the base colour for a metal; the exponent is Blinn–Phong's match to a GGX lobe of
+    // α = roughness², n = 2/α² − 2, in [1, 1024].
+    float metallic = 0.f, roughness = 1.f;
+    if (mat->Get(AI_MATKEY_METALLIC_FACTOR, metallic) == AI_SUCCESS) {
+      mat->Get(AI_MATKEY_ROUGHNESS_FACTOR, roughness);
+      metallic = std::clamp(metallic, 0.f, 1.f);
+      const float alpha = std::max(roughness * roughness, 1e-3f);
+      glm::vec3 base = out.kd;
+      aiColor4D b;
+      if (mat->Get(AI_MATKEY_BASE_COLOR, b) == AI_SUCCESS) base = {b.r, b.g, b.b};
+      out.kd = out.ka = base * (1.f - metallic);
+      out.ks = glm::vec3(0.04f * (1.f - metallic)) + base * metallic;
+      out.ns = std::clamp(2.f / (alpha * alpha) - 2.f, 1.f, 1024.f);
+    }
+    // The base-colour texture: glTF's (Assimp gives it as DIFFUSE too) or MTL's map_Kd; a path
+    // relative to the model's directory, or "*N" for the file's embedded image N.
+    aiString texture;
+    std::string file;
+    if (mat->GetTexture(aiTextureType_DIFFUSE, 0, &texture) == AI_SUCCESS && texture.length > 0) {
+      file = texture.C_Str();
+      if (file[0] != '*' && std::filesystem::path(file).is_relative())
+        file = (path.parent_path() / file).lexically_normal().string();
+    }
     material_slot[m] = int(mesh.materials.size());
     mesh.materials.push_back(out);
+    mesh.texture_files.push_back(file);
+  }
+  bool any_texture = false;
+  for (const std::string& f : mesh.texture_files) any_texture = any_texture || !f.empty();
+  if (!any_texture) mesh.texture_files.clear();
+  // Embedded images, as their encoded bytes (PNG, JPEG): the parent decodes them.
+  for (unsigned t = 0; t < scene->mNumTextures && any_texture; ++t) {
+    const aiTexture* tex = scene->mTextures[t];
+    if (tex->mHeight != 0)
+      throw InputError(fmt::format("{}: embedded texture {} is raw texels, not an image file", name, t));
+    mesh.embedded.emplace_back(reinterpret_cast<const char*>(tex->pcData), tex->mWidth);
   }
 
   const bool all_normals = [&] {
@@ -145,6 +183,8 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
       if (!scene->mMeshes[i]->HasNormals()) return false;
     return scene->mNumMeshes > 0;
   }();
+  // Texture coordinates where a texture needs them (a mesh without gets (0, 0)).
+  const bool uvs = !mesh.texture_files.empty();
   std::vector<std::uint32_t> corners;
   for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
     const aiMesh* am = scene->mMeshes[i];
@@ -154,6 +194,10 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
       mesh.positions.emplace_back(p.x, p.y, p.z);
       if (all_normals)
         mesh.normals.emplace_back(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z);
+      if (uvs)
+        mesh.uvs.push_back(am->HasTextureCoords(0)
+                               ? glm::vec2(am->mTextureCoords[0][v].x, am->mTextureCoords[0][v].y)
+                               : glm::vec2(0.f));
     }
     const int slot =
         am->mMaterialIndex < material_slot.size() ? material_slot[am->mMaterialIndex] : -1;
