@@ -5,10 +5,13 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "shadelab/camera.h"
+#include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
+#include "shadelab/mesh.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
@@ -238,6 +241,177 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
         }
       EXPECT_GT(checked, 200);
     }
+}
+
+// The quad of textured_quad as glTF 2: positions, normals, texture coordinates (glTF's: v down,
+// (0, 0) the image's top left) and indices in one buffer, and a metallic-roughness material.
+// `image` (optional) is the base colour texture's: a file name, or for a GLB (`binary`) the
+// encoded image, stored in the binary chunk. Returns the file's bytes.
+std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool binary) {
+  std::string bin;
+  const auto put = [&](const auto& values) {
+    for (auto v : values) bin.append(reinterpret_cast<const char*>(&v), sizeof v);
+  };
+  put(std::vector<float>{-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0});  // 48 bytes at 0
+  put(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});    // 48 at 48
+  put(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0});                // 32 at 96
+  put(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3});              // 12 at 128
+  const std::size_t geometry = bin.size();
+  if (binary && !image.empty()) bin += image;
+  while (bin.size() % 4) bin += '\0';
+  nlohmann::json material = {{"pbrMetallicRoughness", pbr}};
+  nlohmann::json j = {
+      {"asset", {{"version", "2.0"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes", {{{"mesh", 0}}}},
+      {"meshes",
+       {{{"primitives",
+          {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 2}}},
+            {"indices", 3},
+            {"material", 0}}}}}}},
+      {"materials", {material}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 48}},
+        {{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 32}},
+        {{"buffer", 0}, {"byteOffset", 128}, {"byteLength", 12}}}},
+      {"accessors",
+       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
+         {"min", {-1, -1, 0}}, {"max", {1, 1, 0}}},
+        {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
+        {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
+        {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}}};
+  if (!image.empty()) {
+    j["textures"] = {{{"source", 0}}};
+    j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    if (binary) {
+      j["bufferViews"].push_back(
+          {{"buffer", 0}, {"byteOffset", geometry}, {"byteLength", image.size()}});
+      j["images"] = {{{"bufferView", 4}, {"mimeType", "image/png"}}};
+    } else {
+      j["images"] = {{{"uri", image}}};
+    }
+  }
+  if (!binary) {
+    static const char* const kBase64 =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string b64;
+    for (std::size_t i = 0; i < bin.size(); i += 3) {
+      const std::uint32_t n = std::uint32_t(std::uint8_t(bin[i])) << 16 |
+                              std::uint32_t(i + 1 < bin.size() ? std::uint8_t(bin[i + 1]) : 0) << 8 |
+                              std::uint32_t(i + 2 < bin.size() ? std::uint8_t(bin[i + 2]) : 0);
+      b64 += kBase64[n >> 18], b64 += kBase64[n >> 12 & 63];
+      b64 += i + 1 < bin.size() ? kBase64[n >> 6 & 63] : '=';
+      b64 += i + 2 < bin.size() ? kBase64[n & 63] : '=';
+    }
+    j["buffers"] = {{{"byteLength", bin.size()},
+                     {"uri", "data:application/octet-stream;base64," + b64}}};
+    return j.dump();
+  }
+  j["buffers"] = {{{"byteLength", bin.size()}}};
+  std::string text = j.dump();
+  while (text.size() % 4) text += ' ';
+  std::string glb;
+  const auto u32 = [&](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  glb += "glTF";
+  u32(2);
+  u32(std::uint32_t(12 + 8 + text.size() + 8 + bin.size()));
+  u32(std::uint32_t(text.size()));
+  u32(0x4E4F534A);  // JSON
+  glb += text;
+  u32(std::uint32_t(bin.size()));
+  u32(0x004E4942);  // BIN
+  glb += bin;
+  return glb;
+}
+
+// glTF's metallic-roughness, as the README maps it: base colour → ka and kd (times 1 − metallic),
+// specular 4 % grey (dielectric) to the base colour (metal), n = 2/α² − 2 with α = roughness².
+TEST(Model, GltfMaterialsMapToThePhongModel) {
+  test::TempDir dir;
+  dir.write("d.gltf", gltf_quad({{"baseColorFactor", {0.8, 0.2, 0.1, 1.0}},
+                                 {"metallicFactor", 0.0},
+                                 {"roughnessFactor", 0.5}},
+                                "", false));
+  const Mesh d = load_mesh(dir.path() / "d.gltf");
+  ASSERT_FALSE(d.material_of.empty());
+  const Material& m = d.materials.at(d.material_of[0]);
+  EXPECT_EQ(m.kd, glm::vec3(0.8f, 0.2f, 0.1f));
+  EXPECT_EQ(m.ka, m.kd);
+  EXPECT_NEAR(m.ks.x, 0.04f, 1e-7f);
+  EXPECT_NEAR(m.ns, 30.f, 1e-4f);  // α = 0.25
+  EXPECT_EQ(d.normals.size(), d.positions.size());  // the file's normals are kept
+
+  dir.write("g.gltf", gltf_quad({{"baseColorFactor", {0.9, 0.6, 0.2, 1.0}},
+                                 {"metallicFactor", 1.0},
+                                 {"roughnessFactor", 1.0}},
+                                "", false));
+  const Mesh g = load_mesh(dir.path() / "g.gltf");
+  const Material gold = g.materials.at(g.material_of.at(0));
+  EXPECT_EQ(gold.kd, glm::vec3(0.f));
+  EXPECT_EQ(gold.ks, glm::vec3(0.9f, 0.6f, 0.2f));
+  EXPECT_EQ(gold.ns, 1.f);  // α = 1: n = 0, at least 1
+}
+
+// A GLB with its base-colour image embedded and a glTF naming it beside it: the same image as the
+// OBJ's, the same way up (glTF's v points down the image: its top-left texel at the quad's top
+// left).
+TEST(Texture, GltfAndGlbTexturesRenderTheSameAsTheObjs) {
+  test::TempDir dir;
+  four_colours(dir, "four.png");
+  textured_quad(dir);
+  // The OBJ with the glTF material's specular: a white dielectric of roughness 1.
+  dir.write("quad.mtl", "newmtl tex\nKa 1 1 1\nKd 1 1 1\nKs 0.04 0.04 0.04\nNs 1\nmap_Kd four.png\n");
+  const std::string png = test::read_bytes(dir.path() / "four.png");
+  const nlohmann::json white = {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0.0},
+                                {"roughnessFactor", 1.0}};
+  dir.write("quad.glb", gltf_quad(white, png, true));
+  dir.write("quad.gltf", gltf_quad(white, "four.png", false));
+  const auto render = [&](const std::string& mesh) {
+    const Scene s = test::scene_from_toml(
+        fmt::format("{}[render]\nshading = \"gouraud\"\n[[objects]]\nmesh = \"{}\"\n", kHeadOn, mesh),
+        dir.path());
+    return test::render_raycast(s);
+  };
+  const Image obj = render("quad.obj"), glb = render("quad.glb"), gltf = render("quad.gltf");
+  double worst = 0;
+  for (std::size_t i = 0; i < obj.pixels.size(); ++i) {
+    worst = std::max<double>(worst, glm::length(glb.pixels[i] - obj.pixels[i]));
+    worst = std::max<double>(worst, glm::length(gltf.pixels[i] - obj.pixels[i]));
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(glm::length(obj.at(16, 16) - obj.at(48, 48)), 0.3f);  // the texture shows
+}
+
+// The quad seen obliquely under a point light, Phong with specular: both cores agree as compare
+// requires; interpolated in screen space (the notes' form) the texture swims, measurably.
+TEST(Texture, BothCoresAgreeAndScreenSpaceInterpolationSwims) {
+  test::TempDir dir;
+  four_colours(dir, "four.png");
+  textured_quad(dir);
+  dir.write("quad.mtl", "newmtl tex\nKa 1 1 1\nKd 1 1 1\nKs 0.5 0.5 0.5\nNs 20\nmap_Kd four.png\n");
+  for (const char* shading : {"flat", "gouraud", "phong"}) {
+    SCOPED_TRACE(shading);
+    const Scene s = test::scene_from_toml(
+        fmt::format("[image]\nwidth = 160\nheight = 120\n[camera]\neye = [0.3, -2.2, 0.9]\n"
+                    "[render]\nshading = \"{}\"\n[[lights]]\nposition = [1, -1, 2]\n"
+                    "[[objects]]\nmesh = \"quad.obj\"\n",
+                    shading),
+        dir.path());
+    const test::CoreComparison c = test::compare_cores(s);
+    EXPECT_TRUE(c.passes()) << c.metrics.over_fraction;
+    const test::CoreComparison screen = test::compare_cores(s, Interp::Screen);
+    EXPECT_GT(compare_images(screen.scanline.image, c.scanline.image, 1.0 / 255.0).rmse, 0.01);
+  }
+}
+
+TEST(Texture, AMissingTextureIsAnErrorNamingIt) {
+  test::TempDir dir;
+  textured_quad(dir);  // four.png not written
+  EXPECT_EQ(test::mesh_error(dir.path() / "quad.obj"),
+            fmt::format("{}: material 0's texture: {}: no such file",
+                        (dir.path() / "quad.obj").string(), (dir.path() / "four.png").string()));
 }
 
 }  // namespace
