@@ -47,7 +47,7 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (const char* scene : {"default", "teapot", "bunny", "fandisk", "spheres", "sphere", "morph",
-                            "curve"})
+                            "curve", "textured"})
     for (ShadingMode m : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
       for (int spp : {1, 4}) cases.push_back({scene, m, spp});
   return cases;
@@ -66,7 +66,7 @@ TEST(Agreement, EveryExampleSceneIsCovered) {
     if (e.path().extension() == ".toml") found.push_back(e.path().stem().string());
   std::sort(found.begin(), found.end());
   EXPECT_EQ(found, (std::vector<std::string>{"bunny", "curve", "default", "fandisk", "morph",
-                                             "sphere", "spheres", "teapot"}));
+                                             "sphere", "spheres", "teapot", "textured"}));
 }
 
 }  // namespace
