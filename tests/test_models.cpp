@@ -27,8 +27,8 @@ constexpr double kPi = 3.14159265358979323846;
 // material without ambient or specular.
 std::string box_obj(bool with_normals) {
   std::string s = "mtllib box.mtl\nusemtl grey\n";
-  for (const char* v : {"-1 -1 1", "1 -1 1", "1 1 1", "-1 1 1", "-1 -1 -1", "1 -1 -1", "1 1 -1",
-                        "-1 1 -1"})
+  for (const char* v :
+       {"-1 -1 1", "1 -1 1", "1 1 1", "-1 1 1", "-1 -1 -1", "1 -1 -1", "1 1 -1", "-1 1 -1"})
     s += fmt::format("v {}\n", v);
   for (const char* n : {"0 0 1", "0 0 -1", "1 0 0", "-1 0 0", "0 1 0", "0 -1 0"})
     s += fmt::format("vn {}\n", n);
@@ -44,12 +44,15 @@ std::string box_obj(bool with_normals) {
 }
 const char* const kGreyMtl = "newmtl grey\nKa 0 0 0\nKd 0.5 0.5 0.5\nKs 0 0 0\nNs 1\n";
 
+Image four_colours(const test::TempDir& dir, const std::string& name);
+std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool binary);
+
 TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
   test::TempDir dir;
   // The box moved to [1, 3]³: centre (2, 2, 2), the sphere round its box of radius √3.
   std::string moved = box_obj(false);
-  for (const char* v : {"-1 -1 1", "1 -1 1", "1 1 1", "-1 1 1", "-1 -1 -1", "1 -1 -1", "1 1 -1",
-                        "-1 1 -1"}) {
+  for (const char* v :
+       {"-1 -1 1", "1 -1 1", "1 1 1", "-1 1 1", "-1 -1 -1", "1 -1 -1", "1 1 -1", "-1 1 -1"}) {
     double x, y, z;
     std::sscanf(v, "%lf %lf %lf", &x, &y, &z);
     const std::size_t at = moved.find(fmt::format("v {}\n", v));
@@ -71,7 +74,8 @@ TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
     const glm::dvec3 p(i & 1 ? 3 : 1, i & 2 ? 3 : 1, i & 4 ? 3 : 1);
     const glm::dvec3 d = p - c.eye;
     const double depth = glm::dot(d, glm::dvec3(frame.forward));
-    const double x = glm::dot(d, glm::dvec3(frame.right)) / (depth * frame.tan_half_fov * frame.aspect);
+    const double x =
+        glm::dot(d, glm::dvec3(frame.right)) / (depth * frame.tan_half_fov * frame.aspect);
     const double y = glm::dot(d, glm::dvec3(frame.up)) / (depth * frame.tan_half_fov);
     EXPECT_LT(std::abs(x), 1.0) << i;
     EXPECT_LT(std::abs(y), 1.0) << i;
@@ -99,18 +103,55 @@ TEST(Model, CameraFitKeepsTheEyesDirection) {
             "test.toml:4:7: camera.fit cannot frame a camera that follows keys");
 }
 
+// The box as an OFF, an ASCII PLY and an ASCII STL file, from the OBJ's vertices and faces.
+void box_files(const test::TempDir& dir) {
+  const char* v[8] = {"-1 -1 1",  "1 -1 1",  "1 1 1",  "-1 1 1",
+                      "-1 -1 -1", "1 -1 -1", "1 1 -1", "-1 1 -1"};
+  const int faces[6][4] = {{1, 2, 3, 4}, {6, 5, 8, 7}, {2, 6, 7, 3},
+                           {5, 1, 4, 8}, {4, 3, 7, 8}, {5, 6, 2, 1}};
+  std::string off = "OFF\n8 6 0\n",
+              ply =
+                  "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\n"
+                  "property float y\nproperty float z\nelement face 6\nproperty list uchar int "
+                  "vertex_indices\n"
+                  "end_header\n",
+              stl = "solid box\n";
+  for (const char* p : v) off += fmt::format("{}\n", p), ply += fmt::format("{}\n", p);
+  for (const auto& f : faces) {
+    off += fmt::format("4 {} {} {} {}\n", f[0] - 1, f[1] - 1, f[2] - 1, f[3] - 1);
+    ply += fmt::format("4 {} {} {} {}\n", f[0] - 1, f[1] - 1, f[2] - 1, f[3] - 1);
+    for (int k = 0; k < 2; ++k) {
+      const int a = f[0], b = f[k + 1], c = f[k + 2];
+      stl += fmt::format(
+          "facet normal 0 0 0\nouter loop\nvertex {}\nvertex {}\nvertex {}\nendloop\nendfacet\n",
+          v[a - 1], v[b - 1], v[c - 1]);
+    }
+  }
+  dir.write("box.off", off);
+  dir.write("box.ply", ply);
+  dir.write("box.stl", stl + "endsolid box\n");
+}
+
 TEST(Model, TheCommandLineTakesAModelAsTheScene) {
   test::TempDir dir;
   dir.write("box.mtl", kGreyMtl);
   const auto model = dir.write("box.obj", box_obj(true));
-  const auto out = dir / "box.png";
-  const test::CliResult r = test::run_cli(fmt::format("render {} -q --width 64 --height 48 -o {}",
-                                                      model.string(), out.string()));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Image image = read_image(out.string());
-  std::size_t lit = 0;
-  for (const glm::vec3& p : image.pixels) lit += p.x > 0.05f;
-  EXPECT_GT(lit, image.pixels.size() / 10);  // framed: the box fills much of the image
+  box_files(dir);
+  four_colours(dir, "four.png");
+  dir.write("quad.glb",
+            gltf_quad({{"metallicFactor", 0.0}}, test::read_bytes(dir.path() / "four.png"), true));
+  for (const char* file : {"box.obj", "box.off", "box.ply", "box.stl", "quad.glb"}) {
+    SCOPED_TRACE(file);
+    const auto out = dir / (std::string(file) + ".png");
+    const test::CliResult r = test::run_cli(fmt::format("render {} -q --width 64 --height 48 -o {}",
+                                                        (dir / file).string(), out.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Image image = read_image(out.string());
+    std::size_t lit = 0;
+    for (const glm::vec3& p : image.pixels) lit += p.x + p.y + p.z > 0.15f;
+    EXPECT_GT(lit, image.pixels.size() / 10);  // framed: the model fills much of the image
+    EXPECT_LT(lit, image.pixels.size());       // and all of it is in the image
+  }
   const test::CliResult info = test::run_cli(fmt::format("info {}", model.string()));
   ASSERT_EQ(info.exit_code, 0) << info.err;
   EXPECT_NE(info.out.find("(fitted to the bounds)"), std::string::npos) << info.out;
@@ -152,8 +193,9 @@ TEST(Model, AuthoredNormalsAreTheDefault) {
 // of the first face at it).
 TEST(Model, GouraudVerticesAreLitPerMaterial) {
   test::TempDir dir;
-  dir.write("two.mtl",
-            "newmtl red\nKa 0 0 0\nKd 1 0 0\nKs 0 0 0\nnewmtl blue\nKa 0 0 0\nKd 0 0 1\nKs 0 0 0\n");
+  dir.write(
+      "two.mtl",
+      "newmtl red\nKa 0 0 0\nKd 1 0 0\nKs 0 0 0\nnewmtl blue\nKa 0 0 0\nKd 0 0 1\nKs 0 0 0\n");
   dir.write("two.obj",
             "mtllib two.mtl\nv -1 -1 0\nv 0 -1 0\nv 0 1 0\nv -1 1 0\nv 1 -1 0\nv 1 1 0\n"
             "usemtl red\nf 1 2 3 4\nusemtl blue\nf 2 5 6 3\n");
@@ -178,8 +220,8 @@ TEST(Model, GouraudVerticesAreLitPerMaterial) {
 // A 2×2 texture of four colours, written as a PNG (8-bit sRGB), and what shadelab decodes it to.
 Image four_colours(const test::TempDir& dir, const std::string& name) {
   Image t(2, 2);
-  t.pixels = {glm::vec3(0.9f, 0.1f, 0.1f), glm::vec3(0.1f, 0.8f, 0.2f),
-              glm::vec3(0.2f, 0.3f, 0.9f), glm::vec3(0.7f, 0.7f, 0.1f)};
+  t.pixels = {glm::vec3(0.9f, 0.1f, 0.1f), glm::vec3(0.1f, 0.8f, 0.2f), glm::vec3(0.2f, 0.3f, 0.9f),
+              glm::vec3(0.7f, 0.7f, 0.1f)};
   write_image(t, (dir.path() / name).string());
   return read_image((dir.path() / name).string());
 }
@@ -203,7 +245,7 @@ TEST(Texture, SamplesBilinearlyBetweenTexelCentresAndRepeats) {
   t.texels = {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), glm::vec3(1, 1, 1)};
   EXPECT_EQ(t.sample(0.25f, 0.75f), glm::vec3(1, 0, 0));  // texel (0, 0), the top left
   EXPECT_EQ(t.sample(0.75f, 0.75f), glm::vec3(0, 1, 0));
-  EXPECT_EQ(t.sample(0.25f, 0.25f), glm::vec3(0, 0, 1));  // the bottom left
+  EXPECT_EQ(t.sample(0.25f, 0.25f), glm::vec3(0, 0, 1));       // the bottom left
   EXPECT_EQ(t.sample(0.5f, 0.75f), glm::vec3(0.5f, 0.5f, 0));  // halfway along the top row
   EXPECT_EQ(t.sample(0.f, 0.75f), glm::vec3(0.5f, 0.5f, 0));   // the edge blends with the far side
   EXPECT_EQ(t.sample(1.25f, -0.25f), t.sample(0.25f, 0.75f));  // repeat
@@ -233,7 +275,8 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
       int checked = 0;
       for (int y = 0; y < 64; y += 3)
         for (int x = 0; x < 64; x += 3) {
-          const double qx = ((x + 0.5) / 32.0 - 1.0) * extent, qy = (1.0 - (y + 0.5) / 32.0) * extent;
+          const double qx = ((x + 0.5) / 32.0 - 1.0) * extent,
+                       qy = (1.0 - (y + 0.5) / 32.0) * extent;
           if (std::abs(qx) > 0.97 || std::abs(qy) > 0.97) continue;
           const glm::vec3 want = texture.sample(float((qx + 1) / 2), float((qy + 1) / 2));
           EXPECT_LT(glm::length(im.at(x, y) - want), 1e-4f) << x << ", " << y;
@@ -253,9 +296,9 @@ std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool 
     for (auto v : values) bin.append(reinterpret_cast<const char*>(&v), sizeof v);
   };
   put(std::vector<float>{-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0});  // 48 bytes at 0
-  put(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});    // 48 at 48
-  put(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0});                // 32 at 96
-  put(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3});              // 12 at 128
+  put(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});      // 48 at 48
+  put(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0});                  // 32 at 96
+  put(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3});                // 12 at 128
   const std::size_t geometry = bin.size();
   if (binary && !image.empty()) bin += image;
   while (bin.size() % 4) bin += '\0';
@@ -277,8 +320,12 @@ std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool 
         {{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 32}},
         {{"buffer", 0}, {"byteOffset", 128}, {"byteLength", 12}}}},
       {"accessors",
-       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
-         {"min", {-1, -1, 0}}, {"max", {1, 1, 0}}},
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {-1, -1, 0}},
+         {"max", {1, 1, 0}}},
         {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
         {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
         {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}}};
@@ -299,14 +346,15 @@ std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool 
     std::string b64;
     for (std::size_t i = 0; i < bin.size(); i += 3) {
       const std::uint32_t n = std::uint32_t(std::uint8_t(bin[i])) << 16 |
-                              std::uint32_t(i + 1 < bin.size() ? std::uint8_t(bin[i + 1]) : 0) << 8 |
+                              std::uint32_t(i + 1 < bin.size() ? std::uint8_t(bin[i + 1]) : 0)
+                                  << 8 |
                               std::uint32_t(i + 2 < bin.size() ? std::uint8_t(bin[i + 2]) : 0);
       b64 += kBase64[n >> 18], b64 += kBase64[n >> 12 & 63];
       b64 += i + 1 < bin.size() ? kBase64[n >> 6 & 63] : '=';
       b64 += i + 2 < bin.size() ? kBase64[n & 63] : '=';
     }
-    j["buffers"] = {{{"byteLength", bin.size()},
-                     {"uri", "data:application/octet-stream;base64," + b64}}};
+    j["buffers"] = {
+        {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + b64}}};
     return j.dump();
   }
   j["buffers"] = {{{"byteLength", bin.size()}}};
@@ -340,7 +388,7 @@ TEST(Model, GltfMaterialsMapToThePhongModel) {
   EXPECT_EQ(m.kd, glm::vec3(0.8f, 0.2f, 0.1f));
   EXPECT_EQ(m.ka, m.kd);
   EXPECT_NEAR(m.ks.x, 0.04f, 1e-7f);
-  EXPECT_NEAR(m.ns, 30.f, 1e-4f);  // α = 0.25
+  EXPECT_NEAR(m.ns, 30.f, 1e-4f);                   // α = 0.25
   EXPECT_EQ(d.normals.size(), d.positions.size());  // the file's normals are kept
 
   dir.write("g.gltf", gltf_quad({{"baseColorFactor", {0.9, 0.6, 0.2, 1.0}},
@@ -362,15 +410,17 @@ TEST(Texture, GltfAndGlbTexturesRenderTheSameAsTheObjs) {
   four_colours(dir, "four.png");
   textured_quad(dir);
   // The OBJ with the glTF material's specular: a white dielectric of roughness 1.
-  dir.write("quad.mtl", "newmtl tex\nKa 1 1 1\nKd 1 1 1\nKs 0.04 0.04 0.04\nNs 1\nmap_Kd four.png\n");
+  dir.write("quad.mtl",
+            "newmtl tex\nKa 1 1 1\nKd 1 1 1\nKs 0.04 0.04 0.04\nNs 1\nmap_Kd four.png\n");
   const std::string png = test::read_bytes(dir.path() / "four.png");
-  const nlohmann::json white = {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0.0},
-                                {"roughnessFactor", 1.0}};
+  const nlohmann::json white = {
+      {"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}};
   dir.write("quad.glb", gltf_quad(white, png, true));
   dir.write("quad.gltf", gltf_quad(white, "four.png", false));
   const auto render = [&](const std::string& mesh) {
     const Scene s = test::scene_from_toml(
-        fmt::format("{}[render]\nshading = \"gouraud\"\n[[objects]]\nmesh = \"{}\"\n", kHeadOn, mesh),
+        fmt::format("{}[render]\nshading = \"gouraud\"\n[[objects]]\nmesh = \"{}\"\n", kHeadOn,
+                    mesh),
         dir.path());
     return test::render_raycast(s);
   };

@@ -501,6 +501,16 @@ std::string describe_normals(const Object& o) {
   }
 }
 
+// The file's materials and textures an object renders with, as `info` says it.
+std::string describe_materials(const Object& o) {
+  if (o.material >= 0 || o.mesh.materials.empty()) return "";
+  std::size_t textured = 0;
+  for (const auto& t : o.mesh.textures) textured += bool(t);
+  return fmt::format("; {} material{} from the file{}", o.mesh.materials.size(),
+                     o.mesh.materials.size() == 1 ? "" : "s",
+                     textured ? fmt::format(", {} textured", textured) : std::string());
+}
+
 int run_info(const std::string& path) {
   const Scene scene = load(path);
   fmt::print("scene      {}\n", scene.name);
@@ -537,9 +547,9 @@ int run_info(const std::string& path) {
     degenerate += o.mesh.degenerate;
     fmt::print(
         "  {}: {} triangles, {} vertices, bounds ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, "
-        "{:.4g}); normals {}\n",
+        "{:.4g}); normals {}{}\n",
         o.label, o.mesh.triangle_count(), o.mesh.positions.size(), olo.x, olo.y, olo.z, ohi.x,
-        ohi.y, ohi.z, describe_normals(o));
+        ohi.y, ohi.z, describe_normals(o), describe_materials(o));
     if (o.mesh.degenerate)
       fmt::print("    warning: {} degenerate (zero-area) triangles skipped\n", o.mesh.degenerate);
   }
