@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
 project(shadelab VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -111,11 +112,12 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 # other change to the arithmetic.
 set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
-target_include_directories(shadelab_lib PUBLIC include PRIVATE ${EMBED_DIR})
+target_include_directories(shadelab_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
   PRIVATE embree tomlplusplus::tomlplusplus ZLIB::ZLIB ${CMAKE_DL_LIBS})
-set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab)
+set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab EXPORT_NAME shadelab)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
 # and the fuzz targets, in subdirectories, find it here.
 set_source_files_properties(src/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
@@ -159,6 +161,23 @@ endif()
 add_dependencies(shadelab shadelab_embedded)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# `cmake --install build --prefix P`: the program in P/bin, its companions in
+# P/libexec/shadelab (where the program looks for them, companion.h), the library and its public
+# headers, and the CMake package: find_package(shadelab) gives shadelab::shadelab.
+include(CMakePackageConfigHelpers)
+install(TARGETS shadelab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS shadelab-import RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/shadelab)
+install(TARGETS shadelab-imageio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/shadelab)
+install(TARGETS shadelab_lib EXPORT shadelabTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/shadelab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT shadelabTargets NAMESPACE shadelab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shadelab)
+configure_package_config_file(cmake/shadelabConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/shadelabConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shadelab)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/shadelabConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/shadelabConfig.cmake ${CMAKE_BINARY_DIR}/shadelabConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shadelab)
 
 if(SHADELAB_FUZZ)
   add_subdirectory(tests/fuzz)

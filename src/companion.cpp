@@ -1,4 +1,4 @@
-#include "shadelab/companion.h"
+#include "companion.h"
 
 #include <unistd.h>
 
@@ -21,6 +21,10 @@ std::string find_companion(const std::string& name, const std::string& what, con
   const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
   const std::string beside = ec ? "" : (self.parent_path() / name).string();
   if (there(beside)) return beside;
+  // An installed program: PREFIX/bin/shadelab, its companions in PREFIX/libexec/shadelab.
+  const std::string installed =
+      ec ? "" : (self.parent_path().parent_path() / "libexec" / "shadelab" / name).string();
+  if (there(installed)) return installed;
   if (build_path && there(build_path)) return build_path;
   throw RunError(fmt::format("the {} '{}' is missing (looked for {})", what, name,
                              beside.empty() ? "it beside shadelab" : beside));

@@ -1,4 +1,4 @@
-#include "shadelab/embree_device.h"
+#include "embree_device.h"
 
 #include <cstring>
 

@@ -20,7 +20,7 @@
 
 #include "image_codec.h"
 #include "png.h"
-#include "shadelab/companion.h"
+#include "companion.h"
 #include "shadelab/error.h"
 #include "shadelab/output.h"
 

@@ -23,13 +23,13 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/companion.h"
+#include "companion.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
 #include "shadelab/input.h"
 #include "shadelab/memory.h"
 #include "shadelab/mesh.h"
-#include "shadelab/mesh_wire.h"
+#include "mesh_wire.h"
 
 extern char** environ;
 

@@ -1,4 +1,4 @@
-#include "shadelab/mesh_wire.h"
+#include "mesh_wire.h"
 
 #include <cstring>
 

@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/embree_device.h"
+#include "embree_device.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
 #include "shadelab/progress.h"

@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/error.h"
-#include "shadelab/embree_device.h"
+#include "embree_device.h"
 #include "shadelab/shapes.h"
 #include "shadelab/transform.h"
 

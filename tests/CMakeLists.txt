@@ -36,3 +36,12 @@ target_compile_definitions(shadelab_tests PRIVATE
   SHADELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(shadelab_tests shadelab)
 gtest_discover_tests(shadelab_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The installed package: a project of its own builds against it and renders (tests/consumer).
+# Not in a sanitizer build, whose library needs the sanitizers' runtime linked by its consumer.
+if(NOT SHADELAB_SANITIZE)
+  add_test(NAME Package.AConsumerBuildsAgainstTheInstalledPackage
+    COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer
+            -P ${CMAKE_SOURCE_DIR}/tests/consumer/run.cmake)
+  set_tests_properties(Package.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
+endif()

@@ -17,7 +17,7 @@
 #include "assimp_mesh.h"
 #include "shadelab/error.h"
 #include "shadelab/input.h"
-#include "shadelab/mesh_wire.h"
+#include "../mesh_wire.h"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include "fuzz_util.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
-#include "shadelab/mesh_wire.h"
+#include "mesh_wire.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace shadelab;
