@@ -38,7 +38,8 @@ shadelab_install_missing() {
 shadelab_build() {
   if [ ! -f build/CMakeCache.txt ]; then
     echo "setup: configuring build/ (the first build takes ~4 minutes on 2 cores)" >&2
-    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+    # SHADELAB_WERROR=1 (CI's): a warning fails the build.
+    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${SHADELAB_WERROR:+-DSHADELAB_WERROR=ON} >/dev/null
   fi
   local tty=0
   [ -t 2 ] && tty=1

@@ -48,41 +48,43 @@ void abort_ranks(int code) {
   std::exit(code);
 }
 
+#ifdef SHADELAB_HAVE_MPI
+namespace {
+
+// MPI counts are ints: large arrays go in pieces of 1 GiB.
+template <class T>
+constexpr std::size_t kPiece = (std::size_t(1) << 30) / sizeof(T);
+
+// Reduces n values of every rank into rank 0's `data` (or, `everywhere`, every rank's), a piece
+// at a time.
+template <class T>
+void reduce(T* data, std::size_t n, MPI_Datatype type, MPI_Op op, bool everywhere) {
+  if (!g_started || g_ranks.size == 1) return;
+  for (std::size_t at = 0; at < n; at += kPiece<T>) {
+    const int count = int(n - at < kPiece<T> ? n - at : kPiece<T>);
+    if (everywhere)
+      MPI_Allreduce(MPI_IN_PLACE, data + at, count, type, op, MPI_COMM_WORLD);
+    else if (g_ranks.root())
+      MPI_Reduce(MPI_IN_PLACE, data + at, count, type, op, 0, MPI_COMM_WORLD);
+    else
+      MPI_Reduce(data + at, nullptr, count, type, op, 0, MPI_COMM_WORLD);
+  }
+}
+
+}  // namespace
+#endif
+
 void sum_to_root(float* data, std::size_t n) {
 #ifdef SHADELAB_HAVE_MPI
-  if (!g_started || g_ranks.size == 1) return;
-  constexpr std::size_t kPiece = std::size_t(1) << 28;  // MPI counts are ints
-  for (std::size_t at = 0; at < n; at += kPiece) {
-    const int count = int(n - at < kPiece ? n - at : kPiece);
-    if (g_ranks.root())
-      MPI_Reduce(MPI_IN_PLACE, data + at, count, MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
-    else
-      MPI_Reduce(data + at, nullptr, count, MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
-  }
+  reduce(data, n, MPI_FLOAT, MPI_SUM, false);
 #else
   (void)data, (void)n;
 #endif
 }
 
-namespace {
-
-#ifdef SHADELAB_HAVE_MPI
-// An all-reduce in pieces, as MPI counts are ints.
-template <class T>
-void reduce_everywhere(T* data, std::size_t n, MPI_Datatype type, MPI_Op op) {
-  if (!g_started || g_ranks.size == 1) return;
-  constexpr std::size_t kPiece = std::size_t(1) << 28;
-  for (std::size_t at = 0; at < n; at += kPiece)
-    MPI_Allreduce(MPI_IN_PLACE, data + at, int(n - at < kPiece ? n - at : kPiece), type, op,
-                  MPI_COMM_WORLD);
-}
-#endif
-
-}  // namespace
-
 void sum_everywhere(float* data, std::size_t n) {
 #ifdef SHADELAB_HAVE_MPI
-  reduce_everywhere(data, n, MPI_FLOAT, MPI_SUM);
+  reduce(data, n, MPI_FLOAT, MPI_SUM, true);
 #else
   (void)data, (void)n;
 #endif
@@ -90,7 +92,7 @@ void sum_everywhere(float* data, std::size_t n) {
 
 void max_everywhere(int* data, std::size_t n) {
 #ifdef SHADELAB_HAVE_MPI
-  reduce_everywhere(data, n, MPI_INT, MPI_MAX);
+  reduce(data, n, MPI_INT, MPI_MAX, true);
 #else
   (void)data, (void)n;
 #endif
@@ -135,14 +137,7 @@ void nearest_to_root(DepthSample* samples, std::size_t n) {
   MPI_Type_commit(&type);
   MPI_Op op;
   MPI_Op_create(&nearer, 0, &op);
-  constexpr std::size_t kPiece = std::size_t(1) << 26;  // MPI counts are ints
-  for (std::size_t at = 0; at < n; at += kPiece) {
-    const int count = int(n - at < kPiece ? n - at : kPiece);
-    if (g_ranks.root())
-      MPI_Reduce(MPI_IN_PLACE, samples + at, count, type, op, 0, MPI_COMM_WORLD);
-    else
-      MPI_Reduce(samples + at, nullptr, count, type, op, 0, MPI_COMM_WORLD);
-  }
+  reduce(samples, n, type, op, false);
   MPI_Op_free(&op);
   MPI_Type_free(&type);
 #else
