@@ -299,6 +299,8 @@ void load_textures(Mesh& mesh, const std::string& name) {
         if (file[0] == '*') throw;
         throw InputError(fmt::format("{}: {}", where, e.what()));
       }
+      if (image.width <= 0 || image.height <= 0)
+        throw InputError(fmt::format("{} has no pixels", where));
       auto texture = std::make_shared<Texture>();
       texture->width = image.width, texture->height = image.height;
       texture->texels.assign(image.pixels.begin(), image.pixels.end());
