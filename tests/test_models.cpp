@@ -456,6 +456,18 @@ TEST(Texture, BothCoresAgreeAndScreenSpaceInterpolationSwims) {
   }
 }
 
+// Found with the Assimp test set's spider.obj: files written on Windows name textures
+// ".\\name.jpg".
+TEST(Texture, ABackslashedTexturePathIsFound) {
+  test::TempDir dir;
+  four_colours(dir, "four.png");
+  textured_quad(dir);
+  dir.write("quad.mtl", "newmtl tex\nKd 1 1 1\nmap_Kd .\\four.png\n");
+  const Mesh m = load_mesh(dir.path() / "quad.obj");
+  ASSERT_EQ(m.textures.size(), 1u);
+  EXPECT_TRUE(m.textures[0]);
+}
+
 TEST(Texture, AMissingTextureIsAnErrorNamingIt) {
   test::TempDir dir;
   textured_quad(dir);  // four.png not written

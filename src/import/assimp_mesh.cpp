@@ -160,6 +160,8 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
     std::string file;
     if (mat->GetTexture(aiTextureType_DIFFUSE, 0, &texture) == AI_SUCCESS && texture.length > 0) {
       file = texture.C_Str();
+      // Files written on Windows name their textures with backslashes (".\\wood.jpg").
+      if (file[0] != '*') std::replace(file.begin(), file.end(), '\\', '/');
       if (file[0] != '*' && std::filesystem::path(file).is_relative())
         file = (path.parent_path() / file).lexically_normal().string();
     }
