@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   shadelab::cli::RenderArgs render;
   CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image");
   render_cmd->add_option("scene", render.scene,
-                         "Scene file (TOML); none: the built-in default scene");
+                         "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a rig); none: the built-in default scene");
   render_cmd->add_option(
       "-o,--output", render.output,
       "Output image; format by extension: .png .exr .tif .jpg (default out.png)");
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
       "Render a scene with two cores and hold the images against each other. Exit 0 when at most "
       "--failpercent % of pixels differ by more than --fail, 1 when more, 2 on bad input");
   compare_cmd->add_option("scene", compare.scene,
-                          "Scene file (TOML); none: the built-in default scene");
+                          "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a rig); none: the built-in default scene");
   compare_cmd->add_option("--a", compare.a, "First core (default raycast)")
       ->check(CLI::IsMember(kCores));
   compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")
@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
   std::string info_scene;
   CLI::App* info_cmd =
       app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
-  info_cmd->add_option("scene", info_scene, "Scene file (TOML); none: the built-in default scene");
+  info_cmd->add_option("scene", info_scene, "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a rig); none: the built-in default scene");
 
   try {
     app.parse(argc, argv);
