@@ -228,14 +228,14 @@ Image four_colours(const test::TempDir& dir, const std::string& name) {
 
 // A unit quad in z = 0, u along x and v along y, its material textured (map_Kd).
 void textured_quad(const test::TempDir& dir) {
-  dir.write("quad.mtl", "newmtl tex\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd four.png\n");
+  dir.write("quad.mtl", "newmtl tex\nKa 0.3 0.3 0.3\nKd 0.5 0.5 0.5\nKs 0 0 0\nmap_Kd four.png\n");
   dir.write("quad.obj",
             "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\n"
             "vt 0 1\nusemtl tex\nf 1/1 2/2 3/3 4/4\n");
 }
 
 const char* const kHeadOn =
-    "ambient = [0, 0, 0]\n[image]\nwidth = 64\nheight = 64\n[camera]\neye = [0, 0, 2]\n"
+    "ambient = [0.2, 0.2, 0.2]\n[image]\nwidth = 64\nheight = 64\n[camera]\neye = [0, 0, 2]\n"
     "fov_y = 60\n[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n";
 
 // Bilinear between texel centres, v up (row 0 is the image's top), repeating.
@@ -252,8 +252,9 @@ TEST(Texture, SamplesBilinearlyBetweenTexelCentresAndRepeats) {
   EXPECT_EQ(t.sample(0.5f, 0.5f), glm::vec3(0.5f, 0.5f, 0.5f));
 }
 
-// Lit head-on with no ambient or specular, every pixel of the quad is the texture at the
-// pixel centre's texture coordinates (u, v) = ((x + 1)/2, (y + 1)/2), in every mode and core.
+// Lit head-on (N·L = 1) under ambient 0.2 with no specular, every pixel of the quad is the model
+// with ka = kd = texel — 0.2·texel + texel, whatever the MTL's Ka and Kd — at the pixel centre's
+// texture coordinates (u, v) = ((x + 1)/2, (y + 1)/2), in every mode and core.
 TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
   test::TempDir dir;
   four_colours(dir, "four.png");
@@ -278,7 +279,7 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
           const double qx = ((x + 0.5) / 32.0 - 1.0) * extent,
                        qy = (1.0 - (y + 0.5) / 32.0) * extent;
           if (std::abs(qx) > 0.97 || std::abs(qy) > 0.97) continue;
-          const glm::vec3 want = texture.sample(float((qx + 1) / 2), float((qy + 1) / 2));
+          const glm::vec3 want = 1.2f * texture.sample(float((qx + 1) / 2), float((qy + 1) / 2));
           EXPECT_LT(glm::length(im.at(x, y) - want), 1e-4f) << x << ", " << y;
           ++checked;
         }
