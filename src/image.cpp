@@ -22,17 +22,12 @@
 #include "png.h"
 #include "companion.h"
 #include "shadelab/error.h"
+#include "shadelab/input.h"
 #include "shadelab/output.h"
 
 namespace shadelab {
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 // The image I/O module, loaded once (image_codec.h); a RunError when it cannot be.
 const ImageCodec* load_codec() {

@@ -1,5 +1,7 @@
 #include "shadelab/input.h"
 
+#include <cctype>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -128,6 +130,12 @@ void check_toml_key_depth(std::string_view text, const std::string& name) {
     }
     advance(i);
   }
+}
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 }  // namespace shadelab

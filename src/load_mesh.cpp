@@ -229,8 +229,7 @@ std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path) {
   std::string head(std::size_t(std::min<std::uint64_t>(size, 64 * 1024)), '\0');
   in.read(head.data(), std::streamsize(head.size()));
   head.resize(std::size_t(in.gcount()));
-  std::string ext = path.extension().string();
-  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = lower_extension(path);
   std::uint64_t n = size / 32;
   if (ext == ".ply") {
     if (const std::size_t at = head.find("element face "); at != std::string::npos)
@@ -317,8 +316,7 @@ Mesh load_mesh(const std::filesystem::path& path) {
   const std::string name = path.string();
   const std::uint64_t size = check_regular_file(path, name, kMaxMeshBytes, "a mesh");
   if (size == 0) throw InputError(fmt::format("{}: empty file", name));
-  std::string ext = path.extension().string();
-  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = lower_extension(path);
   Mesh mesh = ext == ".off"
                   ? detail::read_off(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name)
               : ext == ".ply"

@@ -5,7 +5,6 @@
 #include "shadelab/names.h"
 #include "shadelab/animation.h"
 
-#include <cctype>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -482,6 +481,12 @@ std::vector<glm::vec3> check_morph(const Mesh& mesh, Mesh target, const std::str
   return std::move(target.positions);
 }
 
+// What normals = "auto" means for a mesh: the author's normals where the file gives them (and
+// `from_file` — a loaded mesh file whose surface does not change), else the notes' average.
+NormalSource auto_normals(const Mesh& mesh, bool from_file) {
+  return from_file && !mesh.normals.empty() ? NormalSource::File : NormalSource::Average;
+}
+
 // `load`: the object's geometry is loaded or generated; else only its settings are read.
 Object read_object(TableReader& r, std::size_t index, const Scene& scene,
                    const std::filesystem::path& base, ShapeBudget& generated, bool load,
@@ -541,12 +546,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     r.fail_value("normals", "= \"file\", but the mesh file has no normals");
   o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
 
-  // The author's normals where the file gives them (and the surface does not change), else the
-  // notes' average.
   if (o.normals == NormalSource::Auto)
-    o.normals = has_mesh && load && !o.mesh.normals.empty() && !r.has("morph_to")
-                    ? NormalSource::File
-                    : NormalSource::Average;
+    o.normals = auto_normals(o.mesh, has_mesh && load && !r.has("morph_to"));
   if (r.has("morph_to")) {
     if (o.normals == NormalSource::Exact || o.normals == NormalSource::File)
       r.fail_value("normals", fmt::format("= \"{}\" cannot follow a morph: its surface changes "
@@ -675,14 +676,21 @@ Scene parse_scene(const std::string& text, const std::string& name,
   return scene;
 }
 
+WorldBounds world_bounds(const Object& o) {
+  WorldBounds b;
+  const glm::dmat4 m = object_to_world(o.transform);
+  for (const glm::vec3& p : o.mesh.positions) {
+    const glm::dvec3 w(m * glm::dvec4(glm::dvec3(p), 1.0));
+    b.lo = glm::min(b.lo, w), b.hi = glm::max(b.hi, w);
+  }
+  return b;
+}
+
 void fit_camera(Scene& scene) {
   glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
   for (const Object& o : scene.objects) {
-    const glm::dmat4 m = object_to_world(o.transform);
-    for (const glm::vec3& p : o.mesh.positions) {
-      const glm::dvec3 w(m * glm::dvec4(glm::dvec3(p), 1.0));
-      lo = glm::min(lo, w), hi = glm::max(hi, w);
-    }
+    const WorldBounds b = world_bounds(o);
+    lo = glm::min(lo, b.lo), hi = glm::max(hi, b.hi);
   }
   if (!(lo.x <= hi.x)) return;
   CameraDesc& c = scene.camera;
@@ -697,8 +705,7 @@ void fit_camera(Scene& scene) {
 }
 
 bool is_model_file(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = lower_extension(path);
   for (const char* e : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"})
     if (ext == e) return true;
   return false;
@@ -710,7 +717,7 @@ Scene model_scene(const std::filesystem::path& path) {
   Object o;
   o.label = fmt::format("objects[0] ({})", path.filename().string());
   o.mesh = load_mesh(path);
-  o.normals = o.mesh.normals.empty() ? NormalSource::Average : NormalSource::File;
+  o.normals = auto_normals(o.mesh, true);
   o.triangles = double(o.mesh.triangle_count());
   scene.objects.push_back(std::move(o));
   CameraDesc& c = scene.camera;

@@ -23,6 +23,9 @@ constexpr int kMaxKeyDepth = 64;
 std::uint64_t check_regular_file(const std::filesystem::path& path, const std::string& name,
                                  std::uint64_t limit, const char* what);
 
+// The extension of `path`, lower-cased (".obj" for "Spider.OBJ"): what picks a file's format.
+std::string lower_extension(const std::filesystem::path& path);
+
 // check_regular_file(), then the whole file (opened without blocking, checked again once open).
 std::string read_regular_file(const std::filesystem::path& path, const std::string& name,
                               std::uint64_t limit, const char* what);

@@ -2,6 +2,7 @@
 // Geometry is kept in object space with its transform; prepare() makes it camera-relative.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -124,6 +125,12 @@ Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits = {});
 // The same, read under `limits`.
 Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits);
+// The world-space box of an object's mesh (empty, lo > hi, without vertices).
+struct WorldBounds {
+  glm::dvec3 lo{HUGE_VAL}, hi{-HUGE_VAL};
+};
+WorldBounds world_bounds(const Object& object);
+
 // Frames the scene: look_at becomes the centre of the sphere around the objects' world-space
 // bounding box, and the eye moves along its direction from look_at (eye − look_at, kept) to the
 // distance at which that sphere just fits the narrower of the two fields of view. Nothing

@@ -537,12 +537,8 @@ int run_info(const std::string& path) {
   glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
   std::size_t degenerate = 0;
   for (const Object& o : scene.objects) {
-    const glm::dmat4 m = object_to_world(o.transform);
-    glm::dvec3 olo(HUGE_VAL), ohi(-HUGE_VAL);
-    for (const glm::vec3& p : o.mesh.positions) {
-      const glm::dvec3 w(m * glm::dvec4(glm::dvec3(p), 1.0));
-      olo = glm::min(olo, w), ohi = glm::max(ohi, w);
-    }
+    const WorldBounds b = world_bounds(o);
+    const glm::dvec3 olo = b.lo, ohi = b.hi;
     lo = glm::min(lo, olo), hi = glm::max(hi, ohi);
     degenerate += o.mesh.degenerate;
     fmt::print(
