@@ -29,6 +29,8 @@ find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(ZLIB REQUIRED)  # the built-in PNG writer (src/png.cpp)
+find_package(PNG REQUIRED)   # textures: PNG and JPEG decoded in process (src/texture_io.cpp)
+find_package(JPEG REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 and fails to generate without
 # OpenCV; its pkg-config file has no such problem.
@@ -109,6 +111,7 @@ add_library(shadelab_lib
   src/stats.cpp
   src/sweep.cpp
   src/teapot.cpp
+  src/texture_io.cpp
   src/transform.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
@@ -120,7 +123,7 @@ target_include_directories(shadelab_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
-  PRIVATE embree tomlplusplus::tomlplusplus ZLIB::ZLIB ${CMAKE_DL_LIBS})
+  PRIVATE embree tomlplusplus::tomlplusplus ZLIB::ZLIB PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab EXPORT_NAME shadelab)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
 # and the fuzz targets, in subdirectories, find it here.

@@ -14,7 +14,7 @@
 #include <stdexcept>
 
 #include <dlfcn.h>
-
+#include <sys/mman.h>
 
 #include <fmt/format.h>
 
@@ -50,10 +50,7 @@ const ImageCodec* load_codec() {
 // while a render prepares was tried: glibc's loader lock, held while OpenImageIO's constructors
 // run, stalled the new OpenMP and Embree threads, and the bunny's prepare went from 0.05 to
 // 0.37 s.)
-const ImageCodec& codec() {
-  static const ImageCodec* const loaded = load_codec();
-  return *loaded;
-}
+const ImageCodec& codec() { return image_codec(); }
 
 bool is_float_format(const std::string& ext) {
   return ext == ".exr" || ext == ".hdr";
@@ -75,6 +72,44 @@ std::string image_date_time() {
 }
 
 }  // namespace
+
+const ImageCodec& image_codec() {
+  static const ImageCodec* const loaded = load_codec();
+  return *loaded;
+}
+
+std::string capture_stderr(const std::function<void()>& f) {
+  std::fflush(stderr);
+  const int sink = ::memfd_create("shadelab-stderr", MFD_CLOEXEC);
+  const int saved = sink < 0 ? -1 : ::dup(STDERR_FILENO);
+  if (saved < 0 || ::dup2(sink, STDERR_FILENO) < 0) {  // cannot capture: f prints as it would
+    if (sink >= 0) ::close(sink);
+    if (saved >= 0) ::close(saved);
+    f();
+    return "";
+  }
+  const auto restore = [&] {
+    std::fflush(stderr);
+    ::dup2(saved, STDERR_FILENO);
+    ::close(saved);
+  };
+  try {
+    f();
+  } catch (...) {
+    restore();
+    ::close(sink);
+    throw;
+  }
+  restore();
+  std::string text;
+  char buffer[4096];
+  ::lseek(sink, 0, SEEK_SET);
+  for (ssize_t n; (n = ::read(sink, buffer, sizeof buffer)) > 0 && text.size() < 65536;)
+    text.append(buffer, std::size_t(n));
+  ::close(sink);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  return text;
+}
 
 std::uint8_t encode_srgb8(float linear) {
   const float v = std::clamp(linear, 0.f, 1.f);  // NaN is not expected; clamp maps it to 0
@@ -147,10 +182,11 @@ void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n) {
   }
 }
 
-float decode_srgb8(std::uint8_t code) {
-  const float s = code / 255.f;
+float decode_srgb(float s) {
   return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
 }
+
+float decode_srgb8(std::uint8_t code) { return decode_srgb(code / 255.f); }
 
 const std::vector<std::string>& writable_without_loading() {
   static const std::vector<std::string> list = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".exr",
@@ -229,15 +265,28 @@ void write_image(const Image& image, const std::string& path, const WriteOptions
 
 Image read_image(const std::string& path) {
   ImageCodec::Decoded d;
-  if (const std::string why = codec().read(path, d); !why.empty())
-    throw InputError(fmt::format("{}: cannot be read: {}", path, why));
+  std::string why;
+  const std::string printed =
+      capture_stderr([&] { why = codec().read(path, d, [](int, int, int, int) { return true; }); });
+  if (!why.empty())
+    throw InputError(fmt::format("{}: cannot be read: {}{}", path, why,
+                                 printed.empty() ? "" : " (" + printed + ")"));
   Image image(d.width, d.height);
   const int channels = d.channels;
   const std::size_t n = std::size_t(d.width) * d.height;
   for (std::size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) {
       const std::size_t at = i * channels + std::min(c, channels - 1);
-      image.pixels[i][c] = d.encoded ? decode_srgb8(d.codes[at]) : d.values[at];
+      float v;
+      if (d.bits == 8) {
+        v = d.linear ? d.codes[at] / 255.f : decode_srgb8(d.codes[at]);
+      } else if (d.bits == 16) {
+        const float s = d.codes16[at] / 65535.f;
+        v = d.linear ? s : decode_srgb(s);
+      } else {
+        v = d.values[at];
+      }
+      image.pixels[i][c] = v;
     }
   return image;
 }

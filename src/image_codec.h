@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,16 +32,35 @@ struct ImageCodec {
                             const Pixels& pixels, const std::string& date_time,
                             std::vector<unsigned char>& bytes) const = 0;
 
-  // A decoded image: 8-bit codes (an 8-bit file) or floats, `channels` a pixel.
+  // A decoded image: `channels` a pixel — 1 for a grey file (with or without alpha), else 3
+  // (alpha is dropped, never multiplied in) — as 8-bit or 16-bit codes or floats (`bits` 8, 16
+  // or 32). `linear`: the codes are linear (the file says so), else sRGB-encoded; floats are
+  // linear.
   struct Decoded {
-    int width = 0, height = 0, channels = 0;
-    bool encoded = false;
+    int width = 0, height = 0, channels = 0, bits = 8;
+    bool linear = false;
     std::vector<std::uint8_t> codes;
+    std::vector<std::uint16_t> codes16;
     std::vector<float> values;
   };
-  // Returns "" on success, else why the file cannot be read.
-  virtual std::string read(const std::string& path, Decoded& out) const = 0;
+  // Reads the header, asks `accept(width, height, channels, bytes a sample)` before allocating
+  // anything, then the pixels. Returns "" on success, "refused" when accept said no, else why
+  // the file cannot be read.
+  using Accept = std::function<bool(int, int, int, int)>;
+  virtual std::string read(const std::string& path, Decoded& out, const Accept& accept) const = 0;
 };
+
+}  // namespace shadelab
+
+namespace shadelab {
+
+// The image module, loaded on first use (image.cpp). Throws RunError when it cannot be loaded.
+const ImageCodec& image_codec();
+
+// Runs `f` with the process's stderr (fd 2) sent to a buffer, and returns what was written
+// there: a library's own messages (libpng's "libpng error: …") become part of shadelab's one
+// line instead of lines of their own. For the loading thread, while no other thread prints.
+std::string capture_stderr(const std::function<void()>& f);
 
 }  // namespace shadelab
 

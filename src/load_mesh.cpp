@@ -30,6 +30,7 @@
 #include "shadelab/memory.h"
 #include "shadelab/mesh.h"
 #include "mesh_wire.h"
+#include "texture_io.h"
 
 extern char** environ;
 
@@ -258,9 +259,9 @@ std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path) {
 
 namespace {
 
-// The materials' base-colour textures decoded (image.h: sRGB files to linear), each file once.
-// An embedded image goes through a temporary file, as the image module reads files.
-void load_textures(Mesh& mesh, const std::string& name) {
+// The materials' base-colour textures decoded (texture_io.h), each file once; an embedded image
+// from its bytes in memory.
+void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
   mesh.textures.assign(mesh.texture_files.size(), nullptr);
   std::map<std::string, std::shared_ptr<const Texture>> decoded;
   for (std::size_t i = 0; i < mesh.texture_files.size(); ++i) {
@@ -269,41 +270,27 @@ void load_textures(Mesh& mesh, const std::string& name) {
     std::shared_ptr<const Texture>& t = decoded[file];
     if (!t) {
       const std::string where = fmt::format("{}: material {}'s texture", name, i);
-      Image image;
-      try {
-        if (file[0] == '*') {
-          char* end = nullptr;
-          const unsigned long n = std::strtoul(file.c_str() + 1, &end, 10);
-          if (*end != '\0' || n >= mesh.embedded.size())
-            throw InputError(fmt::format("{} is embedded image {}, which the file does not have",
-                                         where, file.substr(1)));
-          const std::string& bytes = mesh.embedded[n];
-          const bool png = bytes.compare(0, 4, "\x89PNG") == 0;
-          const std::filesystem::path temp =
-              std::filesystem::temp_directory_path() /
-              fmt::format("shadelab-texture-{}-{}{}", ::getpid(), n, png ? ".png" : ".jpg");
-          std::ofstream(temp, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
-          try {
-            image = read_image(temp.string());
-          } catch (const InputError&) {
-            std::filesystem::remove(temp);
-            throw InputError(fmt::format("{}: embedded image {} cannot be decoded", where, n));
-          }
-          std::filesystem::remove(temp);
-        } else {
-          check_regular_file(file, file, kMaxMeshBytes, "a texture");
-          image = read_image(file);
-        }
-      } catch (const InputError& e) {
-        if (file[0] == '*') throw;
-        throw InputError(fmt::format("{}: {}", where, e.what()));
+      if (file == Mesh::kEmptyTexture) {
+        mesh.warnings.push_back(
+            fmt::format("{} is an embedded image of no bytes: the material is untextured", where));
+        continue;
       }
-      if (image.width <= 0 || image.height <= 0)
-        throw InputError(fmt::format("{} has no pixels", where));
-      auto texture = std::make_shared<Texture>();
-      texture->width = image.width, texture->height = image.height;
-      texture->texels.assign(image.pixels.begin(), image.pixels.end());
-      t = std::move(texture);
+      if (file[0] == '*') {
+        char* end = nullptr;
+        const unsigned long n = std::strtoul(file.c_str() + 1, &end, 10);
+        if (*end != '\0' || n >= mesh.embedded.size())
+          throw InputError(fmt::format("{} is embedded image {}, which the file does not have",
+                                       where, file.substr(1)));
+        if (mesh.embedded[n].empty()) {
+          mesh.warnings.push_back(fmt::format(
+              "{} is embedded image {}, of no bytes: the material is untextured", where, n));
+          continue;
+        }
+        t = decode_texture(mesh.embedded[n], fmt::format("{} (embedded image {})", where, n),
+                           budget);
+      } else {
+        t = read_texture(file, fmt::format("{}: {}", where, file), budget);
+      }
     }
     mesh.textures[i] = t;
   }
@@ -313,6 +300,11 @@ void load_textures(Mesh& mesh, const std::string& name) {
 }  // namespace
 
 Mesh load_mesh(const std::filesystem::path& path) {
+  TextureBudget budget;
+  return load_mesh(path, &budget);
+}
+
+Mesh load_mesh(const std::filesystem::path& path, TextureBudget* textures) {
   const std::string name = path.string();
   const std::uint64_t size = check_regular_file(path, name, kMaxMeshBytes, "a mesh");
   if (size == 0) throw InputError(fmt::format("{}: empty file", name));
@@ -340,7 +332,12 @@ Mesh load_mesh(const std::filesystem::path& path) {
   weld_positions(mesh);
   remove_degenerate(mesh);
   check_mesh(mesh, name);
-  load_textures(mesh, name);
+  if (textures) {
+    load_textures(mesh, name, *textures);
+  } else {
+    mesh.texture_files.clear();
+    mesh.embedded.clear();
+  }
   return mesh;
 }
 

@@ -297,6 +297,7 @@ LightDesc read_light(TableReader& r) {
 // The triangles the scene's generated shapes may have together, and how many they have so far.
 struct ShapeBudget {
   double used = 0, limit = 0;
+  TextureBudget textures = {};  // the bytes the scene's textures keep
   // Charges `triangles` to the budget, or fails at `key` before anything is generated.
   void charge(TableReader& r, std::string_view key, double triangles) {
     if (triangles > kMaxShapeTriangles)
@@ -435,7 +436,7 @@ MorphSource read_morph(TableReader& r, std::size_t index, const Scene& scene,
     const std::filesystem::path path = base / r.string("morph_to", "");
     Mesh mesh;
     try {
-      mesh = load_mesh(path);
+      mesh = load_mesh(path, nullptr);  // its textures are never shown: not decoded
     } catch (const InputError& e) {
       r.fail_key("morph_to", e.what());
     }
@@ -501,7 +502,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     const std::filesystem::path path = base / rel;
     o.label = fmt::format("objects[{}] ({})", index, rel);
     try {
-      if (load) o.mesh = load_mesh(path);
+      if (load) o.mesh = load_mesh(path, &generated.textures);
       o.triangles = load ? double(o.mesh.triangle_count()) : double(estimate_mesh_triangles(path));
     } catch (const InputError& e) {
       r.fail_key("mesh", e.what());
@@ -665,6 +666,8 @@ Scene parse_scene(const std::string& text, const std::string& name,
     }
   }
   top.finish();
+  for (const Object& o : scene.objects)
+    scene.warnings.insert(scene.warnings.end(), o.mesh.warnings.begin(), o.mesh.warnings.end());
   for (std::size_t i = 0; i < generators.size(); ++i) {
     if (generators[i]) scene.objects[i].mesh = generators[i]();
     if (morphs[i].generate)
@@ -719,6 +722,7 @@ Scene model_scene(const std::filesystem::path& path) {
   o.mesh = load_mesh(path);
   o.normals = auto_normals(o.mesh, true);
   o.triangles = double(o.mesh.triangle_count());
+  scene.warnings = o.mesh.warnings;
   scene.objects.push_back(std::move(o));
   CameraDesc& c = scene.camera;
   c.look_at = glm::dvec3(0.0);

@@ -25,12 +25,13 @@ add_executable(shadelab_tests
   test_shading.cpp
   test_shapes.cpp
   test_sweep.cpp
+  test_textures.cpp
   test_transform.cpp
   util.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
 # The tests read images back through OpenImageIO directly, independently of the image module.
 target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main PkgConfig::OIIO
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(shadelab_tests PRIVATE
   SHADELAB_EXE="$<TARGET_FILE:shadelab>"
   SHADELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

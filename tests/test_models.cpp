@@ -45,7 +45,7 @@ std::string box_obj(bool with_normals) {
 const char* const kGreyMtl = "newmtl grey\nKa 0 0 0\nKd 0.5 0.5 0.5\nKs 0 0 0\nNs 1\n";
 
 Image four_colours(const test::TempDir& dir, const std::string& name);
-std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool binary);
+using test::gltf_quad;
 
 TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
   test::TempDir dir;
@@ -240,9 +240,8 @@ const char* const kHeadOn =
 
 // Bilinear between texel centres, v up (row 0 is the image's top), repeating.
 TEST(Texture, SamplesBilinearlyBetweenTexelCentresAndRepeats) {
-  Texture t;
-  t.width = 2, t.height = 2;
-  t.texels = {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), glm::vec3(1, 1, 1)};
+  const Texture t = Texture::from_linear(
+      2, 2, {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), glm::vec3(1, 1, 1)});
   EXPECT_EQ(t.sample(0.25f, 0.75f), glm::vec3(1, 0, 0));  // texel (0, 0), the top left
   EXPECT_EQ(t.sample(0.75f, 0.75f), glm::vec3(0, 1, 0));
   EXPECT_EQ(t.sample(0.25f, 0.25f), glm::vec3(0, 0, 1));       // the bottom left
@@ -287,93 +286,6 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
     }
 }
 
-// The quad of textured_quad as glTF 2: positions, normals, texture coordinates (glTF's: v down,
-// (0, 0) the image's top left) and indices in one buffer, and a metallic-roughness material.
-// `image` (optional) is the base colour texture's: a file name, or for a GLB (`binary`) the
-// encoded image, stored in the binary chunk. Returns the file's bytes.
-std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool binary) {
-  std::string bin;
-  const auto put = [&](const auto& values) {
-    for (auto v : values) bin.append(reinterpret_cast<const char*>(&v), sizeof v);
-  };
-  put(std::vector<float>{-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0});  // 48 bytes at 0
-  put(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});      // 48 at 48
-  put(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0});                  // 32 at 96
-  put(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3});                // 12 at 128
-  const std::size_t geometry = bin.size();
-  if (binary && !image.empty()) bin += image;
-  while (bin.size() % 4) bin += '\0';
-  nlohmann::json material = {{"pbrMetallicRoughness", pbr}};
-  nlohmann::json j = {
-      {"asset", {{"version", "2.0"}}},
-      {"scene", 0},
-      {"scenes", {{{"nodes", {0}}}}},
-      {"nodes", {{{"mesh", 0}}}},
-      {"meshes",
-       {{{"primitives",
-          {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 2}}},
-            {"indices", 3},
-            {"material", 0}}}}}}},
-      {"materials", {material}},
-      {"bufferViews",
-       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
-        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 48}},
-        {{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 32}},
-        {{"buffer", 0}, {"byteOffset", 128}, {"byteLength", 12}}}},
-      {"accessors",
-       {{{"bufferView", 0},
-         {"componentType", 5126},
-         {"count", 4},
-         {"type", "VEC3"},
-         {"min", {-1, -1, 0}},
-         {"max", {1, 1, 0}}},
-        {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
-        {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
-        {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}}};
-  if (!image.empty()) {
-    j["textures"] = {{{"source", 0}}};
-    j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
-    if (binary) {
-      j["bufferViews"].push_back(
-          {{"buffer", 0}, {"byteOffset", geometry}, {"byteLength", image.size()}});
-      j["images"] = {{{"bufferView", 4}, {"mimeType", "image/png"}}};
-    } else {
-      j["images"] = {{{"uri", image}}};
-    }
-  }
-  if (!binary) {
-    static const char* const kBase64 =
-        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string b64;
-    for (std::size_t i = 0; i < bin.size(); i += 3) {
-      const std::uint32_t n = std::uint32_t(std::uint8_t(bin[i])) << 16 |
-                              std::uint32_t(i + 1 < bin.size() ? std::uint8_t(bin[i + 1]) : 0)
-                                  << 8 |
-                              std::uint32_t(i + 2 < bin.size() ? std::uint8_t(bin[i + 2]) : 0);
-      b64 += kBase64[n >> 18], b64 += kBase64[n >> 12 & 63];
-      b64 += i + 1 < bin.size() ? kBase64[n >> 6 & 63] : '=';
-      b64 += i + 2 < bin.size() ? kBase64[n & 63] : '=';
-    }
-    j["buffers"] = {
-        {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + b64}}};
-    return j.dump();
-  }
-  j["buffers"] = {{{"byteLength", bin.size()}}};
-  std::string text = j.dump();
-  while (text.size() % 4) text += ' ';
-  std::string glb;
-  const auto u32 = [&](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
-  glb += "glTF";
-  u32(2);
-  u32(std::uint32_t(12 + 8 + text.size() + 8 + bin.size()));
-  u32(std::uint32_t(text.size()));
-  u32(0x4E4F534A);  // JSON
-  glb += text;
-  u32(std::uint32_t(bin.size()));
-  u32(0x004E4942);  // BIN
-  glb += bin;
-  return glb;
-}
 
 // glTF's metallic-roughness, as the README maps it: base colour → ka and kd (times 1 − metallic),
 // specular 4 % grey (dielectric) to the base colour (metal), n = 2/α² − 2 with α = roughness².

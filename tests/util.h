@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
 
 #include "shadelab/compare.h"
 #include "shadelab/image.h"
@@ -95,5 +96,11 @@ ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel s
 // docs/DESIGN.md.
 glm::dvec3 reference_illuminate(const Material& m, const Lighting& l, const glm::dvec3& P,
                                 const glm::dvec3& N);
+
+// A unit quad in z = 0 as glTF 2 (u along x, v along y as glTF's v: down the image):
+// positions, normals, texture coordinates and indices in one buffer, and a metallic-roughness
+// material `pbr`. `image` (optional) is its base colour texture: a file name, or for a GLB
+// (`binary`) the encoded image, stored in the binary chunk. Returns the file's bytes.
+std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool binary);
 
 }  // namespace shadelab::test

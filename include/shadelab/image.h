@@ -41,6 +41,8 @@ std::uint8_t encode_srgb8(float linear);
 // formula's does, at thresholds found from encode_srgb8 itself, one at most in each of the
 // table's buckets (a test holds the two equal on every float from 2⁻¹³ to 1).
 void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n);
+// sRGB-encoded values in [0, 1] (an 8-bit code / 255, a 16-bit one / 65535) to linear.
+float decode_srgb(float encoded);
 float decode_srgb8(std::uint8_t code);
 
 // Throws InputError when `path` cannot take an image: an extension OpenImageIO cannot write,

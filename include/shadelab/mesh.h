@@ -37,9 +37,11 @@ struct Mesh {
   // file (a path) or "*N" for the file's embedded image N (`embedded`: its encoded bytes); once
   // loaded (load_mesh), decoded into `textures` (null: the material has none).
   std::vector<std::string> texture_files;
+  static constexpr const char* kEmptyTexture = "*empty";  // a texture whose image has no bytes
   std::vector<std::string> embedded;
   std::vector<std::shared_ptr<const Texture>> textures;
   std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()
+  std::vector<std::string> warnings;  // what load_mesh read but could not use, a line each
 
   std::size_t triangle_count() const { return triangles.size(); }
   // Triangle t's three indices into `normals`.
@@ -61,6 +63,10 @@ struct Mesh {
 // importer process (import_isolated). Identical positions are welded so that faces share
 // vertices; zero-area triangles are dropped and counted. Throws InputError naming the file (and
 // line or face) on any defect, and on an importer that crashed, hung or ran out of memory.
+// The materials' textures are decoded against `textures` (texture.h: the scene's budget); with
+// none (a morph target's, which are never shown) they are not decoded at all.
+Mesh load_mesh(const std::filesystem::path& path, TextureBudget* textures);
+// The same with a budget of its own.
 Mesh load_mesh(const std::filesystem::path& path);
 
 // About how many triangles a mesh file holds, without loading it: the face count of a PLY or OFF

@@ -98,6 +98,9 @@ struct Scene {
   std::vector<LightDesc> lights;
   std::vector<Object> objects;
   Animation animation;
+  // What was read but cannot be used as the file asks (an embedded image that is empty): each
+  // one line naming its file, printed by the CLI as a warning; the render goes on without it.
+  std::vector<std::string> warnings;
 
   std::size_t triangle_count() const;
   bool animated() const;  // more than one frame

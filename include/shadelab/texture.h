@@ -2,18 +2,74 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "shadelab/allocator.h"
+
 namespace shadelab {
 
-// Linear RGB texels, row 0 at the top of the image. Texture coordinates are the files' (OBJ's,
-// and glTF's as Assimp gives them): u to the right, v up, (0, 0) the image's bottom-left corner;
-// both wrap (repeat). Sampling is bilinear between texel centres.
+// A texture may keep at most this many samples (width × height × its channels kept), and a
+// scene's textures at most this many bytes together: both checked from a file's header, before
+// its texels are allocated.
+inline constexpr std::uint64_t kMaxTextureSamples = std::uint64_t(1) << 30;
+inline constexpr std::uint64_t kMaxSceneTextureBytes = std::uint64_t(4) << 30;
+
+// The bytes the textures decoded so far keep, against the scene's limit.
+struct TextureBudget {
+  std::uint64_t used = 0;
+  std::uint64_t limit = kMaxSceneTextureBytes;
+};
+
+// A texture keeps its file's codes and decodes a texel to linear RGB when it is read: an 8-bit
+// file costs a byte a channel (a 10000² RGB image 300 MB, not the 1.2 GB of float RGB), a 16-bit
+// file two, through a table of every code's linear value (sRGB-decoded unless the file said it
+// is linear). Float files (EXR, HDR) keep linear floats. Grey files keep one channel, read as
+// grey; alpha is not kept (a base colour is not premultiplied).
+//
+// Row 0 is the top of the image. Texture coordinates are the files' (OBJ's, and glTF's as
+// Assimp gives them): u to the right, v up, (0, 0) the image's bottom-left corner; both wrap
+// (repeat). Sampling is bilinear between texel centres.
 struct Texture {
   int width = 0, height = 0;
-  std::vector<glm::vec3> texels;
+  int channels = 3;                  // 1 (grey) or 3 (RGB), in every storage
+  // One of the three holds the texels, row-major from the top, `channels` a texel. Sized
+  // without a value: the decoder's rows are the first to touch the pages, so a file that claims
+  // more rows than it holds costs only the rows it has.
+  AlignedVector<std::uint8_t> codes8;    // 8-bit files
+  AlignedVector<std::uint16_t> codes16;  // 16-bit files
+  AlignedVector<float> values;           // float files, linear
+  const float* decode = nullptr;       // code → linear: 256 entries (8-bit) or 65536 (16-bit)
+
+  // A texture of linear RGB values, row-major from the top.
+  static Texture from_linear(int width, int height, const std::vector<glm::vec3>& rgb) {
+    Texture t;
+    t.width = width, t.height = height;
+    for (const glm::vec3& c : rgb) t.values.insert(t.values.end(), {c.x, c.y, c.z});
+    return t;
+  }
+
+  // The bytes the texels take.
+  std::size_t bytes() const {
+    return codes8.size() + 2 * codes16.size() + sizeof(float) * values.size();
+  }
+
+  glm::vec3 texel(int i, int j) const {
+    const std::size_t at = (std::size_t(j) * std::size_t(width) + std::size_t(i)) * channels;
+    if (channels == 1) {
+      const float g = !codes8.empty()    ? decode[codes8[at]]
+                      : !codes16.empty() ? decode[codes16[at]]
+                                         : values[at];
+      return glm::vec3(g);
+    }
+    if (!codes8.empty()) return {decode[codes8[at]], decode[codes8[at + 1]], decode[codes8[at + 2]]};
+    if (!codes16.empty())
+      return {decode[codes16[at]], decode[codes16[at + 1]], decode[codes16[at + 2]]};
+    return {values[at], values[at + 1], values[at + 2]};
+  }
 
   glm::vec3 sample(float u, float v) const {
     const float x = (u - std::floor(u)) * float(width) - 0.5f;
@@ -23,9 +79,9 @@ struct Texture {
     const auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
     const int x0 = wrap(int(fx), width), x1 = wrap(int(fx) + 1, width);
     const int y0 = wrap(int(fy), height), y1 = wrap(int(fy) + 1, height);
-    const auto at = [&](int i, int j) { return texels[std::size_t(j) * width + i]; };
-    return (1.f - ay) * ((1.f - ax) * at(x0, y0) + ax * at(x1, y0)) +
-           ay * ((1.f - ax) * at(x0, y1) + ax * at(x1, y1));
+    const glm::vec3 t00 = texel(x0, y0), t10 = texel(x1, y0), t01 = texel(x0, y1),
+                    t11 = texel(x1, y1);
+    return (1.f - ay) * ((1.f - ax) * t00 + ax * t10) + ay * ((1.f - ax) * t01 + ax * t11);
   }
 };
 

@@ -40,10 +40,14 @@ E pick(const std::string& word) {
   throw InputError(fmt::format("unknown value '{}'", word));  // CLI11 has checked already
 }
 
-// The scene a command names: the built-in default, a model file as the scene, or a scene file.
-Scene load(const std::string& path) {
-  if (path.empty()) return default_scene();
-  return is_model_file(path) ? model_scene(path) : load_scene(path);
+// The scene a command names: the built-in default, a model file as the scene, or a scene file;
+// its warnings printed, unless `quiet_warnings` (info lists them itself).
+Scene load(const std::string& path, bool quiet_warnings = false) {
+  Scene scene = path.empty() ? default_scene()
+                : is_model_file(path) ? model_scene(path)
+                                      : load_scene(path);
+  if (!quiet_warnings) print_warnings(scene);
+  return scene;
 }
 
 void apply(const SceneOverrides& o, Scene& scene) {
@@ -512,7 +516,7 @@ std::string describe_materials(const Object& o) {
 }
 
 int run_info(const std::string& path) {
-  const Scene scene = load(path);
+  const Scene scene = load(path, true);
   fmt::print("scene      {}\n", scene.name);
   fmt::print("image      {}×{}, {} spp; {} core, {} shading, {} specular, {}\n", scene.image.width,
              scene.image.height, scene.render.spp, name_of(scene.render.core),
@@ -556,10 +560,18 @@ int run_info(const std::string& path) {
   if (!scene.objects.empty())
     fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", lo.x, lo.y, lo.z,
                hi.x, hi.y, hi.z);
-  fmt::print("warnings   {}\n", degenerate
-                                    ? fmt::format("{} degenerate triangles skipped", degenerate)
-                                    : std::string("none"));
+  std::vector<std::string> warnings = scene.warnings;
+  if (degenerate) warnings.push_back(fmt::format("{} degenerate triangles skipped", degenerate));
+  fmt::print("warnings   {}\n", warnings.empty() ? std::string("none")
+                                                  : fmt::format("{}", warnings.size()));
+  for (const std::string& w : warnings) fmt::print("  {}\n", printable(w));
   return kExitOk;
+}
+
+void print_warnings(const Scene& scene) {
+  if (!ranks().root()) return;
+  for (const std::string& w : scene.warnings)
+    fmt::print(stderr, "shadelab: warning: {}\n", printable(w));
 }
 
 }  // namespace shadelab::cli

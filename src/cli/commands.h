@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "shadelab/image.h"
+#include "shadelab/scene.h"
 #include <string>
 #include <vector>
 
@@ -55,6 +56,9 @@ struct SweepArgs {
   bool quiet = false;
   std::optional<int> frame;  // of an animated scene (default 0)
 };
+
+// Each of the scene's warnings on stderr, "shadelab: warning: …", a line each (rank 0 alone).
+void print_warnings(const Scene& scene);
 
 int run_render(const RenderArgs& args);
 int run_sweep(const SweepArgs& args);

@@ -314,6 +314,7 @@ int run_sweep(const SweepArgs& args) {
                                  "a model file has none (sweep a scene of shapes)",
                                  args.scene));
   Scene scene = load_scene(args.scene);
+  print_warnings(scene);
   for (const Object& o : scene.objects)
     if (!o.morph_to.empty())
       throw InputError(fmt::format("{}: {} morphs: a blend has no true surface to sweep against",

@@ -37,17 +37,31 @@ class OiioCodec final : public ImageCodec {
     return why.empty() ? "the encoder failed" : why;
   }
 
-  std::string read(const std::string& path, Decoded& d) const override {
-    auto in = OIIO::ImageInput::open(path);
+  std::string read(const std::string& path, Decoded& d, const Accept& accept) const override {
+    // A base colour is not premultiplied: OpenImageIO would associate alpha unless told not to.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
     if (!in) return OIIO::geterror();
     const OIIO::ImageSpec& spec = in->spec();
-    d.width = spec.width, d.height = spec.height, d.channels = spec.nchannels;
-    d.encoded = spec.format.basetype == OIIO::TypeDesc::UINT8;
-    const std::size_t n = std::size_t(spec.width) * spec.height * spec.nchannels;
+    const OIIO::TypeDesc::BASETYPE base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
+    const bool is_float = base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
+                          base == OIIO::TypeDesc::DOUBLE;
+    d.width = spec.width, d.height = spec.height;
+    d.channels = spec.nchannels >= 3 ? 3 : 1;  // grey, grey + alpha: grey
+    d.bits = is_float ? 32 : base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::INT8 ? 8 : 16;
+    const std::string space = spec.get_string_attribute("oiio:ColorSpace");
+    d.linear = is_float || space == "linear" || space == "Linear";
+    if (spec.nchannels <= 0) return "the file has no channels";
+    if (!accept(d.width, d.height, d.channels, d.bits / 8)) return "refused";
+    const std::size_t n = std::size_t(spec.width) * std::size_t(spec.height) * d.channels;
     bool ok;
-    if (d.encoded) {
+    if (d.bits == 8) {
       d.codes.resize(n);
       ok = in->read_image(0, 0, 0, d.channels, OIIO::TypeDesc::UINT8, d.codes.data());
+    } else if (d.bits == 16) {
+      d.codes16.resize(n);
+      ok = in->read_image(0, 0, 0, d.channels, OIIO::TypeDesc::UINT16, d.codes16.data());
     } else {
       d.values.resize(n);
       ok = in->read_image(0, 0, 0, d.channels, OIIO::TypeDesc::FLOAT, d.values.data());

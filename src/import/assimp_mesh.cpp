@@ -155,10 +155,13 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
       out.ns = std::clamp(2.f / (alpha * alpha) - 2.f, 1.f, 1024.f);
     }
     // The base-colour texture: glTF's (Assimp gives it as DIFFUSE too) or MTL's map_Kd; a path
-    // relative to the model's directory, or "*N" for the file's embedded image N.
+    // relative to the model's directory, "*N" for the file's embedded image N, or kEmptyTexture.
     aiString texture;
     std::string file;
-    if (mat->GetTexture(aiTextureType_DIFFUSE, 0, &texture) == AI_SUCCESS && texture.length > 0) {
+    if (mat->GetTexture(aiTextureType_DIFFUSE, 0, &texture) != AI_SUCCESS) {
+    } else if (texture.length == 0) {
+      file = Mesh::kEmptyTexture;  // an embedded image of no bytes: glTF's, as Assimp gives it
+    } else {
       file = texture.C_Str();
       // Files written on Windows name their textures with backslashes (".\\wood.jpg").
       if (file[0] != '*') std::replace(file.begin(), file.end(), '\\', '/');
