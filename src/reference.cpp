@@ -186,16 +186,59 @@ struct ReferenceCore::Impl {
   }
 };
 
-ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps, int threads)
-    : impl_(std::make_unique<Impl>(ps, threads)) {
-  Impl& m = *impl_;
-  const std::uint32_t default_material = std::uint32_t(scene.materials.size());
-  for (const Object& o : scene.objects)
+namespace {
+
+std::uint64_t fine_triangles(const AnalyticShape& s) {
+  using C = ReferenceCore;
+  switch (s.kind) {
+    case Kind::Torus:
+      return 2 * std::uint64_t(C::kTorusSegments) * C::kTorusSides;
+    case Kind::Teapot:
+      return 2 * std::uint64_t(teapot_patches().size()) * C::kTeapotTessellation *
+             C::kTeapotTessellation;
+    case Kind::Curve:
+      return 2 * std::uint64_t(s.curve.spans()) * C::kCurveSegments * C::kCurveSides;
+    default:
+      return 0;
+  }
+}
+
+}  // namespace
+
+std::uint64_t reference_triangles(const Scene& scene) {
+  std::uint64_t n = 0;
+  for (const Object& o : scene.objects) n += fine_triangles(o.shape);
+  return n;
+}
+
+void check_reference_scene(const Scene& scene) {
+  std::uint64_t total = 0;
+  for (const Object& o : scene.objects) {
+    const std::string where = o.where.empty() ? scene.name : o.where;
     if (o.shape.kind == Kind::None)
       throw InputError(
           fmt::format("{}: {}: the reference core renders only shapes with a true surface "
                       "(sphere, torus, plane, cube, teapot, curve), not meshes or terrain",
-                      scene.name, o.label));
+                      where, o.label));
+    total += fine_triangles(o.shape);
+    if (total > kMaxReferenceTriangles)
+      throw InputError(fmt::format(
+          "{}: {}: the reference core's fine tessellation{} comes to {:.3g} triangles, more "
+          "than the {:.3g} it builds{}",
+          where, o.label, o.shape.kind == Kind::Curve
+                              ? fmt::format(" ({} spans of {} triangles)", o.shape.curve.spans(),
+                                            fine_triangles(o.shape) / o.shape.curve.spans())
+                              : "",
+          double(total), double(kMaxReferenceTriangles),
+          o.shape.kind == Kind::Curve ? ": give the curve fewer control points" : ""));
+  }
+}
+
+ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps, int threads)
+    : impl_(std::make_unique<Impl>(ps, threads)) {
+  Impl& m = *impl_;
+  const std::uint32_t default_material = std::uint32_t(scene.materials.size());
+  check_reference_scene(scene);
   m.scene = new_robust_scene(m.device, RTC_BUILD_QUALITY_MEDIUM);
   const glm::dmat4 eye = translation(-scene.camera.eye);
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -244,10 +287,13 @@ ReferenceCore::ReferenceCore(const Scene& scene, const PreparedScene& ps, int th
             }
         }
       }
+      // A tube of zero radius has no triangles, and nothing to hit.
       const unsigned id = attach_triangles(m.device, m.scene, positions.data(), positions.size(),
                                            triangles.data(), triangles.size());
-      if (m.geom_object.size() <= id) m.geom_object.resize(id + 1, -1);
-      m.geom_object[id] = int(i);
+      if (id != RTC_INVALID_GEOMETRY_ID) {
+        if (m.geom_object.size() <= id) m.geom_object.resize(id + 1, -1);
+        m.geom_object[id] = int(i);
+      }
     }
     m.objects.push_back(std::move(ob));
   }

@@ -16,12 +16,26 @@
 
 namespace shadelab {
 
-FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims, int cores) {
-  std::uint64_t triangles = 0, vertices = 0;
+SceneSize scene_size(const Scene& scene) {
+  SceneSize z;
+  std::vector<const Texture*> counted;  // a texture shared by materials or objects counts once
   for (const Object& o : scene.objects) {
-    triangles += o.mesh.triangles.size();
-    vertices += o.mesh.positions.size() + o.mesh.normals.size();
+    z.triangles += o.mesh.triangles.size();
+    z.vertices += o.mesh.positions.size() + o.mesh.normals.size();
+    for (const auto& t : o.mesh.textures)
+      if (t && std::find(counted.begin(), counted.end(), t.get()) == counted.end())
+        counted.push_back(t.get()), z.texture_bytes += t->bytes();
   }
+  return z;
+}
+
+FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims, int cores) {
+  return estimate_frame_memory(scene, scene_size(scene), core, record_prims, cores);
+}
+
+FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Core core,
+                                  bool record_prims, int cores) {
+  const std::uint64_t triangles = size.triangles, vertices = size.vertices;
   const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
   const std::uint64_t samples = pixels * std::uint64_t(scene.render.spp);
   const int threads = resolve_threads(scene.render.threads);
@@ -29,11 +43,14 @@ FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_pri
   // The scene's mesh (indices, polygon ids, positions) and the prepared, camera-relative copy
   // (indices, shading corners, materials, colours or normals).
   m.geometry = 64 * triangles + 48 * vertices;
+  m.textures = size.texture_bytes;
   const std::uint64_t raycast = 120 * triangles, scanline = 40 * vertices + 4 * triangles;
+  // The reference's fine tessellations: positions, triangles, each corner's curve parameter
+  // and Embree's BVH over them, ~150 bytes a triangle.
   m.core = core == Core::Raycast    ? raycast
            : core == Core::Scanline ? scanline
-                                    : 0;  // the reference's fine tessellations: small shapes
-  if (cores > 1) m.core = raycast + scanline;
+                                    : 150 * reference_triangles(scene);
+  if (cores > 1) m.core = std::max(m.core, raycast + scanline);
   // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
   m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
   const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
@@ -50,6 +67,7 @@ std::string FrameMemory::describe() const {
   };
   part("geometry", geometry);
   part("core", core);
+  part("textures", textures);
   part("image", image);
   part("samples", samples);
   part("prims", prims);

@@ -84,6 +84,11 @@ class TableReader {
   [[noreturn]] void fail_key(std::string_view key, const std::string& what) const {
     fail_at(source_of(key), fmt::format("{}: {}", key_path(key), what));
   }
+  // "file:line:column" of the table itself.
+  std::string location() const {
+    return fmt::format("{}:{}:{}", file_, table_.source().begin.line,
+                       table_.source().begin.column);
+  }
   const toml::source_region& source_of(std::string_view key) const {
     const toml::node* n = table_.get(key);
     return n ? n->source() : table_.source();
@@ -378,30 +383,29 @@ void read_shape(TableReader& r, const std::string& name, AnalyticShape& shape,
     shape.kind = Kind::Sphere;
     shape.radius = length("radius", 1.0);
     shape.stacks = count("stacks", 32, 2), shape.slices = count("slices", 64, 3);
-    budget(r.has("slices") ? "slices" : "stacks", 2.0 * shape.slices * (shape.stacks - 1));
+    budget(r.has("slices") ? "slices" : "stacks", shape_triangles(shape));
   } else if (name == "torus") {
     shape.kind = Kind::Torus;
     shape.major = length("major", 1.0), shape.minor = length("minor", 0.25);
     shape.segments = count("segments", 64, 3), shape.sides = count("sides", 32, 3);
-    budget(r.has("sides") ? "sides" : "segments", 2.0 * shape.segments * shape.sides);
+    budget(r.has("sides") ? "sides" : "segments", shape_triangles(shape));
   } else if (name == "plane") {
     shape.kind = Kind::Plane;
     shape.size = length("size", 10.0);
     shape.subdivisions = count("subdivisions", 1, 1);
-    budget("subdivisions", 2.0 * shape.subdivisions * shape.subdivisions);
+    budget("subdivisions", shape_triangles(shape));
   } else if (name == "cube") {
     shape.kind = Kind::Cube;
     shape.size = length("size", 1.0);
   } else if (name == "teapot") {
     shape.kind = Kind::Teapot;
     shape.tessellation = count("tessellation", 8, 1);
-    budget("tessellation", 2.0 * 32 * shape.tessellation * shape.tessellation);
+    budget("tessellation", shape_triangles(shape));
   } else if (name == "curve") {
     shape.kind = Kind::Curve;
     read_curve(r, shape.curve);
     shape.segments = count("segments", 16, 1), shape.sides = count("sides", 12, 3);
-    budget(r.has("sides") ? "sides" : "segments",
-           2.0 * shape.curve.spans() * shape.segments * shape.sides);
+    budget(r.has("sides") ? "sides" : "segments", shape_triangles(shape));
   }
 }
 
@@ -493,6 +497,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
                    const std::filesystem::path& base, ShapeBudget& generated, bool load,
                    std::function<Mesh()>& generate, MorphSource& morph) {
   Object o;
+  o.where = r.location();
   const bool has_mesh = r.has("mesh"), has_shape = r.has("shape");
   if (has_mesh && has_shape) r.fail_value("shape", "cannot be given together with 'mesh'");
   std::string shape;
@@ -719,6 +724,7 @@ Scene model_scene(const std::filesystem::path& path) {
   scene.name = path.string();
   Object o;
   o.label = fmt::format("objects[0] ({})", path.filename().string());
+  o.where = path.string();
   o.mesh = load_mesh(path);
   o.normals = auto_normals(o.mesh, true);
   o.triangles = double(o.mesh.triangle_count());

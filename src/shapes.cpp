@@ -354,6 +354,27 @@ Mesh tessellate(const AnalyticShape& s) {
   return {};
 }
 
+double shape_triangles(const AnalyticShape& s) {
+  using Kind = AnalyticShape::Kind;
+  switch (s.kind) {
+    case Kind::Sphere:
+      return 2.0 * s.slices * (s.stacks - 1);
+    case Kind::Torus:
+      return 2.0 * s.segments * s.sides;
+    case Kind::Plane:
+      return 2.0 * s.subdivisions * s.subdivisions;
+    case Kind::Cube:
+      return 12.0;
+    case Kind::Teapot:
+      return 2.0 * 32 * s.tessellation * s.tessellation;
+    case Kind::Curve:
+      return 2.0 * s.curve.spans() * s.segments * s.sides;
+    case Kind::None:
+      break;
+  }
+  return 0.0;
+}
+
 bool set_resolution(AnalyticShape& s, int t) {
   using Kind = AnalyticShape::Kind;
   switch (s.kind) {

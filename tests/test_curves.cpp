@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include <fmt/format.h>
 
@@ -164,6 +165,78 @@ TEST(Curves, BadCurvesAreRefusedAtTheirKeys) {
             "test.toml:4:10: objects[0].radius has 2 radii for 4 points");
   EXPECT_EQ(error("points = [[0, 0, 0], [1, 0], [2, 0, 0], [3, 1, 0]]\n"),
             "test.toml:3:10: objects[0].points [1] must be an array of 3 finite numbers");
+}
+
+// A tube of zero radius has no surface: the reference core renders it as nothing (it crashed in
+// its constructor), and so do tiny radii, through render, compare and sweep.
+TEST(Curves, ZeroAndTinyRadiiRenderAsNothingInTheReference) {
+  for (const char* radius : {"[0, 0, 0, 0]", "1e-300", "[0, 1e-30, 0, 0]"}) {
+    SCOPED_TRACE(radius);
+    const Scene s = test::scene_from_toml(fmt::format(
+        "[camera]\neye = [0, 0, 5]\n[image]\nwidth = 32\nheight = 32\n[[lights]]\n"
+        "type = \"point\"\nposition = [2, 2, 5]\n[[objects]]\nshape = \"curve\"\n"
+        "points = [[-1, 0, 0], [0, 1, 0], [1, 0, 0], [2, 1, 0]]\nradius = {}\n",
+        radius));
+    const PreparedScene ps = prepare(s);
+    const Image im = render_frame(ps, FrameOptions{Core::Reference, Interp::Perspective, 1, false,
+                                                   false, &s})
+                         .image;
+    for (const glm::vec3& p : im.pixels) ASSERT_EQ(p, s.image.background);
+  }
+  test::TempDir dir;
+  dir.write("zero.toml",
+            "[[objects]]\nshape = \"curve\"\npoints = [[-1, 0, 0], [0, 1, 0], [1, 0, 0], "
+            "[2, 1, 0]]\nradius = [0, 0, 0, 0]\n");
+  const std::string scene = (dir / "zero.toml").string();
+  EXPECT_EQ(test::run_cli(fmt::format("render {} --core reference --width 32 --height 32 -q -o {}",
+                                      scene, (dir / "z.png").string()))
+                .exit_code,
+            0);
+  EXPECT_EQ(test::run_cli(fmt::format("compare {} --a raycast --b reference --width 32 --height "
+                                      "32 -q",
+                                      scene))
+                .exit_code,
+            0);
+  EXPECT_EQ(test::run_cli(fmt::format("sweep {} --tessellation 4 --shading flat --core raycast "
+                                      "--spp 1 --repeat 1 --reference-spp 1 --width 32 --height "
+                                      "32 -q -o {}",
+                                      scene, (dir / "sweep").string()))
+                .exit_code,
+            0);
+}
+
+// The reference's own tessellation of a curve (65,536 triangles a span) is budgeted: a 300-point
+// curve is refused before anything is prepared, located at its object, in render, compare and
+// sweep — not grown past gigabytes.
+TEST(Curves, TheReferencesTessellationIsBudgetedAndRefusedUpFront) {
+  test::TempDir dir;
+  std::string points;
+  for (int i = 0; i < 300; ++i) points += fmt::format("{}[{}, {}, 0]", i ? ", " : "", i, i % 2);
+  dir.write("long.toml", "[image]\nwidth = 32\nheight = 32\n[[objects]]\nshape = \"curve\"\n"
+                         "points = [" + points + "]\nradius = 0.1\n");
+  const std::string scene = (dir / "long.toml").string();
+  const std::string want = fmt::format(
+      "shadelab: error: {}:4:1: objects[0] (curve): the reference core's fine tessellation (297 "
+      "spans of {} triangles) comes to {:.3g} triangles, more than the {:.3g} it builds: give "
+      "the curve fewer control points\n",
+      scene, 2 * ReferenceCore::kCurveSegments * ReferenceCore::kCurveSides,
+      297.0 * 2 * ReferenceCore::kCurveSegments * ReferenceCore::kCurveSides,
+      double(kMaxReferenceTriangles));
+  for (const std::string& command :
+       {fmt::format("render {} --core reference -q -o {}", scene, (dir / "x.png").string()),
+        fmt::format("compare {} --a raycast --b reference -q", scene),
+        fmt::format("sweep {} -q -o {}", scene, (dir / "sweep").string())}) {
+    SCOPED_TRACE(command);
+    const test::CliResult r = test::run_cli(command, "ulimit -v 4000000;");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, want);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+  // What the reference would build is in the frame's memory estimate.
+  Scene s = test::scene_from_toml("[[objects]]\nshape = \"curve\"\npoints = [[0, 0, 0], [1, 0, "
+                                  "0], [2, 1, 0], [3, 0, 0], [4, 1, 0]]\n");
+  EXPECT_EQ(reference_triangles(s), 2u * 2 * ReferenceCore::kCurveSegments * ReferenceCore::kCurveSides);
+  EXPECT_GE(estimate_frame_memory(s, Core::Reference).core, 100 * reference_triangles(s));
 }
 
 }  // namespace

@@ -187,7 +187,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadPath{"image names a directory", "-o {d}/adir --stats {d}/s.json",
                 "-o {d}/adir: the output needs an extension (.png, .exr, .tif, .jpg)"},
         BadPath{"image and stats are one file", "-o {d}/old.png --stats {d}/old.png",
-                "-o and --stats name the same file, {d}/old.png"}),
+                "-o {d}/old.png and --stats {d}/old.png name the same file"},
+        // Spelled apart, one file (issue 20): the JSON would have replaced the image.
+        BadPath{"stats is the image spelled with a dot", "-o {d}/new.png --stats {d}/./new.png",
+                "-o {d}/new.png and --stats {d}/./new.png name the same file"},
+        BadPath{"stats is the image through dot-dot",
+                "-o {d}/new.png --stats {d}/adir/../new.png",
+                "-o {d}/new.png and --stats {d}/adir/../new.png name the same file"},
+        BadPath{"stats is a frame of the sequence",
+                "-o {d}/f_%d.png --frames 0:0 --stats {d}/./f_0.png",
+                "--stats {d}/./f_0.png names frame 0's file (-o {d}/f_%d.png)"},
+        BadPath{"a still with a frame field into a missing folder", "-o {d}/nodir/x_%d.png",
+                "-o {d}/nodir/x_%d.png: a frame number in the name of a still; name the one "
+                "file, or render frames with --frames"},
+        BadPath{"a still with a frame field", "-o {d}/x_%d.png",
+                "-o {d}/x_%d.png: a frame number in the name of a still; name the one file, or "
+                "render frames with --frames"}),
     [](const ::testing::TestParamInfo<BadPath>& info) {
       return test::param_name(info.param.what);
     });
@@ -222,6 +237,11 @@ TEST(Output, CompareAndSweepOutputsAreCheckedFirst) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, fmt::format("shadelab: error: --stats {0}/nodir/c.json: directory "
                                "'{0}/nodir' does not exist\n",
+                               d));
+  r = test::run_cli(fmt::format("compare -q -o {0}/d.png --stats {0}/./d.png", d));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, fmt::format("shadelab: error: -o {0}/d.png and --stats {0}/./d.png name the "
+                               "same file\n",
                                d));
   r = test::run_cli(fmt::format("compare -q -o {}/afile/diff.png", d));
   EXPECT_EQ(r.exit_code, 2);

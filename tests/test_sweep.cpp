@@ -2,11 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
 
 #include "shadelab/hits.h"
 #include "shadelab/names.h"
 #include "shadelab/stats.h"
 #include "shadelab/sweep.h"
+#include "util.h"
 
 namespace shadelab {
 namespace {
@@ -89,6 +93,37 @@ TEST(Names, EveryNameRoundTrips) {
   for (const std::string& n : names_of<Interp>()) EXPECT_EQ(name_of(*from_name<Interp>(n)), n);
   EXPECT_EQ(name_of(Core::Reference), std::string("reference"));
   EXPECT_FALSE(from_name<ShadingMode>("Phong").has_value());  // names are exact
+}
+
+// The sweep's lists and sizes are refused before any work: an empty item says so (CLI11 took the
+// next argument as the list: "Value -o not in range"), a run count over the cap, and a
+// tessellation whose frame cannot fit (exit 3 with the breakdown, as render's) — at once,
+// nothing written.
+TEST(SweepCli, BadListsAndSizesAreRefusedBeforeAnyWork) {
+  test::TempDir dir;
+  const std::string scene = (test::source_dir() / "scenes/sphere.toml").string();
+  const std::string out = (dir / "s").string();
+  test::CliResult r = test::run_cli(fmt::format("sweep {} --tessellation ,,, -o {}", scene, out));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "shadelab: error: --tessellation: ',,,' has an empty item: give values "
+                   "separated by commas (see shadelab --help)\n");
+  r = test::run_cli(fmt::format("sweep {} --spp 1,,4 -o {}", scene, out));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--spp: '1,,4' has an empty item"), std::string::npos) << r.err;
+  std::string many;
+  for (int t = 2; t < 200; ++t) many += fmt::format("{}{}", t > 2 ? "," : "", t);
+  r = test::run_cli(fmt::format("sweep {} --tessellation {} -o {}", scene, many, out));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, fmt::format("shadelab: error: the sweep's lists make {} runs (tessellations × "
+                               "shadings × cores × spp × interpolations), more than the 1000 a "
+                               "sweep may have\n",
+                               198 * 3 * 2 * 2));
+  r = test::run_cli(fmt::format("sweep {} --tessellation 4096 -o {}", scene, out),
+                    "ulimit -v 3000000;");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err.rfind("shadelab: error: this frame needs an estimated ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("of memory is available"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "s" / "sweep.csv"));
 }
 
 }  // namespace

@@ -25,6 +25,15 @@ struct ReferenceHit {
   double residual = 0;  // object-space distance to the true surface: |S(u,v) − p|, |f|/|∇f|
 };
 
+// The triangles of the fine tessellations the reference core would build for `scene` (its
+// tori, teapots and curves), and the most it builds: a curve costs 65,536 a span.
+std::uint64_t reference_triangles(const Scene& scene);
+inline constexpr std::uint64_t kMaxReferenceTriangles = std::uint64_t(8) << 20;
+// Throws InputError, located at the object, for a scene the reference core cannot render: an
+// object without a true surface (a mesh, terrain), or fine tessellations of more than
+// kMaxReferenceTriangles together. Called before anything is prepared, and by the core.
+void check_reference_scene(const Scene& scene);
+
 class ReferenceCore final : public TileKernel {
  public:
   // The fine tessellations the polished shapes are first found on.

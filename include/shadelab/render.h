@@ -57,12 +57,21 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
 // framebuffer and the encoded file, each thread's tile of samples, and with `record_prims` the
 // triangle every sample saw. `cores` frames are kept at once (compare: 2).
 struct FrameMemory {
-  std::uint64_t geometry = 0, core = 0, image = 0, samples = 0, prims = 0;
-  std::uint64_t total() const { return geometry + core + image + samples + prims; }
+  std::uint64_t geometry = 0, core = 0, textures = 0, image = 0, samples = 0, prims = 0;
+  std::uint64_t total() const { return geometry + core + textures + image + samples + prims; }
   std::string describe() const;  // "1.2 GiB (geometry …, BVH …, image …, samples …)"
 };
 FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims = false,
                                   int cores = 1);
+// What the estimate counts of a scene's meshes: triangles, vertices (positions and normals) and
+// the bytes its textures keep.
+struct SceneSize {
+  std::uint64_t triangles = 0, vertices = 0, texture_bytes = 0;
+};
+SceneSize scene_size(const Scene& scene);
+// The same for meshes of `size` (a sweep's tessellation, before it is made).
+FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Core core,
+                                  bool record_prims, int cores = 1);
 
 // Throws RunError (exit 3) naming the estimate when it exceeds available_memory().
 void check_frame_memory(const FrameMemory& estimate);

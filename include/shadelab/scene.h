@@ -58,6 +58,7 @@ enum class Ease { Linear, Smoothstep };
 
 struct Object {
   std::string label;  // "objects[0] (models/bunny.off)", for messages and `info`
+  std::string where;  // "scene.toml:12:1", its table in the scene file (a model file: the file)
   AnalyticShape shape;
   Mesh mesh;  // object space
   TransformDesc transform;

@@ -90,5 +90,7 @@ Mesh make_teapot(int tessellation);
 // torus: sides t, segments 2t; teapot: t; plane: subdivisions t). Returns false, and leaves the
 // shape, for a cube (its faces are its whole truth) and for no shape.
 bool set_resolution(AnalyticShape& shape, int t);
+// The triangles tessellate(shape) makes at most (before degenerate ones are dropped).
+double shape_triangles(const AnalyticShape& shape);
 
 }  // namespace shadelab

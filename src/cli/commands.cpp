@@ -28,6 +28,7 @@
 #include "shadelab/stats.h"
 #include "shadelab/stopwatch.h"
 #include "shadelab/names.h"
+#include "shadelab/reference.h"
 #include "shadelab/transform.h"
 
 namespace shadelab::cli {
@@ -63,14 +64,30 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.height) scene.image.height = *o.height;
 }
 
+// A path as the file it names: its folder resolved (".", "..", symlinks), then its name.
+std::filesystem::path resolved(const std::string& path) {
+  const std::filesystem::path p(path);
+  std::error_code ec;
+  const std::filesystem::path dir = std::filesystem::absolute(
+      p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path(), ec);
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(dir, ec);
+  return (ec ? dir : canonical) / p.filename();
+}
+
+// Whether two output paths name one file: spelled alike once resolved, or one file already
+// (a hard link).
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return a == b || resolved(a) == resolved(b) || std::filesystem::equivalent(a, b, ec);
+}
+
 // Every output is checked before any work: a bad path is exit 2 at once, not after the frame.
 void check_outputs(const std::string& image, bool image_required, const std::string& stats) {
   if (image_required || !image.empty()) check_output_path(image, "-o");
   if (stats.empty()) return;
   check_output_file(stats, "--stats");
-  std::error_code ec;
-  if (!image.empty() && (image == stats || std::filesystem::equivalent(image, stats, ec)))
-    throw InputError(fmt::format("-o and --stats name the same file, {}", stats));
+  if (!image.empty() && same_file(image, stats))
+    throw InputError(fmt::format("-o {} and --stats {} name the same file", image, stats));
 }
 
 // The stats of one core's frame of `scene`.
@@ -130,6 +147,16 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
     throw InputError(fmt::format("-o {}: {} frames need a frame number in the name, e.g. "
                                  "frame_%04d.png",
                                  args.output, range.count()));
+  // The stats are not one of the frames (nor the pattern itself).
+  if (!args.stats.empty()) {
+    if (same_file(args.stats, args.output))
+      throw InputError(fmt::format("--stats {} is the frames' pattern -o {}", args.stats,
+                                   args.output));
+    for (int f = range.first; f <= range.last; ++f)
+      if (same_file(args.stats, frame_file(args.output, f)))
+        throw InputError(fmt::format("--stats {} names frame {}'s file (-o {})", args.stats, f,
+                                     args.output));
+  }
   const Core core = scene.render.core;
   const bool refit = args.bvh_update == "refit" && core == Core::Raycast;
   const FrameMemory memory = estimate_frame_memory(scene, core);
@@ -296,10 +323,20 @@ double peak_memory_bytes() {
 int run_render(const RenderArgs& args) {
   const Stopwatch total;
   Stopwatch sw;
-  if (!has_frame_field(args.output, "-o")) check_outputs(args.output, true, args.stats);
+  const bool pattern = has_frame_field(args.output, "-o");
+  const auto refuse_still_pattern = [&] {
+    throw InputError(fmt::format("-o {}: a frame number in the name of a still; name the one "
+                                 "file, or render frames with --frames",
+                                 args.output));
+  };
+  // A model file is a still: its pattern is refused before it is loaded.
+  if (pattern && args.frames.empty() && is_model_file(args.scene)) refuse_still_pattern();
+  if (!pattern) check_outputs(args.output, true, args.stats);
   const bool by_objects = args.distribute == "objects";
   Scene scene = by_objects ? load_share(args) : load(args.scene);
   apply(args.overrides, scene);
+  if (pattern && !scene.animated() && args.frames.empty()) refuse_still_pattern();
+  if (scene.render.core == Core::Reference) check_reference_scene(scene);
   const double load_seconds = sw.seconds();
   if (scene.animated() || !args.frames.empty()) {
     check_output_path(frame_file(args.output, 0), "-o");
@@ -414,7 +451,12 @@ int run_compare(const CompareArgs& args) {
   const Core core_a = pick<Core>(args.a);
   const Core core_b = pick<Core>(args.b);
   const double load_seconds = sw.seconds();
-  check_frame_memory(estimate_frame_memory(scene, core_a, true, 2));
+  for (Core c : {core_a, core_b})
+    if (c == Core::Reference) check_reference_scene(scene);
+  // Both cores' frames are kept: the larger core's estimate, with two framebuffers.
+  const FrameMemory ma = estimate_frame_memory(scene, core_a, true, 2),
+                    mb = estimate_frame_memory(scene, core_b, true, 2);
+  check_frame_memory(ma.total() >= mb.total() ? ma : mb);
 
   sw = Stopwatch();
   const PreparedScene ps = prepare(scene);

@@ -44,7 +44,7 @@ struct CompareArgs {
 
 struct SweepArgs {
   std::string scene;
-  std::vector<int> tessellations = {4, 8, 16, 32, 64};
+  std::vector<int> tessellations = {4, 8, 16, 32, 64};  // at most kMaxSweepRuns combinations
   std::vector<std::string> shadings = {"flat", "gouraud", "phong"};
   std::vector<std::string> cores = {"raycast", "scanline"};
   std::vector<int> spps = {1, 4};
@@ -56,6 +56,9 @@ struct SweepArgs {
   bool quiet = false;
   std::optional<int> frame;  // of an animated scene (default 0)
 };
+
+// The most runs (combinations) a sweep may have.
+inline constexpr std::size_t kMaxSweepRuns = 1000;
 
 // Each of the scene's warnings on stderr, "shadelab: warning: …", a line each (rank 0 alone).
 void print_warnings(const Scene& scene);

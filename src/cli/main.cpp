@@ -2,6 +2,9 @@
 #include <cmath>
 #include <cstdio>
 #include <new>
+#include <string>
+#include <type_traits>
+#include <vector>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -29,6 +32,45 @@ const CLI::Validator kSquareSpp(
       return "must be a perfect square from 1 to 256 (1, 4, 9, 16, …), not '" + value + "'";
     },
     "SQUARE");
+
+// A comma-separated list, as one argument split here: an empty item is refused on its own
+// ("--tessellation ',,'" would otherwise leave CLI11 taking the next argument as the list), and
+// each item is held to `check`. Given, the list replaces the default.
+template <class T>
+void add_list(CLI::App* cmd, const std::string& name, std::vector<T>& out,
+              const std::string& help, const CLI::Validator& check) {
+  const auto items = [](const std::string& text) {
+    std::vector<std::string> parts;
+    std::size_t at = 0;
+    for (std::size_t comma; (comma = text.find(',', at)) != std::string::npos; at = comma + 1)
+      parts.push_back(text.substr(at, comma - at));
+    parts.push_back(text.substr(at));
+    return parts;
+  };
+  cmd->add_option_function<std::string>(
+         name,
+         [&out, items](const std::string& text) {
+           out.clear();
+           for (const std::string& item : items(text)) {
+             if constexpr (std::is_same_v<T, std::string>)
+               out.push_back(item);
+             else
+               out.push_back(T(std::stoll(item)));
+           }
+         },
+         help + " (a comma-separated list)")
+      ->check(CLI::Validator(
+          [check, items](std::string& text) -> std::string {
+            for (std::string item : items(text)) {
+              if (item.empty())
+                return fmt::format("'{}' has an empty item: give values separated by commas",
+                                   text);
+              if (std::string why = check(item); !why.empty()) return why;
+            }
+            return "";
+          },
+          check.get_description()));
+}
 
 // A finite number in [lo, hi] (NaN and ±inf refused; CLI11's ranges let NaN through). The
 // message prints the bounds as a reader writes them: "≥ 0", not 0 to 1.79769e+308.
@@ -162,25 +204,18 @@ int main(int argc, char** argv) {
       "sweep",
       "Speed against error: time every combination and measure it against the true surfaces");
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) of analytic shapes")->required();
-  sweep_cmd
-      ->add_option("--tessellation", sweep.tessellations,
-                   "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; "
-                   "teapot: t; plane: subdivisions t)")
-      ->delimiter(',')
-      ->check(CLI::Range(2, 4096));
-  sweep_cmd->add_option("--shading", sweep.shadings, "Shading modes")
-      ->delimiter(',')
-      ->check(CLI::IsMember(shadelab::names_of<shadelab::ShadingMode>()));
-  sweep_cmd->add_option("--core", sweep.cores, "Cores")
-      ->delimiter(',')
-      ->check(CLI::IsMember({shadelab::name_of(shadelab::Core::Raycast),
-                                  shadelab::name_of(shadelab::Core::Scanline)}));
-  sweep_cmd->add_option("--spp", sweep.spps, "Samples per pixel (squares)")
-      ->delimiter(',')
-      ->check(kSquareSpp);
-  sweep_cmd->add_option("--interp", sweep.interps, "Scanline interpolation")
-      ->delimiter(',')
-      ->check(CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
+  add_list(sweep_cmd, "--tessellation", sweep.tessellations,
+           "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; "
+           "teapot: t; plane: subdivisions t)",
+           CLI::Range(2, 4096));
+  add_list(sweep_cmd, "--shading", sweep.shadings, "Shading modes",
+           CLI::IsMember(shadelab::names_of<shadelab::ShadingMode>()));
+  add_list(sweep_cmd, "--core", sweep.cores, "Cores",
+           CLI::IsMember({shadelab::name_of(shadelab::Core::Raycast),
+                          shadelab::name_of(shadelab::Core::Scanline)}));
+  add_list(sweep_cmd, "--spp", sweep.spps, "Samples per pixel (squares)", kSquareSpp);
+  add_list(sweep_cmd, "--interp", sweep.interps, "Scanline interpolation",
+           CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
   sweep_cmd
       ->add_option("--reference-spp", sweep.reference_spp,
                    "Samples per pixel of the reference (default 64)")

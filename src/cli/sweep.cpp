@@ -28,6 +28,8 @@
 #include "shadelab/names.h"
 #include "shadelab/output.h"
 #include "shadelab/prepare.h"
+#include "shadelab/reference.h"
+#include "shadelab/shapes.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/stats.h"
@@ -295,6 +297,47 @@ void print_sweep(const SweepReport& r, const std::string& output, bool plotted) 
                      : " (no plots: /usr/bin/python3 with matplotlib is missing)");
 }
 
+// Before anything is rendered: the runs' count within kMaxSweepRuns, each tessellation's
+// shapes within the scene's triangle limit, and the largest run's frame with the reference's
+// image beside it within the memory available (exit 3 with the breakdown, as render's).
+void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos,
+                 const SweepArgs& args) {
+  if (combos.size() > kMaxSweepRuns)
+    throw InputError(fmt::format("the sweep's lists make {} runs (tessellations × shadings × "
+                                 "cores × spp × interpolations), more than the {} a sweep may "
+                                 "have",
+                                 combos.size(), kMaxSweepRuns));
+  check_reference_scene(scene);
+  const SceneLimits limits;
+  const SceneSize loaded = scene_size(scene);
+  const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
+  // The reference's image, its objects a pixel and the objects of each of its samples.
+  const std::uint64_t reference = pixels * (12 + 4 + 4 * std::uint64_t(args.reference_spp));
+  FrameMemory largest;
+  for (const SweepCombination& c : combos) {
+    SceneSize size = loaded;
+    size.triangles = size.vertices = 0;
+    for (const Object& o : scene.objects) {
+      AnalyticShape shape = o.shape;
+      const bool redone = set_resolution(shape, c.tessellation);
+      const double n = redone ? shape_triangles(shape) : double(o.mesh.triangle_count());
+      if (n > limits.max_generated_triangles)
+        throw InputError(fmt::format("--tessellation {}: {} would have {:.3g} triangles, more "
+                                     "than the {:.3g} a shape may have",
+                                     c.tessellation, o.label, n, limits.max_generated_triangles));
+      size.triangles += std::uint64_t(n);
+      size.vertices += redone ? std::uint64_t(n) : o.mesh.positions.size() + o.mesh.normals.size();
+    }
+    Scene at = scene;
+    at.objects.clear();
+    at.render.spp = c.spp;
+    FrameMemory m = estimate_frame_memory(at, size, c.core, true);
+    m.image += reference;
+    if (m.total() > largest.total()) largest = m;
+  }
+  check_frame_memory(largest);
+}
+
 }  // namespace
 
 int run_sweep(const SweepArgs& args) {
@@ -324,6 +367,16 @@ int run_sweep(const SweepArgs& args) {
   if (args.height) scene.image.height = *args.height;
   if (args.threads) scene.render.threads = *args.threads;
 
+  const std::vector<ShadingMode> shadings = values_named<ShadingMode>(args.shadings);
+  const std::vector<SweepCombination> combos = sweep_combinations(
+      args.tessellations, shadings, values_named<Core>(args.cores),
+      values_named<Interp>(args.interps), args.spps);
+  check_sweep(scene, combos, args);
+  if (!args.quiet && ranks().root())
+    fmt::print("sweep {}: {} run{} of {} frame{} each, after the reference\n", scene.name,
+               combos.size(), combos.size() == 1 ? "" : "s", args.repeat,
+               args.repeat == 1 ? "" : "s");
+
   // The reference, at --reference-spp, and at a quarter of it to show that it has converged.
   scene.render.shading = ShadingMode::Flat;
   PreparedScene ref_ps = prepare(scene);
@@ -338,10 +391,6 @@ int run_sweep(const SweepArgs& args) {
   const Image ref_quarter = render_reference(ref_ps, ref_options, false).image;
   const Comparison convergence = compare_images(ref_quarter, ref, 1.0 / 255.0);
 
-  const std::vector<ShadingMode> shadings = values_named<ShadingMode>(args.shadings);
-  const std::vector<SweepCombination> combos = sweep_combinations(
-      args.tessellations, shadings, values_named<Core>(args.cores),
-      values_named<Interp>(args.interps), args.spps);
   const std::vector<SweepRun> runs = measure_runs(scene, combos, reference, args.repeat, args.quiet);
   if (!ranks().root()) return kExitOk;  // rank 0 writes the one report
 
