@@ -45,6 +45,28 @@ test::CliResult under_mpirun(int ranks, const std::string& args) {
   return {code, test::read_bytes(out), test::read_bytes(err)};
 }
 
+// Two ranks that read different arguments (mpirun's MPMD form, "-n 1 A : -n 1 B"): as ranks on
+// nodes whose copies of the files differ. A hang would fail at the timeout, not block the suite.
+test::CliResult two_ranks(const std::string& args0, const std::string& args1) {
+  test::TempDir dir;
+  const auto out = dir / "stdout", err = dir / "stderr";
+  const std::string cmd = fmt::format(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec timeout 120 mpirun "
+      "--oversubscribe -n 1 {0} {1} : -n 1 {0} {2} >{3} 2>{4} </dev/null",
+      test::shadelab_exe(), args0, args1, out.string(), err.string());
+  const int status = std::system(cmd.c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return {code, test::read_bytes(out), test::read_bytes(err)};
+}
+
+// shadelab's own error lines in what mpirun printed.
+std::vector<std::string> error_lines(const std::string& err) {
+  std::vector<std::string> lines;
+  for (std::size_t at = 0; (at = err.find("shadelab: error: ", at)) != std::string::npos; ++at)
+    lines.push_back(err.substr(at, err.find('\n', at) - at));
+  return lines;
+}
+
 // The bunny and the teapot, 4 samples a pixel; `mesh` for the bunny's file.
 std::filesystem::path bunny_and_teapot(const test::TempDir& dir,
                                        const std::string& mesh = (test::source_dir() /
@@ -165,7 +187,7 @@ TEST(Mpi, AnErrorInOneRanksShareEndsEveryRankWithOneMessage) {
       2, fmt::format("render {} -q --distribute objects -o {}", scene.string(), out.string()));
   EXPECT_EQ(r.exit_code, 2);
   const std::string message =
-      fmt::format("shadelab: error: {}:11:8: objects[0].mesh: {}: no such file\n",
+      fmt::format("shadelab: error: rank 1: {}:11:8: objects[0].mesh: {}: no such file\n",
                   scene.string(), (dir / "missing.off").string());
   const std::size_t at = r.err.find(message);
   EXPECT_EQ(at, 0u) << r.err;
@@ -222,6 +244,96 @@ TEST(Mpi, WithoutMpirunTheProgramRunsAlone) {
       fmt::format("render -q --width 16 --height 16 -o {}", (dir / "a.png").string()));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
+}
+
+// One rank whose copy of the scene is broken or missing (node-local paths, a half-synced share)
+// ends every rank with its message, printed once, exit 2 — the others waited for it for ever in
+// a reduction. The same for a shared still, --distribute objects, a sequence and a sweep.
+TEST(Mpi, ARankThatCannotReadItsInputEndsEveryRank) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto good = bunny_and_teapot(dir);
+  const auto bad = dir.write("bad.toml", "this is not = = toml\n");
+  const std::string bad_message = fmt::format(
+      "shadelab: error: rank 1: {}:1:6: Error while parsing key-value pair: expected '=', saw "
+      "'i'",
+      bad.string());
+  const std::string morph = (test::source_dir() / "scenes/morph.toml").string();
+  const std::string sphere = (test::source_dir() / "scenes/sphere.toml").string();
+  struct Case {
+    std::string what, good_args, bad_args, message;
+  };
+  const std::string out = (dir / "o.png").string(), frames = (dir / "f_%d.png").string();
+  const std::vector<Case> cases = {
+      {"a still, tiles shared", fmt::format("render {} -q -o {}", good.string(), out),
+       fmt::format("render {} -q -o {}", bad.string(), out), bad_message},
+      {"a missing scene", fmt::format("render {} -q -o {}", good.string(), out),
+       fmt::format("render {} -q -o {}", (dir / "gone.toml").string(), out),
+       fmt::format("shadelab: error: rank 1: {}: no such file", (dir / "gone.toml").string())},
+      {"objects shared", fmt::format("render {} --distribute objects -q -o {}", good.string(), out),
+       fmt::format("render {} --distribute objects -q -o {}", bad.string(), out), bad_message},
+      {"a sequence", fmt::format("render {} --frames 0:3 --width 64 --height 36 -q -o {}", morph, frames),
+       fmt::format("render {} --frames 0:3 -q -o {}", bad.string(), frames), bad_message},
+      {"a sweep", fmt::format("sweep {} -q -o {}", sphere, (dir / "sweep").string()),
+       fmt::format("sweep {} -q -o {}", bad.string(), (dir / "sweep").string()), bad_message},
+      {"arguments", fmt::format("render {} -q -o {}", good.string(), out),
+       fmt::format("render {} --bogus -q -o {}", good.string(), out),
+       "shadelab: error: rank 1: The following argument was not expected: --bogus (see "
+       "shadelab --help)"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const test::CliResult r = two_ranks(c.good_args, c.bad_args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(error_lines(r.err), std::vector<std::string>{c.message}) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+    EXPECT_FALSE(std::filesystem::exists(dir / "f_0.png"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "sweep" / "sweep.csv"));
+  }
+}
+
+// Ranks that read different image sizes stop before the reduction (it crashed rank 0), with a
+// message naming both: tiles shared and objects shared.
+TEST(Mpi, RanksThatReadDifferentSizesStopBeforeTheReduction) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto scene = bunny_and_teapot(dir);
+  const std::string out = (dir / "o.png").string();
+  for (const char* mode : {"tiles", "objects"}) {
+    SCOPED_TRACE(mode);
+    const test::CliResult r =
+        two_ranks(fmt::format("render {} --distribute {} -q -o {}", scene.string(), mode, out),
+                  fmt::format("render {} --distribute {} --width 100 -q -o {}", scene.string(),
+                              mode, out));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(error_lines(r.err),
+              std::vector<std::string>{
+                  "shadelab: error: the ranks read different scenes: rank 1 has 100×120 at 4 spp "
+                  "where rank 0 has 200×120 at 4 spp; every rank must read the same files"})
+        << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
+// A rank killed in the middle of its frame: mpirun ends the job (no rank waits for ever in the
+// reduction), and no image is written.
+TEST(Mpi, ARankKilledMidFrameEndsTheJob) {
+  if (!have_mpi()) GTEST_SKIP() << "built without MPI, or no mpirun";
+  test::TempDir dir;
+  const auto scene = bunny_and_teapot(dir);
+  const std::string out = (dir / "o.png").string();
+  const std::string cmd = fmt::format(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 mpirun "
+      "--oversubscribe -n 2 {} render {} --spp 256 --width 1280 --height 720 -q -o {} "
+      ">/dev/null 2>&1 </dev/null & job=$!; "
+      "for i in $(seq 100); do pid=$(pgrep -f '^{} render {} --spp 256' | sort -n | tail -1); "
+      "[ -n \"$pid\" ] && break; sleep 0.1; done; sleep 1; "
+      "kill -9 $pid; wait $job",
+      test::shadelab_exe(), scene.string(), out, test::shadelab_exe(), scene.string());
+  const int status = std::system(("bash " + dir.write("kill.sh", cmd).string()).c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  EXPECT_NE(code, 0);
+  EXPECT_NE(code, 124) << "the job hung until the timeout";
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

@@ -171,6 +171,7 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
   // Under mpirun each rank takes the next frame from a counter on rank 0 until none is left;
   // rank 0's bar counts the frames it rendered.
   const Ranks& mpi = ranks();
+  agree({scene.image.width, scene.image.height, scene.render.spp, range.count(), "frames"}, true);
   SharedCounter next_frame;
   Progress bar(fmt::format("{} frames", range.count()),
                std::size_t(mpi.size > 1 ? (range.count() + mpi.size - 1) / mpi.size : range.count()),
@@ -298,15 +299,9 @@ Scene load_share(const RenderArgs& args) {
   const std::vector<int> owner = share_by_weight(weights, mpi.size);
   SceneLimits mine;
   mine.load_geometry = [&](std::size_t i) { return owner[i] == mpi.rank; };
-  // Each rank reads other files: one may fail alone, and then all end with its message.
-  Scene scene;
-  std::string error;
-  try {
-    scene = read(mine);
-  } catch (const InputError& e) {
-    error = e.what();
-  }
-  if (const std::string first = first_error(error); !first.empty()) throw InputError(first);
+  // Each rank reads other files: one may fail alone, and then all end with its message at the
+  // next checkpoint (agree, ranks.h).
+  Scene scene = read(mine);
   std::vector<Object> kept;
   for (std::size_t i = 0; i < scene.objects.size(); ++i)
     if (owner[i] == mpi.rank) kept.push_back(std::move(scene.objects[i]));
@@ -352,6 +347,9 @@ int run_render(const RenderArgs& args) {
   PreparedScene ps =
       scene.render.core == Core::Reference ? prepare(scene) : prepare_and_release(scene);
   const Ranks& mpi = ranks();
+  // Every rank has read and prepared its scene: all go on to the collectives, or all stop.
+  const Shape shape{scene.image.width, scene.image.height, scene.render.spp};
+  agree(shape, !by_objects);
   // Each rank prepared part of the scene: the near plane is the whole scene's.
   if (by_objects)
     ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height,
@@ -379,7 +377,7 @@ int run_render(const RenderArgs& args) {
     } catch (const InputError& e) {
       error = e.what();
     }
-    if (const std::string first = first_error(error); !first.empty()) throw InputError(first);
+    agree(shape, true, error, kExitBadInput);
   }
   if (by_objects) {
     sw = Stopwatch();

@@ -21,6 +21,30 @@ namespace {
 
 using shadelab::cli::SceneOverrides;
 
+// Prints a failure as one line and ends the process with `code`. Under mpirun no rank may be
+// left waiting: a rank that fails before the ranks' last checkpoint joins it with its error, so
+// that every rank ends with the first failing rank's message (printed once, by rank 0); after it,
+// the failing rank prints its message and ends them all. `agreed`: the ranks know the failure.
+int report_failure(std::string error, int code, bool agreed) {
+  namespace cli = shadelab::cli;
+  const cli::Ranks& r = cli::ranks();
+  if (r.size > 1 && !agreed) {
+    if (cli::past_last_checkpoint()) {
+      fmt::print(stderr, "shadelab: error: rank {}: {}\n", r.rank, error);
+      std::fflush(stderr);
+      cli::abort_ranks(code);
+    }
+    try {
+      cli::agree({}, true, error, code);
+    } catch (const cli::AgreedFailure& f) {
+      error = shadelab::printable(f.message), code = f.code;
+    }
+  }
+  if (r.root()) fmt::print(stderr, "shadelab: error: {}\n", error);
+  cli::stop_ranks();
+  return code;
+}
+
 const CLI::Validator kSquareSpp(
     [](std::string& value) -> std::string {
       try {
@@ -33,7 +57,7 @@ const CLI::Validator kSquareSpp(
     },
     "SQUARE");
 
-// A comma-separated list, as one argument split here: an empty item is refused on its own
+// A list, as arguments split at commas here ("4,8" or "4 8"): an empty item is refused on its own
 // ("--tessellation ',,'" would otherwise leave CLI11 taking the next argument as the list), and
 // each item is held to `check`. Given, the list replaces the default.
 template <class T>
@@ -47,18 +71,19 @@ void add_list(CLI::App* cmd, const std::string& name, std::vector<T>& out,
     parts.push_back(text.substr(at));
     return parts;
   };
-  cmd->add_option_function<std::string>(
+  cmd->add_option_function<std::vector<std::string>>(
          name,
-         [&out, items](const std::string& text) {
+         [&out, items](const std::vector<std::string>& texts) {
            out.clear();
-           for (const std::string& item : items(text)) {
-             if constexpr (std::is_same_v<T, std::string>)
-               out.push_back(item);
-             else
-               out.push_back(T(std::stoll(item)));
-           }
+           for (const std::string& text : texts)
+             for (const std::string& item : items(text)) {
+               if constexpr (std::is_same_v<T, std::string>)
+                 out.push_back(item);
+               else
+                 out.push_back(T(std::stoll(item)));
+             }
          },
-         help + " (a comma-separated list)")
+         help + " (a list: 4,8,16 or 4 8 16)")
       ->check(CLI::Validator(
           [check, items](std::string& text) -> std::string {
             for (std::string item : items(text)) {
@@ -258,21 +283,21 @@ int main(int argc, char** argv) {
     std::string what = e.what();
     for (char& c : what)
       if (c == '\n') c = ' ';
-    // Every rank parses the same arguments: rank 0 alone says what is wrong with them.
-    if (shadelab::cli::ranks().root())
-      fmt::print(stderr, "shadelab: error: {} (see shadelab --help)\n", what);
-    return shadelab::kExitBadInput;
+    return report_failure(fmt::format("{} (see shadelab --help)", what), shadelab::kExitBadInput,
+                          false);
   }
 
-  // One line for the first error; under mpirun every rank meets the same bad input, so rank 0
-  // alone reports it, and a rank that fails ends them all (the others would wait for it).
+  // One line for the first error (under mpirun, the first failing rank's, printed by rank 0).
   int code = shadelab::kExitBadInput;
   std::string error;
+  bool agreed = false;
   try {
     if (*render_cmd) code = shadelab::cli::run_render(render);
     if (*compare_cmd) code = shadelab::cli::run_compare(compare);
     if (*sweep_cmd) code = shadelab::cli::run_sweep(sweep);
     if (*info_cmd) code = shadelab::cli::run_info(info_scene);
+  } catch (const shadelab::cli::AgreedFailure& f) {
+    error = shadelab::printable(f.message), code = f.code, agreed = true;
   } catch (const shadelab::InputError& e) {
     error = shadelab::printable(e.what()), code = shadelab::kExitBadInput;
   } catch (const shadelab::RunError& e) {
@@ -284,16 +309,7 @@ int main(int argc, char** argv) {
   } catch (...) {
     error = "an unexpected failure", code = shadelab::kExitRunFailure;
   }
-  const shadelab::cli::Ranks& r = shadelab::cli::ranks();
-  if (!error.empty()) {
-    if (r.root() || code != shadelab::kExitBadInput)
-      fmt::print(stderr, "shadelab: error: {}\n", error);
-    // Bad input is every rank's, met before any rank waits for another: each ends with it.
-    if (r.size > 1 && code != shadelab::kExitBadInput) {
-      std::fflush(stderr);
-      shadelab::cli::abort_ranks(code);
-    }
-  }
+  if (!error.empty()) return report_failure(error, code, agreed);
   shadelab::cli::stop_ranks();
   return code;
 }

@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <vector>
+
+#include <fmt/format.h>
 
 #ifdef SHADELAB_HAVE_MPI
 #include <mpi.h>
@@ -156,21 +159,50 @@ Bounds union_of_bounds(const Bounds& mine) {
   return all;
 }
 
-std::string first_error(const std::string& mine) {
+namespace {
+bool g_past_last = false;
+}  // namespace
+
+bool past_last_checkpoint() { return g_past_last; }
+
+void agree(const Shape& shape, bool last, const std::string& error, int code) {
 #ifdef SHADELAB_HAVE_MPI
   if (g_started && g_ranks.size > 1) {
-    const int me = mine.empty() ? g_ranks.size : g_ranks.rank;
+    // The lowest failing rank's message and code, on every rank.
+    const int me = error.empty() ? g_ranks.size : g_ranks.rank;
     int first = 0;
     MPI_Allreduce(&me, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-    if (first == g_ranks.size) return {};
-    int length = int(mine.size());
-    MPI_Bcast(&length, 1, MPI_INT, first, MPI_COMM_WORLD);
-    std::string message = first == g_ranks.rank ? mine : std::string(std::size_t(length), ' ');
-    MPI_Bcast(message.data(), length, MPI_CHAR, first, MPI_COMM_WORLD);
-    return message;
+    if (first < g_ranks.size) {
+      int head[2] = {int(error.size()), code};
+      MPI_Bcast(head, 2, MPI_INT, first, MPI_COMM_WORLD);
+      std::string message = first == g_ranks.rank ? error : std::string(std::size_t(head[0]), ' ');
+      MPI_Bcast(message.data(), head[0], MPI_CHAR, first, MPI_COMM_WORLD);
+      // A failure of rank 0's is the single process's; another's names its rank.
+      throw AgreedFailure{first == 0 ? message : fmt::format("rank {}: {}", first, message),
+                          head[1]};
+    }
+    // Every rank's shape, on every rank: the first that differs from rank 0's is named.
+    const long long mine[4] = {shape.width, shape.height, shape.spp, shape.extra};
+    std::vector<long long> all(4 * std::size_t(g_ranks.size));
+    MPI_Allgather(mine, 4, MPI_LONG_LONG, all.data(), 4, MPI_LONG_LONG, MPI_COMM_WORLD);
+    const auto describe = [&](std::size_t r) {
+      const long long* v = all.data() + 4 * r;
+      return fmt::format("{}×{} at {} spp{}", v[0], v[1], v[2],
+                         *shape.extra_what ? fmt::format(", {} {}", v[3], shape.extra_what) : "");
+    };
+    for (std::size_t r = 1; r < std::size_t(g_ranks.size); ++r)
+      if (!std::equal(all.begin() + 4 * r, all.begin() + 4 * r + 4, all.begin()))
+        throw AgreedFailure{
+            fmt::format("the ranks read different scenes: rank {} has {} where rank 0 has {}; "
+                        "every rank must read the same files",
+                        r, describe(r), describe(0)),
+            2};
+    g_past_last = last;
+    return;
   }
 #endif
-  return mine;
+  (void)shape, (void)last;
+  if (!error.empty()) throw AgreedFailure{error, code};
 }
 
 std::vector<std::string> host_names() {

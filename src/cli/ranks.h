@@ -50,9 +50,28 @@ std::vector<double> gather_to_root(const std::vector<double>& values);
 void nearest_to_root(DepthSample* samples, std::size_t n);
 // The box around every rank's box, on every rank.
 Bounds union_of_bounds(const Bounds& mine);
-// The lowest failing rank's error message on every rank, "" when no rank failed: for a stage
-// where ranks meet different input (each loads its own files), so that all end with one error.
-std::string first_error(const std::string& mine);
+// The checkpoint every rank reaches before the ranks' first collective: each brings its outcome
+// so far ("" or its error and exit code) and what it read (the image's width, height and spp,
+// and one more count `extra`, named `extra_what` in the message). Returns when every rank
+// succeeded and read the same; otherwise throws, on every rank, the lowest failing rank's error
+// (AgreedFailure), or names the first rank that read otherwise (exit 2). A rank that fails
+// between checkpoints joins the next one with its error (main), so none waits for ever.
+// With `last`, the ranks go on to collectives that cannot be joined: a rank failing after it
+// ends them all (abort_ranks). Without MPI (or with one rank) it returns, or throws `error`.
+struct Shape {
+  long long width = 0, height = 0, spp = 0, extra = 0;
+  const char* extra_what = "";
+};
+void agree(const Shape& shape, bool last, const std::string& error = "", int code = 0);
+// Whether the ranks have passed the last checkpoint.
+bool past_last_checkpoint();
+// What agree() throws on every rank when a rank failed: the first failing rank's message and
+// exit code, printed once (by rank 0).
+struct AgreedFailure {
+  std::string message;
+  int code;
+};
+
 // Every rank's host name, in rank order, on rank 0 (this host's alone elsewhere).
 std::vector<std::string> host_names();
 

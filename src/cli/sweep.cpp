@@ -377,6 +377,11 @@ int run_sweep(const SweepArgs& args) {
                combos.size(), combos.size() == 1 ? "" : "s", args.repeat,
                args.repeat == 1 ? "" : "s");
 
+  // Every rank has read its scene and checked the sweep: all go on to share it, or all stop.
+  agree({scene.image.width, scene.image.height, args.reference_spp,
+         static_cast<long long>(combos.size()), "runs"},
+        true);
+
   // The reference, at --reference-spp, and at a quarter of it to show that it has converged.
   scene.render.shading = ShadingMode::Flat;
   PreparedScene ref_ps = prepare(scene);
