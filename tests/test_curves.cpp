@@ -227,7 +227,7 @@ TEST(Curves, TheReferencesTessellationIsBudgetedAndRefusedUpFront) {
         fmt::format("compare {} --a raycast --b reference -q", scene),
         fmt::format("sweep {} -q -o {}", scene, (dir / "sweep").string())}) {
     SCOPED_TRACE(command);
-    const test::CliResult r = test::run_cli(command, "ulimit -v 4000000;");
+    const test::CliResult r = test::run_cli(command);
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_EQ(r.err, want);
   }

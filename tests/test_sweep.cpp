@@ -118,6 +118,9 @@ TEST(SweepCli, BadListsAndSizesAreRefusedBeforeAnyWork) {
                                "shadings × cores × spp × interpolations), more than the 1000 a "
                                "sweep may have\n",
                                198 * 3 * 2 * 2));
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow do not mix";
+#endif
   r = test::run_cli(fmt::format("sweep {} --tessellation 4096 -o {}", scene, out),
                     "ulimit -v 3000000;");
   EXPECT_EQ(r.exit_code, 3);

@@ -218,7 +218,10 @@ TEST(TextureFile, AFileThatEndsEarlyCostsOnlyTheRowsItHas) {
   }());
   EXPECT_NE(error.find("liar.png: cannot be decoded (PNG): corrupt data: "), std::string::npos)
       << error;
+#if !defined(__SANITIZE_ADDRESS__)  // AddressSanitizer writes the shadow of what is allocated
   EXPECT_LT(peak_rss_kib() - before, 128 * 1024);
+#endif
+  (void)before;
 }
 
 // One line: the decoder's reason folded into shadelab's message, nothing printed by libpng.
