@@ -507,7 +507,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     const std::filesystem::path path = base / rel;
     o.label = fmt::format("objects[{}] ({})", index, rel);
     try {
-      if (load) o.mesh = load_mesh(path, &generated.textures);
+      // A scene material replaces the file's: its textures would never be shown.
+      if (load) o.mesh = load_mesh(path, r.has("material") ? nullptr : &generated.textures);
       o.triangles = load ? double(o.mesh.triangle_count()) : double(estimate_mesh_triangles(path));
     } catch (const InputError& e) {
       r.fail_key("mesh", e.what());

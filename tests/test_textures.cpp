@@ -73,6 +73,12 @@ std::string make_png(const PngSpec& p, const std::vector<std::string>& rows) {
   return png;
 }
 
+PngSpec png_spec(int colour, int depth = 8) {
+  PngSpec p;
+  p.colour = colour, p.depth = depth;
+  return p;
+}
+
 std::string gama(std::uint32_t gamma_times_100000) {
   std::string data, out;
   put32(data, gamma_times_100000);
@@ -108,32 +114,22 @@ void expect_grey(const glm::vec3& c, double linear) {
 TEST(TextureFile, GreyAndGreyWithAlphaReadAsGrey) {
   test::TempDir dir;
   const double want = srgb_to_linear(172 / 255.0);
-  PngSpec grey;
-  grey.colour = 0;
-  expect_grey(first_texel(dir, grey, {"\xac"}), want);
-  PngSpec grey_alpha;
-  grey_alpha.colour = 4;
-  expect_grey(first_texel(dir, grey_alpha, {std::string("\xac\x32")}), want);  // alpha 50
+  expect_grey(first_texel(dir, png_spec(0), {"\xac"}), want);
+  expect_grey(first_texel(dir, png_spec(4), {std::string("\xac\x32")}), want);  // alpha 50
 }
 
 TEST(TextureFile, AlphaIsNotMultipliedIntoTheColour) {
   test::TempDir dir;
-  PngSpec rgba;
-  rgba.colour = 6;
-  const glm::vec3 c = first_texel(dir, rgba, {std::string("\xac\xac\xac\x32")});
-  expect_grey(c, srgb_to_linear(172 / 255.0));
+  expect_grey(first_texel(dir, png_spec(6), {std::string("\xac\xac\xac\x32")}),
+              srgb_to_linear(172 / 255.0));
 }
 
 TEST(TextureFile, SixteenBitSamplesAreDecodedFromSrgbLikeEightBitOnes) {
   test::TempDir dir;
-  PngSpec deep;
-  deep.depth = 16;
   // 172 · 257 = 44204: the 16-bit code of the same fraction as 8-bit 172.
-  const glm::vec3 c = first_texel(dir, deep, {std::string("\xac\xac\xac\xac\xac\xac")});
-  expect_grey(c, srgb_to_linear(172 / 255.0));
-  PngSpec grey16;
-  grey16.depth = 16, grey16.colour = 0;
-  expect_grey(first_texel(dir, grey16, {std::string("\x80\x00", 2)}),
+  expect_grey(first_texel(dir, png_spec(2, 16), {std::string("\xac\xac\xac\xac\xac\xac")}),
+              srgb_to_linear(172 / 255.0));
+  expect_grey(first_texel(dir, png_spec(0, 16), {std::string("\x80\x00", 2)}),
               srgb_to_linear(32768 / 65535.0));
 }
 
@@ -346,6 +342,20 @@ TEST(TextureFile, AnEmptyEmbeddedImageIsAWarning) {
       (dir / "e.png").string()));
   EXPECT_EQ(render.exit_code, 0) << render.err;
   EXPECT_NE(render.err.find("shadelab: warning: "), std::string::npos) << render.err;
+}
+
+// A scene that gives an object its own material never shows the file's textures: they are not
+// read, so a missing or broken one is no error.
+TEST(TextureFile, ASceneMaterialLeavesTheFilesTexturesUnread) {
+  test::TempDir dir;
+  textured_quad_mesh(dir, "t.png", make_png(PngSpec{}, {"\x10\x20\x30"}));
+  std::remove((dir / "t.png").string().c_str());
+  EXPECT_NE(test::mesh_error(dir / "quad.obj"), "(no error)");
+  const Scene s = test::scene_from_toml(
+      "[materials.red]\nkd = [1, 0, 0]\n[[objects]]\nmesh = \"quad.obj\"\nmaterial = \"red\"\n",
+      dir.path());
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_TRUE(s.objects[0].mesh.textures.empty());
 }
 
 }  // namespace

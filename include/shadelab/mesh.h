@@ -64,7 +64,8 @@ struct Mesh {
 // vertices; zero-area triangles are dropped and counted. Throws InputError naming the file (and
 // line or face) on any defect, and on an importer that crashed, hung or ran out of memory.
 // The materials' textures are decoded against `textures` (texture.h: the scene's budget); with
-// none (a morph target's, which are never shown) they are not decoded at all.
+// none (a morph target's, or an object's whose scene gives its material: never shown) they are
+// not decoded at all.
 Mesh load_mesh(const std::filesystem::path& path, TextureBudget* textures);
 // The same with a budget of its own.
 Mesh load_mesh(const std::filesystem::path& path);

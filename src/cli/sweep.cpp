@@ -298,8 +298,9 @@ void print_sweep(const SweepReport& r, const std::string& output, bool plotted) 
 }
 
 // Before anything is rendered: the runs' count within kMaxSweepRuns, each tessellation's
-// shapes within the scene's triangle limit, and the largest run's frame with the reference's
-// image beside it within the memory available (exit 3 with the breakdown, as render's).
+// shapes within the scene's triangle limit, and the larger of the reference's frame and the
+// largest run's (with the reference's image kept beside it) within the memory available (exit 3
+// with the breakdown, as render's).
 void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos,
                  const SweepArgs& args) {
   if (combos.size() > kMaxSweepRuns)
@@ -308,31 +309,39 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
                                  "have",
                                  combos.size(), kMaxSweepRuns));
   check_reference_scene(scene);
+  const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
+  // The reference's image, its object a pixel, and (while it renders) each sample's object.
+  const std::uint64_t kept = pixels * (12 + 4);
+  Scene settings = scene;  // the image and render settings alone: the sizes come from `size`
+  settings.objects.clear();
+  FrameMemory largest = estimate_frame_memory(scene, Core::Reference);
+  largest.prims += pixels * 4 * std::uint64_t(args.reference_spp);
   const SceneLimits limits;
   const SceneSize loaded = scene_size(scene);
-  const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
-  // The reference's image, its objects a pixel and the objects of each of its samples.
-  const std::uint64_t reference = pixels * (12 + 4 + 4 * std::uint64_t(args.reference_spp));
-  FrameMemory largest;
+  int sized_t = -1;
+  SceneSize size;
   for (const SweepCombination& c : combos) {
-    SceneSize size = loaded;
-    size.triangles = size.vertices = 0;
-    for (const Object& o : scene.objects) {
-      AnalyticShape shape = o.shape;
-      const bool redone = set_resolution(shape, c.tessellation);
-      const double n = redone ? shape_triangles(shape) : double(o.mesh.triangle_count());
-      if (n > limits.max_generated_triangles)
-        throw InputError(fmt::format("--tessellation {}: {} would have {:.3g} triangles, more "
-                                     "than the {:.3g} a shape may have",
-                                     c.tessellation, o.label, n, limits.max_generated_triangles));
-      size.triangles += std::uint64_t(n);
-      size.vertices += redone ? std::uint64_t(n) : o.mesh.positions.size() + o.mesh.normals.size();
+    if (c.tessellation != sized_t) {  // the combinations come tessellation by tessellation
+      size = loaded;
+      size.triangles = size.vertices = 0;
+      for (const Object& o : scene.objects) {
+        AnalyticShape shape = o.shape;
+        const bool redone = set_resolution(shape, c.tessellation);
+        const double n = redone ? shape_triangles(shape) : double(o.mesh.triangle_count());
+        if (n > limits.max_generated_triangles)
+          throw InputError(fmt::format("--tessellation {}: {} would have {:.3g} triangles, more "
+                                       "than the {:.3g} a shape may have",
+                                       c.tessellation, o.label, n,
+                                       limits.max_generated_triangles));
+        size.triangles += std::uint64_t(n);
+        size.vertices +=
+            redone ? std::uint64_t(n) : o.mesh.positions.size() + o.mesh.normals.size();
+      }
+      sized_t = c.tessellation;
     }
-    Scene at = scene;
-    at.objects.clear();
-    at.render.spp = c.spp;
-    FrameMemory m = estimate_frame_memory(at, size, c.core, true);
-    m.image += reference;
+    settings.render.spp = c.spp;
+    FrameMemory m = estimate_frame_memory(settings, size, c.core, true);
+    m.image += kept;
     if (m.total() > largest.total()) largest = m;
   }
   check_frame_memory(largest);
