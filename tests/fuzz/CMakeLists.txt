@@ -1,6 +1,6 @@
 # libFuzzer targets (clang, -DSHADELAB_FUZZ=ON; scripts/fuzz.sh builds and runs them). The
 # library is instrumented by the top-level fuzzer-no-link flags; each target links libFuzzer.
-foreach(target scene off import wire texture pattern)
+foreach(target scene off import wire texture pattern reference)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE shadelab_lib)
   target_include_directories(fuzz_${target} PRIVATE ${CMAKE_SOURCE_DIR}/src)  # mesh_wire.h
