@@ -318,6 +318,14 @@ TEST(TextureFile, EmbeddedImagesNeverTouchTheTemporaryDirectory) {
   EXPECT_NEAR(m.textures[0]->texel(0, 0).x, srgb_to_linear(0x10 / 255.0), 1e-6);
   EXPECT_EQ(test::read_bytes(dir / "victim"), "precious");
   EXPECT_EQ(test::directory_listing(tmp.path()).size(), 4u);
+  // A temporary directory that cannot be written (missing, full) is none of a GLB's business:
+  // its image was reported as bad input (exit 2) when the temporary's write failed.
+  const test::CliResult r = test::run_cli(
+      fmt::format("render {} --width 16 --height 16 -q -o {}", (dir / "quad.glb").string(),
+                  (dir / "q.png").string()),
+      "export TMPDIR=/nonexistent/shadelab;");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
 }
 
 // An embedded image of no bytes: the material renders untextured, with a warning naming it.
