@@ -117,13 +117,19 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
 # speculate floating-point operations (no FP traps are used) and sqrt need not set errno: no
 # other change to the arithmetic.
+# toml++ is compiled into the scene reader from Debian's headers rather than linked from its
+# library, so that floats are parsed by std::from_chars (TOML_FLOAT_CHARCONV): the library's
+# build parses each through a std::stringstream, which was ~60 % of reading a curve of 10⁶
+# control points (bench/curve_parse.sh). Both round correctly: the same doubles.
+set_source_files_properties(src/scene.cpp PROPERTIES COMPILE_DEFINITIONS
+  "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
 set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 target_include_directories(shadelab_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab_lib
   PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
-  PRIVATE embree tomlplusplus::tomlplusplus ZLIB::ZLIB PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
+  PRIVATE embree ZLIB::ZLIB PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab EXPORT_NAME shadelab)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
 # and the fuzz targets, in subdirectories, find it here.
