@@ -86,6 +86,20 @@ scale = [1, 2, 3]
   EXPECT_EQ(s.objects[0].transform.scale, glm::dvec3(1, 2, 3));
 }
 
+// A code point that toml++ 3.3.0's whitespace table leaves out, where a value must end, reached
+// its TOML_UNREACHABLE (undefined behaviour; UBSan stops the sanitizer build's run of this test
+// without the fix in scene.cpp): each is a located syntax error, one from each range it misses.
+TEST(Scene, CodePointsTomlsWhitespaceTableMissesAreSyntaxErrors) {
+  for (const char* cp : {"\u00e9", "\u021d", "\u0499", "\u2c5e", "\u2fff", "\u3001", "\u3057",
+                         "\ufb26", "\ufefe"}) {
+    SCOPED_TRACE(cp);
+    const std::string e = test::parse_error(std::string("fov = 0") + cp + "\n");
+    EXPECT_EQ(e.rfind("test.toml:1:8: ", 0), 0u) << e;
+    const std::string k = test::parse_error(std::string("0") + cp + "A");
+    EXPECT_EQ(k.rfind("test.toml:1:2: ", 0), 0u) << k;
+  }
+}
+
 TEST(Scene, ErrorsSayWhereAndWhat) {
   // A syntax error: shadelab's location, then toml++'s own words (not asserted: its text).
   const std::string syntax = test::parse_error("ambient = [0.1, 0.1");
