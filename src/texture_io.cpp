@@ -248,17 +248,8 @@ std::shared_ptr<const Texture> decode_texture(const std::string& bytes, const st
 
 std::shared_ptr<const Texture> read_texture(const std::string& path, const std::string& where,
                                             TextureBudget& budget) {
-  check_regular_file(path, where, kMaxTextureFileBytes, "a texture");
-  std::string head(8, '\0');
-  {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw InputError(fmt::format("{}: cannot be opened: {}", where, errno_text(errno)));
-    head.resize(std::fread(head.data(), 1, head.size(), f));
-    std::fclose(f);
-  }
-  if (is_png(head) || is_jpeg(head))
-    return decode_known(read_regular_file(path, where, kMaxTextureFileBytes, "a texture"), where,
-                        budget);
+  const std::string bytes = read_regular_file(path, where, kMaxTextureFileBytes, "a texture");
+  if (is_png(bytes) || is_jpeg(bytes)) return decode_known(bytes, where, budget);
   // Another format: the image module reads it, its header admitted before its pixels.
   std::string refused;
   const auto accept = [&](int width, int height, int channels, int bytes_per_sample) {
