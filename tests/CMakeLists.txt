@@ -17,6 +17,8 @@ add_executable(shadelab_tests
   test_mpi.cpp
   test_normals.cpp
   test_numerics.cpp
+  test_oracle.cpp
+  oracle/oracle.cpp
   test_output.cpp
   test_raycast.cpp
   test_reference.cpp
