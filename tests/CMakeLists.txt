@@ -6,6 +6,7 @@ add_executable(shadelab_tests
   test_distribute.cpp
   test_camera.cpp
   test_cli.cpp
+  test_compare.cpp
   test_curves.cpp
   test_image.cpp
   test_input.cpp

@@ -14,7 +14,8 @@ struct Comparison {
   double psnr = 0;                 // 10·log10(1 / MSE), peak 1; infinite when the images are equal
   double max_error = 0;            // the largest per-pixel error
   int max_x = 0, max_y = 0;        // where it is
-  double p99 = 0;                  // the 99th percentile of the per-pixel error
+  double p99 = 0;                  // the 99th percentile of the per-pixel error: the error at
+                                   // rank ⌊0.99 n⌋ (from 0) of the n sorted (the largest, n ≤ 100)
   std::size_t over_threshold = 0;  // pixels whose error exceeds the threshold
   double over_fraction = 0;        // … as a fraction of all pixels
   double visibility_agreement = 1;  // samples where both saw the same triangle, or both nothing

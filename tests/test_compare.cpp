@@ -1,0 +1,89 @@
+// compare's metrics held to their definitions (compare.h) on constructed images whose answers
+// are known in closed form — not to another run of the same code.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "shadelab/compare.h"
+#include "shadelab/image.h"
+
+namespace shadelab {
+namespace {
+
+// 1000 pixels (40 × 25): pixel i differs by e_i = (i + 1)/1000 in one channel (i mod 3), up or
+// down, and agrees in the other two.
+constexpr int kW = 40, kH = 25, kN = kW * kH;
+
+double e_of(int i) { return (i + 1) / 1000.0; }
+
+void constructed(Image& a, Image& b) {
+  a = Image(kW, kH), b = Image(kW, kH);
+  for (int i = 0; i < kN; ++i) {
+    a.pixels[i] = glm::vec3(0.5f);
+    b.pixels[i] = glm::vec3(0.5f);
+    b.pixels[i][i % 3] += float((i % 2 ? -1 : 1) * e_of(i) / 2);
+    a.pixels[i][i % 3] -= float((i % 2 ? -1 : 1) * e_of(i) / 2);
+  }
+}
+
+TEST(Compare, MetricsAreTheirDefinitionsOnAConstructedImage) {
+  Image a, b;
+  constructed(a, b);
+  const Comparison c = compare_images(a, b, 0.5);
+  // MSE over every channel of every pixel: Σ e² / (3n), Σ_{k=1..n} k² = n(n+1)(2n+1)/6.
+  const double n = kN, sum_k2 = n * (n + 1) * (2 * n + 1) / 6;
+  const double mse = sum_k2 / 1e6 / (3 * n);
+  EXPECT_NEAR(c.rmse, std::sqrt(mse), 1e-6 * std::sqrt(mse));
+  EXPECT_NEAR(c.psnr, 10 * std::log10(1 / mse), 1e-5);
+  EXPECT_NEAR(c.max_error, 1.0, 1e-6);  // the last pixel's
+  EXPECT_EQ(c.max_x, kW - 1);
+  EXPECT_EQ(c.max_y, kH - 1);
+  // p99: the error at rank ⌊0.99 n⌋ (from 0) of the sorted errors: e_990 = 991/1000.
+  EXPECT_NEAR(c.p99, 0.991, 1e-6);
+  // Over the threshold 0.5: e_i > 0.5 for i ≥ 500.
+  EXPECT_EQ(c.over_threshold, 500u);
+  EXPECT_DOUBLE_EQ(c.over_fraction, 0.5);
+  EXPECT_EQ(c.visibility_agreement, 1.0);  // no primitives given
+}
+
+TEST(Compare, IdenticalImagesHaveNoErrorAndAnInfinitePsnr) {
+  Image a, b;
+  constructed(a, b);
+  const Comparison c = compare_images(a, a, 0.0);
+  EXPECT_EQ(c.rmse, 0.0);
+  EXPECT_TRUE(std::isinf(c.psnr) && c.psnr > 0);
+  EXPECT_EQ(c.max_error, 0.0);
+  EXPECT_EQ(c.p99, 0.0);
+  EXPECT_EQ(c.over_threshold, 0u);
+}
+
+// With a mask only the flagged pixels count: the even ones, e = 1/1000, 3/1000, …, 999/1000.
+TEST(Compare, AMaskCountsOnlyItsPixels) {
+  Image a, b;
+  constructed(a, b);
+  std::vector<std::uint8_t> mask(kN);
+  for (int i = 0; i < kN; i += 2) mask[i] = 1;
+  const Comparison c = compare_images(a, b, 0.5, {}, {}, &mask);
+  const double m = kN / 2;  // Σ_{j<m} (2j+1)² = m(2m−1)(2m+1)/3
+  const double mse = m * (2 * m - 1) * (2 * m + 1) / 3 / 1e6 / (3 * m);
+  EXPECT_NEAR(c.rmse, std::sqrt(mse), 1e-6 * std::sqrt(mse));
+  EXPECT_NEAR(c.max_error, 0.999, 1e-6);
+  EXPECT_NEAR(c.p99, (2 * 495 + 1) / 1000.0, 1e-6);  // rank ⌊0.99 · 500⌋ = 495
+  EXPECT_EQ(c.over_threshold, 250u);                  // 501/1000 … 999/1000
+  EXPECT_DOUBLE_EQ(c.over_fraction, 0.5);
+}
+
+// Visibility agreement: the fraction of samples whose primitives are equal (a miss equal to a
+// miss), counted over the samples, not the pixels.
+TEST(Compare, VisibilityAgreementIsTheFractionOfSamplesThatSawTheSame) {
+  Image a(2, 1), b(2, 1);
+  const std::uint32_t miss = 0xffffffffu;
+  const std::vector<std::uint32_t> pa = {1, 2, 3, miss, miss, 7, 8, 9};
+  const std::vector<std::uint32_t> pb = {1, 2, 4, miss, 5, 7, 8, 0};
+  EXPECT_DOUBLE_EQ(compare_images(a, b, 0.1, pa, pb).visibility_agreement, 5.0 / 8.0);
+}
+
+}  // namespace
+}  // namespace shadelab
