@@ -2,8 +2,9 @@
 # scripts/mutate.sh [PATTERN]: mutation testing. Each mutant in tests/mutants/mutants.txt (or
 # those whose description matches PATTERN) is planted alone in a scratch copy of the tree, which
 # is rebuilt and tested (ctest, every test); a mutant the suite does not fail on "survived".
-# Prints one line a mutant and the score; exits 1 if any survived or is stale (its expression
-# no longer changes its file: mend the list as the code moves). Slow (a rebuild and the suite a
+# Prints one line a mutant and the score; exits 1 if any survived, is stale (its expression no
+# longer changes its file, or changes more than one line: mend the list as the code moves) or is
+# invalid (it does not compile, so it tests nothing: a mutant must be a bug that builds). Slow (a rebuild and the suite a
 # mutant): run it when a change touches the shading model, a core or the comparison, not in CI.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,7 @@ if [ ! -f "$scratch/build/CMakeCache.txt" ]; then
 fi
 echo "mutate: building the unmutated tree" >&2
 cmake --build "$scratch/build" -j"$(nproc)" >/dev/null
-killed=0 survived=0 stale=0 total=0
+killed=0 survived=0 stale=0 invalid=0 total=0
 while IFS='|' read -r file expr what; do
   trim() { sed 's/^ *//; s/ *$//' <<<"$1"; }
   file="$(trim "$file")" expr="$(trim "$expr")" what="$(trim "$what")"
@@ -30,14 +31,21 @@ while IFS='|' read -r file expr what; do
   target="$scratch/src-tree/$file"
   cp "$root/$file" "$target"
   sed -i -e "$expr" "$target"
-  if cmp -s "$root/$file" "$target"; then
+  changed=$(diff "$root/$file" "$target" | grep -c '^<' || true)
+  if [ "$changed" -eq 0 ]; then
     echo "STALE     $file: $what (the expression no longer matches)"
     stale=$((stale + 1))
     continue
   fi
+  if [ "$changed" -ne 1 ]; then  # a mutant is one bug in one place
+    echo "STALE     $file: $what (the expression changes $changed lines, not one)"
+    stale=$((stale + 1))
+    cp "$root/$file" "$target"
+    continue
+  fi
   if ! cmake --build "$scratch/build" -j"$(nproc)" >/dev/null 2>&1; then
-    echo "killed    $file: $what (it does not compile)"
-    killed=$((killed + 1))
+    echo "INVALID   $file: $what (it does not compile: no test was run)"
+    invalid=$((invalid + 1))
   elif (cd "$scratch/build" && ctest -j"$(nproc)" --timeout 600 >/dev/null 2>&1); then
     echo "SURVIVED  $file: $what"
     survived=$((survived + 1))
@@ -48,5 +56,5 @@ while IFS='|' read -r file expr what; do
   cp "$root/$file" "$target"
 done < tests/mutants/mutants.txt
 cmake --build "$scratch/build" -j"$(nproc)" >/dev/null  # the tree as it is, for the next run
-echo "mutate: $killed of $total killed, $survived survived, $stale stale"
-[ "$survived" -eq 0 ] && [ "$stale" -eq 0 ]
+echo "mutate: $killed of $total killed, $survived survived, $stale stale, $invalid invalid"
+[ "$survived" -eq 0 ] && [ "$stale" -eq 0 ] && [ "$invalid" -eq 0 ]
