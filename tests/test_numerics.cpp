@@ -291,9 +291,14 @@ TEST(Numerics, FloatShadingAgainstDoubleIsBounded) {
   // points, normals, lights and materials (both specular models, point and directional).
   std::mt19937 rng(2026);
   double worst_abs = 0, worst_rel = 0;
+  int clamped = 0;  // cases whose point light's attenuation the model clamps to 1
   for (int i = 0; i < 50000; ++i) {
     const test::ShadingCase k =
         test::random_shading_case(rng, 200.f, i % 2 ? SpecularModel::Phong : SpecularModel::Blinn);
+    const Light& point = k.lighting.lights[0];
+    const double d = glm::length(glm::dvec3(point.position) - glm::dvec3(k.P));
+    const glm::dvec3 a(point.attenuation);
+    clamped += a.x + a.y * d + a.z * d * d < 1.0;
     const glm::vec3 got = illuminate(k.material, k.lighting, k.P, k.N);
     const glm::dvec3 want =
         test::reference_illuminate(k.material, k.lighting, glm::dvec3(k.P), glm::dvec3(k.N));
@@ -308,6 +313,9 @@ TEST(Numerics, FloatShadingAgainstDoubleIsBounded) {
   RecordProperty("max_abs_error", std::to_string(worst_abs));
   // cos^ns multiplies the rounding of R·V (a few ulp of 1) by up to ns = 200: ~1e-5.
   EXPECT_LT(worst_abs, 1e-4);
+  EXPECT_LT(worst_rel, 1e-4);  // against max(value, 10⁻³)
+  EXPECT_GT(clamped, 5000);    // the clamp is exercised, both ways
+  EXPECT_LT(clamped, 45000);
 }
 
 }  // namespace

@@ -156,7 +156,10 @@ ShadingCase random_shading_case(std::mt19937& rng, float max_ns, SpecularModel s
                 max_ns * pos(rng)};
   c.lighting.specular = specular;
   c.lighting.lights = {
-      Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f), {1, 0.1f, 0.01f}},
+      // c0 from 0.05: near the light 1/(c0 + c1·d + c2·d²) exceeds 1, and the model's min(1, …)
+      // clamps it (for about a third of the cases).
+      Light{false, glm::vec3(u(rng), u(rng), u(rng)) * 5.f, {}, glm::vec3(1.f),
+            {0.05f + 1.2f * pos(rng), 0.3f * pos(rng), 0.05f * pos(rng)}},
       Light{
           true, {}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng))), glm::vec3(0.5f), {1, 0, 0}}};
   c.P = glm::vec3(u(rng), u(rng), -2.f + u(rng));
