@@ -84,15 +84,25 @@ TEST(Sweep, MedianOfOddAndEvenCounts) {
   EXPECT_EQ(median({4, 1, 3, 2}), 2.5);
 }
 
-TEST(Names, EveryNameRoundTrips) {
-  for (const std::string& n : names_of<Core>()) EXPECT_EQ(name_of(*from_name<Core>(n)), n);
-  for (const std::string& n : names_of<ShadingMode>())
-    EXPECT_EQ(name_of(*from_name<ShadingMode>(n)), n);
-  for (const std::string& n : names_of<SpecularModel>())
-    EXPECT_EQ(name_of(*from_name<SpecularModel>(n)), n);
-  for (const std::string& n : names_of<Interp>()) EXPECT_EQ(name_of(*from_name<Interp>(n)), n);
-  EXPECT_EQ(name_of(Core::Reference), std::string("reference"));
+// The words users type (the scene format, the CLI, --stats, the sweep's CSV) name the values the
+// README says they name: each spelled out here, not read back from the same table.
+TEST(Names, EachWordNamesItsValue) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(names_of<Core>(), (V{"raycast", "scanline", "reference"}));
+  EXPECT_EQ(names_of<ShadingMode>(), (V{"flat", "gouraud", "phong"}));
+  EXPECT_EQ(names_of<SpecularModel>(), (V{"phong", "blinn"}));
+  EXPECT_EQ(names_of<Interp>(), (V{"perspective", "screen"}));
+  EXPECT_EQ(names_of<BvhQuality>(), (V{"auto", "low", "medium", "high"}));
+  EXPECT_EQ(from_name<Core>("scanline"), Core::Scanline);
+  EXPECT_EQ(from_name<Core>("reference"), Core::Reference);
+  EXPECT_EQ(from_name<ShadingMode>("gouraud"), ShadingMode::Gouraud);
+  EXPECT_EQ(from_name<ShadingMode>("flat"), ShadingMode::Flat);
+  EXPECT_EQ(from_name<SpecularModel>("blinn"), SpecularModel::Blinn);
+  EXPECT_EQ(from_name<Interp>("screen"), Interp::Screen);
+  EXPECT_EQ(from_name<BvhQuality>("medium"), BvhQuality::Medium);
+  EXPECT_STREQ(name_of(Ease::Smoothstep), "smoothstep");
   EXPECT_FALSE(from_name<ShadingMode>("Phong").has_value());  // names are exact
+  EXPECT_FALSE(from_name<Core>("").has_value());
 }
 
 // The sweep's lists and sizes are refused before any work: an empty item says so (CLI11 took the
