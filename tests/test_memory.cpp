@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include "shadelab/render.h"
 #include "util.h"
 
@@ -41,23 +43,35 @@ TEST(Memory, ScanlineBinsBeyondThirtyTwoBitsAreSizedFirst) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
-TEST(Memory, EstimateIsTheSumOfItsParts) {
-  Scene scene = test::scene_from_toml(
-      "[image]\nwidth = 200\nheight = 100\n[render]\nspp = 4\nthreads = 2\n"
-      "[[objects]]\nshape = \"cube\"\n");
-  const std::uint64_t pixels = 200 * 100, triangles = 12;
-  std::uint64_t vertices = 0;
-  for (const Object& o : scene.objects) vertices += o.mesh.positions.size() + o.mesh.normals.size();
-  const FrameMemory one = estimate_frame_memory(scene, Core::Raycast);
-  EXPECT_EQ(one.geometry, 64 * triangles + 48 * vertices);
-  EXPECT_EQ(one.core, 120 * triangles);
-  EXPECT_EQ(one.image, 18 * pixels);
-  EXPECT_EQ(one.samples, 2u * 32 * 32 * 4 * (sizeof(Hit) + 12));
-  EXPECT_EQ(one.prims, 0u);
-  const FrameMemory both = estimate_frame_memory(scene, Core::Raycast, true, 2);
-  EXPECT_EQ(both.prims, 2 * pixels * 4 * 4);
-  EXPECT_EQ(both.core, 120 * triangles + 40 * vertices + 4 * triangles);
-  EXPECT_EQ(both.total(), both.geometry + both.core + both.image + both.samples + both.prims);
+// The estimate against what the frame really takes: render --stats gives both, and the peak
+// above a tiny frame's (the process's libraries, threads and scene) is the estimate within
+// −25 % / +30 %, for a large ray-cast frame, a scanline frame of a mesh and a 16-spp frame.
+TEST(Memory, TheEstimateIsTheMeasuredPeakWithinAMargin) {
+  SKIP_UNDER_ASAN();  // its shadow memory is part of the peak
+  test::TempDir dir;
+  const auto stats = [&](const std::string& args) {
+    const test::CliResult r = test::run_cli(fmt::format(
+        "render {} -q -o {} --stats {}", args, (dir / "x.png").string(), (dir / "s.json").string()));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(test::read_bytes(dir / "s.json"))["memory"];
+  };
+  const std::string bunny = (test::source_dir() / "scenes/bunny.toml").string();
+  const double base_default = stats("--width 16 --height 16")["peak_bytes"];
+  const double base_bunny = stats(bunny + " --width 16 --height 16 --core scanline")["peak_bytes"];
+  struct Case {
+    std::string args;
+    double base;
+  };
+  for (const Case& c : {Case{"--width 3000 --height 3000", base_default},
+                        Case{bunny + " --width 2500 --height 2500 --core scanline", base_bunny},
+                        Case{bunny + " --width 1200 --height 1200 --spp 16", base_bunny}}) {
+    SCOPED_TRACE(c.args);
+    const nlohmann::json m = stats(c.args);
+    const double estimated = m["estimated_bytes"], grown = double(m["peak_bytes"]) - c.base;
+    std::printf("memory %s: estimated %.1f MiB, grown %.1f MiB\n", c.args.c_str(), estimated / 1048576, grown / 1048576);
+    EXPECT_GT(grown, 0.75 * estimated) << grown / estimated;
+    EXPECT_LT(grown, 1.30 * estimated) << grown / estimated;
+  }
 }
 
 TEST(Memory, FrameThatCannotFitIsExitThreeAtOnce) {

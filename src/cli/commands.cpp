@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -309,7 +310,13 @@ Scene load_share(const RenderArgs& args) {
   return scene;
 }
 
+// The process's peak resident memory: VmHWM, this program image's own high-water mark. (The
+// rusage maximum is not: it is carried across exec, so a process started by a large parent —
+// a test harness, an MPI launcher — reports the parent's pages from before the exec.)
 double peak_memory_bytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::strtod(line.c_str() + 6, nullptr);
   rusage u{};
   ::getrusage(RUSAGE_SELF, &u);
   return 1024.0 * double(u.ru_maxrss);
@@ -411,6 +418,8 @@ int run_render(const RenderArgs& args) {
   }
   if (!args.stats.empty()) {
     nlohmann::ordered_json j = stats_json(st);
+    // The frame's estimate (this rank's) beside the process's measured peak.
+    j["memory"] = {{"estimated_bytes", memory.total()}, {"peak_bytes", peak_memory_bytes()}};
     if (mpi.size > 1) {
       j["distribute"] = by_objects ? "objects" : "tiles";
       j["ranks"] = nlohmann::ordered_json::array();
