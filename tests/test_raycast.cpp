@@ -124,6 +124,10 @@ rotate = [90, 0, 0]
   buffer.resize(64, false);
   TileHits hits = buffer.hits();
   core.trace_tile({0, 0, 8, 8}, hits);
+  // The barycentrics rebuild the hit point: (1 − b1 − b2)·v0 + b1·v1 + b2·v2 of the triangle hit
+  // is where the pixel's ray meets the plane, in closed form from the camera (fov 40°, square:
+  // x = ndc_x · tan 20° · 5, y = ndc_y · tan 20° · 5, 5 in front of the eye).
+  const double tan_half = std::tan(20.0 * 3.14159265358979323846 / 180.0);
   for (std::size_t i = 0; i < 64; ++i) {
     const Hit h = hits.at(i);
     ASSERT_NE(h.prim, Hit::kMiss);
@@ -132,6 +136,14 @@ rotate = [90, 0, 0]
     EXPECT_GE(h.b1, -1e-6f);
     EXPECT_GE(h.b2, -1e-6f);
     EXPECT_LE(h.b1 + h.b2, 1.f + 1e-6f);
+    const int x = int(i % 8), y = int(i / 8);
+    const glm::dvec3 want(((x + 0.5) / 8.0 - 1.0) * tan_half * 5.0,
+                          (1.0 - (y + 0.5) / 8.0) * tan_half * 5.0, -5.0);  // eye-relative
+    const glm::uvec3 t = ps.triangles[h.prim];
+    const glm::dvec3 got = (1.0 - h.b1 - h.b2) * glm::dvec3(ps.positions[t.x]) +
+                           double(h.b1) * glm::dvec3(ps.positions[t.y]) +
+                           double(h.b2) * glm::dvec3(ps.positions[t.z]);
+    EXPECT_LT(glm::length(got - want), 1e-4) << x << ", " << y;
   }
 }
 
