@@ -5,6 +5,8 @@
 #include <GL/glext.h>
 #include <GL/osmesa.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <tuple>
@@ -159,12 +161,21 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
   glVertexPointer(3, GL_FLOAT, 6 * sizeof(float), nullptr);
   glNormalPointer(GL_FLOAT, 6 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));
 
-  // The camera: shadelab's frame, eye at the origin, near from the scene, far beyond it all.
+  // The camera: shadelab's frame, eye at the origin; near and far round the scene's depths. (A
+  // 24-bit depth buffer between shadelab's near, 10⁻⁵ of the scene, and a far of 10⁴ resolves
+  // nothing: at depth 2 its step is ~15 units, and GL drew the bunny's far side over its near
+  // side in places.)
   const CameraFrame& c = ps.camera;
+  double lo = HUGE_VAL, hi = 0;
+  for (const glm::vec3& p : ps.positions) {
+    const double z = glm::dot(glm::dvec3(p), glm::dvec3(c.forward));
+    if (z > 0) lo = std::min(lo, z), hi = std::max(hi, z);
+  }
+  const double near = lo < HUGE_VAL ? std::max(double(c.near), 0.5 * lo) : double(c.near);
+  const double far = hi > 0 ? 2 * hi : 1e4;
   glViewport(0, 0, width, height);
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
-  const double near = c.near, far = 1e4;
   const double top = near * c.tan_half_fov, right = top * c.aspect;
   glFrustum(-right, right, -top, top, near, far);
   glMatrixMode(GL_MODELVIEW);

@@ -11,6 +11,7 @@ add_executable(shadelab_tests
   test_image.cpp
   test_input.cpp
   test_large_pages.cpp
+  test_llvmpipe.cpp
   test_memory.cpp
   test_mesh.cpp
   test_modes.cpp
@@ -35,6 +36,12 @@ add_executable(shadelab_tests
 # The tests read images back through OpenImageIO directly, independently of the image module.
 target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main PkgConfig::OIIO
   nlohmann_json::nlohmann_json ZLIB::ZLIB)
+# Mesa's llvmpipe (OSMesa) as a second oracle (test_llvmpipe.cpp), where it is installed.
+if(OSMESA_FOUND)
+  target_sources(shadelab_tests PRIVATE ${CMAKE_SOURCE_DIR}/bench/llvmpipe.cpp)
+  target_link_libraries(shadelab_tests PRIVATE PkgConfig::OSMESA)
+  target_compile_definitions(shadelab_tests PRIVATE SHADELAB_HAVE_OSMESA)
+endif()
 target_compile_definitions(shadelab_tests PRIVATE
   SHADELAB_EXE="$<TARGET_FILE:shadelab>"
   SHADELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
