@@ -22,6 +22,7 @@
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
+#include "util.h"
 
 namespace shadelab {
 namespace {
@@ -236,6 +237,102 @@ TEST(Oracle, BothCoresMatchAnIndependentRendererOnRandomScenes) {
   std::printf("oracle: %d pixels checked (%d on an object), %d excluded (a sample within 1e-4 of "
               "an edge or at a depth tie), worst %.3f of the tolerance\n",
               total.checked, total.covered, total.excluded, total.worst);
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The camera's frame as DESIGN defines it, computed here: forward to look_at, right = forward × up,
+// up = right × forward.
+struct Frame {
+  glm::dvec3 eye, forward, right, up;
+};
+Frame frame_of(const CameraDesc& c) {
+  Frame f;
+  f.eye = c.eye;
+  f.forward = glm::normalize(c.look_at - c.eye);
+  f.right = glm::normalize(glm::cross(f.forward, c.up));
+  f.up = glm::cross(f.right, f.forward);
+  return f;
+}
+
+// The signed distance from the frustum's side plane (the side along `axis` at half-angle tan
+// `t`) to p: negative inside.
+double side_distance(const Frame& f, const glm::dvec3& axis, double t, const glm::dvec3& p) {
+  const glm::dvec3 n = axis - t * f.forward;
+  return glm::dot(p - f.eye, n) / glm::length(n);
+}
+
+// fit_camera frames the sphere round the objects' box: at any aspect it touches the two sides of
+// the narrower field of view and lies inside the other two, look_at is its centre, and the eye
+// keeps its direction — a property of the frustum, checked without fit_camera's formula.
+TEST(Oracle, FramingJustFitsTheBoundingSphereAtAnySize) {
+  Rng r(7);
+  for (const auto& [w, h] : {std::pair{480, 800}, std::pair{800, 480}, std::pair{300, 300},
+                             std::pair{1920, 1080}, std::pair{200, 1000}}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      SCOPED_TRACE(fmt::format("{}×{} trial {}", w, h, trial));
+      Scene s;
+      s.image.width = w, s.image.height = h;
+      s.camera.fov_y_deg = r.uniform(20, 70);
+      s.camera.eye = glm::dvec3(r.uniform(-3, 3), r.uniform(-1, 1), 4);
+      s.camera.look_at = glm::dvec3(0.0);
+      const glm::dvec3 direction = glm::normalize(s.camera.eye - s.camera.look_at);
+      Object o = random_object(r, s);
+      s.objects.push_back(o);
+      // The box round the object's world-space vertices, placed as the oracle places them.
+      glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+      const glm::dmat4 m = oracle::model_matrix(o.transform);
+      const auto world = [&](const glm::vec3& p) { return glm::dvec3(m * glm::dvec4(glm::dvec3(p), 1)); };
+      for (const glm::vec3& p : o.mesh.positions)
+        lo = glm::min(lo, world(p)), hi = glm::max(hi, world(p));
+      const glm::dvec3 centre = 0.5 * (lo + hi);
+      const double radius = 0.5 * glm::length(hi - lo);
+      fit_camera(s);
+      EXPECT_LT(glm::length(s.camera.look_at - centre), 1e-9);
+      EXPECT_LT(glm::length(glm::normalize(s.camera.eye - s.camera.look_at) - direction), 1e-9);
+      const Frame f = frame_of(s.camera);
+      const double ty = std::tan(s.camera.fov_y_deg * 3.14159265358979323846 / 360.0);
+      const double tx = ty * double(w) / h;
+      const bool portrait = tx < ty;
+      for (const auto& [axis, t, narrow] :
+           {std::tuple{f.right, tx, portrait}, std::tuple{-f.right, tx, portrait},
+            std::tuple{f.up, ty, !portrait}, std::tuple{-f.up, ty, !portrait}}) {
+        const double d = side_distance(f, axis, t, centre);
+        if (narrow)
+          EXPECT_NEAR(d, -radius, 1e-9 * radius);  // touching
+        else
+          EXPECT_LE(d, -radius * (1 - 1e-12));     // inside
+      }
+    }
+  }
+}
+
+// A model's light rig, in the camera's frame computed here: the key light above and to the left
+// of the eye, the fill to the right and a little below, each as far from the eye as the eye is
+// from what it looks at, the key brighter (README, "models as scenes").
+TEST(Oracle, AModelsKeyLightIsAboveLeftAndItsFillRight) {
+  test::TempDir dir;
+  dir.write("box.off",
+            "OFF\n8 6 0\n-1 -1 -1\n1 -1 -1\n1 1 -1\n-1 1 -1\n-1 -1 1\n1 -1 1\n1 1 1\n-1 1 1\n"
+            "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n");
+  const Scene s = model_scene(dir / "box.off");
+  ASSERT_EQ(s.lights.size(), 2u);
+  const Frame f = frame_of(s.camera);
+  const double distance = glm::length(s.camera.eye - s.camera.look_at);
+  const LightDesc &key = s.lights[0], &fill = s.lights[1];
+  for (const LightDesc* l : {&key, &fill}) {
+    EXPECT_FALSE(l->directional);
+    EXPECT_NEAR(glm::length(l->position - f.eye), distance, 1e-9 * distance);
+  }
+  EXPECT_GT(glm::dot(key.position - f.eye, f.up), 0.5 * distance);       // above
+  EXPECT_LT(glm::dot(key.position - f.eye, f.right), -0.3 * distance);   // left
+  EXPECT_GT(glm::dot(fill.position - f.eye, f.right), 0.5 * distance);   // right
+  EXPECT_LT(glm::dot(fill.position - f.eye, f.up), 0.0);                 // a little below
+  EXPECT_GT(key.intensity.x, fill.intensity.x);
 }
 
 }  // namespace

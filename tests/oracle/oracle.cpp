@@ -25,21 +25,6 @@ struct Tri {
   const Texture* texture = nullptr;
 };
 
-// M = T · Rz · Ry · Rx · S (DESIGN: the transform's order), angles in degrees.
-glm::dmat4 model_matrix(const TransformDesc& t) {
-  const auto rot = [](double deg, int axis) {
-    const double a = deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
-    glm::dmat4 r(1.0);
-    const int i = (axis + 1) % 3, j = (axis + 2) % 3;  // x: (y, z); y: (z, x); z: (x, y)
-    r[i][i] = c, r[j][j] = c, r[i][j] = s, r[j][i] = -s;  // column-major: r[col][row]
-    return r;
-  };
-  glm::dmat4 tr(1.0), sc(1.0);
-  tr[3] = glm::dvec4(t.translate, 1.0);
-  sc[0][0] = t.scale.x, sc[1][1] = t.scale.y, sc[2][2] = t.scale.z;
-  return tr * rot(t.rotate_deg.z, 2) * rot(t.rotate_deg.y, 1) * rot(t.rotate_deg.x, 0) * sc;
-}
-
 dvec3 unit_or(const dvec3& v, const dvec3& fallback) {
   const double l = glm::length(v);
   return l > 1e-12 ? v / l : fallback;
@@ -252,6 +237,22 @@ bool hit(const Tri& tri, const dvec3& o, const dvec3& d, double& t, double& b1, 
 }
 
 }  // namespace
+
+// M = T · Rz · Ry · Rx · S (DESIGN: the transform's order), angles in degrees.
+glm::dmat4 model_matrix(const TransformDesc& t) {
+  const auto rot = [](double deg, int axis) {
+    const double a = deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
+    glm::dmat4 r(1.0);
+    const int i = (axis + 1) % 3, j = (axis + 2) % 3;  // x: (y, z); y: (z, x); z: (x, y)
+    r[i][i] = c, r[j][j] = c, r[i][j] = s, r[j][i] = -s;  // column-major: r[col][row]
+    return r;
+  };
+  glm::dmat4 tr(1.0), sc(1.0);
+  tr[3] = glm::dvec4(t.translate, 1.0);
+  sc[0][0] = t.scale.x, sc[1][1] = t.scale.y, sc[2][2] = t.scale.z;
+  return tr * rot(t.rotate_deg.z, 2) * rot(t.rotate_deg.y, 1) * rot(t.rotate_deg.x, 0) * sc;
+}
+
 
 Image render(const Scene& scene, double edge_eps) {
   std::vector<Tri> tris;

@@ -32,4 +32,7 @@ struct Image {
 
 Image render(const Scene& scene, double edge_eps = 1e-4);
 
+// An object's placement, M = T · Rz · Ry · Rx · S (angles in degrees), as the oracle computes it.
+glm::dmat4 model_matrix(const TransformDesc& transform);
+
 }  // namespace shadelab::oracle
