@@ -81,9 +81,6 @@ void check_frame_memory(const FrameMemory& estimate) {
                                estimate.describe(), human_bytes(double(available))));
 }
 
-namespace {
-
-// Frame 1 is the warm-up: the median and minimum are of frames 2…N (of frame 1 when N = 1).
 void set_frame_times(Frame& f, std::vector<double> times) {
   f.frames = int(times.size());
   f.render_first_seconds = times.front();
@@ -91,8 +88,6 @@ void set_frame_times(Frame& f, std::vector<double> times) {
   f.render_min_seconds = *std::min_element(times.begin(), times.end());
   f.render_seconds = median(times);
 }
-
-}  // namespace
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   Frame f;

@@ -8,6 +8,7 @@
 
 #include "shadelab/compare.h"
 #include "shadelab/image.h"
+#include "shadelab/render.h"
 
 namespace shadelab {
 namespace {
@@ -83,6 +84,25 @@ TEST(Compare, VisibilityAgreementIsTheFractionOfSamplesThatSawTheSame) {
   const std::vector<std::uint32_t> pa = {1, 2, 3, miss, miss, 7, 8, 9};
   const std::vector<std::uint32_t> pb = {1, 2, 4, miss, 5, 7, 8, 0};
   EXPECT_DOUBLE_EQ(compare_images(a, b, 0.1, pa, pb).visibility_agreement, 5.0 / 8.0);
+}
+
+// --repeat's figures from known times: the warm-up (frame 1) is reported apart and left out of
+// the median and the minimum.
+TEST(RepeatTimes, TheWarmUpIsLeftOutOfTheMedianAndTheMinimum) {
+  Frame f;
+  set_frame_times(f, {5.0, 1.0, 3.0, 2.0});
+  EXPECT_EQ(f.frames, 4);
+  EXPECT_EQ(f.render_first_seconds, 5.0);
+  EXPECT_EQ(f.render_seconds, 2.0);  // the median of 1, 3, 2
+  EXPECT_EQ(f.render_min_seconds, 1.0);
+  set_frame_times(f, {0.5, 4.0, 6.0, 8.0, 7.0});
+  EXPECT_EQ(f.render_seconds, 6.5);  // of four: the mean of the middle two
+  EXPECT_EQ(f.render_min_seconds, 4.0);  // not the warm-up's 0.5
+  set_frame_times(f, {3.0});
+  EXPECT_EQ(f.frames, 1);
+  EXPECT_EQ(f.render_seconds, 3.0);
+  EXPECT_EQ(f.render_min_seconds, 3.0);
+  EXPECT_EQ(f.render_first_seconds, 3.0);
 }
 
 }  // namespace

@@ -50,6 +50,9 @@ struct Frame {
 };
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
+// The frame times of N frames, in order: frame 1 is the warm-up (render_first); render and
+// render_min are the median and minimum of frames 2…N (of frame 1 alone when N = 1).
+void set_frame_times(Frame& frame, std::vector<double> times);
 
 // What a frame of `scene` will hold at its peak, estimated before anything is prepared: the
 // geometry (the scene's meshes and the prepared copy), the core's own (Embree's BVH, ~120 bytes a
