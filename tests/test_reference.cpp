@@ -160,5 +160,26 @@ TEST(Reference, MeshesAndTerrainAreRefused) {
   EXPECT_FALSE(std::filesystem::exists("/tmp/shadelab-never-written.png"));
 }
 
+// The plane is a square of its size: a ray hits it exactly where |x| and |z| are within half the
+// size (seen from straight above, in closed form).
+TEST(Reference, APlaneEndsAtHalfItsSize) {
+  const Scene s = test::scene_from_toml(
+      "[camera]\neye = [0, 3, 0]\nlook_at = [0, 0, 0]\nup = [0, 0, -1]\n[image]\nwidth = 8\n"
+      "height = 8\n[[objects]]\nshape = \"plane\"\nsize = 2\n");
+  const PreparedScene ps = prepare(s);
+  const ReferenceCore rc(s, ps);
+  int hits = 0, checked = 0;
+  for (double x = -1.9; x < 2; x += 0.2)
+    for (double z = -1.9; z < 2; z += 0.2) {
+      if (std::abs(std::abs(x) - 1) < 0.05 || std::abs(std::abs(z) - 1) < 0.05) continue;
+      ReferenceHit h;
+      const bool hit = rc.intersect(glm::dvec3(x / 3, -1, z / 3), h);  // reaches (x, 0, z) at 3
+      EXPECT_EQ(hit, std::abs(x) < 1 && std::abs(z) < 1) << x << ", " << z;
+      hits += hit, ++checked;
+    }
+  EXPECT_GT(hits, 50);
+  EXPECT_GT(checked - hits, 200);
+}
+
 }  // namespace
 }  // namespace shadelab
