@@ -32,6 +32,9 @@ TEST(Mesh, OffErrorsNameTheLineAndFace) {
   const std::string p = (dir / "m.off").string();
   EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"),
             p + ":6: face 0: index 9 out of range (the mesh has 3 vertices)");
+  // One past the last vertex: the reader's own error, with its line.
+  EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
+            p + ":6: face 0: index 3 out of range (the mesh has 3 vertices)");
   EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
             p + ":4: vertex 1: coordinate is not finite");
   EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n"),
