@@ -198,6 +198,9 @@ TEST(Mesh, PlyErrorsSayWhere) {
   // one, the element.
   EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"),
             file + ":14: face 0: index 9 out of range (the mesh has 3 vertices)");
+  // One past the last vertex: the reader's own error, with its line.
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
+            file + ":14: face 0: index 3 out of range (the mesh has 3 vertices)");
   std::string bin = ply_header("binary_little_endian", tri);
   for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(bin, v, false);
   put(bin, std::uint8_t(3), false);
