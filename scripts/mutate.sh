@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/mutate.sh [PATTERN]: mutation testing. Each mutant in tests/mutants/mutants.txt (or
 # those whose description matches PATTERN) is planted alone in a scratch copy of the tree, which
-# is rebuilt and tested (ctest, every test); a mutant the suite does not fail on "survived".
+# is rebuilt and tested (ctest, every test, stopping at the first that fails); a mutant the
+# suite does not fail on "survived".
 # Prints one line a mutant and the score; exits 1 if any survived, is stale (its expression no
 # longer changes its file, or changes more than one line: mend the list as the code moves) or is
 # invalid (it does not compile, so it tests nothing: a mutant must be a bug that builds). Slow (a rebuild and the suite a
@@ -46,7 +47,7 @@ while IFS='|' read -r file expr what; do
   if ! cmake --build "$scratch/build" -j"$(nproc)" >/dev/null 2>&1; then
     echo "INVALID   $file: $what (it does not compile: no test was run)"
     invalid=$((invalid + 1))
-  elif (cd "$scratch/build" && ctest -j"$(nproc)" --timeout 600 >/dev/null 2>&1); then
+  elif (cd "$scratch/build" && ctest -j"$(nproc)" --timeout 600 --stop-on-failure >/dev/null 2>&1); then
     echo "SURVIVED  $file: $what"
     survived=$((survived + 1))
   else

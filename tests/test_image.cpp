@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <iterator>
 #include <limits>
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
+#include <zlib.h>
 
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
@@ -184,6 +187,59 @@ TEST(Image, BuiltInPngDecodesToTheSrgbCodesAtEveryLevelAndThreadCount) {
       EXPECT_EQ(read, codes) << "level " << level << ", " << threads << " threads";
     }
     EXPECT_EQ(bytes[0], bytes[1]) << "level " << level;
+  }
+}
+
+// The filter bytes of a PNG's rows, from its IDAT chunks inflated (no decoder of the writer's).
+std::vector<int> png_row_filters(const std::string& file, std::size_t row_bytes, int rows) {
+  std::string idat;
+  for (std::size_t at = 8; at + 12 <= file.size();) {
+    const auto byte = [&](std::size_t i) { return std::uint32_t(std::uint8_t(file[i])); };
+    const std::uint32_t n = byte(at) << 24 | byte(at + 1) << 16 | byte(at + 2) << 8 | byte(at + 3);
+    if (file.compare(at + 4, 4, "IDAT") == 0) idat += file.substr(at + 8, n);
+    at += 12 + n;
+  }
+  std::vector<std::uint8_t> raw((row_bytes + 1) * std::size_t(rows));
+  uLongf size = uLongf(raw.size());
+  EXPECT_EQ(uncompress(raw.data(), &size, reinterpret_cast<const Bytef*>(idat.data()),
+                       uLong(idat.size())),
+            Z_OK);
+  std::vector<int> filters;
+  for (int y = 0; y < rows; ++y) filters.push_back(raw[std::size_t(y) * (row_bytes + 1)]);
+  return filters;
+}
+
+// A row the writer filters with Paeth, where the predictor ties: at pixels where |a − c| =
+// |a + b − 2c| < |b − c| (a left, b above, c above-left) the specification takes b, not c. The
+// grey rows were found by search so that Paeth has the least sum even with the other tie-break,
+// and the file is read back by libpng.
+TEST(Image, PaethRowsWhoseTiesGoToTheByteAbove) {
+  const std::uint8_t above[] = {40, 44, 52, 40, 52, 44, 52, 52, 52, 40};
+  const std::uint8_t row[] = {40, 40, 52, 44, 44, 40, 40, 44, 44, 40};
+  const int w = int(std::size(row));
+  int ties = 0;
+  for (int i = 1; i < w; ++i) {
+    const int a = row[i - 1], b = above[i], c = above[i - 1];
+    ties += std::abs(a - c) == std::abs(a + b - 2 * c) && std::abs(a - c) < std::abs(b - c);
+  }
+  ASSERT_GT(ties, 0);  // the case this test is for
+  Image im(w, 2);
+  for (int x = 0; x < w; ++x) {
+    im.pixels[std::size_t(x)] = glm::vec3(decode_srgb8(above[x]));
+    im.pixels[std::size_t(w + x)] = glm::vec3(decode_srgb8(row[x]));
+    ASSERT_EQ(encode_srgb8(decode_srgb8(row[x])), row[x]);
+  }
+  test::TempDir dir;
+  const std::string path = (dir / "paeth.png").string();
+  write_image(im, path, WriteOptions{6});
+  EXPECT_EQ(png_row_filters(test::read_bytes(path), std::size_t(w) * 3, 2)[1], 4);  // Paeth
+  auto in = OIIO::ImageInput::open(path);
+  ASSERT_TRUE(in) << OIIO::geterror();
+  std::vector<std::uint8_t> read(std::size_t(w) * 2 * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, read.data()));
+  for (int x = 0; x < w; ++x) {
+    EXPECT_EQ(int(read[std::size_t(x) * 3]), above[x]) << "above, x = " << x;
+    EXPECT_EQ(int(read[std::size_t(w + x) * 3]), row[x]) << "row, x = " << x;
   }
 }
 
