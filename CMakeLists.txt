@@ -12,10 +12,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
-option(SHADELAB_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
-# valgrind 3.19 (callgrind, for repeatable instruction counts) cannot run AVX-512 code: a
-# profiling build sets SHADELAB_NATIVE=OFF and SHADELAB_MARCH=x86-64-v3 (AVX2).
-set(SHADELAB_MARCH "" CACHE STRING "-march= for a non-native build (e.g. x86-64-v3)")
+# The CPU the code is compiled for: a portable baseline unless asked (scripts/setup.sh, which
+# run.sh and test.sh use, asks for "native": the build machine's CPU, AVX-512 where it has it).
+# The installed package records it (shadelab_MARCH, cmake/shadelabConfig.cmake.in). valgrind
+# 3.19 (callgrind, for repeatable instruction counts) cannot run AVX-512 code: a profiling build
+# sets x86-64-v3 (AVX2).
+set(SHADELAB_MARCH "x86-64-v2" CACHE STRING "-march= for the library and programs (native, x86-64-v3, …)")
 option(SHADELAB_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SHADELAB_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan and UBSan on)" OFF)
 
@@ -28,8 +30,8 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
-find_package(ZLIB REQUIRED)  # the built-in PNG writer (src/png.cpp)
-find_package(PNG REQUIRED)   # textures: PNG and JPEG decoded in process (src/texture_io.cpp)
+find_package(ZLIB REQUIRED)  # the built-in PNG writer (src/image/png.cpp)
+find_package(PNG REQUIRED)   # textures: PNG and JPEG decoded in process (src/image/texture_io.cpp)
 find_package(JPEG REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 and fails to generate without
@@ -43,9 +45,7 @@ add_compile_options(-Wall -Wextra)
 if(SHADELAB_WERROR)
   add_compile_options(-Werror)
 endif()
-if(SHADELAB_NATIVE)
-  add_compile_options(-march=native)
-elseif(SHADELAB_MARCH)
+if(SHADELAB_MARCH)
   add_compile_options(-march=${SHADELAB_MARCH})
 endif()
 if(SHADELAB_SANITIZE OR SHADELAB_FUZZ)
@@ -80,39 +80,39 @@ embed_text(${CMAKE_SOURCE_DIR}/bench/plot_sweep.py kPlotSweepPy)
 add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
 
 add_library(shadelab_lib
-  src/animation.cpp
-  src/camera.cpp
-  src/companion.cpp
-  src/compare.cpp
-  src/embree_device.cpp
-  src/error.cpp
-  src/film.cpp
-  src/image.cpp
-  src/png.cpp
-  src/input.cpp
-  src/load_mesh.cpp
-  src/memory.cpp
-  src/mesh.cpp
-  src/mesh_wire.cpp
-  src/normals.cpp
-  src/off.cpp
-  src/ply.cpp
-  src/output.cpp
-  src/prepare.cpp
-  src/progress.cpp
-  src/raycast.cpp
-  src/reference.cpp
-  src/render.cpp
-  src/scanline.cpp
-  src/scene.cpp
-  src/shading.cpp
-  src/shapes.cpp
-  src/share.cpp
-  src/stats.cpp
-  src/sweep.cpp
-  src/teapot.cpp
-  src/texture_io.cpp
-  src/transform.cpp)
+  src/analysis/compare.cpp
+  src/analysis/sweep.cpp
+  src/base/companion.cpp
+  src/base/error.cpp
+  src/base/input.cpp
+  src/base/memory.cpp
+  src/base/share.cpp
+  src/base/stats.cpp
+  src/cores/embree_device.cpp
+  src/cores/raycast.cpp
+  src/cores/reference.cpp
+  src/cores/scanline.cpp
+  src/frame/film.cpp
+  src/frame/progress.cpp
+  src/frame/render.cpp
+  src/image/image.cpp
+  src/image/output.cpp
+  src/image/png.cpp
+  src/image/texture_io.cpp
+  src/mesh/load_mesh.cpp
+  src/mesh/mesh.cpp
+  src/mesh/mesh_wire.cpp
+  src/mesh/off.cpp
+  src/mesh/ply.cpp
+  src/scene/animation.cpp
+  src/scene/camera.cpp
+  src/scene/scene.cpp
+  src/scene/shapes.cpp
+  src/scene/teapot.cpp
+  src/scene/transform.cpp
+  src/shading/normals.cpp
+  src/shading/prepare.cpp
+  src/shading/shading.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
 # speculate floating-point operations (no FP traps are used) and sqrt need not set errno: no
@@ -121,44 +121,54 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 # library, so that floats are parsed by std::from_chars (TOML_FLOAT_CHARCONV): the library's
 # build parses each through a std::stringstream, which was ~60 % of reading a curve of 10⁶
 # control points (bench/curve_parse.sh). Both round correctly: the same doubles.
-set_source_files_properties(src/scene.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/scene/scene.cpp PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
-set_source_files_properties(src/shading.cpp src/scanline.cpp PROPERTIES
+set_source_files_properties(src/shading/shading.cpp src/cores/scanline.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
+# include/shadelab: the installed headers, the library's surface; src: the layers' own headers,
+# included as "layer/name.h".
 target_include_directories(shadelab_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${EMBED_DIR})
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${CMAKE_SOURCE_DIR}/src ${EMBED_DIR})
 target_link_libraries(shadelab_lib
-  PUBLIC glm::glm fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
-  PRIVATE embree ZLIB::ZLIB PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
+  PUBLIC glm::glm
+  PRIVATE fmt::fmt OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> embree
+          ZLIB::ZLIB PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 set_target_properties(shadelab_lib PROPERTIES OUTPUT_NAME shadelab EXPORT_NAME shadelab)
+# The library with its layers' headers (src/), for the program, the tests, the bench and the fuzz
+# targets: what they use beyond the installed surface, and what those headers need.
+add_library(shadelab_internals INTERFACE)
+target_include_directories(shadelab_internals INTERFACE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(shadelab_internals INTERFACE shadelab_lib fmt::fmt OpenMP::OpenMP_CXX
+  nlohmann_json::nlohmann_json)
 # Programs outside the build tree find the importer beside themselves; the tests, the benchmarks
 # and the fuzz targets, in subdirectories, find it here.
-set_source_files_properties(src/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/mesh/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHADELAB_IMPORTER_BUILD_PATH=\"$<TARGET_FILE:shadelab-import>\"")
-set_source_files_properties(src/image.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/image/image.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHADELAB_IMAGEIO_BUILD_PATH=\"$<TARGET_FILE:shadelab-imageio>\"")
 
 # The image I/O module: OpenImageIO is linked only here and loaded on first use (image.cpp), so
 # that a process that writes no image does not pay the ~200 ms OpenImageIO costs to start.
 add_library(shadelab-imageio MODULE src/imageio/oiio_codec.cpp)
 target_link_libraries(shadelab-imageio PRIVATE PkgConfig::OIIO)
+target_include_directories(shadelab-imageio PRIVATE src)
 set_target_properties(shadelab-imageio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
 
 # The programs' operator new (large blocks on huge pages): the program's, the importer's, and
 # the tests' and the bench's, so that they run the allocator the program runs.
-add_library(shadelab_large_pages OBJECT src/large_pages.cpp)
+add_library(shadelab_large_pages OBJECT src/base/large_pages.cpp)
 
-# The mesh importer process: Assimp runs only here, under limits (src/load_mesh.cpp).
+# The mesh importer process: Assimp runs only here, under limits (src/mesh/load_mesh.cpp).
 add_executable(shadelab-import
   src/import/importer_main.cpp
   src/import/assimp_mesh.cpp
-  src/error.cpp
-  src/input.cpp
-  src/memory.cpp
-  src/mesh.cpp
-  src/mesh_wire.cpp
+  src/base/error.cpp
+  src/base/input.cpp
+  src/base/memory.cpp
+  src/mesh/mesh.cpp
+  src/mesh/mesh_wire.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
-target_include_directories(shadelab-import PRIVATE include)
+target_include_directories(shadelab-import PRIVATE include src)
 target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
 add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp src/cli/ranks.cpp
@@ -173,7 +183,7 @@ if(SHADELAB_MPI)
 endif()
 add_dependencies(shadelab shadelab_embedded)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
-target_link_libraries(shadelab PRIVATE shadelab_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(shadelab PRIVATE shadelab_internals CLI11::CLI11)
 
 # `cmake --install build --prefix P`: the program in P/bin, its companions in
 # P/libexec/shadelab (where the program looks for them, companion.h), the library and its public

@@ -24,15 +24,14 @@
 
 #include <fmt/format.h>
 
+#include "base/stats.h"
+#include "base/stopwatch.h"
 #include "embree_floor.h"
+#include "frame/frame_renderer.h"
 #include "shadelab/names.h"
 #include "shadelab/prepare.h"
-#include "shadelab/raycast.h"
 #include "shadelab/render.h"
-#include "shadelab/scanline.h"
 #include "shadelab/scene.h"
-#include "shadelab/stats.h"
-#include "shadelab/stopwatch.h"
 #ifdef SHADELAB_HAVE_OSMESA
 #include "llvmpipe.h"
 #endif
@@ -84,11 +83,18 @@ material = "plastic"
                      name, ".");
 }
 
+// A core built for the steady state the benchmarks time (many frames): the ray-cast core's auto
+// quality, never the compact BVH a single still of a large mesh gets (raycast.h).
+FrameOptions steady_state(Core core) {
+  return FrameOptions().with_core(core).with_expected_frames(
+      std::numeric_limits<double>::infinity());
+}
+
 // One scene prepared for one mode, with its BVH, kept while benchmarks of that scene run.
 struct Prepared {
   Scene scene;
   PreparedScene ps;
-  std::shared_ptr<RaycastCore> raycast;
+  std::shared_ptr<TileKernel> raycast;
   double prepare_seconds = 0, build_seconds = 0;
 };
 
@@ -106,10 +112,7 @@ class Cache {
       slot->ps = prepare(slot->scene);
       slot->prepare_seconds = p.seconds();
       const Stopwatch b;
-      // Built for the steady state the benchmarks time (many frames): the auto quality, never
-      // the compact BVH a single still of a large mesh gets (raycast.h).
-      slot->raycast = std::make_shared<RaycastCore>(slot->ps, 0, BvhQuality::Auto,
-                                                    std::numeric_limits<double>::infinity());
+      slot->raycast = make_kernel(slot->ps, steady_state(Core::Raycast));
       slot->build_seconds = b.seconds();
     }
     return *slot;
@@ -151,11 +154,9 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
     Prepared& p = cache().get(key, mode);
     Cache::set_resolution(p, r.width, r.height);
-    std::shared_ptr<TileKernel> kernel;
-    if (core == Core::Raycast)
-      kernel = p.raycast;  // one BVH for every resolution
-    else
-      kernel = std::make_shared<ScanlineCore>(p.ps);
+    // One BVH for every resolution; the scanline core bins for each frame anyway.
+    const std::shared_ptr<TileKernel> kernel =
+        core == Core::Raycast ? p.raycast : make_kernel(p.ps, steady_state(core));
     FrameRenderer renderer(p.ps, kernel, threads, true);
     for (auto _ : state) renderer.render();
     benchmark::DoNotOptimize(renderer.image().pixels.data());
@@ -263,10 +264,11 @@ void register_setup(const std::string& key, const std::string& label) {
                                  Prepared& p = cache().get(key, ShadingMode::Flat);
                                  for (auto _ : state) {
                                    const Stopwatch b;
-                                   const RaycastCore core(p.ps);
+                                   const auto core =
+                                       make_kernel(p.ps, FrameOptions().with_core(Core::Raycast));
                                    state.SetIterationTime(b.seconds());
                                    state.counters["embree_peak_MB"] =
-                                       double(core.embree_peak_bytes()) / (1 << 20);
+                                       double(core->peak_bytes()) / (1 << 20);
                                  }
                                  const double mtri = double(p.ps.triangle_count()) * 1e-6;
                                  state.counters["triangles"] = double(p.ps.triangle_count());

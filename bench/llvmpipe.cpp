@@ -16,8 +16,8 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/stats.h"
-#include "shadelab/stopwatch.h"
+#include "base/stats.h"
+#include "base/stopwatch.h"
 
 namespace shadelab::bench {
 

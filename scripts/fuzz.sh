@@ -11,7 +11,7 @@ source scripts/setup.sh
 shadelab_install_missing
 shadelab_install_missing "${SHADELAB_FUZZ_PACKAGES[@]}"
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
-  CC=clang CXX=clang++ cmake -S . -B build-fuzz -DSHADELAB_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -DSHADELAB_FUZZ=ON -DSHADELAB_MARCH=native -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     >/dev/null
 fi
 cmake --build build-fuzz -j"$(nproc)" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- |Built target' || true

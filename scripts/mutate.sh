@@ -17,7 +17,7 @@ echo "mutate: copying the tree to $scratch/src-tree" >&2
 rm -rf "$scratch/src-tree" && mkdir -p "$scratch/src-tree"
 tar -C "$root" --exclude='./build*' --exclude='./.git' -cf - . | tar -C "$scratch/src-tree" -xf -
 if [ ! -f "$scratch/build/CMakeCache.txt" ]; then
-  cmake -S "$scratch/src-tree" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake -S "$scratch/src-tree" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release -DSHADELAB_MARCH=native >/dev/null
 fi
 echo "mutate: building the unmutated tree" >&2
 cmake --build "$scratch/build" -j"$(nproc)" >/dev/null

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/sanitize.sh [CTEST ARGS…]: the whole test suite built with AddressSanitizer and UBSan
-# (-DSHADELAB_SANITIZE=ON) in build-asan/; any report fails the test it happens in.
+# (-DSHADELAB_SANITIZE=ON -DSHADELAB_MARCH=native) in build-asan/; any report fails the test it happens in.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh

@@ -38,8 +38,10 @@ shadelab_install_missing() {
 shadelab_build() {
   if [ ! -f build/CMakeCache.txt ]; then
     echo "setup: configuring build/ (the first build takes ~4 minutes on 2 cores)" >&2
-    # SHADELAB_WERROR=1 (CI's): a warning fails the build.
-    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${SHADELAB_WERROR:+-DSHADELAB_WERROR=ON} >/dev/null
+    # SHADELAB_WERROR=1 (CI's): a warning fails the build. The program is built for this
+    # machine's CPU (AVX-512 where it has it); CMake's own default is a portable x86-64-v2.
+    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DSHADELAB_MARCH=native \
+      ${SHADELAB_WERROR:+-DSHADELAB_WERROR=ON} >/dev/null
   fi
   local tty=0
   [ -t 2 ] && tty=1

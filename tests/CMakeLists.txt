@@ -34,7 +34,7 @@ add_executable(shadelab_tests
   util.cpp
   $<TARGET_OBJECTS:shadelab_large_pages>)
 # The tests read images back through OpenImageIO directly, independently of the image module.
-target_link_libraries(shadelab_tests PRIVATE shadelab_lib GTest::gtest GTest::gtest_main PkgConfig::OIIO
+target_link_libraries(shadelab_tests PRIVATE shadelab_internals GTest::gtest GTest::gtest_main PkgConfig::OIIO
   nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # Mesa's llvmpipe (OSMesa) as a second oracle (test_llvmpipe.cpp), where it is installed.
 if(OSMESA_FOUND)

@@ -3,7 +3,7 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/animation.h"
+#include "scene/animation.h"
 #include "shadelab/names.h"
 #include "util.h"
 

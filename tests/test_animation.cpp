@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/animation.h"
+#include "scene/animation.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
 #include "util.h"

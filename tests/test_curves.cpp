@@ -7,10 +7,10 @@
 
 #include <fmt/format.h>
 
+#include "cores/reference.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
 #include "shadelab/prepare.h"
-#include "shadelab/reference.h"
 #include "shadelab/render.h"
 #include "shadelab/shapes.h"
 #include "util.h"
@@ -178,9 +178,9 @@ TEST(Curves, ZeroAndTinyRadiiRenderAsNothingInTheReference) {
         "points = [[-1, 0, 0], [0, 1, 0], [1, 0, 0], [2, 1, 0]]\nradius = {}\n",
         radius));
     const PreparedScene ps = prepare(s);
-    const Image im = render_frame(ps, FrameOptions{Core::Reference, Interp::Perspective, 1, false,
-                                                   false, &s})
-                         .image;
+    const Image im =
+        render_frame(ps, FrameOptions().with_core(Core::Reference).with_threads(1).with_scene(&s))
+            .image;
     for (const glm::vec3& p : im.pixels) ASSERT_EQ(p, s.image.background);
   }
   test::TempDir dir;

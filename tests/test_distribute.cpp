@@ -8,12 +8,13 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/film.h"
+#include "base/share.h"
+#include "frame/film.h"
+#include "frame/frame_renderer.h"
 #include "shadelab/names.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
-#include "shadelab/share.h"
 #include "util.h"
 
 namespace shadelab {
@@ -81,7 +82,7 @@ TEST(Film, ObjectsRenderedApartAndCompositedAreTheWholeScenesImage) {
       whole.render.core = *from_name<Core>(core);
       whole.render.shading = *from_name<ShadingMode>(shading);
       const PreparedScene ps = prepare(whole);
-      const FrameOptions options{whole.render.core, Interp::Perspective, 2};
+      const FrameOptions options = FrameOptions().with_core(whole.render.core).with_threads(2);
       const Image expected = render_frame(ps, options).image;
 
       // Objects 0 and 2 in one part, 1 in the other, as two ranks would have them.
@@ -99,13 +100,12 @@ TEST(Film, ObjectsRenderedApartAndCompositedAreTheWholeScenesImage) {
       for (std::size_t p = 0; p < parts.size(); ++p) {
         parts[p].camera = make_camera_frame(whole.camera, whole.image.width, whole.image.height,
                                             near_distance(whole.camera, bounds));
-        FrameOptions o = options;
-        o.samples = &films[p];
-        render_frame(parts[p], o);
+        FrameShare share;
+        share.film = &films[p];
+        render_frame(parts[p], FrameOptions(options).with_share(share));
       }
       composite_nearer(films[0].samples.data(), films[1].samples.data(), films[1].samples.size());
-      Image composited;
-      films[1].resolve(composited, 2);
+      const Image composited = resolve_film(films[1], 2);
       ASSERT_EQ(composited.width, expected.width);
       ASSERT_EQ(composited.height, expected.height);
       std::size_t differ = 0;
@@ -113,8 +113,7 @@ TEST(Film, ObjectsRenderedApartAndCompositedAreTheWholeScenesImage) {
         differ += composited.pixels[i] != expected.pixels[i];
       EXPECT_EQ(differ, 0u);
       // And a part alone is not the whole: the test can tell.
-      Image alone;
-      films[0].resolve(alone, 2);
+      const Image alone = resolve_film(films[0], 2);
       std::size_t alone_differ = 0;
       for (std::size_t i = 0; i < expected.pixels.size(); ++i)
         alone_differ += alone.pixels[i] != expected.pixels[i];

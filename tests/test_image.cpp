@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/image.h"
-#include "shadelab/tiles.h"
+#include "tile/tiles.h"
 #include "util.h"
 
 namespace shadelab {

@@ -11,8 +11,8 @@
 
 #include <fmt/format.h>
 
+#include "base/input.h"
 #include "shadelab/error.h"
-#include "shadelab/input.h"
 #include "shadelab/mesh.h"
 #include "util.h"
 

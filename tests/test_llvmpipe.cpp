@@ -61,7 +61,7 @@ void hold_against_llvmpipe(const char* shading, const char* specular) {
   const auto gl_covered = [&](int x, int y) { return gl.pixel(x, y) != glm::vec3(0.f); };
   for (Core core : {Core::Raycast, Core::Scanline}) {
     SCOPED_TRACE(core == Core::Raycast ? "raycast" : "scanline");
-    const Image im = render_frame(ps, FrameOptions{core}).image;
+    const Image im = render_frame(ps, FrameOptions().with_core(core)).image;
     int checked = 0, worst = 0, off = 0, bad = 0;
     for (int y = 1; y + 1 < h; ++y)
       for (int x = 1; x + 1 < w; ++x) {

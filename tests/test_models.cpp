@@ -207,7 +207,7 @@ TEST(Model, GouraudVerticesAreLitPerMaterial) {
                     "[[objects]]\nmesh = \"two.obj\"\n",
                     core),
         dir.path());
-    const Image im = render_frame(prepare(s), FrameOptions{s.render.core}).image;
+    const Image im = render_frame(prepare(s), FrameOptions().with_core(s.render.core)).image;
     for (int y = 20; y < 44; ++y) {
       EXPECT_EQ(im.at(30, y).z, 0.f) << core << " y " << y;  // red, just left of the edge
       EXPECT_GT(im.at(30, y).x, 0.9f) << core << " y " << y;
@@ -269,7 +269,7 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
       const PreparedScene ps = prepare(s);
       ASSERT_EQ(ps.textures.size(), 1u);
       const Texture& texture = *ps.textures[0];
-      const Image im = render_frame(ps, FrameOptions{s.render.core}).image;
+      const Image im = render_frame(ps, FrameOptions().with_core(s.render.core)).image;
       // The image spans ±2·tan 30° at the quad's depth.
       const double extent = 2.0 * std::tan(30.0 * kPi / 180.0);
       int checked = 0;

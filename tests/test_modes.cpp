@@ -4,7 +4,8 @@
 
 #include <cmath>
 
-#include "shadelab/raycast.h"
+#include "cores/raycast.h"
+#include "shading/shading.h"
 #include "util.h"
 
 namespace shadelab {

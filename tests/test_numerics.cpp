@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "shadelab/names.h"
+#include "shading/shading.h"
 #include "util.h"
 
 namespace shadelab {

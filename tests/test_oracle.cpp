@@ -185,7 +185,7 @@ struct Outcome {
 
 Outcome against_oracle(const Scene& s, const oracle::Image& want, Core core) {
   const PreparedScene ps = prepare(s);
-  const Image got = render_frame(ps, FrameOptions{core, Interp::Perspective, 1}).image;
+  const Image got = render_frame(ps, FrameOptions().with_core(core).with_threads(1)).image;
   Outcome o;
   for (int y = 0; y < s.image.height; ++y)
     for (int x = 0; x < s.image.width; ++x) {

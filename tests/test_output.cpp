@@ -15,9 +15,9 @@
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
+#include "image/output.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
-#include "shadelab/output.h"
 #include "util.h"
 
 namespace shadelab {

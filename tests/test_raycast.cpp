@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "shadelab/raycast.h"
+#include "cores/raycast.h"
 #include "util.h"
 
 namespace shadelab {

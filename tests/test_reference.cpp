@@ -7,8 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "cores/reference.h"
 #include "shadelab/error.h"
-#include "shadelab/reference.h"
 #include "shadelab/transform.h"
 #include "util.h"
 
@@ -128,7 +128,7 @@ TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
   PreparedScene ps = prepare(s);
   const auto reference_at = [&](int spp) {
     ps.spp = spp;
-    return render_frame(ps, {Core::Reference, Interp::Perspective, 0, false, false, &s}).image;
+    return render_frame(ps, FrameOptions().with_core(Core::Reference).with_scene(&s)).image;
   };
   const Image a = reference_at(16), b = reference_at(64);
   const Comparison c = compare_images(a, b, 1.0 / 255.0);
@@ -141,7 +141,7 @@ TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
     retessellate(fine.objects[0], t);
     fine.render.spp = 16;
     const PreparedScene pf = prepare(fine);
-    return compare_images(render_frame(pf, {Core::Raycast}).image, b, 1.0).rmse;
+    return compare_images(render_frame(pf, FrameOptions()).image, b, 1.0).rmse;
   };
   EXPECT_LT(error_at(24), error_at(3));
 }

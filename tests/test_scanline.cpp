@@ -8,8 +8,9 @@
 
 #include <fmt/format.h>
 
+#include "cores/scanline.h"
+#include "frame/frame_renderer.h"
 #include "shadelab/names.h"
-#include "shadelab/scanline.h"
 #include "util.h"
 
 namespace shadelab {
@@ -311,8 +312,9 @@ TEST(Scanline, ThreadCountDoesNotChangeOneBit) {
   s.image.height = 200;
   s.render.spp = 4;
   const PreparedScene ps = prepare(s);
-  const Frame one = render_frame(ps, {Core::Scanline, Interp::Perspective, 1, false, true});
-  const Frame two = render_frame(ps, {Core::Scanline, Interp::Perspective, 2, false, true});
+  const FrameOptions options = FrameOptions().with_core(Core::Scanline).with_prims(true);
+  const Frame one = render_frame(ps, FrameOptions(options).with_threads(1));
+  const Frame two = render_frame(ps, FrameOptions(options).with_threads(2));
   EXPECT_EQ(std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
                         one.image.pixels.size() * sizeof(glm::vec3)),
             0);
@@ -360,8 +362,8 @@ TEST(ScreenSpaceInterpolation, IsWrongAtGrazingAnglesAndExactHeadOn) {
   const auto error_of = [](const Scene& s) {
     const PreparedScene ps = prepare(s);
     const Frame perspective =
-        render_frame(ps, {Core::Scanline, Interp::Perspective, 0, false, false});
-    const Frame screen = render_frame(ps, {Core::Scanline, Interp::Screen, 0, false, false});
+        render_frame(ps, FrameOptions().with_core(Core::Scanline));
+    const Frame screen = render_frame(ps, FrameOptions().with_core(Core::Scanline).with_interp(Interp::Screen));
     return compare_images(perspective.image, screen.image, 1.0 / 255.0);
   };
   const Comparison head_on_error = error_of(gouraud_plane(0.0));   // parallel to the image

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/shading.h"
+#include "shading/shading.h"
 #include "util.h"
 
 namespace shadelab {

@@ -6,10 +6,10 @@
 
 #include <fmt/format.h>
 
-#include "shadelab/hits.h"
+#include "analysis/sweep.h"
+#include "base/stats.h"
 #include "shadelab/names.h"
-#include "shadelab/stats.h"
-#include "shadelab/sweep.h"
+#include "tile/hits.h"
 #include "util.h"
 
 namespace shadelab {

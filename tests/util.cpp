@@ -13,9 +13,9 @@
 
 #include <fmt/format.h>
 
+#include "cores/raycast.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
-#include "shadelab/raycast.h"
 
 namespace shadelab::test {
 
@@ -56,14 +56,15 @@ std::string parse_error(const std::string& toml) {
 
 Image render_raycast(const Scene& scene, int threads) {
   const PreparedScene ps = prepare(scene);
-  return render_frame(ps, FrameOptions{Core::Raycast, Interp::Perspective, threads}).image;
+  return render_frame(ps, FrameOptions().with_threads(threads)).image;
 }
 
 CoreComparison compare_cores(const Scene& scene, Interp interp) {
   const PreparedScene ps = prepare(scene);
   CoreComparison c;
-  c.raycast = render_frame(ps, FrameOptions{Core::Raycast, interp, 0, false, true});
-  c.scanline = render_frame(ps, FrameOptions{Core::Scanline, interp, 0, false, true});
+  const FrameOptions options = FrameOptions().with_interp(interp).with_prims(true);
+  c.raycast = render_frame(ps, FrameOptions(options).with_core(Core::Raycast));
+  c.scanline = render_frame(ps, FrameOptions(options).with_core(Core::Scanline));
   c.metrics = compare_images(c.raycast.image, c.scanline.image, 1.0 / 255.0, c.raycast.prims,
                              c.scanline.prims);
   return c;

@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "shadelab/lighting.h"
 #include "shadelab/scene.h"
-#include "shadelab/shading.h"
 
 namespace shadelab {
 

@@ -14,9 +14,9 @@
 #include <glm/glm.hpp>
 
 #include "shadelab/camera.h"
+#include "shadelab/lighting.h"
 #include "shadelab/material.h"
 #include "shadelab/scene.h"
-#include "shadelab/shading.h"
 #include "shadelab/texture.h"
 
 namespace shadelab {

@@ -1,6 +1,6 @@
-// The frame loop: one frame of a prepared scene with any core. The one place that knows the
-// cores, and the one loop they all run in — tile schedule, shading, box filter, progress, the
-// record of what each sample saw, timing.
+// One frame of a prepared scene with a chosen core (render_frame), and what it will cost in
+// memory before it is made. The frame loop itself, kept from frame to frame, is FrameRenderer
+// (src/frame/frame_renderer.h).
 #pragma once
 
 #include <cstdint>
@@ -8,31 +8,55 @@
 #include <string>
 #include <vector>
 
-#include "shadelab/film.h"
 #include "shadelab/image.h"
-#include "shadelab/kernel.h"
 #include "shadelab/prepare.h"
-#include "shadelab/progress.h"
 #include "shadelab/scene.h"
 
 namespace shadelab {
 
+struct SampleFilm;  // src/frame/film.h
+
+// What several processes ask of one frame (render --distribute); a frame alone leaves it be.
+struct FrameShare {
+  // This process renders the tiles whose index i has i % parts == part and leaves the others'
+  // pixels 0, so that the parts' images summed are the whole frame.
+  int part = 0, parts = 1;
+  // Keeps every shaded sample with its nearness (src/frame/film.h), for compositing with other
+  // processes' frames of other objects; the image is rendered as always.
+  SampleFilm* film = nullptr;
+};
+
+// How a frame is made, set by name:
+//   render_frame(ps, FrameOptions().with_core(Core::Scanline).with_threads(1))
 struct FrameOptions {
   Core core = Core::Raycast;
   Interp interp = Interp::Perspective;  // scanline only
   int threads = 0;                      // 0: all cores
   bool progress = false;                // a progress bar on stderr (if it is a terminal)
-  bool record_prims = false;            // keep the triangle each sample saw (not the reference)
+  bool keep_prims = false;              // Frame::prims: the triangle each sample saw
   const Scene* scene = nullptr;         // the reference core needs the true surfaces
   int repeat = 1;                       // frames rendered: the first a warm-up (Frame)
+  // The frames the core will render, for a core that weighs its build against them (the
+  // ray-cast core's BVH quality and compaction); 0: `repeat`. A benchmark's steady state: many.
+  double expected_frames = 0;
   BvhQuality bvh = BvhQuality::Auto;    // ray-cast only
-  bool refittable = false;              // ray-cast only: a BVH for RaycastCore::update_positions
-  // This process renders the tiles whose index i has i % tile_parts == tile_part and leaves the
-  // others' pixels 0, so that the parts' images summed are the whole frame (several processes).
-  int tile_part = 0, tile_parts = 1;
-  // Keeps every shaded sample with its nearness (film.h), for compositing with other processes'
-  // frames of other objects; the image is rendered as always.
-  SampleFilm* samples = nullptr;
+  // A core whose geometry can be moved from frame to frame (TileKernel::move_vertices): for the
+  // ray-cast core, a BVH that can be refitted.
+  bool movable = false;
+  FrameShare share;
+
+  FrameOptions() {}  // not an aggregate: never filled by position
+  FrameOptions& with_core(Core c) { return core = c, *this; }
+  FrameOptions& with_interp(Interp i) { return interp = i, *this; }
+  FrameOptions& with_threads(int n) { return threads = n, *this; }
+  FrameOptions& with_progress(bool on) { return progress = on, *this; }
+  FrameOptions& with_prims(bool on) { return keep_prims = on, *this; }
+  FrameOptions& with_scene(const Scene* s) { return scene = s, *this; }
+  FrameOptions& with_repeat(int n) { return repeat = n, *this; }
+  FrameOptions& with_expected_frames(double n) { return expected_frames = n, *this; }
+  FrameOptions& with_bvh(BvhQuality q) { return bvh = q, *this; }
+  FrameOptions& with_movable(bool on) { return movable = on, *this; }
+  FrameOptions& with_share(const FrameShare& s) { return share = s, *this; }
 };
 
 struct Frame {
@@ -45,11 +69,18 @@ struct Frame {
   // median of frames 2…N, and render_min their minimum; render_first is frame 1, the warm-up.
   double render_seconds = 0, render_min_seconds = 0, render_first_seconds = 0;
   int frames = 1;
-  std::vector<std::uint32_t> prims;  // with record_prims: W·H·spp, image_sample_index order
+  std::vector<std::uint32_t> prims;  // with keep_prims: W·H·spp, image_sample_index order
   int threads = 1;
 };
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
+
+// Whether `core` reads the scene itself after prepare (the reference core's true surfaces): the
+// triangle cores read the prepared scene alone.
+bool core_reads_scene(Core core);
+// The scene prepared for `core`: prepare_and_release (the object-space meshes freed as each
+// object is prepared) unless the core reads the scene.
+PreparedScene prepare_for(Core core, Scene& scene);
 // The frame times of N frames, in order: frame 1 is the warm-up (render_first); render and
 // render_min are the median and minimum of frames 2…N (of frame 1 alone when N = 1).
 void set_frame_times(Frame& frame, std::vector<double> times);
@@ -78,63 +109,5 @@ FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Cor
 
 // Throws RunError (exit 3) naming the estimate when it exceeds available_memory().
 void check_frame_memory(const FrameMemory& estimate);
-
-// The core `options` names, built over `ps` (the reference also needs options.scene). Throws
-// RunError (Embree) or InputError (a scene the reference cannot render).
-std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options);
-
-// Frames of one prepared scene by one core: the core (its BVH, its bins) and the framebuffers
-// are kept from frame to frame, and made before the first frame (build_seconds, setup_seconds).
-// With `warm_up`, a first frame is rendered untimed, as the benchmarks do, so that later frames
-// are the steady state.
-// Where a frame's time went, in seconds: the core's per-frame preparation (wall time: the
-// scanline core's projection and binning; nothing for the ray-cast core), then the tiles'
-// stages as thread-seconds summed over the threads and divided by their number — comparable to
-// wall time, and summing with `prepare` to about the frame's.
-struct FrameStages {
-  double prepare = 0, trace = 0, shade = 0, resolve = 0;
-};
-
-class FrameRenderer {
- public:
-  FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up);
-  // With a core made elsewhere (the bench keeps one BVH for several resolutions).
-  FrameRenderer(const PreparedScene& ps, std::shared_ptr<TileKernel> kernel, int threads,
-                bool warm_up);
-  ~FrameRenderer();
-  // One frame; returns its seconds. With `prims` (W·H·spp), records what each sample saw: the
-  // triangle (the reference: the object), kMiss for nothing.
-  double render(Progress& progress, std::uint32_t* prims = nullptr);
-  double render(std::uint32_t* prims = nullptr);
-  double build_seconds() const { return build_seconds_; }
-  double setup_seconds() const { return setup_seconds_; }
-  int tile_size() const { return kernel_->tile_size(); }
-  TileKernel& kernel() { return *kernel_; }
-  // Renders only the tiles of index i with i % parts == part (the rest of the image is 0).
-  void share_tiles(int part, int parts) { tile_part_ = part, tile_parts_ = parts; }
-  // Keeps every shaded sample of the frames from now on in `film` (null: none).
-  void keep_samples(SampleFilm* film) { film_ = film; }
-  int threads() const { return threads_; }
-  const Image& image() const { return buffers_.image; }
-  Image take_image() { return std::move(buffers_.image); }
-  // Times each stage of every tile from now on (two clock reads a stage a tile, ~1 % of a
-  // frame), into stages(): the last frame's.
-  void time_stages(bool on) { time_stages_ = on; }
-  const FrameStages& stages() const { return stages_; }
-
- private:
-  void setup(bool warm_up);
-  void prepare_buffers();  // FrameBuffers::prepare for ps_'s camera and samples
-
-  const PreparedScene& ps_;
-  std::shared_ptr<TileKernel> kernel_;
-  int threads_;
-  double build_seconds_ = 0, setup_seconds_ = 0;
-  FrameBuffers buffers_;
-  bool time_stages_ = false;
-  FrameStages stages_;
-  int tile_part_ = 0, tile_parts_ = 1;
-  SampleFilm* film_ = nullptr;
-};
 
 }  // namespace shadelab

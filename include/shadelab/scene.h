@@ -11,10 +11,10 @@
 #include <glm/glm.hpp>
 
 #include "shadelab/camera.h"
+#include "shadelab/lighting.h"
 #include "shadelab/material.h"
 #include "shadelab/mesh.h"
 #include "shadelab/normals.h"
-#include "shadelab/shading.h"
 #include "shadelab/shapes.h"
 #include "shadelab/transform.h"
 

@@ -13,23 +13,24 @@
 
 #include <nlohmann/json.hpp>
 
-#include "shadelab/animation.h"
+#include "base/memory.h"
+#include "base/share.h"
+#include "base/stats.h"
+#include "base/stopwatch.h"
+#include "cores/raycast.h"
+#include "cores/reference.h"
+#include "frame/film.h"
+#include "frame/frame_renderer.h"
+#include "frame/progress.h"
+#include "image/output.h"
+#include "scene/animation.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
-#include "shadelab/film.h"
 #include "shadelab/image.h"
-#include "shadelab/memory.h"
-#include "shadelab/output.h"
+#include "shadelab/names.h"
 #include "shadelab/prepare.h"
-#include "shadelab/progress.h"
-#include "shadelab/raycast.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
-#include "shadelab/share.h"
-#include "shadelab/stats.h"
-#include "shadelab/stopwatch.h"
-#include "shadelab/names.h"
-#include "shadelab/reference.h"
 #include "shadelab/transform.h"
 
 namespace shadelab::cli {
@@ -114,10 +115,14 @@ RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, 
   return st;
 }
 
-FrameOptions frame_options(const Scene& scene, Core core, bool progress, bool record_prims,
-                           int repeat = 1) {
-  return FrameOptions{core,   scene.render.interp, scene.render.threads,    progress,
-                      record_prims, &scene,      repeat, scene.render.bvh_quality};
+// The frame options a scene's [render] settings give `core`.
+FrameOptions frame_options(const Scene& scene, Core core) {
+  return FrameOptions()
+      .with_core(core)
+      .with_interp(scene.render.interp)
+      .with_threads(scene.render.threads)
+      .with_scene(&scene)
+      .with_bvh(scene.render.bvh_quality);
 }
 
 void print_timings(const RenderStats& st) {
@@ -159,7 +164,7 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
                                      args.output));
   }
   const Core core = scene.render.core;
-  const bool refit = args.bvh_update == "refit" && core == Core::Raycast;
+  const bool refit = args.bvh_update == "refit";
   const FrameMemory memory = estimate_frame_memory(scene, core);
   check_frame_memory(memory);
 
@@ -179,23 +184,22 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
                !args.quiet && mpi.root());
   PreparedScene ps;  // at one address for the whole sequence: the BVH reads its positions
   std::unique_ptr<FrameRenderer> renderer;
-  FrameOptions options = frame_options(scene, core, false, false);
-  options.refittable = refit;
+  FrameOptions options = frame_options(scene, core).with_movable(refit);
   for (int f; (f = range.first + int(next_frame.next())) <= range.last;) {
     FrameTimes t{f, 0, 0, 0, 0, false};
     Stopwatch sw;
     Scene frame = scene_at_frame(scene, f);
-    PreparedScene next = core == Core::Reference ? prepare(frame) : prepare_and_release(frame);
+    PreparedScene next = prepare_for(core, frame);
     t.prepare = sw.seconds();
     sw = Stopwatch();
-    if (refit && renderer && next.triangles == ps.triangles) {
+    if (renderer && renderer->movable() && next.triangles == ps.triangles) {
       // The same triangles: the new positions go into the array the BVH reads, then refit.
       // (The BVH reads ps's positions and triangles in place: both keep their buffers.)
       std::copy(next.positions.begin(), next.positions.end(), ps.positions.begin());
       next.positions = std::move(ps.positions);
       next.triangles = std::move(ps.triangles);
       ps = std::move(next);
-      static_cast<RaycastCore&>(renderer->kernel()).update_positions();
+      renderer->update_positions();
       t.refitted = true;
     } else {
       renderer.reset();
@@ -259,7 +263,9 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
   }
   if (!args.quiet) {
     double build = 0, render = 0;
-    for (const FrameTimes& t : times) build += t.build, render += t.render;
+    bool refitted = false;
+    for (const FrameTimes& t : times)
+      build += t.build, render += t.render, refitted = refitted || t.refitted;
     fmt::print("wrote {} frames, {} … {} ({}×{}, {} core, {} shading; {} triangles)\n",
                range.count(), frame_file(args.output, range.first),
                frame_file(args.output, range.last), scene.image.width, scene.image.height,
@@ -267,7 +273,7 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
     fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
                "total {:.3f} s\n",
                load_seconds, build / double(times.size()),
-               refit ? "refit" : core == Core::Raycast ? "rebuilt" : "none",
+               refitted ? "refit" : core == Core::Raycast ? "rebuilt" : "none",
                render / double(times.size()), total.seconds());
   }
   return kExitOk;
@@ -351,8 +357,7 @@ int run_render(const RenderArgs& args) {
   sw = Stopwatch();
   // The triangle cores render from the prepared scene alone: the object-space meshes go as
   // soon as they are prepared (the reference core reads them).
-  PreparedScene ps =
-      scene.render.core == Core::Reference ? prepare(scene) : prepare_and_release(scene);
+  PreparedScene ps = prepare_for(scene.render.core, scene);
   const Ranks& mpi = ranks();
   // Every rank has read and prepared its scene: all go on to the collectives, or all stop.
   const Shape shape{scene.image.width, scene.image.height, scene.render.spp};
@@ -366,13 +371,16 @@ int run_render(const RenderArgs& args) {
   // Under mpirun the ranks share the tiles, and rank 0 sums their images and writes the file;
   // or (--distribute objects) each renders its objects, keeping every sample with its depth,
   // and rank 0 keeps the nearest of each sample and averages them into pixels.
-  FrameOptions options =
-      frame_options(scene, scene.render.core, !args.quiet && mpi.root(), false, args.repeat);
+  FrameOptions options = frame_options(scene, scene.render.core)
+                             .with_progress(!args.quiet && mpi.root())
+                             .with_repeat(args.repeat);
   SampleFilm film;
+  FrameShare share;
   if (by_objects)
-    options.samples = &film;
+    share.film = &film;
   else
-    options.tile_part = mpi.rank, options.tile_parts = mpi.size;
+    share.part = mpi.rank, share.parts = mpi.size;
+  options.with_share(share);
   Frame frame;
   if (!by_objects) {
     frame = render_frame(ps, options);
@@ -389,7 +397,7 @@ int run_render(const RenderArgs& args) {
   if (by_objects) {
     sw = Stopwatch();
     nearest_to_root(film.samples.data(), film.samples.size());
-    if (mpi.root()) film.resolve(frame.image, scene.render.threads);
+    if (mpi.root()) frame.image = resolve_film(film, scene.render.threads);
     frame.render_seconds += sw.seconds();  // the composite is part of the frame
     film = SampleFilm{};
   } else if (mpi.size > 1) {
@@ -469,8 +477,10 @@ int run_compare(const CompareArgs& args) {
   const PreparedScene ps = prepare(scene);
   const double prepare_seconds = sw.seconds();
 
-  const Frame a = render_frame(ps, frame_options(scene, core_a, !args.quiet, true));
-  const Frame b = render_frame(ps, frame_options(scene, core_b, !args.quiet, true));
+  const Frame a =
+      render_frame(ps, frame_options(scene, core_a).with_progress(!args.quiet).with_prims(true));
+  const Frame b =
+      render_frame(ps, frame_options(scene, core_b).with_progress(!args.quiet).with_prims(true));
   const Comparison c = compare_images(a.image, b.image, args.fail, a.prims, b.prims);
   const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
   const double full_scale = std::max(c.max_error, args.fail);

@@ -10,11 +10,11 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "frame/film.h"
+#include "image/output.h"
 #include "ranks.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
-#include "shadelab/film.h"
-#include "shadelab/output.h"
 #include "shadelab/scene.h"
 
 namespace {

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "shadelab/film.h"
+#include "frame/film.h"
 #include "shadelab/prepare.h"
 
 namespace shadelab::cli {

@@ -18,22 +18,23 @@
 
 #include <fmt/format.h>
 
+#include "analysis/sweep.h"
+#include "base/stats.h"
 #include "commands.h"
-#include "ranks.h"
-#include "shadelab/animation.h"
+#include "cores/reference.h"
+#include "frame/frame_renderer.h"
+#include "image/output.h"
 #include "kPlotSweepPy.h"
+#include "ranks.h"
+#include "scene/animation.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
 #include "shadelab/names.h"
-#include "shadelab/output.h"
 #include "shadelab/prepare.h"
-#include "shadelab/reference.h"
-#include "shadelab/shapes.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
-#include "shadelab/stats.h"
-#include "shadelab/sweep.h"
+#include "shadelab/shapes.h"
 
 extern char** environ;
 
@@ -75,8 +76,9 @@ ReferenceImage render_reference(const PreparedScene& ps, const FrameOptions& opt
                                 bool show_progress) {
   const int w = ps.camera.width, h = ps.camera.height, spp = ps.spp;
   const Ranks& mpi = ranks();
-  FrameRenderer renderer(ps, options, false);
-  renderer.share_tiles(mpi.rank, mpi.size);
+  FrameShare share;
+  share.part = mpi.rank, share.parts = mpi.size;
+  FrameRenderer renderer(ps, FrameOptions(options).with_share(share), false);
   std::vector<std::uint32_t> seen(std::size_t(w) * h * spp, kMiss);  // another rank's: a miss
   Progress progress("reference", tile_count(w, h, renderer.tile_size()), show_progress);
   ReferenceImage r;
@@ -130,7 +132,9 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
     ps.spp = c.spp;
     std::vector<double> times;
     std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
-    FrameRenderer renderer(ps, FrameOptions{c.core, c.interp, scene.render.threads}, true);
+    FrameRenderer renderer(
+        ps, FrameOptions().with_core(c.core).with_interp(c.interp).with_threads(scene.render.threads),
+        true);
     for (int r = 0; r < repeat; ++r) {
       times.push_back(renderer.render(r + 1 == repeat ? prims.data() : nullptr));
       progress.tick();
@@ -395,7 +399,8 @@ int run_sweep(const SweepArgs& args) {
   scene.render.shading = ShadingMode::Flat;
   PreparedScene ref_ps = prepare(scene);
   const int threads = scene.render.threads;
-  const FrameOptions ref_options{Core::Reference, Interp::Perspective, threads, false, true, &scene};
+  const FrameOptions ref_options =
+      FrameOptions().with_core(Core::Reference).with_threads(threads).with_prims(true).with_scene(&scene);
   ref_ps.spp = args.reference_spp;
   const ReferenceImage reference = render_reference(ref_ps, ref_options, !args.quiet && ranks().root());
   const Image& ref = reference.image;

@@ -2,7 +2,7 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
-#include "../image_codec.h"
+#include "image/image_codec.h"
 
 namespace shadelab {
 namespace {

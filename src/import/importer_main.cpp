@@ -15,9 +15,9 @@
 #include <fmt/format.h>
 
 #include "assimp_mesh.h"
+#include "base/input.h"
+#include "mesh/mesh_wire.h"
 #include "shadelab/error.h"
-#include "shadelab/input.h"
-#include "../mesh_wire.h"
 
 namespace {
 

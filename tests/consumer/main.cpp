@@ -5,10 +5,23 @@
 #include <cmath>
 #include <cstdio>
 
+// Every installed header, so that each is seen to build alone against the package.
+#include "shadelab/allocator.h"
+#include "shadelab/camera.h"
+#include "shadelab/compare.h"
+#include "shadelab/error.h"
 #include "shadelab/image.h"
+#include "shadelab/lighting.h"
+#include "shadelab/material.h"
+#include "shadelab/mesh.h"
+#include "shadelab/names.h"
+#include "shadelab/normals.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
+#include "shadelab/shapes.h"
+#include "shadelab/texture.h"
+#include "shadelab/transform.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;

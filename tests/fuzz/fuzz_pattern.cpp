@@ -7,7 +7,7 @@
 #include <string>
 
 #include "fuzz_util.h"
-#include "shadelab/animation.h"
+#include "scene/animation.h"
 #include "shadelab/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -11,10 +11,10 @@
 #include <filesystem>
 #include <string>
 
+#include "cores/reference.h"
 #include "fuzz_util.h"
 #include "shadelab/error.h"
 #include "shadelab/prepare.h"
-#include "shadelab/reference.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 
@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     scene.render.threads = 1;
     const PreparedScene ps = prepare(scene);
     const Frame f =
-        render_frame(ps, FrameOptions{Core::Reference, Interp::Perspective, 1, false, false, &scene});
+        render_frame(ps, FrameOptions().with_core(Core::Reference).with_threads(1).with_scene(&scene));
     for (const glm::vec3& p : f.image.pixels)
       if (!std::isfinite(p.x + p.y + p.z)) fuzz::unexpected("a pixel that is not finite");
   } catch (const InputError& e) {

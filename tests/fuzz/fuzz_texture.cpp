@@ -6,9 +6,9 @@
 #include <string>
 
 #include "fuzz_util.h"
+#include "image/texture_io.h"
 #include "shadelab/error.h"
 #include "shadelab/texture.h"
-#include "texture_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace shadelab;

@@ -4,9 +4,9 @@
 #include <string_view>
 
 #include "fuzz_util.h"
+#include "mesh/mesh_wire.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
-#include "mesh_wire.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace shadelab;

@@ -1,0 +1,33 @@
+#include "base/companion.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "shadelab/error.h"
+
+namespace shadelab {
+
+std::string find_companion(const std::string& name, const std::string& what, const char* env,
+                           const char* build_path, bool executable) {
+  if (const char* e = std::getenv(env); e && *e) return e;
+  const auto there = [&](const std::string& path) {
+    return !path.empty() && ::access(path.c_str(), executable ? X_OK : R_OK) == 0;
+  };
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::string beside = ec ? "" : (self.parent_path() / name).string();
+  if (there(beside)) return beside;
+  // An installed program: PREFIX/bin/shadelab, its companions in PREFIX/libexec/shadelab.
+  const std::string installed =
+      ec ? "" : (self.parent_path().parent_path() / "libexec" / "shadelab" / name).string();
+  if (there(installed)) return installed;
+  if (build_path && there(build_path)) return build_path;
+  throw RunError(fmt::format("the {} '{}' is missing (looked for {})", what, name,
+                             beside.empty() ? "it beside shadelab" : beside));
+}
+
+}  // namespace shadelab

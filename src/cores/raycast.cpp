@@ -1,0 +1,242 @@
+#include "base/stopwatch.h"
+#include "cores/raycast.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+#include "cores/embree_device.h"
+#include "frame/progress.h"
+#include "shadelab/error.h"
+#include "shadelab/names.h"
+
+namespace shadelab {
+
+namespace {
+
+// Below this many triangles the SAH builder with spatial splits pays for itself within a frame.
+constexpr double kHighQualityBelow = 1u << 18;
+// Embree's compact BVH: on the 4M-triangle sphere (flat, 1080p) the still's peak memory went
+// from 607 to 380 MiB and the build from ~2.8 to ~1.4–1.9 s, while a frame took ~12 % longer
+// (130 → ~148 ms). Building saved ~0.3 µs a triangle, tracing cost ~8 ns more a ray: the compact
+// BVH is the faster to an image below ~40 rays a triangle, and is taken below 16.
+constexpr double kCompactBelowRaysPerTriangle = 16;
+
+RTCBuildQuality embree_quality(BvhQuality q) {
+  switch (q) {
+    case BvhQuality::Low:
+      return RTC_BUILD_QUALITY_LOW;
+    case BvhQuality::High:
+      return RTC_BUILD_QUALITY_HIGH;
+    default:
+      return RTC_BUILD_QUALITY_MEDIUM;
+  }
+}
+
+template <int W>
+struct Packet;
+template <>
+struct Packet<8> {
+  using RayHit = RTCRayHit8;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect8(valid, s, c, r);
+  }
+  static constexpr int kBlockW = 4, kBlockH = 2;
+};
+template <>
+struct Packet<16> {
+  using RayHit = RTCRayHit16;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect16(valid, s, c, r);
+  }
+  static constexpr int kBlockW = 4, kBlockH = 4;
+};
+
+}  // namespace
+
+struct RaycastCore::Impl {
+  const PreparedScene& ps;
+  EmbreeDevice device;
+  RTCScene scene = nullptr;
+  bool sixteen = false;
+
+  BvhQuality quality = BvhQuality::Medium;
+  bool compact = false;
+  bool refittable = false;
+  unsigned geometry = RTC_INVALID_GEOMETRY_ID;
+
+  Impl(const PreparedScene& p, int threads) : ps(p), device(threads) {}
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+  }
+
+  template <int W>
+  void trace(const Tile& tile, TileHits& hits) const;
+};
+
+template <int W>
+void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
+  using P = Packet<W>;
+  constexpr int BW = P::kBlockW, BH = P::kBlockH;
+  const int spp = ps.spp, k = samples_per_side(spp);
+  const CameraFrame& cam = ps.camera;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) typename P::RayHit rh;
+  alignas(64) int valid[W];
+  alignas(64) std::uint32_t prim[W];
+  // What every ray of the tile shares is set once: the origin is the eye, the near plane is a
+  // view depth (dot(d, forward) = 1: t is view depth).
+  for (int lane = 0; lane < W; ++lane) {
+    rh.ray.org_x[lane] = rh.ray.org_y[lane] = rh.ray.org_z[lane] = 0.f;
+    rh.ray.tnear[lane] = cam.near;
+    rh.ray.time[lane] = 0.f;
+    rh.ray.mask[lane] = ~0u;
+    rh.ray.id[lane] = 0;
+    rh.ray.flags[lane] = 0;
+  }
+  const RayGrid grid(cam);
+  const std::size_t tile_w = std::size_t(tile.width()), plane = tile.pixels();
+  const int x1 = tile.x1, y1 = tile.y1;
+  for (int s = 0; s < spp; ++s) {
+    const float ox = sample_offset(s % k, k), oy = sample_offset(s / k, k);
+    for (int by = tile.y0; by < tile.y1; by += BH)
+      for (int bx = tile.x0; bx < tile.x1; bx += BW) {
+        // Branch-free lane loops, so that they vectorise.
+#pragma omp simd
+        for (int lane = 0; lane < W; ++lane) {
+          const int x = bx + (lane & (BW - 1)), y = by + lane / BW;  // BW a power of 2
+          valid[lane] = ((x < x1) & (y < y1)) ? -1 : 0;  // & and locals: no branch
+          const float u = grid.u(float(x) + ox), v = grid.v(float(y) + oy);
+          rh.ray.dir_x[lane] = grid.forward.x + grid.right.x * u + grid.up.x * v;
+          rh.ray.dir_y[lane] = grid.forward.y + grid.right.y * u + grid.up.y * v;
+          rh.ray.dir_z[lane] = grid.forward.z + grid.right.z * u + grid.up.z * v;
+          rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
+          rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+        }
+        P::intersect(valid, scene, &context, &rh);
+#pragma omp simd
+        for (int lane = 0; lane < W; ++lane)
+          prim[lane] = rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID ? rh.hit.primID[lane] : kMiss;
+        // The packet's rows go into the tile's rows as they are: BW lanes, contiguous.
+        const std::size_t first = s * plane + std::size_t(by - tile.y0) * tile_w + (bx - tile.x0);
+        const int rows = std::min(BH, tile.y1 - by), cols = std::min(BW, tile.x1 - bx);
+        const auto copy_rows = [&](auto width) {  // a constant width: the copies inline
+          for (int r = 0; r < rows; ++r) {
+            const std::size_t at = first + std::size_t(r) * tile_w;
+            const int l = r * BW;
+            std::memcpy(hits.prim + at, prim + l, width * sizeof(std::uint32_t));
+            std::memcpy(hits.b1 + at, rh.hit.u + l, width * sizeof(float));
+            std::memcpy(hits.b2 + at, rh.hit.v + l, width * sizeof(float));
+            std::memcpy(hits.depth + at, rh.ray.tfar + l, width * sizeof(float));
+          }
+        };
+        if (cols == BW)
+          copy_rows(std::integral_constant<int, BW>{});
+        else
+          copy_rows(cols);
+      }
+  }
+}
+
+BvhQuality auto_bvh_quality(double triangles, double rays) {
+  (void)rays;
+  return triangles < kHighQualityBelow ? BvhQuality::High : BvhQuality::Medium;
+}
+
+RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality quality, double rays,
+                         bool progress, bool refittable)
+    : impl_(std::make_unique<Impl>(ps, threads)) {
+  Impl& m = *impl_;
+  m.sixteen = m.device.native_ray16();
+  if (rays <= 0) rays = double(ps.camera.width) * ps.camera.height * ps.spp;
+  m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()), rays)
+                                          : quality;
+  m.compact = !refittable && rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
+  m.refittable = refittable;
+  // Refit needs Embree's two-level BVH (scene quality LOW), the geometry's own built for refit.
+  m.scene = new_robust_scene(m.device,
+                             refittable ? RTC_BUILD_QUALITY_LOW : embree_quality(m.quality),
+                             m.compact);
+  // The prepared arrays themselves when prepare() left the vertex of room Embree's loads need
+  // (it does): no copy of the scene, and 28 bytes a vertex and 12 a triangle less. A refittable
+  // BVH must read them in place: refit() follows the array.
+  const bool shared = ps.positions.capacity() > ps.positions.size();
+  if (refittable && !shared)
+    throw RunError("a refittable BVH needs the prepared positions with a vertex of room");
+  m.geometry = attach_triangles(m.device, m.scene, ps.positions.data(), ps.positions.size(),
+                                ps.triangles.data(), ps.triangles.size(), shared,
+                                refittable ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_MEDIUM);
+  // The build's progress from Embree's monitor (called from its build threads, with the
+  // fraction done): a bar for builds long enough to want one.
+  constexpr std::size_t kSteps = 1000;
+  Progress bar(fmt::format("BVH ({})", name_of(m.quality)), kSteps, progress);
+  std::atomic<std::size_t> shown{0};
+  struct Monitor {
+    Progress& bar;
+    std::atomic<std::size_t>& shown;
+  } monitor{bar, shown};
+  if (progress)
+    rtcSetSceneProgressMonitorFunction(
+        m.scene,
+        [](void* ptr, double n) {
+          Monitor& mon = *static_cast<Monitor*>(ptr);
+          const std::size_t target = std::size_t(std::clamp(n, 0.0, 1.0) * kSteps);
+          std::size_t was = mon.shown.load();
+          while (target > was && !mon.shown.compare_exchange_weak(was, target)) {
+          }
+          if (target > was) mon.bar.tick(target - was);
+          return true;
+        },
+        &monitor);
+  rtcCommitScene(m.scene);
+  if (progress) rtcSetSceneProgressMonitorFunction(m.scene, nullptr, nullptr);
+  bar.done();
+  m.device.throw_if_error();
+}
+
+double RaycastCore::update_positions() {
+  Impl& m = *impl_;
+  const Stopwatch clock;
+  if (m.geometry != RTC_INVALID_GEOMETRY_ID) {
+    RTCGeometry g = rtcGetGeometry(m.scene, m.geometry);
+    rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(g);
+  }
+  rtcCommitScene(m.scene);
+  m.device.throw_if_error();
+  return clock.seconds();
+}
+
+bool RaycastCore::movable() const {
+  return impl_->refittable;
+}
+
+BvhQuality RaycastCore::quality() const {
+  return impl_->quality;
+}
+
+RaycastCore::~RaycastCore() = default;
+
+void RaycastCore::trace_tile(const Tile& tile, TileHits& hits) const {
+  if (impl_->sixteen)
+    impl_->trace<16>(tile, hits);
+  else
+    impl_->trace<8>(tile, hits);
+}
+
+void RaycastCore::finish_frame() {
+  impl_->device.throw_if_error();
+}
+
+std::size_t RaycastCore::peak_bytes() const {
+  return impl_->device.peak_bytes();
+}
+
+}  // namespace shadelab

@@ -1,0 +1,246 @@
+#include "shadelab/names.h"
+#include "shadelab/render.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "base/memory.h"
+#include "base/stats.h"
+#include "base/stopwatch.h"
+#include "cores/raycast.h"
+#include "cores/reference.h"
+#include "cores/scanline.h"
+#include "frame/film.h"
+#include "frame/frame_renderer.h"
+#include "shadelab/error.h"
+#include "shading/shading.h"
+
+namespace shadelab {
+
+SceneSize scene_size(const Scene& scene) {
+  SceneSize z;
+  std::vector<const Texture*> counted;  // a texture shared by materials or objects counts once
+  for (const Object& o : scene.objects) {
+    z.triangles += o.mesh.triangles.size();
+    z.vertices += o.mesh.positions.size() + o.mesh.normals.size();
+    for (const auto& t : o.mesh.textures)
+      if (t && std::find(counted.begin(), counted.end(), t.get()) == counted.end())
+        counted.push_back(t.get()), z.texture_bytes += t->bytes();
+  }
+  return z;
+}
+
+FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims, int cores) {
+  return estimate_frame_memory(scene, scene_size(scene), core, record_prims, cores);
+}
+
+FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Core core,
+                                  bool record_prims, int cores) {
+  const std::uint64_t triangles = size.triangles, vertices = size.vertices;
+  const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
+  const std::uint64_t samples = pixels * std::uint64_t(scene.render.spp);
+  const int threads = resolve_threads(scene.render.threads);
+  FrameMemory m;
+  // The scene's mesh (indices, polygon ids, positions) and the prepared, camera-relative copy
+  // (indices, shading corners, materials, colours or normals).
+  m.geometry = 64 * triangles + 48 * vertices;
+  m.textures = size.texture_bytes;
+  const std::uint64_t raycast = 120 * triangles, scanline = 40 * vertices + 4 * triangles;
+  // The reference's fine tessellations: positions, triangles, each corner's curve parameter
+  // and Embree's BVH over them, ~150 bytes a triangle.
+  m.core = core == Core::Raycast    ? raycast
+           : core == Core::Scanline ? scanline
+                                    : 150 * reference_triangles(scene);
+  if (cores > 1) m.core = std::max(m.core, raycast + scanline);
+  // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
+  m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
+  const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
+  m.samples = std::uint64_t(threads) * tile * (4 * (4 + 3));
+  if (record_prims) m.prims = std::uint64_t(cores) * samples * sizeof(std::uint32_t);
+  return m;
+}
+
+std::string FrameMemory::describe() const {
+  std::string parts;
+  const auto part = [&](const char* what, std::uint64_t bytes) {
+    if (bytes == 0) return;
+    parts += fmt::format("{}{} {}", parts.empty() ? "" : ", ", what, human_bytes(double(bytes)));
+  };
+  part("geometry", geometry);
+  part("core", core);
+  part("textures", textures);
+  part("image", image);
+  part("samples", samples);
+  part("prims", prims);
+  return fmt::format("{} ({})", human_bytes(double(total())), parts);
+}
+
+void check_frame_memory(const FrameMemory& estimate) {
+  const std::uint64_t available = available_memory();
+  if (estimate.total() > available)
+    throw RunError(fmt::format("this frame needs an estimated {}; {} of memory is available",
+                               estimate.describe(), human_bytes(double(available))));
+}
+
+void set_frame_times(Frame& f, std::vector<double> times) {
+  f.frames = int(times.size());
+  f.render_first_seconds = times.front();
+  if (times.size() > 1) times.erase(times.begin());
+  f.render_min_seconds = *std::min_element(times.begin(), times.end());
+  f.render_seconds = median(times);
+}
+
+Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
+  Frame f;
+  const int w = ps.camera.width, h = ps.camera.height;
+  const int repeat = std::max(1, options.repeat);
+  FrameRenderer renderer(ps, options, false);
+  f.threads = renderer.threads();
+  f.build_seconds = renderer.build_seconds();
+  f.setup_seconds = renderer.setup_seconds();
+  // The reference sees surfaces, not triangles: its objects are no visibility to compare.
+  const bool record = options.keep_prims && options.core != Core::Reference;
+  if (record) f.prims.assign(std::size_t(w) * h * ps.spp, kMiss);
+  Progress progress(name_of(options.core),
+                    tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
+  std::vector<double> times;
+  for (int i = 0; i < repeat; ++i)
+    times.push_back(renderer.render(progress, record ? f.prims.data() : nullptr));
+  set_frame_times(f, times);
+  f.image = renderer.take_image();
+  return f;
+}
+
+bool core_reads_scene(Core core) {
+  return core == Core::Reference;
+}
+
+PreparedScene prepare_for(Core core, Scene& scene) {
+  return core_reads_scene(core) ? prepare(scene) : prepare_and_release(scene);
+}
+
+Image resolve_film(const SampleFilm& film, int threads) {
+  const int ts = film.tile_size;
+  FrameBuffers buffers;
+  buffers.prepare(film.width, film.height, std::size_t(ts) * ts * film.spp, threads);
+  for_each_tile(film.width, film.height, ts, threads, [&](const Tile& tile, int thread) {
+    const TileColours colours = buffers.scratch[std::size_t(thread)].colours();
+    const DepthSample* in = film.samples.data() + film.first(tile);
+    const std::size_t n = tile.pixels() * std::size_t(film.spp);
+    for (std::size_t i = 0; i < n; ++i)
+      colours.r[i] = in[i].r, colours.g[i] = in[i].g, colours.b[i] = in[i].b;
+    resolve_tile(tile, film.spp, colours, buffers.image);
+  });
+  return std::move(buffers.image);
+}
+
+std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options) {
+  switch (options.core) {
+    case Core::Raycast:
+      return std::make_unique<RaycastCore>(
+          ps, options.threads, options.bvh,
+          double(ps.camera.width) * ps.camera.height * ps.spp *
+              (options.expected_frames > 0 ? options.expected_frames : std::max(1, options.repeat)),
+          options.progress, options.movable);
+    case Core::Scanline:
+      return std::make_unique<ScanlineCore>(ps,
+                                            ScanlineOptions{options.interp == Interp::Screen});
+    case Core::Reference:
+      if (!options.scene) throw RunError("the reference core needs the scene");
+      return std::make_unique<ReferenceCore>(*options.scene, ps, options.threads);
+  }
+  throw RunError("unknown core");
+}
+
+FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up)
+    : ps_(ps), threads_(resolve_threads(options.threads)), share_(options.share) {
+  const Stopwatch build;
+  kernel_ = make_kernel(ps, options);
+  build_seconds_ = build.seconds();
+  setup(warm_up);
+}
+
+FrameRenderer::FrameRenderer(const PreparedScene& ps, std::shared_ptr<TileKernel> kernel,
+                             int threads, bool warm_up)
+    : ps_(ps), kernel_(std::move(kernel)), threads_(resolve_threads(threads)) {
+  setup(warm_up);
+}
+
+void FrameRenderer::setup(bool warm_up) {
+  const Stopwatch setup;
+  prepare_buffers();
+  setup_seconds_ = setup.seconds();
+  if (warm_up) render();  // caches and the core's own per-frame buffers
+}
+
+FrameRenderer::~FrameRenderer() = default;
+
+void FrameRenderer::prepare_buffers() {
+  const int ts = kernel_->tile_size();
+  buffers_.prepare(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
+                   kernel_->surface_hits());
+}
+
+double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
+  const Stopwatch clock;
+  const PreparedScene& ps = ps_;
+  const int w = ps.camera.width, h = ps.camera.height, ts = kernel_->tile_size();
+  prepare_buffers();  // sized already unless the camera or the samples changed since last frame
+  SampleFilm* film = share_.film;
+  if (film) film->prepare(w, h, ts, ps.spp);
+  kernel_->prepare_frame(threads_);
+  const double prepared = clock.seconds();
+  const TileKernel& kernel = *kernel_;
+  Image& image = buffers_.image;
+  // Per thread, when timed: seconds in trace, shade and resolve (a cache line each).
+  struct alignas(64) Spent {
+    double trace = 0, shade = 0, resolve = 0;
+  };
+  std::vector<Spent> spent(time_stages_ ? std::size_t(threads_) : 0);
+  const auto stage = [&](double Spent::*field, int thread, auto&& run) {
+    if (spent.empty()) return run();
+    const Stopwatch s;
+    run();
+    spent[std::size_t(thread)].*field += s.seconds();
+  };
+  const std::size_t parts = std::size_t(share_.parts), part = std::size_t(share_.part);
+  for_each_tile(w, h, ts, threads_, [&](const Tile& tile, int thread) {
+    if (parts > 1 && tile_index(tile, w, ts) % parts != part) {
+      for (int y = tile.y0; y < tile.y1; ++y)  // another process's tile
+        std::fill(image.pixels.begin() + std::ptrdiff_t(y) * w + tile.x0,
+                  image.pixels.begin() + std::ptrdiff_t(y) * w + tile.x1, glm::vec3(0.f));
+      progress.tick();
+      return;
+    }
+    SampleBuffer& scratch = buffers_.scratch[std::size_t(thread)];
+    TileHits hits = scratch.hits();
+    const TileColours colours = scratch.colours();
+    stage(&Spent::trace, thread, [&] {
+      kernel.trace_tile(tile, hits);
+      if (prims) record_prims(tile, w, ps.spp, hits, prims);
+    });
+    stage(&Spent::shade, thread, [&] { shade_samples(ps, tile, hits, colours); });
+    if (film) film->keep(tile, hits, colours);
+    stage(&Spent::resolve, thread, [&] { resolve_tile(tile, ps.spp, colours, image); });
+    progress.tick();
+  });
+  progress.done();
+  kernel_->finish_frame();
+  if (!spent.empty()) {
+    stages_ = {prepared, 0, 0, 0};
+    for (const Spent& t : spent) {
+      stages_.trace += t.trace / threads_;
+      stages_.shade += t.shade / threads_;
+      stages_.resolve += t.resolve / threads_;
+    }
+  }
+  return clock.seconds();
+}
+
+double FrameRenderer::render(std::uint32_t* prims) {
+  Progress quiet("", 1, false);
+  return render(quiet, prims);
+}
+
+}  // namespace shadelab

@@ -1,0 +1,294 @@
+#include "shadelab/image.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include <dlfcn.h>
+#include <sys/mman.h>
+
+#include <fmt/format.h>
+
+#include "base/companion.h"
+#include "base/input.h"
+#include "image/image_codec.h"
+#include "image/output.h"
+#include "image/png.h"
+#include "shadelab/error.h"
+
+namespace shadelab {
+
+namespace {
+
+// The image I/O module, loaded once (image_codec.h); a RunError when it cannot be.
+const ImageCodec* load_codec() {
+#ifdef SHADELAB_IMAGEIO_BUILD_PATH
+  const char* build_path = SHADELAB_IMAGEIO_BUILD_PATH;
+#else
+  const char* build_path = nullptr;
+#endif
+  const std::string path = find_companion("libshadelab-imageio.so", "image module",
+                                          "SHADELAB_IMAGEIO", build_path, false);
+  void* module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process's life
+  if (!module) throw RunError(fmt::format("{}: cannot be loaded: {}", path, ::dlerror()));
+  using Entry = const ImageCodec* (*)();
+  const auto entry = reinterpret_cast<Entry>(::dlsym(module, "shadelab_image_codec_v1"));
+  if (!entry) throw RunError(fmt::format("{}: is not shadelab's image module", path));
+  return entry();
+}
+
+// Loaded by the first image read or written, on that thread. (Loading it in the background
+// while a render prepares was tried: glibc's loader lock, held while OpenImageIO's constructors
+// run, stalled the new OpenMP and Embree threads, and the bunny's prepare went from 0.05 to
+// 0.37 s.)
+const ImageCodec& codec() { return image_codec(); }
+
+bool is_float_format(const std::string& ext) {
+  return ext == ".exr" || ext == ".hdr";
+}
+
+// No time stamp (an empty DateTime is omitted), unless SOURCE_DATE_EPOCH asks for one.
+std::string image_date_time() {
+  const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+  if (!epoch || !*epoch) return "";
+  char* end = nullptr;
+  const long long t = std::strtoll(epoch, &end, 10);
+  if (*end != '\0' || t < 0) return "";
+  const std::time_t tt = std::time_t(t);
+  std::tm utc{};
+  gmtime_r(&tt, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &utc);
+  return text;
+}
+
+}  // namespace
+
+const ImageCodec& image_codec() {
+  static const ImageCodec* const loaded = load_codec();
+  return *loaded;
+}
+
+std::string capture_stderr(const std::function<void()>& f) {
+  std::fflush(stderr);
+  const int sink = ::memfd_create("shadelab-stderr", MFD_CLOEXEC);
+  const int saved = sink < 0 ? -1 : ::dup(STDERR_FILENO);
+  if (saved < 0 || ::dup2(sink, STDERR_FILENO) < 0) {  // cannot capture: f prints as it would
+    if (sink >= 0) ::close(sink);
+    if (saved >= 0) ::close(saved);
+    f();
+    return "";
+  }
+  const auto restore = [&] {
+    std::fflush(stderr);
+    ::dup2(saved, STDERR_FILENO);
+    ::close(saved);
+  };
+  try {
+    f();
+  } catch (...) {
+    restore();
+    ::close(sink);
+    throw;
+  }
+  restore();
+  std::string text;
+  char buffer[4096];
+  ::lseek(sink, 0, SEEK_SET);
+  for (ssize_t n; (n = ::read(sink, buffer, sizeof buffer)) > 0 && text.size() < 65536;)
+    text.append(buffer, std::size_t(n));
+  ::close(sink);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  return text;
+}
+
+std::uint8_t encode_srgb8(float linear) {
+  const float v = std::clamp(linear, 0.f, 1.f);  // NaN is not expected; clamp maps it to 0
+  const float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.f / 2.4f) - 0.055f;
+  return std::uint8_t(std::lround(s * 255.f));
+}
+
+namespace {
+
+// The table behind the many-value encode_srgb8: [2⁻¹³, 1) cut into buckets by a float's
+// exponent and the top kMantissaBits of its mantissa; each bucket has the code at its first
+// float and the first float (if any) where the code is one more. Below 2⁻¹³ every code is 0
+// (12.92 · 255 · 2⁻¹³ < ½); from 1 up, 255. Buckets are narrower than the gaps between codes
+// (the narrowest gap, near 1, is ~0.009 wide; a bucket there 2⁻⁸), so one step each is enough;
+// building the table checks it.
+struct SrgbTable {
+  static constexpr int kMinExponent = -13, kMantissaBits = 7;
+  static constexpr int kBuckets = -kMinExponent << kMantissaBits;
+  std::uint8_t base[kBuckets];
+  float step[kBuckets];  // +inf where the code does not change within the bucket
+
+  static std::uint32_t bits(float v) { return __builtin_bit_cast(std::uint32_t, v); }
+  static float value(std::uint32_t b) { return __builtin_bit_cast(float, b); }
+  static std::uint32_t first_bits(int bucket) {
+    return bits(std::ldexp(1.f, kMinExponent)) + (std::uint32_t(bucket) << (23 - kMantissaBits));
+  }
+
+  SrgbTable() {
+    for (int i = 0; i < kBuckets; ++i) {
+      std::uint32_t lo = first_bits(i), hi = first_bits(i + 1) - 1;  // the bucket's floats
+      base[i] = encode_srgb8(value(lo));
+      const int rise = encode_srgb8(value(hi)) - base[i];
+      if (rise > 1) throw std::logic_error("sRGB table: a bucket holds two code steps");
+      step[i] = std::numeric_limits<float>::infinity();
+      if (rise == 0) continue;
+      while (lo < hi) {  // the first float of the bucket with the higher code
+        const std::uint32_t mid = lo + (hi - lo) / 2;
+        if (encode_srgb8(value(mid)) > base[i])
+          hi = mid;
+        else
+          lo = mid + 1;
+      }
+      step[i] = value(lo);
+    }
+  }
+};
+
+const SrgbTable& srgb_table() {
+  static const SrgbTable table;
+  return table;
+}
+
+}  // namespace
+
+void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n) {
+  const SrgbTable& t = srgb_table();
+  const std::uint32_t first = SrgbTable::first_bits(0);
+  const float lowest = SrgbTable::value(first);
+#pragma omp parallel for schedule(static) if (n >= (std::size_t(1) << 16))
+  for (std::size_t i = 0; i < n; ++i) {
+    const float v = linear[i];
+    if (v >= 1.f) {
+      codes[i] = 255;
+    } else if (v >= lowest) {
+      const std::uint32_t bucket = (SrgbTable::bits(v) - first) >> (23 - SrgbTable::kMantissaBits);
+      codes[i] = std::uint8_t(t.base[bucket] + (v >= t.step[bucket] ? 1 : 0));
+    } else {
+      codes[i] = v == v ? 0 : encode_srgb8(v);  // below 2⁻¹³, −0 and negatives: 0; NaN as ever
+    }
+  }
+}
+
+float decode_srgb(float s) {
+  return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+}
+
+float decode_srgb8(std::uint8_t code) { return decode_srgb(code / 255.f); }
+
+const std::vector<std::string>& writable_without_loading() {
+  static const std::vector<std::string> list = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".exr",
+                                                ".hdr", ".bmp", ".tga", ".ppm", ".pnm"};
+  return list;
+}
+
+void check_output_path(const std::string& path, const std::string& flag) {
+  const std::string name = flag.empty() ? path : flag + " " + path;
+  const std::string ext = lower_extension(path);
+  if (ext.empty())
+    throw InputError(
+        fmt::format("{}: the output needs an extension (.png, .exr, .tif, .jpg)", name));
+  const auto& known = writable_without_loading();
+  if (std::find(known.begin(), known.end(), ext) == known.end() && !codec().can_write(path))
+    throw InputError(fmt::format("{}: cannot write images of type '{}'", name, ext));
+  check_output_file(path, flag);
+}
+
+
+
+void write_image(const Image& image, OutputFile& file, const WriteOptions& options) {
+  const std::string& path = file.path();
+  const std::string ext = lower_extension(path);
+  if (ext == ".png") {  // the common case, written without loading the module (png.h)
+    std::vector<std::uint8_t> codes(image.pixels.size() * 3);
+    encode_srgb8(reinterpret_cast<const float*>(image.pixels.data()), codes.data(), codes.size());
+    std::vector<std::uint8_t> bytes;
+    try {
+      bytes = encode_png(codes.data(), image.width, image.height, options.png_compression,
+                         image_date_time());
+    } catch (const std::exception& e) {
+      throw RunError(fmt::format("{}: cannot be written: {}", path, e.what()));
+    }
+    file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    return;
+  }
+  const ImageCodec& io = codec();
+  if (!io.can_write(path)) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
+  const bool linear = is_float_format(ext);
+  // Encoded into memory, so that every byte reaches the file through OutputFile's checked
+  // writes (OpenImageIO's PNG and JPEG writers ignore a failed write) — except TIFF, whose
+  // writer cannot use a memory proxy in OpenImageIO 2.4 (it re-reads what it wrote; OpenImageIO
+  // pull request 4300 fixes it) and reports its own write errors: it writes OutputFile's temporary
+  // by name. TIFF and OpenEXR would stamp the current time: image_date_time() is empty unless
+  // SOURCE_DATE_EPOCH asks for one, so the same render gives the same bytes.
+  const bool in_memory = ext != ".tif" && ext != ".tiff";
+  std::vector<std::uint8_t> codes;
+  if (!linear) {
+    codes.resize(image.pixels.size() * 3);
+    encode_srgb8(reinterpret_cast<const float*>(image.pixels.data()), codes.data(), codes.size());
+  }
+  const ImageCodec::Pixels pixels{image.width, image.height, linear,
+                                  linear ? static_cast<const void*>(image.pixels.data())
+                                         : static_cast<const void*>(codes.data()),
+                                  options.png_compression};
+  std::vector<unsigned char> bytes;
+  errno = 0;
+  std::string why = io.write(path, file.temporary(), in_memory, pixels, image_date_time(), bytes);
+  if (!why.empty()) {
+    const int e = errno;
+    if (e == ENOSPC || e == EFBIG || e == EIO || e == EDQUOT) why = errno_text(e);  // the cause
+    for (char& c : why)
+      if (c == '\n') c = ' ';
+    throw RunError(fmt::format("{}: cannot be written: {}", path, why));
+  }
+  if (in_memory)
+    file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+void write_image(const Image& image, const std::string& path, const WriteOptions& options) {
+  OutputFile file(path);
+  write_image(image, file, options);
+  file.commit();
+}
+
+Image read_image(const std::string& path) {
+  ImageCodec::Decoded d;
+  std::string why;
+  const std::string printed =
+      capture_stderr([&] { why = codec().read(path, d, [](int, int, int, int) { return true; }); });
+  if (!why.empty())
+    throw InputError(fmt::format("{}: cannot be read: {}{}", path, why,
+                                 printed.empty() ? "" : " (" + printed + ")"));
+  Image image(d.width, d.height);
+  const int channels = d.channels;
+  const std::size_t n = std::size_t(d.width) * d.height;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t at = i * channels + std::min(c, channels - 1);
+      float v;
+      if (d.bits == 8) {
+        v = d.linear ? d.codes[at] / 255.f : decode_srgb8(d.codes[at]);
+      } else if (d.bits == 16) {
+        const float s = d.codes16[at] / 65535.f;
+        v = d.linear ? s : decode_srgb(s);
+      } else {
+        v = d.values[at];
+      }
+      image.pixels[i][c] = v;
+    }
+  return image;
+}
+
+}  // namespace shadelab
