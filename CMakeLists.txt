@@ -106,9 +106,12 @@ add_library(shadelab_lib
   src/mesh/ply.cpp
   src/scene/animation.cpp
   src/scene/camera.cpp
+  src/scene/model_scene.cpp
+  src/scene/objects.cpp
   src/scene/scene.cpp
   src/scene/shapes.cpp
   src/scene/teapot.cpp
+  src/scene/toml_reader.cpp
   src/scene/transform.cpp
   src/shading/normals.cpp
   src/shading/prepare.cpp
@@ -121,7 +124,8 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 # library, so that floats are parsed by std::from_chars (TOML_FLOAT_CHARCONV): the library's
 # build parses each through a std::stringstream, which was ~60 % of reading a curve of 10⁶
 # control points (bench/curve_parse.sh). Both round correctly: the same doubles.
-set_source_files_properties(src/scene/scene.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp src/scene/toml_reader.cpp
+  PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
 set_source_files_properties(src/shading/shading.cpp src/cores/scanline.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")

@@ -130,10 +130,16 @@ Scene parse_scene(const std::string& text, const std::string& name,
 // The same, read under `limits`.
 Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits);
 // The world-space box of an object's mesh (empty, lo > hi, without vertices).
+// A box in world space (empty: lo > hi).
 struct WorldBounds {
   glm::dvec3 lo{HUGE_VAL}, hi{-HUGE_VAL};
+  WorldBounds& add(const WorldBounds& b) {
+    return lo = glm::min(lo, b.lo), hi = glm::max(hi, b.hi), *this;
+  }
+  bool empty() const { return !(lo.x <= hi.x); }
 };
 WorldBounds world_bounds(const Object& object);
+WorldBounds world_bounds(const Scene& scene);  // of all its objects
 
 // Frames the scene: look_at becomes the centre of the sphere around the objects' world-space
 // bounding box, and the eye moves along its direction from look_at (eye − look_at, kept) to the

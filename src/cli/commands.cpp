@@ -139,13 +139,18 @@ void print_timings(const RenderStats& st) {
 
 }  // namespace
 
-// The frames of an animated scene (or --frames of any scene), each written to its own file as
-// soon as it is rendered (atomically, as every image), with a progress bar over the frames.
-// The ray-cast core builds its BVH again each frame, or with --bvh-update refit refits it while
-// the triangles stay the same (measured no faster with Embree 3.13: README, "Sequences"); the
-// scanline core bins every frame anyway.
-int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds,
-                 const Stopwatch& total) {
+namespace {
+
+// One frame of a sequence: which rank rendered it, and where its time went.
+struct FrameTimes {
+  int frame = 0, rank = 0;
+  double prepare = 0, build = 0, render = 0, write = 0;
+  bool refitted = false;
+};
+
+// The frames --frames asks for (all of an animated scene's by default), checked against -o
+// (several frames need a frame number field) and --stats (not one of the frames' files).
+FrameRange sequence_range(const RenderArgs& args, const Scene& scene) {
   const FrameRange range = parse_frame_range(
       args.frames.empty() ? fmt::format("0:{}", scene.animation.frames - 1) : args.frames,
       scene.animation.frames);
@@ -163,30 +168,27 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
         throw InputError(fmt::format("--stats {} names frame {}'s file (-o {})", args.stats, f,
                                      args.output));
   }
-  const Core core = scene.render.core;
-  const bool refit = args.bvh_update == "refit";
-  const FrameMemory memory = estimate_frame_memory(scene, core);
-  check_frame_memory(memory);
+  return range;
+}
 
-  struct FrameTimes {
-    int frame;
-    double prepare, build, render, write;
-    bool refitted;
-  };
-  std::vector<FrameTimes> times;
-  // Under mpirun each rank takes the next frame from a counter on rank 0 until none is left;
-  // rank 0's bar counts the frames it rendered.
+// This rank's frames of `range`, each written as soon as it is rendered. Under mpirun each rank
+// takes the next frame from a counter on rank 0 until none is left; rank 0's bar counts the
+// frames it rendered. `triangles`: the last frame's.
+std::vector<FrameTimes> render_sequence(const RenderArgs& args, const Scene& scene,
+                                        const FrameRange& range, std::size_t& triangles) {
+  const Core core = scene.render.core;
   const Ranks& mpi = ranks();
-  agree({scene.image.width, scene.image.height, scene.render.spp, range.count(), "frames"}, true);
+  std::vector<FrameTimes> times;
   SharedCounter next_frame;
   Progress bar(fmt::format("{} frames", range.count()),
                std::size_t(mpi.size > 1 ? (range.count() + mpi.size - 1) / mpi.size : range.count()),
                !args.quiet && mpi.root());
   PreparedScene ps;  // at one address for the whole sequence: the BVH reads its positions
   std::unique_ptr<FrameRenderer> renderer;
-  FrameOptions options = frame_options(scene, core).with_movable(refit);
+  FrameOptions options = frame_options(scene, core).with_movable(args.bvh_update == "refit");
   for (int f; (f = range.first + int(next_frame.next())) <= range.last;) {
-    FrameTimes t{f, 0, 0, 0, 0, false};
+    FrameTimes t;
+    t.frame = f, t.rank = mpi.rank;
     Stopwatch sw;
     Scene frame = scene_at_frame(scene, f);
     PreparedScene next = prepare_for(core, frame);
@@ -217,65 +219,98 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
     bar.tick();
   }
   bar.done();
-  // Every rank's frames, in one list on rank 0: frame, rank and the five times.
+  triangles = ps.triangle_count();
+  return times;
+}
+
+// Every rank's frames, on rank 0 (the others get none).
+std::vector<FrameTimes> gather_frame_times(const std::vector<FrameTimes>& mine) {
+  constexpr std::size_t kFields = 7;
   std::vector<double> rows;
-  for (const FrameTimes& t : times)
-    rows.insert(rows.end(), {double(t.frame), double(mpi.rank), t.prepare, t.build,
+  for (const FrameTimes& t : mine)
+    rows.insert(rows.end(), {double(t.frame), double(t.rank), t.prepare, t.build,
                              t.refitted ? 1.0 : 0.0, t.render, t.write});
   rows = gather_to_root(rows);
-  if (!mpi.root()) return kExitOk;
-  times.clear();
-  std::vector<int> rank_of;
-  for (std::size_t i = 0; i + 7 <= rows.size(); i += 7) {
-    times.push_back({int(rows[i]), rows[i + 2], rows[i + 3], rows[i + 5], rows[i + 6],
-                     rows[i + 4] != 0.0});
-    rank_of.push_back(int(rows[i + 1]));
+  std::vector<FrameTimes> all;
+  for (std::size_t i = 0; i + kFields <= rows.size(); i += kFields) {
+    FrameTimes t;
+    t.frame = int(rows[i]), t.rank = int(rows[i + 1]), t.prepare = rows[i + 2];
+    t.build = rows[i + 3], t.refitted = rows[i + 4] != 0.0, t.render = rows[i + 5];
+    t.write = rows[i + 6];
+    all.push_back(t);
   }
+  return all;
+}
 
-  if (!args.stats.empty()) {
-    nlohmann::ordered_json j;
-    j["scene"] = scene.name;
-    j["core"] = name_of(core);
-    j["shading"] = name_of(scene.render.shading);
-    j["width"] = scene.image.width;
-    j["height"] = scene.image.height;
-    j["spp"] = scene.render.spp;
-    j["triangles"] = ps.triangle_count();
-    j["frames"] = scene.animation.frames;
-    j["first"] = range.first;
-    j["last"] = range.last;
-    j["bvh_update"] = core == Core::Raycast ? args.bvh_update : "none";
-    j["seconds"] = {{"load", load_seconds}, {"total", total.seconds()}};
-    nlohmann::ordered_json per_frame = nlohmann::ordered_json::array();
-    for (std::size_t i = 0; i < times.size(); ++i) {
-      const FrameTimes& t = times[i];
-      per_frame.push_back({{"frame", t.frame},
-                           {"rank", rank_of[i]},
-                           {"prepare", t.prepare},
-                           {"build", t.build},
-                           {"refit", t.refitted},
-                           {"render", t.render},
-                           {"write", t.write}});
-    }
-    j["ranks"] = mpi.size;
-    j["per_frame"] = per_frame;
-    write_file_atomically(args.stats, j.dump(2) + "\n");
-  }
-  if (!args.quiet) {
-    double build = 0, render = 0;
-    bool refitted = false;
-    for (const FrameTimes& t : times)
-      build += t.build, render += t.render, refitted = refitted || t.refitted;
-    fmt::print("wrote {} frames, {} … {} ({}×{}, {} core, {} shading; {} triangles)\n",
-               range.count(), frame_file(args.output, range.first),
-               frame_file(args.output, range.last), scene.image.width, scene.image.height,
-               name_of(core), name_of(scene.render.shading), ps.triangle_count());
-    fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
-               "total {:.3f} s\n",
-               load_seconds, build / double(times.size()),
-               refitted ? "refit" : core == Core::Raycast ? "rebuilt" : "none",
-               render / double(times.size()), total.seconds());
-  }
+void write_sequence_stats(const RenderArgs& args, const Scene& scene, const FrameRange& range,
+                          std::size_t triangles, const std::vector<FrameTimes>& times,
+                          double load_seconds, const Stopwatch& total) {
+  const Core core = scene.render.core;
+  nlohmann::ordered_json j;
+  j["scene"] = scene.name;
+  j["core"] = name_of(core);
+  j["shading"] = name_of(scene.render.shading);
+  j["width"] = scene.image.width;
+  j["height"] = scene.image.height;
+  j["spp"] = scene.render.spp;
+  j["triangles"] = triangles;
+  j["frames"] = scene.animation.frames;
+  j["first"] = range.first;
+  j["last"] = range.last;
+  j["bvh_update"] = core == Core::Raycast ? args.bvh_update : "none";
+  j["seconds"] = {{"load", load_seconds}, {"total", total.seconds()}};
+  nlohmann::ordered_json per_frame = nlohmann::ordered_json::array();
+  for (const FrameTimes& t : times)
+    per_frame.push_back({{"frame", t.frame},
+                         {"rank", t.rank},
+                         {"prepare", t.prepare},
+                         {"build", t.build},
+                         {"refit", t.refitted},
+                         {"render", t.render},
+                         {"write", t.write}});
+  j["ranks"] = ranks().size;
+  j["per_frame"] = per_frame;
+  write_file_atomically(args.stats, j.dump(2) + "\n");
+}
+
+void print_sequence(const RenderArgs& args, const Scene& scene, const FrameRange& range,
+                    std::size_t triangles, const std::vector<FrameTimes>& times,
+                    double load_seconds, const Stopwatch& total) {
+  const Core core = scene.render.core;
+  double build = 0, render = 0;
+  bool refitted = false;
+  for (const FrameTimes& t : times)
+    build += t.build, render += t.render, refitted = refitted || t.refitted;
+  fmt::print("wrote {} frames, {} … {} ({}×{}, {} core, {} shading; {} triangles)\n",
+             range.count(), frame_file(args.output, range.first),
+             frame_file(args.output, range.last), scene.image.width, scene.image.height,
+             name_of(core), name_of(scene.render.shading), triangles);
+  fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
+             "total {:.3f} s\n",
+             load_seconds, build / double(times.size()),
+             refitted ? "refit" : core == Core::Raycast ? "rebuilt" : "none",
+             render / double(times.size()), total.seconds());
+}
+
+}  // namespace
+
+// The frames of an animated scene (or --frames of any scene), each written to its own file as
+// soon as it is rendered (atomically, as every image), with a progress bar over the frames.
+// The ray-cast core builds its BVH again each frame, or with --bvh-update refit refits it while
+// the triangles stay the same (measured no faster with Embree 3.13: docs/performance.md,
+// "Sequences"); the scanline core bins every frame anyway.
+int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds,
+                 const Stopwatch& total) {
+  const FrameRange range = sequence_range(args, scene);
+  check_frame_memory(estimate_frame_memory(scene, scene.render.core));
+  agree({scene.image.width, scene.image.height, scene.render.spp, range.count(), "frames"}, true);
+  std::size_t triangles = 0;
+  const std::vector<FrameTimes> times =
+      gather_frame_times(render_sequence(args, scene, range, triangles));
+  if (!ranks().root()) return kExitOk;
+  if (!args.stats.empty())
+    write_sequence_stats(args, scene, range, triangles, times, load_seconds, total);
+  if (!args.quiet) print_sequence(args, scene, range, triangles, times, load_seconds, total);
   return kExitOk;
 }
 
@@ -328,9 +363,12 @@ double peak_memory_bytes() {
   return 1024.0 * double(u.ru_maxrss);
 }
 
-int run_render(const RenderArgs& args) {
-  const Stopwatch total;
-  Stopwatch sw;
+namespace {
+
+// The scene a render reads (this rank's share with --distribute objects), its overrides applied,
+// with the outputs checked first where they can be: a still's -o and --stats before the scene is
+// read, and a frame number field in the name of a still refused.
+Scene load_for_render(const RenderArgs& args) {
   const bool pattern = has_frame_field(args.output, "-o");
   const auto refuse_still_pattern = [&] {
     throw InputError(fmt::format("-o {}: a frame number in the name of a still; name the one "
@@ -340,11 +378,118 @@ int run_render(const RenderArgs& args) {
   // A model file is a still: its pattern is refused before it is loaded.
   if (pattern && args.frames.empty() && is_model_file(args.scene)) refuse_still_pattern();
   if (!pattern) check_outputs(args.output, true, args.stats);
-  const bool by_objects = args.distribute == "objects";
-  Scene scene = by_objects ? load_share(args) : load(args.scene);
+  Scene scene = args.distribute == "objects" ? load_share(args) : load(args.scene);
   apply(args.overrides, scene);
   if (pattern && !scene.animated() && args.frames.empty()) refuse_still_pattern();
   if (scene.render.core == Core::Reference) check_reference_scene(scene);
+  return scene;
+}
+
+// A still's frame on every rank, and on rank 0 the whole image: under mpirun the ranks share the
+// tiles, and rank 0 sums their images; or (--distribute objects) each renders its objects,
+// keeping every sample with its depth, and rank 0 keeps the nearest of each sample and averages
+// them into pixels.
+Frame render_still(const RenderArgs& args, const Scene& scene, const PreparedScene& ps,
+                   const Shape& shape) {
+  const Ranks& mpi = ranks();
+  const bool by_objects = args.distribute == "objects";
+  SampleFilm film;
+  FrameShare share;
+  if (by_objects)
+    share.film = &film;
+  else
+    share.part = mpi.rank, share.parts = mpi.size;
+  const FrameOptions options = frame_options(scene, scene.render.core)
+                                   .with_progress(!args.quiet && mpi.root())
+                                   .with_repeat(args.repeat)
+                                   .with_share(share);
+  Frame frame;
+  if (!by_objects) {
+    frame = render_frame(ps, options);
+    if (mpi.size > 1) sum_to_root(&frame.image.pixels[0].x, frame.image.pixels.size() * 3);
+    return frame;
+  }
+  // A rank's share can be bad input that the others' is not (a mesh for the reference core).
+  std::string error;
+  try {
+    frame = render_frame(ps, options);
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  agree(shape, true, error, kExitBadInput);
+  const Stopwatch sw;
+  nearest_to_root(film.samples.data(), film.samples.size());
+  if (mpi.root()) frame.image = resolve_film(film, scene.render.threads);
+  frame.render_seconds += sw.seconds();  // the composite is part of the frame
+  return frame;
+}
+
+// Each rank's host, triangles and peak memory, on rank 0.
+struct RankReport {
+  std::vector<std::string> hosts;
+  std::vector<double> triangles, peak_bytes;
+};
+
+RankReport gather_rank_report(std::size_t triangles) {
+  const std::vector<double> per_rank = gather_to_root({double(triangles), peak_memory_bytes()});
+  RankReport r;
+  r.hosts = host_names();
+  for (std::size_t i = 0; i + 2 <= per_rank.size(); i += 2)
+    r.triangles.push_back(per_rank[i]), r.peak_bytes.push_back(per_rank[i + 1]);
+  return r;
+}
+
+// The image and its stats, committed together: neither replaces an old file unless both were
+// written whole. Sets the write and total seconds in `st`, as the image is written.
+void write_still(const RenderArgs& args, const Frame& frame, RenderStats& st,
+                 const FrameMemory& memory, const RankReport& ranks_seen, const Stopwatch& total) {
+  const Stopwatch sw;
+  OutputFile image_file(args.output);
+  write_image(frame.image, image_file, WriteOptions{args.png_compression});
+  image_file.finish();
+  st.seconds.write = sw.seconds();
+  st.seconds.total = total.seconds();
+  if (args.stats.empty()) {
+    image_file.commit();
+    return;
+  }
+  nlohmann::ordered_json j = stats_json(st);
+  // The frame's estimate (this rank's) beside the process's measured peak.
+  j["memory"] = {{"estimated_bytes", memory.total()}, {"peak_bytes", peak_memory_bytes()}};
+  const int size = ranks().size;
+  if (size > 1) {
+    j["distribute"] = args.distribute == "objects" ? "objects" : "tiles";
+    j["ranks"] = nlohmann::ordered_json::array();
+    for (std::size_t r = 0; r < std::size_t(size); ++r)
+      j["ranks"].push_back({{"rank", r},
+                            {"host", ranks_seen.hosts[r]},
+                            {"triangles", std::size_t(ranks_seen.triangles[r])},
+                            {"peak_bytes", ranks_seen.peak_bytes[r]}});
+  }
+  OutputFile stats_file(args.stats);
+  stats_file.write(j.dump(2) + "\n");
+  commit_together({&image_file, &stats_file});
+}
+
+void print_still(const RenderArgs& args, const RenderStats& st, const FrameMemory& memory,
+                 const RankReport& ranks_seen) {
+  fmt::print("wrote {} ({}×{}, {} spp; {} core, {} shading; {} triangles; {} threads)\n",
+             args.output, st.width, st.height, st.spp, st.core, st.shading, st.triangles,
+             st.threads);
+  print_timings(st);
+  fmt::print("  memory  estimated {}\n", memory.describe());
+  const std::size_t size = std::size_t(ranks().size);
+  for (std::size_t r = 0; r < size && size > 1; ++r)
+    fmt::print("  rank {}  {}: {} triangles, peak {}\n", r, ranks_seen.hosts[r],
+               std::size_t(ranks_seen.triangles[r]), human_bytes(ranks_seen.peak_bytes[r]));
+}
+
+}  // namespace
+
+int run_render(const RenderArgs& args) {
+  const Stopwatch total;
+  Stopwatch sw;
+  Scene scene = load_for_render(args);
   const double load_seconds = sw.seconds();
   if (scene.animated() || !args.frames.empty()) {
     check_output_path(frame_file(args.output, 0), "-o");
@@ -358,8 +503,8 @@ int run_render(const RenderArgs& args) {
   // The triangle cores render from the prepared scene alone: the object-space meshes go as
   // soon as they are prepared (the reference core reads them).
   PreparedScene ps = prepare_for(scene.render.core, scene);
-  const Ranks& mpi = ranks();
   // Every rank has read and prepared its scene: all go on to the collectives, or all stop.
+  const bool by_objects = args.distribute == "objects";
   const Shape shape{scene.image.width, scene.image.height, scene.render.spp};
   agree(shape, !by_objects);
   // Each rank prepared part of the scene: the near plane is the whole scene's.
@@ -368,92 +513,18 @@ int run_render(const RenderArgs& args) {
                                   near_distance(scene.camera, union_of_bounds(bounds_of(ps.positions))));
   const double prepare_seconds = sw.seconds();
 
-  // Under mpirun the ranks share the tiles, and rank 0 sums their images and writes the file;
-  // or (--distribute objects) each renders its objects, keeping every sample with its depth,
-  // and rank 0 keeps the nearest of each sample and averages them into pixels.
-  FrameOptions options = frame_options(scene, scene.render.core)
-                             .with_progress(!args.quiet && mpi.root())
-                             .with_repeat(args.repeat);
-  SampleFilm film;
-  FrameShare share;
-  if (by_objects)
-    share.film = &film;
-  else
-    share.part = mpi.rank, share.parts = mpi.size;
-  options.with_share(share);
-  Frame frame;
-  if (!by_objects) {
-    frame = render_frame(ps, options);
-  } else {
-    // A rank's share can be bad input that the others' is not (a mesh for the reference core).
-    std::string error;
-    try {
-      frame = render_frame(ps, options);
-    } catch (const InputError& e) {
-      error = e.what();
-    }
-    agree(shape, true, error, kExitBadInput);
-  }
-  if (by_objects) {
-    sw = Stopwatch();
-    nearest_to_root(film.samples.data(), film.samples.size());
-    if (mpi.root()) frame.image = resolve_film(film, scene.render.threads);
-    frame.render_seconds += sw.seconds();  // the composite is part of the frame
-    film = SampleFilm{};
-  } else if (mpi.size > 1) {
-    sum_to_root(&frame.image.pixels[0].x, frame.image.pixels.size() * 3);
-  }
-  // Each rank's triangles and peak memory, on rank 0.
-  const std::vector<double> per_rank =
-      gather_to_root({double(ps.triangle_count()), peak_memory_bytes()});
-  const std::vector<std::string> hosts = host_names();
-  if (!mpi.root()) return kExitOk;
-
-  // The image and its stats are committed together: neither replaces an old file unless both
-  // were written whole.
-  sw = Stopwatch();
-  OutputFile image_file(args.output);
-  write_image(frame.image, image_file, WriteOptions{args.png_compression});
-  image_file.finish();
+  const Frame frame = render_still(args, scene, ps, shape);
+  const RankReport ranks_seen = gather_rank_report(ps.triangle_count());
+  if (!ranks().root()) return kExitOk;
   RenderStats st = frame_stats(scene, ps, scene.render.core, frame);
   st.seconds.load = load_seconds;
   st.seconds.prepare = prepare_seconds;
-  st.seconds.write = sw.seconds();
-  st.seconds.total = total.seconds();
   if (by_objects) {
     st.triangles = 0;
-    for (std::size_t r = 0; r < per_rank.size(); r += 2) st.triangles += std::size_t(per_rank[r]);
+    for (const double t : ranks_seen.triangles) st.triangles += std::size_t(t);
   }
-  if (!args.stats.empty()) {
-    nlohmann::ordered_json j = stats_json(st);
-    // The frame's estimate (this rank's) beside the process's measured peak.
-    j["memory"] = {{"estimated_bytes", memory.total()}, {"peak_bytes", peak_memory_bytes()}};
-    if (mpi.size > 1) {
-      j["distribute"] = by_objects ? "objects" : "tiles";
-      j["ranks"] = nlohmann::ordered_json::array();
-      for (int r = 0; r < mpi.size; ++r)
-        j["ranks"].push_back({{"rank", r},
-                              {"host", hosts[std::size_t(r)]},
-                              {"triangles", std::size_t(per_rank[2 * std::size_t(r)])},
-                              {"peak_bytes", per_rank[2 * std::size_t(r) + 1]}});
-    }
-    OutputFile stats_file(args.stats);
-    stats_file.write(j.dump(2) + "\n");
-    commit_together({&image_file, &stats_file});
-  } else {
-    image_file.commit();
-  }
-  if (!args.quiet) {
-    fmt::print("wrote {} ({}×{}, {} spp; {} core, {} shading; {} triangles; {} threads)\n",
-               args.output, st.width, st.height, st.spp, st.core, st.shading, st.triangles,
-               st.threads);
-    print_timings(st);
-    fmt::print("  memory  estimated {}\n", memory.describe());
-    for (int r = 0; r < mpi.size && mpi.size > 1; ++r)
-      fmt::print("  rank {}  {}: {} triangles, peak {}\n", r, hosts[std::size_t(r)],
-                 std::size_t(per_rank[2 * std::size_t(r)]),
-                 human_bytes(per_rank[2 * std::size_t(r) + 1]));
-  }
+  write_still(args, frame, st, memory, ranks_seen, total);
+  if (!args.quiet) print_still(args, st, memory, ranks_seen);
   return kExitOk;
 }
 
@@ -597,12 +668,12 @@ int run_info(const std::string& path) {
                  l.position.y, l.position.z, l.intensity.x, l.intensity.y, l.intensity.z);
   }
   fmt::print("objects    {}\n", scene.objects.size());
-  glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+  WorldBounds all;
   std::size_t degenerate = 0;
   for (const Object& o : scene.objects) {
     const WorldBounds b = world_bounds(o);
     const glm::dvec3 olo = b.lo, ohi = b.hi;
-    lo = glm::min(lo, olo), hi = glm::max(hi, ohi);
+    all.add(b);
     degenerate += o.mesh.degenerate;
     fmt::print(
         "  {}: {} triangles, {} vertices, bounds ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, "
@@ -617,8 +688,8 @@ int run_info(const std::string& path) {
              estimate_frame_memory(scene, scene.render.core).describe(),
              name_of(scene.render.core), human_bytes(double(available_memory())));
   if (!scene.objects.empty())
-    fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", lo.x, lo.y, lo.z,
-               hi.x, hi.y, hi.z);
+    fmt::print("bounds     ({:.4g}, {:.4g}, {:.4g}) – ({:.4g}, {:.4g}, {:.4g})\n", all.lo.x,
+               all.lo.y, all.lo.z, all.hi.x, all.hi.y, all.hi.z);
   std::vector<std::string> warnings = scene.warnings;
   if (degenerate) warnings.push_back(fmt::format("{} degenerate triangles skipped", degenerate));
   fmt::print("warnings   {}\n", warnings.empty() ? std::string("none")

@@ -141,28 +141,14 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
 }
 
-}  // namespace
+constexpr const char* kSceneHelp =
+    "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a "
+    "rig); none: the built-in default scene";
 
-int main(int argc, char** argv) {
-  shadelab::cli::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
-  struct StopRanks {
-    ~StopRanks() { shadelab::cli::stop_ranks(); }
-  } stop_ranks_on_return;
-  shadelab::install_signal_cleanup();  // no temporary file outlives a signal
-  shadelab::enable_flush_to_zero();    // docs/DESIGN.md: FTZ/DAZ in every thread, this one too
-  CLI::App app{
-      "shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
-      "by scan conversion, shaded flat, Gouraud or Phong.\n"
-      "Exit codes: 0 done, 1 compare: the images differ by more than it allows, 2 invalid input "
-      "or usage, 3 failure while running, 128 + N signal N."};
-  // The usage lines name the program as users call it, not the path it was started by.
-  app.name("shadelab");
-  app.require_subcommand(1);
-
-  shadelab::cli::RenderArgs render;
+CLI::App* add_render(CLI::App& app, shadelab::cli::RenderArgs& render) {
   CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image");
   render_cmd->add_option("scene", render.scene,
-                         "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a rig); none: the built-in default scene");
+                         kSceneHelp);
   render_cmd->add_option(
       "-o,--output", render.output,
       "Output image; format by extension: .png .exr .tif .jpg (default out.png)");
@@ -196,13 +182,16 @@ int main(int argc, char** argv) {
                                shadelab::WriteOptions::kDefaultPngCompression))
       ->check(CLI::Range(0, 9));
 
-  shadelab::cli::CompareArgs compare;
+  return render_cmd;
+}
+
+CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
   CLI::App* compare_cmd = app.add_subcommand(
       "compare",
       "Render a scene with two cores and hold the images against each other. Exit 0 when at most "
       "--failpercent % of pixels differ by more than --fail, 1 when more, 2 on bad input");
   compare_cmd->add_option("scene", compare.scene,
-                          "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a rig); none: the built-in default scene");
+                          kSceneHelp);
   compare_cmd->add_option("--a", compare.a, "First core (default raycast)")
       ->check(CLI::IsMember(kCores));
   compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")
@@ -224,7 +213,10 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--stats", compare.stats,
                           "Write the metrics and both cores' stats to this JSON file");
 
-  shadelab::cli::SweepArgs sweep;
+  return compare_cmd;
+}
+
+CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   CLI::App* sweep_cmd = app.add_subcommand(
       "sweep",
       "Speed against error: time every combination and measure it against the true surfaces");
@@ -261,11 +253,20 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--frame", sweep.frame,
                         "The frame of an animated scene (its camera path) to sweep (default 0)");
 
-  std::string info_scene;
+  return sweep_cmd;
+}
+
+CLI::App* add_info(CLI::App& app, std::string& info_scene) {
   CLI::App* info_cmd =
       app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
-  info_cmd->add_option("scene", info_scene, "Scene file (TOML), or a model file (.obj .ply .stl .off .gltf .glb: framed and lit by a rig); none: the built-in default scene");
+  info_cmd->add_option("scene", info_scene, kSceneHelp);
 
+  return info_cmd;
+}
+
+// Parses the command line: -1 to go on, else the exit code (help printed, or a usage error
+// reported).
+int parse(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -286,6 +287,36 @@ int main(int argc, char** argv) {
     return report_failure(fmt::format("{} (see shadelab --help)", what), shadelab::kExitBadInput,
                           false);
   }
+
+  return -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  shadelab::cli::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
+  struct StopRanks {
+    ~StopRanks() { shadelab::cli::stop_ranks(); }
+  } stop_ranks_on_return;
+  shadelab::install_signal_cleanup();  // no temporary file outlives a signal
+  shadelab::enable_flush_to_zero();    // docs/DESIGN.md: FTZ/DAZ in every thread, this one too
+  CLI::App app{
+      "shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and "
+      "by scan conversion, shaded flat, Gouraud or Phong.\n"
+      "Exit codes: 0 done, 1 compare: the images differ by more than it allows, 2 invalid input "
+      "or usage, 3 failure while running, 128 + N signal N."};
+  // The usage lines name the program as users call it, not the path it was started by.
+  app.name("shadelab");
+  app.require_subcommand(1);
+  shadelab::cli::RenderArgs render;
+  shadelab::cli::CompareArgs compare;
+  shadelab::cli::SweepArgs sweep;
+  std::string info_scene;
+  const CLI::App* render_cmd = add_render(app, render);
+  const CLI::App* compare_cmd = add_compare(app, compare);
+  const CLI::App* sweep_cmd = add_sweep(app, sweep);
+  const CLI::App* info_cmd = add_info(app, info_scene);
+  if (const int parsed = parse(app, argc, argv); parsed >= 0) return parsed;
 
   // One line for the first error (under mpirun, the first failing rank's, printed by rank 0).
   int code = shadelab::kExitBadInput;

@@ -96,8 +96,12 @@ ImportLimits import_limits(std::uint64_t file_bytes) {
   return l;
 }
 
-Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
-                     const ImportLimits& limits) {
+namespace {
+
+// The importer started on `path` with its stdout on a pipe (returned in `out`; stdin and, but in
+// a sanitized build, stderr on /dev/null), with no signal handler or mask of ours.
+pid_t spawn_importer(const std::filesystem::path& path, const std::string& name,
+                     const ImportLimits& limits, int& out) {
   const std::string helper = importer_path();
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0)
@@ -152,22 +156,27 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
     throw RunError(fmt::format("{}: cannot start the mesh importer {}: {}", name, helper,
                                std::strerror(spawned)));
   }
+  out = fds[0];
+  return pid;
+}
 
-  // Read the reply while watching the clock and the importer's memory.
+// The importer's reply, read while watching the clock and its memory; it is killed, and the
+// failure thrown as InputError, when it passes either limit. Returns its wait status.
+int watch_importer(pid_t pid, int out, const std::string& name, const ImportLimits& limits,
+                   std::string& reply) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration<double>(limits.seconds);
   const std::string gave_up =
       fmt::format("{}: the mesh importer gave up after {:.0f} s", name, limits.seconds);
-  std::string reply;
   std::string failure;  // set when we stop the importer
   bool open = true;
   char buffer[1 << 16];
   while (open) {
-    pollfd p{fds[0], POLLIN, 0};
+    pollfd p{out, POLLIN, 0};
     const int ready = ::poll(&p, 1, 20);
     if (ready > 0) {
-      const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+      const ssize_t n = ::read(out, buffer, sizeof buffer);
       if (n > 0) {
         reply.append(buffer, std::size_t(n));
       } else if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
@@ -185,7 +194,7 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
       break;
     }
   }
-  ::close(fds[0]);
+  ::close(out);
   int status = 0;
   // Its output closed: it is exiting, or it closed stdout and goes on; the deadline holds.
   while (::waitpid(pid, &status, failure.empty() ? WNOHANG : 0) == 0) {
@@ -197,6 +206,12 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
     }
   }
   if (!failure.empty()) throw InputError(failure);
+  return status;
+}
+
+// The mesh of an importer that ended with `status` and sent `reply`; its failures as InputError.
+Mesh decode_importer(int status, const std::string& reply, const std::string& name,
+                     const ImportLimits& limits) {
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
     if (sig == SIGXCPU)
@@ -220,6 +235,17 @@ Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
     throw InputError(fmt::format("{}: the mesh importer ran out of memory (its limit is {})", name,
                                  human_bytes(double(limits.memory_bytes))));
   return std::move(r.mesh);
+}
+
+}  // namespace
+
+Mesh import_isolated(const std::filesystem::path& path, const std::string& name,
+                     const ImportLimits& limits) {
+  int out = -1;
+  const pid_t pid = spawn_importer(path, name, limits, out);
+  std::string reply;
+  const int status = watch_importer(pid, out, name, limits, reply);
+  return decode_importer(status, reply, name, limits);
 }
 
 std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path) {

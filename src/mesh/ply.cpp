@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -172,10 +174,46 @@ class Body {
   const std::string& name_;
 };
 
-}  // namespace
+// The header: the format, the elements with their properties, and where the body starts.
+struct Header {
+  Format format = Format::Ascii;
+  std::vector<Element> elements;
+  std::size_t body = 0, lines = 0;  // the body's first byte; the header's lines
+};
 
-Mesh read_ply(const std::string& data, const std::string& name) {
-  // The header, line by line.
+std::vector<std::string_view> words(std::string_view l) {
+  std::vector<std::string_view> w;
+  std::size_t i = 0;
+  while (i < l.size()) {
+    while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
+    std::size_t j = i;
+    while (j < l.size() && l[j] != ' ' && l[j] != '\t') ++j;
+    if (j > i) w.push_back(l.substr(i, j - i));
+    i = j;
+  }
+  return w;
+}
+
+// A `property` line's words (after "property").
+Property read_property(const std::vector<std::string_view>& w,
+                       const std::function<void(const std::string&)>& fail) {
+  Property p;
+  if (w.size() == 5 && w[1] == "list") {
+    p.list = true;
+    if (!type_of(w[2], p.count_type) || is_float(p.count_type))
+      fail(fmt::format("'{}' is not a list count type", w[2]));
+    if (!type_of(w[3], p.type)) fail(fmt::format("unknown type '{}'", w[3]));
+    p.name = std::string(w[4]);
+  } else if (w.size() == 3) {
+    if (!type_of(w[1], p.type)) fail(fmt::format("unknown type '{}'", w[1]));
+    p.name = std::string(w[2]);
+  } else {
+    fail("expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
+  }
+  return p;
+}
+
+Header read_header(const std::string& data, const std::string& name) {
   std::size_t pos = 0, line_no = 0;
   std::string_view line;
   const auto next_line = [&]() {
@@ -187,26 +225,12 @@ Mesh read_ply(const std::string& data, const std::string& name) {
     ++line_no;
     return true;
   };
-  const auto fail = [&](const std::string& what) {
+  const std::function<void(const std::string&)> fail = [&](const std::string& what) {
     throw InputError(fmt::format("{}:{}: {}", name, line_no, what));
   };
-  const auto words = [](std::string_view l) {
-    std::vector<std::string_view> w;
-    std::size_t i = 0;
-    while (i < l.size()) {
-      while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
-      std::size_t j = i;
-      while (j < l.size() && l[j] != ' ' && l[j] != '\t') ++j;
-      if (j > i) w.push_back(l.substr(i, j - i));
-      i = j;
-    }
-    return w;
-  };
-
   if (!next_line() || line != "ply") fail("not a PLY file (it must start with 'ply')");
-  Format format = Format::Ascii;
+  Header h;
   bool have_format = false;
-  std::vector<Element> elements;
   for (;;) {
     if (!next_line()) fail("the header has no 'end_header'");
     const std::vector<std::string_view> w = words(line);
@@ -219,11 +243,11 @@ Mesh read_ply(const std::string& data, const std::string& name) {
       if (w.size() != 3 || w[2] != "1.0")
         fail("expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       if (w[1] == "ascii")
-        format = Format::Ascii;
+        h.format = Format::Ascii;
       else if (w[1] == "binary_little_endian")
-        format = Format::Little;
+        h.format = Format::Little;
       else if (w[1] == "binary_big_endian")
-        format = Format::Big;
+        h.format = Format::Big;
       else
         fail(fmt::format("unknown format '{}'", w[1]));
       have_format = true;
@@ -234,127 +258,137 @@ Mesh read_ply(const std::string& data, const std::string& name) {
       const auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
       if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
         fail(fmt::format("element {}: '{}' is not a count", w[1], w[2]));
-      elements.push_back(std::move(e));
+      h.elements.push_back(std::move(e));
     } else if (w[0] == "property") {
-      if (elements.empty()) fail("a property before any element");
-      Property p;
-      if (w.size() == 5 && w[1] == "list") {
-        p.list = true;
-        if (!type_of(w[2], p.count_type) || is_float(p.count_type))
-          fail(fmt::format("'{}' is not a list count type", w[2]));
-        if (!type_of(w[3], p.type)) fail(fmt::format("unknown type '{}'", w[3]));
-        p.name = std::string(w[4]);
-      } else if (w.size() == 3) {
-        if (!type_of(w[1], p.type)) fail(fmt::format("unknown type '{}'", w[1]));
-        p.name = std::string(w[2]);
-      } else {
-        fail("expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
-      }
-      elements.back().properties.push_back(std::move(p));
+      if (h.elements.empty()) fail("a property before any element");
+      h.elements.back().properties.push_back(read_property(w, fail));
     } else {
       fail(fmt::format("unexpected '{}' in the header", w[0]));
     }
   }
   if (!have_format) fail("the header has no 'format' line");
+  h.body = pos, h.lines = line_no;
+  return h;
+}
 
-  // Which property is what, and the least each element's instances can take of the file.
+// Which element and property is what: checked against the header, and each element's count
+// against the least bytes its instances can take of the body.
+struct Layout {
   const Element* vertex = nullptr;
   const Element* face = nullptr;
+  int xyz[3] = {-1, -1, -1}, nxyz[3] = {-1, -1, -1};
+  bool has_normals = false;
+  int indices = -1;  // the face's index list
+};
+
+Layout layout_of(const Header& h, const std::string& data, const std::string& name) {
+  Layout l;
+  const std::size_t body = data.size() - h.body;
   std::uint64_t least = 0;
-  for (const Element& e : elements) {
-    if (e.name == "vertex" && !vertex) vertex = &e;
-    if (e.name == "face" && !face) face = &e;
+  for (const Element& e : h.elements) {
+    if (e.name == "vertex" && !l.vertex) l.vertex = &e;
+    if (e.name == "face" && !l.face) l.face = &e;
     std::uint64_t bytes = 0;
     for (const Property& p : e.properties)
-      bytes += format == Format::Ascii ? 2 : size_of(p.list ? p.count_type : p.type);
-    if (bytes > 0 && e.count > (data.size() - pos) / bytes)
+      bytes += h.format == Format::Ascii ? 2 : size_of(p.list ? p.count_type : p.type);
+    if (bytes > 0 && e.count > body / bytes)
       throw InputError(fmt::format(
           "{}: the header declares {} {} elements, more than the file's {} bytes can hold", name,
           e.count, e.name, data.size()));
     least += e.count * bytes;
   }
-  if (least > data.size() - pos)
+  if (least > body)
     throw InputError(
         fmt::format("{}: the header declares more elements than the file's {} "
                     "bytes can hold",
                     name, data.size()));
-  if (!vertex) throw InputError(fmt::format("{}: no 'vertex' element", name));
-  int xyz[3] = {-1, -1, -1}, nxyz[3] = {-1, -1, -1};
-  for (std::size_t i = 0; i < vertex->properties.size(); ++i) {
-    const Property& p = vertex->properties[i];
+  if (!l.vertex) throw InputError(fmt::format("{}: no 'vertex' element", name));
+  for (std::size_t i = 0; i < l.vertex->properties.size(); ++i) {
+    const Property& p = l.vertex->properties[i];
     static const char* const kAxes[3][2] = {{"x", "nx"}, {"y", "ny"}, {"z", "nz"}};
     for (int k = 0; k < 3; ++k) {
-      if (!p.list && p.name == kAxes[k][0]) xyz[k] = int(i);
-      if (!p.list && p.name == kAxes[k][1]) nxyz[k] = int(i);
+      if (!p.list && p.name == kAxes[k][0]) l.xyz[k] = int(i);
+      if (!p.list && p.name == kAxes[k][1]) l.nxyz[k] = int(i);
     }
   }
-  if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0)
+  if (l.xyz[0] < 0 || l.xyz[1] < 0 || l.xyz[2] < 0)
     throw InputError(fmt::format("{}: the vertex element needs properties x, y and z", name));
-  const bool has_normals = nxyz[0] >= 0 && nxyz[1] >= 0 && nxyz[2] >= 0;
-  int indices = -1;
-  if (face)
-    for (std::size_t i = 0; i < face->properties.size(); ++i) {
-      const Property& p = face->properties[i];
-      if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) indices = int(i);
+  l.has_normals = l.nxyz[0] >= 0 && l.nxyz[1] >= 0 && l.nxyz[2] >= 0;
+  if (l.face)
+    for (std::size_t i = 0; i < l.face->properties.size(); ++i) {
+      const Property& p = l.face->properties[i];
+      if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) l.indices = int(i);
     }
-  if (face && indices < 0)
+  if (l.face && l.indices < 0)
     throw InputError(fmt::format("{}: the face element has no list 'vertex_indices'", name));
-  if (face && is_float(face->properties[std::size_t(indices)].type))
+  if (l.face && is_float(l.face->properties[std::size_t(l.indices)].type))
     throw InputError(fmt::format("{}: face indices must be integers", name));
+  return l;
+}
 
+// Instance i of element e: its scalar properties into `values`, and (the face list) its
+// corners, each checked against the vertex count.
+void read_instance(Body& in, Format format, const Element& e, std::uint64_t i, const Layout& l,
+                   std::vector<double>& values, std::vector<std::uint32_t>& corners) {
+  const Element* vertex = l.vertex;
+  const bool is_face = &e == l.face;
+  const char* what = &e == vertex ? "vertex" : is_face ? "face" : e.name.c_str();
+  for (std::size_t k = 0; k < e.properties.size(); ++k) {
+    const Property& p = e.properties[k];
+    if (!p.list) {
+      if (!in.value(p.type, values[k]))
+        in.fail(fmt::format("file ends after {} of {} {} elements", i, e.count, e.name));
+      continue;
+    }
+    double count = 0;
+    if (!in.value(p.count_type, count))
+      in.fail(fmt::format("file ends after {} of {} {} elements", i, e.count, e.name));
+    const bool face_list = is_face && int(k) == l.indices;
+    if (count < 0 || (face_list && (count < 3 || count > double(kMaxFaceCorners))))
+      in.fail(fmt::format("{} {}: {} vertices (a face needs 3 to {})", what, i, count,
+                          kMaxFaceCorners));
+    const std::uint64_t n = std::uint64_t(count);
+    if (format != Format::Ascii && n > in.left() / size_of(p.type))
+      in.fail(fmt::format("{} {}: a list of {} values, more than the file has left", what, i, n));
+    if (face_list) corners.resize(n);
+    for (std::uint64_t j = 0; j < n; ++j) {
+      double v = 0;
+      if (!in.value(p.type, v))
+        in.fail(fmt::format("file ends after {} of {} {} elements", i, e.count, e.name));
+      if (!face_list) continue;
+      if (v < 0 || v >= double(vertex->count))
+        in.fail(fmt::format("face {}: index {} out of range (the mesh has {} vertices)", i,
+                            std::int64_t(v), vertex->count));
+      corners[j] = std::uint32_t(v);
+    }
+  }
+}
+
+}  // namespace
+
+Mesh read_ply(const std::string& data, const std::string& name) {
+  const Header h = read_header(data, name);
+  const Layout l = layout_of(h, data, name);
   Mesh mesh;
-  mesh.positions.reserve(vertex->count);
-  if (has_normals) mesh.normals.reserve(vertex->count);
-  if (face) mesh.triangles.reserve(face->count), mesh.polygons.reserve(face->count);
-  Body in(data, pos, line_no + 1, format, name);
+  mesh.positions.reserve(l.vertex->count);
+  if (l.has_normals) mesh.normals.reserve(l.vertex->count);
+  if (l.face) mesh.triangles.reserve(l.face->count), mesh.polygons.reserve(l.face->count);
+  Body in(data, h.body, h.lines + 1, h.format, name);
   std::vector<double> values;
   std::vector<std::uint32_t> corners;
-  for (const Element& e : elements) {
-    const bool is_vertex = &e == vertex, is_face = &e == face;
+  const auto value = [&](int property) { return float(values[std::size_t(property)]); };
+  for (const Element& e : h.elements) {
     values.resize(e.properties.size());
     for (std::uint64_t i = 0; i < e.count; ++i) {
-      const char* what = is_vertex ? "vertex" : is_face ? "face" : e.name.c_str();
-      for (std::size_t k = 0; k < e.properties.size(); ++k) {
-        const Property& p = e.properties[k];
-        if (!p.list) {
-          if (!in.value(p.type, values[k]))
-            in.fail(fmt::format("file ends after {} of {} {} elements", i, e.count, e.name));
-          continue;
-        }
-        double count = 0;
-        if (!in.value(p.count_type, count))
-          in.fail(fmt::format("file ends after {} of {} {} elements", i, e.count, e.name));
-        const bool face_list = is_face && int(k) == indices;
-        if (count < 0 || (face_list && (count < 3 || count > double(kMaxFaceCorners))))
-          in.fail(fmt::format("{} {}: {} vertices (a face needs 3 to {})", what, i, count,
-                              kMaxFaceCorners));
-        const std::uint64_t n = std::uint64_t(count);
-        if (format != Format::Ascii && n > in.left() / size_of(p.type))
-          in.fail(
-              fmt::format("{} {}: a list of {} values, more than the file has left", what, i, n));
-        if (face_list) corners.resize(n);
-        for (std::uint64_t j = 0; j < n; ++j) {
-          double v = 0;
-          if (!in.value(p.type, v))
-            in.fail(fmt::format("file ends after {} of {} {} elements", i, e.count, e.name));
-          if (!face_list) continue;
-          if (v < 0 || v >= double(vertex->count))
-            in.fail(fmt::format("face {}: index {} out of range (the mesh has {} vertices)", i,
-                                std::int64_t(v), vertex->count));
-          corners[j] = std::uint32_t(v);
-        }
-      }
-      if (is_vertex) {
-        const glm::vec3 p{float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
-                          float(values[std::size_t(xyz[2])])};
+      read_instance(in, h.format, e, i, l, values, corners);
+      if (&e == l.vertex) {
+        const glm::vec3 p{value(l.xyz[0]), value(l.xyz[1]), value(l.xyz[2])};
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
           in.fail(fmt::format("vertex {}: coordinate is not finite", i));
         mesh.positions.push_back(p);
-        if (has_normals)
-          mesh.normals.emplace_back(float(values[std::size_t(nxyz[0])]),
-                                    float(values[std::size_t(nxyz[1])]),
-                                    float(values[std::size_t(nxyz[2])]));
-      } else if (is_face) {
+        if (l.has_normals)
+          mesh.normals.emplace_back(value(l.nxyz[0]), value(l.nxyz[1]), value(l.nxyz[2]));
+      } else if (&e == l.face) {
         mesh.add_polygon(corners.data(), corners.size());
       }
     }

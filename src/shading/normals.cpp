@@ -47,99 +47,102 @@ Face face_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
   return f;
 }
 
-}  // namespace
+// Polygon `t`'s index: a triangle of a polygon fanned into several shares its polygon's.
+struct Polygons {
+  const std::vector<std::uint32_t>& of;
+  std::uint32_t operator()(std::size_t t) const { return of.empty() ? std::uint32_t(t) : of[t]; }
+};
 
-CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
-                             const std::vector<glm::uvec3>& triangles,
-                             const std::vector<std::uint32_t>& polygons, NormalSource weighting,
-                             double crease_deg) {
+// One normal a vertex (no crease): out.normals[v] for each vertex, out.corners = triangles; a
+// vertex whose sum cancels gets each face's own normal at its corners instead.
+void plain_normals(const std::vector<glm::vec3>& positions,
+                   const std::vector<glm::uvec3>& triangles, Polygons polygon,
+                   NormalSource weighting, CornerNormals& out) {
   const std::size_t nt = triangles.size(), nv = positions.size();
-  const auto polygon = [&](std::size_t t) {
-    return polygons.empty() ? std::uint32_t(t) : polygons[t];
-  };
-  const bool creased = crease_deg < 180.0;
-  CornerNormals out;
-  out.corners.resize(nt);
-  if (!creased) {
-    // One normal a vertex: Σ w_k N_k scattered from the faces to their corners in triangle
-    // order — the order, and so the rounding, of a sum over each vertex's faces. Each thread
-    // owns a range of vertices and takes the faces that touch it, computing only the weight the
-    // rule needs (the angles' atan2 were most of a 4M-triangle sphere's normals), and no face
-    // normals are stored. For the notes' plain average a polygon counts once: its triangles at
-    // a vertex are consecutive, so a vertex remembers the last polygon it took.
-    std::vector<glm::dvec3> sum(nv, glm::dvec3(0.0));
-    std::vector<double> total(nv, 0.0);
-    std::vector<std::uint32_t> last_polygon(weighting == NormalSource::Average ? nv : 0,
-                                            std::uint32_t(-1));
+  // One normal a vertex: Σ w_k N_k scattered from the faces to their corners in triangle
+  // order — the order, and so the rounding, of a sum over each vertex's faces. Each thread
+  // owns a range of vertices and takes the faces that touch it, computing only the weight the
+  // rule needs (the angles' atan2 were most of a 4M-triangle sphere's normals), and no face
+  // normals are stored. For the notes' plain average a polygon counts once: its triangles at
+  // a vertex are consecutive, so a vertex remembers the last polygon it took.
+  std::vector<glm::dvec3> sum(nv, glm::dvec3(0.0));
+  std::vector<double> total(nv, 0.0);
+  std::vector<std::uint32_t> last_polygon(weighting == NormalSource::Average ? nv : 0,
+                                          std::uint32_t(-1));
 #pragma omp parallel
-    {
-      const std::size_t threads = std::size_t(omp_get_num_threads());
-      const std::size_t me = std::size_t(omp_get_thread_num());
-      const std::uint32_t lo = std::uint32_t(nv * me / threads);
-      const std::uint32_t hi = std::uint32_t(nv * (me + 1) / threads);
-      for (std::size_t t = 0; t < nt; ++t) {
-        const glm::uvec3 tri = triangles[t];
-        const bool mine[3] = {tri.x >= lo && tri.x < hi, tri.y >= lo && tri.y < hi,
-                              tri.z >= lo && tri.z < hi};
-        if (!(mine[0] || mine[1] || mine[2])) continue;
-        glm::dvec3 n;
-        double w[3] = {1.0, 1.0, 1.0};
-        if (weighting == NormalSource::Angle) {
-          const Face f = face_of(positions[tri.x], positions[tri.y], positions[tri.z]);
-          n = f.n;
-          for (int j = 0; j < 3; ++j) w[j] = f.angle[j];
-        } else {
-          const FaceNormal f = face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]);
-          n = f.n;
-          if (weighting == NormalSource::Area) w[0] = w[1] = w[2] = f.area;
-        }
-        const std::uint32_t poly = polygon(t);
-        for (int j = 0; j < 3; ++j) {
-          if (!mine[j]) continue;
-          const std::uint32_t v = tri[j];
-          if (weighting == NormalSource::Average) {
-            if (last_polygon[v] == poly) continue;
-            last_polygon[v] = poly;
-          }
-          sum[v] += w[j] * n;
-          total[v] += w[j];
-        }
-      }
-    }
-    // A vertex whose sum cancels gets each face's own normal instead.
-    out.normals.resize(nv);
-    std::vector<std::uint8_t> cancelled(nv, 0);
-    std::uint8_t any_cancelled = 0;
-#pragma omp parallel for schedule(static) reduction(| : any_cancelled)
-    for (std::ptrdiff_t v = 0; v < std::ptrdiff_t(nv); ++v) {
-      const double len = glm::length(sum[v]);
-      if (len > kCancelled * total[v]) {
-        out.normals[v] = glm::vec3(sum[v] / len);
-      } else {
-        cancelled[v] = 1;
-        any_cancelled = 1;
-      }
-    }
-    if (!any_cancelled) {
-      std::copy(triangles.begin(), triangles.end(), out.corners.begin());
-      return out;
-    }
+  {
+    const std::size_t threads = std::size_t(omp_get_num_threads());
+    const std::size_t me = std::size_t(omp_get_thread_num());
+    const std::uint32_t lo = std::uint32_t(nv * me / threads);
+    const std::uint32_t hi = std::uint32_t(nv * (me + 1) / threads);
     for (std::size_t t = 0; t < nt; ++t) {
+      const glm::uvec3 tri = triangles[t];
+      const bool mine[3] = {tri.x >= lo && tri.x < hi, tri.y >= lo && tri.y < hi,
+                            tri.z >= lo && tri.z < hi};
+      if (!(mine[0] || mine[1] || mine[2])) continue;
+      glm::dvec3 n;
+      double w[3] = {1.0, 1.0, 1.0};
+      if (weighting == NormalSource::Angle) {
+        const Face f = face_of(positions[tri.x], positions[tri.y], positions[tri.z]);
+        n = f.n;
+        for (int j = 0; j < 3; ++j) w[j] = f.angle[j];
+      } else {
+        const FaceNormal f = face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]);
+        n = f.n;
+        if (weighting == NormalSource::Area) w[0] = w[1] = w[2] = f.area;
+      }
+      const std::uint32_t poly = polygon(t);
       for (int j = 0; j < 3; ++j) {
-        const std::uint32_t v = triangles[t][j];
-        if (cancelled[v]) {
-          out.corners[t][j] = std::uint32_t(out.normals.size());
-          const glm::uvec3 tri = triangles[t];
-          out.normals.push_back(
-              glm::vec3(face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]).n));
-        } else {
-          out.corners[t][j] = v;
+        if (!mine[j]) continue;
+        const std::uint32_t v = tri[j];
+        if (weighting == NormalSource::Average) {
+          if (last_polygon[v] == poly) continue;
+          last_polygon[v] = poly;
         }
+        sum[v] += w[j] * n;
+        total[v] += w[j];
       }
     }
-    return out;
   }
+  // A vertex whose sum cancels gets each face's own normal instead.
+  out.normals.resize(nv);
+  std::vector<std::uint8_t> cancelled(nv, 0);
+  std::uint8_t any_cancelled = 0;
+#pragma omp parallel for schedule(static) reduction(| : any_cancelled)
+  for (std::ptrdiff_t v = 0; v < std::ptrdiff_t(nv); ++v) {
+    const double len = glm::length(sum[v]);
+    if (len > kCancelled * total[v]) {
+      out.normals[v] = glm::vec3(sum[v] / len);
+    } else {
+      cancelled[v] = 1;
+      any_cancelled = 1;
+    }
+  }
+  if (!any_cancelled) {
+    std::copy(triangles.begin(), triangles.end(), out.corners.begin());
+    return;
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t v = triangles[t][j];
+      if (cancelled[v]) {
+        out.corners[t][j] = std::uint32_t(out.normals.size());
+        const glm::uvec3 tri = triangles[t];
+        out.normals.push_back(
+            glm::vec3(face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]).n));
+      } else {
+        out.corners[t][j] = v;
+      }
+    }
+  }
+}
 
+// Creased: a normal per corner, the sum over the faces at its vertex that bend from its own
+// face by at most the crease; the corners at one vertex that come out equal share it.
+void creased_normals(const std::vector<glm::vec3>& positions,
+                     const std::vector<glm::uvec3>& triangles, Polygons polygon,
+                     NormalSource weighting, double crease_deg, CornerNormals& out) {
+  const std::size_t nt = triangles.size(), nv = positions.size();
   std::vector<Face> faces(nt);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
@@ -190,7 +193,6 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
     return sum;
   };
 
-  // Creased: a normal per corner, shared by the corners at one vertex that come out equal.
   out.normals.reserve(nv);
   for (std::size_t v = 0; v < nv; ++v) {
     const std::size_t first_here = out.normals.size();
@@ -206,6 +208,20 @@ CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
       out.corners[t][corner % 3] = std::uint32_t(id);
     }
   }
+}
+
+}  // namespace
+
+CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
+                             const std::vector<glm::uvec3>& triangles,
+                             const std::vector<std::uint32_t>& polygons, NormalSource weighting,
+                             double crease_deg) {
+  CornerNormals out;
+  out.corners.resize(triangles.size());
+  if (crease_deg < 180.0)
+    creased_normals(positions, triangles, Polygons{polygons}, weighting, crease_deg, out);
+  else
+    plain_normals(positions, triangles, Polygons{polygons}, weighting, out);
   return out;
 }
 
