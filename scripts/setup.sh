@@ -8,8 +8,9 @@ SHADELAB_PACKAGES=(
   libopenmpi-dev openmpi-bin libgtest-dev libbenchmark-dev libosmesa6-dev python3-matplotlib
 )
 
-# The sanitizer and fuzz runs (.ci/run) also need clang, its sanitizer runtimes and libFuzzer.
-SHADELAB_FUZZ_PACKAGES=(clang libclang-rt-14-dev)
+# The sanitizer and fuzz runs (.ci/run) also need clang, its sanitizer runtimes and libFuzzer;
+# CI's layout check (scripts/function_lengths.py) Universal Ctags.
+SHADELAB_FUZZ_PACKAGES=(clang libclang-rt-14-dev universal-ctags)
 
 # shadelab_install_missing [PACKAGE…]: the packages named (default: SHADELAB_PACKAGES).
 shadelab_install_missing() {
