@@ -86,6 +86,7 @@ add_library(shadelab_lib
   src/base/error.cpp
   src/base/input.cpp
   src/base/memory.cpp
+  src/base/progress.cpp
   src/base/share.cpp
   src/base/stats.cpp
   src/cores/embree_device.cpp
@@ -93,7 +94,6 @@ add_library(shadelab_lib
   src/cores/reference.cpp
   src/cores/scanline.cpp
   src/frame/film.cpp
-  src/frame/progress.cpp
   src/frame/render.cpp
   src/image/image.cpp
   src/image/output.cpp

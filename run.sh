@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ./run.sh [ARGS…]: install what is missing, build, then run `shadelab ARGS…`.
 # With no arguments: render the built-in default scene to out/default.png.
-# ./run.sh bench: run the quick benchmark suite (see README).
+# ./run.sh bench: run the quick benchmark suite (docs/performance.md, "Benchmarks").
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/setup.sh

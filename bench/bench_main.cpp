@@ -6,7 +6,7 @@
 // Names: render/<scene>/<mode>/<W>x<H>/<core>/threads:<n>,
 // floor/<scene>/<W>x<H>/tile:<t>/packet:<w>/threads:<n> (embree_floor.h),
 // llvmpipe/<scene>/<mode>/<W>x<H>, build/<scene>, prepare/<scene>/<mode>. Without --full the
-// quick set: every target of the README's table at 1920×1080, and the sphere sweep for the
+// quick set: every target of docs/performance.md's table at 1920×1080, and the sphere sweep for the
 // crossover at each resolution (Gouraud; and the scanline core's Phong against llvmpipe's at
 // 1080p and 4K). With --scene, the user's scenes instead: each one's
 // floor and ray-cast frames in every mode at its own image size (the scene's label is its file
@@ -178,7 +178,7 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
 }
 
 // The floor (embree_floor.h): a minimal Embree loop over the same triangles and camera. The
-// README's ratios take the fastest of its tile sizes and packet shapes.
+// docs/performance.md's ratios take the fastest of its tile sizes and packet shapes.
 void register_floor(const std::string& key, const std::string& label, Resolution r, int threads,
                     int tile, int packet_w, bool image_prims = true) {
   const std::string name =

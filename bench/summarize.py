@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Summarises a shadelab_bench JSON run: the README's target ratios (medians, one run), the
+"""Summarises a shadelab_bench JSON run: docs/performance.md's target ratios (medians, one run), the
 crossover triangle count at each resolution, the fitted growth exponents, and a plot.
 
     bench/summarize.py RESULTS.json… [--plot OUT.png] [--markdown OUT.md]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Prints the README's agreement table: `shadelab compare` on every example scene and mode.
+# Prints docs/performance.md's agreement table: `shadelab compare` on every example scene and mode.
 # Usage: scripts/agreement_table.sh [SPP]
 set -euo pipefail
 cd "$(dirname "$0")/.."

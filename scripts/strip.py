@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """scripts/strip.py OUT.png FRAME.png… : the frames side by side, each titled with its file's
-frame number (the digits in its name), as the README shows a sequence. Needs matplotlib."""
+frame number (the digits in its name), as docs/scene-format.md shows a sequence. Needs matplotlib."""
 import re
 import sys
 

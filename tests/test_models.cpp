@@ -287,7 +287,7 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
 }
 
 
-// glTF's metallic-roughness, as the README maps it: base colour → ka and kd (times 1 − metallic),
+// glTF's metallic-roughness, as docs/scene-format.md maps it: base colour → ka and kd (times 1 − metallic),
 // specular 4 % grey (dielectric) to the base colour (metal), n = 2/α² − 2 with α = roughness².
 TEST(Model, GltfMaterialsMapToThePhongModel) {
   test::TempDir dir;

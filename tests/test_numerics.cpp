@@ -146,7 +146,7 @@ TEST(Numerics, GrazingLightGivesNoNegativeLightAndIsContinuous) {
 
 TEST(Numerics, ShadingNormalBehindTheViewerFollowsOneRuleInBothCores) {
   // Ng faces the eye but the vertex normals lean so far that Ns·V < 0 over part of each face.
-  // The rule (docs/DESIGN.md, README): the side is the face's (Ng·V); within it Ns is used as
+  // The rule (docs/DESIGN.md): the side is the face's (Ng·V); within it Ns is used as
   // interpolated, so the colour is continuous across the shared edge. Both cores apply it.
   Scene s = test::scene_from_toml(R"(
 [camera]
@@ -226,7 +226,7 @@ int max_code_difference(const Image& a, const Image& b) {
   return worst;
 }
 
-// The README's table: every offset up to 10⁷, in both cores, the image at the origin's codes.
+// docs/testing.md's table: every offset up to 10⁷, in both cores, the image at the origin's codes.
 TEST(Numerics, DistanceFromTheOriginLosesNothingUpTo1e7) {
   const test::CoreComparison origin = test::compare_cores(offset_teapot(0.0));
   for (double offset : {1e4, 1e5, 1e6, 1e7}) {

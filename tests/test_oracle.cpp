@@ -313,7 +313,7 @@ TEST(Oracle, FramingJustFitsTheBoundingSphereAtAnySize) {
 
 // A model's light rig, in the camera's frame computed here: the key light above and to the left
 // of the eye, the fill to the right and a little below, each as far from the eye as the eye is
-// from what it looks at, the key brighter (README, "models as scenes").
+// from what it looks at, the key brighter (docs/cli.md, MODEL).
 TEST(Oracle, AModelsKeyLightIsAboveLeftAndItsFillRight) {
   test::TempDir dir;
   dir.write("box.off",

@@ -192,3 +192,27 @@ TEST(Scene, EveryExampleSceneLoads) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The README's example scene is a scene: its ```toml block parses (from scenes/, where its mesh
+// path points) into the objects, material and light it shows.
+TEST(Scene, TheReadmesExampleIsAValidScene) {
+  const std::string readme = test::read_bytes(std::string(SHADELAB_SOURCE_DIR) + "/README.md");
+  const std::size_t open = readme.find("```toml\n");
+  ASSERT_NE(open, std::string::npos);
+  const std::size_t close = readme.find("```", open + 8);
+  ASSERT_NE(close, std::string::npos);
+  const Scene s = parse_scene(readme.substr(open + 8, close - open - 8), "README.md",
+                              std::string(SHADELAB_SOURCE_DIR) + "/scenes");
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_GT(s.objects[0].mesh.triangle_count(), 60000u);  // the bunny
+  ASSERT_EQ(s.material_names, std::vector<std::string>{"gold"});
+  EXPECT_EQ(s.objects[0].material, 0);
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_FALSE(s.lights[0].directional);
+}
+
+}  // namespace
+}  // namespace shadelab

@@ -85,7 +85,7 @@ TEST(Sweep, MedianOfOddAndEvenCounts) {
 }
 
 // The words users type (the scene format, the CLI, --stats, the sweep's CSV) name the values the
-// README says they name: each spelled out here, not read back from the same table.
+// docs/cli.md says they name: each spelled out here, not read back from the same table.
 TEST(Names, EachWordNamesItsValue) {
   using V = std::vector<std::string>;
   EXPECT_EQ(names_of<Core>(), (V{"raycast", "scanline", "reference"}));

@@ -52,7 +52,7 @@ void check_output_path(const std::string& path, const std::string& flag = "");
 const std::vector<std::string>& writable_without_loading();
 
 // How images are written. png_compression: zlib's level for PNG, 0 (none) to 9 (smallest);
-// the default is chosen by measurement (README, "Time to image").
+// the default is chosen by measurement (docs/performance.md, "Time to image").
 struct WriteOptions {
   static constexpr int kDefaultPngCompression = 2;
   int png_compression = kDefaultPngCompression;

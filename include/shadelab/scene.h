@@ -1,4 +1,4 @@
-// The scene as a user describes it (TOML, see README "Scene format"), loaded and validated.
+// The scene as a user describes it (TOML, docs/scene-format.md), loaded and validated.
 // Geometry is kept in object space with its transform; prepare() makes it camera-relative.
 #pragma once
 

@@ -9,7 +9,7 @@
 
 namespace shadelab {
 
-// The largest inputs shadelab reads (README, "Limits").
+// The largest inputs shadelab reads (docs/cli.md, "Limits").
 constexpr std::uint64_t kMaxSceneBytes = std::uint64_t(64) << 20;  // 64 MiB
 constexpr std::uint64_t kMaxMeshBytes = std::uint64_t(4) << 30;    // 4 GiB
 // Dotted keys and table headers deeper than this are refused before toml++ sees them: its

@@ -25,7 +25,7 @@ struct RenderStats {
 };
 
 // The stats as JSON (nlohmann-json, every JSON shadelab writes): the keys in the order the
-// README lists them.
+// docs/cli.md lists them.
 nlohmann::ordered_json stats_json(const RenderStats& s);
 
 // The median of v (the mean of the middle two for an even count); v must not be empty.

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/memory.h"
+#include "base/progress.h"
 #include "base/share.h"
 #include "base/stats.h"
 #include "base/stopwatch.h"
@@ -21,7 +22,6 @@
 #include "cores/reference.h"
 #include "frame/film.h"
 #include "frame/frame_renderer.h"
-#include "frame/progress.h"
 #include "image/output.h"
 #include "scene/animation.h"
 #include "shadelab/compare.h"
@@ -298,7 +298,7 @@ void print_sequence(const RenderArgs& args, const Scene& scene, const FrameRange
 // soon as it is rendered (atomically, as every image), with a progress bar over the frames.
 // The ray-cast core builds its BVH again each frame, or with --bvh-update refit refits it while
 // the triangles stay the same (measured no faster with Embree 3.13: docs/performance.md,
-// "Sequences"); the scanline core bins every frame anyway.
+// "Sequences: refit against rebuild"); the scanline core bins every frame anyway.
 int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds,
                  const Stopwatch& total) {
   const FrameRange range = sequence_range(args, scene);

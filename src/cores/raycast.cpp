@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "base/progress.h"
 #include "cores/embree_device.h"
-#include "frame/progress.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
 

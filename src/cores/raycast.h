@@ -11,14 +11,14 @@
 namespace shadelab {
 
 // The build quality that makes build + trace least for `rays` primary rays over `triangles`
-// (README, "Time to image": the measurements behind the rule).
+// (docs/performance.md, "Time to image": the measurements behind the rule).
 BvhQuality auto_bvh_quality(double triangles, double rays);
 
 class RaycastCore final : public TileKernel {
  public:
   // 32×32 pixels, 64 packets of 4×4 rays. Embree's tutorials use 8×8; here a 1080p frame with
   // 8×8 tiles spent ~20 % of the floor's time writing the float framebuffer in 96-byte row
-  // pieces, much less with 32×32 (the README's Benchmarks measure the framebuffer's share of a
+  // pieces, much less with 32×32 (docs/performance.md's Benchmarks measure the framebuffer's share of a
   // frame at 32×32: 9–11 %).
   static constexpr int kTileSize = 32;
 

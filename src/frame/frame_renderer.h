@@ -5,8 +5,8 @@
 
 #include <memory>
 
+#include "base/progress.h"
 #include "frame/film.h"
-#include "frame/progress.h"
 #include "shadelab/render.h"
 #include "tile/kernel.h"
 

@@ -50,7 +50,7 @@ extern "C" void remove_temporaries_and_reraise(int sig) {
   ::raise(sig);  // delivered when the handler returns: the default action, 128 + sig
 }
 
-// Fault injection for the tests (README, "Testing"): SHADELAB_FAULT=stall-write pauses after
+// Fault injection for the tests (docs/testing.md): SHADELAB_FAULT=stall-write pauses after
 // the first piece of a file is written, so that a signal can arrive mid-write;
 // SHADELAB_FAULT=oom-write fails the write there with std::bad_alloc.
 void inject_write_fault() {

@@ -103,7 +103,7 @@ void check_obj_indices(const std::string& text, const std::string& name) {
 }
 
 // A material of the file as the model's: its colours, glTF's metallic-roughness mapped (the
-// README's mapping), and its base-colour texture's file ("" for none).
+// docs/scene-format.md's mapping), and its base-colour texture's file ("" for none).
 Material material_of(const aiMaterial* mat, const std::filesystem::path& path, std::string& file) {
   Material out;
   aiColor3D c;

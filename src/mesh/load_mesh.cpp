@@ -81,7 +81,7 @@ const char* signal_name(int sig) {
 ImportLimits import_limits(std::uint64_t file_bytes) {
   ImportLimits l;
   // Assimp's PLY reader builds a whole document of the file before the mesh: ~40 bytes of
-  // memory a byte of binary PLY, the most of the formats measured (README, "Limits").
+  // memory a byte of binary PLY, the most of the formats measured (docs/cli.md, "Limits").
   const double wanted = 256.0 * (1 << 20) + 64.0 * double(file_bytes);
   l.memory_bytes = std::uint64_t(std::min(wanted, 0.9 * double(available_memory())));
   double base = 10.0;

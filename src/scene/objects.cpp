@@ -10,10 +10,10 @@
 
 #include <fmt/format.h>
 
-#include "scene/animation.h"
-#include "shadelab/names.h"
 #include "base/input.h"
+#include "scene/animation.h"
 #include "shadelab/error.h"
+#include "shadelab/names.h"
 #include "shadelab/shapes.h"
 
 namespace shadelab {

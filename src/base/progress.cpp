@@ -1,4 +1,4 @@
-#include "frame/progress.h"
+#include "base/progress.h"
 
 #include <unistd.h>
 
