@@ -170,7 +170,7 @@ void register_render(const std::string& key, const std::string& label, ShadingMo
       for (const FrameStages& f : frames) v.push_back(f.*stage * 1e3);
       return median(v);
     };
-    state.counters["prepare_ms"] = median_ms(&FrameStages::prepare);
+    state.counters["begin_ms"] = median_ms(&FrameStages::begin);
     state.counters["trace_ms"] = median_ms(&FrameStages::trace);
     state.counters["shade_ms"] = median_ms(&FrameStages::shade);
     state.counters["resolve_ms"] = median_ms(&FrameStages::resolve);

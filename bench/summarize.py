@@ -187,11 +187,11 @@ def main():
                     continue
                 gl = dict(sweep(t, "llvmpipe", r, mode)).get(n)
                 stage_rows.append(
-                    f"| {n:,} | {mode} | {r} | {t[name]:.2f} | {c['prepare_ms']:.2f} | "
+                    f"| {n:,} | {mode} | {r} | {t[name]:.2f} | {c.get('begin_ms', c.get('prepare_ms', 0)):.2f} | "
                     f"{c['trace_ms']:.2f} | {c['shade_ms']:.2f} | {c['resolve_ms']:.2f} | "
                     f"{'—' if not gl else f'{gl:.2f}'} |")
     if stage_rows:
-        out.append("| triangles | shading | resolution | scanline frame ms | prepare (project, clip, bin) "
+        out.append("| triangles | shading | resolution | scanline frame ms | begin (project, clip, bin) "
                    "| trace (set-up, spans) | shade | resolve | llvmpipe ms |")
         out.append("|---" * 9 + "|")
         out += stage_rows

@@ -173,3 +173,27 @@ TEST(Animation, RenderWritesTheFramesAndRefitMatchesRebuild) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// A morph's target may be any shape an object may be, the cube among them: a cube growing from
+// size 1 to 3 ends on the cube of size 3, vertex by vertex.
+TEST(Animation, AMorphTargetIsAnyShapeAnObjectCanBe) {
+  const Scene s = test::scene_from_toml(
+      std::string(kLit) +
+      "[animation]\nframes = 3\n[[objects]]\nshape = \"cube\"\nmorph_to = { shape = \"cube\", "
+      "size = 3 }\n");
+  const Scene big = test::scene_from_toml(std::string(kLit) + "[[objects]]\nshape = \"cube\"\nsize = 3\n");
+  EXPECT_EQ(scene_at_frame(s, 2).objects[0].mesh.positions, big.objects[0].mesh.positions);
+  for (const std::string& shape : shape_names()) {
+    if (shape == "curve") continue;  // its control points are needed: a shape of its own
+    const std::string toml = std::string(kLit) + fmt::format(
+        "[animation]\nframes = 2\n[[objects]]\nshape = \"{0}\"\nmorph_to = {{ shape = \"{0}\" }}\n",
+        shape);
+    EXPECT_NO_THROW(test::scene_from_toml(toml)) << shape;
+  }
+}
+
+}  // namespace
+}  // namespace shadelab

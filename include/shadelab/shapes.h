@@ -50,6 +50,14 @@ struct AnalyticShape {
 
 // The shape's mesh for its current parameters.
 Mesh tessellate(const AnalyticShape& shape);
+
+// Every name an object's `shape` (and a morph's `morph_to = { shape = … }`) may give, in the
+// scene format's order.
+inline const std::vector<std::string>& shape_names() {
+  static const std::vector<std::string> names = {"sphere", "torus",   "plane", "cube",
+                                                 "teapot", "terrain", "curve"};
+  return names;
+}
 // A UV sphere about the origin: `stacks` bands from pole to pole, `slices` around y.
 // stacks >= 2, slices >= 3; 2·slices·(stacks − 1) triangles.
 Mesh make_sphere(double radius, int stacks, int slices);

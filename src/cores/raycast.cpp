@@ -145,8 +145,7 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
   }
 }
 
-BvhQuality auto_bvh_quality(double triangles, double rays) {
-  (void)rays;
+BvhQuality auto_bvh_quality(double triangles) {
   return triangles < kHighQualityBelow ? BvhQuality::High : BvhQuality::Medium;
 }
 
@@ -156,7 +155,7 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
   Impl& m = *impl_;
   m.sixteen = m.device.native_ray16();
   if (rays <= 0) rays = double(ps.camera.width) * ps.camera.height * ps.spp;
-  m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()), rays)
+  m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()))
                                           : quality;
   m.compact = !refittable && rays < kCompactBelowRaysPerTriangle * double(ps.triangle_count());
   m.refittable = refittable;

@@ -10,9 +10,10 @@
 
 namespace shadelab {
 
-// The build quality that makes build + trace least for `rays` primary rays over `triangles`
-// (docs/performance.md, "Time to image": the measurements behind the rule).
-BvhQuality auto_bvh_quality(double triangles, double rays);
+// The build quality `auto` gives a mesh of `triangles`: high below 2¹⁸, else medium — what made
+// build + trace least, whatever the rays (docs/performance.md, "Time to image": the
+// measurements behind the rule; the rays decide only compaction).
+BvhQuality auto_bvh_quality(double triangles);
 
 class RaycastCore final : public TileKernel {
  public:
@@ -23,7 +24,7 @@ class RaycastCore final : public TileKernel {
   static constexpr int kTileSize = 32;
 
   // Builds the device and the BVH over ps's triangles (RTC_SCENE_FLAG_ROBUST) with `threads`
-  // threads (0: all cores), at `quality` (auto: auto_bvh_quality for `rays` primary rays over
+  // threads (0: all cores), at `quality` (auto: auto_bvh_quality; `rays`, the primary rays over
   // the frames to come; 0: one frame of ps's camera), compact (RTC_SCENE_FLAG_COMPACT) when
   // the rays are fewer than 16 a triangle; with a progress bar on stderr when `progress` and
   // stderr is a terminal. Throws RunError on an Embree device error.

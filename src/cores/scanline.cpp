@@ -455,7 +455,7 @@ ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options)
     : ps_(ps), bins_(std::make_unique<Bins>(ps)), options_(options) {}
 ScanlineCore::~ScanlineCore() = default;
 
-void ScanlineCore::prepare_frame(int threads_requested) {
+void ScanlineCore::begin_frame(int threads_requested) {
   const int threads = resolve_threads(threads_requested);
   Bins& bins = *bins_;
   bins.width = ps_.camera.width;

@@ -39,8 +39,8 @@ class ScanlineCore final : public TileKernel {
   int tile_size() const override { return kTileSize; }
   // Projects, clips and bins the frame's triangles (the bins kept, so that the next frame reuses
   // their memory). Throws RunError when the bins cannot fit in memory.
-  void prepare_frame(int threads) override;
-  // Scan-converts the tile's bin. Needs prepare_frame() first.
+  void begin_frame(int threads) override;
+  // Scan-converts the tile's bin. Needs begin_frame() first.
   void trace_tile(const Tile& tile, TileHits& hits) const override;
 
   // For tests: count, per image sample, how many times a triangle's span covered it (before the

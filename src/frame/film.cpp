@@ -53,7 +53,7 @@ TileColours SampleBuffer::colours() {
   return {r_.data(), g_.data(), b_.data()};
 }
 
-void FrameBuffers::prepare(int width, int height, std::size_t tile_samples, int threads,
+void FrameBuffers::reserve(int width, int height, std::size_t tile_samples, int threads,
                            bool surfaces) {
   const std::size_t nthreads = std::size_t(resolve_threads(threads));
   const bool image_fits = image.width == width && image.height == height;
@@ -159,7 +159,7 @@ void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& 
     }
 }
 
-void SampleFilm::prepare(int w, int h, int ts, int samples_per_pixel) {
+void SampleFilm::reset(int w, int h, int ts, int samples_per_pixel) {
   width = w, height = h, tile_size = ts, spp = samples_per_pixel;
   const std::size_t n = tile_count(w, h, ts) * std::size_t(ts) * ts * std::size_t(spp);
   const float far = -std::numeric_limits<float>::infinity();

@@ -36,13 +36,13 @@ struct SampleFilm {
   int width = 0, height = 0, tile_size = 0, spp = 1;
   std::vector<DepthSample> samples;
 
-  void prepare(int width, int height, int tile_size, int spp);
+  void reset(int width, int height, int tile_size, int spp);  // every sample a miss
   std::size_t first(const Tile& tile) const;  // where the tile's samples start
   // Keeps a shaded tile.
   void keep(const Tile& tile, const TileHits& hits, const TileColours& colours);
 };
 
-// The framebuffer and each thread's SampleBuffer. prepare() sizes them before the frame — the
+// The framebuffer and each thread's SampleBuffer. reserve() sizes them before the frame — the
 // framebuffer first touched by the threads in parallel (in huge pages where the kernel gives
 // them), each thread's scratch by that thread, OpenMP's threads started — so that a still's timed
 // frame is a steady-state frame. It does nothing when the sizes already match.
@@ -51,7 +51,7 @@ struct FrameBuffers {
   std::vector<SampleBuffer> scratch;  // per thread
 
   // `surfaces`: the scratch has the reference's arrays too.
-  void prepare(int width, int height, std::size_t tile_samples, int threads,
+  void reserve(int width, int height, std::size_t tile_samples, int threads,
                bool surfaces = false);
 };
 

@@ -21,18 +21,18 @@ Image resolve_film(const SampleFilm& film, int threads);
 // RunError (Embree) or InputError (a scene the reference cannot render).
 std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options);
 
+// Where a frame's time went, in seconds: the core's begin_frame (wall time: the scanline core's
+// projection, clipping and binning; nothing for the ray-cast core), then the tiles' stages as
+// thread-seconds summed over the threads and divided by their number — comparable to wall
+// time, and summing with `begin` to about the frame's.
+struct FrameStages {
+  double begin = 0, trace = 0, shade = 0, resolve = 0;
+};
+
 // Frames of one prepared scene by one core: the core (its BVH, its bins) and the framebuffers
 // are kept from frame to frame, and made before the first frame (build_seconds, setup_seconds).
 // With `warm_up`, a first frame is rendered untimed, as the benchmarks do, so that later frames
 // are the steady state.
-// Where a frame's time went, in seconds: the core's per-frame preparation (wall time: the
-// scanline core's projection and binning; nothing for the ray-cast core), then the tiles'
-// stages as thread-seconds summed over the threads and divided by their number — comparable to
-// wall time, and summing with `prepare` to about the frame's.
-struct FrameStages {
-  double prepare = 0, trace = 0, shade = 0, resolve = 0;
-};
-
 class FrameRenderer {
  public:
   FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up);
@@ -60,7 +60,7 @@ class FrameRenderer {
 
  private:
   void setup(bool warm_up);
-  void prepare_buffers();  // FrameBuffers::prepare for ps_'s camera and samples
+  void reserve_buffers();  // FrameBuffers::reserve for ps_'s camera and samples
 
   const PreparedScene& ps_;
   std::shared_ptr<TileKernel> kernel_;

@@ -123,9 +123,9 @@ PreparedScene prepare_for(Core core, Scene& scene) {
 Image resolve_film(const SampleFilm& film, int threads) {
   const int ts = film.tile_size;
   FrameBuffers buffers;
-  buffers.prepare(film.width, film.height, std::size_t(ts) * ts * film.spp, threads);
+  buffers.reserve(film.width, film.height, std::size_t(ts) * ts * film.spp, threads);
   for_each_tile(film.width, film.height, ts, threads, [&](const Tile& tile, int thread) {
-    const TileColours colours = buffers.scratch[std::size_t(thread)].colours();
+    TileColours colours = buffers.scratch[std::size_t(thread)].colours();
     const DepthSample* in = film.samples.data() + film.first(tile);
     const std::size_t n = tile.pixels() * std::size_t(film.spp);
     for (std::size_t i = 0; i < n; ++i)
@@ -169,16 +169,16 @@ FrameRenderer::FrameRenderer(const PreparedScene& ps, std::shared_ptr<TileKernel
 
 void FrameRenderer::setup(bool warm_up) {
   const Stopwatch setup;
-  prepare_buffers();
+  reserve_buffers();
   setup_seconds_ = setup.seconds();
   if (warm_up) render();  // caches and the core's own per-frame buffers
 }
 
 FrameRenderer::~FrameRenderer() = default;
 
-void FrameRenderer::prepare_buffers() {
+void FrameRenderer::reserve_buffers() {
   const int ts = kernel_->tile_size();
-  buffers_.prepare(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
+  buffers_.reserve(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
                    kernel_->surface_hits());
 }
 
@@ -186,11 +186,11 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   const Stopwatch clock;
   const PreparedScene& ps = ps_;
   const int w = ps.camera.width, h = ps.camera.height, ts = kernel_->tile_size();
-  prepare_buffers();  // sized already unless the camera or the samples changed since last frame
+  reserve_buffers();  // sized already unless the camera or the samples changed since last frame
   SampleFilm* film = share_.film;
-  if (film) film->prepare(w, h, ts, ps.spp);
-  kernel_->prepare_frame(threads_);
-  const double prepared = clock.seconds();
+  if (film) film->reset(w, h, ts, ps.spp);
+  kernel_->begin_frame(threads_);
+  const double begun = clock.seconds();
   const TileKernel& kernel = *kernel_;
   Image& image = buffers_.image;
   // Per thread, when timed: seconds in trace, shade and resolve (a cache line each).
@@ -215,7 +215,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
     }
     SampleBuffer& scratch = buffers_.scratch[std::size_t(thread)];
     TileHits hits = scratch.hits();
-    const TileColours colours = scratch.colours();
+    TileColours colours = scratch.colours();
     stage(&Spent::trace, thread, [&] {
       kernel.trace_tile(tile, hits);
       if (prims) record_prims(tile, w, ps.spp, hits, prims);
@@ -228,7 +228,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   progress.done();
   kernel_->finish_frame();
   if (!spent.empty()) {
-    stages_ = {prepared, 0, 0, 0};
+    stages_ = {begun, 0, 0, 0};
     for (const Spent& t : spent) {
       stages_.trace += t.trace / threads_;
       stages_.shade += t.shade / threads_;

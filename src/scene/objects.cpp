@@ -148,8 +148,7 @@ MorphSource read_morph(TableReader& r, std::size_t index, const Scene& scene,
   const toml::table* t = r.table("morph_to");
   if (!t) r.fail_value("morph_to", "must be a mesh file or a table { shape = …, … }");
   TableReader shape_reader(scene.name, *t, fmt::format("objects[{}].morph_to", index));
-  const std::vector<std::string> shapes = {"sphere", "torus", "plane", "teapot", "terrain",
-                                           "curve"};
+  const std::vector<std::string>& shapes = shape_names();
   if (!shape_reader.has("shape")) shape_reader.fail_value("shape", "is needed");
   const std::string shape = shapes[shape_reader.choice("shape", 0, shapes)];
   if (shape == "terrain") {
@@ -214,8 +213,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
       r.fail_key("mesh", e.what());
     }
   } else {
-    const std::vector<std::string> shapes = {"sphere", "torus",   "plane", "cube",
-                                             "teapot", "terrain", "curve"};
+    const std::vector<std::string>& shapes = shape_names();
     if (!has_shape)
       throw InputError(fmt::format("{}: objects[{}] needs 'mesh' or 'shape'", scene.name, index));
     shape = shapes[r.choice("shape", 0, shapes)];

@@ -135,7 +135,7 @@ inline int triangle_or_zero(int p) {
 // lanes past n are misses (shade_samples pads them).
 template <class Block>
 void for_each_hit_block(const PreparedScene& ps, const TileHits& hits, std::size_t n,
-                        const TileColours& out, Block&& block) {
+                        TileColours& out, Block&& block) {
   const glm::vec3 bg = ps.background;
   for (std::size_t first = 0; first < n; first += kLanes) {
     const std::uint32_t* prim = hits.prim + first;
@@ -177,11 +177,6 @@ void block_rays(const RayGrid& grid, const Tile& tile, int spp, std::size_t firs
   }
 }
 
-// A block's per-corner attribute (9 floats a triangle: three corners' x, y, z), interpolated by
-// the lanes' barycentrics: Gouraud's colours, Phong's normals. Every lane reads its triangle (a
-// miss reads triangle 0: its result is not used); int indices (prepare() bounds them,
-// kMaxTriangles) make 16-lane gathers. A function of its own, with plain pointers: inlined into
-// its callers GCC fell back to 8-lane gathers of 64-bit indices.
 // The one triangle a block's hits all lie on (lanes that miss aside), or −1 when they lie on
 // several or the block is all misses. Large triangles make most blocks single-triangle ones:
 // their per-triangle data is then loaded once, not gathered per lane.
@@ -195,6 +190,11 @@ inline int block_triangle(const int* __restrict prim) {
   return others ? -1 : top;
 }
 
+// A block's per-corner attribute (9 floats a triangle: three corners' x, y, z), interpolated by
+// the lanes' barycentrics: Gouraud's colours, Phong's normals. Every lane reads its triangle (a
+// miss reads triangle 0: its result is not used); int indices (prepare() bounds them,
+// kMaxTriangles) make 16-lane gathers. A function of its own, with plain pointers: inlined into
+// its callers GCC fell back to 8-lane gathers of 64-bit indices.
 __attribute__((noinline)) void interpolate_corners(const float* __restrict corner,
                                                    const int* __restrict prim,
                                                    const float* __restrict b1,
@@ -297,7 +297,8 @@ bool has_specular(const Material& m) {
   return m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f;
 }
 
-// The material of every hit lane, or nullptr with *single set when all hit lanes share one.
+// The hit lanes' material: the one they all share (returned), or nullptr with each lane's in
+// `per_lane`; `any_specular` says whether any of them has a specular term.
 const Material* block_material(const PreparedScene& ps, const std::uint32_t* prim,
                                MaterialLanes& per_lane, bool& any_specular) {
   // The lanes' materials as one vector gather (a miss reads triangle 0's and is then ignored),
@@ -395,7 +396,7 @@ void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t 
 template <SpecularModel kSpecular>
 void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* single,
                  const MaterialLanes& per_lane, bool any_specular, std::size_t first,
-                 std::size_t n, const TileColours& out) {
+                 std::size_t n, TileColours& out) {
   const Lighting& lighting = ps.lighting;
   alignas(64) float r[kLanes], g[kLanes], b[kLanes];
   const auto run = [&](auto material) {
@@ -455,7 +456,7 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
 template <SpecularModel kSpecular>
 void shade_phong_block(const PreparedScene& ps, const RayGrid& grid, const TileHits& hits,
                        std::size_t first, std::size_t n, const BlockRays& rays,
-                       const TileColours& out) {
+                       TileColours& out) {
   PhongLanes lanes;
   MaterialLanes per_lane;
   gather_phong(ps, grid, hits, first, rays, lanes);
@@ -468,7 +469,7 @@ void shade_phong_block(const PreparedScene& ps, const RayGrid& grid, const TileH
 // Phong: the model at every sample, kLanes at a time.
 template <SpecularModel kSpecular>
 void shade_phong(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
-                 const TileColours& out) {
+                 TileColours& out) {
   const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   const RayGrid grid(ps.camera);
   BlockRays rays;
@@ -505,7 +506,7 @@ __attribute__((noinline)) void flat_block(const float* __restrict c, const int* 
 }
 
 void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
-                const TileColours& out) {
+                TileColours& out) {
   const float* c = &ps.face_colour[0].x;
   for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
     flat_block(c, reinterpret_cast<const int*>(hits.prim + first), ps.background, out.r + first,
@@ -515,7 +516,7 @@ void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 }
 
 void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
-                   const TileColours& out) {
+                   TileColours& out) {
   const float* c = &ps.corner_colour[0].x;  // 9 floats a triangle
   const glm::vec3 bg = ps.background;
   for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
@@ -532,7 +533,7 @@ void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 
 // Surface hits (the reference core): the model at each exact point and normal.
 void shade_surfaces(const PreparedScene& ps, const TileHits& hits, std::size_t n,
-                    const TileColours& out) {
+                    TileColours& out) {
   for (std::size_t i = 0; i < n; ++i) {
     const glm::vec3 c = hits.prim[i] == kMiss
                             ? ps.background
@@ -558,7 +559,7 @@ glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim) {
 }
 
 void shade_samples(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
-                   const TileColours& out) {
+                   TileColours& out) {
   const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   if (n == 0) return;
   // The arrays have room for whole blocks (hits.h); the lanes past n are made misses.
@@ -587,7 +588,7 @@ glm::vec3 shade_hit(const PreparedScene& ps, const Hit& hit, glm::vec2 image_poi
   for (int i = 0; i < kLanes; ++i) prim[i] = kMiss, b1[i] = b2[i] = depth[i] = 0.f;
   TileHits hits{prim, b1, b2, depth};
   hits.set(0, hit);
-  const TileColours out{r, g, b};
+  TileColours out{r, g, b};
   if (ps.mode == ShadingMode::Phong && !ps.triangles.empty()) {
     const RayGrid grid(ps.camera);
     BlockRays rays;

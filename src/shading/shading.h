@@ -33,7 +33,7 @@ glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim);
 // sample's ray — and surface hits (hits.point set) by the model at their point and normal.
 // Misses get the background.
 void shade_samples(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
-                   const TileColours& out);
+                   TileColours& out);
 
 // The colour of one hit seen through image point (px, py) (in pixels), as shade_samples gives
 // it: for tests and tools.

@@ -22,7 +22,7 @@ class TileKernel {
   virtual bool surface_hits() const { return false; }
   // Per-frame work before any tile, with `threads` threads (the scanline core projects, clips
   // and bins). Throws RunError.
-  virtual void prepare_frame(int /*threads*/) {}
+  virtual void begin_frame(int /*threads*/) {}
   // Fills every sample of `tile` in `hits` (tiles.h layout). Called from many threads at once.
   virtual void trace_tile(const Tile& tile, TileHits& hits) const = 0;
   // After the frame's tiles: throws RunError for an error a tile met (Embree's device errors).
