@@ -391,3 +391,124 @@ TEST(Texture, AMissingTextureIsAnErrorNamingIt) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// Where point p projects in [−1, 1]² (x across, y up) through the camera `c` frames at w × h.
+glm::dvec2 projected(const CameraDesc& c, int w, int h, const glm::dvec3& p) {
+  const CameraFrame frame = make_camera_frame(c, w, h, 0.01);
+  const glm::dvec3 d = p - c.eye;
+  const double depth = glm::dot(d, glm::dvec3(frame.forward));
+  return {glm::dot(d, glm::dvec3(frame.right)) / (depth * frame.tan_half_fov * frame.aspect),
+          glm::dot(d, glm::dvec3(frame.up)) / (depth * frame.tan_half_fov)};
+}
+
+// The camera is fitted at the image's final size: at portrait, landscape and square sizes (and
+// from every azimuth and up axis), the bounding sphere's extreme points along the image's axes
+// project inside the frame, and in the narrower direction they touch its edge. The box of the
+// first test, moved to [1, 3]³.
+TEST(Model, AModelIsFramedAtTheFinalSizeFromEveryDirection) {
+  test::TempDir dir;
+  dir.write("box.mtl", kGreyMtl);
+  box_files(dir);
+  const Scene model = model_scene(dir / "box.off");
+  const glm::dvec3 centre(0.0);
+  const double radius = std::sqrt(3.0);
+  for (const auto& [w, h] : {std::pair{480, 800}, std::pair{800, 480}, std::pair{300, 300}}) {
+    for (const char* up : {"+y", "+z", "-x"}) {
+      for (int azimuth = 0; azimuth < 360; azimuth += 45) {
+        SCOPED_TRACE(fmt::format("{}×{}, up {}, azimuth {}", w, h, up, azimuth));
+        Scene s = model;
+        s.image.width = w, s.image.height = h;
+        s.camera.up = up[1] == 'y' ? glm::dvec3(0, 1, 0)
+                      : up[1] == 'z' ? glm::dvec3(0, 0, 1) : glm::dvec3(-1, 0, 0);
+        s.camera.azimuth_deg = azimuth;
+        frame_scene(s);
+        const CameraDesc& c = s.camera;
+        EXPECT_NEAR(glm::length(c.look_at - centre), 0.0, 1e-12);
+        const CameraFrame frame = make_camera_frame(c, w, h, 0.01);
+        // The sphere's tangent points seen from the eye along the image's right and up.
+        const double d = glm::length(c.eye - centre), t = radius * std::sqrt(1 - radius * radius / (d * d));
+        const glm::dvec3 back = glm::normalize(c.eye - centre);
+        const glm::dvec3 towards = centre + back * (radius * radius / d);
+        double reach_x = 0, reach_y = 0;
+        for (const double sign : {-1.0, 1.0}) {
+          const glm::dvec2 px = projected(c, w, h, towards + sign * t * glm::dvec3(frame.right));
+          const glm::dvec2 py = projected(c, w, h, towards + sign * t * glm::dvec3(frame.up));
+          reach_x = std::max(reach_x, std::abs(px.x)), reach_y = std::max(reach_y, std::abs(py.y));
+        }
+        EXPECT_LE(reach_x, 1.0 + 1e-6);  // the camera frame is float
+        EXPECT_LE(reach_y, 1.0 + 1e-6);
+        EXPECT_NEAR(w <= h ? reach_x : reach_y, 1.0, 1e-6);  // the narrower field just fits
+        // The camera's up is the model's, and the lights follow the eye.
+        EXPECT_GT(glm::dot(glm::dvec3(frame.up), c.up), 0.5);
+        for (const LightDesc& l : s.lights) EXPECT_NEAR(glm::length(l.position - c.eye), d, 1e-9 * d);
+      }
+    }
+  }
+}
+
+// The command line's size and view reach the fitted camera: a model at 480×800 and at
+// 800×480 touches no border of its image, seen from behind too, on the background asked for;
+// and a camera that is not fitted refuses the view flags.
+TEST(Model, TheViewFlagsTurnTheFittedCamera) {
+  test::TempDir dir;
+  dir.write("box.mtl", kGreyMtl);
+  box_files(dir);
+  for (const char* view : {"--width 48 --height 80", "--width 80 --height 48",
+                           "--width 60 --height 60 --azimuth 180 --elevation -30 --up +z"}) {
+    SCOPED_TRACE(view);
+    const auto out = dir / "view.exr";
+    const test::CliResult r = test::run_cli(fmt::format(
+        "render {} -q {} --background 0.25,0.5,0.125 -o {}", (dir / "box.off").string(), view,
+        out.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Image im = read_image(out.string());
+    std::size_t border_lit = 0, lit = 0;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) {
+        const bool object = im.at(x, y) != glm::vec3(0.25f, 0.5f, 0.125f);
+        lit += object;
+        border_lit += object && (x == 0 || y == 0 || x == im.width - 1 || y == im.height - 1);
+      }
+    EXPECT_EQ(border_lit, 0u);
+    EXPECT_GT(lit, im.pixels.size() / 8);
+  }
+  const test::CliResult info =
+      test::run_cli(fmt::format("info {} --width 480 --height 800", (dir / "box.off").string()));
+  const test::CliResult wide =
+      test::run_cli(fmt::format("info {} --width 800 --height 480", (dir / "box.off").string()));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out, wide.out);  // the camera it prints is the one fitted at that size
+  const test::CliResult refused = test::run_cli("render -q --azimuth 30 -o x.png");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--azimuth, --elevation and --up turn a fitted camera"),
+            std::string::npos)
+      << refused.err;
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// [camera] azimuth and elevation turn a fitted scene's camera as the flags do: azimuth 90,
+// elevation 0 about +y puts the eye on +x of the centre; without fit they are refused.
+TEST(Model, ASceneTurnsItsFittedCameraByAngles) {
+  const Scene s = test::scene_from_toml(
+      "[camera]\nfit = true\nazimuth = 90\nelevation = 0\n[image]\nwidth = 400\nheight = 400\n"
+      "[[objects]]\nshape = \"cube\"\nsize = 2\ntranslate = [5, 0, 0]\n");
+  const glm::dvec3 eye = s.camera.eye - glm::dvec3(5, 0, 0);
+  EXPECT_NEAR(eye.x, std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0), 1e-12);
+  EXPECT_NEAR(eye.y, 0.0, 1e-12);
+  EXPECT_NEAR(eye.z, 0.0, 1e-12);
+  EXPECT_EQ(test::parse_error("[camera]\nazimuth = 30\n"),
+            "test.toml:2:11: camera.azimuth turns a fitted camera: needs fit = true");
+  EXPECT_EQ(test::parse_error("[camera]\nfit = true\nelevation = 90\n"),
+            "test.toml:3:13: camera.elevation must be from -89.9 to 89.9");
+}
+
+}  // namespace
+}  // namespace shadelab

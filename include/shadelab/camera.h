@@ -2,6 +2,8 @@
 // frame both cores use has no position: only its axes, its field of view and its image size.
 #pragma once
 
+#include <cmath>
+
 #include <glm/glm.hpp>
 
 namespace shadelab {
@@ -13,6 +15,12 @@ struct CameraDesc {
   double fov_y_deg = 40.0;  // vertical, in (0, 180)
   double near = 0.0;        // view depth below which geometry is ignored; 0: chosen from the scene
   bool fit = false;         // [camera] fit: eye and look_at moved to frame the scene (fit_camera)
+  // A fitted camera that orbits: the direction from the scene's centre to the eye is given by
+  // azimuth (about `up`, from the front towards the right) and elevation (above the plane
+  // across `up`), in degrees, not by eye − look_at. NaN: the model view's, the eye along
+  // 0.4 right + 0.3 up + 1 front (front: +z for up ±y or ±x, −y for up +z, +y for up −z).
+  bool orbit = false;
+  double azimuth_deg = NAN, elevation_deg = NAN;
 };
 
 // Why a camera cannot be built ({nullptr, nullptr} when it can), and the key it is about, so

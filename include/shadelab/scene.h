@@ -99,6 +99,7 @@ struct Scene {
   std::vector<LightDesc> lights;
   std::vector<Object> objects;
   Animation animation;
+  bool light_rig = false;  // a model file's two lights, placed round the fitted eye (frame_scene)
   // What was read but cannot be used as the file asks (an embedded image that is empty): each
   // one line naming its file, printed by the CLI as a warning; the render goes on without it.
   std::vector<std::string> warnings;
@@ -145,6 +146,10 @@ WorldBounds world_bounds(const Scene& scene);  // of all its objects
 // bounding box, and the eye moves along its direction from look_at (eye − look_at, kept) to the
 // distance at which that sphere just fits the narrower of the two fields of view. Nothing
 // changes for a scene without vertices.
+// Frames the scene at its image size: a fitted camera (camera.fit, camera.orbit) moved so that
+// the sphere round its objects' bounds just fits the narrower field of view, and a model's light
+// rig (Scene::light_rig) placed round the eye. Every size and view option is applied first.
+void frame_scene(Scene& scene);
 void fit_camera(Scene& scene);
 
 // Whether `path` names a mesh file that `model_scene` takes (by its extension: .obj .ply .stl

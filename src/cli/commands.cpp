@@ -53,6 +53,8 @@ Scene load(const std::string& path, bool quiet_warnings = false) {
   return scene;
 }
 
+}  // namespace
+
 void apply(const SceneOverrides& o, Scene& scene) {
   RenderSettings& r = scene.render;
   if (o.core) r.core = pick<Core>(*o.core);
@@ -64,7 +66,27 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.threads) r.threads = *o.threads;
   if (o.width) scene.image.width = *o.width;
   if (o.height) scene.image.height = *o.height;
+  if (o.background) scene.image.background = glm::vec3((*o.background)[0], (*o.background)[1],
+                                                       (*o.background)[2]);
+  CameraDesc& c = scene.camera;
+  const bool view = o.azimuth || o.elevation || o.up;
+  if (view && !c.fit)
+    throw InputError(fmt::format("{}: --azimuth, --elevation and --up turn a fitted camera: a "
+                                 "model file, or a scene with [camera] fit = true",
+                                 scene.name));
+  if (o.up) {
+    const std::string& u = *o.up;
+    const double sign = u[0] == '-' ? -1.0 : 1.0;
+    c.up = glm::dvec3(u[1] == 'x' ? sign : 0.0, u[1] == 'y' ? sign : 0.0, u[1] == 'z' ? sign : 0.0);
+  }
+  if (o.azimuth) c.azimuth_deg = *o.azimuth;
+  if (o.elevation) c.elevation_deg = *o.elevation;
+  if (view) c.orbit = true;
+  // A fitted camera is fitted at the size the image has now, in the direction asked.
+  if (view || o.width || o.height) frame_scene(scene);
 }
+
+namespace {
 
 // A path as the file it names: its folder resolved (".", "..", symlinks), then its name.
 std::filesystem::path resolved(const std::string& path) {
@@ -645,8 +667,9 @@ std::string describe_materials(const Object& o) {
                      textured ? fmt::format(", {} textured", textured) : std::string());
 }
 
-int run_info(const std::string& path) {
-  const Scene scene = load(path, true);
+int run_info(const InfoArgs& args) {
+  Scene scene = load(args.scene, true);
+  apply(args.overrides, scene);
   fmt::print("scene      {}\n", scene.name);
   fmt::print("image      {}×{}, {} spp; {} core, {} shading, {} specular, {}\n", scene.image.width,
              scene.image.height, scene.render.spp, name_of(scene.render.core),

@@ -15,7 +15,15 @@ namespace shadelab::cli {
 struct SceneOverrides {
   std::optional<std::string> core, shading, specular, interp, bvh_quality;
   std::optional<int> width, height, spp, threads;
+  // The view of a fitted camera (a model file, [camera] fit = true), and the background.
+  std::optional<double> azimuth, elevation;
+  std::optional<std::string> up;  // +y -y +z -z +x -x
+  std::optional<std::vector<double>> background;
 };
+
+// The overrides applied to `scene`, which is then framed at its final size (frame_scene).
+// Throws InputError for a view option on a camera that is not fitted.
+void apply(const SceneOverrides& o, Scene& scene);
 
 struct RenderArgs {
   std::string scene;  // empty: the built-in default scene
@@ -66,6 +74,10 @@ void print_warnings(const Scene& scene);
 int run_render(const RenderArgs& args);
 int run_sweep(const SweepArgs& args);
 int run_compare(const CompareArgs& args);
-int run_info(const std::string& scene);
+struct InfoArgs {
+  std::string scene;  // empty: the built-in default scene
+  SceneOverrides overrides;  // the image size and the view: the camera info prints
+};
+int run_info(const InfoArgs& args);
 
 }  // namespace shadelab::cli

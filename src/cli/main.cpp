@@ -117,6 +117,28 @@ CLI::Validator finite_number(double lo, double hi) {
 
 const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
 
+// The image's size and a fitted camera's view (model files, [camera] fit = true): the camera
+// is fitted after them, at the final size.
+void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
+  cmd->add_option("--width", o.width, "Image width in pixels")
+      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+  cmd->add_option("--height", o.height, "Image height in pixels")
+      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+  cmd->add_option("--azimuth", o.azimuth,
+                  "A fitted camera turned round the model's centre about its up axis, degrees "
+                  "from the front towards the right (default 21.8: the model view)")
+      ->check(finite_number(-360.0, 360.0));
+  cmd->add_option("--elevation", o.elevation,
+                  "A fitted camera raised above the model's horizon, degrees (default 15.6)")
+      ->check(finite_number(-89.9, 89.9));
+  cmd->add_option("--up", o.up, "The model's up axis: +y (default), -y, +z (CAD, scans), -z, +x, -x")
+      ->check(CLI::IsMember({"+y", "-y", "+z", "-z", "+x", "-x"}));
+  cmd->add_option("--background", o.background, "Background colour R,G,B (linear, ≥ 0)")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(finite_number(0.0, HUGE_VAL));
+}
+
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   if (with_core)
     cmd->add_option("--core", o.core,
@@ -133,10 +155,7 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
                   "low, medium or high; compact (smaller, faster to build) below 16 rays a "
                   "triangle")
       ->check(CLI::IsMember(shadelab::names_of<shadelab::BvhQuality>()));
-  cmd->add_option("--width", o.width, "Image width in pixels")
-      ->check(CLI::Range(1, shadelab::kMaxImageSide));
-  cmd->add_option("--height", o.height, "Image height in pixels")
-      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+  add_size_and_view_flags(cmd, o);
   cmd->add_option("--spp", o.spp, "Samples per pixel: a square k² up to 256")->check(kSquareSpp);
   cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
 }
@@ -256,10 +275,11 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   return sweep_cmd;
 }
 
-CLI::App* add_info(CLI::App& app, std::string& info_scene) {
+CLI::App* add_info(CLI::App& app, shadelab::cli::InfoArgs& info) {
   CLI::App* info_cmd =
       app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
-  info_cmd->add_option("scene", info_scene, kSceneHelp);
+  info_cmd->add_option("scene", info.scene, kSceneHelp);
+  add_size_and_view_flags(info_cmd, info.overrides);
 
   return info_cmd;
 }
@@ -311,11 +331,11 @@ int main(int argc, char** argv) {
   shadelab::cli::RenderArgs render;
   shadelab::cli::CompareArgs compare;
   shadelab::cli::SweepArgs sweep;
-  std::string info_scene;
+  shadelab::cli::InfoArgs info;
   const CLI::App* render_cmd = add_render(app, render);
   const CLI::App* compare_cmd = add_compare(app, compare);
   const CLI::App* sweep_cmd = add_sweep(app, sweep);
-  const CLI::App* info_cmd = add_info(app, info_scene);
+  const CLI::App* info_cmd = add_info(app, info);
   if (const int parsed = parse(app, argc, argv); parsed >= 0) return parsed;
 
   // One line for the first error (under mpirun, the first failing rank's, printed by rank 0).
@@ -326,7 +346,7 @@ int main(int argc, char** argv) {
     if (*render_cmd) code = shadelab::cli::run_render(render);
     if (*compare_cmd) code = shadelab::cli::run_compare(compare);
     if (*sweep_cmd) code = shadelab::cli::run_sweep(sweep);
-    if (*info_cmd) code = shadelab::cli::run_info(info_scene);
+    if (*info_cmd) code = shadelab::cli::run_info(info);
   } catch (const shadelab::cli::AgreedFailure& f) {
     error = shadelab::printable(f.message), code = f.code, agreed = true;
   } catch (const shadelab::InputError& e) {

@@ -378,6 +378,7 @@ int run_sweep(const SweepArgs& args) {
   scene = still_of(scene, args.frame);
   if (args.width) scene.image.width = *args.width;
   if (args.height) scene.image.height = *args.height;
+  if (args.width || args.height) frame_scene(scene);  // a fitted camera, at the final size
   if (args.threads) scene.render.threads = *args.threads;
 
   const std::vector<ShadingMode> shadings = values_named<ShadingMode>(args.shadings);

@@ -29,6 +29,55 @@ WorldBounds world_bounds(const Scene& scene) {
   return b;
 }
 
+namespace {
+
+// The orbit's axes for the camera's up: right, up and front, orthonormal.
+void orbit_axes(const glm::dvec3& up_in, glm::dvec3& right, glm::dvec3& up, glm::dvec3& front) {
+  up = glm::normalize(up_in);
+  // Front is the axis a user of f3d or Blender calls front for this up: +z for a y-up model, −y
+  // for a z-up one (+y for −z), +z for an x-up one; in general the nearest such axis made
+  // orthogonal to up.
+  glm::dvec3 f = std::abs(up.z) > std::max(std::abs(up.x), std::abs(up.y))
+                     ? glm::dvec3(0.0, up.z > 0 ? -1.0 : 1.0, 0.0)
+                     : glm::dvec3(0.0, 0.0, 1.0);
+  front = glm::normalize(f - glm::dot(f, up) * up);
+  right = glm::cross(up, front);
+}
+
+double radians(double degrees) { return degrees * 3.14159265358979323846 / 180.0; }
+
+// The unit direction from the centre to the eye of an orbiting camera.
+glm::dvec3 orbit_direction(const CameraDesc& c) {
+  glm::dvec3 right, up, front;
+  orbit_axes(c.up, right, up, front);
+  if (std::isnan(c.azimuth_deg) && std::isnan(c.elevation_deg))
+    return glm::normalize(0.4 * right + 0.3 * up + 1.0 * front);  // the model view, as it was
+  const double a = std::isnan(c.azimuth_deg) ? std::atan2(0.4, 1.0) : radians(c.azimuth_deg);
+  const double e = std::isnan(c.elevation_deg) ? std::atan2(0.3, std::hypot(0.4, 1.0))
+                                               : radians(c.elevation_deg);
+  return glm::normalize(std::cos(e) * (std::sin(a) * right + std::cos(a) * front) +
+                        std::sin(e) * up);
+}
+
+// A model's two lights, in the camera's frame (right, up and back towards the eye): a key
+// above and to the left of the eye, a fill to the right and a little below, each at the eye's
+// distance from the centre.
+void place_light_rig(Scene& scene) {
+  const CameraDesc& c = scene.camera;
+  const glm::dvec3 back = glm::normalize(c.eye - c.look_at);
+  const glm::dvec3 right = glm::normalize(glm::cross(c.up, back));
+  const glm::dvec3 up = glm::cross(back, right);
+  const double distance = glm::length(c.eye - c.look_at);
+  LightDesc key, fill;
+  key.position = c.eye + distance * glm::normalize(0.8 * up - 0.6 * right);
+  key.intensity = glm::vec3(0.75f);
+  fill.position = c.eye + distance * glm::normalize(0.8 * right - 0.2 * up);
+  fill.intensity = glm::vec3(0.3f);
+  scene.lights = {key, fill};
+}
+
+}  // namespace
+
 void fit_camera(Scene& scene) {
   const WorldBounds bounds = world_bounds(scene);
   if (bounds.empty()) return;
@@ -39,9 +88,14 @@ void fit_camera(Scene& scene) {
   const double tan_y = std::tan(c.fov_y_deg * 3.14159265358979323846 / 360.0);
   const double aspect = double(scene.image.width) / double(scene.image.height);
   const double half = std::atan(std::min(tan_y, aspect * tan_y));
-  const glm::dvec3 direction = glm::normalize(c.eye - c.look_at);
+  const glm::dvec3 direction = c.orbit ? orbit_direction(c) : glm::normalize(c.eye - c.look_at);
   c.look_at = centre;
   c.eye = centre + direction * (radius / std::sin(half));
+}
+
+void frame_scene(Scene& scene) {
+  if (scene.camera.fit) fit_camera(scene);
+  if (scene.light_rig) place_light_rig(scene);
 }
 
 bool is_model_file(const std::filesystem::path& path) {
@@ -63,21 +117,9 @@ Scene model_scene(const std::filesystem::path& path) {
   scene.warnings = o.mesh.warnings;
   scene.objects.push_back(std::move(o));
   CameraDesc& c = scene.camera;
-  c.look_at = glm::dvec3(0.0);
-  c.eye = glm::dvec3(0.4, 0.3, 1.0);
-  c.fit = true;
-  fit_camera(scene);
-  // The rig, in the camera's frame: right, up and back (towards the eye).
-  const glm::dvec3 back = glm::normalize(c.eye - c.look_at);
-  const glm::dvec3 right = glm::normalize(glm::cross(c.up, back));
-  const glm::dvec3 up = glm::cross(back, right);
-  const double distance = glm::length(c.eye - c.look_at);
-  LightDesc key, fill;
-  key.position = c.eye + distance * glm::normalize(0.8 * up - 0.6 * right);
-  key.intensity = glm::vec3(0.75f);
-  fill.position = c.eye + distance * glm::normalize(0.8 * right - 0.2 * up);
-  fill.intensity = glm::vec3(0.3f);
-  scene.lights = {key, fill};
+  c.fit = c.orbit = true;
+  scene.light_rig = true;
+  frame_scene(scene);
   return scene;
 }
 

@@ -50,6 +50,14 @@ void read_camera(TableReader& r, CameraDesc& c, const std::string& file, Animati
   c.fov_y_deg = r.number("fov_y", c.fov_y_deg);
   c.near = r.number("near", c.near, 0.0, HUGE_VAL, "≥ 0");
   c.fit = r.boolean("fit", c.fit);
+  // A fitted camera's view by angles about `up` (scene.h's CameraDesc::orbit).
+  for (const char* key : {"azimuth", "elevation"}) {
+    if (!r.has(key)) continue;
+    if (!c.fit) r.fail_value(key, "turns a fitted camera: needs fit = true");
+    c.orbit = true;
+  }
+  c.azimuth_deg = r.number("azimuth", c.azimuth_deg, -360.0, 360.0, "from -360 to 360");
+  c.elevation_deg = r.number("elevation", c.elevation_deg, -89.9, 89.9, "from -89.9 to 89.9");
   read_camera_keys(r, file, animation);
   if (c.fit && !animation.camera_keys.empty())
     r.fail_value("fit", "cannot frame a camera that follows keys");
