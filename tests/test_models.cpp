@@ -15,6 +15,7 @@
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
+#include "shadelab/shapes.h"
 #include "shadelab/texture.h"
 #include "util.h"
 
@@ -508,6 +509,67 @@ TEST(Model, ASceneTurnsItsFittedCameraByAngles) {
             "test.toml:2:11: camera.azimuth turns a fitted camera: needs fit = true");
   EXPECT_EQ(test::parse_error("[camera]\nfit = true\nelevation = 90\n"),
             "test.toml:3:13: camera.elevation must be from -89.9 to 89.9");
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// A sphere as an ASCII STL (facet normals, each its face's) and as an OBJ whose vn are its
+// faces' own: normals = "auto" averages both, so Phong differs from flat across most of the
+// object, and info says why. An OBJ with smooth vn keeps them.
+TEST(Model, FaceNormalsFromTheFileAreAveraged) {
+  AnalyticShape sphere;
+  sphere.kind = AnalyticShape::Kind::Sphere;
+  sphere.stacks = 12, sphere.slices = 24;
+  const Mesh m = tessellate(sphere);
+  std::string stl = "solid s\n", obj, smooth;
+  for (const glm::vec3& p : m.positions) {
+    obj += fmt::format("v {} {} {}\n", p.x, p.y, p.z);
+    smooth += fmt::format("v {} {} {}\nvn {} {} {}\n", p.x, p.y, p.z, p.x, p.y, p.z);
+  }
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const glm::uvec3 tri = m.triangles[t];
+    const glm::vec3 a = m.positions[tri.x], b = m.positions[tri.y], c = m.positions[tri.z];
+    const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+    stl += fmt::format("facet normal {} {} {}\nouter loop\n", n.x, n.y, n.z);
+    for (const glm::vec3& p : {a, b, c}) stl += fmt::format("vertex {} {} {}\n", p.x, p.y, p.z);
+    stl += "endloop\nendfacet\n";
+    obj += fmt::format("vn {} {} {}\nf {}//{} {}//{} {}//{}\n", n.x, n.y, n.z, tri.x + 1, t + 1,
+                       tri.y + 1, t + 1, tri.z + 1, t + 1);
+    smooth += fmt::format("f {0}//{0} {1}//{1} {2}//{2}\n", tri.x + 1, tri.y + 1, tri.z + 1);
+  }
+  test::TempDir dir;
+  dir.write("s.stl", stl + "endsolid s\n");
+  dir.write("flat.obj", obj);
+  dir.write("smooth.obj", smooth);
+  for (const char* file : {"s.stl", "flat.obj"}) {
+    SCOPED_TRACE(file);
+    const std::string path = (dir / file).string();
+    Image im[2];
+    for (int i = 0; i < 2; ++i) {
+      const std::string out = (dir / fmt::format("{}.exr", i)).string();
+      const test::CliResult r = test::run_cli(fmt::format(
+          "render {} -q --width 96 --height 96 --shading {} -o {}", path, i ? "phong" : "flat", out));
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      im[i] = read_image(out);
+    }
+    std::size_t object = 0, differ = 0;
+    for (std::size_t p = 0; p < im[0].pixels.size(); ++p) {
+      if (im[0].pixels[p] == glm::vec3(0.f)) continue;
+      ++object;
+      differ += glm::length(im[0].pixels[p] - im[1].pixels[p]) > 1.f / 255.f;
+    }
+    EXPECT_GT(object, 2000u);
+    EXPECT_GT(differ, object / 2) << differ << " of " << object;
+    const test::CliResult info = test::run_cli("info " + path);
+    EXPECT_NE(info.out.find("normals averaged (the notes' rule) (auto: "), std::string::npos)
+        << info.out;
+  }
+  const test::CliResult info = test::run_cli("info " + (dir / "smooth.obj").string());
+  EXPECT_NE(info.out.find("normals from the file"), std::string::npos) << info.out;
 }
 
 }  // namespace

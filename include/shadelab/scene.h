@@ -64,6 +64,7 @@ struct Object {
   TransformDesc transform;
   int material = -1;  // into Scene::materials; -1: the mesh's own, else the default
   NormalSource normals = NormalSource::Average;
+  std::string normals_why;  // why normals = "auto" chose them (info prints it); else empty
   double crease_deg = 180.0;
   // `morph_to`: the positions the mesh's vertices move to over the animation (the same vertex
   // count and triangles as `mesh`, checked when the scene is read); empty: no morph.

@@ -641,6 +641,7 @@ int run_compare(const CompareArgs& args) {
 
 // Which normals an object's vertices get, as `info` says it.
 std::string describe_normals(const Object& o) {
+  const std::string why = o.normals_why.empty() ? "" : " (" + o.normals_why + ")";
   switch (o.normals) {
     case NormalSource::File:
       return "from the file";
@@ -651,9 +652,10 @@ std::string describe_normals(const Object& o) {
     case NormalSource::Angle:
       return "averaged by angle";
     default:
-      return o.crease_deg < 180.0 ? fmt::format("averaged (the notes' rule), crease {}°",
-                                                o.crease_deg)
-                                  : std::string("averaged (the notes' rule)");
+      return (o.crease_deg < 180.0 ? fmt::format("averaged (the notes' rule), crease {}°",
+                                                 o.crease_deg)
+                                   : std::string("averaged (the notes' rule)")) +
+             why;
   }
 }
 

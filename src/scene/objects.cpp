@@ -185,10 +185,43 @@ std::vector<glm::vec3> check_morph(const Mesh& mesh, Mesh target, const std::str
   return std::move(target.positions);
 }
 
-// What normals = "auto" means for a mesh: the author's normals where the file gives them (and
-// `from_file` — a loaded mesh file whose surface does not change), else the notes' average.
-NormalSource auto_normals(const Mesh& mesh, bool from_file) {
-  return from_file && !mesh.normals.empty() ? NormalSource::File : NormalSource::Average;
+namespace {
+
+// Whether every normal the file gives is its face's own (or zero): normals that say nothing a
+// smooth surface could use — an STL's facet normals, a mesh exported flat.
+bool normals_are_per_face(const Mesh& mesh) {
+  constexpr double kSame = 0.9999;  // |cos| of the angle between the two: within ~0.8°
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const glm::uvec3 tri = mesh.triangles[t];
+    const glm::dvec3 a(mesh.positions[tri.x]), b(mesh.positions[tri.y]), c(mesh.positions[tri.z]);
+    const glm::dvec3 cross = glm::cross(b - a, c - a);
+    const double area = glm::length(cross);
+    if (!(area > 0.0)) continue;
+    const glm::uvec3 corners = mesh.normal_corners.empty() ? tri : mesh.normal_corners[t];
+    for (int j = 0; j < 3; ++j) {
+      const glm::dvec3 n(mesh.normals[corners[j]]);
+      const double len = glm::length(n);
+      if (len > 0.0 && std::abs(glm::dot(n, cross)) < kSame * len * area) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+NormalSource auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file,
+                          std::string& why) {
+  why.clear();
+  if (!from_file || mesh.normals.empty()) return NormalSource::Average;
+  if (lower_extension(file) == ".stl") {
+    why = "auto: an STL's normals are its facets'";
+    return NormalSource::Average;
+  }
+  if (normals_are_per_face(mesh)) {
+    why = "auto: the file's normals are its faces' own";
+    return NormalSource::Average;
+  }
+  return NormalSource::File;
 }
 
 // `load`: the object's geometry is loaded or generated; else only its settings are read.
@@ -252,7 +285,8 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
   o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
 
   if (o.normals == NormalSource::Auto)
-    o.normals = auto_normals(o.mesh, has_mesh && load && !r.has("morph_to"));
+    o.normals = auto_normals(o.mesh, has_mesh && load && !r.has("morph_to"),
+                             has_mesh ? r.string("mesh", "") : std::string(), o.normals_why);
   if (r.has("morph_to")) {
     if (o.normals == NormalSource::Exact || o.normals == NormalSource::File)
       r.fail_value("normals", fmt::format("= \"{}\" cannot follow a morph: its surface changes "

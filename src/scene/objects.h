@@ -44,8 +44,11 @@ struct MorphSource {
 };
 
 // What normals = "auto" means for a mesh: the author's normals where the file gives them (and
-// `from_file` — a loaded mesh file whose surface does not change), else the notes' average.
-NormalSource auto_normals(const Mesh& mesh, bool from_file);
+// `from_file` — a loaded mesh file whose surface does not change), else the notes' average; the
+// average too where the file's normals are per face (an STL's always, and any whose normals are
+// their faces' own), with the reason in `why`.
+NormalSource auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file,
+                          std::string& why);
 
 // objects[index]. `load`: the object's geometry is loaded or generated (`generate` receives the
 // generator of a shape's mesh, `morph` the morph's); else only its settings are read.
