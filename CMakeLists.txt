@@ -78,6 +78,11 @@ embed_text(${CMAKE_SOURCE_DIR}/scenes/default.toml kDefaultSceneToml)
 embed_text(${CMAKE_SOURCE_DIR}/scenes/teapot.bpt kTeapotPatches)
 embed_text(${CMAKE_SOURCE_DIR}/bench/plot_sweep.py kPlotSweepPy)
 add_custom_target(shadelab_embedded DEPENDS ${EMBEDDED_HEADERS})
+# `shadelab --version`: the project's version and the git revision, checked at every build.
+add_custom_target(shadelab_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_SOURCE_DIR} -DOUTPUT=${EMBED_DIR}/revision.h
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/revision.cmake
+  BYPRODUCTS ${EMBED_DIR}/revision.h)
 
 add_library(shadelab_lib
   src/analysis/compare.cpp
@@ -89,6 +94,7 @@ add_library(shadelab_lib
   src/base/progress.cpp
   src/base/share.cpp
   src/base/stats.cpp
+  src/base/words.cpp
   src/cores/embree_device.cpp
   src/cores/raycast.cpp
   src/cores/reference.cpp
@@ -111,7 +117,6 @@ add_library(shadelab_lib
   src/scene/scene.cpp
   src/scene/shapes.cpp
   src/scene/teapot.cpp
-  src/scene/toml_reader.cpp
   src/scene/transform.cpp
   src/shading/normals.cpp
   src/shading/prepare.cpp
@@ -124,7 +129,7 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 # library, so that floats are parsed by std::from_chars (TOML_FLOAT_CHARCONV): the library's
 # build parses each through a std::stringstream, which was ~60 % of reading a curve of 10⁶
 # control points (bench/curve_parse.sh). Both round correctly: the same doubles.
-set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp src/scene/toml_reader.cpp
+set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp
   PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
 set_source_files_properties(src/shading/shading.cpp src/cores/scanline.cpp PROPERTIES
@@ -185,7 +190,7 @@ if(SHADELAB_MPI)
   target_link_libraries(shadelab PRIVATE MPI::MPI_CXX)
   target_compile_definitions(shadelab PRIVATE SHADELAB_HAVE_MPI)
 endif()
-add_dependencies(shadelab shadelab_embedded)
+add_dependencies(shadelab shadelab_embedded shadelab_revision)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_internals CLI11::CLI11)
 

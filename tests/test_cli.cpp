@@ -474,3 +474,42 @@ TEST(Cli, HelpNamesTheProgramAndEveryExitCode) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The rough edges a new user meets first: --version, a misspelt subcommand or flag answered
+// with the nearest one, one frame said in the singular, and a still's --frames explained.
+TEST(Cli, VersionSuggestionsAndSingularFrames) {
+  const test::CliResult v = test::run_cli("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.out.rfind("shadelab 0.1.0", 0), 0u) << v.out;
+  const test::CliResult sub = test::run_cli("rendr");
+  EXPECT_EQ(sub.exit_code, 2);
+  EXPECT_EQ(sub.err,
+            "shadelab: error: unknown subcommand 'rendr' (did you mean 'render'?); the "
+            "subcommands are 'render', 'compare', 'sweep' or 'info' (see shadelab --help)\n");
+  const test::CliResult flag = test::run_cli("render --thread 1");
+  EXPECT_EQ(flag.exit_code, 2);
+  EXPECT_EQ(flag.err,
+            "shadelab: error: render: unknown flag '--thread' (did you mean '--threads'?) (see "
+            "shadelab --help)\n");
+  const test::CliResult value = test::run_cli("compare --failpercent=5 --shadng flat");
+  EXPECT_EQ(value.err,
+            "shadelab: error: compare: unknown flag '--shadng' (did you mean '--shading'?) (see "
+            "shadelab --help)\n");
+  test::TempDir dir;
+  const test::CliResult one = test::run_cli(
+      fmt::format("render --frames 0 --width 32 --height 18 -o {}", (dir / "f.png").string()));
+  EXPECT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(one.out.rfind("wrote 1 frame, ", 0), 0u) << one.out;
+  const test::CliResult still = test::run_cli(
+      fmt::format("render --frames 0:3 -o {}", (dir / "f_%d.png").string()));
+  EXPECT_EQ(still.exit_code, 2);
+  EXPECT_EQ(still.err,
+            "shadelab: error: --frames 0:3: the scene is a still: its one frame is 0 (an "
+            "animation has [animation] frames = N)\n");
+}
+
+}  // namespace
+}  // namespace shadelab

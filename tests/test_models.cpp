@@ -156,16 +156,20 @@ TEST(Model, TheCommandLineTakesAModelAsTheScene) {
   const test::CliResult info = test::run_cli(fmt::format("info {}", model.string()));
   ASSERT_EQ(info.exit_code, 0) << info.err;
   EXPECT_NE(info.out.find("(fitted to the bounds)"), std::string::npos) << info.out;
-  EXPECT_NE(info.out.find("normals from the file"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("normals averaged (the notes' rule), crease 60° (auto: the file's "
+                          "normals are its faces' own)"),
+            std::string::npos)
+      << info.out;
   EXPECT_NE(info.out.find("lights     2"), std::string::npos) << info.out;
   const test::CliResult sweep = test::run_cli(fmt::format("sweep {} -q", model.string()));
   EXPECT_EQ(sweep.exit_code, 2);
   EXPECT_NE(sweep.err.find("a model file has none"), std::string::npos) << sweep.err;
 }
 
-// The box lit head-on by a directional light, Gouraud, no ambient: with its authored normals
-// (the default, "auto") the front face is kd · N·L = 0.5 everywhere; averaged, each corner's
-// normal is (±1, ±1, 1)/√3 and the face is 0.5/√3.
+// The box lit head-on by a directional light, Gouraud, no ambient: its authored normals are its
+// faces' own, which the default ("auto") averages within a 60° crease, so the box keeps its hard
+// edges and the front face is kd · N·L = 0.5 everywhere; averaged without a crease, each
+// corner's normal is (±1, ±1, 1)/√3 and the face is 0.5/√3.
 TEST(Model, AuthoredNormalsAreTheDefault) {
   test::TempDir dir;
   dir.write("box.mtl", kGreyMtl);
@@ -186,7 +190,8 @@ TEST(Model, AuthoredNormalsAreTheDefault) {
   // A file without normals is averaged by default.
   EXPECT_NEAR(centre("mesh = \"plain.obj\"\n").x, 0.5f / std::sqrt(3.f), 1e-6f);
   const Scene s = test::scene_from_toml(lit + "[[objects]]\nmesh = \"box.obj\"\n", dir.path());
-  EXPECT_EQ(s.objects[0].normals, NormalSource::File);
+  EXPECT_EQ(s.objects[0].normals, NormalSource::Average);
+  EXPECT_EQ(s.objects[0].crease_deg, 60.0);
 }
 
 // Two quads of two materials sharing an edge, Gouraud: each face's corners on the shared edge are
@@ -565,7 +570,8 @@ TEST(Model, FaceNormalsFromTheFileAreAveraged) {
     EXPECT_GT(object, 2000u);
     EXPECT_GT(differ, object / 2) << differ << " of " << object;
     const test::CliResult info = test::run_cli("info " + path);
-    EXPECT_NE(info.out.find("normals averaged (the notes' rule) (auto: "), std::string::npos)
+    EXPECT_NE(info.out.find("normals averaged (the notes' rule), crease 60° (auto: "),
+              std::string::npos)
         << info.out;
   }
   const test::CliResult info = test::run_cli("info " + (dir / "smooth.obj").string());

@@ -278,8 +278,7 @@ TEST(Mpi, ARankThatCannotReadItsInputEndsEveryRank) {
        fmt::format("sweep {} -q -o {}", bad.string(), (dir / "sweep").string()), bad_message},
       {"arguments", fmt::format("render {} -q -o {}", good.string(), out),
        fmt::format("render {} --bogus -q -o {}", good.string(), out),
-       "shadelab: error: rank 1: The following argument was not expected: --bogus (see "
-       "shadelab --help)"}};
+       "shadelab: error: rank 1: render: unknown flag '--bogus' (see shadelab --help)"}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     const test::CliResult r = two_ranks(c.good_args, c.bad_args);

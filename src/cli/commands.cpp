@@ -303,10 +303,13 @@ void print_sequence(const RenderArgs& args, const Scene& scene, const FrameRange
   bool refitted = false;
   for (const FrameTimes& t : times)
     build += t.build, render += t.render, refitted = refitted || t.refitted;
-  fmt::print("wrote {} frames, {} … {} ({}×{}, {} core, {} shading; {} triangles)\n",
-             range.count(), frame_file(args.output, range.first),
-             frame_file(args.output, range.last), scene.image.width, scene.image.height,
-             name_of(core), name_of(scene.render.shading), triangles);
+  const std::string files =
+      range.count() == 1 ? fmt::format("1 frame, {}", frame_file(args.output, range.first))
+                         : fmt::format("{} frames, {} … {}", range.count(),
+                                       frame_file(args.output, range.first),
+                                       frame_file(args.output, range.last));
+  fmt::print("wrote {} ({}×{}, {} core, {} shading; {} triangles)\n", files, scene.image.width,
+             scene.image.height, name_of(core), name_of(scene.render.shading), triangles);
   fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
              "total {:.3f} s\n",
              load_seconds, build / double(times.size()),

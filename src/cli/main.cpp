@@ -1,4 +1,5 @@
 // shadelab: renders still images of triangle scenes on the CPU. See README.md.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <new>
@@ -9,12 +10,14 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "base/words.h"
 #include "commands.h"
 #include "frame/film.h"
 #include "image/output.h"
 #include "ranks.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
+#include "revision.h"
 #include "shadelab/scene.h"
 
 namespace {
@@ -284,11 +287,53 @@ CLI::App* add_info(CLI::App& app, shadelab::cli::InfoArgs& info) {
   return info_cmd;
 }
 
-// Parses the command line: -1 to go on, else the exit code (help printed, or a usage error
-// reported).
+// "shadelab 0.1.0 (git 0123456789ab)": the version CMake gives and the revision it was built
+// from.
+std::string version() {
+  const std::string revision = SHADELAB_REVISION;
+  return fmt::format("shadelab {}{}", SHADELAB_VERSION,
+                     revision.empty() ? "" : fmt::format(" (git {})", revision));
+}
+
+// A subcommand or a long flag that is not one, with the nearest that is ("" when every word is
+// known): CLI11's own messages name neither.
+std::string misspelt(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return "";
+  std::vector<std::string> commands;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    commands.push_back(sub->get_name());
+  const std::string command = argv[1];
+  const CLI::App* sub = nullptr;
+  for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (s->get_name() == command) sub = s;
+  if (!sub)
+    return fmt::format("unknown subcommand '{}'{}; the subcommands are {}", command,
+                       shadelab::suggestion(command, commands), shadelab::join_quoted(commands));
+  std::vector<std::string> flags = {"--help"};
+  for (const CLI::Option* o : sub->get_options())
+    for (const std::string& name : o->get_lnames()) flags.push_back("--" + name);
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--", 0) != 0 || arg.size() == 2) continue;
+    const std::string flag = arg.substr(0, arg.find('='));
+    if (std::find(flags.begin(), flags.end(), flag) == flags.end())
+      return fmt::format("{}: unknown flag '{}'{}", command, flag,
+                         shadelab::suggestion(flag, flags));
+  }
+  return "";
+}
+
+// Parses the command line: -1 to go on, else the exit code (help or the version printed, or a
+// usage error reported).
 int parse(CLI::App& app, int argc, char** argv) {
+  if (const std::string problem = misspelt(app, argc, argv); !problem.empty())
+    return report_failure(fmt::format("{} (see shadelab --help)", problem),
+                          shadelab::kExitBadInput, false);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForVersion&) {
+    std::puts(version().c_str());
+    return shadelab::kExitOk;
   } catch (const CLI::CallForHelp&) {
     std::fputs(app.help().c_str(), stdout);
     return shadelab::kExitOk;
@@ -327,6 +372,7 @@ int main(int argc, char** argv) {
       "or usage, 3 failure while running, 128 + N signal N."};
   // The usage lines name the program as users call it, not the path it was started by.
   app.name("shadelab");
+  app.set_version_flag("--version", version(), "Print the version and the git revision, and exit");
   app.require_subcommand(1);
   shadelab::cli::RenderArgs render;
   shadelab::cli::CompareArgs compare;

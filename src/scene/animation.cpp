@@ -92,11 +92,21 @@ Scene scene_at_frame(const Scene& scene, int frame) {
   return s;
 }
 
+namespace {
+
+// "the scene has frames 0 to 47", or for a still, that it has frame 0 alone.
+std::string frames_it_has(int frames) {
+  return frames > 1 ? fmt::format("the scene has frames 0 to {}", frames - 1)
+                    : std::string("the scene is a still: its one frame is 0 (an animation has "
+                                  "[animation] frames = N)");
+}
+
+}  // namespace
+
 Scene still_of(const Scene& scene, const std::optional<int>& frame) {
   if (!frame) return scene.animated() ? scene_at_frame(scene, 0) : scene;
   if (*frame < 0 || *frame >= scene.animation.frames)
-    throw InputError(fmt::format("--frame {}: the scene has frames 0 to {}", *frame,
-                                 scene.animation.frames - 1));
+    throw InputError(fmt::format("--frame {}: {}", *frame, frames_it_has(scene.animation.frames)));
   return scene_at_frame(scene, *frame);
 }
 
@@ -119,7 +129,7 @@ FrameRange parse_frame_range(const std::string& text, int frames) {
     number(std::string_view(text).substr(colon + 1), range.last);
   }
   if (range.first < 0 || range.last >= frames)
-    fail(fmt::format("the scene has frames 0 to {}", frames - 1));
+    fail(frames_it_has(frames));
   if (range.last < range.first) fail("the last frame comes before the first");
   return range;
 }

@@ -112,7 +112,8 @@ Scene model_scene(const std::filesystem::path& path) {
   o.label = fmt::format("objects[0] ({})", path.filename().string());
   o.where = path.string();
   o.mesh = load_mesh(path);
-  o.normals = auto_normals(o.mesh, true, path, o.normals_why);
+  const AutoNormals normals = auto_normals(o.mesh, true, path);
+  o.normals = normals.source, o.normals_why = normals.why, o.crease_deg = normals.crease_deg;
   o.triangles = double(o.mesh.triangle_count());
   scene.warnings = o.mesh.warnings;
   scene.objects.push_back(std::move(o));

@@ -209,20 +209,41 @@ bool normals_are_per_face(const Mesh& mesh) {
 
 }  // namespace
 
-NormalSource auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file,
-                          std::string& why) {
-  why.clear();
-  if (!from_file || mesh.normals.empty()) return NormalSource::Average;
-  if (lower_extension(file) == ".stl") {
-    why = "auto: an STL's normals are its facets'";
-    return NormalSource::Average;
-  }
-  if (normals_are_per_face(mesh)) {
-    why = "auto: the file's normals are its faces' own";
-    return NormalSource::Average;
-  }
-  return NormalSource::File;
+AutoNormals auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file) {
+  if (!from_file || mesh.normals.empty()) return {};
+  if (lower_extension(file) == ".stl")
+    return {NormalSource::Average, kPerFaceCrease, "auto: an STL's normals are its facets'"};
+  if (normals_are_per_face(mesh))
+    return {NormalSource::Average, kPerFaceCrease, "auto: the file's normals are its faces' own"};
+  return {NormalSource::File, 180.0, ""};
 }
+
+namespace {
+
+// An object's `normals` and `crease_angle`, checked against what it is (a mesh file, a shape,
+// the terrain), "auto" resolved (auto_normals).
+void read_normals(TableReader& r, Object& o, bool has_mesh, bool terrain, bool load) {
+  o.normals = NormalSource(
+      r.choice("normals", 5, {"average", "area", "angle", "file", "exact", "auto"}));
+  if (o.normals == NormalSource::Exact && (has_mesh || terrain))
+    r.fail_value("normals",
+                 has_mesh ? "= \"exact\" needs a shape; a mesh has no exact surface (use \"file\")"
+                          : "= \"exact\": the terrain has no exact surface normal");
+  if (o.normals == NormalSource::File && !has_mesh)
+    r.fail_value("normals", "= \"file\" needs a mesh file (a shape's own normals are \"exact\")");
+  if (load && o.normals == NormalSource::File && o.mesh.normals.empty())
+    r.fail_value("normals", "= \"file\", but the mesh file has no normals");
+  o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
+
+  if (o.normals == NormalSource::Auto) {
+    const AutoNormals a = auto_normals(o.mesh, has_mesh && load && !r.has("morph_to"),
+                                       has_mesh ? r.string("mesh", "") : std::string());
+    o.normals = a.source, o.normals_why = a.why;
+    if (!r.has("crease_angle")) o.crease_deg = a.crease_deg;
+  }
+}
+
+}  // namespace
 
 // `load`: the object's geometry is loaded or generated; else only its settings are read.
 Object read_object(TableReader& r, std::size_t index, const Scene& scene,
@@ -272,21 +293,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     r.take("material");
   }
 
-  o.normals = NormalSource(
-      r.choice("normals", 5, {"average", "area", "angle", "file", "exact", "auto"}));
-  if (o.normals == NormalSource::Exact && (has_mesh || shape == "terrain"))
-    r.fail_value("normals",
-                 has_mesh ? "= \"exact\" needs a shape; a mesh has no exact surface (use \"file\")"
-                          : "= \"exact\": the terrain has no exact surface normal");
-  if (o.normals == NormalSource::File && !has_mesh)
-    r.fail_value("normals", "= \"file\" needs a mesh file (a shape's own normals are \"exact\")");
-  if (load && o.normals == NormalSource::File && o.mesh.normals.empty())
-    r.fail_value("normals", "= \"file\", but the mesh file has no normals");
-  o.crease_deg = r.number("crease_angle", 180.0, 0.0, 180.0, "in [0, 180] degrees");
-
-  if (o.normals == NormalSource::Auto)
-    o.normals = auto_normals(o.mesh, has_mesh && load && !r.has("morph_to"),
-                             has_mesh ? r.string("mesh", "") : std::string(), o.normals_why);
+  read_normals(r, o, has_mesh, shape == "terrain", load);
   if (r.has("morph_to")) {
     if (o.normals == NormalSource::Exact || o.normals == NormalSource::File)
       r.fail_value("normals", fmt::format("= \"{}\" cannot follow a morph: its surface changes "

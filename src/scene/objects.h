@@ -44,11 +44,17 @@ struct MorphSource {
 };
 
 // What normals = "auto" means for a mesh: the author's normals where the file gives them (and
-// `from_file` — a loaded mesh file whose surface does not change), else the notes' average; the
-// average too where the file's normals are per face (an STL's always, and any whose normals are
-// their faces' own), with the reason in `why`.
-NormalSource auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file,
-                          std::string& why);
+// `from_file` — a loaded mesh file whose surface does not change), else the notes' average.
+// Where the file's normals are per face (an STL's always, and any whose normals are their
+// faces' own) the average too, within a crease of kPerFaceCrease, so that the surface is smooth
+// and its hard edges (a box's) stay hard; `why` says so.
+constexpr double kPerFaceCrease = 60.0;
+struct AutoNormals {
+  NormalSource source = NormalSource::Average;
+  double crease_deg = 180.0;
+  std::string why;
+};
+AutoNormals auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file);
 
 // objects[index]. `load`: the object's geometry is loaded or generated (`generate` receives the
 // generator of a shape's mesh, `morph` the morph's); else only its settings are read.

@@ -24,14 +24,11 @@
 #define TOML_UNREACHABLE __builtin_unreachable()
 #include <toml++/toml.h>
 
+#include "base/words.h"
 #include "shadelab/error.h"
 
 namespace shadelab {
 
-// " (did you mean 'x'?)" when a known word is close to `word`, else "".
-std::string suggestion(const std::string& word, const std::vector<std::string>& known);
-// "'a', 'b' or 'c'".
-std::string join_quoted(const std::vector<std::string>& words);
 
 // Reads one TOML table: typed getters with defaults and checks, and at the end the unknown keys.
 class TableReader {

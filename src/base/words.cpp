@@ -1,4 +1,8 @@
-#include "scene/toml_reader.h"
+#include "base/words.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
 
 namespace shadelab {
 
