@@ -387,12 +387,60 @@ TEST(Texture, ABackslashedTexturePathIsFound) {
   EXPECT_TRUE(m.textures[0]);
 }
 
-TEST(Texture, AMissingTextureIsAnErrorNamingIt) {
+// A texture that cannot be read is a warning naming the material and the file, once a file;
+// the render goes on untextured (exit 0), info lists it, and --strict makes it exit 2. A
+// missing material library is a warning too, and a scene's own material needs neither.
+TEST(Texture, AMissingTextureOrMaterialLibraryIsAWarning) {
   test::TempDir dir;
-  textured_quad(dir);  // four.png not written
-  EXPECT_EQ(test::mesh_error(dir.path() / "quad.obj"),
-            fmt::format("{}: material 0's texture: {}: no such file",
-                        (dir.path() / "quad.obj").string(), (dir.path() / "four.png").string()));
+  dir.write("quad.mtl",
+            "newmtl tex\nKd 0.5 0.5 0.5\nmap_Kd four.png\nnewmtl also\nKd 0.5 0.5 0.5\n"
+            "map_Kd four.png\nnewmtl bad\nKd 0.5 0.5 0.5\nmap_Kd bad.jpg\n");
+  dir.write("bad.jpg", "not a JPEG at all");
+  const auto obj = dir.write(
+      "quad.obj",
+      "mtllib quad.mtl\nmtllib gone.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\n"
+      "vt 1 0\nvt 1 1\nusemtl tex\nf 1/1 2/2 3/3\nusemtl also\nf 1/1 3/3 4/3\nusemtl bad\n"
+      "f 4/1 1/2 3/3\n");
+  const std::string name = obj.string();
+  const std::vector<std::string> want = {
+      fmt::format("{}:2: its material library gone.mtl is missing: the model renders with the "
+                  "default material",
+                  name),
+      fmt::format("{}: the texture of material 'tex': {}: no such file: the material renders "
+                  "untextured",
+                  name, (dir.path() / "four.png").string()),
+      fmt::format("{}: the texture of material 'bad': {}: cannot be read: ", name,
+                  (dir.path() / "bad.jpg").string())};
+  const std::vector<std::string> got = load_mesh(obj).warnings;
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0], want[0]);
+  EXPECT_EQ(got[1], want[1]);
+  // The image module's own reason, between what and where and what the render does.
+  EXPECT_EQ(got[2].rfind(want[2], 0), 0u) << got[2];
+  EXPECT_EQ(got[2].substr(got[2].size() - 33), ": the material renders untextured") << got[2];
+  const auto out = dir / "q.png";
+  const test::CliResult r = test::run_cli(fmt::format("render {} -o {}", name, out.string()));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::string printed;
+  for (const std::string& w : got) printed += "shadelab: warning: " + w + "\n";
+  EXPECT_EQ(r.err, printed);
+  EXPECT_TRUE(std::filesystem::exists(out));
+  const test::CliResult info = test::run_cli("info " + name);
+  EXPECT_EQ(info.exit_code, 0);
+  for (const std::string& w : got) EXPECT_NE(info.out.find(w), std::string::npos) << info.out;
+  const test::CliResult strict =
+      test::run_cli(fmt::format("render {} --strict -o {}", name, (dir / "s.png").string()));
+  EXPECT_EQ(strict.exit_code, 2);
+  EXPECT_NE(strict.err.find(fmt::format("shadelab: error: {}: 3 warnings (--strict", name)),
+            std::string::npos)
+      << strict.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "s.png"));
+  // A scene that gives the object its own material reads none of the file's textures.
+  const Scene s = test::scene_from_toml(
+      "[materials.m]\nkd = [1, 1, 1]\n[[objects]]\nmesh = \"quad.obj\"\nmaterial = \"m\"\n",
+      dir.path());
+  ASSERT_EQ(s.warnings.size(), 1u);  // the library alone
+  EXPECT_NE(s.warnings[0].find("gone.mtl"), std::string::npos);
 }
 
 }  // namespace

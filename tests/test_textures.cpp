@@ -189,8 +189,9 @@ TEST(TextureFile, AHeaderOverTheLimitIsRefusedBeforeAnythingIsAllocated) {
       }
       return std::string("(no error)");
     }();
-    EXPECT_EQ(error, fmt::format("{}: material 0's texture: {}: is {}×{} with 3 channels: {:.3g} "
-                                 "samples, more than the {:.3g} a texture may have",
+    EXPECT_EQ(error, fmt::format("{}: the texture of material 'tex': {}: is {}×{} with 3 "
+                                 "channels: {:.3g} samples, more than the {:.3g} a texture may "
+                                 "have",
                                  (dir / "quad.obj").string(), (dir / "bomb.png").string(), side,
                                  side, 3.0 * side * side, double(kMaxTextureSamples)));
     EXPECT_LT(peak_rss_kib() - before, 64 * 1024);
@@ -205,15 +206,17 @@ TEST(TextureFile, AFileThatEndsEarlyCostsOnlyTheRowsItHas) {
   liar.truncate = true;
   const std::string png = make_png(liar, {std::string(3 * 16000, '\x40')});
   const long before = peak_rss_kib();
-  const std::string error = test::mesh_error([&] {
-    dir.write("liar.png", png);
-    dir.write("quad.mtl", "newmtl tex\nKd 1 1 1\nmap_Kd liar.png\n");
-    dir.write("quad.obj", "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
-                          "usemtl tex\nf 1/1 2/2 3/3\n");
-    return dir / "quad.obj";
-  }());
-  EXPECT_NE(error.find("liar.png: cannot be decoded (PNG): corrupt data: "), std::string::npos)
-      << error;
+  dir.write("liar.png", png);
+  dir.write("quad.mtl", "newmtl tex\nKd 1 1 1\nmap_Kd liar.png\n");
+  dir.write("quad.obj", "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                        "usemtl tex\nf 1/1 2/2 3/3\n");
+  // A file that cannot be decoded is a warning, and the material untextured.
+  const Mesh m = load_mesh(dir / "quad.obj");
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_NE(m.warnings[0].find("liar.png: cannot be decoded (PNG): corrupt data: "),
+            std::string::npos)
+      << m.warnings[0];
+  EXPECT_FALSE(m.textures[0]);
 #if !defined(__SANITIZE_ADDRESS__)  // AddressSanitizer writes the shadow of what is allocated
   EXPECT_LT(peak_rss_kib() - before, 128 * 1024);
 #endif
@@ -226,13 +229,10 @@ TEST(TextureFile, ACorruptFileIsOneLineWithTheDecodersReason) {
   std::string png = make_png(PngSpec{}, {"\x10\x20\x30"});
   png[png.find("IDAT") + 6] ^= 0x5a;  // the zlib stream's first bytes
   testing::internal::CaptureStderr();
-  std::string message;
-  try {
-    textured_quad_mesh(dir, "bad.png", png);
-  } catch (const InputError& e) {
-    message = e.what();
-  }
+  const Mesh m = textured_quad_mesh(dir, "bad.png", png);
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  ASSERT_EQ(m.warnings.size(), 1u);
+  const std::string message = m.warnings[0];
   EXPECT_NE(message.find("bad.png: cannot be decoded (PNG): "), std::string::npos) << message;
   EXPECT_EQ(message.find('\n'), std::string::npos);
   EXPECT_EQ(message.find("\\n"), std::string::npos);
@@ -341,7 +341,7 @@ TEST(TextureFile, AnEmptyEmbeddedImageIsAWarning) {
   dir.write("empty.glb", glb);
   const test::CliResult r = test::run_cli("info " + (dir / "empty.glb").string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("material 0's texture is an embedded image of no bytes: the material is "
+  EXPECT_NE(r.out.find("the texture of material 0 is an embedded image of no bytes: the material is "
                        "untextured"),
             std::string::npos)
       << r.out;
@@ -358,12 +358,13 @@ TEST(TextureFile, ASceneMaterialLeavesTheFilesTexturesUnread) {
   test::TempDir dir;
   textured_quad_mesh(dir, "t.png", make_png(PngSpec{}, {"\x10\x20\x30"}));
   std::remove((dir / "t.png").string().c_str());
-  EXPECT_NE(test::mesh_error(dir / "quad.obj"), "(no error)");
+  EXPECT_EQ(load_mesh(dir / "quad.obj").warnings.size(), 1u);  // read alone: a missing file
   const Scene s = test::scene_from_toml(
       "[materials.red]\nkd = [1, 0, 0]\n[[objects]]\nmesh = \"quad.obj\"\nmaterial = \"red\"\n",
       dir.path());
   ASSERT_EQ(s.objects.size(), 1u);
   EXPECT_TRUE(s.objects[0].mesh.textures.empty());
+  EXPECT_TRUE(s.warnings.empty());
 }
 
 }  // namespace

@@ -38,6 +38,7 @@ struct Mesh {
   // loaded (load_mesh), decoded into `textures` (null: the material has none).
   std::vector<std::string> texture_files;
   static constexpr const char* kEmptyTexture = "*empty";  // a texture whose image has no bytes
+  std::vector<std::string> material_names;  // per material (empty: unnamed), for messages
   std::vector<std::string> embedded;
   std::vector<std::shared_ptr<const Texture>> textures;
   std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()

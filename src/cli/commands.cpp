@@ -56,6 +56,9 @@ Scene load(const std::string& path, bool quiet_warnings = false) {
 }  // namespace
 
 void apply(const SceneOverrides& o, Scene& scene) {
+  if (o.strict && !scene.warnings.empty())
+    throw InputError(fmt::format("{}: {} warning{} (--strict: a warning is an error)", scene.name,
+                                 scene.warnings.size(), scene.warnings.size() == 1 ? "" : "s"));
   RenderSettings& r = scene.render;
   if (o.core) r.core = pick<Core>(*o.core);
   if (o.shading) r.shading = pick<ShadingMode>(*o.shading);

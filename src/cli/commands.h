@@ -19,6 +19,7 @@ struct SceneOverrides {
   std::optional<double> azimuth, elevation;
   std::optional<std::string> up;  // +y -y +z -z +x -x
   std::optional<std::vector<double>> background;
+  bool strict = false;  // a warning (a missing texture or material library) is an error
 };
 
 // The overrides applied to `scene`, which is then framed at its final size (frame_scene).

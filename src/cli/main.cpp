@@ -140,6 +140,9 @@ void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
       ->delimiter(',')
       ->expected(3)
       ->check(finite_number(0.0, HUGE_VAL));
+  cmd->add_flag("--strict", o.strict,
+                "A warning (a texture or material library that cannot be read) is an error, "
+                "exit 2");
 }
 
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {

@@ -229,7 +229,7 @@ std::shared_ptr<const Texture> decode_known(const std::string& bytes, const std:
   } else {
     why = decode_jpeg(bytes, *t, where, budget, refused);
   }
-  if (!refused.empty()) throw InputError(refused);
+  if (!refused.empty()) throw TextureLimitError(refused);
   if (!why.empty())
     throw InputError(fmt::format("{}: cannot be decoded ({}): {}", where,
                                  is_png(bytes) ? "PNG" : "JPEG", printable(why)));
@@ -265,7 +265,7 @@ std::shared_ptr<const Texture> read_texture(const std::string& path, const std::
   ImageCodec::Decoded d;
   std::string why;
   const std::string printed = capture_stderr([&] { why = image_codec().read(path, d, accept); });
-  if (!refused.empty()) throw InputError(refused);
+  if (!refused.empty()) throw TextureLimitError(refused);
   if (!why.empty())
     throw InputError(fmt::format("{}: cannot be read: {}{}", where, printable(why),
                                  printed.empty() ? "" : " (" + printable(printed) + ")"));

@@ -12,9 +12,20 @@
 #include <memory>
 #include <string>
 
+#include "shadelab/error.h"
+#include <string>
+
 #include "shadelab/texture.h"
 
 namespace shadelab {
+
+// A texture refused for its size (the limits above): bad input that a render cannot go past, as
+// it goes past a texture file that is missing or cannot be decoded.
+class TextureLimitError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 
 // Decodes an encoded PNG or JPEG held in memory. `where` names it in errors.
 std::shared_ptr<const Texture> decode_texture(const std::string& bytes, const std::string& where,

@@ -160,6 +160,7 @@ std::vector<int> read_materials(const aiScene* scene, const std::filesystem::pat
     material_slot[m] = int(mesh.materials.size());
     mesh.materials.push_back(out);
     mesh.texture_files.push_back(file);
+    mesh.material_names.emplace_back(mat_name.C_Str());
   }
   bool any_texture = false;
   for (const std::string& f : mesh.texture_files) any_texture = any_texture || !f.empty();
@@ -226,6 +227,29 @@ void read_geometry(const aiScene* scene, const std::vector<int>& material_slot,
   if (!mesh.material_of.empty()) mesh.material_of.resize(mesh.triangles.size(), std::uint32_t(-1));
 }
 
+// An OBJ's material libraries (`mtllib`) that are not there: Assimp goes on without them, with
+// its default material, and says nothing. One warning a missing file.
+std::vector<std::string> missing_material_libraries(const std::string& text,
+                                                    const std::filesystem::path& path,
+                                                    const std::string& name) {
+  std::vector<std::string> warnings;
+  for_each_obj_line(text, [&](std::size_t line_no, const std::string& line) {
+    std::istringstream w(line);
+    std::string word;
+    if (!(w >> word) || word != "mtllib") return;
+    std::string library;
+    std::getline(w >> std::ws, library);
+    while (!library.empty() && (library.back() == ' ' || library.back() == '\r')) library.pop_back();
+    std::replace(library.begin(), library.end(), '\\', '/');
+    std::error_code ec;
+    if (!library.empty() && !std::filesystem::is_regular_file(path.parent_path() / library, ec))
+      warnings.push_back(fmt::format("{}:{}: its material library {} is missing: the model "
+                                     "renders with the default material",
+                                     name, line_no, library));
+  });
+  return warnings;
+}
+
 }  // namespace
 
 Mesh read_with_assimp(const std::string& text, const std::string& ext,
@@ -249,6 +273,7 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
   }
 
   Mesh mesh;
+  if (ext == ".obj") mesh.warnings = missing_material_libraries(text, path, name);
   const std::vector<int> material_slot = read_materials(scene, path, name, mesh);
   read_geometry(scene, material_slot, name, mesh);
   return mesh;

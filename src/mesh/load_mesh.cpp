@@ -18,6 +18,7 @@
 #include <cctype>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -287,15 +288,24 @@ namespace {
 
 // The materials' base-colour textures decoded (texture_io.h), each file once; an embedded image
 // from its bytes in memory.
+// "material 'wood'" (or by its number when the file gives it no name).
+std::string material_called(const Mesh& mesh, std::size_t i) {
+  return i < mesh.material_names.size() && !mesh.material_names[i].empty()
+             ? fmt::format("material '{}'", mesh.material_names[i])
+             : fmt::format("material {}", i);
+}
+
 void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
   mesh.textures.assign(mesh.texture_files.size(), nullptr);
   std::map<std::string, std::shared_ptr<const Texture>> decoded;
+  std::set<std::string> unreadable;  // files already warned about
   for (std::size_t i = 0; i < mesh.texture_files.size(); ++i) {
     const std::string& file = mesh.texture_files[i];
-    if (file.empty()) continue;
+    if (file.empty() || unreadable.count(file)) continue;
     std::shared_ptr<const Texture>& t = decoded[file];
     if (!t) {
-      const std::string where = fmt::format("{}: material {}'s texture", name, i);
+      const std::string where =
+          fmt::format("{}: the texture of {}", name, material_called(mesh, i));
       if (file == Mesh::kEmptyTexture) {
         mesh.warnings.push_back(
             fmt::format("{} is an embedded image of no bytes: the material is untextured", where));
@@ -315,7 +325,17 @@ void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
         t = decode_texture(mesh.embedded[n], fmt::format("{} (embedded image {})", where, n),
                            budget);
       } else {
-        t = read_texture(file, fmt::format("{}: {}", where, file), budget);
+        // A texture file that is missing or cannot be decoded is a warning, the material
+        // untextured; one refused for its size is an error.
+        try {
+          t = read_texture(file, fmt::format("{}: {}", where, file), budget);
+        } catch (const TextureLimitError&) {
+          throw;
+        } catch (const InputError& e) {
+          mesh.warnings.push_back(fmt::format("{}: the material renders untextured", e.what()));
+          unreadable.insert(file);
+          continue;
+        }
       }
     }
     mesh.textures[i] = t;

@@ -96,6 +96,8 @@ std::string encode_import_reply(const Mesh& m) {
   put_array(out, m.uv_corners);
   put_strings(out, m.texture_files);
   put_strings(out, m.embedded);
+  put_strings(out, m.material_names);
+  put_strings(out, m.warnings);
   return out;
 }
 
@@ -144,6 +146,15 @@ ImportReply decode_import_reply(std::string_view bytes) {
     r.get_array(m.uv_corners, uv_corners);
     m.texture_files = r.get_strings();
     m.embedded = r.get_strings();
+    m.material_names = r.get_strings();
+    m.warnings = r.get_strings();
+    if (!m.material_names.empty() && m.material_names.size() != m.materials.size())
+      Reader::malformed("material names ≠ materials");
+    for (std::string& w : m.warnings) {
+      if (w.size() > kMaxMessage) Reader::malformed("an overlong warning");
+      for (char& c : w)
+        if (c == '\n' || c == '\r') c = ' ';
+    }
     if (!m.uv_corners.empty() && m.uv_corners.size() != m.triangles.size())
       Reader::malformed("uv corners ≠ triangles");
     if (!m.uvs.empty() && m.uv_corners.empty() && m.uvs.size() != m.positions.size())
