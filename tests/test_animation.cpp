@@ -197,3 +197,28 @@ TEST(Animation, AMorphTargetIsAnyShapeAnObjectCanBe) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// info on an animated scene lists its frames, its morphing objects and its camera's keys; on a
+// still, that it is one.
+TEST(Animation, InfoListsTheFramesMorphsAndCameraKeys) {
+  test::TempDir dir;
+  const auto scene = dir.write(
+      "a.toml", sphere_morph(5, "{ shape = \"sphere\", radius = 2, stacks = 8, slices = 16 }",
+                             "ease = \"smoothstep\"\n[[camera.keys]]\nframe = 0\neye = [0, 1, 4]\n"
+                             "[[camera.keys]]\nframe = 4\neye = [2, 1, 4]\nlook_at = [0, 0.5, 0]\n"));
+  const test::CliResult r = test::run_cli("info " + scene.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* line :
+       {"animation  5 frames (0 to 4) at 24 fps, 0.208 s\n",
+        "  morph    objects[0] (sphere): to 114 vertices, smoothstep\n",
+        "  camera   key at frame 0: eye (0, 1, 4)\n",
+        "  camera   key at frame 4: eye (2, 1, 4), look_at (0, 0.5, 0)\n"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << r.out;
+  EXPECT_NE(test::run_cli("info").out.find("animation  none (a still)\n"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace shadelab

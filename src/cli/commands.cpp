@@ -675,6 +675,32 @@ std::string describe_materials(const Object& o) {
                      textured ? fmt::format(", {} textured", textured) : std::string());
 }
 
+namespace {
+
+// An animated scene's frames, its morphing objects and its camera's keys, as info says them.
+void print_animation(const Scene& scene) {
+  const Animation& a = scene.animation;
+  if (!scene.animated()) {
+    fmt::print("animation  none (a still)\n");
+    return;
+  }
+  fmt::print("animation  {} frames (0 to {}) at {} fps, {:.3g} s\n", a.frames, a.frames - 1, a.fps,
+             a.frames / a.fps);
+  for (const Object& o : scene.objects)
+    if (!o.morph_to.empty())
+      fmt::print("  morph    {}: to {} vertices, {}\n", o.label, o.morph_to.size(), name_of(o.ease));
+  for (const CameraKey& k : a.camera_keys) {
+    std::string what;
+    if (k.has_eye) what += fmt::format("eye ({:.6g}, {:.6g}, {:.6g})", k.eye.x, k.eye.y, k.eye.z);
+    if (k.has_look_at)
+      what += fmt::format("{}look_at ({:.6g}, {:.6g}, {:.6g})", what.empty() ? "" : ", ",
+                          k.look_at.x, k.look_at.y, k.look_at.z);
+    fmt::print("  camera   key at frame {}: {}\n", k.frame, what);
+  }
+}
+
+}  // namespace
+
 int run_info(const InfoArgs& args) {
   Scene scene = load(args.scene, true);
   apply(args.overrides, scene);
@@ -687,6 +713,7 @@ int run_info(const InfoArgs& args) {
   fmt::print("camera     eye ({:.6g}, {:.6g}, {:.6g}) → look_at ({:.6g}, {:.6g}, {:.6g}), fov_y {}°{}\n",
              c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg,
              c.fit ? " (fitted to the bounds)" : "");
+  print_animation(scene);
   fmt::print("lights     {}\n", scene.lights.size());
   for (std::size_t i = 0; i < scene.lights.size(); ++i) {
     const LightDesc& l = scene.lights[i];
