@@ -6,9 +6,12 @@
 #include <cstdint>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "shadelab/compare.h"
 #include "shadelab/image.h"
 #include "shadelab/render.h"
+#include "util.h"
 
 namespace shadelab {
 namespace {
@@ -103,6 +106,45 @@ TEST(RepeatTimes, TheWarmUpIsLeftOutOfTheMedianAndTheMinimum) {
   EXPECT_EQ(f.render_seconds, 3.0);
   EXPECT_EQ(f.render_min_seconds, 3.0);
   EXPECT_EQ(f.render_first_seconds, 3.0);
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The heat map in closed form: a pixel without error is the first image's luminance dimmed to
+// 6 %, one at the full scale white, one at half of it the colour map's middle (u = 0.55: red 1,
+// green 0.65, blue 0); below, the bar runs from the map's dark red to white, with its values.
+TEST(Compare, TheHeatMapShowsTheSceneTheErrorAndItsScale) {
+  Image a(160, 8, glm::vec3(0.5f, 0.5f, 0.5f)), b = a;
+  b.at(10, 2) = glm::vec3(0.75f, 0.5f, 0.5f);   // error 0.25: the full scale
+  b.at(20, 2) = glm::vec3(0.5f, 0.375f, 0.5f);  // 0.125: half of it
+  const Image h = error_heat_map(a, b, 0.25);
+  ASSERT_EQ(h.width, 160);
+  ASSERT_EQ(h.height, 8 + kHeatMapBar);
+  EXPECT_NEAR(h.at(0, 0).x, 0.06f * 0.5f, 1e-6f);
+  EXPECT_EQ(h.at(0, 0).x, h.at(0, 0).z);
+  EXPECT_EQ(h.at(10, 2), glm::vec3(1.f));
+  EXPECT_NEAR(h.at(20, 2).x, 1.f, 1e-6f);
+  EXPECT_NEAR(h.at(20, 2).y, 0.65f, 1e-5f);
+  EXPECT_NEAR(h.at(20, 2).z, 0.f, 1e-6f);
+  EXPECT_EQ(heat_colour(0.0), glm::vec3(0.3f, 0.f, 0.f));
+  const int bar = 8 + 4;
+  EXPECT_EQ(h.at(0, bar), heat_colour(0.0));
+  EXPECT_EQ(h.at(159, bar), glm::vec3(1.f));
+  std::size_t label = 0;  // white font pixels under the bar: "0" and "0.25"
+  for (int y = bar + 10; y < h.height; ++y)
+    for (int x = 0; x < h.width; ++x) label += h.at(x, y) == glm::vec3(1.f);
+  EXPECT_GT(label, 20u);
+  // --diff-scale fixes the scale the command line's heat map is drawn to.
+  test::TempDir dir;
+  const test::CliResult r = test::run_cli(fmt::format(
+      "compare --width 96 --height 54 --diff-scale 0.001 -o {}", (dir / "d.png").string()));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(heat map, white = 0.001)"), std::string::npos) << r.out;
+  EXPECT_EQ(read_image((dir / "d.png").string()).height, 54 + kHeatMapBar);
 }
 
 }  // namespace

@@ -31,8 +31,15 @@ Comparison compare_images(const Image& a, const Image& b, double threshold,
                           const std::vector<std::uint32_t>& prims_b = {},
                           const std::vector<std::uint8_t>* mask = nullptr);
 
-// A heat map of the per-pixel error: black (none) through red and yellow to white at
-// `full_scale` and above.
+// A heat map of the per-pixel error over a faint grey copy of `a` (a pixel whose error is below
+// kHeatMapFloor of the scale shows the scene's luminance, dimmed), the error from dark red
+// through yellow to white at `full_scale` and above; below it, a colour bar from 0 to
+// full_scale with its two values written under its ends (kHeatMapBar rows; the values where
+// the image is wide enough).
+constexpr int kHeatMapBar = 24;
+constexpr double kHeatMapFloor = 0.01;
 Image error_heat_map(const Image& a, const Image& b, double full_scale);
+// The heat map's colour for error e of full scale s (e > 0): t = e/s, dark red at t → 0.
+glm::vec3 heat_colour(double t);
 
 }  // namespace shadelab

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <string>
+
+#include <fmt/format.h>
 
 #include "shadelab/error.h"
 
@@ -52,14 +56,63 @@ Comparison compare_images(const Image& a, const Image& b, double threshold,
   return c;
 }
 
+glm::vec3 heat_colour(double t) {
+  // black → red → yellow → white, each a third of the range, from a visible dark red.
+  const float u = float(0.1 + 0.9 * std::clamp(t, 0.0, 1.0));
+  return {std::min(1.f, 3.f * u), std::clamp(3.f * u - 1.f, 0.f, 1.f),
+          std::clamp(3.f * u - 2.f, 0.f, 1.f)};
+}
+
+namespace {
+
+// A 3×5 font of what a number is written with, a row a byte (bit 2 the left column).
+int glyph_row(char c, int row) {
+  static const char* const kGlyphs = "0123456789.e-+";
+  static const unsigned char kRows[][5] = {
+      {7, 5, 5, 5, 7}, {2, 6, 2, 2, 7}, {7, 1, 7, 4, 7}, {7, 1, 7, 1, 7}, {5, 5, 7, 1, 1},
+      {7, 4, 7, 1, 7}, {7, 4, 7, 5, 7}, {7, 1, 1, 1, 1}, {7, 5, 7, 5, 7}, {7, 5, 7, 1, 7},
+      {0, 0, 0, 0, 2}, {0, 7, 7, 4, 7}, {0, 0, 7, 0, 0}, {0, 2, 7, 2, 0}};
+  const char* at = std::strchr(kGlyphs, c);
+  return at && c ? kRows[at - kGlyphs][row] : 0;
+}
+
+// `text` in white at (x, y), each font pixel `scale` pixels; returns the width it took.
+int draw_text(Image& im, int x, int y, const std::string& text, int scale) {
+  for (std::size_t k = 0; k < text.size(); ++k)
+    for (int row = 0; row < 5; ++row)
+      for (int col = 0; col < 3; ++col)
+        if (glyph_row(text[k], row) & (4 >> col))
+          for (int dy = 0; dy < scale; ++dy)
+            for (int dx = 0; dx < scale; ++dx) {
+              const int px = x + int(k) * 4 * scale + col * scale + dx, py = y + row * scale + dy;
+              if (px >= 0 && px < im.width && py >= 0 && py < im.height) im.at(px, py) = glm::vec3(1.f);
+            }
+  return int(text.size()) * 4 * scale;
+}
+
+}  // namespace
+
 Image error_heat_map(const Image& a, const Image& b, double full_scale) {
-  Image out(a.width, a.height);
+  Image out(a.width, a.height + kHeatMapBar);
   const double inv = full_scale > 0 ? 1.0 / full_scale : 0.0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    const float t = float(std::clamp(pixel_error(a.pixels[i], b.pixels[i]) * inv, 0.0, 1.0));
-    // black → red → yellow → white, each a third of the range
-    out.pixels[i] = glm::vec3(std::min(1.f, 3.f * t), std::clamp(3.f * t - 1.f, 0.f, 1.f),
-                              std::clamp(3.f * t - 2.f, 0.f, 1.f));
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const glm::vec3 pa = a.at(x, y), pb = b.at(x, y);
+      const double t = pixel_error(pa, pb) * inv;
+      out.at(x, y) = t >= kHeatMapFloor || inv == 0.0
+                         ? heat_colour(t)
+                         : glm::vec3(0.06f * (0.2126f * pa.x + 0.7152f * pa.y + 0.0722f * pa.z));
+    }
+  // The bar: rows 4 … 11 below the image, 0 at the left to full_scale at the right.
+  const int top = a.height + 4;
+  for (int x = 0; x < a.width; ++x) {
+    const glm::vec3 c = heat_colour(a.width > 1 ? double(x) / (a.width - 1) : 1.0);
+    for (int y = top; y < top + 8; ++y) out.at(x, y) = c;
+  }
+  const std::string right = fmt::format("{:.2g}", full_scale);
+  if (a.width >= 8 * int(right.size() + 3)) {  // room for both labels, 8 pixels a character
+    draw_text(out, 1, top + 10, "0", 2);
+    draw_text(out, a.width - 1 - int(right.size()) * 8, top + 10, right, 2);
   }
   return out;
 }

@@ -582,7 +582,8 @@ int run_compare(const CompareArgs& args) {
       render_frame(ps, frame_options(scene, core_b).with_progress(!args.quiet).with_prims(true));
   const Comparison c = compare_images(a.image, b.image, args.fail, a.prims, b.prims);
   const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
-  const double full_scale = std::max(c.max_error, args.fail);
+  const double full_scale =
+      args.diff_scale ? *args.diff_scale : std::max(c.max_error, args.fail);
 
   // The heat map and the stats are committed together, as render's image and stats are.
   std::vector<std::unique_ptr<OutputFile>> files;

@@ -49,6 +49,8 @@ struct CompareArgs {
   bool quiet = false;
   std::string stats;
   std::optional<int> frame;  // of an animated scene (default 0)
+  // The error the heat map shows as white; default the larger of the largest error and --fail.
+  std::optional<double> diff_scale;
 };
 
 struct SweepArgs {

@@ -223,7 +223,13 @@ CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
       ->check(CLI::IsMember(kCores));
   add_scene_flags(compare_cmd, compare.overrides, false);
   compare_cmd->add_option("-o,--output", compare.output,
-                          "Write a heat map of the per-pixel error here");
+                          "Write a heat map of the per-pixel error here, over a faint copy of the "
+                          "first image, with a colour bar and its scale");
+  compare_cmd
+      ->add_option("--diff-scale", compare.diff_scale,
+                   "The error the heat map shows as white (default: the larger of the largest "
+                   "error and --fail)")
+      ->check(finite_number(1e-12, HUGE_VAL));
   compare_cmd
       ->add_option("--fail", compare.fail,
                    "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
