@@ -141,3 +141,22 @@ TEST(SweepCli, BadListsAndSizesAreRefusedBeforeAnyWork) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// sweep -o follows render's rule: a missing folder is refused before any work, not made; the
+// directory itself is made in a folder that exists.
+TEST(SweepCli, AMissingOutputFolderIsRefused) {
+  test::TempDir dir;
+  const std::string scene = (test::source_dir() / "scenes/sphere.toml").string();
+  const std::string deep = (dir / "nope" / "deeper").string();
+  const test::CliResult r = test::run_cli(fmt::format("sweep {} -q -o {}", scene, deep));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, fmt::format("shadelab: error: -o {}: directory '{}' does not exist\n", deep,
+                               (dir / "nope").string()));
+  EXPECT_FALSE(std::filesystem::exists(dir / "nope"));
+}
+
+}  // namespace
+}  // namespace shadelab

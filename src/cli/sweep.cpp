@@ -355,11 +355,17 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
 
 int run_sweep(const SweepArgs& args) {
   // The output directory first: a path that cannot take the results is exit 2 before any work.
+  // As render's -o: the folder it goes in must exist (the directory itself is made).
   std::error_code ec;
-  const std::filesystem::path dir(args.output);
+  std::filesystem::path dir(args.output);
+  if (!dir.has_filename()) dir = dir.parent_path();  // "sweep/"
   if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
     throw InputError(fmt::format("-o {}: is not a directory", args.output));
-  std::filesystem::create_directories(dir, ec);
+  const std::filesystem::path parent = dir.has_parent_path() ? dir.parent_path() : ".";
+  if (!std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(parent, ec))
+    throw InputError(
+        fmt::format("-o {}: directory '{}' does not exist", args.output, parent.string()));
+  std::filesystem::create_directory(dir, ec);
   if (ec)
     throw InputError(
         fmt::format("-o {}: cannot create the directory: {}", args.output, ec.message()));
