@@ -13,3 +13,10 @@ endif()
 # The time-to-image baseline (bench/time_to_image.sh): a minimal Embree program, no shadelab code.
 add_executable(embree_still embree_still.cpp)
 target_link_libraries(embree_still PRIVATE embree OpenMP::OpenMP_CXX)
+
+# --scene takes what `shadelab render` takes: a model file is benchmarked as its framed scene.
+add_test(NAME Bench.TheSceneFlagTakesAModelFile
+  COMMAND shadelab_bench --scene ${CMAKE_SOURCE_DIR}/scenes/models/bunny.off
+          --benchmark_list_tests=true)
+set_tests_properties(Bench.TheSceneFlagTakesAModelFile PROPERTIES
+  PASS_REGULAR_EXPRESSION "render/bunny/phong/1280x720/scanline/threads:2")

@@ -1,7 +1,7 @@
 // shadelab_bench: both cores side by side over scenes × shading × resolution, against the
 // ray-cast core's floor (Embree visibility alone) and against llvmpipe, in one run.
 //
-//   shadelab_bench [--full | --scene FILE.toml …] [Google Benchmark flags…]
+//   shadelab_bench [--full | --scene SCENE.toml|MODEL …] [Google Benchmark flags…]
 //
 // Names: render/<scene>/<mode>/<W>x<H>/<core>/threads:<n>,
 // floor/<scene>/<W>x<H>/tile:<t>/packet:<w>/threads:<n> (embree_floor.h),
@@ -51,8 +51,10 @@ std::string sphere_name(int stacks) {
   return fmt::format("sphere{}", 4 * stacks * (stacks - 1));
 }
 
+// A bench scene by its key, or a user's scene (--scene: what `shadelab render` takes).
 Scene make_scene(const std::string& name) {
-  if (name.size() > 5 && name.compare(name.size() - 5, 5, ".toml") == 0) return load_scene(name);
+  if (name.find(':') == std::string::npos && name != "teapot" && name != "bunny")
+    return load_any_scene(name);
   if (name == "teapot" || name == "bunny")
     return load_scene(std::string(SHADELAB_SOURCE_DIR) + "/scenes/" + name + ".toml");
   const int stacks = std::stoi(name.substr(name.find(':') + 1));
@@ -310,7 +312,7 @@ void register_setup(const std::string& key, const std::string& label) {
 // Gouraud and Phong, and Gouraud at 1 thread, at the scene's own image size.
 void register_user_scene(const std::string& path) {
   const std::string label = std::filesystem::path(path).stem().string();
-  const Scene scene = load_scene(path);
+  const Scene scene = make_scene(path);
   const Resolution r{scene.image.width, scene.image.height};
   register_floors(path, label, r, 2);
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})

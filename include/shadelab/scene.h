@@ -163,6 +163,9 @@ bool is_model_file(const std::filesystem::path& path);
 // (intensity 0.75) and a fill to the right (0.3), each at the eye's distance from it. Throws
 // InputError for the file's defects.
 Scene model_scene(const std::filesystem::path& path);
+// What `shadelab render PATH` renders: a model file's scene (model_scene), a scene file's
+// (load_scene), or with an empty path the built-in default scene.
+Scene load_any_scene(const std::filesystem::path& path);
 
 // The built-in default scene (scenes/default.toml, compiled in).
 Scene default_scene(const SceneLimits& limits = {});

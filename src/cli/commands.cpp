@@ -46,9 +46,7 @@ E pick(const std::string& word) {
 // The scene a command names: the built-in default, a model file as the scene, or a scene file;
 // its warnings printed, unless `quiet_warnings` (info lists them itself).
 Scene load(const std::string& path, bool quiet_warnings = false) {
-  Scene scene = path.empty() ? default_scene()
-                : is_model_file(path) ? model_scene(path)
-                                      : load_scene(path);
+  Scene scene = load_any_scene(path);
   if (!quiet_warnings) print_warnings(scene);
   return scene;
 }

@@ -98,6 +98,10 @@ void frame_scene(Scene& scene) {
   if (scene.light_rig) place_light_rig(scene);
 }
 
+Scene load_any_scene(const std::filesystem::path& path) {
+  return path.empty() ? default_scene() : is_model_file(path) ? model_scene(path) : load_scene(path);
+}
+
 bool is_model_file(const std::filesystem::path& path) {
   const std::string ext = lower_extension(path);
   for (const char* e : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"})
