@@ -1,6 +1,8 @@
 #!/usr/bin/python3
-"""Plots a `shadelab sweep` run: error against time (log–log, a series per core and mode, the
-Pareto front marked) and error against tessellation per mode with the fitted convergence order.
+"""Plots a `shadelab sweep` run: error against time (log–log, a colour per core and mode, a
+marker per spp, each point labelled with its tessellation and barred with its timing spread,
+the Pareto front marked) and error against tessellation per mode with the fitted convergence
+order, on plain tick labels.
 
     plot_sweep.py DIR        (reads DIR/sweep.json, writes DIR/error_vs_time.png, DIR/convergence.png)
 
@@ -15,6 +17,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import (FixedLocator, FuncFormatter, LogLocator,  # noqa: E402
+                               NullFormatter)
 
 
 def save(fig, path):
@@ -41,42 +46,80 @@ def fit_order(points):
     return -sum((x - mx) * (y - my) for x, y in pts) / sxx if sxx else None
 
 
+def plain_log_ticks(axis, values=None):
+    """Ticks a reader reads: 1, 2, 5, 10, … (or the values given), written as plain numbers."""
+    if values:
+        axis.set_major_locator(FixedLocator(sorted(set(values))))
+    else:
+        axis.set_major_locator(LogLocator(base=10, subs=(1, 2, 5)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())
+
+
+SPP_MARKERS = {1: "o", 4: "s", 9: "D", 16: "^", 25: "v", 36: "P", 49: "X", 64: "*"}
+
+
 def main(directory):
     data = json.load(open(f"{directory}/sweep.json"))
     runs = data["runs"]
     scene = data["scene"]
 
-    fig, ax = plt.subplots(figsize=(8, 5.5))
+    # Error against time: a colour per core × mode, a marker per spp (hollow: scanline), each
+    # point labelled with its tessellation, and the spread of its timed frames as a bar.
+    fig, ax = plt.subplots(figsize=(9, 6))
     series = {}
     for r in runs:
         series.setdefault((r["core"], r["shading"], r["interp"]), []).append(r)
-    markers = {"flat": "s", "gouraud": "o", "phong": "^"}
-    for (core, mode, interp), rs in sorted(series.items()):
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    handles = []
+    for k, ((core, mode, interp), rs) in enumerate(sorted(series.items())):
+        colour = colours[k % len(colours)]
         label = f"{core} {mode}" + (" (screen)" if interp == "screen" else "")
-        ax.loglog([1e3 * r["seconds"] for r in rs], [r["rmse"] for r in rs], markers[mode],
-                  linestyle="none", alpha=0.75, label=label,
-                  fillstyle="none" if core == "scanline" else "full")
-    front = [r for r in data["pareto"]]
-    front.sort(key=lambda r: r["seconds"])
-    ax.loglog([1e3 * r["seconds"] for r in front], [r["rmse"] for r in front], "k-", lw=1.2, label="Pareto front")
-    ax.set_xlabel("frame time (ms, median)")
+        for r in rs:
+            x, y = 1e3 * r["seconds"], r["rmse"]
+            lo = 1e3 * r.get("seconds_min", r["seconds"])
+            hi = 1e3 * r.get("seconds_max", r["seconds"])
+            ax.errorbar([x], [y], xerr=[[x - lo], [hi - x]], color=colour, alpha=0.8, lw=0.8,
+                        marker=SPP_MARKERS.get(r["spp"], "o"), markersize=6,
+                        fillstyle="none" if core == "scanline" else "full", linestyle="none")
+            ax.annotate(f"t{r['tessellation']}", (x, y), fontsize=6, color=colour,
+                        xytext=(3, 3), textcoords="offset points")
+        handles.append(Line2D([], [], color=colour, marker="o", linestyle="none",
+                              fillstyle="none" if core == "scanline" else "full", label=label))
+    for spp in sorted({r["spp"] for r in runs}):
+        handles.append(Line2D([], [], color="grey", marker=SPP_MARKERS.get(spp, "o"),
+                              linestyle="none", label=f"{spp} spp"))
+    front = sorted(data["pareto"], key=lambda r: r["seconds"])
+    ax.plot([1e3 * r["seconds"] for r in front], [r["rmse"] for r in front], "k-", lw=1.2)
+    handles.append(Line2D([], [], color="black", label="Pareto front"))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    plain_log_ticks(ax.xaxis)
+    plain_log_ticks(ax.yaxis)
+    ax.set_xlabel("frame time (ms: the median; the bar, min to max of the timed frames)")
     ax.set_ylabel("RMSE against the true surface (linear RGB)")
-    ax.set_title(f"{scene}: error against time, {data['width']}×{data['height']}")
+    ax.set_title(f"{scene}: error against time, {data['width']}×{data['height']} "
+                 f"(tN: tessellation N)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, ncol=2)
+    ax.legend(handles=handles, fontsize=8, ncol=2)
     fig.tight_layout()
     save(fig, f"{directory}/error_vs_time.png")
 
     fig, ax = plt.subplots(figsize=(8, 5.5))
     spp = max(r["spp"] for r in runs)
+    markers = {"flat": "s", "gouraud": "o", "phong": "^"}
+    tessellations = []
     for mode in ["flat", "gouraud", "phong"]:
         pts = sorted((r["tessellation"], r["rmse_interior"]) for r in runs
                      if r["core"] == "raycast" and r["shading"] == mode and r["spp"] == spp)
         if not pts:
             continue
+        tessellations += [t for t, _ in pts]
         order = fit_order(pts)
         ax.loglog([t for t, _ in pts], [e for _, e in pts], markers[mode] + "-",
                   label=f"{mode}: order {order:.2f}" if order is not None else mode)
+    plain_log_ticks(ax.xaxis, tessellations)
+    plain_log_ticks(ax.yaxis)
     ax.set_xlabel("tessellation t")
     ax.set_ylabel("interior RMSE (pixels wholly on one object in both)")
     ax.set_title(f"{scene}: convergence, ray-cast core, {spp} spp")

@@ -513,3 +513,25 @@ TEST(Cli, VersionSuggestionsAndSingularFrames) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// compare --repeat times each core as render --repeat does: N frames, the first a warm-up.
+TEST(CliCompare, RepeatTimesEachCoreOverNFrames) {
+  test::TempDir dir;
+  const auto stats = dir / "c.json";
+  const test::CliResult r = test::run_cli(
+      fmt::format("compare --width 48 --height 27 --repeat 3 -q --stats {}", stats.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json c = nlohmann::json::parse(test::read_bytes(stats));
+  for (const char* core : {"a", "b"}) {
+    EXPECT_EQ(c[core]["frames"], 3) << core;
+    EXPECT_LE(c[core]["seconds"]["render_min"].get<double>(),
+              c[core]["seconds"]["render"].get<double>())
+        << core;
+  }
+}
+
+}  // namespace
+}  // namespace shadelab

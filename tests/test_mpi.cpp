@@ -224,6 +224,10 @@ TEST(Mpi, ASweepFromSeveralRanksMeasuresWhatOneProcessDoes) {
                               "interior"})
         EXPECT_EQ(a.at(key), b.at(key)) << i << " " << key;
       EXPECT_EQ(b.at("host"), host);
+      // The spread of the timed frames crosses from the rank that timed them.
+      EXPECT_LE(b.at("seconds_min").get<double>(), b.at("seconds").get<double>()) << i;
+      EXPECT_GE(b.at("seconds_max").get<double>(), b.at("seconds").get<double>()) << i;
+      EXPECT_GT(b.at("seconds_min").get<double>(), 0.0) << i;
       timed_by.insert(b.at("rank").get<int>());
     }
     for (int rank : timed_by) {
@@ -232,8 +236,8 @@ TEST(Mpi, ASweepFromSeveralRanksMeasuresWhatOneProcessDoes) {
     }
     const std::string csv = test::read_bytes(out / "sweep.csv");
     EXPECT_EQ(csv.substr(0, csv.find('\n')),
-              "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,"
-              "rmse_interior,psnr_interior,max_interior,p99_interior,rank,host");
+              "tessellation,shading,core,interp,spp,triangles,seconds,seconds_min,seconds_max,rmse,"
+              "psnr,max,p99,rmse_interior,psnr_interior,max_interior,p99_interior,rank,host");
   }
 }
 

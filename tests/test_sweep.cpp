@@ -160,3 +160,30 @@ TEST(SweepCli, AMissingOutputFolderIsRefused) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The timing noise against the ranking, on constructed runs: the Pareto front's closest times
+// are 10 ms and 11 ms (a 10 % gap); a run whose frames spread from 9 to 12 ms about a 10 ms
+// median (30 %) makes the ranking noise, one of 9.9 to 10.2 ms (3 %) does not.
+TEST(Sweep, TheTimingSpreadIsHeldAgainstTheGapsTheRankingDependsOn) {
+  const auto run = [](double seconds, double rmse, double lo, double hi) {
+    SweepRun r;
+    r.seconds = seconds, r.seconds_min = lo, r.seconds_max = hi, r.all.rmse = rmse;
+    return r;
+  };
+  std::vector<SweepRun> runs = {run(0.010, 0.5, 0.0099, 0.0102), run(0.011, 0.4, 0.011, 0.011),
+                                run(0.020, 0.1, 0.020, 0.020), run(0.030, 0.9, 0.030, 0.030)};
+  const SweepNoise quiet = sweep_noise(runs);
+  EXPECT_NEAR(quiet.spread, 0.03, 1e-9);
+  EXPECT_NEAR(quiet.gap, 0.1, 1e-9);  // 10 → 11 ms; the 30 ms run is off the front
+  EXPECT_FALSE(quiet.noisy());
+  runs[0] = run(0.010, 0.5, 0.009, 0.012);
+  const SweepNoise noisy = sweep_noise(runs);
+  EXPECT_NEAR(noisy.spread, 0.3, 1e-9);
+  EXPECT_TRUE(noisy.noisy());
+}
+
+}  // namespace
+}  // namespace shadelab

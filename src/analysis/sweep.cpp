@@ -76,4 +76,16 @@ std::vector<std::pair<double, const SweepRun*>> equal_time_winners(
   return winners;
 }
 
+SweepNoise sweep_noise(const std::vector<SweepRun>& runs) {
+  SweepNoise n;
+  for (const SweepRun& r : runs)
+    if (r.seconds > 0) n.spread = std::max(n.spread, (r.seconds_max - r.seconds_min) / r.seconds);
+  std::vector<double> front;
+  for (const SweepRun* r : pareto_front(runs)) front.push_back(r->seconds);
+  std::sort(front.begin(), front.end());
+  for (std::size_t i = 1; i < front.size(); ++i)
+    if (front[i - 1] > 0) n.gap = std::min(n.gap, (front[i] - front[i - 1]) / front[i - 1]);
+  return n;
+}
+
 }  // namespace shadelab

@@ -3,6 +3,7 @@
 // the equal-time winners. The command (src/cli/sweep.cpp) renders and writes; this decides.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -38,6 +39,7 @@ struct SweepRun {
   SweepCombination c{};
   std::size_t triangles = 0;
   double seconds = 0;  // the median frame
+  double seconds_min = 0, seconds_max = 0;  // the spread of the timed frames
   SweepErrors all, interior;
   int rank = 0;      // the process that timed it (under mpirun; else 0)
   std::string host;  // and the machine it ran on
@@ -56,6 +58,16 @@ std::vector<const SweepRun*> pareto_front(const std::vector<SweepRun>& runs);
 // The fitted order p of error ≈ C·t^−p: −slope of log(error) against log(t), least squares over
 // the points with error > 0; NaN with fewer than two.
 double convergence_order(const std::vector<std::pair<double, double>>& points);
+
+// Whether the runs' timing spread can decide the ranking: the widest relative spread
+// ((max − min) / median) of any run, against the smallest relative gap between the frame times
+// of consecutive runs of the Pareto front, which the equal-time winners and the front depend
+// on. Returns the spread and the gap; noisy when spread > gap.
+struct SweepNoise {
+  double spread = 0, gap = HUGE_VAL;
+  bool noisy() const { return spread > gap; }
+};
+SweepNoise sweep_noise(const std::vector<SweepRun>& runs);
 
 // For each budget (seconds), the run of least RMSE that fits in it, or nullptr.
 std::vector<std::pair<double, const SweepRun*>> equal_time_winners(

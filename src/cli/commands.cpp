@@ -574,10 +574,14 @@ int run_compare(const CompareArgs& args) {
   const PreparedScene ps = prepare(scene);
   const double prepare_seconds = sw.seconds();
 
-  const Frame a =
-      render_frame(ps, frame_options(scene, core_a).with_progress(!args.quiet).with_prims(true));
-  const Frame b =
-      render_frame(ps, frame_options(scene, core_b).with_progress(!args.quiet).with_prims(true));
+  const auto options = [&](Core core) {
+    return frame_options(scene, core)
+        .with_progress(!args.quiet)
+        .with_prims(true)
+        .with_repeat(args.repeat);
+  };
+  const Frame a = render_frame(ps, options(core_a));
+  const Frame b = render_frame(ps, options(core_b));
   const Comparison c = compare_images(a.image, b.image, args.fail, a.prims, b.prims);
   const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
   const double full_scale =

@@ -51,6 +51,7 @@ struct CompareArgs {
   std::optional<int> frame;  // of an animated scene (default 0)
   // The error the heat map shows as white; default the larger of the largest error and --fail.
   std::optional<double> diff_scale;
+  int repeat = 1;  // frames per core, as render's --repeat: the median of frames 2…N is timed
 };
 
 struct SweepArgs {

@@ -226,6 +226,11 @@ CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
                           "Write a heat map of the per-pixel error here, over a faint copy of the "
                           "first image, with a colour bar and its scale");
   compare_cmd
+      ->add_option("--repeat", compare.repeat,
+                   "Render N frames with each core; frame 1 is a warm-up and the median of frames "
+                   "2…N is its time (default 1)")
+      ->check(CLI::Range(1, 10000));
+  compare_cmd
       ->add_option("--diff-scale", compare.diff_scale,
                    "The error the heat map shows as white (default: the larger of the largest "
                    "error and --fail)")

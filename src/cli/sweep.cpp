@@ -57,7 +57,8 @@ nlohmann::ordered_json run_json(const SweepRun& r) {
   return {{"tessellation", r.c.tessellation}, {"shading", name_of(r.c.shading)},
           {"core", name_of(r.c.core)},         {"interp", name_of(r.c.interp)},
           {"spp", r.c.spp},                    {"triangles", r.triangles},
-          {"seconds", r.seconds},              {"rmse", r.all.rmse},
+          {"seconds", r.seconds},              {"seconds_min", r.seconds_min},
+          {"seconds_max", r.seconds_max},      {"rmse", r.all.rmse},
           {"rmse_interior", r.interior.rmse},  {"all", err(r.all)},
           {"interior", err(r.interior)},       {"rank", r.rank},
           {"host", r.host}};
@@ -141,10 +142,14 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
     }
     const std::vector<std::uint8_t> interior =
         interior_mask(reference.objects, prims, c.spp, ps.object_first);
-    runs.push_back({c, ps.triangle_count(), median(times),
-                    errors_of(renderer.image(), reference.image, nullptr),
-                    errors_of(renderer.image(), reference.image, &interior), mpi.rank,
-                    std::string()});
+    SweepRun run;
+    run.c = c, run.triangles = ps.triangle_count(), run.seconds = median(times);
+    run.seconds_min = *std::min_element(times.begin(), times.end());
+    run.seconds_max = *std::max_element(times.begin(), times.end());
+    run.all = errors_of(renderer.image(), reference.image, nullptr);
+    run.interior = errors_of(renderer.image(), reference.image, &interior);
+    run.rank = mpi.rank;
+    runs.push_back(run);
   }
   progress.done();
   const std::vector<std::string> hosts = host_names();
@@ -152,15 +157,16 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
     for (SweepRun& r : runs) r.host = hosts.front();
     return runs;
   }
-  // Rank 0 gets each run as numbers: its combination, the rank, the triangles, the time and the
-  // eight errors.
-  constexpr std::size_t kFields = 12;
+  // Rank 0 gets each run as numbers: its combination, the rank, the triangles, the times and
+  // the eight errors.
+  constexpr std::size_t kFields = 14;
   std::vector<double> rows;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SweepRun& r = runs[k];
     rows.insert(rows.end(), {double(taken[k]), double(mpi.rank), double(r.triangles), r.seconds,
                              r.all.rmse, r.all.psnr, r.all.max, r.all.p99, r.interior.rmse,
-                             r.interior.psnr, r.interior.max, r.interior.p99});
+                             r.interior.psnr, r.interior.max, r.interior.p99, r.seconds_min,
+                             r.seconds_max});
   }
   rows = gather_to_root(rows);
   if (!mpi.root()) return {};
@@ -175,6 +181,7 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
     r.seconds = v[3];
     r.all = {v[4], v[5], v[6], v[7]};
     r.interior = {v[8], v[9], v[10], v[11]};
+    r.seconds_min = v[12], r.seconds_max = v[13];
   }
   return all;
 }
@@ -191,6 +198,7 @@ struct SweepReport {
   std::vector<const SweepRun*> pareto = {};
   std::vector<std::pair<std::string, double>> orders = {};  // per shading mode
   std::vector<std::pair<double, const SweepRun*>> winners = {};
+  SweepNoise noise = {};  // the timing spread against the gaps the ranking depends on
 };
 
 // The analysis: the Pareto front, each mode's fitted convergence order (the ray-cast core at
@@ -237,13 +245,15 @@ bool run_program(const std::vector<std::string>& args) {
 
 bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::path& dir) {
   std::string csv =
-      "tessellation,shading,core,interp,spp,triangles,seconds,rmse,psnr,max,p99,rmse_interior,"
-      "psnr_interior,max_interior,p99_interior,rank,host\n";
+      "tessellation,shading,core,interp,spp,triangles,seconds,seconds_min,seconds_max,rmse,psnr,"
+      "max,p99,rmse_interior,psnr_interior,max_interior,p99_interior,rank,host\n";
   for (const SweepRun& run : r.runs)
     csv += fmt::format(
-        "{},{},{},{},{},{},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},{:.9g},{},{}\n",
+        "{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},"
+        "{:.9g},{},{}\n",
         run.c.tessellation, name_of(run.c.shading), name_of(run.c.core), name_of(run.c.interp),
-        run.c.spp, run.triangles, run.seconds, run.all.rmse, run.all.psnr, run.all.max,
+        run.c.spp, run.triangles, run.seconds, run.seconds_min, run.seconds_max, run.all.rmse,
+        run.all.psnr, run.all.max,
         run.all.p99, run.interior.rmse, run.interior.psnr, run.interior.max, run.interior.p99,
         run.rank, run.host);
   nlohmann::ordered_json j;
@@ -263,6 +273,10 @@ bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::
   for (const auto& [budget, run] : r.winners)
     j["equal_time_winners"].push_back(
         {{"budget_seconds", budget}, {"run", run ? run_json(*run) : nlohmann::ordered_json()}});
+  j["timing"] = {{"spread", r.noise.spread},
+                 {"pareto_gap", std::isfinite(r.noise.gap) ? nlohmann::ordered_json(r.noise.gap)
+                                                           : nlohmann::ordered_json()},
+                 {"noisy", r.noise.noisy()}};
   j["pareto"] = nlohmann::ordered_json::array();
   for (const SweepRun* run : r.pareto) j["pareto"].push_back(run_json(*run));
   j["runs"] = nlohmann::ordered_json::array();
@@ -425,6 +439,13 @@ int run_sweep(const SweepArgs& args) {
                      quarter_spp, convergence, runs};
   const int top_spp = *std::max_element(args.spps.begin(), args.spps.end());
   analyse(report, shadings, top_spp);
+  report.noise = sweep_noise(report.runs);
+  if (report.noise.noisy())
+    fmt::print(stderr,
+               "shadelab: warning: a run's frame times spread by {:.0f} % of its median, more "
+               "than the {:.0f} % between the closest runs of the Pareto front: the ranking and "
+               "the equal-time winners may be noise (a quieter machine or a larger --repeat)\n",
+               100 * report.noise.spread, 100 * report.noise.gap);
   const bool plotted = write_sweep(report, ref, dir);
   if (!args.quiet) print_sweep(report, args.output, plotted);
   return kExitOk;
