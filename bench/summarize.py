@@ -121,6 +121,12 @@ def crossover(rc, sl):
     return f"> {both[-1]} (scanline faster throughout)" if both else None
 
 
+def threads_of(name):
+    """The thread count a benchmark's name ends with ("…/threads:2"), or "?"."""
+    m = re.search(r"threads:(\d+)", name)
+    return m.group(1) if m else "?"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("results", nargs="+")
@@ -147,7 +153,9 @@ def main():
           and "1920x1080" in n]
     if fl:
         out.append("The floor, fastest of its variants: " +
-                   ", ".join(f"{n.split('/')[1]} {v.replace('/', ' ')} ({t[n]:.2f} ms)" for n, v in fl) + "\n")
+                   ", ".join(f"{n.split('/')[1]} {v.replace('/', ' ')}, {threads_of(n)} "
+                             f"thread{'' if threads_of(n) == '1' else 's'} ({t[n]:.2f} ms)"
+                             for n, v in fl) + "\n")
     resolutions = ["640x360", "1920x1080", "3840x2160"]
     out.append("| resolution | crossover (triangles) | ray-cast ∝ N^b | scanline ∝ N^b | floor ∝ N^b | llvmpipe ∝ N^b |")
     out.append("|---|---|---|---|---|---|")
