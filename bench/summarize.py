@@ -137,10 +137,19 @@ def main():
     out = []
     host = context.get("host_name", "?")
     # How many repetitions each median is of, as the results record it.
-    reps = sorted({b.get("repetitions") for b in counters.values() if b.get("repetitions")})
-    of = "/".join(str(r) for r in reps) if reps else "?"
+    # The repetitions per kind of benchmark (its name's first part: render, floor, build, …).
+    kinds = {}
+    for name, b in counters.items():
+        if b.get("repetitions"):
+            kinds.setdefault(b["repetitions"], set()).add(name.split("/")[0])
+    if kinds:
+        of = "; ".join(f"{', '.join(sorted(k))}: {r} repetition{'' if r == 1 else 's'}"
+                       for r, k in sorted(kinds.items(), reverse=True))
+    else:
+        of = "repetitions unknown"
     out.append(f"Machine: {context.get('num_cpus', '?')} CPUs at {context.get('mhz_per_cpu', '?')} MHz ({host}), "
-               f"{context.get('date', '')}; medians of {of} repetitions from one run.\n")
+               f"{context.get('date', '')}; medians from one run ({of}); the thread count is in each "
+               f"row's name or label.\n")
     out.append("| ratio | times | measured | target | holds |")
     out.append("|---|---|---|---|---|")
     for label, times, r, target, ok in ratio_rows(t):
