@@ -554,6 +554,30 @@ int run_render(const RenderArgs& args) {
   return kExitOk;
 }
 
+namespace {
+
+// compare's --stats: the metrics, the threshold and the verdict, and both cores' render stats.
+// Identical images have an infinite PSNR, which JSON writes as null (nlohmann-json does).
+nlohmann::ordered_json compare_json(const Comparison& c, bool has_visibility, double threshold,
+                                    bool pass, const RenderStats& a, const RenderStats& b) {
+  nlohmann::ordered_json j;
+  j["rmse"] = c.rmse;
+  j["psnr"] = c.psnr;
+  j["max_error"] = c.max_error;
+  j["max_at"] = {c.max_x, c.max_y};
+  j["over_threshold"] = c.over_threshold;
+  j["over_fraction"] = c.over_fraction;
+  j["visibility_agreement"] =
+      has_visibility ? nlohmann::ordered_json(c.visibility_agreement) : nlohmann::ordered_json();
+  j["threshold"] = threshold;
+  j["pass"] = pass;
+  j["a"] = stats_json(a);
+  j["b"] = stats_json(b);
+  return j;
+}
+
+}  // namespace
+
 int run_compare(const CompareArgs& args) {
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
@@ -605,22 +629,8 @@ int run_compare(const CompareArgs& args) {
   // The reference core sees surfaces, not triangles: there is no visibility to compare.
   const bool has_visibility = !a.prims.empty() && !b.prims.empty();
   if (!args.stats.empty()) {
-    // Identical images have an infinite PSNR, which JSON writes as null (nlohmann-json does).
-    nlohmann::ordered_json j;
-    j["rmse"] = c.rmse;
-    j["psnr"] = c.psnr;
-    j["max_error"] = c.max_error;
-    j["max_at"] = {c.max_x, c.max_y};
-    j["over_threshold"] = c.over_threshold;
-    j["over_fraction"] = c.over_fraction;
-    j["visibility_agreement"] =
-        has_visibility ? nlohmann::ordered_json(c.visibility_agreement) : nlohmann::ordered_json();
-    j["threshold"] = args.fail;
-    j["pass"] = pass;
-    j["a"] = stats_json(sa);
-    j["b"] = stats_json(sb);
     files.push_back(std::make_unique<OutputFile>(args.stats));
-    files.back()->write(j.dump(2) + "\n");
+    files.back()->write(compare_json(c, has_visibility, args.fail, pass, sa, sb).dump(2) + "\n");
   }
   std::vector<OutputFile*> to_commit;
   for (auto& f : files) to_commit.push_back(f.get());
