@@ -313,13 +313,13 @@ std::string version() {
 // known): CLI11's own messages name neither.
 std::string misspelt(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return "";
-  std::vector<std::string> commands;
-  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
-    commands.push_back(sub->get_name());
   const std::string command = argv[1];
+  std::vector<std::string> commands;
   const CLI::App* sub = nullptr;
-  for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+  for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; })) {
+    commands.push_back(s->get_name());
     if (s->get_name() == command) sub = s;
+  }
   if (!sub)
     return fmt::format("unknown subcommand '{}'{}; the subcommands are {}", command,
                        shadelab::suggestion(command, commands), shadelab::join_quoted(commands));
