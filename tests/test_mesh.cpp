@@ -240,5 +240,28 @@ TEST(Mesh, PlyErrorsSayWhere) {
   EXPECT_EQ(load_error(dir, "m.ply", trailing), file + ":10: expected 'end_header' alone on its line");
 }
 
+// A header line PLY does not know (Blender 2.4 wrote its note without 'comment') is skipped with
+// a warning that says where; the mesh is read as if it were a comment.
+TEST(Mesh, AnUnknownPlyHeaderLineIsSkippedWithAWarning) {
+  test::TempDir dir;
+  const std::string tri = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const Mesh m = load_mesh(dir.write(
+      "m.ply", "ply\nformat ascii 1.0\nCreated by Blender3D 247 - www.blender.org\n" + tri +
+                   "end_header\n" + body));
+  EXPECT_EQ(m.triangles.size(), 1u);
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_EQ(m.warnings[0], (dir / "m.ply").string() +
+                               ":3: 'Created by Blender3D 247…' is not a PLY header line: skipped");
+  const Mesh short_note = load_mesh(dir.write(
+      "n.ply", "ply\nformat ascii 1.0\nnote\n" + tri + "end_header\n" + body));
+  ASSERT_EQ(short_note.warnings.size(), 1u);
+  EXPECT_EQ(short_note.warnings[0],
+            (dir / "n.ply").string() + ":3: 'note' is not a PLY header line: skipped");
+  const Mesh clean = load_mesh(dir.write("c.ply", ply_header("ascii", tri) + body));
+  EXPECT_TRUE(clean.warnings.empty());
+}
+
 }  // namespace
 }  // namespace shadelab

@@ -628,3 +628,41 @@ TEST(Model, FaceNormalsFromTheFileAreAveraged) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// A real model the project did not make: Assimp's Wuson, an STL (facet normals only, with
+// horns, legs and a tail that reach the bounds). At portrait, landscape and square sizes it
+// touches no border; Phong differs from flat across most of it, since its normals are averaged.
+TEST(Model, WusonIsFramedAtEverySizeAndSmoothInPhong) {
+  test::TempDir dir;
+  const std::string wuson = (test::source_dir() / "scenes/models/wuson.stl").string();
+  for (const auto& [w, h] : {std::pair{480, 800}, std::pair{800, 480}, std::pair{300, 300}}) {
+    SCOPED_TRACE(fmt::format("{}×{}", w, h));
+    Image im[2];
+    for (int i = 0; i < 2; ++i) {
+      const std::string out = (dir / fmt::format("{}.exr", i)).string();
+      const test::CliResult r = test::run_cli(
+          fmt::format("render {} -q --width {} --height {} --shading {} -o {}", wuson, w, h,
+                      i ? "phong" : "flat", out));
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      im[i] = read_image(out);
+    }
+    std::size_t object = 0, differ = 0, border = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 flat = im[0].at(x, y), phong = im[1].at(x, y);
+        if (flat == glm::vec3(0.f) && phong == glm::vec3(0.f)) continue;
+        ++object;
+        border += x == 0 || y == 0 || x == w - 1 || y == h - 1;
+        differ += glm::length(flat - phong) > 1.f / 255.f;
+      }
+    EXPECT_EQ(border, 0u);
+    EXPECT_GT(object, std::size_t(w) * h / 20);
+    EXPECT_GT(differ, object / 2) << differ << " of " << object;
+  }
+}
+
+}  // namespace
+}  // namespace shadelab

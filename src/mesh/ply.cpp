@@ -179,6 +179,7 @@ struct Header {
   Format format = Format::Ascii;
   std::vector<Element> elements;
   std::size_t body = 0, lines = 0;  // the body's first byte; the header's lines
+  std::vector<std::string> warnings;  // header lines skipped, a line each
 };
 
 std::vector<std::string_view> words(std::string_view l) {
@@ -263,7 +264,11 @@ Header read_header(const std::string& data, const std::string& name) {
       if (h.elements.empty()) fail("a property before any element");
       h.elements.back().properties.push_back(read_property(w, fail));
     } else {
-      fail(fmt::format("unexpected '{}' in the header", w[0]));
+      // Not PLY, but a note some exporters (Blender 2.4's) write without 'comment': skipped,
+      // as a comment, with a warning.
+      const std::string_view shown = line.substr(0, 24);
+      h.warnings.push_back(fmt::format("{}:{}: '{}{}' is not a PLY header line: skipped", name,
+                                       line_no, shown, shown.size() < line.size() ? "…" : ""));
     }
   }
   if (!have_format) fail("the header has no 'format' line");
@@ -370,6 +375,7 @@ Mesh read_ply(const std::string& data, const std::string& name) {
   const Header h = read_header(data, name);
   const Layout l = layout_of(h, data, name);
   Mesh mesh;
+  mesh.warnings = h.warnings;
   mesh.positions.reserve(l.vertex->count);
   if (l.has_normals) mesh.normals.reserve(l.vertex->count);
   if (l.face) mesh.triangles.reserve(l.face->count), mesh.polygons.reserve(l.face->count);
