@@ -13,12 +13,16 @@
 // name without .toml). bench/summarize.py turns the JSON into the tables.
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -372,6 +376,33 @@ void register_all(bool full) {
               register_render(key, key, mode, r, core, 2);
 }
 
+// The console report with the build type of what is timed. Google Benchmark's context says
+// "Library was built as DEBUG" when the libbenchmark it links was compiled without NDEBUG
+// (Debian's is): a fact about the timing loop's library, not about shadelab, which the line is
+// taken to mean. This reporter drops that line and says how shadelab_bench itself was built.
+class Reporter : public benchmark::ConsoleReporter {
+ public:
+  Reporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Color : OO_None) {}
+
+  bool ReportContext(const Context& context) override {
+    std::ostream& err = GetErrorStream();
+    std::ostringstream context_text;
+    SetErrorStream(&context_text);
+    const bool go_on = ConsoleReporter::ReportContext(context);
+    SetErrorStream(&err);
+    std::istringstream lines(context_text.str());
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("Library was built as DEBUG") == std::string::npos) err << line << '\n';
+#ifdef NDEBUG
+    err << "shadelab_bench: built Release (NDEBUG), as ./run.sh builds it\n";
+#else
+    err << "***WARNING*** shadelab_bench was built without NDEBUG: its timings are not "
+           "shadelab's\n";
+#endif
+    return go_on;
+  }
+};
+
 }  // namespace
 }  // namespace shadelab::bench
 
@@ -403,7 +434,16 @@ int main(int argc, char** argv) {
   int n = int(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
-  benchmark::RunSpecifiedBenchmarks();
+  // Another --benchmark_format keeps Google Benchmark's own reporter.
+  const bool console = std::none_of(args.begin(), args.end(), [](const char* a) {
+    return a && std::strncmp(a, "--benchmark_format=", 19) == 0 &&
+           std::strcmp(a, "--benchmark_format=console") != 0;
+  });
+  shadelab::bench::Reporter reporter;
+  if (console)
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+  else
+    benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
 }
