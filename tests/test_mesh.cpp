@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -25,6 +26,76 @@ TEST(Mesh, OffQuadIsTwoTrianglesOfOnePolygon) {
   EXPECT_EQ(m.triangles[0], glm::uvec3(0, 1, 2));
   EXPECT_EQ(m.triangles[1], glm::uvec3(0, 2, 3));
   EXPECT_EQ(m.polygons[0], m.polygons[1]);
+}
+
+// Whether q lies inside the polygon (even-odd rule, in x and y).
+bool inside(const std::vector<glm::dvec2>& poly, glm::dvec2 q) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y > q.y) != (poly[j].y > q.y) &&
+        q.x < poly[j].x + (q.y - poly[j].y) * (poly[i].x - poly[j].x) / (poly[i].y - poly[j].y))
+      in = !in;
+  return in;
+}
+
+// A concave polygon is cut into triangles that cover it and no more, in its own winding: an L
+// whose first corner sees outside it (a fan from there covers half the missing square), and a
+// ring as LightWave writes one (the outer circle, a bridge, the inner circle back), each in the
+// xy plane and tilted away from it, wound either way. The triangles keep the polygon's facing,
+// their areas sum to its area, and each one's centroid is inside it.
+TEST(Mesh, AConcavePolygonIsCutIntoTrianglesInsideIt) {
+  std::vector<glm::dvec2> l = {{2, 1}, {1, 1}, {1, 2}, {0, 2}, {0, 0}, {2, 0}};
+  std::vector<glm::dvec2> ring;
+  for (int i = 0; i <= 32; ++i) ring.emplace_back(3 * std::cos(i * M_PI / 16), 3 * std::sin(i * M_PI / 16));
+  for (int i = 32; i >= 0; --i) ring.emplace_back(2 * std::cos(i * M_PI / 16), 2 * std::sin(i * M_PI / 16));
+  const std::pair<const char*, std::vector<glm::dvec2>> shapes[] = {{"L", l}, {"ring", ring}};
+  test::TempDir dir;
+  for (const auto& [shape, poly] : shapes) {
+    for (const bool tilted : {false, true}) {
+      for (const bool reversed : {false, true}) {
+        SCOPED_TRACE(fmt::format("{}, tilted {}, reversed {}", shape, tilted, reversed));
+        std::vector<glm::dvec2> corners = poly;
+        if (reversed) std::reverse(corners.begin(), corners.end());
+        // Into 3D: the polygon's x and y along two axes of a plane (tilted: 35° about x).
+        const double t = tilted ? 35 * M_PI / 180 : 0.0;
+        const glm::dvec3 ex(1, 0, 0), ey(0, std::cos(t), std::sin(t));
+        // The ring's corners 0 and 32 close it twice (the bridge's ends): one vertex each.
+        std::string off = "OFF\n";
+        std::vector<glm::dvec2> unique;
+        std::vector<std::size_t> index;
+        for (const glm::dvec2& c : corners) {
+          const auto at = std::find(unique.begin(), unique.end(), c);
+          index.push_back(std::size_t(at - unique.begin()));
+          if (at == unique.end()) unique.push_back(c);
+        }
+        off += fmt::format("{} 1 0\n", unique.size());
+        for (const glm::dvec2& c : unique) {
+          const glm::dvec3 p = c.x * ex + c.y * ey;
+          off += fmt::format("{} {} {}\n", p.x, p.y, p.z);
+        }
+        off += std::to_string(index.size());
+        for (const std::size_t i : index) off += " " + std::to_string(i);
+        const Mesh m = load_mesh(dir.write("p.off", off + "\n"));
+        const glm::dvec3 facing = glm::cross(ex, ey) * (reversed ? -1.0 : 1.0);
+        double area = 0.0, polygon_area = 0.0;
+        for (std::size_t i = 0; i < corners.size(); ++i)
+          polygon_area += (corners[i].x * corners[(i + 1) % corners.size()].y -
+                           corners[(i + 1) % corners.size()].x * corners[i].y) / 2;
+        ASSERT_FALSE(m.triangles.empty());
+        for (const glm::uvec3& tri : m.triangles) {
+          const glm::dvec3 a(m.positions[tri.x]), b(m.positions[tri.y]), c(m.positions[tri.z]);
+          const glm::dvec3 n = glm::cross(b - a, c - a);
+          EXPECT_GT(glm::dot(n, facing), 0.0);
+          area += glm::length(n) / 2;
+          const glm::dvec3 centroid = (a + b + c) / 3.0;
+          EXPECT_TRUE(inside(poly, {glm::dot(centroid, ex), glm::dot(centroid, ey)}));
+        }
+        EXPECT_NEAR(area, std::abs(polygon_area), 1e-5 * std::abs(polygon_area));
+        EXPECT_TRUE(std::all_of(m.polygons.begin(), m.polygons.end(),
+                                [](std::uint32_t p) { return p == 0; }));
+      }
+    }
+  }
 }
 
 TEST(Mesh, OffErrorsNameTheLineAndFace) {

@@ -55,7 +55,9 @@ struct Mesh {
   // Room for this many positions (and normals, when `with_normals`) and triangles: a generator
   // that knows its counts fills its arrays without regrowing them.
   void reserve(std::size_t vertices, std::size_t triangle_count, bool with_normals);
-  // Appends a polygon as a fan of triangles (v0 v1 v2, v0 v2 v3, …), all of one polygon id.
+  // Appends a polygon as triangles of one polygon id, in its winding: a convex one as the fan
+  // v0 v1 v2, v0 v2 v3, …; a concave one (its corners among `positions`, at most 1024 of them)
+  // by ear clipping in the plane it faces, so that the triangles cover the polygon and no more.
   void add_polygon(const std::uint32_t* indices, std::size_t count);
 };
 
