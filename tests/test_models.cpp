@@ -63,8 +63,9 @@ TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
   const Scene s = model_scene(dir.write("box.obj", moved));
   const CameraDesc& c = s.camera;
   EXPECT_EQ(c.look_at, glm::dvec3(2.0));
-  // 1280×720 at fov_y 40°: the vertical field is the narrower; distance √3 / sin 20°.
-  const double distance = std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0);
+  // 1280×720 at fov_y 40°: the vertical field is the narrower; a sphere 5 % larger than the
+  // bounds' just fits it: distance 1.05 √3 / sin 20°.
+  const double distance = 1.05 * std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0);
   EXPECT_NEAR(glm::length(c.eye - c.look_at), distance, 1e-12);
   const glm::dvec3 direction = glm::normalize(glm::dvec3(0.4, 0.3, 1.0));
   EXPECT_NEAR(glm::length(glm::normalize(c.eye - c.look_at) - direction), 0.0, 1e-12);
@@ -98,7 +99,7 @@ TEST(Model, CameraFitKeepsTheEyesDirection) {
   const glm::dvec3 eye = s.camera.eye - glm::dvec3(5, 0, 0);
   EXPECT_NEAR(eye.x, 0.0, 1e-12);
   EXPECT_NEAR(eye.y, 0.0, 1e-12);
-  EXPECT_NEAR(eye.z, std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0), 1e-12);
+  EXPECT_NEAR(eye.z, 1.05 * std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0), 1e-12);
   EXPECT_EQ(test::parse_error("[animation]\nframes = 3\n[camera]\nfit = true\n"
                               "[[camera.keys]]\nframe = 1\neye = [0, 0, 4]\n"),
             "test.toml:4:7: camera.fit cannot frame a camera that follows keys");
@@ -482,19 +483,27 @@ TEST(Model, AModelIsFramedAtTheFinalSizeFromEveryDirection) {
         const CameraDesc& c = s.camera;
         EXPECT_NEAR(glm::length(c.look_at - centre), 0.0, 1e-12);
         const CameraFrame frame = make_camera_frame(c, w, h, 0.01);
-        // The sphere's tangent points seen from the eye along the image's right and up.
-        const double d = glm::length(c.eye - centre), t = radius * std::sqrt(1 - radius * radius / (d * d));
+        // A sphere's tangent points seen from the eye along the image's right and up: how far
+        // they reach across the image (1: its edge).
+        const double d = glm::length(c.eye - centre);
         const glm::dvec3 back = glm::normalize(c.eye - centre);
-        const glm::dvec3 towards = centre + back * (radius * radius / d);
-        double reach_x = 0, reach_y = 0;
-        for (const double sign : {-1.0, 1.0}) {
-          const glm::dvec2 px = projected(c, w, h, towards + sign * t * glm::dvec3(frame.right));
-          const glm::dvec2 py = projected(c, w, h, towards + sign * t * glm::dvec3(frame.up));
-          reach_x = std::max(reach_x, std::abs(px.x)), reach_y = std::max(reach_y, std::abs(py.y));
-        }
-        EXPECT_LE(reach_x, 1.0 + 1e-6);  // the camera frame is float
-        EXPECT_LE(reach_y, 1.0 + 1e-6);
-        EXPECT_NEAR(w <= h ? reach_x : reach_y, 1.0, 1e-6);  // the narrower field just fits
+        const auto reach = [&](double r) {
+          const double t = r * std::sqrt(1 - r * r / (d * d));
+          const glm::dvec3 towards = centre + back * (r * r / d);
+          glm::dvec2 most(0.0);
+          for (const double sign : {-1.0, 1.0}) {
+            const glm::dvec2 px = projected(c, w, h, towards + sign * t * glm::dvec3(frame.right));
+            const glm::dvec2 py = projected(c, w, h, towards + sign * t * glm::dvec3(frame.up));
+            most = glm::max(most, glm::dvec2(std::abs(px.x), std::abs(py.y)));
+          }
+          return most;
+        };
+        // The sphere 5 % larger than the bounds' just fits the narrower field (the camera
+        // frame is float); the bounds' own keeps off the edges by more than 4 %.
+        const glm::dvec2 margin = reach(1.05 * radius), bounds = reach(radius);
+        EXPECT_LE(std::max(margin.x, margin.y), 1.0 + 1e-6);
+        EXPECT_NEAR(w <= h ? margin.x : margin.y, 1.0, 1e-6);
+        EXPECT_LT(std::max(bounds.x, bounds.y), 0.96);
         // The camera's up is the model's, and the lights follow the eye.
         EXPECT_GT(glm::dot(glm::dvec3(frame.up), c.up), 0.5);
         for (const LightDesc& l : s.lights) EXPECT_NEAR(glm::length(l.position - c.eye), d, 1e-9 * d);
@@ -555,7 +564,7 @@ TEST(Model, ASceneTurnsItsFittedCameraByAngles) {
       "[camera]\nfit = true\nazimuth = 90\nelevation = 0\n[image]\nwidth = 400\nheight = 400\n"
       "[[objects]]\nshape = \"cube\"\nsize = 2\ntranslate = [5, 0, 0]\n");
   const glm::dvec3 eye = s.camera.eye - glm::dvec3(5, 0, 0);
-  EXPECT_NEAR(eye.x, std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0), 1e-12);
+  EXPECT_NEAR(eye.x, 1.05 * std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0), 1e-12);
   EXPECT_NEAR(eye.y, 0.0, 1e-12);
   EXPECT_NEAR(eye.z, 0.0, 1e-12);
   EXPECT_EQ(test::parse_error("[camera]\nazimuth = 30\n"),
@@ -615,7 +624,7 @@ TEST(Model, FaceNormalsFromTheFileAreAveraged) {
       ++object;
       differ += glm::length(im[0].pixels[p] - im[1].pixels[p]) > 1.f / 255.f;
     }
-    EXPECT_GT(object, 2000u);
+    EXPECT_GT(object, 1800u);
     EXPECT_GT(differ, object / 2) << differ << " of " << object;
     const test::CliResult info = test::run_cli("info " + path);
     EXPECT_NE(info.out.find("normals averaged (the notes' rule), crease 60° (auto: "),
@@ -659,7 +668,7 @@ TEST(Model, WusonIsFramedAtEverySizeAndSmoothInPhong) {
         differ += glm::length(flat - phong) > 1.f / 255.f;
       }
     EXPECT_EQ(border, 0u);
-    EXPECT_GT(object, std::size_t(w) * h / 20);
+    EXPECT_GT(object, std::size_t(w) * h / 25);
     EXPECT_GT(differ, object / 2) << differ << " of " << object;
   }
 }

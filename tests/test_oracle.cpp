@@ -266,8 +266,8 @@ double side_distance(const Frame& f, const glm::dvec3& axis, double t, const glm
   return glm::dot(p - f.eye, n) / glm::length(n);
 }
 
-// fit_camera frames the sphere round the objects' box: at any aspect it touches the two sides of
-// the narrower field of view and lies inside the other two, look_at is its centre, and the eye
+// fit_camera frames the sphere round the objects' box, 5 % larger: at any aspect that sphere
+// touches the two sides of the narrower field of view and lies inside the other two, look_at is its centre, and the eye
 // keeps its direction — a property of the frustum, checked without fit_camera's formula.
 TEST(Oracle, FramingJustFitsTheBoundingSphereAtAnySize) {
   Rng r(7);
@@ -302,10 +302,12 @@ TEST(Oracle, FramingJustFitsTheBoundingSphereAtAnySize) {
            {std::tuple{f.right, tx, portrait}, std::tuple{-f.right, tx, portrait},
             std::tuple{f.up, ty, !portrait}, std::tuple{-f.up, ty, !portrait}}) {
         const double d = side_distance(f, axis, t, centre);
+        // The sphere 5 % larger than the bounds' touches the narrower pair, and lies inside
+        // the other.
         if (narrow)
-          EXPECT_NEAR(d, -radius, 1e-9 * radius);  // touching
+          EXPECT_NEAR(d, -1.05 * radius, 1e-9 * radius);  // touching
         else
-          EXPECT_LE(d, -radius * (1 - 1e-12));     // inside
+          EXPECT_LE(d, -1.05 * radius * (1 - 1e-12));     // inside
       }
     }
   }

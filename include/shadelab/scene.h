@@ -143,15 +143,18 @@ struct WorldBounds {
 WorldBounds world_bounds(const Object& object);
 WorldBounds world_bounds(const Scene& scene);  // of all its objects
 
-// Frames the scene: look_at becomes the centre of the sphere around the objects' world-space
-// bounding box, and the eye moves along its direction from look_at (eye − look_at, kept) to the
-// distance at which that sphere just fits the narrower of the two fields of view. Nothing
-// changes for a scene without vertices.
 // Frames the scene at its image size: a fitted camera (camera.fit, camera.orbit) moved so that
-// the sphere round its objects' bounds just fits the narrower field of view, and a model's light
-// rig (Scene::light_rig) placed round the eye. Every size and view option is applied first.
+// the sphere round its objects' bounds fits the narrower field of view with a margin, and a
+// model's light rig (Scene::light_rig) placed round the eye. Every size and view option is
+// applied first.
 void frame_scene(Scene& scene);
+// The camera part: look_at becomes the centre of the sphere around the objects' world-space
+// bounding box, and the eye moves along its direction from look_at (eye − look_at, or the
+// orbit's angles) to the distance at which a sphere kFitMargin times as large just fits the
+// narrower of the two fields of view: the objects keep off the image's edges (a box's corner
+// lies on the sphere). Nothing changes for a scene without vertices.
 void fit_camera(Scene& scene);
+constexpr double kFitMargin = 1.05;
 
 // Whether `path` names a mesh file that `model_scene` takes (by its extension: .obj .ply .stl
 // .off .gltf .glb).

@@ -90,7 +90,7 @@ void fit_camera(Scene& scene) {
   const double half = std::atan(std::min(tan_y, aspect * tan_y));
   const glm::dvec3 direction = c.orbit ? orbit_direction(c) : glm::normalize(c.eye - c.look_at);
   c.look_at = centre;
-  c.eye = centre + direction * (radius / std::sin(half));
+  c.eye = centre + direction * (kFitMargin * radius / std::sin(half));
 }
 
 void frame_scene(Scene& scene) {
