@@ -99,6 +99,7 @@ add_library(shadelab_lib
   src/cores/raycast.cpp
   src/cores/reference.cpp
   src/cores/scanline.cpp
+  src/cores/shadow_maps.cpp
   src/frame/film.cpp
   src/frame/render.cpp
   src/image/image.cpp

@@ -38,6 +38,10 @@ struct EnumNames<BvhQuality> {
 };
 
 template <>
+struct EnumNames<ShadowFilter> {
+  static constexpr const char* names[] = {"none", "pcf"};
+};
+template <>
 struct EnumNames<Ease> {
   static constexpr const char* names[] = {"linear", "smoothstep"};
 };

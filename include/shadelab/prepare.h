@@ -21,6 +21,14 @@
 
 namespace shadelab {
 
+// The scanline core's shadow maps (RenderSettings' shadow_* keys).
+struct ShadowMapSettings {
+  int size = 2048;                      // texels a side of each face
+  double bias = 1.0, slope_bias = 1.0;  // in texels of the map at the receiver
+  ShadowFilter filter = ShadowFilter::None;
+  int pcf = 3;  // k of the k × k filter
+};
+
 // A scene ready for both cores and the shading core: geometry camera-relative in one triangle
 // list, and only what the shading mode needs precomputed.
 struct PreparedScene {
@@ -29,6 +37,7 @@ struct PreparedScene {
   CameraFrame camera;
   glm::vec3 background{0.f};
   int spp = 1;  // samples per pixel, a square k²
+  ShadowMapSettings shadow_maps;  // what the scanline core's maps are (lights that cast shadows)
 
   // Camera-relative; with room for one more vertex, so that the ray-cast core's BVH can be
   // built over these arrays in place (RaycastCore).
@@ -53,8 +62,15 @@ struct PreparedScene {
   // Phong: per triangle, the normals at its three corners (3·t + j: one gather level from the
   // hit, where shading-vertex indices would make two), and the sign the interpolated normal
   // takes: −1 for a face seen from behind (two-sided lighting), else +1.
+  // (Gouraud with shadowing lights has them too: its occlusion rays start from the surface they
+  // describe.)
   std::vector<glm::vec3> corner_normal;
   std::vector<float> face_sign;
+  // Flat and Gouraud with shadowing lights: face_colour / corner_colour hold the ambient and the
+  // lights that cast none, and these, per shadowing light (Light::shadow_index), its own term
+  // laid out alike (and a textured material's specular part of it), which a sample scales by
+  // its visibility of that light.
+  std::vector<std::vector<glm::vec3>> shadow_colour, shadow_specular;
   // While preparing (Gouraud and Phong), per triangle the three shading vertices (a vertex split
   // by a crease or a file normal is several) and their normals; freed once used.
   std::vector<glm::uvec3> shade_corners;

@@ -24,6 +24,11 @@ enum class Core { Raycast, Scanline, Reference };  // reference: the true surfac
 enum class Interp { Perspective, Screen };         // scanline core: attribute interpolation
 // The ray-cast core's BVH: Embree's build quality, or auto (raycast.h: chosen from the work).
 enum class BvhQuality { Auto, Low, Medium, High };
+// The scanline core's shadow-map lookup: one depth test, or percentage-closer filtering.
+enum class ShadowFilter { None, Pcf };
+
+// The sizes a shadow map's face may have (render.shadow_map, --shadow-map).
+constexpr int kMinShadowMap = 16, kMaxShadowMap = 16384;
 
 struct RenderSettings {
   Core core = Core::Raycast;
@@ -34,6 +39,15 @@ struct RenderSettings {
   bool two_sided = true;
   int spp = 1;      // a square k², at most kMaxSpp
   int threads = 0;  // 0: all cores
+  // Shadows (lights with shadows = true): the scanline core's shadow maps, each face
+  // shadow_map² texels; the depth bias in texels of the map at the receiver, constant plus
+  // slope-scaled (times tan θ, θ between the surface and the light); and the filter, none or
+  // percentage-closer over shadow_pcf × shadow_pcf texels. The ray-cast and reference cores
+  // trace occlusion rays and use none of these.
+  int shadow_map = 2048;
+  double shadow_bias = 1.0, shadow_slope_bias = 1.0;
+  ShadowFilter shadow_filter = ShadowFilter::None;
+  int shadow_pcf = 3;
 };
 
 struct ImageSettings {
@@ -47,6 +61,7 @@ struct LightDesc {
   glm::dvec3 direction{0.0, -1.0, 0.0};  // the direction the light travels
   glm::vec3 intensity{1.f};
   glm::vec3 attenuation{1.f, 0.f, 0.f};
+  bool shadows = false;  // casts shadows: its diffuse and specular terms reach only what it sees
 };
 
 // Sets the resolution of the object's analytic shape (set_resolution, shapes.h) and regenerates
@@ -70,6 +85,9 @@ struct Object {
   // count and triangles as `mesh`, checked when the scene is read); empty: no morph.
   std::vector<glm::vec3> morph_to;
   Ease ease = Ease::Linear;
+  // The ground a model file is put on (--ground): placed under the other objects' bounds by
+  // frame_scene, and not framed.
+  bool ground = false;
   // The triangles it has; for an object whose geometry was not loaded, a shape's exact count or
   // a mesh file's estimate (estimate_mesh_triangles).
   double triangles = 0;

@@ -13,6 +13,7 @@
 #include "cores/embree_device.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
+#include "shading/shading.h"
 
 namespace shadelab {
 
@@ -76,7 +77,44 @@ struct RaycastCore::Impl {
 
   template <int W>
   void trace(const Tile& tile, TileHits& hits) const;
+  void shadow(const Tile& tile, TileHits& hits) const;
 };
+
+// Occlusion rays, 16 to a packet (rtcOccluded16; Embree splits it where its ISA is 8 wide): a
+// block of the tile's samples (a run of one row: coherent) towards one light, each from its
+// point's origin (ShadowLanes) — to the light for a point light (t < 1 of the vector to it), to
+// infinity for a directional one. A sample whose ray is blocked sees the light with visibility 0.
+void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRay16 ray;
+  alignas(64) int valid[kLanes];
+  ShadowLanes S;
+  const std::size_t n = tile.pixels() * std::size_t(ps.spp);
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    if (!shadow_lanes(ps, tile, hits, first, S)) continue;
+    for (const Light& light : ps.lighting.lights) {
+      if (!light.shadows) continue;
+      for (int i = 0; i < kLanes; ++i) {
+        valid[i] = S.prim[i] != kMiss && first + std::size_t(i) < n ? -1 : 0;
+        const glm::vec3 at(S.ox[i], S.oy[i], S.oz[i]);
+        const glm::vec3 towards = light.directional ? light.to_light : light.position - at;
+        const glm::vec3 o = S.origin(i, towards);
+        const glm::vec3 d = light.directional ? light.to_light : light.position - o;
+        ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;
+        ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
+        ray.tnear[i] = 0.f;
+        ray.tfar[i] = light.directional ? std::numeric_limits<float>::infinity() : 1.f;
+        ray.time[i] = 0.f, ray.mask[i] = ~0u, ray.id[i] = 0, ray.flags[i] = 0;
+      }
+      rtcOccluded16(valid, scene, &context, &ray);
+      float* visible = hits.visibility(light.shadow_index) + first;
+      for (int i = 0; i < kLanes; ++i)
+        visible[i] = ray.tfar[i] == -std::numeric_limits<float>::infinity() ? 0.f : 1.f;
+    }
+  }
+}
 
 template <int W>
 void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
@@ -228,6 +266,10 @@ void RaycastCore::trace_tile(const Tile& tile, TileHits& hits) const {
     impl_->trace<16>(tile, hits);
   else
     impl_->trace<8>(tile, hits);
+}
+
+void RaycastCore::shadow_tile(const Tile& tile, TileHits& hits) const {
+  impl_->shadow(tile, hits);
 }
 
 void RaycastCore::finish_frame() {

@@ -39,6 +39,7 @@ class RaycastCore final : public TileKernel {
 
   int tile_size() const override { return kTileSize; }
   void trace_tile(const Tile& tile, TileHits& hits) const override;
+  void shadow_tile(const Tile& tile, TileHits& hits) const override;
   void finish_frame() override;
 
   // After ps's positions changed in place (the same array, the same triangles): refits the

@@ -1,4 +1,5 @@
 #include "cores/reference.h"
+#include "shading/shading.h"
 
 #include <embree3/rtcore.h>
 
@@ -306,16 +307,20 @@ ReferenceCore::~ReferenceCore() {
 }
 
 bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
+  return intersect(glm::dvec3(0.0), d, impl_->ps.camera.near, HUGE_VAL, hit);
+}
+
+bool ReferenceCore::intersect(const glm::dvec3& origin, const glm::dvec3& d, double near,
+                              double t_max, ReferenceHit& hit) const {
   const Impl& m = *impl_;
-  const double near = m.ps.camera.near;
-  double best = HUGE_VAL;
+  double best = t_max;
   glm::dvec3 best_n(0.0);
   int best_object = -1, iterations = 0;
   double best_residual = 0;
   for (std::size_t i = 0; i < m.objects.size(); ++i) {
     const RefObject& ob = m.objects[i];
     if (polished(ob.shape.kind)) continue;
-    const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)),
+    const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(origin, 1)),
                      od = glm::dmat3(ob.to_object) * d;
     double t;
     glm::dvec3 n;
@@ -326,7 +331,7 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
-    rh.ray.org_x = rh.ray.org_y = rh.ray.org_z = 0.f;
+    rh.ray.org_x = float(origin.x), rh.ray.org_y = float(origin.y), rh.ray.org_z = float(origin.z);
     rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
     rh.ray.tnear = float(near);
     rh.ray.tfar = std::isfinite(best) ? float(best) : std::numeric_limits<float>::infinity();
@@ -336,7 +341,7 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
       const int i = m.geom_object[rh.hit.geomID];
       const RefObject& ob = m.objects[i];
-      const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(0, 0, 0, 1)),
+      const glm::dvec3 o = glm::dvec3(ob.to_object * glm::dvec4(origin, 1)),
                        od = glm::dmat3(ob.to_object) * d;
       double t = rh.ray.tfar, residual = 0;
       glm::dvec3 n;
@@ -366,7 +371,7 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
   }
   if (best_object < 0) return false;
   hit.t = best;
-  hit.position = best * d;
+  hit.position = origin + best * d;
   hit.normal = glm::normalize(best_n);
   if (m.ps.lighting.two_sided && glm::dot(hit.normal, d) > 0)
     hit.normal = -hit.normal;  // seen from behind
@@ -374,6 +379,31 @@ bool ReferenceCore::intersect(const glm::dvec3& d, ReferenceHit& hit) const {
   hit.newton_iterations = iterations;
   hit.residual = best_residual;
   return true;
+}
+
+// Exact occlusion: a ray from each hit's point towards each shadowing light, against the true
+// surfaces. The point was rounded to float (hits.point): it is moved off the surface along its
+// exact normal, to the light's side, by ShadowLanes::kShadowOffset of its size, as the
+// triangle cores move theirs.
+void ReferenceCore::shadow_tile(const Tile& tile, TileHits& hits) const {
+  const PreparedScene& ps = impl_->ps;
+  const std::size_t n = tile.pixels() * std::size_t(ps.spp);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (hits.prim[i] == kMiss) continue;
+    const glm::dvec3 P(hits.point[i]), N(hits.normal[i]);
+    const double scale = std::max({std::abs(P.x), std::abs(P.y), std::abs(P.z), 1e-30});
+    for (const Light& light : ps.lighting.lights) {
+      if (!light.shadows) continue;
+      const glm::dvec3 towards =
+          light.directional ? glm::dvec3(light.to_light) : glm::dvec3(light.position) - P;
+      const double offset = double(ShadowLanes::kShadowOffset) * scale;
+      const glm::dvec3 o = P + (glm::dot(N, towards) >= 0 ? offset : -offset) * N;
+      const glm::dvec3 d = light.directional ? towards : glm::dvec3(light.position) - o;
+      ReferenceHit h;
+      const bool blocked = intersect(o, d, 0.0, light.directional ? HUGE_VAL : 1.0, h);
+      hits.visibility(light.shadow_index)[i] = blocked ? 0.f : 1.f;
+    }
+  }
 }
 
 void ReferenceCore::trace_tile(const Tile& tile, TileHits& hits) const {

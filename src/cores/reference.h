@@ -49,12 +49,16 @@ class ReferenceCore final : public TileKernel {
 
   // The nearest hit along camera-relative direction d from the eye beyond the near plane.
   bool intersect(const glm::dvec3& d, ReferenceHit& hit) const;
+  // The nearest hit along origin + t·d (camera-relative) with t in [t_min, t_max).
+  bool intersect(const glm::dvec3& origin, const glm::dvec3& d, double t_min, double t_max,
+                 ReferenceHit& hit) const;
 
   int tile_size() const override { return kTileSize; }
   bool surface_hits() const override { return true; }
   // Surface hits: prim is the object hit, depth its view depth, point and normal exact (in
   // double, then rounded to float), the object's material.
   void trace_tile(const Tile& tile, TileHits& hits) const override;
+  void shadow_tile(const Tile& tile, TileHits& hits) const override;
 
  private:
   struct Impl;

@@ -452,11 +452,19 @@ void scan(const TriangleSetup& t, const TileTarget& target) {
 }  // namespace
 
 ScanlineCore::ScanlineCore(const PreparedScene& ps, ScanlineOptions options)
-    : ps_(ps), bins_(std::make_unique<Bins>(ps)), options_(options) {}
+    : ps_(ps), bins_(std::make_unique<Bins>(ps)), options_(options) {
+  if (ps.lighting.shadow_lights > 0)
+    shadow_maps_ = std::make_unique<ShadowMaps>(ps, ps.shadow_maps);
+}
+
+void ScanlineCore::shadow_tile(const Tile& tile, TileHits& hits) const {
+  if (shadow_maps_) shadow_maps_->look_up(tile, hits);
+}
 ScanlineCore::~ScanlineCore() = default;
 
 void ScanlineCore::begin_frame(int threads_requested) {
   const int threads = resolve_threads(threads_requested);
+  if (shadow_maps_) shadow_maps_->render(threads);
   Bins& bins = *bins_;
   bins.width = ps_.camera.width;
   bins.height = ps_.camera.height;

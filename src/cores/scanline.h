@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "cores/shadow_maps.h"
 #include "shadelab/prepare.h"
 #include "tile/kernel.h"
 
@@ -42,6 +43,9 @@ class ScanlineCore final : public TileKernel {
   void begin_frame(int threads) override;
   // Scan-converts the tile's bin. Needs begin_frame() first.
   void trace_tile(const Tile& tile, TileHits& hits) const override;
+  // The samples' visibility of each shadowing light from its shadow map (rendered, with the
+  // bins, in begin_frame).
+  void shadow_tile(const Tile& tile, TileHits& hits) const override;
 
   // For tests: count, per image sample, how many times a triangle's span covered it (before the
   // depth test). `counts` must hold W·H·spp zeros; nullptr stops counting.
@@ -51,6 +55,7 @@ class ScanlineCore final : public TileKernel {
   struct Bins;  // the frame's projected vertices, clipped pieces and per-tile bins
   const PreparedScene& ps_;
   std::unique_ptr<Bins> bins_;
+  std::unique_ptr<ShadowMaps> shadow_maps_;  // when a light casts shadows
   ScanlineOptions options_;
   std::uint32_t* coverage_ = nullptr;
 };

@@ -34,18 +34,20 @@ ScopedThreads::~ScopedThreads() {
   omp_set_num_threads(previous_);
 }
 
-void SampleBuffer::resize(std::size_t samples, bool surfaces) {
+void SampleBuffer::resize(std::size_t samples, bool surfaces, int shadow_lights) {
   const std::size_t n = round_up_to_lanes(samples) + kLanes;
   prim_.assign(n, kMiss);
   for (AlignedVector<float>* a : {&b1_, &b2_, &depth_, &r_, &g_, &b_}) a->assign(n, 0.f);
   point_.assign(surfaces ? n : 0, glm::vec3(0.f));
   normal_.assign(surfaces ? n : 0, glm::vec3(0.f, 0.f, 1.f));
   material_.assign(surfaces ? n : 0, 0);
+  shadow_.assign(std::size_t(shadow_lights) * n, 1.f);
 }
 
 TileHits SampleBuffer::hits() {
   TileHits h{prim_.data(), b1_.data(), b2_.data(), depth_.data()};
   if (!point_.empty()) h.point = point_.data(), h.normal = normal_.data(), h.material = material_.data();
+  if (!shadow_.empty()) h.shadow = shadow_.data(), h.shadow_stride = prim_.size();
   return h;
 }
 
@@ -54,12 +56,13 @@ TileColours SampleBuffer::colours() {
 }
 
 void FrameBuffers::reserve(int width, int height, std::size_t tile_samples, int threads,
-                           bool surfaces) {
+                           bool surfaces, int shadow_lights) {
   const std::size_t nthreads = std::size_t(resolve_threads(threads));
   const bool image_fits = image.width == width && image.height == height;
   const bool scratch_fits =
       scratch.size() == nthreads && std::all_of(scratch.begin(), scratch.end(), [&](const auto& b) {
-        return b.capacity() >= tile_samples && (!surfaces || b.has_surfaces());
+        return b.capacity() >= tile_samples && (!surfaces || b.has_surfaces()) &&
+               b.shadow_lights() == shadow_lights;
       });
   if (image_fits && scratch_fits) return;
   if (!image_fits) {
@@ -81,8 +84,9 @@ void FrameBuffers::reserve(int width, int height, std::size_t tile_samples, int 
 #pragma omp parallel num_threads(int(nthreads))
   {
     SampleBuffer& mine = scratch[std::size_t(omp_get_thread_num())];
-    if (mine.capacity() < tile_samples || (surfaces && !mine.has_surfaces()))
-      mine.resize(tile_samples, surfaces);
+    if (mine.capacity() < tile_samples || (surfaces && !mine.has_surfaces()) ||
+        mine.shadow_lights() != shadow_lights)
+      mine.resize(tile_samples, surfaces, shadow_lights);
 #pragma omp for schedule(static)
     for (std::ptrdiff_t y = 0; y < rows; ++y)
       std::fill(pixels + std::size_t(y) * row, pixels + std::size_t(y + 1) * row, glm::vec3(0.f));

@@ -50,9 +50,10 @@ struct FrameBuffers {
   Image image;
   std::vector<SampleBuffer> scratch;  // per thread
 
-  // `surfaces`: the scratch has the reference's arrays too.
+  // `surfaces`: the scratch has the reference's arrays too; `shadow_lights`: that many
+  // visibility arrays.
   void reserve(int width, int height, std::size_t tile_samples, int threads,
-               bool surfaces = false);
+               bool surfaces = false, int shadow_lights = 0);
 };
 
 }  // namespace shadelab

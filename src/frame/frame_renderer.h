@@ -26,7 +26,7 @@ std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOpti
 // thread-seconds summed over the threads and divided by their number — comparable to wall
 // time, and summing with `begin` to about the frame's.
 struct FrameStages {
-  double begin = 0, trace = 0, shade = 0, resolve = 0;
+  double begin = 0, trace = 0, shadow = 0, shade = 0, resolve = 0;
 };
 
 // Frames of one prepared scene by one core: the core (its BVH, its bins) and the framebuffers

@@ -179,7 +179,7 @@ FrameRenderer::~FrameRenderer() = default;
 void FrameRenderer::reserve_buffers() {
   const int ts = kernel_->tile_size();
   buffers_.reserve(ps_.camera.width, ps_.camera.height, std::size_t(ts) * ts * ps_.spp, threads_,
-                   kernel_->surface_hits());
+                   kernel_->surface_hits(), ps_.lighting.shadow_lights);
 }
 
 double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
@@ -195,7 +195,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   Image& image = buffers_.image;
   // Per thread, when timed: seconds in trace, shade and resolve (a cache line each).
   struct alignas(64) Spent {
-    double trace = 0, shade = 0, resolve = 0;
+    double trace = 0, shadow = 0, shade = 0, resolve = 0;
   };
   std::vector<Spent> spent(time_stages_ ? std::size_t(threads_) : 0);
   const auto stage = [&](double Spent::*field, int thread, auto&& run) {
@@ -220,6 +220,13 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
       kernel.trace_tile(tile, hits);
       if (prims) record_prims(tile, w, ps.spp, hits, prims);
     });
+    if (hits.shadow)
+      stage(&Spent::shadow, thread, [&] {
+        // The lanes past the tile's samples are misses (as shade_samples makes them).
+        const std::size_t n = tile.pixels() * std::size_t(ps.spp);
+        std::fill(hits.prim + n, hits.prim + round_up_to_lanes(n), kMiss);
+        kernel.shadow_tile(tile, hits);
+      });
     stage(&Spent::shade, thread, [&] { shade_samples(ps, tile, hits, colours); });
     if (film) film->keep(tile, hits, colours);
     stage(&Spent::resolve, thread, [&] { resolve_tile(tile, ps.spp, colours, image); });
@@ -228,9 +235,10 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
   progress.done();
   kernel_->finish_frame();
   if (!spent.empty()) {
-    stages_ = {begun, 0, 0, 0};
+    stages_ = {begun, 0, 0, 0, 0};
     for (const Spent& t : spent) {
       stages_.trace += t.trace / threads_;
+      stages_.shadow += t.shadow / threads_;
       stages_.shade += t.shade / threads_;
       stages_.resolve += t.resolve / threads_;
     }

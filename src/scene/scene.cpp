@@ -95,6 +95,15 @@ void read_render(TableReader& r, RenderSettings& s) {
   if (const char* problem = spp_problem(spp)) r.fail_value("spp", problem);
   s.spp = int(spp);
   s.threads = int(r.integer("threads", s.threads, 0, 1024));
+  s.shadow_map = int(r.integer("shadow_map", s.shadow_map, kMinShadowMap, kMaxShadowMap));
+  s.shadow_bias = r.number("shadow_bias", s.shadow_bias, 0.0, 1e3, "from 0 to 1000 texels");
+  s.shadow_slope_bias =
+      r.number("shadow_slope_bias", s.shadow_slope_bias, 0.0, 1e3, "from 0 to 1000 texels");
+  s.shadow_filter =
+      ShadowFilter(r.choice("shadow_filter", int(s.shadow_filter), names_of<ShadowFilter>()));
+  const long long pcf = r.integer("shadow_pcf", s.shadow_pcf, 1, 15);
+  if (pcf % 2 == 0) r.fail_value("shadow_pcf", "must be odd (1, 3, 5, … 15): k × k texels round the sample's");
+  s.shadow_pcf = int(pcf);
   r.finish();
 }
 
@@ -122,6 +131,7 @@ LightDesc read_light(TableReader& r) {
       r.fail_value("attenuation", "must be ≥ 0 with at least one coefficient > 0");
     l.attenuation = glm::vec3(c);
   }
+  l.shadows = r.boolean("shadows", l.shadows);
   r.finish();
   return l;
 }
@@ -199,6 +209,10 @@ Scene parse_scene(const std::string& text, const std::string& name,
     for (std::size_t i = 0; i < a->size(); ++i) {
       TableReader r(name, *a->get(i)->as_table(), fmt::format("lights[{}]", i));
       scene.lights.push_back(read_light(r));
+      const auto casting = std::count_if(scene.lights.begin(), scene.lights.end(),
+                                         [](const LightDesc& l) { return l.shadows; });
+      if (scene.lights.back().shadows && casting > kMaxShadowLights)
+        r.fail_value("shadows", fmt::format("at most {} lights cast shadows", kMaxShadowLights));
     }
   }
   std::vector<std::function<Mesh()>> generators;

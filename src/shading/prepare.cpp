@@ -27,6 +27,8 @@ Lighting make_lighting(const Scene& scene) {
       light.to_light = glm::vec3(-glm::normalize(d.direction));
     else
       light.position = glm::vec3(d.position - eye);
+    light.shadows = d.shadows;
+    if (d.shadows) light.shadow_index = l.shadow_lights++;
     l.lights.push_back(light);
   }
   return l;
@@ -196,12 +198,14 @@ bool seen_from_behind(const PreparedScene& ps, std::size_t t) {
   return glm::dot(glm::cross(b - a, c - a), a) > 0.0;
 }
 
-// Flat: the model once per triangle, at its centroid, with the normal of the side seen.
-void prepare_flat(PreparedScene& ps) {
+// Flat: the model once per triangle, at its centroid, with the normal of the side seen, under
+// `lighting`, into `colour` (and a textured material's specular part into `specular`).
+void prepare_flat(PreparedScene& ps, const Lighting& lighting, std::vector<glm::vec3>& colour,
+                  std::vector<glm::vec3>& specular) {
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
-  const bool two_sided = ps.lighting.two_sided;
-  ps.face_colour.resize(nt);
-  if (!ps.textures.empty()) ps.face_specular.assign(nt, glm::vec3(0.f));
+  const bool two_sided = lighting.two_sided;
+  colour.resize(nt);
+  if (!ps.textures.empty()) specular.assign(nt, glm::vec3(0.f));
 #pragma omp parallel
   {
     enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
@@ -214,10 +218,10 @@ void prepare_flat(PreparedScene& ps) {
       if (two_sided && seen_from_behind(ps, t)) n = -n;
       const Material& m = ps.materials[ps.material_of[t]];
       if (m.texture < 0) {
-        ps.face_colour[t] = illuminate(m, ps.lighting, centroid, n);
+        colour[t] = illuminate(m, lighting, centroid, n);
       } else {
-        ps.face_colour[t] = illuminate(lit_white(m), ps.lighting, centroid, n);
-        ps.face_specular[t] = illuminate(specular_only(m), ps.lighting, centroid, n);
+        colour[t] = illuminate(lit_white(m), lighting, centroid, n);
+        specular[t] = illuminate(specular_only(m), lighting, centroid, n);
       }
     }
   }
@@ -235,6 +239,7 @@ std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps) {
 
 // Phong: each triangle's corner normals, and the normal's sign per face as a float, so that the
 // shading core's gathers of them vectorise.
+// (Gouraud with shadows keeps the corner normals too: the occlusion rays start from them.)
 void prepare_phong(PreparedScene& ps) {
   const std::vector<std::uint8_t> back = find_back_faces(ps);
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
@@ -246,14 +251,13 @@ void prepare_phong(PreparedScene& ps) {
     for (int j = 0; j < 3; ++j)
       ps.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
   }
-  free_vector(ps.vertex_normals);
-  free_vector(ps.shade_corners);
 }
 
 // Gouraud: the model once per shading vertex — at the position of a triangle corner that uses
 // it, with that corner's material, and with −N only for vertices of faces seen from behind —
 // then given to every triangle corner, so that a sample reads its triangle's three colours.
-void prepare_gouraud(PreparedScene& ps) {
+void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<glm::vec3>& colour,
+                     std::vector<glm::vec3>& specular) {
   const std::vector<std::uint8_t> back_facing = find_back_faces(ps);
   const std::size_t nt = ps.triangles.size(), ns = ps.vertex_normals.size();
   const bool two_sided = !back_facing.empty();
@@ -275,16 +279,16 @@ void prepare_gouraud(PreparedScene& ps) {
       const std::uint32_t t = where[s] / 3;
       const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
       const Material& m = ps.materials[ps.material_of[t]];
-      if (needs[s] & 1) front[s] = illuminate(m, ps.lighting, P, ps.vertex_normals[s]);
-      if (needs[s] & 2) back[s] = illuminate(m, ps.lighting, P, -ps.vertex_normals[s]);
+      if (needs[s] & 1) front[s] = illuminate(m, lighting, P, ps.vertex_normals[s]);
+      if (needs[s] & 2) back[s] = illuminate(m, lighting, P, -ps.vertex_normals[s]);
     }
   }
   // A lit vertex is a (shading vertex, material) pair: a corner whose triangle's material is not
   // that of the first triangle at its vertex (faces of two materials meet there) is lit with its
   // own material.
   // A textured material's corners are lit apart, in its two parts.
-  ps.corner_colour.resize(3 * nt);
-  if (!ps.textures.empty()) ps.corner_specular.assign(3 * nt, glm::vec3(0.f));
+  colour.resize(3 * nt);
+  if (!ps.textures.empty()) specular.assign(3 * nt, glm::vec3(0.f));
 #pragma omp parallel
   {
     enable_flush_to_zero();
@@ -299,19 +303,56 @@ void prepare_gouraud(PreparedScene& ps) {
         if (m.texture >= 0) {
           const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
           const glm::vec3 P = ps.positions[ps.triangles[t][j]];
-          ps.corner_colour[3 * t + j] = illuminate(lit_white(m), ps.lighting, P, N);
-          ps.corner_specular[3 * t + j] = illuminate(specular_only(m), ps.lighting, P, N);
+          colour[3 * t + j] = illuminate(lit_white(m), lighting, P, N);
+          specular[3 * t + j] = illuminate(specular_only(m), lighting, P, N);
         } else if (ps.material_of[where[s] / 3] == material) {
-          ps.corner_colour[3 * t + j] = c[s];
+          colour[3 * t + j] = c[s];
         } else {
           const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
-          ps.corner_colour[3 * t + j] =
-              illuminate(ps.materials[material], ps.lighting, ps.positions[ps.triangles[t][j]], N);
+          colour[3 * t + j] =
+              illuminate(ps.materials[material], lighting, ps.positions[ps.triangles[t][j]], N);
         }
       }
     }
   }
-  // Gouraud interpolates colours: the normals and the sides are not needed past this point.
+}
+
+// The lights as layers for the modes that light ahead (flat, Gouraud): layer 0 the ambient and
+// every light that casts no shadow; then one layer a shadowing light, that light alone, which
+// the shading core scales by each sample's visibility of it.
+std::vector<Lighting> lighting_layers(const Lighting& lighting) {
+  std::vector<Lighting> layers(1 + std::size_t(lighting.shadow_lights), lighting);
+  for (Lighting& l : layers) l.lights.clear();
+  for (std::size_t i = 1; i < layers.size(); ++i) layers[i].ambient = glm::vec3(0.f);
+  for (const Light& light : lighting.lights)
+    layers[std::size_t(light.shadow_index + 1)].lights.push_back(light);
+  return layers;
+}
+
+// The shading mode's arrays: flat's and Gouraud's per layer (lighting_layers), Phong's normals.
+void prepare_mode(PreparedScene& ps) {
+  if (ps.mode == ShadingMode::Phong) {
+    prepare_phong(ps);
+  } else {
+    const std::vector<Lighting> layers = lighting_layers(ps.lighting);
+    const auto run = [&](const Lighting& l, std::vector<glm::vec3>& colour,
+                         std::vector<glm::vec3>& specular) {
+      if (ps.mode == ShadingMode::Flat)
+        prepare_flat(ps, l, colour, specular);
+      else
+        prepare_gouraud(ps, l, colour, specular);
+    };
+    std::vector<glm::vec3>& colour = ps.mode == ShadingMode::Flat ? ps.face_colour : ps.corner_colour;
+    std::vector<glm::vec3>& specular =
+        ps.mode == ShadingMode::Flat ? ps.face_specular : ps.corner_specular;
+    run(layers[0], colour, specular);
+    ps.shadow_colour.resize(layers.size() - 1);
+    ps.shadow_specular.resize(layers.size() - 1);
+    for (std::size_t i = 1; i < layers.size(); ++i)
+      run(layers[i], ps.shadow_colour[i - 1], ps.shadow_specular[i - 1]);
+    if (ps.mode == ShadingMode::Gouraud && ps.lighting.shadow_lights > 0) prepare_phong(ps);
+  }
+  // Past this point the colours and normals are per corner: the shading vertices go.
   free_vector(ps.vertex_normals);
   free_vector(ps.shade_corners);
 }
@@ -323,6 +364,8 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const RenderSettings& rs = scene.render;
   ps.mode = rs.shading;
   ps.spp = rs.spp;
+  ps.shadow_maps = {rs.shadow_map, rs.shadow_bias, rs.shadow_slope_bias, rs.shadow_filter,
+                    rs.shadow_pcf};
   ps.background = scene.image.background;
   const glm::dvec3 eye = scene.camera.eye;
   ps.lighting = make_lighting(scene);
@@ -361,17 +404,7 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const double near = near_distance(scene.camera, bounds_of(ps.positions));
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
 
-  switch (ps.mode) {
-    case ShadingMode::Flat:
-      prepare_flat(ps);
-      break;
-    case ShadingMode::Gouraud:
-      prepare_gouraud(ps);
-      break;
-    case ShadingMode::Phong:
-      prepare_phong(ps);
-      break;
-  }
+  prepare_mode(ps);
   return ps;
 }
 

@@ -59,10 +59,12 @@ __attribute__((always_inline)) inline float specular_power(float x, float ns) {
 //   f·I_l·( kd·max(N·L, 0) + [N·L > 0]·ks·max(R·V, 0)^ns )   (or N·H for Blinn)
 // that every shading path uses. Plain floats, no branches on data, so that `omp simd` loops
 // can run it over many samples at once.
+// `visible`: the sample's visibility of the light (1 for a light that casts no shadow).
 template <bool kDirectional, SpecularModel kSpecular, bool kWithSpecular = true>
 inline void add_light(const Light& light, float px, float py, float pz, float nx, float ny,
                       float nz, float vx, float vy, float vz, float kdr, float kdg, float kdb,
-                      float ksr, float ksg, float ksb, float ns, float& r, float& g, float& b) {
+                      float ksr, float ksg, float ksb, float ns, float visible, float& r,
+                      float& g, float& b) {
   float lx, ly, lz, f;
   bool valid;
   if constexpr (kDirectional) {
@@ -93,7 +95,7 @@ inline void add_light(const Light& light, float px, float py, float pz, float nx
   }
   const float spec = kWithSpecular ? specular_power(cosine > 0.f ? cosine : 0.f, ns) : 0.f;
   // kd·max(N·L, 0) and [N·L > 0] are both zero unless N·L > 0.
-  const float w = (valid & (ndotl > 0.f)) ? f : 0.f;  // & not &&: no branch
+  const float w = (valid & (ndotl > 0.f)) ? f * visible : 0.f;  // & not &&: no branch
   r += w * light.intensity.x * (kdr * ndotl + ksr * spec);
   g += w * light.intensity.y * (kdg * ndotl + ksg * spec);
   b += w * light.intensity.z * (kdb * ndotl + ksb * spec);
@@ -101,7 +103,7 @@ inline void add_light(const Light& light, float px, float py, float pz, float nx
 
 template <SpecularModel kSpecular>
 glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm::vec3& P,
-                          const glm::vec3& N) {
+                          const glm::vec3& N, const float* visible) {
   const float dist_eye = glm::length(P);
   const glm::vec3 V = dist_eye > 0.f ? -P / dist_eye : N;
   float r = m.ka.x * lighting.ambient.x, g = m.ka.y * lighting.ambient.y,
@@ -111,7 +113,8 @@ glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm
     const auto add = [&](auto directional, auto with_specular) {
       add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
           light, P.x, P.y, P.z, N.x, N.y, N.z, V.x, V.y, V.z, m.kd.x, m.kd.y, m.kd.z, m.ks.x,
-          m.ks.y, m.ks.z, m.ns, r, g, b);
+          m.ks.y, m.ks.z, m.ns, visible && light.shadows ? visible[light.shadow_index] : 1.f, r,
+          g, b);
     };
     using yes = std::true_type;
     using no = std::false_type;
@@ -380,23 +383,27 @@ void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t 
     if (texture < 0) continue;
     const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
     const glm::vec3 t = texel_at(ps, p, b1, b2, texture);
-    glm::vec3 s;
-    if (per_corner) {
-      const glm::vec3* c = ps.corner_specular.data() + 3 * std::size_t(p);
-      s = (1.f - b1 - b2) * c[0] + b1 * c[1] + b2 * c[2];
-    } else {
-      s = ps.face_specular[p];
-    }
+    const auto at = [&](const std::vector<glm::vec3>& v) {
+      if (!per_corner) return v[p];
+      const glm::vec3* c = v.data() + 3 * std::size_t(p);
+      return (1.f - b1 - b2) * c[0] + b1 * c[1] + b2 * c[2];
+    };
+    glm::vec3 s = at(per_corner ? ps.corner_specular : ps.face_specular);
+    for (std::size_t l = 0; hits.shadow && l < ps.shadow_specular.size(); ++l)
+      s += hits.visibility(int(l))[first + i] * at(ps.shadow_specular[l]);
     r[i] = t.x * r[i] + s.x, g[i] = t.y * g[i] + s.y, b[i] = t.z * b[i] + s.z;
   }
 }
 
 // The model over a block: ambient, then one light at a time in `omp simd` loops; the material a
 // broadcast (`single`) or per lane. Writes the block's colours, misses the background.
+// The lanes' visibility of a light that casts no shadow.
+alignas(64) constexpr float kAllVisible[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+
 template <SpecularModel kSpecular>
 void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* single,
-                 const MaterialLanes& per_lane, bool any_specular, std::size_t first,
-                 std::size_t n, TileColours& out) {
+                 const MaterialLanes& per_lane, bool any_specular, const TileHits& hits,
+                 std::size_t first, std::size_t n, TileColours& out) {
   const Lighting& lighting = ps.lighting;
   alignas(64) float r[kLanes], g[kLanes], b[kLanes];
   const auto run = [&](auto material) {
@@ -407,6 +414,8 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
       b[i] = m.kab * lighting.ambient.z;
     }
     for (const Light& light : lighting.lights) {
+      const float* __restrict visible =
+          light.shadows && hits.shadow ? hits.visibility(light.shadow_index) + first : kAllVisible;
       const auto add = [&](auto directional, auto with_specular) {
         const Light l = light;  // a local copy: its loads cannot alias the lanes' stores
 #pragma omp simd
@@ -414,7 +423,7 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
           const auto m = material(i);
           add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
               l, L.px[i], L.py[i], L.pz[i], L.nx[i], L.ny[i], L.nz[i], L.vx[i], L.vy[i], L.vz[i],
-              m.kdr, m.kdg, m.kdb, m.ksr, m.ksg, m.ksb, m.ns, r[i], g[i], b[i]);
+              m.kdr, m.kdg, m.kdb, m.ksr, m.ksg, m.ksb, m.ns, visible[i], r[i], g[i], b[i]);
         }
       };
       using yes = std::true_type;
@@ -463,7 +472,7 @@ void shade_phong_block(const PreparedScene& ps, const RayGrid& grid, const TileH
   bool any_specular = false;
   const Material* single = block_material(ps, lanes.prim, per_lane, any_specular);
   single = texture_materials(ps, hits, first, single, per_lane);
-  phong_model<kSpecular>(ps, lanes, single, per_lane, any_specular, first, n, out);
+  phong_model<kSpecular>(ps, lanes, single, per_lane, any_specular, hits, first, n, out);
 }
 
 // Phong: the model at every sample, kLanes at a time.
@@ -505,12 +514,36 @@ __attribute__((noinline)) void flat_block(const float* __restrict c, const int* 
   }
 }
 
+// Flat and Gouraud with shadowing lights: each one's term (per face, or blended from the
+// corners) scaled by the lanes' visibility of it, added to the block's colours (r, g, b: the
+// ambient and the lights that cast none; a miss keeps its background).
+void add_shadowed_lights(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                         bool per_corner, float* r, float* g, float* b) {
+  const int* prim = reinterpret_cast<const int*>(hits.prim + first);
+  alignas(64) float lr[kLanes], lg[kLanes], lb[kLanes];
+  for (std::size_t l = 0; l < ps.shadow_colour.size(); ++l) {
+    const float* c = &ps.shadow_colour[l][0].x;
+    if (per_corner)
+      interpolate_corners(c, prim, hits.b1 + first, hits.b2 + first, lr, lg, lb);
+    else
+      flat_block(c, prim, glm::vec3(0.f), lr, lg, lb);
+    const float* visible = hits.visibility(int(l)) + first;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) {
+      const float w = prim[i] != -1 ? visible[i] : 0.f;
+      r[i] += w * lr[i], g[i] += w * lg[i], b[i] += w * lb[i];
+    }
+  }
+}
+
 void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                 TileColours& out) {
   const float* c = &ps.face_colour[0].x;
   for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
     flat_block(c, reinterpret_cast<const int*>(hits.prim + first), ps.background, out.r + first,
                out.g + first, out.b + first);
+    if (hits.shadow)
+      add_shadowed_lights(ps, hits, first, false, out.r + first, out.g + first, out.b + first);
     texture_colours(ps, hits, first, false, out.r + first, out.g + first, out.b + first);
   });
 }
@@ -527,6 +560,7 @@ void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i)
       if (prim[i] == kMiss) r[i] = bg.x, g[i] = bg.y, b[i] = bg.z;
+    if (hits.shadow) add_shadowed_lights(ps, hits, first, true, r, g, b);
     texture_colours(ps, hits, first, true, r, g, b);
   });
 }
@@ -535,21 +569,76 @@ void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 void shade_surfaces(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                     TileColours& out) {
   for (std::size_t i = 0; i < n; ++i) {
+    float visible[kMaxShadowLights];
+    if (hits.shadow)
+      for (int l = 0; l < ps.lighting.shadow_lights; ++l) visible[l] = hits.visibility(l)[i];
     const glm::vec3 c = hits.prim[i] == kMiss
                             ? ps.background
                             : illuminate(ps.materials[hits.material[i]], ps.lighting,
-                                         hits.point[i], hits.normal[i]);
+                                         hits.point[i], hits.normal[i], hits.shadow ? visible : nullptr);
     out.r[i] = c.x, out.g[i] = c.y, out.b[i] = c.z;
   }
 }
 
 }  // namespace
 
+bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
+                  std::size_t first, ShadowLanes& S) {
+  const std::uint32_t* prim = hits.prim + first;
+  int any_hit = 0;
+  for (int i = 0; i < kLanes; ++i) any_hit |= int(prim[i] != kMiss);
+  if (!any_hit || ps.triangles.empty()) return false;
+  const RayGrid grid(ps.camera);
+  BlockRays R;
+  block_rays(grid, tile, ps.spp, first, R);
+  const bool smooth = !ps.corner_normal.empty();
+  for (int i = 0; i < kLanes; ++i) {
+    const std::uint32_t p = prim[i];
+    S.prim[i] = p;
+    if (p == kMiss) {
+      S.px[i] = S.py[i] = S.pz[i] = S.ox[i] = S.oy[i] = S.oz[i] = S.scale[i] = 0.f;
+      S.gx[i] = S.gy[i] = 0.f, S.gz[i] = 1.f;
+      continue;
+    }
+    // The point the shading core shades: the hit's depth along the sample's ray.
+    const float t = hits.depth[first + i];
+    const glm::vec3 P = t * (grid.forward + grid.right * R.u[i] + grid.up * R.v[i]);
+    const glm::vec3 N = face_normal(ps, p);
+    glm::vec3 O = P;
+    if (smooth) {
+      // The shadow terminator: a coarse triangle lies inside the smooth surface its corner
+      // normals describe, so that a point its interpolated normal lights can be shadowed by
+      // its own neighbours. Lifted as Hanika does ("Hacking the shadow terminator", Ray
+      // Tracing Gems II): onto the tangent planes of the corners it lies below, blended by
+      // the barycentrics; a point above them (a concave corner) is not moved.
+      const glm::uvec3 tri = ps.triangles[p];
+      const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
+      const float w[3] = {1.f - b1 - b2, b1, b2};
+      for (int j = 0; j < 3; ++j) {
+        const glm::vec3 n = ps.corner_normal[3 * std::size_t(p) + j];
+        const float below = std::min(0.f, glm::dot(P - ps.positions[tri[j]], n));
+        O -= w[j] * below * n;
+      }
+    }
+    S.px[i] = P.x, S.py[i] = P.y, S.pz[i] = P.z;
+    S.ox[i] = O.x, S.oy[i] = O.y, S.oz[i] = O.z;
+    S.gx[i] = N.x, S.gy[i] = N.y, S.gz[i] = N.z;
+    S.scale[i] = std::max({std::abs(O.x), std::abs(O.y), std::abs(O.z)});
+  }
+  return true;
+}
+
+glm::vec3 ShadowLanes::origin(int i, const glm::vec3& towards) const {
+  const glm::vec3 g(gx[i], gy[i], gz[i]);
+  const float side = glm::dot(g, towards) >= 0.f ? 1.f : -1.f;
+  return glm::vec3(ox[i], oy[i], oz[i]) + (side * kShadowOffset * scale[i]) * g;
+}
+
 glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P,
-                     const glm::vec3& N) {
+                     const glm::vec3& N, const float* visible) {
   return lighting.specular == SpecularModel::Phong
-             ? illuminate_with<SpecularModel::Phong>(m, lighting, P, N)
-             : illuminate_with<SpecularModel::Blinn>(m, lighting, P, N);
+             ? illuminate_with<SpecularModel::Phong>(m, lighting, P, N, visible)
+             : illuminate_with<SpecularModel::Blinn>(m, lighting, P, N, visible);
 }
 
 glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim) {

@@ -19,9 +19,11 @@
 
 namespace shadelab {
 
-// The model at camera-relative point P (the eye is the origin, so V = −P/|P|) with unit normal N.
+// The model at camera-relative point P (the eye is the origin, so V = −P/|P|) with unit normal N;
+// with `visible`, the point's visibility of each shadowing light (by Light::shadow_index) scales
+// that light's term.
 glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P,
-                     const glm::vec3& N);
+                     const glm::vec3& N, const float* visible = nullptr);
 
 struct PreparedScene;  // prepare.h
 
@@ -34,6 +36,30 @@ glm::vec3 face_normal(const PreparedScene& ps, std::uint32_t prim);
 // Misses get the background.
 void shade_samples(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
                    TileColours& out);
+
+// Where a block of kLanes samples [first, first + kLanes) of a tile's triangle hits lies, and
+// where its occlusion rays leave from — the same for every core, so that each tests the point
+// the shading core shades.
+struct ShadowLanes {
+  // How far an occlusion ray's origin is moved off the surface, along the geometric normal to
+  // the light's side, relative to the origin's largest coordinate: some 100 times what float
+  // costs the point (its depth and ray each round once or twice).
+  static constexpr float kShadowOffset = 1.0f / 65536;
+  alignas(64) float px[kLanes], py[kLanes], pz[kLanes];  // P, camera-relative
+  // O: P lifted off the flat triangle onto the surface its corner normals describe (Phong, and
+  // Gouraud with shadows); P where there are none (flat).
+  alignas(64) float ox[kLanes], oy[kLanes], oz[kLanes];
+  alignas(64) float gx[kLanes], gy[kLanes], gz[kLanes];  // unit geometric normal (front)
+  alignas(64) float scale[kLanes];                        // max(|O.x|, |O.y|, |O.z|)
+  alignas(64) std::uint32_t prim[kLanes];                 // kMiss: no hit
+
+  // The origin of an occlusion ray from lane i towards direction `towards`: O moved off the
+  // surface on that side.
+  glm::vec3 origin(int i, const glm::vec3& towards) const;
+};
+// Fills `out` for the block; false when the block has no hit (nothing is filled).
+bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
+                  std::size_t first, ShadowLanes& out);
 
 // The colour of one hit seen through image point (px, py) (in pixels), as shade_samples gives
 // it: for tests and tools.

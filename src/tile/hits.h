@@ -45,6 +45,12 @@ struct TileHits {
   glm::vec3* point = nullptr;
   glm::vec3* normal = nullptr;
   std::uint32_t* material = nullptr;
+  // Scenes whose lights cast shadows: per shadowing light (Light::shadow_index), each sample's
+  // visibility of it in [0, 1], filled by the core's shadow_tile; null when no light casts.
+  float* shadow = nullptr;
+  std::size_t shadow_stride = 0;  // samples between one light's array and the next's
+
+  float* visibility(int shadow_index) const { return shadow + std::size_t(shadow_index) * shadow_stride; }
 
   Hit at(std::size_t i) const { return {prim[i], b1[i], b2[i], depth[i]}; }
   void set(std::size_t i, const Hit& h) {
@@ -65,15 +71,17 @@ struct TileColours {
 // calling thread.
 class SampleBuffer {
  public:
-  void resize(std::size_t samples, bool surfaces);
+  // With `shadow_lights` visibility arrays.
+  void resize(std::size_t samples, bool surfaces, int shadow_lights = 0);
   std::size_t capacity() const { return prim_.empty() ? 0 : prim_.size() - kLanes; }
   bool has_surfaces() const { return !point_.empty() || capacity() == 0; }
+  int shadow_lights() const { return prim_.empty() ? 0 : int(shadow_.size() / prim_.size()); }
   TileHits hits();
   TileColours colours();
 
  private:
   AlignedVector<std::uint32_t> prim_, material_;
-  AlignedVector<float> b1_, b2_, depth_, r_, g_, b_;
+  AlignedVector<float> b1_, b2_, depth_, r_, g_, b_, shadow_;
   AlignedVector<glm::vec3> point_, normal_;
 };
 

@@ -25,6 +25,11 @@ class TileKernel {
   virtual void begin_frame(int /*threads*/) {}
   // Fills every sample of `tile` in `hits` (tiles.h layout). Called from many threads at once.
   virtual void trace_tile(const Tile& tile, TileHits& hits) const = 0;
+  // A scene whose lights cast shadows (Lighting::shadow_lights > 0), after trace_tile: fills
+  // hits.visibility(l) for every sample that hit and every shadowing light l — the ray-cast
+  // and reference cores by occlusion rays, the scanline core from its shadow maps (made in
+  // begin_frame). Called from many threads at once.
+  virtual void shadow_tile(const Tile& tile, TileHits& hits) const = 0;
   // After the frame's tiles: throws RunError for an error a tile met (Embree's device errors).
   virtual void finish_frame() {}
 

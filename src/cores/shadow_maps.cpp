@@ -1,0 +1,252 @@
+#include "cores/shadow_maps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "base/memory.h"
+#include "shadelab/error.h"
+#include "shading/shading.h"
+
+namespace shadelab {
+
+namespace {
+
+constexpr int kMapTile = 64;  // texels a side of the map's tiles, one bin each
+
+int faces_of(const Light& light) { return light.directional ? 1 : 6; }
+
+// A vertex in a face's frame: texel coordinates (u from the left, v from the top; texel centres
+// at half-integers) and view depth along the face's forward.
+struct MapVertex {
+  double u, v, z;
+};
+
+// The six faces round a point light at `origin`: +x −x +y −y +z −z, each 90° wide.
+std::vector<ShadowMaps::Face> cube_faces(const glm::vec3& origin, float near) {
+  const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<ShadowMaps::Face> faces(6);
+  for (int f = 0; f < 6; ++f) {
+    ShadowMaps::Face& face = faces[std::size_t(f)];
+    face.origin = origin;
+    face.forward = axes[f];
+    face.up = f == 2 ? glm::vec3(0, 0, -1) : f == 3 ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+    face.right = glm::cross(face.forward, face.up);
+    face.near = near;
+  }
+  return faces;
+}
+
+// The face at the side of the cube that `rel` (from the light) points through.
+int cube_face(const glm::vec3& rel) {
+  const glm::vec3 a = glm::abs(rel);
+  if (a.x >= a.y && a.x >= a.z) return rel.x >= 0 ? 0 : 1;
+  if (a.y >= a.z) return rel.y >= 0 ? 2 : 3;
+  return rel.z >= 0 ? 4 : 5;
+}
+
+// A directional light's one face: orthographic along the light, the square round the scene's
+// box as the light sees it.
+ShadowMaps::Face orthographic_face(const std::vector<glm::vec3>& positions, const glm::vec3& to_light) {
+  ShadowMaps::Face face;
+  face.orthographic = true;
+  face.forward = -glm::normalize(to_light);
+  const glm::vec3 helper = std::abs(face.forward.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+  face.right = glm::normalize(glm::cross(face.forward, helper));
+  face.up = glm::cross(face.right, face.forward);
+  glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+  for (const glm::vec3& p : positions) {
+    const glm::dvec3 q(glm::dot(p, face.right), glm::dot(p, face.up), glm::dot(p, face.forward));
+    lo = glm::min(lo, q), hi = glm::max(hi, q);
+  }
+  if (!(lo.x <= hi.x)) lo = hi = glm::dvec3(0.0);
+  const glm::dvec3 c = 0.5 * (lo + hi);
+  face.origin = glm::vec3(c.x * glm::dvec3(face.right) + c.y * glm::dvec3(face.up) +
+                          c.z * glm::dvec3(face.forward));
+  // A little wider than the box, so that its edges fall inside texels, not on the border.
+  face.half_extent = float(std::max({0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y), 1e-30}) * 1.01);
+  return face;
+}
+
+MapVertex project(const ShadowMaps::Face& f, const glm::dvec3& p, int size) {
+  const glm::dvec3 rel = p - glm::dvec3(f.origin);
+  const double x = glm::dot(rel, glm::dvec3(f.right)), y = glm::dot(rel, glm::dvec3(f.up)),
+               z = glm::dot(rel, glm::dvec3(f.forward));
+  const double sx = f.orthographic ? x / f.half_extent : x / z;
+  const double sy = f.orthographic ? y / f.half_extent : y / z;
+  return {0.5 * (sx + 1.0) * size, 0.5 * (1.0 - sy) * size, z};
+}
+
+// A triangle (or a piece of one clipped at the near plane) ready to scan: its texel vertices.
+struct MapTriangle {
+  MapVertex v[3];
+};
+
+// The triangle (a, b, c) seen by the face: 0, 1 or 2 pieces in front of its near plane.
+void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm::dvec3& b,
+                      const glm::dvec3& c, int size, std::vector<MapTriangle>& out) {
+  const glm::dvec3 corners[3] = {a, b, c};
+  if (f.orthographic) {
+    out.push_back({{project(f, a, size), project(f, b, size), project(f, c, size)}});
+    return;
+  }
+  const glm::dvec3 fwd(f.forward), o(f.origin);
+  glm::dvec3 poly[4];
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    const glm::dvec3 p = corners[i], q = corners[(i + 1) % 3];
+    const double dp = glm::dot(p - o, fwd) - f.near, dq = glm::dot(q - o, fwd) - f.near;
+    if (dp >= 0) poly[n++] = p;
+    if ((dp >= 0) != (dq >= 0)) poly[n++] = p + (dp / (dp - dq)) * (q - p);
+  }
+  for (int i = 1; i + 1 < n; ++i)
+    out.push_back({{project(f, poly[0], size), project(f, poly[i], size), project(f, poly[i + 1], size)}});
+}
+
+// Scan-converts one triangle into the tile [x0, x1) × [y0, y1) of a face's depths: every texel
+// centre inside it or on an edge (inclusive, so that neighbours leave no crack for light to leak
+// through) keeps the nearest depth — 1/z linear across the map for a perspective face, z for an
+// orthographic one.
+void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int x1, int y1,
+          float* depth) {
+  const MapVertex &a = t.v[0], &b = t.v[1], &c = t.v[2];
+  const double area = (b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u);
+  if (area == 0) return;
+  // The box, clamped to the tile in double (a vertex near the near plane lands far off the map).
+  const auto lo = [](double t, int at) { return int(std::max(double(at), std::floor(t - 0.5))); };
+  const auto hi = [](double t, int at) { return int(std::min(double(at), std::ceil(t + 0.5))); };
+  const int bx0 = lo(std::min({a.u, b.u, c.u}), x0), bx1 = hi(std::max({a.u, b.u, c.u}), x1);
+  const int by0 = lo(std::min({a.v, b.v, c.v}), y0), by1 = hi(std::max({a.v, b.v, c.v}), y1);
+  const double inv = 1.0 / area;
+  const double qa = perspective ? 1.0 / a.z : a.z, qb = perspective ? 1.0 / b.z : b.z,
+               qc = perspective ? 1.0 / c.z : c.z;
+  for (int y = by0; y < by1; ++y) {
+    const double py = y + 0.5;
+    for (int x = bx0; x < bx1; ++x) {
+      const double px = x + 0.5;
+      // Barycentrics by the edge functions, signed by the triangle's winding.
+      const double w1 = ((c.u - a.u) * (py - a.v) - (c.v - a.v) * (px - a.u)) * -inv;
+      const double w2 = ((b.u - a.u) * (py - a.v) - (b.v - a.v) * (px - a.u)) * inv;
+      const double w0 = 1.0 - w1 - w2;
+      if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+      const double q = w0 * qa + w1 * qb + w2 * qc;
+      const float z = float(perspective ? 1.0 / q : q);
+      float& d = depth[std::size_t(y) * std::size_t(size) + std::size_t(x)];
+      if (z < d) d = z;
+    }
+  }
+}
+
+}  // namespace
+
+std::size_t shadow_map_bytes(const Lighting& lighting, int size) {
+  std::size_t faces = 0;
+  for (const Light& l : lighting.lights)
+    if (l.shadows) faces += std::size_t(faces_of(l));
+  return faces * std::size_t(size) * std::size_t(size) * sizeof(float);
+}
+
+ShadowMaps::ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings)
+    : ps_(ps), settings_(settings) {}
+
+void ShadowMaps::render(int threads) {
+  const std::size_t bytes = shadow_map_bytes(ps_.lighting, settings_.size);
+  if (bytes > available_memory())
+    throw RunError(fmt::format("the shadow maps need {} ({}² texels a face); {} of memory is "
+                               "available: give --shadow-map a smaller size",
+                               human_bytes(double(bytes)), settings_.size,
+                               human_bytes(double(available_memory()))));
+  // The near plane of a point light's faces: as the camera's, a fraction of the scene's size.
+  const float near = float(near_distance(CameraDesc{}, bounds_of(ps_.positions)));
+  faces_.assign(std::size_t(ps_.lighting.shadow_lights), {});
+  for (const Light& l : ps_.lighting.lights) {
+    if (!l.shadows) continue;
+    std::vector<Face>& faces = faces_[std::size_t(l.shadow_index)];
+    faces = l.directional ? std::vector<Face>{orthographic_face(ps_.positions, l.to_light)}
+                          : cube_faces(l.position, near);
+    for (Face& f : faces) render_face(f, threads);
+  }
+}
+
+void ShadowMaps::render_face(Face& face, int threads) const {
+  const int size = settings_.size;
+  face.depth.assign(std::size_t(size) * std::size_t(size), std::numeric_limits<float>::infinity());
+  // Every triangle the face sees, projected once, and binned to the tiles its box touches.
+  std::vector<MapTriangle> pieces;
+  pieces.reserve(ps_.triangles.size());
+  for (const glm::uvec3& t : ps_.triangles)
+    clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
+                     glm::dvec3(ps_.positions[t.z]), size, pieces);
+  const int tiles = tiles_across(size, kMapTile);
+  std::vector<std::vector<std::uint32_t>> bins(std::size_t(tiles) * std::size_t(tiles));
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const MapVertex* v = pieces[i].v;
+    const double lo_u = std::min({v[0].u, v[1].u, v[2].u}), hi_u = std::max({v[0].u, v[1].u, v[2].u});
+    const double lo_v = std::min({v[0].v, v[1].v, v[2].v}), hi_v = std::max({v[0].v, v[1].v, v[2].v});
+    if (hi_u < 0 || hi_v < 0 || lo_u > size || lo_v > size) continue;
+    const auto tile_of = [&](double t) {  // clamped in double first: no int overflows
+      return std::clamp(int(std::clamp(t, 0.0, double(size - 1))) / kMapTile, 0, tiles - 1);
+    };
+    const int tx0 = tile_of(lo_u - 0.5), tx1 = tile_of(hi_u + 0.5);
+    const int ty0 = tile_of(lo_v - 0.5), ty1 = tile_of(hi_v + 0.5);
+    for (int ty = ty0; ty <= ty1; ++ty)
+      for (int tx = tx0; tx <= tx1; ++tx)
+        bins[std::size_t(ty) * std::size_t(tiles) + std::size_t(tx)].push_back(std::uint32_t(i));
+  }
+  float* depth = face.depth.data();
+  for_each_tile(size, size, kMapTile, threads, [&](const Tile& tile, int) {
+    const std::size_t bin = std::size_t(tile.y0 / kMapTile) * std::size_t(tiles) +
+                            std::size_t(tile.x0 / kMapTile);
+    for (const std::uint32_t i : bins[bin])
+      scan(pieces[i], !face.orthographic, size, tile.x0, tile.y0, tile.x1, tile.y1, depth);
+  });
+}
+
+float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::vec3& g,
+                             const glm::vec3& to_light, bool directional) const {
+  const int size = settings_.size;
+  const Face& f = directional ? faces[0] : faces[cube_face(O - faces[0].origin)];
+  const MapVertex m = project(f, glm::dvec3(O), size);
+  if (!f.orthographic && m.z <= 0) return 1.f;
+  // The bias: the texel's width where the receiver is, times the constant plus the slope
+  // (tan θ between the surface's normal and the light, at most 10).
+  const double texel = f.orthographic ? 2.0 * f.half_extent / size : 2.0 * m.z / size;
+  const double c = std::max(1e-3, double(std::abs(glm::dot(g, glm::normalize(to_light)))));
+  const double tan_theta = std::min(10.0, std::sqrt(std::max(0.0, 1.0 - c * c)) / c);
+  const double bias = texel * (settings_.bias + settings_.slope_bias * tan_theta);
+  const float receiver = float(m.z - bias);
+  const int k = settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1, r = k / 2;
+  const int cx = int(std::clamp(std::floor(m.u), 0.0, double(size - 1)));
+  const int cy = int(std::clamp(std::floor(m.v), 0.0, double(size - 1)));
+  int lit = 0;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      const int x = std::clamp(cx + dx, 0, size - 1), y = std::clamp(cy + dy, 0, size - 1);
+      lit += receiver <= f.depth[std::size_t(y) * std::size_t(size) + std::size_t(x)];
+    }
+  return float(lit) / float(k * k);
+}
+
+void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
+  ShadowLanes S;
+  const std::size_t n = tile.pixels() * std::size_t(ps_.spp);
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    if (!shadow_lanes(ps_, tile, hits, first, S)) continue;
+    for (const Light& light : ps_.lighting.lights) {
+      if (!light.shadows) continue;
+      const Face* faces = faces_[std::size_t(light.shadow_index)].data();
+      float* visible = hits.visibility(light.shadow_index) + first;
+      for (int i = 0; i < kLanes; ++i) {
+        if (S.prim[i] == kMiss) continue;
+        const glm::vec3 O(S.ox[i], S.oy[i], S.oz[i]), g(S.gx[i], S.gy[i], S.gz[i]);
+        const glm::vec3 to_light = light.directional ? light.to_light : light.position - O;
+        visible[i] = visibility(faces, O, g, to_light, light.directional);
+      }
+    }
+  }
+}
+
+}  // namespace shadelab

@@ -1,0 +1,50 @@
+// The scanline core's shadows: a depth map rendered from each shadowing light by scan
+// conversion — a cube of six 90° faces round a point light, one orthographic face fitted to the
+// scene's bounds for a directional light — and looked up at each sample's point with a constant
+// and a slope-scaled bias, one depth test or percentage-closer filtering over k × k texels.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "shadelab/prepare.h"
+#include "shadelab/scene.h"
+#include "tile/hits.h"
+#include "tile/tiles.h"
+
+namespace shadelab {
+
+// The bytes the maps of `lighting`'s shadowing lights take at `size` texels a side.
+std::size_t shadow_map_bytes(const Lighting& lighting, int size);
+
+class ShadowMaps {
+ public:
+  ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings);
+  // Renders every face of every shadowing light's map from the prepared scene's positions, its
+  // faces' tiles spread over `threads` threads. Throws RunError when the maps cannot be held.
+  void render(int threads);
+  // hits.visibility(l) for the block's samples, every shadowing light l (shadow_lanes' points).
+  void look_up(const Tile& tile, TileHits& hits) const;
+
+  // One face: a view from the light and its depths (+∞ where nothing is seen).
+  struct Face {
+    glm::vec3 origin{0.f};  // camera-relative: the light (point) or the box's centre (directional)
+    glm::vec3 forward{0.f, 0.f, -1.f}, right{1.f, 0.f, 0.f}, up{0.f, 1.f, 0.f};
+    bool orthographic = false;
+    float half_extent = 1.f;  // orthographic: half the side of the square it covers
+    float near = 0.f;         // perspective: the near plane's distance
+    std::vector<float> depth;  // size², row-major from the top: view depth along forward
+  };
+
+ private:
+  void render_face(Face& face, int threads) const;
+  // The visibility of `light` at camera-relative point O with unit geometric normal g.
+  float visibility(const Face* faces, const glm::vec3& O, const glm::vec3& g,
+                   const glm::vec3& to_light, bool directional) const;
+
+  const PreparedScene& ps_;
+  ShadowMapSettings settings_;
+  std::vector<std::vector<Face>> faces_;  // per shadowing light: 6 faces, or 1
+};
+
+}  // namespace shadelab
