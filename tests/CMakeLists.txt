@@ -26,6 +26,7 @@ add_executable(shadelab_tests
   test_reference.cpp
   test_scanline.cpp
   test_scene.cpp
+  test_shadows.cpp
   test_shading.cpp
   test_shapes.cpp
   test_sweep.cpp

@@ -92,7 +92,10 @@ void set_frame_times(Frame& frame, std::vector<double> times);
 // triangle every sample saw. `cores` frames are kept at once (compare: 2).
 struct FrameMemory {
   std::uint64_t geometry = 0, core = 0, textures = 0, image = 0, samples = 0, prims = 0;
-  std::uint64_t total() const { return geometry + core + textures + image + samples + prims; }
+  std::uint64_t shadow_maps = 0;  // the scanline core's, for lights that cast shadows
+  std::uint64_t total() const {
+    return geometry + core + textures + image + samples + prims + shadow_maps;
+  }
   std::string describe() const;  // "1.2 GiB (geometry …, BVH …, image …, samples …)"
 };
 FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims = false,

@@ -166,6 +166,9 @@ WorldBounds world_bounds(const Scene& scene);  // of all its objects
 // model's light rig (Scene::light_rig) placed round the eye. Every size and view option is
 // applied first.
 void frame_scene(Scene& scene);
+// A ground for a fitted camera's objects (--ground): a plane that frame_scene places under
+// their box, across the camera's up, and does not frame. Once: a scene with one keeps it.
+void add_ground(Scene& scene);
 // The camera part: look_at becomes the centre of the sphere around the objects' world-space
 // bounding box, and the eye moves along its direction from look_at (eye − look_at, or the
 // orbit's angles) to the distance at which a sphere kFitMargin times as large just fits the

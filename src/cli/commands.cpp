@@ -69,7 +69,24 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.height) scene.image.height = *o.height;
   if (o.background) scene.image.background = glm::vec3((*o.background)[0], (*o.background)[1],
                                                        (*o.background)[2]);
+  if (o.shadow_map) r.shadow_map = *o.shadow_map;
+  if (o.shadows) {
+    if (scene.lights.empty())
+      throw InputError(fmt::format("{}: --shadows: the scene has no light to cast them (ambient "
+                                   "light alone casts none)",
+                                   scene.name));
+    for (std::size_t i = 0; i < scene.lights.size(); ++i)
+      scene.lights[i].shadows = !scene.light_rig || i == 0;  // a rig's key light
+    if (scene.lights.size() > std::size_t(kMaxShadowLights))
+      throw InputError(fmt::format("{}: --shadows: {} lights; at most {} cast shadows", scene.name,
+                                   scene.lights.size(), kMaxShadowLights));
+  }
   CameraDesc& c = scene.camera;
+  if (o.ground && !c.fit)
+    throw InputError(fmt::format("{}: --ground goes under a fitted camera's objects: a model "
+                                 "file, or a scene with [camera] fit = true",
+                                 scene.name));
+  if (o.ground) add_ground(scene);
   const bool view = o.azimuth || o.elevation || o.up;
   if (view && !c.fit)
     throw InputError(fmt::format("{}: --azimuth, --elevation and --up turn a fitted camera: a "
@@ -84,7 +101,7 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.elevation) c.elevation_deg = *o.elevation;
   if (view) c.orbit = true;
   // A fitted camera is fitted at the size the image has now, in the direction asked.
-  if (view || o.width || o.height) frame_scene(scene);
+  if (view || o.width || o.height || o.ground) frame_scene(scene);
 }
 
 namespace {
@@ -730,13 +747,15 @@ int run_info(const InfoArgs& args) {
   fmt::print("lights     {}\n", scene.lights.size());
   for (std::size_t i = 0; i < scene.lights.size(); ++i) {
     const LightDesc& l = scene.lights[i];
+    const char* casts = l.shadows ? ", casts shadows" : "";
     if (l.directional)
-      fmt::print("  [{}] directional, travelling ({}, {}, {}), intensity ({}, {}, {})\n", i,
+      fmt::print("  [{}] directional, travelling ({}, {}, {}), intensity ({}, {}, {}){}\n", i,
                  l.direction.x, l.direction.y, l.direction.z, l.intensity.x, l.intensity.y,
-                 l.intensity.z);
+                 l.intensity.z, casts);
     else
-      fmt::print("  [{}] point at ({:.6g}, {:.6g}, {:.6g}), intensity ({}, {}, {})\n", i, l.position.x,
-                 l.position.y, l.position.z, l.intensity.x, l.intensity.y, l.intensity.z);
+      fmt::print("  [{}] point at ({:.6g}, {:.6g}, {:.6g}), intensity ({}, {}, {}){}\n", i,
+                 l.position.x, l.position.y, l.position.z, l.intensity.x, l.intensity.y,
+                 l.intensity.z, casts);
   }
   fmt::print("objects    {}\n", scene.objects.size());
   WorldBounds all;

@@ -20,6 +20,10 @@ struct SceneOverrides {
   std::optional<std::string> up;  // +y -y +z -z +x -x
   std::optional<std::vector<double>> background;
   bool strict = false;  // a warning (a missing texture or material library) is an error
+  // Shadows: every light casts (a model file's rig: its key light), a ground under a fitted
+  // camera's objects, and the scanline core's map size.
+  bool shadows = false, ground = false;
+  std::optional<int> shadow_map;
 };
 
 // The overrides applied to `scene`, which is then framed at its final size (frame_scene).

@@ -145,6 +145,20 @@ void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
                 "exit 2");
 }
 
+// Shadows: which lights cast them, the ground they fall on, the scanline core's maps.
+void add_shadow_flags(CLI::App* cmd, SceneOverrides& o) {
+  cmd->add_flag("--shadows", o.shadows,
+                "Lights cast shadows: a model's key light, or every light of a scene");
+  cmd->add_flag("--ground", o.ground,
+                "A ground plane under a fitted model (a model file, or [camera] fit = true), for "
+                "its shadow to fall on");
+  cmd->add_option("--shadow-map", o.shadow_map,
+                  fmt::format("The scanline core's shadow maps: texels a side of each face, {} "
+                              "to {} (default 2048)",
+                              shadelab::kMinShadowMap, shadelab::kMaxShadowMap))
+      ->check(CLI::Range(shadelab::kMinShadowMap, shadelab::kMaxShadowMap));
+}
+
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   if (with_core)
     cmd->add_option("--core", o.core,
@@ -164,6 +178,7 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   add_size_and_view_flags(cmd, o);
   cmd->add_option("--spp", o.spp, "Samples per pixel: a square k² up to 256")->check(kSquareSpp);
   cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
+  add_shadow_flags(cmd, o);
 }
 
 constexpr const char* kSceneHelp =
@@ -297,6 +312,7 @@ CLI::App* add_info(CLI::App& app, shadelab::cli::InfoArgs& info) {
       app.add_subcommand("info", "Describe a scene: objects, triangles, lights, bounds, warnings");
   info_cmd->add_option("scene", info.scene, kSceneHelp);
   add_size_and_view_flags(info_cmd, info.overrides);
+  add_shadow_flags(info_cmd, info.overrides);
 
   return info_cmd;
 }

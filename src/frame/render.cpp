@@ -58,6 +58,16 @@ FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Cor
   const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
   m.samples = std::uint64_t(threads) * tile * (4 * (4 + 3));
   if (record_prims) m.prims = std::uint64_t(cores) * samples * sizeof(std::uint32_t);
+  // The scanline core's shadow maps (compare's second core is the scanline core unless named):
+  // a float a texel, six faces round a point light, one for a directional light; and the
+  // projected pieces binned to a face (~80 bytes a triangle).
+  if (core == Core::Scanline || cores > 1) {
+    std::uint64_t faces = 0;
+    for (const LightDesc& l : scene.lights)
+      if (l.shadows) faces += l.directional ? 1 : 6;
+    const std::uint64_t side = std::uint64_t(scene.render.shadow_map);
+    if (faces) m.shadow_maps = faces * side * side * sizeof(float) + 80 * triangles;
+  }
   return m;
 }
 
@@ -73,6 +83,7 @@ std::string FrameMemory::describe() const {
   part("image", image);
   part("samples", samples);
   part("prims", prims);
+  part("shadow maps", shadow_maps);
   return fmt::format("{} ({})", human_bytes(double(total())), parts);
 }
 

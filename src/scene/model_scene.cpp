@@ -31,6 +31,37 @@ WorldBounds world_bounds(const Scene& scene) {
 
 namespace {
 
+// The bounds a fitted camera frames: every object's but the ground's.
+WorldBounds framed_bounds(const Scene& scene) {
+  WorldBounds b;
+  for (const Object& o : scene.objects)
+    if (!o.ground) b.add(world_bounds(o));
+  return b;
+}
+
+// The ground (add_ground) under the other objects' box, across the camera's up: its plane
+// through the box's lowest corner along up, centred below the box, 8 times the box's
+// half-diagonal wide. The plane's +y is turned to up by Rx then Rz.
+void place_ground(Scene& scene) {
+  const WorldBounds b = framed_bounds(scene);
+  if (b.empty()) return;
+  const glm::dvec3 up = glm::normalize(scene.camera.up);
+  const glm::dvec3 centre = 0.5 * (b.lo + b.hi);
+  double bottom = HUGE_VAL;
+  for (int i = 0; i < 8; ++i) {
+    const glm::dvec3 corner(i & 1 ? b.hi.x : b.lo.x, i & 2 ? b.hi.y : b.lo.y, i & 4 ? b.hi.z : b.lo.z);
+    bottom = std::min(bottom, glm::dot(corner - centre, up));
+  }
+  const double radius = std::max(0.5 * glm::length(b.hi - b.lo), 1e-30);
+  for (Object& o : scene.objects) {
+    if (!o.ground) continue;
+    o.transform.translate = centre + bottom * up;
+    o.transform.rotate_deg = {std::asin(std::clamp(up.z, -1.0, 1.0)) * 180.0 / 3.14159265358979323846,
+                              0.0, std::atan2(-up.x, up.y) * 180.0 / 3.14159265358979323846};
+    o.transform.scale = glm::dvec3(8.0 * radius);
+  }
+}
+
 // The orbit's axes for the camera's up: right, up and front, orthonormal.
 void orbit_axes(const glm::dvec3& up_in, glm::dvec3& right, glm::dvec3& up, glm::dvec3& front) {
   up = glm::normalize(up_in);
@@ -73,13 +104,16 @@ void place_light_rig(Scene& scene) {
   key.intensity = glm::vec3(0.75f);
   fill.position = c.eye + distance * glm::normalize(0.8 * right - 0.2 * up);
   fill.intensity = glm::vec3(0.3f);
+  // Placed anew at every framing: which of them casts shadows (--shadows: the key) stays.
+  for (std::size_t i = 0; i < std::min<std::size_t>(2, scene.lights.size()); ++i)
+    (i == 0 ? key : fill).shadows = scene.lights[i].shadows;
   scene.lights = {key, fill};
 }
 
 }  // namespace
 
 void fit_camera(Scene& scene) {
-  const WorldBounds bounds = world_bounds(scene);
+  const WorldBounds bounds = framed_bounds(scene);
   if (bounds.empty()) return;
   const glm::dvec3 lo = bounds.lo, hi = bounds.hi;
   CameraDesc& c = scene.camera;
@@ -93,7 +127,23 @@ void fit_camera(Scene& scene) {
   c.eye = centre + direction * (kFitMargin * radius / std::sin(half));
 }
 
+void add_ground(Scene& scene) {
+  for (const Object& o : scene.objects)
+    if (o.ground) return;
+  Object g;
+  g.label = fmt::format("objects[{}] (the ground)", scene.objects.size());
+  g.where = "--ground";
+  g.shape.kind = AnalyticShape::Kind::Plane;
+  g.shape.size = 1.0;  // scaled to the objects by place_ground
+  g.shape.subdivisions = 32;
+  g.mesh = tessellate(g.shape);
+  g.triangles = double(g.mesh.triangle_count());
+  g.ground = true;
+  scene.objects.push_back(std::move(g));
+}
+
 void frame_scene(Scene& scene) {
+  place_ground(scene);
   if (scene.camera.fit) fit_camera(scene);
   if (scene.light_rig) place_light_rig(scene);
 }

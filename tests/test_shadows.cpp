@@ -1,0 +1,263 @@
+// Shadows held to closed forms: a sphere over a plane under a point light, classified pixel by
+// pixel by the segment from the plane's point to the light against the true sphere — computed
+// here with its own camera, sharing nothing with the cores. Each core's shadow is found by
+// rendering with and without `shadows = true`: a pixel the shadow darkens is in it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "shadelab/render.h"
+#include "shadelab/scene.h"
+#include "util.h"
+
+namespace shadelab {
+namespace {
+
+constexpr int kW = 320, kH = 240;
+
+struct ShadowScene {
+  glm::dvec3 offset{0.0};  // added to every position: the scene far from the origin
+  int stacks = 128;        // the sphere's tessellation (slices twice as many)
+  double gap = 0.25;       // between the sphere and the plane
+  glm::dvec3 light{-2.0, 5.0, 1.5};
+  glm::dvec3 eye{0.0, 3.5, 6.0}, look_at{0.0, 0.6, 0.0};
+  std::string render;  // more [render] keys
+};
+
+std::string vec(const glm::dvec3& v) { return fmt::format("[{:.17g}, {:.17g}, {:.17g}]", v.x, v.y, v.z); }
+
+std::string scene_toml(const ShadowScene& s, bool shadows) {
+  const glm::dvec3 o = s.offset;
+  return fmt::format(
+      "ambient = [0.1, 0.1, 0.1]\n"
+      "[camera]\neye = {}\nlook_at = {}\nfov_y = 40\n"
+      "[image]\nwidth = {}\nheight = {}\n"
+      "[render]\n{}\n"
+      "[[lights]]\ntype = \"point\"\nposition = {}\nshadows = {}\n"
+      "[[objects]]\nshape = \"sphere\"\nradius = 1.0\nstacks = {}\nslices = {}\ntranslate = {}\n"
+      "[[objects]]\nshape = \"plane\"\nsize = 12.0\nsubdivisions = 8\ntranslate = {}\n",
+      vec(s.eye + o), vec(s.look_at + o), kW, kH, s.render, vec(s.light + o), shadows, s.stacks,
+      2 * s.stacks, vec(o + glm::dvec3(0, 1 + s.gap, 0)), vec(o));
+}
+
+Image render_with(const ShadowScene& s, bool shadows, Core core, const std::string& shading = "phong") {
+  ShadowScene t = s;
+  t.render += fmt::format("shading = \"{}\"\n", shading);
+  const Scene scene = test::scene_from_toml(scene_toml(t, shadows));
+  const PreparedScene ps = prepare(scene);
+  return render_frame(ps, FrameOptions().with_core(core).with_scene(&scene)).image;
+}
+
+// What the closed form sees through image point (px, py): 0 the background, 1 the sphere, 2 the
+// lit plane, 3 the plane in the sphere's shadow; and the sphere's N·L at its point.
+struct Seen {
+  int what = 0;
+  double n_dot_l = 0;
+};
+
+Seen closed_form(const ShadowScene& s, double px, double py) {
+  const glm::dvec3 eye = s.eye, fwd = glm::normalize(s.look_at - s.eye);
+  const glm::dvec3 right = glm::normalize(glm::cross(fwd, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 up = glm::cross(right, fwd);
+  const double ty = std::tan(20.0 * M_PI / 180.0), tx = ty * kW / kH;
+  const glm::dvec3 d = glm::normalize(fwd + right * ((2 * px / kW - 1) * tx) + up * ((1 - 2 * py / kH) * ty));
+  const glm::dvec3 c(0, 1 + s.gap, 0);
+  // The sphere: the nearest root of |eye + t d − c|² = 1.
+  const glm::dvec3 oc = eye - c;
+  const double b = glm::dot(oc, d), disc = b * b - (glm::dot(oc, oc) - 1);
+  const double t_sphere = disc >= 0 ? -b - std::sqrt(disc) : HUGE_VAL;
+  const double t_plane = d.y < 0 ? -eye.y / d.y : HUGE_VAL;
+  const glm::dvec3 on_plane = eye + t_plane * d;
+  const bool plane = t_plane < HUGE_VAL && std::abs(on_plane.x) <= 6 && std::abs(on_plane.z) <= 6;
+  if (t_sphere < (plane ? t_plane : HUGE_VAL)) {
+    const glm::dvec3 p = eye + t_sphere * d, n = p - c;
+    return {1, glm::dot(n, glm::normalize(s.light - p))};
+  }
+  if (!plane) return {};
+  // In shadow when the segment to the light passes within 1 of the sphere's centre.
+  const glm::dvec3 to = s.light - on_plane;
+  const double along = std::clamp(glm::dot(c - on_plane, to) / glm::dot(to, to), 0.0, 1.0);
+  const bool shadowed = glm::length(on_plane + along * to - c) < 1.0;
+  return {shadowed ? 3 : 2, 0};
+}
+
+// Whether pixel (x, y) is at least 1.5 pixels from every boundary the closed form has: what it
+// sees is the same at its centre and 1.5 pixels away in eight directions.
+bool away_from_boundaries(const ShadowScene& s, int x, int y, Seen& centre) {
+  centre = closed_form(s, x + 0.5, y + 0.5);
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (closed_form(s, x + 0.5 + 1.5 * dx, y + 0.5 + 1.5 * dy).what != centre.what) return false;
+  return true;
+}
+
+struct Score {
+  std::size_t plane = 0, wrong = 0, shadowed = 0;
+  double fraction() const { return plane ? double(wrong) / double(plane) : 1.0; }
+};
+
+// The plane's pixels whose shadow the core got wrong: those away from boundaries, or with
+// `everywhere` every pixel whose centre sees the plane (a shadow map's error is at the edge).
+Score score(const ShadowScene& s, Core core, const std::string& shading = "phong",
+            bool everywhere = false) {
+  const Image lit = render_with(s, false, core, shading), shadowed = render_with(s, true, core, shading);
+  Score sc;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      Seen seen;
+      const bool away = away_from_boundaries(s, x, y, seen);
+      if (!(away || everywhere) || seen.what < 2) continue;
+      const bool dark = glm::length(lit.at(x, y) - shadowed.at(x, y)) > 1e-3f;
+      ++sc.plane;
+      sc.shadowed += seen.what == 3;
+      sc.wrong += dark != (seen.what == 3);
+    }
+  return sc;
+}
+
+// The ray-cast and reference cores' shadows on the plane agree with the closed form on all but
+// 0.1 % of its pixels (away from the 1.5-pixel band at each boundary), near the origin and 10⁵
+// from it, in every shading mode: a shadow's edge is as sharp in flat and Gouraud as in Phong.
+TEST(Shadows, RayTracedShadowsOfASphereOnAPlaneAreTheClosedForms) {
+  for (const glm::dvec3 offset : {glm::dvec3(0.0), glm::dvec3(1e5, -1e5, 1e5)}) {
+    for (const Core core : {Core::Raycast, Core::Reference}) {
+      for (const char* shading : {"flat", "gouraud", "phong"}) {
+        if (core == Core::Reference && std::string(shading) != "phong") continue;  // surfaces
+        SCOPED_TRACE(fmt::format("offset {}, {}, {}", offset.x, core == Core::Raycast ? "raycast" : "reference", shading));
+        ShadowScene s;
+        s.offset = offset;
+        const Score sc = score(s, core, shading);
+        EXPECT_GT(sc.plane, std::size_t(kW * kH / 3));
+        EXPECT_GT(sc.shadowed, sc.plane / 50);  // the shadow is there to be got right
+        EXPECT_LE(sc.fraction(), 0.001) << sc.wrong << " of " << sc.plane;
+      }
+    }
+  }
+}
+
+// The scanline core's shadow maps converge on the same closed form: misclassified pixels of the
+// whole plane (the band at the shadow's edge too: where a map errs) fall from a 256² map through
+// 1024² to 4096²; away from the band they are at most 0.5 % at 4096².
+TEST(Shadows, ShadowMapsConvergeOnTheClosedFormAsTheyGrow) {
+  double last = 1.0;
+  for (const int size : {256, 1024, 4096}) {
+    SCOPED_TRACE(size);
+    ShadowScene s;
+    s.light = {-6.0, 14.0, 4.5};  // far: a coarse map's texel spans pixels of the shadow's edge
+    s.render = fmt::format("shadow_map = {}\n", size);
+    const Score all = score(s, Core::Scanline, "phong", true);
+    std::printf("shadow map %d: %zu of %zu plane pixels wrong\n", size, all.wrong, all.plane);
+    EXPECT_LT(all.fraction(), last) << all.wrong << " of " << all.plane;
+    last = all.fraction();
+    if (size == 4096) {
+      const Score away = score(s, Core::Scanline);
+      EXPECT_LE(away.fraction(), 0.005) << away.wrong << " of " << away.plane;
+    }
+  }
+}
+
+// No self-shadowing where the light reaches: on the sphere, wherever the true N·L exceeds 0.15
+// (away from its outline), the shadowed image is the unshadowed one — for a fine sphere in
+// every core, and for a coarse one (8 stacks) in Phong and Gouraud, whose interpolated normals
+// light points its own facets hide (the shadow terminator).
+TEST(Shadows, NoSelfShadowWhereTheSurfaceFacesTheLight) {
+  struct Case {
+    Core core;
+    int stacks;
+    const char* shading;
+  };
+  for (const Case c : {Case{Core::Raycast, 128, "phong"}, Case{Core::Scanline, 128, "phong"},
+                       Case{Core::Reference, 128, "phong"}, Case{Core::Raycast, 8, "phong"},
+                       Case{Core::Raycast, 8, "gouraud"}, Case{Core::Scanline, 8, "phong"}}) {
+    SCOPED_TRACE(fmt::format("core {}, {} stacks, {}", int(c.core), c.stacks, c.shading));
+    ShadowScene s;
+    s.stacks = c.stacks;
+    const Image lit = render_with(s, false, c.core, c.shading);
+    const Image shadowed = render_with(s, true, c.core, c.shading);
+    std::size_t facing = 0, darkened = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        Seen seen;
+        if (!away_from_boundaries(s, x, y, seen) || seen.what != 1 || seen.n_dot_l <= 0.15) continue;
+        ++facing;
+        darkened += glm::length(lit.at(x, y) - shadowed.at(x, y)) > 1e-6f;
+      }
+    EXPECT_GT(facing, 2000u);
+    EXPECT_EQ(darkened, 0u) << "of " << facing;
+  }
+}
+
+// No acne 10⁶ from the origin: a plane alone under a light 30° above its horizon shadows none of
+// itself, in the ray-cast and reference cores.
+TEST(Shadows, NoAcneFarFromTheOrigin) {
+  for (const Core core : {Core::Raycast, Core::Reference}) {
+    SCOPED_TRACE(int(core));
+    const glm::dvec3 o(1e6, 1e6, -1e6);
+    const auto toml = [&](bool shadows) {
+      return fmt::format(
+          "[camera]\neye = {}\nlook_at = {}\n[image]\nwidth = 160\nheight = 120\n"
+          "[[lights]]\nposition = {}\nshadows = {}\n"
+          "[[objects]]\nshape = \"plane\"\nsize = 10.0\ntranslate = {}\n",
+          vec(o + glm::dvec3(0, 2, 4)), vec(o), vec(o + glm::dvec3(-8.66, 5, 0)), shadows, vec(o));
+    };
+    Image im[2];
+    for (int i = 0; i < 2; ++i) {
+      const Scene scene = test::scene_from_toml(toml(i == 1));
+      const PreparedScene ps = prepare(scene);
+      im[i] = render_frame(ps, FrameOptions().with_core(core).with_scene(&scene)).image;
+    }
+    std::size_t plane = 0, differ = 0;
+    for (std::size_t p = 0; p < im[0].pixels.size(); ++p) {
+      if (im[0].pixels[p] == glm::vec3(0.f)) continue;
+      ++plane;
+      differ += im[0].pixels[p] != im[1].pixels[p];
+    }
+    EXPECT_GT(plane, im[0].pixels.size() / 3);
+    EXPECT_EQ(differ, 0u) << "of " << plane;
+  }
+}
+
+// The ray-cast core agrees with the reference on a shadowed scene of shapes, as compare judges.
+TEST(Shadows, CompareRaycastWithReferencePassesOnAShadowedScene) {
+  test::TempDir dir;
+  ShadowScene s;
+  s.stacks = 256;
+  const auto scene = dir.write("s.toml", scene_toml(s, true));
+  const test::CliResult r =
+      test::run_cli(fmt::format("compare {} --a raycast --b reference --fail 0.02 --failpercent 0.5", scene.string()));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+}
+
+// Bad shadow input gets located errors: a map size out of range, an even filter, --shadows on
+// a scene without lights, and maps that cannot fit in memory (exit 3, before any is made).
+TEST(Shadows, BadShadowInputIsLocated) {
+  EXPECT_EQ(test::parse_error("[render]\nshadow_map = -5\n"),
+            "test.toml:2:14: render.shadow_map must be an integer from 16 to 16384");
+  EXPECT_EQ(test::parse_error("[render]\nshadow_pcf = 4\n"),
+            "test.toml:2:14: render.shadow_pcf must be odd (1, 3, 5, … 15): k × k texels round the "
+            "sample's");
+  EXPECT_EQ(test::parse_error("[[lights]]\nshadows = 1\n"),
+            "test.toml:2:11: lights[0].shadows must be true or false");
+  test::TempDir dir;
+  const auto dark = dir.write("dark.toml", "[[objects]]\nshape = \"sphere\"\n");
+  const test::CliResult none = test::run_cli(fmt::format("render {} --shadows -o {}", dark.string(),
+                                                         (dir / "x.png").string()));
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_EQ(none.err, fmt::format("shadelab: error: {}: --shadows: the scene has no light to cast "
+                                  "them (ambient light alone casts none)\n",
+                                  dark.string()));
+  const auto lit = dir.write("lit.toml", "[[lights]]\nshadows = true\n[[objects]]\nshape = \"sphere\"\n");
+  const test::CliResult big = test::run_cli(
+      fmt::format("render {} --core scanline --shadow-map 16384 -o {}", lit.string(),
+                  (dir / "x.png").string()),
+      "ulimit -v 4000000;");
+  EXPECT_EQ(big.exit_code, 3);
+  EXPECT_NE(big.err.find("shadow maps 6 GiB"), std::string::npos) << big.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
+}  // namespace
+}  // namespace shadelab
