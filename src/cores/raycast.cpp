@@ -97,9 +97,9 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
     for (const Light& light : ps.lighting.lights) {
       if (!light.shadows) continue;
       for (int i = 0; i < kLanes; ++i) {
-        valid[i] = S.prim[i] != kMiss && first + std::size_t(i) < n ? -1 : 0;
         const glm::vec3 at(S.ox[i], S.oy[i], S.oz[i]);
         const glm::vec3 towards = light.directional ? light.to_light : light.position - at;
+        valid[i] = S.needs_ray(i, towards) ? -1 : 0;
         const glm::vec3 o = S.origin(i, towards);
         const glm::vec3 d = light.directional ? light.to_light : light.position - o;
         ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;
@@ -110,8 +110,9 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
       }
       rtcOccluded16(valid, scene, &context, &ray);
       float* visible = hits.visibility(light.shadow_index) + first;
+      // (A lane without a ray is lit: the light adds nothing to it, or it is a miss.)
       for (int i = 0; i < kLanes; ++i)
-        visible[i] = ray.tfar[i] == -std::numeric_limits<float>::infinity() ? 0.f : 1.f;
+        visible[i] = valid[i] && ray.tfar[i] == -std::numeric_limits<float>::infinity() ? 0.f : 1.f;
     }
   }
 }

@@ -592,6 +592,9 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
   BlockRays R;
   block_rays(grid, tile, ps.spp, first, R);
   const bool smooth = !ps.corner_normal.empty();
+  S.phong = ps.mode == ShadingMode::Phong;
+  std::uint32_t normal_of = kMiss;  // the triangle N is the normal of
+  glm::vec3 N(0.f, 0.f, 1.f);
   for (int i = 0; i < kLanes; ++i) {
     const std::uint32_t p = prim[i];
     S.prim[i] = p;
@@ -603,7 +606,14 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
     // The point the shading core shades: the hit's depth along the sample's ray.
     const float t = hits.depth[first + i];
     const glm::vec3 P = t * (grid.forward + grid.right * R.u[i] + grid.up * R.v[i]);
-    const glm::vec3 N = face_normal(ps, p);
+    if (p != normal_of) {  // in float: it only picks the side and the direction of the offset
+      const glm::uvec3 tri = ps.triangles[p];
+      const glm::vec3 a = ps.positions[tri.x];
+      const glm::vec3 n = glm::cross(ps.positions[tri.y] - a, ps.positions[tri.z] - a);
+      const float len = glm::length(n);
+      N = len > 0.f ? n / len : glm::vec3(0.f, 0.f, 1.f);
+      normal_of = p;
+    }
     glm::vec3 O = P;
     if (smooth) {
       // The shadow terminator: a coarse triangle lies inside the smooth surface its corner
@@ -614,11 +624,15 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
       const glm::uvec3 tri = ps.triangles[p];
       const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
       const float w[3] = {1.f - b1 - b2, b1, b2};
+      glm::vec3 shading(0.f);
       for (int j = 0; j < 3; ++j) {
         const glm::vec3 n = ps.corner_normal[3 * std::size_t(p) + j];
         const float below = std::min(0.f, glm::dot(P - ps.positions[tri[j]], n));
         O -= w[j] * below * n;
+        shading += w[j] * n;
       }
+      shading *= ps.face_sign[p];
+      S.sx[i] = shading.x, S.sy[i] = shading.y, S.sz[i] = shading.z;
     }
     S.px[i] = P.x, S.py[i] = P.y, S.pz[i] = P.z;
     S.ox[i] = O.x, S.oy[i] = O.y, S.oz[i] = O.z;
@@ -628,11 +642,6 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
   return true;
 }
 
-glm::vec3 ShadowLanes::origin(int i, const glm::vec3& towards) const {
-  const glm::vec3 g(gx[i], gy[i], gz[i]);
-  const float side = glm::dot(g, towards) >= 0.f ? 1.f : -1.f;
-  return glm::vec3(ox[i], oy[i], oz[i]) + (side * kShadowOffset * scale[i]) * g;
-}
 
 glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P,
                      const glm::vec3& N, const float* visible) {

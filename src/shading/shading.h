@@ -51,11 +51,24 @@ struct ShadowLanes {
   alignas(64) float ox[kLanes], oy[kLanes], oz[kLanes];
   alignas(64) float gx[kLanes], gy[kLanes], gz[kLanes];  // unit geometric normal (front)
   alignas(64) float scale[kLanes];                        // max(|O.x|, |O.y|, |O.z|)
+  // Phong: the interpolated normal on the side seen (not unit). Where it faces away from a
+  // light, the light adds nothing whatever the sample sees of it: no ray need be traced.
+  alignas(64) float sx[kLanes], sy[kLanes], sz[kLanes];
+  bool phong = false;
   alignas(64) std::uint32_t prim[kLanes];                 // kMiss: no hit
 
   // The origin of an occlusion ray from lane i towards direction `towards`: O moved off the
   // surface on that side.
-  glm::vec3 origin(int i, const glm::vec3& towards) const;
+  // Whether lane i's visibility of a light in direction `towards` can matter: it hit, and (Phong)
+  // its shading normal faces the light.
+  bool needs_ray(int i, const glm::vec3& towards) const {
+    return prim[i] != kMiss && (!phong || sx[i] * towards.x + sy[i] * towards.y + sz[i] * towards.z > 0.f);
+  }
+  glm::vec3 origin(int i, const glm::vec3& towards) const {
+    const glm::vec3 g(gx[i], gy[i], gz[i]);
+    const float side = glm::dot(g, towards) >= 0.f ? 1.f : -1.f;
+    return glm::vec3(ox[i], oy[i], oz[i]) + (side * kShadowOffset * scale[i]) * g;
+  }
 };
 // Fills `out` for the block; false when the block has no hit (nothing is filled).
 bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
