@@ -13,17 +13,23 @@
 
 namespace shadelab {
 
+// A vertex in a face's frame: texel coordinates (u from the left, v from the top; texel centres
+// at half-integers) and view depth along the face's forward.
+struct MapVertex {
+  double u, v, z;
+};
+
+// A triangle (or a piece of one clipped at the near plane) ready to scan: its texel vertices.
+struct MapTriangle {
+  MapVertex v[3];
+};
+
 namespace {
 
 constexpr int kMapTile = 64;  // texels a side of the map's tiles, one bin each
 
 int faces_of(const Light& light) { return light.directional ? 1 : 6; }
 
-// A vertex in a face's frame: texel coordinates (u from the left, v from the top; texel centres
-// at half-integers) and view depth along the face's forward.
-struct MapVertex {
-  double u, v, z;
-};
 
 // The six faces round a point light at `origin`: +x −x +y −y +z −z, each 90° wide.
 std::vector<ShadowMaps::Face> cube_faces(const glm::vec3& origin, float near) {
@@ -80,10 +86,6 @@ MapVertex project(const ShadowMaps::Face& f, const glm::dvec3& p, int size) {
   return {0.5 * (sx + 1.0) * size, 0.5 * (1.0 - sy) * size, z};
 }
 
-// A triangle (or a piece of one clipped at the near plane) ready to scan: its texel vertices.
-struct MapTriangle {
-  MapVertex v[3];
-};
 
 // The triangle (a, b, c) seen by the face: 0, 1 or 2 pieces in front of its near plane.
 void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm::dvec3& b,
@@ -106,10 +108,10 @@ void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm:
     out.push_back({{project(f, poly[0], size), project(f, poly[i], size), project(f, poly[i + 1], size)}});
 }
 
-// Scan-converts one triangle into the tile [x0, x1) × [y0, y1) of a face's depths: every texel
+// Scan-converts one triangle into the tile [x0, x1) × [y0, y1) of a face's keys: every texel
 // centre inside it or on an edge (inclusive, so that neighbours leave no crack for light to leak
-// through) keeps the nearest depth — 1/z linear across the map for a perspective face, z for an
-// orthographic one.
+// through) keeps the nearest surface's key, the larger — 1/z for a perspective face (linear
+// across the map: no division a texel), −z for an orthographic one (Face::depth).
 void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int x1, int y1,
           float* depth) {
   const MapVertex &a = t.v[0], &b = t.v[1], &c = t.v[2];
@@ -121,21 +123,21 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
   const int bx0 = lo(std::min({a.u, b.u, c.u}), x0), bx1 = hi(std::max({a.u, b.u, c.u}), x1);
   const int by0 = lo(std::min({a.v, b.v, c.v}), y0), by1 = hi(std::max({a.v, b.v, c.v}), y1);
   const double inv = 1.0 / area;
-  const double qa = perspective ? 1.0 / a.z : a.z, qb = perspective ? 1.0 / b.z : b.z,
-               qc = perspective ? 1.0 / c.z : c.z;
+  const double qa = perspective ? 1.0 / a.z : -a.z, qb = perspective ? 1.0 / b.z : -b.z,
+               qc = perspective ? 1.0 / c.z : -c.z;
+  // Barycentrics by the edge functions, signed by the triangle's winding: each is affine in the
+  // texel's centre, so it steps by a constant along a row (evaluated afresh at each row's start).
+  const double w1_x = (c.v - a.v) * inv, w1_y = -(c.u - a.u) * inv;
+  const double w2_x = -(b.v - a.v) * inv, w2_y = (b.u - a.u) * inv;
   for (int y = by0; y < by1; ++y) {
-    const double py = y + 0.5;
-    for (int x = bx0; x < bx1; ++x) {
-      const double px = x + 0.5;
-      // Barycentrics by the edge functions, signed by the triangle's winding.
-      const double w1 = ((c.u - a.u) * (py - a.v) - (c.v - a.v) * (px - a.u)) * -inv;
-      const double w2 = ((b.u - a.u) * (py - a.v) - (b.v - a.v) * (px - a.u)) * inv;
+    const double dy = y + 0.5 - a.v, dx = bx0 + 0.5 - a.u;
+    double w1 = w1_x * dx + w1_y * dy, w2 = w2_x * dx + w2_y * dy;
+    float* row = depth + std::size_t(y) * std::size_t(size);
+    for (int x = bx0; x < bx1; ++x, w1 += w1_x, w2 += w2_x) {
       const double w0 = 1.0 - w1 - w2;
       if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-      const double q = w0 * qa + w1 * qb + w2 * qc;
-      const float z = float(perspective ? 1.0 / q : q);
-      float& d = depth[std::size_t(y) * std::size_t(size) + std::size_t(x)];
-      if (z < d) d = z;
+      const float q = float(qa + w1 * (qb - qa) + w2 * (qc - qa));
+      if (q > row[x]) row[x] = q;
     }
   }
 }
@@ -151,6 +153,7 @@ std::size_t shadow_map_bytes(const Lighting& lighting, int size) {
 
 ShadowMaps::ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings)
     : ps_(ps), settings_(settings) {}
+ShadowMaps::~ShadowMaps() = default;
 
 void ShadowMaps::render(int threads) {
   const std::size_t bytes = shadow_map_bytes(ps_.lighting, settings_.size);
@@ -161,28 +164,50 @@ void ShadowMaps::render(int threads) {
                                human_bytes(double(available_memory()))));
   // The near plane of a point light's faces: as the camera's, a fraction of the scene's size.
   const float near = float(near_distance(CameraDesc{}, bounds_of(ps_.positions)));
-  faces_.assign(std::size_t(ps_.lighting.shadow_lights), {});
+  faces_.resize(std::size_t(ps_.lighting.shadow_lights));
   for (const Light& l : ps_.lighting.lights) {
     if (!l.shadows) continue;
     std::vector<Face>& faces = faces_[std::size_t(l.shadow_index)];
-    faces = l.directional ? std::vector<Face>{orthographic_face(ps_.positions, l.to_light)}
-                          : cube_faces(l.position, near);
-    for (Face& f : faces) render_face(f, threads);
+    std::vector<Face> views = l.directional
+                                  ? std::vector<Face>{orthographic_face(ps_.positions, l.to_light)}
+                                  : cube_faces(l.position, near);
+    faces.resize(views.size());
+    for (std::size_t f = 0; f < views.size(); ++f) {
+      views[f].depth = std::move(faces[f].depth);  // the last frame's memory, reused
+      faces[f] = std::move(views[f]);
+      render_face(faces[f], threads);
+    }
   }
 }
 
 void ShadowMaps::render_face(Face& face, int threads) const {
   const int size = settings_.size;
-  face.depth.assign(std::size_t(size) * std::size_t(size), std::numeric_limits<float>::infinity());
-  // Every triangle the face sees, projected once, and binned to the tiles its box touches.
-  std::vector<MapTriangle> pieces;
-  pieces.reserve(ps_.triangles.size());
-  for (const glm::uvec3& t : ps_.triangles)
-    clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
-                     glm::dvec3(ps_.positions[t.z]), size, pieces);
+  face.depth.resize(std::size_t(size) * std::size_t(size));  // cleared tile by tile below
+  // Every triangle the face sees, projected once (in parallel: two slots a triangle, for the
+  // pieces a near-plane clip makes), and binned to the tiles its box touches.
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
+  pieces_.resize(2 * std::size_t(nt));
+  counts_.resize(std::size_t(nt));
+#pragma omp parallel num_threads(resolve_threads(threads))
+  {
+    std::vector<MapTriangle> out;
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < nt; ++i) {
+      const glm::uvec3 t = ps_.triangles[std::size_t(i)];
+      out.clear();
+      clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
+                       glm::dvec3(ps_.positions[t.z]), size, out);
+      counts_[std::size_t(i)] = std::uint8_t(out.size());
+      for (std::size_t k = 0; k < out.size(); ++k) pieces_[2 * std::size_t(i) + k] = out[k];
+    }
+  }
+  const std::vector<MapTriangle>& pieces = pieces_;
   const int tiles = tiles_across(size, kMapTile);
-  std::vector<std::vector<std::uint32_t>> bins(std::size_t(tiles) * std::size_t(tiles));
+  std::vector<std::vector<std::uint32_t>>& bins = bins_;
+  bins.resize(std::size_t(tiles) * std::size_t(tiles));
+  for (auto& b : bins) b.clear();
   for (std::size_t i = 0; i < pieces.size(); ++i) {
+    if (i % 2 >= counts_[i / 2]) continue;  // an empty slot
     const MapVertex* v = pieces[i].v;
     const double lo_u = std::min({v[0].u, v[1].u, v[2].u}), hi_u = std::max({v[0].u, v[1].u, v[2].u});
     const double lo_v = std::min({v[0].v, v[1].v, v[2].v}), hi_v = std::max({v[0].v, v[1].v, v[2].v});
@@ -198,6 +223,10 @@ void ShadowMaps::render_face(Face& face, int threads) const {
   }
   float* depth = face.depth.data();
   for_each_tile(size, size, kMapTile, threads, [&](const Tile& tile, int) {
+    for (int y = tile.y0; y < tile.y1; ++y)
+      std::fill(depth + std::size_t(y) * std::size_t(size) + std::size_t(tile.x0),
+                depth + std::size_t(y) * std::size_t(size) + std::size_t(tile.x1),
+                -std::numeric_limits<float>::infinity());
     const std::size_t bin = std::size_t(tile.y0 / kMapTile) * std::size_t(tiles) +
                             std::size_t(tile.x0 / kMapTile);
     for (const std::uint32_t i : bins[bin])
@@ -217,7 +246,10 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   const double c = std::max(1e-3, double(std::abs(glm::dot(g, glm::normalize(to_light)))));
   const double tan_theta = std::min(10.0, std::sqrt(std::max(0.0, 1.0 - c * c)) / c);
   const double bias = texel * (settings_.bias + settings_.slope_bias * tan_theta);
-  const float receiver = float(m.z - bias);
+  // In the map's keys: 1/z (perspective) or −z (orthographic); lit where the receiver's key,
+  // moved towards the light by the bias, is at least the nearest surface's.
+  const double moved = m.z - bias;
+  const float receiver = f.orthographic ? float(-moved) : moved > 0 ? float(1.0 / moved) : HUGE_VALF;
   const int k = settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1, r = k / 2;
   const int cx = int(std::clamp(std::floor(m.u), 0.0, double(size - 1)));
   const int cy = int(std::clamp(std::floor(m.v), 0.0, double(size - 1)));
@@ -225,7 +257,7 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
       const int x = std::clamp(cx + dx, 0, size - 1), y = std::clamp(cy + dy, 0, size - 1);
-      lit += receiver <= f.depth[std::size_t(y) * std::size_t(size) + std::size_t(x)];
+      lit += receiver >= f.depth[std::size_t(y) * std::size_t(size) + std::size_t(x)];
     }
   return float(lit) / float(k * k);
 }

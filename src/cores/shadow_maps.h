@@ -17,9 +17,12 @@ namespace shadelab {
 // The bytes the maps of `lighting`'s shadowing lights take at `size` texels a side.
 std::size_t shadow_map_bytes(const Lighting& lighting, int size);
 
+struct MapTriangle;  // a triangle projected into a face (shadow_maps.cpp)
+
 class ShadowMaps {
  public:
   ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings);
+  ~ShadowMaps();
   // Renders every face of every shadowing light's map from the prepared scene's positions, its
   // faces' tiles spread over `threads` threads. Throws RunError when the maps cannot be held.
   void render(int threads);
@@ -33,7 +36,10 @@ class ShadowMaps {
     bool orthographic = false;
     float half_extent = 1.f;  // orthographic: half the side of the square it covers
     float near = 0.f;         // perspective: the near plane's distance
-    std::vector<float> depth;  // size², row-major from the top: view depth along forward
+    // size², row-major from the top: the nearest surface seen, as a key that grows nearer the
+    // light — 1/z of its view depth z along forward (perspective), −z (orthographic); −∞ where
+    // nothing is seen.
+    std::vector<float> depth;
   };
 
  private:
@@ -44,6 +50,11 @@ class ShadowMaps {
 
   const PreparedScene& ps_;
   ShadowMapSettings settings_;
+  // A face's projected pieces (two slots a triangle, counts_ of them used) and its tiles' bins:
+  // kept from face to face and frame to frame.
+  mutable std::vector<MapTriangle> pieces_;
+  mutable std::vector<std::uint8_t> counts_;
+  mutable std::vector<std::vector<std::uint32_t>> bins_;
   std::vector<std::vector<Face>> faces_;  // per shadowing light: 6 faces, or 1
 };
 
