@@ -99,7 +99,7 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
       for (int i = 0; i < kLanes; ++i) {
         const glm::vec3 at(S.ox[i], S.oy[i], S.oz[i]);
         const glm::vec3 towards = light.directional ? light.to_light : light.position - at;
-        valid[i] = S.needs_ray(i, towards) ? -1 : 0;
+        valid[i] = S.needs_ray(i, towards) && light_reaches(ps, light.shadow_index, S.prim[i]) ? -1 : 0;
         const glm::vec3 o = S.origin(i, towards);
         const glm::vec3 d = light.directional ? light.to_light : light.position - o;
         ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;

@@ -272,10 +272,12 @@ void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
       const Face* faces = faces_[std::size_t(light.shadow_index)].data();
       float* visible = hits.visibility(light.shadow_index) + first;
       for (int i = 0; i < kLanes; ++i) {
-        if (S.prim[i] == kMiss) continue;
         const glm::vec3 O(S.ox[i], S.oy[i], S.oz[i]), g(S.gx[i], S.gy[i], S.gz[i]);
         const glm::vec3 to_light = light.directional ? light.to_light : light.position - O;
-        visible[i] = visibility(faces, O, g, to_light, light.directional);
+        // Where the light adds nothing (or nothing was hit), its visibility cannot matter.
+        visible[i] = S.needs_ray(i, to_light) && light_reaches(ps_, light.shadow_index, S.prim[i])
+                         ? visibility(faces, O, g, to_light, light.directional)
+                         : 1.f;
       }
     }
   }

@@ -582,6 +582,18 @@ void shade_surfaces(const PreparedScene& ps, const TileHits& hits, std::size_t n
 
 }  // namespace
 
+bool light_reaches(const PreparedScene& ps, int shadow_index, std::uint32_t prim) {
+  if (ps.mode == ShadingMode::Phong) return true;
+  const auto lit = [&](const std::vector<std::vector<glm::vec3>>& layers) {
+    if (layers.empty() || layers[std::size_t(shadow_index)].empty()) return false;
+    const std::vector<glm::vec3>& l = layers[std::size_t(shadow_index)];
+    if (ps.mode == ShadingMode::Flat) return l[prim] != glm::vec3(0.f);
+    const glm::vec3* c = l.data() + 3 * std::size_t(prim);
+    return c[0] != glm::vec3(0.f) || c[1] != glm::vec3(0.f) || c[2] != glm::vec3(0.f);
+  };
+  return lit(ps.shadow_colour) || lit(ps.shadow_specular);
+}
+
 bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
                   std::size_t first, ShadowLanes& S) {
   const std::uint32_t* prim = hits.prim + first;

@@ -70,6 +70,12 @@ struct ShadowLanes {
     return glm::vec3(ox[i], oy[i], oz[i]) + (side * kShadowOffset * scale[i]) * g;
   }
 };
+// Whether shadowing light `shadow_index` adds anything to triangle `prim` in flat or Gouraud
+// shading, which light ahead (its layer's face or corner colours are not all zero); true in
+// Phong, whose samples ShadowLanes::needs_ray judges. Where it adds nothing, the sample's
+// visibility of it cannot matter.
+bool light_reaches(const PreparedScene& ps, int shadow_index, std::uint32_t prim);
+
 // Fills `out` for the block; false when the block has no hit (nothing is filled).
 bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
                   std::size_t first, ShadowLanes& out);
