@@ -31,6 +31,16 @@ Comparison compare_images(const Image& a, const Image& b, double threshold,
                           const std::vector<std::uint32_t>& prims_b = {},
                           const std::vector<std::uint8_t>* mask = nullptr);
 
+// How two frames' shadows differ (Frame::shadows of each, the same lights and samples): of the
+// samples both hit (a miss is −1), how many see some shadowing light differently — visibilities
+// apart by more than 10⁻³, so that a filtered map's fraction counts only where it differs.
+struct ShadowComparison {
+  std::size_t samples = 0, differ = 0;
+  double fraction() const { return samples ? double(differ) / double(samples) : 0.0; }
+};
+ShadowComparison compare_shadows(const std::vector<float>& a, const std::vector<float>& b,
+                                 int lights);
+
 // A heat map of the per-pixel error over a faint grey copy of `a` (a pixel whose error is below
 // kHeatMapFloor of the scale shows the scene's luminance, dimmed), the error from dark red
 // through yellow to white at `full_scale` and above; below it, a colour bar from 0 to

@@ -34,6 +34,7 @@ struct FrameOptions {
   int threads = 0;                      // 0: all cores
   bool progress = false;                // a progress bar on stderr (if it is a terminal)
   bool keep_prims = false;              // Frame::prims: the triangle each sample saw
+  bool keep_shadows = false;            // Frame::shadows: each sample's visibility of each light
   const Scene* scene = nullptr;         // the reference core needs the true surfaces
   int repeat = 1;                       // frames rendered: the first a warm-up (Frame)
   // The frames the core will render, for a core that weighs its build against them (the
@@ -51,6 +52,7 @@ struct FrameOptions {
   FrameOptions& with_threads(int n) { return threads = n, *this; }
   FrameOptions& with_progress(bool on) { return progress = on, *this; }
   FrameOptions& with_prims(bool on) { return keep_prims = on, *this; }
+  FrameOptions& with_shadows(bool on) { return keep_shadows = on, *this; }
   FrameOptions& with_scene(const Scene* s) { return scene = s, *this; }
   FrameOptions& with_repeat(int n) { return repeat = n, *this; }
   FrameOptions& with_expected_frames(double n) { return expected_frames = n, *this; }
@@ -70,6 +72,10 @@ struct Frame {
   double render_seconds = 0, render_min_seconds = 0, render_first_seconds = 0;
   int frames = 1;
   std::vector<std::uint32_t> prims;  // with keep_prims: W·H·spp, image_sample_index order
+  // With keep_shadows and lights that cast shadows: per shadowing light (Light::shadow_index),
+  // W·H·spp visibilities in image_sample_index order, light after light; −1 where the sample
+  // hit nothing.
+  std::vector<float> shadows;
   int threads = 1;
 };
 

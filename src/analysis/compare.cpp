@@ -117,4 +117,20 @@ Image error_heat_map(const Image& a, const Image& b, double full_scale) {
   return out;
 }
 
+ShadowComparison compare_shadows(const std::vector<float>& a, const std::vector<float>& b,
+                                 int lights) {
+  ShadowComparison c;
+  if (lights <= 0 || a.size() != b.size() || a.empty()) return c;
+  const std::size_t n = a.size() / std::size_t(lights);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (a[i] < 0.f || b[i] < 0.f) continue;  // a miss in either
+    ++c.samples;
+    bool differs = false;
+    for (int l = 0; l < lights; ++l)
+      differs |= std::abs(a[std::size_t(l) * n + i] - b[std::size_t(l) * n + i]) > 1e-3f;
+    c.differ += differs;
+  }
+  return c;
+}
+
 }  // namespace shadelab

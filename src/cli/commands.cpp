@@ -619,11 +619,14 @@ int run_compare(const CompareArgs& args) {
     return frame_options(scene, core)
         .with_progress(!args.quiet)
         .with_prims(true)
+        .with_shadows(true)
         .with_repeat(args.repeat);
   };
   const Frame a = render_frame(ps, options(core_a));
   const Frame b = render_frame(ps, options(core_b));
   const Comparison c = compare_images(a.image, b.image, args.fail, a.prims, b.prims);
+  const int shadow_lights = ps.lighting.shadow_lights;
+  const ShadowComparison shadows = compare_shadows(a.shadows, b.shadows, shadow_lights);
   const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
   const double full_scale =
       args.diff_scale ? *args.diff_scale : std::max(c.max_error, args.fail);
@@ -647,7 +650,10 @@ int run_compare(const CompareArgs& args) {
   const bool has_visibility = !a.prims.empty() && !b.prims.empty();
   if (!args.stats.empty()) {
     files.push_back(std::make_unique<OutputFile>(args.stats));
-    files.back()->write(compare_json(c, has_visibility, args.fail, pass, sa, sb).dump(2) + "\n");
+    nlohmann::ordered_json j = compare_json(c, has_visibility, args.fail, pass, sa, sb);
+    j["shadow_disagreement"] = shadow_lights > 0 ? nlohmann::ordered_json(shadows.fraction())
+                                                 : nlohmann::ordered_json();
+    files.back()->write(j.dump(2) + "\n");
   }
   std::vector<OutputFile*> to_commit;
   for (auto& f : files) to_commit.push_back(f.get());
@@ -668,6 +674,11 @@ int run_compare(const CompareArgs& args) {
                  100.0 * c.visibility_agreement);
     else
       fmt::print("  agree   — (the reference core sees surfaces, not triangles)\n");
+    if (shadow_lights > 0)
+      fmt::print("  shadows {:.4f} % of the samples both hit see the shadowing light{} "
+                 "differently ({} of {})\n",
+                 100.0 * shadows.fraction(), shadow_lights == 1 ? "" : "s", shadows.differ,
+                 shadows.samples);
     if (!args.output.empty())
       fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
     fmt::print("  {}\n", pass ? "PASS" : "FAIL");

@@ -396,6 +396,11 @@ void ReferenceCore::shadow_tile(const Tile& tile, TileHits& hits) const {
       if (!light.shadows) continue;
       const glm::dvec3 towards =
           light.directional ? glm::dvec3(light.to_light) : glm::dvec3(light.position) - P;
+      // Facing away, the light adds nothing: no ray (lit), as the triangle cores decide it.
+      if (glm::dot(N, towards) <= 0) {
+        hits.visibility(light.shadow_index)[i] = 1.f;
+        continue;
+      }
       const double offset = double(ShadowLanes::kShadowOffset) * scale;
       const glm::dvec3 o = P + (glm::dot(N, towards) >= 0 ? offset : -offset) * N;
       const glm::dvec3 d = light.directional ? towards : glm::dvec3(light.position) - o;

@@ -56,11 +56,15 @@ class FrameRenderer {
   // Times each stage of every tile from now on (two clock reads a stage a tile, ~1 % of a
   // frame), into stages(): the last frame's.
   void time_stages(bool on) { time_stages_ = on; }
+  // Records each sample's visibility of each shadowing light into `out` (Frame::shadows'
+  // layout) from now on; nullptr stops.
+  void record_shadows(float* out) { shadows_out_ = out; }
   const FrameStages& stages() const { return stages_; }
 
  private:
   void setup(bool warm_up);
   void reserve_buffers();  // FrameBuffers::reserve for ps_'s camera and samples
+  void record_shadows_of(const Tile& tile, const TileHits& hits) const;
 
   const PreparedScene& ps_;
   std::shared_ptr<TileKernel> kernel_;
@@ -68,6 +72,7 @@ class FrameRenderer {
   double build_seconds_ = 0, setup_seconds_ = 0;
   FrameBuffers buffers_;
   bool time_stages_ = false;
+  float* shadows_out_ = nullptr;
   FrameStages stages_;
   FrameShare share_;
 };

@@ -115,6 +115,10 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   if (record) f.prims.assign(std::size_t(w) * h * ps.spp, kMiss);
   Progress progress(name_of(options.core),
                     tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
+  if (options.keep_shadows && ps.lighting.shadow_lights > 0) {
+    f.shadows.assign(std::size_t(w) * h * ps.spp * std::size_t(ps.lighting.shadow_lights), -1.f);
+    renderer.record_shadows(f.shadows.data());
+  }
   std::vector<double> times;
   for (int i = 0; i < repeat; ++i)
     times.push_back(renderer.render(progress, record ? f.prims.data() : nullptr));
@@ -237,6 +241,7 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
         const std::size_t n = tile.pixels() * std::size_t(ps.spp);
         std::fill(hits.prim + n, hits.prim + round_up_to_lanes(n), kMiss);
         kernel.shadow_tile(tile, hits);
+        if (shadows_out_) record_shadows_of(tile, hits);
       });
     stage(&Spent::shade, thread, [&] { shade_samples(ps, tile, hits, colours); });
     if (film) film->keep(tile, hits, colours);
@@ -255,6 +260,21 @@ double FrameRenderer::render(Progress& progress, std::uint32_t* prims) {
     }
   }
   return clock.seconds();
+}
+
+void FrameRenderer::record_shadows_of(const Tile& tile, const TileHits& hits) const {
+  const int w = ps_.camera.width, spp = ps_.spp;
+  const std::size_t all = std::size_t(w) * std::size_t(ps_.camera.height) * std::size_t(spp);
+  for (int l = 0; l < ps_.lighting.shadow_lights; ++l) {
+    const float* visible = hits.visibility(l);
+    float* out = shadows_out_ + std::size_t(l) * all;
+    for (int s = 0; s < spp; ++s)
+      for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+          const std::size_t i = tile_sample_index(tile, x, y, s);
+          out[image_sample_index(w, spp, x, y, s)] = hits.prim[i] == kMiss ? -1.f : visible[i];
+        }
+  }
 }
 
 double FrameRenderer::render(std::uint32_t* prims) {
