@@ -4,7 +4,12 @@ marker per spp, each point labelled with its tessellation and barred with its ti
 the Pareto front marked) and error against tessellation per mode with the fitted convergence
 order, on plain tick labels.
 
-    plot_sweep.py DIR        (reads DIR/sweep.json, writes DIR/error_vs_time.png, DIR/convergence.png)
+    plot_sweep.py DIR        (reads DIR/sweep.json, writes DIR/error_vs_time.png, DIR/convergence.png,
+                              and for a scene with shadow maps DIR/shadows.png)
+
+shadows.png: for each shading mode at the finest tessellation and fewest spp, the scanline
+core's error against its time as its shadow maps grow (each point labelled with its size), and
+the ray-cast core's traced shadow beside it (a star).
 
 shadelab compiles this script in and runs it after a sweep; it can also be run by hand.
 """
@@ -127,6 +132,46 @@ def main(directory):
     ax.legend()
     fig.tight_layout()
     save(fig, f"{directory}/convergence.png")
+
+    mapped = [r for r in runs if r.get("shadow_map", 0) > 0]
+    if mapped:
+        plot_shadows(directory, data, runs)
+
+
+def plot_shadows(directory, data, runs):
+    """The shadow-map error falling with its size against its time, the rays beside it."""
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    t_top = max(r["tessellation"] for r in runs)
+    spp = min(r["spp"] for r in runs)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, mode in enumerate(["flat", "gouraud", "phong"]):
+        pick = [r for r in runs if r["shading"] == mode and r["tessellation"] == t_top
+                and r["spp"] == spp and r["interp"] == "perspective"]
+        maps = sorted((r for r in pick if r["core"] == "scanline"), key=lambda r: r["shadow_map"])
+        rays = [r for r in pick if r["core"] == "raycast"]
+        if not maps and not rays:
+            continue
+        colour = colours[k % len(colours)]
+        if maps:
+            ax.plot([1e3 * r["seconds"] for r in maps], [r["rmse"] for r in maps], "o-",
+                    color=colour, fillstyle="none", label=f"scanline {mode}: shadow maps")
+            for r in maps:
+                ax.annotate(f"{r['shadow_map']}²", (1e3 * r["seconds"], r["rmse"]), fontsize=7,
+                            color=colour, xytext=(3, 3), textcoords="offset points")
+        for r in rays:
+            ax.plot([1e3 * r["seconds"]], [r["rmse"]], "*", markersize=12, color=colour,
+                    label=f"raycast {mode}: shadow rays")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    plain_log_ticks(ax.xaxis)
+    plain_log_ticks(ax.yaxis)
+    ax.set_xlabel("frame time (ms, median)")
+    ax.set_ylabel("RMSE against the true surfaces and their exact shadows")
+    ax.set_title(f"{data['scene']}: shadow maps against rays, t{t_top}, {spp} spp")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, f"{directory}/shadows.png")
 
 
 if __name__ == "__main__":

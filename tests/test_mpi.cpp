@@ -236,7 +236,7 @@ TEST(Mpi, ASweepFromSeveralRanksMeasuresWhatOneProcessDoes) {
     }
     const std::string csv = test::read_bytes(out / "sweep.csv");
     EXPECT_EQ(csv.substr(0, csv.find('\n')),
-              "tessellation,shading,core,interp,spp,triangles,seconds,seconds_min,seconds_max,rmse,"
+              "tessellation,shading,core,interp,spp,shadow_map,triangles,seconds,seconds_min,seconds_max,rmse,"
               "psnr,max,p99,rmse_interior,psnr_interior,max_interior,p99_interior,rank,host");
   }
 }

@@ -1,6 +1,8 @@
 // The sweep's analysis (sweep.h) on runs whose answers are known by construction.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <filesystem>
 
@@ -125,7 +127,7 @@ TEST(SweepCli, BadListsAndSizesAreRefusedBeforeAnyWork) {
   r = test::run_cli(fmt::format("sweep {} --tessellation {} -o {}", scene, many, out));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, fmt::format("shadelab: error: the sweep's lists make {} runs (tessellations × "
-                               "shadings × cores × spp × interpolations), more than the 1000 a "
+                               "shadings × cores × spp × interpolations × shadow maps), more than the 1000 a "
                                "sweep may have\n",
                                198 * 3 * 2 * 2));
 #if defined(__SANITIZE_ADDRESS__)
@@ -183,6 +185,66 @@ TEST(Sweep, TheTimingSpreadIsHeldAgainstTheGapsTheRankingDependsOn) {
   const SweepNoise noisy = sweep_noise(runs);
   EXPECT_NEAR(noisy.spread, 0.3, 1e-9);
   EXPECT_TRUE(noisy.noisy());
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// The shadow-map axis: the scanline core's runs at each size, the ray-cast core's once; a
+// sweep over it writes each run's size, and the map's error against the exact shadow falls as
+// the map grows while the rays' is below every map's. A scene whose lights cast no shadows
+// refuses the axis.
+TEST(SweepCli, ShadowMapsAreAnAxisMeasuredAgainstTheExactShadow) {
+  const auto combos = sweep_combinations({8}, {ShadingMode::Phong}, {Core::Raycast, Core::Scanline},
+                                         {Interp::Perspective}, {1}, {256, 4096});
+  ASSERT_EQ(combos.size(), 3u);
+  EXPECT_EQ(combos[0].core, Core::Raycast);
+  EXPECT_EQ(combos[0].shadow_map, 0);
+  EXPECT_EQ(combos[1].shadow_map, 256);
+  EXPECT_EQ(combos[2].shadow_map, 4096);
+
+  test::TempDir dir;
+  const std::string scene_text =
+      "[camera]\neye = [0.0, 3.5, 6.0]\nlook_at = [0.0, 0.6, 0.0]\n"
+      "[image]\nwidth = 160\nheight = 90\n"
+      "[[lights]]\nposition = [-6.0, 14.0, 4.5]\nshadows = true\n"
+      "[[objects]]\nshape = \"sphere\"\ntranslate = [0.0, 1.25, 0.0]\n"
+      "[[objects]]\nshape = \"plane\"\nsize = 12.0\n";
+  const auto scene = dir.write("s.toml", scene_text);
+  const std::string out = (dir / "sweep").string();
+  const test::CliResult r = test::run_cli(
+      fmt::format("sweep {} -q --tessellation 64 --shading phong --spp 1 --repeat 1 "
+                  "--shadow-map 64,256,1024 -o {}",
+                  scene.string(), out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(test::read_bytes(dir / "sweep" / "sweep.json"));
+  std::map<int, double> map_rmse;
+  double ray_rmse = -1;
+  for (const auto& run : j["runs"]) {
+    if (run["core"] == "raycast") {
+      EXPECT_EQ(run["shadow_map"], 0);
+      ray_rmse = run["rmse"];
+    } else {
+      map_rmse[run["shadow_map"].get<int>()] = run["rmse"];
+    }
+  }
+  ASSERT_EQ(map_rmse.size(), 3u);
+  EXPECT_GT(map_rmse[64], map_rmse[256]);
+  EXPECT_GT(map_rmse[256], map_rmse[1024]);
+  EXPECT_GT(ray_rmse, 0.0);
+  EXPECT_LT(ray_rmse, map_rmse[1024]);
+  EXPECT_NE(test::read_bytes(dir / "sweep" / "sweep.csv").find(",shadow_map,"), std::string::npos);
+
+  const auto dark = dir.write("d.toml", "[[lights]]\n[[objects]]\nshape = \"sphere\"\n");
+  const test::CliResult refused = test::run_cli(
+      fmt::format("sweep {} --shadow-map 256 -o {}", dark.string(), (dir / "d").string()));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_EQ(refused.err, fmt::format("shadelab: error: {}: --shadow-map: no light of the scene "
+                                     "casts shadows (a light with shadows = true)\n",
+                                     dark.string()));
 }
 
 }  // namespace

@@ -9,14 +9,17 @@ std::vector<SweepCombination> sweep_combinations(const std::vector<int>& tessell
                                                  const std::vector<ShadingMode>& shadings,
                                                  const std::vector<Core>& cores,
                                                  const std::vector<Interp>& interps,
-                                                 const std::vector<int>& spps) {
+                                                 const std::vector<int>& spps,
+                                                 const std::vector<int>& shadow_maps) {
   std::vector<SweepCombination> out;
+  const std::vector<int> no_maps = {0};
   for (int t : tessellations)
     for (ShadingMode m : shadings)
       for (Core c : cores)
         for (Interp i : interps)
           for (int spp : spps)
-            if (!(c == Core::Raycast && i == Interp::Screen)) out.push_back({t, m, c, i, spp});
+            for (int map : c == Core::Scanline && !shadow_maps.empty() ? shadow_maps : no_maps)
+              if (!(c == Core::Raycast && i == Interp::Screen)) out.push_back({t, m, c, i, spp, map});
   return out;
 }
 

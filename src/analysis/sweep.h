@@ -20,16 +20,19 @@ struct SweepCombination {
   Core core;
   Interp interp;
   int spp;
+  int shadow_map = 0;  // the scanline core's map size (texels a side); 0: no maps
 };
 
 // Every combination, tessellation outermost (so that each tessellation and mode is prepared
 // once), leaving out the ray-cast core with screen-space interpolation (only the scanline core
-// interpolates).
+// interpolates). With `shadow_maps` (a scene whose lights cast shadows), the scanline core's
+// runs are made at each map size; the ray-cast core traces rays and has one run.
 std::vector<SweepCombination> sweep_combinations(const std::vector<int>& tessellations,
                                                  const std::vector<ShadingMode>& shadings,
                                                  const std::vector<Core>& cores,
                                                  const std::vector<Interp>& interps,
-                                                 const std::vector<int>& spps);
+                                                 const std::vector<int>& spps,
+                                                 const std::vector<int>& shadow_maps = {});
 
 struct SweepErrors {
   double rmse = 0, psnr = 0, max = 0, p99 = 0;  // against the reference

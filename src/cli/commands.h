@@ -65,6 +65,7 @@ struct SweepArgs {
   std::vector<std::string> cores = {"raycast", "scanline"};
   std::vector<int> spps = {1, 4};
   std::vector<std::string> interps = {"perspective"};
+  std::vector<int> shadow_maps;  // the scanline core's map sizes; empty: the scene's
   int reference_spp = 64;
   int repeat = 5;
   std::string output = "sweep";

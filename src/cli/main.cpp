@@ -284,6 +284,10 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   add_list(sweep_cmd, "--spp", sweep.spps, "Samples per pixel (squares)", kSquareSpp);
   add_list(sweep_cmd, "--interp", sweep.interps, "Scanline interpolation",
            CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
+  add_list(sweep_cmd, "--shadow-map", sweep.shadow_maps,
+           "The scanline core's shadow-map sizes, e.g. 256,1024,4096 (a scene whose lights cast "
+           "shadows; default: its own)",
+           CLI::Range(shadelab::kMinShadowMap, shadelab::kMaxShadowMap));
   sweep_cmd
       ->add_option("--reference-spp", sweep.reference_spp,
                    "Samples per pixel of the reference (default 64)")

@@ -56,7 +56,8 @@ nlohmann::ordered_json run_json(const SweepRun& r) {
   };
   return {{"tessellation", r.c.tessellation}, {"shading", name_of(r.c.shading)},
           {"core", name_of(r.c.core)},         {"interp", name_of(r.c.interp)},
-          {"spp", r.c.spp},                    {"triangles", r.triangles},
+          {"spp", r.c.spp},                    {"shadow_map", r.c.shadow_map},
+          {"triangles", r.triangles},
           {"seconds", r.seconds},              {"seconds_min", r.seconds_min},
           {"seconds_max", r.seconds_max},      {"rmse", r.all.rmse},
           {"rmse_interior", r.interior.rmse},  {"all", err(r.all)},
@@ -131,6 +132,7 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
       prepared_t = c.tessellation, prepared_mode = c.shading;
     }
     ps.spp = c.spp;
+    if (c.shadow_map) ps.shadow_maps.size = c.shadow_map;
     std::vector<double> times;
     std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
     FrameRenderer renderer(
@@ -216,9 +218,11 @@ void analyse(SweepReport& r, const std::vector<ShadingMode>& shadings, int top_s
 }
 
 std::string describe(const SweepRun& r) {
-  return fmt::format("{} {} t={} {} spp{} ({:.1f} ms, RMSE {:.3g})", name_of(r.c.core),
+  return fmt::format("{} {} t={} {} spp{}{} ({:.1f} ms, RMSE {:.3g})", name_of(r.c.core),
                      name_of(r.c.shading), r.c.tessellation, r.c.spp,
-                     r.c.interp == Interp::Screen ? " screen" : "", 1e3 * r.seconds, r.all.rmse);
+                     r.c.interp == Interp::Screen ? " screen" : "",
+                     r.c.shadow_map ? fmt::format(" map {}²", r.c.shadow_map) : "", 1e3 * r.seconds,
+                     r.all.rmse);
 }
 
 // sweep.csv, sweep.json and reference.png, committed together; then the plots. Returns whether
@@ -245,14 +249,14 @@ bool run_program(const std::vector<std::string>& args) {
 
 bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::path& dir) {
   std::string csv =
-      "tessellation,shading,core,interp,spp,triangles,seconds,seconds_min,seconds_max,rmse,psnr,"
-      "max,p99,rmse_interior,psnr_interior,max_interior,p99_interior,rank,host\n";
+      "tessellation,shading,core,interp,spp,shadow_map,triangles,seconds,seconds_min,seconds_max,"
+      "rmse,psnr,max,p99,rmse_interior,psnr_interior,max_interior,p99_interior,rank,host\n";
   for (const SweepRun& run : r.runs)
     csv += fmt::format(
-        "{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},{:.9g},"
-        "{:.9g},{},{}\n",
+        "{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},"
+        "{:.9g},{:.9g},{},{}\n",
         run.c.tessellation, name_of(run.c.shading), name_of(run.c.core), name_of(run.c.interp),
-        run.c.spp, run.triangles, run.seconds, run.seconds_min, run.seconds_max, run.all.rmse,
+        run.c.spp, run.c.shadow_map, run.triangles, run.seconds, run.seconds_min, run.seconds_max, run.all.rmse,
         run.all.psnr, run.all.max,
         run.all.p99, run.interior.rmse, run.interior.psnr, run.interior.max, run.interior.p99,
         run.rank, run.host);
@@ -300,6 +304,8 @@ bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::
 }
 
 void print_sweep(const SweepReport& r, const std::string& output, bool plotted) {
+  const bool has_maps = std::any_of(r.runs.begin(), r.runs.end(),
+                                    [](const SweepRun& run) { return run.c.shadow_map > 0; });
   fmt::print(
       "sweep {}: {} runs at {}×{}, reference {} spp in {:.1f} s ({} → {} spp: RMSE {:.2g}, max "
       "{:.2g})\n",
@@ -311,7 +317,8 @@ void print_sweep(const SweepReport& r, const std::string& output, bool plotted) 
                run ? describe(*run) : std::string("nothing that fast"));
   fmt::print("  Pareto  {} runs; wrote {}/sweep.csv, sweep.json, reference.png{}\n",
              r.pareto.size(), output,
-             plotted ? ", error_vs_time.png, convergence.png"
+             plotted ? std::string(", error_vs_time.png, convergence.png") +
+                           (has_maps ? ", shadows.png" : "")
                      : " (no plots: /usr/bin/python3 with matplotlib is missing)");
 }
 
@@ -323,8 +330,8 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
                  const SweepArgs& args) {
   if (combos.size() > kMaxSweepRuns)
     throw InputError(fmt::format("the sweep's lists make {} runs (tessellations × shadings × "
-                                 "cores × spp × interpolations), more than the {} a sweep may "
-                                 "have",
+                                 "cores × spp × interpolations × shadow maps), more than the {} "
+                                 "a sweep may have",
                                  combos.size(), kMaxSweepRuns));
   check_reference_scene(scene);
   const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
@@ -358,11 +365,25 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
       sized_t = c.tessellation;
     }
     settings.render.spp = c.spp;
+    if (c.shadow_map) settings.render.shadow_map = c.shadow_map;
     FrameMemory m = estimate_frame_memory(settings, size, c.core, true);
     m.image += kept;
     if (m.total() > largest.total()) largest = m;
   }
   check_frame_memory(largest);
+}
+
+// The scanline core's map sizes: --shadow-map's, or the scene's own when its lights cast
+// shadows; none for a scene whose lights cast none (which refuses --shadow-map).
+std::vector<int> shadow_map_sizes(const Scene& scene, const SweepArgs& args) {
+  const bool casting = std::any_of(scene.lights.begin(), scene.lights.end(),
+                                   [](const LightDesc& l) { return l.shadows; });
+  if (!args.shadow_maps.empty() && !casting)
+    throw InputError(fmt::format("{}: --shadow-map: no light of the scene casts shadows (a light "
+                                 "with shadows = true)",
+                                 args.scene));
+  if (!args.shadow_maps.empty()) return args.shadow_maps;
+  return casting ? std::vector<int>{scene.render.shadow_map} : std::vector<int>{};
 }
 
 }  // namespace
@@ -404,7 +425,7 @@ int run_sweep(const SweepArgs& args) {
   const std::vector<ShadingMode> shadings = values_named<ShadingMode>(args.shadings);
   const std::vector<SweepCombination> combos = sweep_combinations(
       args.tessellations, shadings, values_named<Core>(args.cores),
-      values_named<Interp>(args.interps), args.spps);
+      values_named<Interp>(args.interps), args.spps, shadow_map_sizes(scene, args));
   check_sweep(scene, combos, args);
   if (!args.quiet && ranks().root())
     fmt::print("sweep {}: {} run{} of {} frame{} each, after the reference\n", scene.name,
