@@ -133,7 +133,8 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp
   PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
-set_source_files_properties(src/shading/shading.cpp src/cores/scanline.cpp PROPERTIES
+set_source_files_properties(src/shading/shading.cpp src/cores/scanline.cpp
+  src/cores/shadow_maps.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 # include/shadelab: the installed headers, the library's surface; src: the layers' own headers,
 # included as "layer/name.h".

@@ -129,15 +129,19 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
   // texel's centre, so it steps by a constant along a row (evaluated afresh at each row's start).
   const double w1_x = (c.v - a.v) * inv, w1_y = -(c.u - a.u) * inv;
   const double w2_x = -(b.v - a.v) * inv, w2_y = (b.u - a.u) * inv;
+  const double dqb = qb - qa, dqc = qc - qa;
   for (int y = by0; y < by1; ++y) {
     const double dy = y + 0.5 - a.v, dx = bx0 + 0.5 - a.u;
-    double w1 = w1_x * dx + w1_y * dy, w2 = w2_x * dx + w2_y * dy;
-    float* row = depth + std::size_t(y) * std::size_t(size);
-    for (int x = bx0; x < bx1; ++x, w1 += w1_x, w2 += w2_x) {
-      const double w0 = 1.0 - w1 - w2;
-      if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-      const float q = float(qa + w1 * (qb - qa) + w2 * (qc - qa));
-      if (q > row[x]) row[x] = q;
+    const double w1_row = w1_x * dx + w1_y * dy, w2_row = w2_x * dx + w2_y * dy;
+    float* __restrict row = depth + std::size_t(y) * std::size_t(size) + bx0;
+    // Branch-free, each texel's barycentrics from the row's start (nothing accumulates): it
+    // vectorises.
+#pragma omp simd
+    for (int i = 0; i < bx1 - bx0; ++i) {
+      const double w1 = w1_row + i * w1_x, w2 = w2_row + i * w2_x, w0 = 1.0 - w1 - w2;
+      const bool inside = (w0 >= 0) & (w1 >= 0) & (w2 >= 0);
+      const float q = float(qa + w1 * dqb + w2 * dqc);
+      row[i] = inside & (q > row[i]) ? q : row[i];
     }
   }
 }
@@ -238,21 +242,26 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
                              const glm::vec3& to_light, bool directional) const {
   const int size = settings_.size;
   const Face& f = directional ? faces[0] : faces[cube_face(O - faces[0].origin)];
-  const MapVertex m = project(f, glm::dvec3(O), size);
-  if (!f.orthographic && m.z <= 0) return 1.f;
+  // The receiver in the face's frame, in float (a texel is 2⁻¹¹ of the face at 2048²: float's
+  // 2⁻²⁴ is far below it).
+  const glm::vec3 rel = O - f.origin;
+  const float x = glm::dot(rel, f.right), y = glm::dot(rel, f.up), z = glm::dot(rel, f.forward);
+  if (!f.orthographic && !(z > 0.f)) return 1.f;
+  const float scale = f.orthographic ? 1.f / f.half_extent : 1.f / z;
+  const float u = 0.5f * (x * scale + 1.f) * float(size), v = 0.5f * (1.f - y * scale) * float(size);
   // The bias: the texel's width where the receiver is, times the constant plus the slope
   // (tan θ between the surface's normal and the light, at most 10).
-  const double texel = f.orthographic ? 2.0 * f.half_extent / size : 2.0 * m.z / size;
-  const double c = std::max(1e-3, double(std::abs(glm::dot(g, glm::normalize(to_light)))));
-  const double tan_theta = std::min(10.0, std::sqrt(std::max(0.0, 1.0 - c * c)) / c);
-  const double bias = texel * (settings_.bias + settings_.slope_bias * tan_theta);
+  const float texel = 2.f / (scale * float(size));
+  const float c = std::max(1e-3f, std::abs(glm::dot(g, to_light)) / glm::length(to_light));
+  const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
+  const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta);
   // In the map's keys: 1/z (perspective) or −z (orthographic); lit where the receiver's key,
   // moved towards the light by the bias, is at least the nearest surface's.
-  const double moved = m.z - bias;
-  const float receiver = f.orthographic ? float(-moved) : moved > 0 ? float(1.0 / moved) : HUGE_VALF;
+  const float moved = z - bias;
+  const float receiver = f.orthographic ? -moved : moved > 0.f ? 1.f / moved : HUGE_VALF;
   const int k = settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1, r = k / 2;
-  const int cx = int(std::clamp(std::floor(m.u), 0.0, double(size - 1)));
-  const int cy = int(std::clamp(std::floor(m.v), 0.0, double(size - 1)));
+  const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
+  const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
   int lit = 0;
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
