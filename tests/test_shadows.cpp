@@ -261,3 +261,64 @@ TEST(Shadows, BadShadowInputIsLocated) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// Percentage-closer filtering: the scanline core's visibility takes fractions of k × k tests at
+// a shadow's edge, stays 0 or 1 away from it (where the one-test map says the same), and lies in
+// [0, 1] everywhere.
+TEST(Shadows, PcfFiltersTheEdgeIntoFractions) {
+  ShadowScene s;
+  s.render = "shadow_map = 512\n";
+  const auto visibilities = [&](const std::string& extra) {
+    ShadowScene t = s;
+    t.render += extra;
+    const Scene scene = test::scene_from_toml(scene_toml(t, true));
+    const PreparedScene ps = prepare(scene);
+    return render_frame(ps, FrameOptions().with_core(Core::Scanline).with_shadows(true)).shadows;
+  };
+  const std::vector<float> one = visibilities(""), pcf = visibilities("shadow_filter = \"pcf\"\nshadow_pcf = 5\n");
+  ASSERT_EQ(one.size(), std::size_t(kW * kH));
+  ASSERT_EQ(pcf.size(), one.size());
+  std::size_t fractions = 0, hit = 0, same = 0;
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    if (one[i] < 0.f) continue;
+    ++hit;
+    EXPECT_TRUE(one[i] == 0.f || one[i] == 1.f);
+    EXPECT_GE(pcf[i], 0.f);
+    EXPECT_LE(pcf[i], 1.f);
+    fractions += pcf[i] > 0.f && pcf[i] < 1.f;
+    same += pcf[i] == one[i];
+  }
+  EXPECT_GT(fractions, 50u);           // the edge's samples
+  EXPECT_LT(fractions, hit / 20);      // and only they
+  EXPECT_GT(same, hit - hit / 20);     // elsewhere the filter agrees with the one test
+}
+
+// A model's --shadows and --ground: info names the light that casts and the ground, which lies
+// under the model's box and is not framed (the camera is the one without it).
+TEST(Shadows, AModelsGroundAndKeyLight) {
+  const std::string wuson = (test::source_dir() / "scenes/models/wuson.stl").string();
+  const test::CliResult plain = test::run_cli("info " + wuson);
+  const test::CliResult grounded = test::run_cli("info " + wuson + " --shadows --ground");
+  ASSERT_EQ(grounded.exit_code, 0) << grounded.err;
+  const auto line = [](const std::string& text, const std::string& start) {
+    const std::size_t at = text.find(start);
+    return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
+  };
+  EXPECT_EQ(line(plain.out, "camera"), line(grounded.out, "camera"));
+  EXPECT_NE(line(grounded.out, "  [0] point").find(", casts shadows"), std::string::npos) << grounded.out;
+  EXPECT_EQ(line(grounded.out, "  [1] point").find("casts"), std::string::npos) << grounded.out;
+  // The model's box reaches y = −0.000566 (as info gives it): the ground's plane is there.
+  EXPECT_NE(line(grounded.out, "  objects[1] (the ground)").find("bounds (-7.395, -0.000566, -7.395)"),
+            std::string::npos)
+      << grounded.out;
+  const test::CliResult refused = test::run_cli("info --ground");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--ground goes under a fitted camera's objects"), std::string::npos)
+      << refused.err;
+}
+
+}  // namespace
+}  // namespace shadelab

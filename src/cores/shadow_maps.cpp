@@ -254,12 +254,14 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   const float texel = 2.f / (scale * float(size));
   const float c = std::max(1e-3f, std::abs(glm::dot(g, to_light)) / glm::length(to_light));
   const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
-  const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta);
+  // A filter's tests reach r texels from the receiver's, where a slope's depth has moved r
+  // texels' worth: the slope bias grows with them.
+  const int k = settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1, r = k / 2;
+  const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta * (1 + r));
   // In the map's keys: 1/z (perspective) or −z (orthographic); lit where the receiver's key,
   // moved towards the light by the bias, is at least the nearest surface's.
   const float moved = z - bias;
   const float receiver = f.orthographic ? -moved : moved > 0.f ? 1.f / moved : HUGE_VALF;
-  const int k = settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1, r = k / 2;
   const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
   const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
   int lit = 0;
