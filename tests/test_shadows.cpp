@@ -232,7 +232,7 @@ TEST(Shadows, CompareRaycastWithReferencePassesOnAShadowedScene) {
 }
 
 // Bad shadow input gets located errors: a map size out of range, an even filter, --shadows on
-// a scene without lights, and maps that cannot fit in memory (exit 3, before any is made).
+// a scene without lights (and maps that cannot fit in memory: the next test).
 TEST(Shadows, BadShadowInputIsLocated) {
   EXPECT_EQ(test::parse_error("[render]\nshadow_map = -5\n"),
             "test.toml:2:14: render.shadow_map must be an integer from 16 to 16384");
@@ -249,6 +249,15 @@ TEST(Shadows, BadShadowInputIsLocated) {
   EXPECT_EQ(none.err, fmt::format("shadelab: error: {}: --shadows: the scene has no light to cast "
                                   "them (ambient light alone casts none)\n",
                                   dark.string()));
+}
+
+// Maps that cannot fit in memory are refused before any is made: exit 3, the estimate's
+// breakdown naming them, no image.
+TEST(Shadows, MapsBeyondTheMemoryAreRefused) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow do not mix";
+#endif
+  test::TempDir dir;
   const auto lit = dir.write("lit.toml", "[[lights]]\nshadows = true\n[[objects]]\nshape = \"sphere\"\n");
   const test::CliResult big = test::run_cli(
       fmt::format("render {} --core scanline --shadow-map 16384 -o {}", lit.string(),
