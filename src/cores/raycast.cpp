@@ -104,6 +104,11 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
         const glm::vec3 d = light.directional ? light.to_light : light.position - o;
         ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;
         ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
+        // Embree takes (and Debian's build asserts) coordinates of at most 1.8·10¹⁸: a point so
+        // far (or not finite) is not traced, and sees the light.
+        const float reach = std::max({std::abs(o.x), std::abs(o.y), std::abs(o.z), std::abs(d.x),
+                                      std::abs(d.y), std::abs(d.z)});
+        if (!(reach <= 1e18f)) valid[i] = 0;
         ray.tnear[i] = 0.f;
         ray.tfar[i] = light.directional ? std::numeric_limits<float>::infinity() : 1.f;
         ray.time[i] = 0.f, ray.mask[i] = ~0u, ray.id[i] = 0, ray.flags[i] = 0;

@@ -141,7 +141,7 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
       const double w1 = w1_row + i * w1_x, w2 = w2_row + i * w2_x, w0 = 1.0 - w1 - w2;
       const bool inside = (w0 >= 0) & (w1 >= 0) & (w2 >= 0);
       const float q = float(qa + w1 * dqb + w2 * dqc);
-      row[i] = inside & (q > row[i]) ? q : row[i];
+      row[i] = (inside & (q > row[i])) ? q : row[i];
     }
   }
 }
