@@ -249,6 +249,16 @@ TEST(Shadows, BadShadowInputIsLocated) {
   EXPECT_EQ(none.err, fmt::format("shadelab: error: {}: --shadows: the scene has no light to cast "
                                   "them (ambient light alone casts none)\n",
                                   dark.string()));
+  // Objects shared between processes cannot shadow one another: refused, tiles suggested.
+  const auto lit = dir.write("lit.toml", "[[lights]]\nshadows = true\n[[objects]]\nshape = \"sphere\"\n");
+  const test::CliResult shared = test::run_cli(fmt::format(
+      "render {} --distribute objects -o {}", lit.string(), (dir / "x.png").string()));
+  EXPECT_EQ(shared.exit_code, 2);
+  EXPECT_EQ(shared.err, fmt::format("shadelab: error: {}: --distribute objects cannot cast shadows "
+                                    "(a rank has only its objects to cast them); share the tiles "
+                                    "instead\n",
+                                    lit.string()));
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 
 // Maps that cannot fit in memory are refused before any is made: exit 3, the estimate's

@@ -378,6 +378,13 @@ Scene load_share(const RenderArgs& args) {
     throw InputError(fmt::format("{}: --distribute objects renders a still; a sequence's frames "
                                  "are shared between the ranks without it",
                                  outline.name));
+  // A rank sees only its own objects: what another rank's objects shadow it cannot know.
+  const bool casting = std::any_of(outline.lights.begin(), outline.lights.end(),
+                                   [](const LightDesc& l) { return l.shadows; });
+  if (casting || args.overrides.shadows)
+    throw InputError(fmt::format("{}: --distribute objects cannot cast shadows (a rank has only "
+                                 "its objects to cast them); share the tiles instead",
+                                 outline.name));
   std::vector<double> weights;
   for (const Object& o : outline.objects) weights.push_back(o.triangles);
   const Ranks& mpi = ranks();
