@@ -29,6 +29,10 @@ struct ShadowMapSettings {
   int pcf = 3;  // k of the k × k filter
 };
 
+// The faces of a light's shadow map: one orthographic for a directional light, a cube's six
+// round a point light.
+inline int shadow_map_faces(bool directional) { return directional ? 1 : 6; }
+
 // A scene ready for both cores and the shading core: geometry camera-relative in one triangle
 // list, and only what the shading mode needs precomputed.
 struct PreparedScene {

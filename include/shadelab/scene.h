@@ -125,6 +125,7 @@ struct Scene {
 
   std::size_t triangle_count() const;
   bool animated() const;  // more than one frame
+  bool casts_shadows() const;  // a light has shadows = true
 };
 
 constexpr int kMaxImageSide = 16384;

@@ -379,9 +379,7 @@ Scene load_share(const RenderArgs& args) {
                                  "are shared between the ranks without it",
                                  outline.name));
   // A rank sees only its own objects: what another rank's objects shadow it cannot know.
-  const bool casting = std::any_of(outline.lights.begin(), outline.lights.end(),
-                                   [](const LightDesc& l) { return l.shadows; });
-  if (casting || args.overrides.shadows)
+  if (outline.casts_shadows() || args.overrides.shadows)
     throw InputError(fmt::format("{}: --distribute objects cannot cast shadows (a rank has only "
                                  "its objects to cast them); share the tiles instead",
                                  outline.name));

@@ -376,8 +376,7 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
 // The scanline core's map sizes: --shadow-map's, or the scene's own when its lights cast
 // shadows; none for a scene whose lights cast none (which refuses --shadow-map).
 std::vector<int> shadow_map_sizes(const Scene& scene, const SweepArgs& args) {
-  const bool casting = std::any_of(scene.lights.begin(), scene.lights.end(),
-                                   [](const LightDesc& l) { return l.shadows; });
+  const bool casting = scene.casts_shadows();
   if (!args.shadow_maps.empty() && !casting)
     throw InputError(fmt::format("{}: --shadow-map: no light of the scene casts shadows (a light "
                                  "with shadows = true)",

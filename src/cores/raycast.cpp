@@ -90,36 +90,26 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRay16 ray;
   alignas(64) int valid[kLanes];
-  ShadowLanes S;
-  const std::size_t n = tile.pixels() * std::size_t(ps.spp);
-  for (std::size_t first = 0; first < n; first += kLanes) {
-    if (!shadow_lanes(ps, tile, hits, first, S)) continue;
-    for (const Light& light : ps.lighting.lights) {
-      if (!light.shadows) continue;
-      for (int i = 0; i < kLanes; ++i) {
-        const glm::vec3 at(S.ox[i], S.oy[i], S.oz[i]);
-        const glm::vec3 towards = light.directional ? light.to_light : light.position - at;
-        valid[i] = S.needs_ray(i, towards) && light_reaches(ps, light.shadow_index, S.prim[i]) ? -1 : 0;
-        const glm::vec3 o = S.origin(i, towards);
-        const glm::vec3 d = light.directional ? light.to_light : light.position - o;
-        ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;
-        ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
-        // Embree takes (and Debian's build asserts) coordinates of at most 1.8·10¹⁸: a point so
-        // far (or not finite) is not traced, and sees the light.
-        const float reach = std::max({std::abs(o.x), std::abs(o.y), std::abs(o.z), std::abs(d.x),
-                                      std::abs(d.y), std::abs(d.z)});
-        if (!(reach <= 1e18f)) valid[i] = 0;
-        ray.tnear[i] = 0.f;
-        ray.tfar[i] = light.directional ? std::numeric_limits<float>::infinity() : 1.f;
-        ray.time[i] = 0.f, ray.mask[i] = ~0u, ray.id[i] = 0, ray.flags[i] = 0;
-      }
-      rtcOccluded16(valid, scene, &context, &ray);
-      float* visible = hits.visibility(light.shadow_index) + first;
-      // (A lane without a ray is lit: the light adds nothing to it, or it is a miss.)
-      for (int i = 0; i < kLanes; ++i)
-        visible[i] = valid[i] && ray.tfar[i] == -std::numeric_limits<float>::infinity() ? 0.f : 1.f;
+  for_each_shadow_block(ps, tile, hits, [&](const ShadowLanes& S, const Light& light,
+                                            float* visible, const bool* matters) {
+    for (int i = 0; i < kLanes; ++i) {
+      const glm::vec3 o = S.origin(i, S.towards(i, light));
+      const glm::vec3 d = light.directional ? light.to_light : light.position - o;
+      ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;
+      ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
+      // Embree takes (and Debian's build asserts) coordinates of at most 1.8·10¹⁸: a point so
+      // far (or not finite) is not traced, and sees the light.
+      const float reach = std::max({std::abs(o.x), std::abs(o.y), std::abs(o.z), std::abs(d.x),
+                                    std::abs(d.y), std::abs(d.z)});
+      valid[i] = matters[i] && reach <= 1e18f ? -1 : 0;
+      ray.tnear[i] = 0.f;
+      ray.tfar[i] = light.directional ? std::numeric_limits<float>::infinity() : 1.f;
+      ray.time[i] = 0.f, ray.mask[i] = ~0u, ray.id[i] = 0, ray.flags[i] = 0;
     }
-  }
+    rtcOccluded16(valid, scene, &context, &ray);
+    for (int i = 0; i < kLanes; ++i)
+      if (valid[i] && ray.tfar[i] == -std::numeric_limits<float>::infinity()) visible[i] = 0.f;
+  });
 }
 
 template <int W>

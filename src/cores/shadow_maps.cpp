@@ -28,8 +28,6 @@ namespace {
 
 constexpr int kMapTile = 64;  // texels a side of the map's tiles, one bin each
 
-int faces_of(const Light& light) { return light.directional ? 1 : 6; }
-
 
 // The six faces round a point light at `origin`: +x −x +y −y +z −z, each 90° wide.
 std::vector<ShadowMaps::Face> cube_faces(const glm::vec3& origin, float near) {
@@ -151,7 +149,7 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
 std::size_t shadow_map_bytes(const Lighting& lighting, int size) {
   std::size_t faces = 0;
   for (const Light& l : lighting.lights)
-    if (l.shadows) faces += std::size_t(faces_of(l));
+    if (l.shadows) faces += std::size_t(shadow_map_faces(l.directional));
   return faces * std::size_t(size) * std::size_t(size) * sizeof(float);
 }
 
@@ -274,24 +272,15 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
 }
 
 void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
-  ShadowLanes S;
-  const std::size_t n = tile.pixels() * std::size_t(ps_.spp);
-  for (std::size_t first = 0; first < n; first += kLanes) {
-    if (!shadow_lanes(ps_, tile, hits, first, S)) continue;
-    for (const Light& light : ps_.lighting.lights) {
-      if (!light.shadows) continue;
-      const Face* faces = faces_[std::size_t(light.shadow_index)].data();
-      float* visible = hits.visibility(light.shadow_index) + first;
-      for (int i = 0; i < kLanes; ++i) {
-        const glm::vec3 O(S.ox[i], S.oy[i], S.oz[i]), g(S.gx[i], S.gy[i], S.gz[i]);
-        const glm::vec3 to_light = light.directional ? light.to_light : light.position - O;
-        // Where the light adds nothing (or nothing was hit), its visibility cannot matter.
-        visible[i] = S.needs_ray(i, to_light) && light_reaches(ps_, light.shadow_index, S.prim[i])
-                         ? visibility(faces, O, g, to_light, light.directional)
-                         : 1.f;
-      }
-    }
-  }
+  for_each_shadow_block(ps_, tile, hits, [&](const ShadowLanes& S, const Light& light,
+                                             float* visible, const bool* matters) {
+    const Face* faces = faces_[std::size_t(light.shadow_index)].data();
+    for (int i = 0; i < kLanes; ++i)
+      if (matters[i])
+        visible[i] = visibility(faces, glm::vec3(S.ox[i], S.oy[i], S.oz[i]),
+                                glm::vec3(S.gx[i], S.gy[i], S.gz[i]), S.towards(i, light),
+                                light.directional);
+  });
 }
 
 }  // namespace shadelab

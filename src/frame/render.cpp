@@ -64,7 +64,7 @@ FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Cor
   if (core == Core::Scanline || cores > 1) {
     std::uint64_t faces = 0;
     for (const LightDesc& l : scene.lights)
-      if (l.shadows) faces += l.directional ? 1 : 6;
+      if (l.shadows) faces += std::uint64_t(shadow_map_faces(l.directional));
     const std::uint64_t side = std::uint64_t(scene.render.shadow_map);
     if (faces) m.shadow_maps = faces * side * side * sizeof(float) + 80 * triangles;
   }

@@ -3,6 +3,7 @@
 // here; the objects by scene/objects.cpp, each table by TableReader (scene/toml_reader.h).
 #include "shadelab/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -150,6 +151,10 @@ const char* spp_problem(long long spp) {
 }
 
 bool Scene::animated() const { return animation.frames > 1; }
+
+bool Scene::casts_shadows() const {
+  return std::any_of(lights.begin(), lights.end(), [](const LightDesc& l) { return l.shadows; });
+}
 
 std::size_t Scene::triangle_count() const {
   std::size_t n = 0;

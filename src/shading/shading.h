@@ -14,6 +14,7 @@
 
 #include "shadelab/lighting.h"
 #include "shadelab/material.h"
+#include "shadelab/prepare.h"
 #include "tile/hits.h"
 #include "tile/tiles.h"
 
@@ -59,6 +60,10 @@ struct ShadowLanes {
 
   // The origin of an occlusion ray from lane i towards direction `towards`: O moved off the
   // surface on that side.
+  // The direction from lane i's origin O towards `light` (a point light's: the vector to it).
+  glm::vec3 towards(int i, const Light& light) const {
+    return light.directional ? light.to_light : light.position - glm::vec3(ox[i], oy[i], oz[i]);
+  }
   // Whether lane i's visibility of a light in direction `towards` can matter: it hit, and (Phong)
   // its shading normal faces the light.
   bool needs_ray(int i, const glm::vec3& towards) const {
@@ -79,6 +84,31 @@ bool light_reaches(const PreparedScene& ps, int shadow_index, std::uint32_t prim
 // Fills `out` for the block; false when the block has no hit (nothing is filled).
 bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
                   std::size_t first, ShadowLanes& out);
+
+// The walk every triangle core's shadow_tile makes: for each block of the tile's samples with
+// a hit, and each light that casts shadows, block(S, light, visible, matters) with the block's
+// lanes, the light's visibility array at the block, and which lanes' visibility can matter
+// (ShadowLanes::needs_ray and light_reaches; the others are left lit). The core fills the rest.
+template <class Block>
+void for_each_shadow_block(const PreparedScene& ps, const Tile& tile, TileHits& hits,
+                           Block&& block) {
+  ShadowLanes S;
+  bool matters[kLanes];
+  const std::size_t n = tile.pixels() * std::size_t(ps.spp);
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    if (!shadow_lanes(ps, tile, hits, first, S)) continue;
+    for (const Light& light : ps.lighting.lights) {
+      if (!light.shadows) continue;
+      float* visible = hits.visibility(light.shadow_index) + first;
+      for (int i = 0; i < kLanes; ++i) {
+        matters[i] = S.needs_ray(i, S.towards(i, light)) &&
+                     light_reaches(ps, light.shadow_index, S.prim[i]);
+        visible[i] = 1.f;
+      }
+      block(S, light, visible, matters);
+    }
+  }
+}
 
 // The colour of one hit seen through image point (px, py) (in pixels), as shade_samples gives
 // it: for tests and tools.
