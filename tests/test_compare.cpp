@@ -149,3 +149,25 @@ TEST(Compare, TheHeatMapShowsTheSceneTheErrorAndItsScale) {
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// compare_shadows on visibilities made by hand (the agreement suite relies on it): misses in
+// either frame do not count, a sample differs when any light's visibility is more than 10⁻³
+// apart, and the lights' arrays follow one another.
+TEST(Compare, ShadowDisagreementCountsTheSamplesBothHitThatSeeALightDifferently) {
+  // Two lights × 5 samples: sample 0 agrees, 1 differs in light 1 only, 2 is a miss in b,
+  // 3 differs by 5·10⁻⁴ (not counted), 4 is a PCF fraction apart in light 0.
+  const std::vector<float> a = {1, 0, 1, 0.5f, 0.25f, /* light 1 */ 0, 1, 1, 1, 1};
+  const std::vector<float> b = {1, 0, -1, 0.5005f, 0.75f, /* light 1 */ 0, 0, -1, 1, 1};
+  const ShadowComparison c = compare_shadows(a, b, 2);
+  EXPECT_EQ(c.samples, 4u);
+  EXPECT_EQ(c.differ, 2u);
+  EXPECT_DOUBLE_EQ(c.fraction(), 0.5);
+  EXPECT_EQ(compare_shadows(a, b, 0).samples, 0u);  // no shadowing light
+  EXPECT_EQ(compare_shadows(a, {}, 2).samples, 0u);  // one frame without shadows
+}
+
+}  // namespace
+}  // namespace shadelab
