@@ -90,21 +90,21 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRay16 ray;
   alignas(64) int valid[kLanes];
+  for (int i = 0; i < kLanes; ++i)  // what every packet shares
+    ray.tnear[i] = 0.f, ray.time[i] = 0.f, ray.mask[i] = ~0u, ray.id[i] = 0, ray.flags[i] = 0;
   for_each_shadow_block(ps, tile, hits, [&](const ShadowLanes& S, const Light& light,
-                                            float* visible, const bool* matters) {
+                                            float* visible, const int* matters) {
+    S.rays(light, ray.org_x, ray.org_y, ray.org_z, ray.dir_x, ray.dir_y, ray.dir_z);
+    const float tfar = light.directional ? std::numeric_limits<float>::infinity() : 1.f;
+    const auto within = [](float v) { return int(std::abs(v) <= 1e18f); };  // false for NaN
+#pragma omp simd
     for (int i = 0; i < kLanes; ++i) {
-      const glm::vec3 o = S.origin(i, S.towards(i, light));
-      const glm::vec3 d = light.directional ? light.to_light : light.position - o;
-      ray.org_x[i] = o.x, ray.org_y[i] = o.y, ray.org_z[i] = o.z;
-      ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
       // Embree takes (and Debian's build asserts) coordinates of at most 1.8·10¹⁸: a point so
       // far (or not finite) is not traced, and sees the light.
-      const float reach = std::max({std::abs(o.x), std::abs(o.y), std::abs(o.z), std::abs(d.x),
-                                    std::abs(d.y), std::abs(d.z)});
-      valid[i] = matters[i] && reach <= 1e18f ? -1 : 0;
-      ray.tnear[i] = 0.f;
-      ray.tfar[i] = light.directional ? std::numeric_limits<float>::infinity() : 1.f;
-      ray.time[i] = 0.f, ray.mask[i] = ~0u, ray.id[i] = 0, ray.flags[i] = 0;
+      const int near = within(ray.org_x[i]) & within(ray.org_y[i]) & within(ray.org_z[i]) &
+                       within(ray.dir_x[i]) & within(ray.dir_y[i]) & within(ray.dir_z[i]);
+      valid[i] = -(matters[i] & near);  // −1: trace the lane
+      ray.tfar[i] = tfar;  // Embree marks an occluded ray's tfar: set again each packet
     }
     rtcOccluded16(valid, scene, &context, &ray);
     for (int i = 0; i < kLanes; ++i)

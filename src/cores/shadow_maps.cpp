@@ -273,7 +273,7 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
 
 void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
   for_each_shadow_block(ps_, tile, hits, [&](const ShadowLanes& S, const Light& light,
-                                             float* visible, const bool* matters) {
+                                             float* visible, const int* matters) {
     const Face* faces = faces_[std::size_t(light.shadow_index)].data();
     for (int i = 0; i < kLanes; ++i)
       if (matters[i])

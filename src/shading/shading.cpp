@@ -582,16 +582,131 @@ void shade_surfaces(const PreparedScene& ps, const TileHits& hits, std::size_t n
 
 }  // namespace
 
-bool light_reaches(const PreparedScene& ps, int shadow_index, std::uint32_t prim) {
-  if (ps.mode == ShadingMode::Phong) return true;
-  const auto lit = [&](const std::vector<std::vector<glm::vec3>>& layers) {
-    if (layers.empty() || layers[std::size_t(shadow_index)].empty()) return false;
-    const std::vector<glm::vec3>& l = layers[std::size_t(shadow_index)];
-    if (ps.mode == ShadingMode::Flat) return l[prim] != glm::vec3(0.f);
-    const glm::vec3* c = l.data() + 3 * std::size_t(prim);
-    return c[0] != glm::vec3(0.f) || c[1] != glm::vec3(0.f) || c[2] != glm::vec3(0.f);
+namespace {
+
+// shadow_lanes' lane loop, branch-free so that it vectorises: every lane reads its triangle's
+// corners (a miss reads triangle 0; its lane is not traced), in the order of operations the
+// scalar form had, so that each origin is the same float.
+template <bool kSmooth, bool kPhong>
+void shadow_lane_loop(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                      const RayGrid& grid, const BlockRays& R, ShadowLanes& S) {
+  const int* __restrict prim = reinterpret_cast<const int*>(hits.prim + first);
+  const float* __restrict depth = hits.depth + first;
+  const float* __restrict b1s = hits.b1 + first;
+  const float* __restrict b2s = hits.b2 + first;
+  const int* __restrict corner = reinterpret_cast<const int*>(&ps.triangles[0].x);
+  const float* __restrict pos = &ps.positions[0].x;
+  const float* __restrict cn = kSmooth ? &ps.corner_normal[0].x : nullptr;
+  const float* __restrict sign = kSmooth ? ps.face_sign.data() : nullptr;
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const int p = prim[i];
+    const int q = triangle_or_zero(p);
+    // The point the shading core shades: the hit's depth along the sample's ray (loaded in
+    // every lane, then chosen: a masked load would not vectorise).
+    const float d = depth[i];
+    const float t = p != -1 ? d : 0.f;
+    const float px = t * ((grid.forward.x + grid.right.x * R.u[i]) + grid.up.x * R.v[i]);
+    const float py = t * ((grid.forward.y + grid.right.y * R.u[i]) + grid.up.y * R.v[i]);
+    const float pz = t * ((grid.forward.z + grid.right.z * R.u[i]) + grid.up.z * R.v[i]);
+    const int ia = 3 * corner[3 * q], ib = 3 * corner[3 * q + 1], ic = 3 * corner[3 * q + 2];
+    const float ax = pos[ia], ay = pos[ia + 1], az = pos[ia + 2];
+    const float bx = pos[ib], by = pos[ib + 1], bz = pos[ib + 2];
+    const float cx = pos[ic], cy = pos[ic + 1], cz = pos[ic + 2];
+    // The geometric normal, in float: it only picks the side and the direction of the offset.
+    // Divided, not multiplied by 1/len: a sliver's 1/len overflows, and 0·∞ is not a number.
+    const float ux = bx - ax, uy = by - ay, uz = bz - az, vx = cx - ax, vy = cy - ay, vz = cz - az;
+    const float nx = uy * vz - vy * uz, ny = uz * vx - vz * ux, nz = ux * vy - vx * uy;
+    const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    // A miss (or a degenerate triangle) gets the normal (0, 0, 1) and the origin 0.
+    const float l = (p != -1) & (len > 0.f) ? len : 0.f;
+    float ox = px, oy = py, oz = pz;
+    if constexpr (kSmooth) {
+      // The shadow terminator: a coarse triangle lies inside the smooth surface its corner
+      // normals describe, so that a point its interpolated normal lights can be shadowed by its
+      // own neighbours. Lifted as Hanika does ("Hacking the shadow terminator", Ray Tracing
+      // Gems II): onto the tangent planes of the corners it lies below, blended by the
+      // barycentrics; a point above them (a concave corner) is not moved.
+      const float w1 = b1s[i], w2 = b2s[i], w0 = (1.f - w1) - w2;
+      const int c = 9 * q;  // int indices: 32-bit gathers
+      const float d0 =
+          std::min(0.f, ((px - ax) * cn[c] + (py - ay) * cn[c + 1]) + (pz - az) * cn[c + 2]);
+      const float d1 =
+          std::min(0.f, ((px - bx) * cn[c + 3] + (py - by) * cn[c + 4]) + (pz - bz) * cn[c + 5]);
+      const float d2 =
+          std::min(0.f, ((px - cx) * cn[c + 6] + (py - cy) * cn[c + 7]) + (pz - cz) * cn[c + 8]);
+      const float k0 = w0 * d0, k1 = w1 * d1, k2 = w2 * d2;
+      ox = ((ox - k0 * cn[c]) - k1 * cn[c + 3]) - k2 * cn[c + 6];
+      oy = ((oy - k0 * cn[c + 1]) - k1 * cn[c + 4]) - k2 * cn[c + 7];
+      oz = ((oz - k0 * cn[c + 2]) - k1 * cn[c + 5]) - k2 * cn[c + 8];
+      if constexpr (kPhong) {  // the shading normal, which only shadow_matters reads
+        const float side = sign[q];
+        S.sx[i] = ((w0 * cn[c] + w1 * cn[c + 3]) + w2 * cn[c + 6]) * side;
+        S.sy[i] = ((w0 * cn[c + 1] + w1 * cn[c + 4]) + w2 * cn[c + 7]) * side;
+        S.sz[i] = ((w0 * cn[c + 2] + w1 * cn[c + 5]) + w2 * cn[c + 8]) * side;
+      }
+    }
+    S.prim[i] = std::uint32_t(p);
+    S.ox[i] = p != -1 ? ox : 0.f, S.oy[i] = p != -1 ? oy : 0.f, S.oz[i] = p != -1 ? oz : 0.f;
+    S.gx[i] = l > 0.f ? nx / l : 0.f;
+    S.gy[i] = l > 0.f ? ny / l : 0.f;
+    S.gz[i] = l > 0.f ? nz / l : 1.f;
+    const float m = std::max(std::abs(ox), std::abs(oy));
+    S.scale[i] = p != -1 ? std::max(m, std::abs(oz)) : 0.f;
+  }
+}
+
+}  // namespace
+
+void ShadowLanes::rays(const Light& light, float* __restrict org_x, float* __restrict org_y,
+                       float* __restrict org_z, float* __restrict dir_x, float* __restrict dir_y,
+                       float* __restrict dir_z) const {
+  // towards − at·O: the vector to a point light (at = 1), a directional light's (at = 0).
+  const float at = light.directional ? 0.f : 1.f;
+  const glm::vec3 l = light.directional ? light.to_light : light.position;
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const float tx = l.x - at * ox[i], ty = l.y - at * oy[i], tz = l.z - at * oz[i];
+    const float side = (gx[i] * tx + gy[i] * ty) + gz[i] * tz >= 0.f ? 1.f : -1.f;
+    const float lift = side * kShadowOffset * scale[i];
+    const float x = ox[i] + lift * gx[i], y = oy[i] + lift * gy[i], z = oz[i] + lift * gz[i];
+    org_x[i] = x, org_y[i] = y, org_z[i] = z;
+    dir_x[i] = l.x - at * x, dir_y[i] = l.y - at * y, dir_z[i] = l.z - at * z;
+  }
+}
+
+void shadow_matters(const PreparedScene& ps, const ShadowLanes& S, const Light& light,
+                    int* matters) {
+  // Phong: the lane hit, and its shading normal faces the light.
+  if (S.phong) {
+    const float at = light.directional ? 0.f : 1.f;  // as in ShadowLanes::rays
+    const glm::vec3 l = light.directional ? light.to_light : light.position;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) {
+      const float tx = l.x - at * S.ox[i], ty = l.y - at * S.oy[i], tz = l.z - at * S.oz[i];
+      matters[i] = int(S.prim[i] != kMiss) & int((S.sx[i] * tx + S.sy[i] * ty) + S.sz[i] * tz > 0.f);
+    }
+    return;
+  }
+  // Flat and Gouraud: the lane hit a triangle whose layer of this light is not all zero.
+  const auto layer = [&](const std::vector<std::vector<glm::vec3>>& layers) -> const glm::vec3* {
+    return layers.empty() || layers[std::size_t(light.shadow_index)].empty()
+               ? nullptr
+               : layers[std::size_t(light.shadow_index)].data();
   };
-  return lit(ps.shadow_colour) || lit(ps.shadow_specular);
+  const glm::vec3* colour = layer(ps.shadow_colour);
+  const glm::vec3* specular = layer(ps.shadow_specular);
+  const std::size_t per = ps.mode == ShadingMode::Flat ? 1 : 3;
+  const auto lit = [&](const glm::vec3* l, std::uint32_t p) {
+    if (!l) return false;
+    for (std::size_t j = 0; j < per; ++j)
+      if (l[per * p + j] != glm::vec3(0.f)) return true;
+    return false;
+  };
+  for (int i = 0; i < kLanes; ++i) {
+    const std::uint32_t p = S.prim[i];
+    matters[i] = int(p != kMiss && (lit(colour, p) || lit(specular, p)));
+  }
 }
 
 bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
@@ -603,54 +718,13 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
   const RayGrid grid(ps.camera);
   BlockRays R;
   block_rays(grid, tile, ps.spp, first, R);
-  const bool smooth = !ps.corner_normal.empty();
   S.phong = ps.mode == ShadingMode::Phong;
-  std::uint32_t normal_of = kMiss;  // the triangle N is the normal of
-  glm::vec3 N(0.f, 0.f, 1.f);
-  for (int i = 0; i < kLanes; ++i) {
-    const std::uint32_t p = prim[i];
-    S.prim[i] = p;
-    if (p == kMiss) {
-      S.px[i] = S.py[i] = S.pz[i] = S.ox[i] = S.oy[i] = S.oz[i] = S.scale[i] = 0.f;
-      S.gx[i] = S.gy[i] = 0.f, S.gz[i] = 1.f;
-      continue;
-    }
-    // The point the shading core shades: the hit's depth along the sample's ray.
-    const float t = hits.depth[first + i];
-    const glm::vec3 P = t * (grid.forward + grid.right * R.u[i] + grid.up * R.v[i]);
-    if (p != normal_of) {  // in float: it only picks the side and the direction of the offset
-      const glm::uvec3 tri = ps.triangles[p];
-      const glm::vec3 a = ps.positions[tri.x];
-      const glm::vec3 n = glm::cross(ps.positions[tri.y] - a, ps.positions[tri.z] - a);
-      const float len = glm::length(n);
-      N = len > 0.f ? n / len : glm::vec3(0.f, 0.f, 1.f);
-      normal_of = p;
-    }
-    glm::vec3 O = P;
-    if (smooth) {
-      // The shadow terminator: a coarse triangle lies inside the smooth surface its corner
-      // normals describe, so that a point its interpolated normal lights can be shadowed by
-      // its own neighbours. Lifted as Hanika does ("Hacking the shadow terminator", Ray
-      // Tracing Gems II): onto the tangent planes of the corners it lies below, blended by
-      // the barycentrics; a point above them (a concave corner) is not moved.
-      const glm::uvec3 tri = ps.triangles[p];
-      const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
-      const float w[3] = {1.f - b1 - b2, b1, b2};
-      glm::vec3 shading(0.f);
-      for (int j = 0; j < 3; ++j) {
-        const glm::vec3 n = ps.corner_normal[3 * std::size_t(p) + j];
-        const float below = std::min(0.f, glm::dot(P - ps.positions[tri[j]], n));
-        O -= w[j] * below * n;
-        shading += w[j] * n;
-      }
-      shading *= ps.face_sign[p];
-      S.sx[i] = shading.x, S.sy[i] = shading.y, S.sz[i] = shading.z;
-    }
-    S.px[i] = P.x, S.py[i] = P.y, S.pz[i] = P.z;
-    S.ox[i] = O.x, S.oy[i] = O.y, S.oz[i] = O.z;
-    S.gx[i] = N.x, S.gy[i] = N.y, S.gz[i] = N.z;
-    S.scale[i] = std::max({std::abs(O.x), std::abs(O.y), std::abs(O.z)});
-  }
+  if (S.phong)
+    shadow_lane_loop<true, true>(ps, hits, first, grid, R, S);
+  else if (!ps.corner_normal.empty())
+    shadow_lane_loop<true, false>(ps, hits, first, grid, R, S);
+  else
+    shadow_lane_loop<false, false>(ps, hits, first, grid, R, S);
   return true;
 }
 

@@ -46,8 +46,7 @@ struct ShadowLanes {
   // the light's side, relative to the origin's largest coordinate: some 100 times what float
   // costs the point (its depth and ray each round once or twice).
   static constexpr float kShadowOffset = 1.0f / 65536;
-  alignas(64) float px[kLanes], py[kLanes], pz[kLanes];  // P, camera-relative
-  // O: P lifted off the flat triangle onto the surface its corner normals describe (Phong, and
+  // O: the point shaded (P, camera-relative) lifted off the flat triangle onto the surface its corner normals describe (Phong, and
   // Gouraud with shadows); P where there are none (flat).
   alignas(64) float ox[kLanes], oy[kLanes], oz[kLanes];
   alignas(64) float gx[kLanes], gy[kLanes], gz[kLanes];  // unit geometric normal (front)
@@ -58,28 +57,23 @@ struct ShadowLanes {
   bool phong = false;
   alignas(64) std::uint32_t prim[kLanes];                 // kMiss: no hit
 
-  // The origin of an occlusion ray from lane i towards direction `towards`: O moved off the
-  // surface on that side.
   // The direction from lane i's origin O towards `light` (a point light's: the vector to it).
   glm::vec3 towards(int i, const Light& light) const {
     return light.directional ? light.to_light : light.position - glm::vec3(ox[i], oy[i], oz[i]);
   }
-  // Whether lane i's visibility of a light in direction `towards` can matter: it hit, and (Phong)
-  // its shading normal faces the light.
-  bool needs_ray(int i, const glm::vec3& towards) const {
-    return prim[i] != kMiss && (!phong || sx[i] * towards.x + sy[i] * towards.y + sz[i] * towards.z > 0.f);
-  }
-  glm::vec3 origin(int i, const glm::vec3& towards) const {
-    const glm::vec3 g(gx[i], gy[i], gz[i]);
-    const float side = glm::dot(g, towards) >= 0.f ? 1.f : -1.f;
-    return glm::vec3(ox[i], oy[i], oz[i]) + (side * kShadowOffset * scale[i]) * g;
-  }
+  // Every lane's occlusion ray towards `light`, in arrays of kLanes (Embree's packet layout):
+  // the origin is O moved off the surface, along the geometric normal to the light's side, by
+  // kShadowOffset·scale; the direction is the vector to a point light (the ray ends at t = 1)
+  // or a directional light's. One loop that vectorises.
+  void rays(const Light& light, float* org_x, float* org_y, float* org_z, float* dir_x,
+            float* dir_y, float* dir_z) const;
 };
-// Whether shadowing light `shadow_index` adds anything to triangle `prim` in flat or Gouraud
-// shading, which light ahead (its layer's face or corner colours are not all zero); true in
-// Phong, whose samples ShadowLanes::needs_ray judges. Where it adds nothing, the sample's
-// visibility of it cannot matter.
-bool light_reaches(const PreparedScene& ps, int shadow_index, std::uint32_t prim);
+// Which lanes of block S need their visibility of `light`: those that hit where the light can
+// add something — in Phong, where the lane's shading normal faces it; in flat and Gouraud, on a
+// triangle whose layer of it (its face or corner colours) is not all zero. Elsewhere the
+// sample's visibility of the light cannot matter.
+void shadow_matters(const PreparedScene& ps, const ShadowLanes& S, const Light& light,
+                    int* matters);
 
 // Fills `out` for the block; false when the block has no hit (nothing is filled).
 bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
@@ -88,23 +82,20 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
 // The walk every triangle core's shadow_tile makes: for each block of the tile's samples with
 // a hit, and each light that casts shadows, block(S, light, visible, matters) with the block's
 // lanes, the light's visibility array at the block, and which lanes' visibility can matter
-// (ShadowLanes::needs_ray and light_reaches; the others are left lit). The core fills the rest.
+// (shadow_matters; the others are left lit). The core fills the rest.
 template <class Block>
 void for_each_shadow_block(const PreparedScene& ps, const Tile& tile, TileHits& hits,
                            Block&& block) {
   ShadowLanes S;
-  bool matters[kLanes];
+  int matters[kLanes];  // 0 or 1 (int: the lane loops that read it vectorise)
   const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   for (std::size_t first = 0; first < n; first += kLanes) {
     if (!shadow_lanes(ps, tile, hits, first, S)) continue;
     for (const Light& light : ps.lighting.lights) {
       if (!light.shadows) continue;
       float* visible = hits.visibility(light.shadow_index) + first;
-      for (int i = 0; i < kLanes; ++i) {
-        matters[i] = S.needs_ray(i, S.towards(i, light)) &&
-                     light_reaches(ps, light.shadow_index, S.prim[i]);
-        visible[i] = 1.f;
-      }
+      shadow_matters(ps, S, light, matters);
+      for (int i = 0; i < kLanes; ++i) visible[i] = 1.f;
       block(S, light, visible, matters);
     }
   }
