@@ -18,7 +18,7 @@ cmake --build build-fuzz -j"$(nproc)" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- |Built
 [ "${PIPESTATUS[0]}" -eq 0 ]
 mkdir -p build-fuzz/artifacts
 status=0
-for target in scene off import wire texture pattern reference; do
+for target in scene off obj import wire texture pattern reference; do
   corpus="build-fuzz/corpus/$target"
   mkdir -p "$corpus"
   echo "fuzz: $target for ${seconds} s"

@@ -19,6 +19,7 @@ add_executable(shadelab_tests
   test_mpi.cpp
   test_normals.cpp
   test_numerics.cpp
+  test_obj.cpp
   test_oracle.cpp
   oracle/oracle.cpp
   test_output.cpp

@@ -186,7 +186,7 @@ TEST(Import, ACrashingImporterIsALocatedError) {
 
 TEST(Import, AHangingImporterIsStoppedAtItsLimit) {
   test::TempDir dir;
-  const auto mesh = dir.write("m.obj", "v 0 0 0\n");
+  const auto mesh = dir.write("m.stl", "solid\n");
   FakeImporter fake(dir, "exec sleep 600");
   ::setenv("SHADELAB_IMPORT_TIMEOUT", "1", 1);
   const std::string error = test::mesh_error(mesh);
@@ -244,7 +244,7 @@ TEST(Import, APlyAllocationStormIsRefusedBeforeAllocating) {
 // resident size (the real importer also runs under an address-space limit of that size).
 TEST(Import, AnImporterGrowingPastItsMemoryLimitIsStopped) {
   test::TempDir dir;
-  const auto mesh = dir.write("m.obj", "v 0 0 0\n");
+  const auto mesh = dir.write("m.stl", "solid\n");
   FakeImporter fake(dir,
                     "exec /usr/bin/python3 -c 'import time; b = bytearray(400 << 20); "
                     "time.sleep(60)'");

@@ -149,7 +149,7 @@ TEST(Mesh, DegenerateTrianglesAreSkippedAndCounted) {
             (dir / "all.off").string() + ": no triangles (all 1 are degenerate)");
 }
 
-TEST(Mesh, ObjThroughAssimpWithMaterialAndFaceErrors) {
+TEST(Mesh, ObjWithMaterialAndFaceErrors) {
   test::TempDir dir;
   dir.write("m.mtl", "newmtl red\nKa 0.1 0 0\nKd 0.9 0.1 0.1\nKs 0.5 0.5 0.5\nNs 20\n");
   const Mesh m = load_mesh(dir.write(

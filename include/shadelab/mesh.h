@@ -61,9 +61,9 @@ struct Mesh {
   void add_polygon(const std::uint32_t* indices, std::size_t count);
 };
 
-// Loads a mesh file (a regular file of at most 4 GiB): OFF and PLY with shadelab's own readers
-// (exact errors, sizes checked before allocating), OBJ/MTL, STL and glTF through Assimp in the
-// importer process (import_isolated). Identical positions are welded so that faces share
+// Loads a mesh file (a regular file of at most 4 GiB): OFF, PLY and OBJ/MTL with shadelab's own
+// readers (exact errors, sizes checked before allocating), STL, glTF and the rest through Assimp
+// in the importer process (import_isolated). Identical positions are welded so that faces share
 // vertices; zero-area triangles are dropped and counted. Throws InputError naming the file (and
 // line or face) on any defect, and on an importer that crashed, hung or ran out of memory.
 // The materials' textures are decoded against `textures` (texture.h: the scene's budget); with
@@ -108,6 +108,16 @@ bool is_degenerate(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 namespace detail {
 Mesh read_off(const std::string& text, const std::string& name);
 Mesh read_ply(const std::string& data, const std::string& name);
+// An OBJ file's mesh; its material libraries are read from `dir` (src/mesh/obj.cpp).
+Mesh read_obj(const std::string& text, const std::string& name, const std::filesystem::path& dir);
+// A material library's materials, in the order they are defined; map_Kd files relative to `dir`.
+struct ObjMaterials {
+  std::vector<Material> materials;
+  std::vector<std::string> names, textures;  // per material ("": no texture)
+  std::vector<std::string> warnings;
+};
+ObjMaterials read_mtl(const std::string& text, const std::string& name,
+                      const std::filesystem::path& dir);
 }  // namespace detail
 
 }  // namespace shadelab

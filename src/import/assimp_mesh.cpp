@@ -1,7 +1,7 @@
-// Mesh import through Assimp (OBJ/MTL, STL, glTF), run only inside the importer process
-// (importer_main.cpp): a crash, a hang or an allocation storm in Assimp ends that process, not
-// shadelab. The pre-checks name the line and face of an index out of range, which Assimp
-// reports without either, and refuse a header that declares more than its file can hold.
+// Mesh import through Assimp (STL, glTF and the formats shadelab does not read itself), run only
+// inside the importer process (importer_main.cpp): a crash, a hang or an allocation storm in
+// Assimp ends that process, not shadelab. The pre-checks refuse a header that declares more
+// than its file can hold.
 #include "assimp_mesh.h"
 
 #include <algorithm>
@@ -43,65 +43,6 @@ void check_stl_header(const std::string& text, const std::string& name) {
   throw InputError(fmt::format("{}: truncated STL header", name));
 }
 
-// The OBJ file's logical lines: a line ending in '\\' continues on the next, as the format
-// allows; leading white space is skipped. Calls f(first physical line number, text).
-template <class F>
-void for_each_obj_line(const std::string& text, F&& f) {
-  std::size_t line_no = 0, pos = 0;
-  std::string logical;
-  while (pos < text.size()) {
-    const std::size_t first = line_no + 1;
-    logical.clear();
-    for (;;) {
-      std::size_t end = text.find('\n', pos);
-      if (end == std::string::npos) end = text.size();
-      std::size_t stop = end;
-      if (stop > pos && text[stop - 1] == '\r') --stop;
-      ++line_no;
-      const bool continued = stop > pos && text[stop - 1] == '\\';
-      logical.append(text, pos, stop - pos - (continued ? 1 : 0));
-      pos = end + 1;
-      if (!continued || pos >= text.size()) break;
-      logical += ' ';
-    }
-    f(first, logical);
-  }
-}
-
-// Names the face and line of an OBJ index out of range, which Assimp reports without either.
-// Indices count from 1; negative ones count back from the vertices read so far.
-void check_obj_indices(const std::string& text, const std::string& name) {
-  std::size_t total = 0;
-  for_each_obj_line(text, [&](std::size_t, const std::string& line) {
-    std::istringstream w(line);
-    std::string word;
-    if (w >> word && word == "v") ++total;
-  });
-  std::size_t face = 0, seen = 0;
-  for_each_obj_line(text, [&](std::size_t line_no, const std::string& line) {
-    std::istringstream w(line);
-    std::string word;
-    w >> word;
-    if (word == "v") ++seen;
-    if (word != "f") return;
-    for (std::string corner; w >> corner;) {
-      long long i = 0;
-      try {
-        i = std::stoll(corner);  // "7/2/5": the position index comes first
-      } catch (const std::exception&) {
-        throw InputError(
-            fmt::format("{}:{}: face {}: '{}' is not a vertex index", name, line_no, face, corner));
-      }
-      const long long resolved = i < 0 ? (long long)seen + i : i - 1;
-      if (i == 0 || resolved < 0 || resolved >= (long long)total)
-        throw InputError(
-            fmt::format("{}:{}: face {}: index {} out of range (the mesh has {} vertices)", name,
-                        line_no, face, i, total));
-    }
-    ++face;
-  });
-}
-
 // A material of the file as the model's: its colours, glTF's metallic-roughness mapped (the
 // docs/scene-format.md's mapping), and its base-colour texture's file ("" for none).
 Material material_of(const aiMaterial* mat, const std::filesystem::path& path, std::string& file) {
@@ -128,7 +69,7 @@ Material material_of(const aiMaterial* mat, const std::filesystem::path& path, s
     out.ks = glm::vec3(0.04f * (1.f - metallic)) + base * metallic;
     out.ns = std::clamp(2.f / (alpha * alpha) - 2.f, 1.f, 1024.f);
   }
-  // The base-colour texture: glTF's (Assimp gives it as DIFFUSE too) or MTL's map_Kd; a path
+  // The base-colour texture: glTF's (Assimp gives it as DIFFUSE too) or another format's; a path
   // relative to the model's directory, "*N" for the file's embedded image N, or kEmptyTexture.
   aiString texture;
   file.clear();
@@ -227,29 +168,6 @@ void read_geometry(const aiScene* scene, const std::vector<int>& material_slot,
   if (!mesh.material_of.empty()) mesh.material_of.resize(mesh.triangles.size(), std::uint32_t(-1));
 }
 
-// An OBJ's material libraries (`mtllib`) that are not there: Assimp goes on without them, with
-// its default material, and says nothing. One warning a missing file.
-std::vector<std::string> missing_material_libraries(const std::string& text,
-                                                    const std::filesystem::path& path,
-                                                    const std::string& name) {
-  std::vector<std::string> warnings;
-  for_each_obj_line(text, [&](std::size_t line_no, const std::string& line) {
-    std::istringstream w(line);
-    std::string word;
-    if (!(w >> word) || word != "mtllib") return;
-    std::string library;
-    std::getline(w >> std::ws, library);
-    while (!library.empty() && (library.back() == ' ' || library.back() == '\r')) library.pop_back();
-    std::replace(library.begin(), library.end(), '\\', '/');
-    std::error_code ec;
-    if (!library.empty() && !std::filesystem::is_regular_file(path.parent_path() / library, ec))
-      warnings.push_back(fmt::format("{}:{}: its material library {} is missing: the model "
-                                     "renders with the default material",
-                                     name, line_no, library));
-  });
-  return warnings;
-}
-
 }  // namespace
 
 Mesh read_with_assimp(const std::string& text, const std::string& ext,
@@ -257,11 +175,10 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
   Assimp::Importer importer;
   if (!importer.IsExtensionSupported(ext))
     throw InputError(fmt::format("{}: unsupported mesh format '{}'", name, ext));
-  // shadelab reads these itself (src/off.cpp, src/ply.cpp) and never sends them here.
-  if (ext == ".ply" || ext == ".off")
+  // shadelab reads these itself (src/mesh/: off.cpp, ply.cpp, obj.cpp) and never sends them here.
+  if (ext == ".ply" || ext == ".off" || ext == ".obj")
     throw InputError(fmt::format("{}: '{}' is read by shadelab, not the importer", name, ext));
   if (ext == ".stl") check_stl_header(text, name);
-  if (ext == ".obj") check_obj_indices(text, name);
   // No aiProcess_Triangulate: polygons are fanned here, so that each keeps its identity.
   const aiScene* scene = importer.ReadFile(
       path.string(), aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure);
@@ -273,7 +190,6 @@ Mesh read_with_assimp(const std::string& text, const std::string& ext,
   }
 
   Mesh mesh;
-  if (ext == ".obj") mesh.warnings = missing_material_libraries(text, path, name);
   const std::vector<int> material_slot = read_materials(scene, path, name, mesh);
   read_geometry(scene, material_slot, name, mesh);
   return mesh;

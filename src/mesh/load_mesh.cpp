@@ -1,4 +1,4 @@
-// load_mesh: OFF and PLY by shadelab's own readers in this process; every other format by the
+// load_mesh: OFF, PLY and OBJ by shadelab's own readers in this process; every other format by the
 // importer process (src/import/), spawned for the one file under a memory limit, a CPU limit and a
 // wall-clock timeout, its reply decoded with every count checked (mesh_wire.h).
 #include <fcntl.h>
@@ -359,6 +359,9 @@ Mesh load_mesh(const std::filesystem::path& path, TextureBudget* textures) {
                   ? detail::read_off(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name)
               : ext == ".ply"
                   ? detail::read_ply(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name)
+              : ext == ".obj"
+                  ? detail::read_obj(read_regular_file(path, name, kMaxMeshBytes, "a mesh"), name,
+                                     path.parent_path())
                   : import_isolated(path, name, import_limits(size));
   for (std::size_t i = 0; i < mesh.materials.size(); ++i) {
     const Material& m = mesh.materials[i];

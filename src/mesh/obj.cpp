@@ -1,0 +1,632 @@
+// The OBJ and MTL readers: Wavefront's text formats, read in this process (Assimp's reader ran in
+// the importer process; this one is ten times faster and names the line of every defect).
+//
+// OBJ: `v x y z [w | r g b]`, `vt u [v [w]]`, `vn x y z`, `f`/`fo` with corners `v`, `v/t`,
+// `v//n` or `v/t/n` (1-based; a negative index counts back from the last one read), `usemtl`,
+// `mtllib`; a line ending in '\' continues on the next; '#' starts a comment. Lines and points
+// (`l`, `p`), groups and smoothing (`g`, `o`, `s`, …) are skipped; free-form geometry and any
+// other statement are skipped with a warning. A file of more than kParallelBytes is cut into
+// one piece a thread at line ends and the pieces parsed in parallel; their counts then place
+// each piece's relative indices and line numbers.
+//
+// MTL: `newmtl`, `Ka`, `Kd`, `Ks` (one grey or three numbers), `Ns` and `map_Kd` (its options
+// skipped, the rest of the line the file, relative to the library's directory); the rest of the
+// format (transparency, other maps, illumination models) is not shadelab's model and is skipped.
+// A material's unset colours are Assimp's defaults, which OBJ models rendered with before:
+// Ka 0, Kd 0.6, Ks 0, Ns 0.
+#include <omp.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <set>
+#include <string_view>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "base/input.h"
+#include "shadelab/error.h"
+#include "shadelab/mesh.h"
+
+namespace shadelab::detail {
+
+namespace {
+
+// A polygon with more corners than this is not a mesh face but a corrupt file (as OFF's).
+constexpr std::uint64_t kMaxFaceCorners = 1u << 16;
+// Larger files are parsed a piece a thread.
+constexpr std::size_t kParallelBytes = std::size_t(1) << 20;
+// An MTL file larger than this is not a material library.
+constexpr std::uint64_t kMaxMtlBytes = std::uint64_t(64) << 20;
+// No face's corner is absent of a position; 0 marks an absent texture or normal index (OBJ's
+// indices are never 0).
+constexpr std::int64_t kAbsent = 0;
+constexpr std::uint32_t kMiss32 = ~0u;  // no such index
+
+bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+// One logical line's words, read left to right.
+class Words {
+ public:
+  explicit Words(std::string_view line) : rest_(line) {}
+  std::string_view next() {
+    std::size_t b = 0;
+    while (b < rest_.size() && blank(rest_[b])) ++b;
+    std::size_t e = b;
+    while (e < rest_.size() && !blank(rest_[e])) ++e;
+    const std::string_view w = rest_.substr(b, e - b);
+    rest_ = rest_.substr(e);
+    return w;
+  }
+  // What is left, without the white space round it (a file name may hold spaces).
+  std::string_view rest() const {
+    std::size_t b = 0, e = rest_.size();
+    while (b < e && blank(rest_[b])) ++b;
+    while (e > b && blank(rest_[e - 1])) --e;
+    return rest_.substr(b, e - b);
+  }
+
+ private:
+  std::string_view rest_;
+};
+
+bool parse_float(std::string_view w, float& out) {
+  if (w.empty()) return false;
+  const char* first = w.data();
+  const char* last = w.data() + w.size();
+  if (*first == '+') ++first;  // from_chars takes no leading '+'
+  const auto [ptr, ec] = std::from_chars(first, last, out);
+  return ec == std::errc() && ptr == last;
+}
+
+// Up to `most` numbers into `out`; how many there were, or −1 when a word is not a number.
+int parse_floats(Words& words, float* out, int most) {
+  int n = 0;
+  for (std::string_view w = words.next(); !w.empty(); w = words.next()) {
+    if (n == most || !parse_float(w, out[n])) return -1;
+    ++n;
+  }
+  return n;
+}
+
+bool parse_index(const char*& p, const char* end, std::int64_t& out) {
+  const char* first = p;
+  if (first < end && *first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, end, out);
+  if (ec != std::errc() || out == 0) return false;
+  p = ptr;
+  return true;
+}
+
+// Calls f(line number, logical line) for each logical line of text[begin, end): a line ending
+// in '\' goes on with the next (joined by a space), numbered by the line it starts on; the
+// comment is cut off. Returns the number of physical lines.
+template <class F>
+std::size_t for_each_line(const std::string& text, std::size_t begin, std::size_t end, F&& f) {
+  std::size_t line_no = 0, pos = begin;
+  std::string joined;
+  while (pos < end) {
+    const std::size_t first = line_no + 1;
+    std::string_view line;
+    bool continued_once = false;
+    for (;;) {
+      const char* nl = static_cast<const char*>(std::memchr(text.data() + pos, '\n', end - pos));
+      const std::size_t stop_at = nl ? std::size_t(nl - text.data()) : end;
+      std::size_t stop = stop_at;
+      if (stop > pos && text[stop - 1] == '\r') --stop;
+      ++line_no;
+      const bool continued = stop > pos && text[stop - 1] == '\\';
+      const std::string_view part(text.data() + pos, stop - pos - (continued ? 1 : 0));
+      pos = stop_at + 1;
+      if (!continued && !continued_once) {
+        line = part;
+        break;
+      }
+      if (!continued_once) joined.clear();
+      continued_once = true;
+      joined.append(part.data(), part.size());
+      if (!continued || pos >= end) {
+        line = joined;
+        break;
+      }
+      joined += ' ';
+    }
+    if (const std::size_t hash = line.find('#'); hash != std::string_view::npos)
+      line = line.substr(0, hash);
+    f(first, line);
+  }
+  return line_no;
+}
+
+// Where the pieces of a parallel parse begin: after a newline that no '\' continues.
+std::vector<std::size_t> piece_starts(const std::string& text, int pieces) {
+  std::vector<std::size_t> starts{0};
+  for (int k = 1; k < pieces; ++k) {
+    std::size_t at = std::max(starts.back(), text.size() * std::size_t(k) / std::size_t(pieces));
+    for (;;) {
+      at = text.find('\n', at);
+      if (at == std::string::npos) break;
+      const bool continued = (at > 0 && text[at - 1] == '\\') ||
+                             (at > 1 && text[at - 1] == '\r' && text[at - 2] == '\\');
+      ++at;
+      if (!continued) break;
+    }
+    if (at == std::string::npos || at >= text.size()) break;
+    if (at > starts.back()) starts.push_back(at);
+  }
+  starts.push_back(text.size());
+  return starts;
+}
+
+struct Corner {
+  std::int64_t v = 0, t = kAbsent, n = kAbsent;  // as the file gives them
+};
+
+struct Face {
+  std::uint32_t first = 0, count = 0;  // its corners
+  std::uint32_t line = 0;              // in its piece
+  std::uint32_t material = 0;          // into the piece's usemtl names; 0: none
+  std::uint64_t v_seen = 0, t_seen = 0, n_seen = 0;  // read before it, in its piece
+};
+
+// What one piece of the file holds, its counts and numbers its own.
+struct Piece {
+  std::vector<glm::vec3> v, vn;
+  std::vector<glm::vec2> vt;
+  std::vector<Corner> corners;
+  std::vector<Face> faces;
+  std::vector<std::string> usemtl{""};  // 0: no usemtl yet
+  std::vector<std::uint32_t> usemtl_line{0};
+  struct Library {
+    std::uint32_t line;
+    std::string file;
+  };
+  std::vector<Library> mtllib;
+  struct Note {
+    std::uint32_t line;
+    std::string word;  // the statement skipped
+  };
+  std::vector<Note> skipped;
+  std::size_t lines = 0;
+  std::uint32_t error_line = 0;  // 0: none
+  std::string error;
+  std::exception_ptr failure;  // what no line caused (memory), rethrown after the parse
+};
+
+bool is_ignored(std::string_view w) {
+  static const std::set<std::string_view> kIgnored = {
+      "l", "p", "g", "o", "s", "mg", "bevel", "c_interp", "d_interp", "lod", "shadow_obj",
+      "trace_obj", "maplib", "usemap", "vp"};
+  return kIgnored.count(w) > 0;
+}
+
+bool is_free_form(std::string_view w) {
+  static const std::set<std::string_view> kFreeForm = {
+      "cstype", "deg", "bmat", "step", "curv", "curv2", "surf", "parm", "trim",
+      "hole", "scrv", "sp", "end", "con"};
+  return kFreeForm.count(w) > 0;
+}
+
+// A face's corners into the piece; false (and the error) for a malformed one.
+bool parse_face(Words& words, Piece& piece, std::string& error) {
+  Face face;
+  face.first = std::uint32_t(piece.corners.size());
+  face.v_seen = piece.v.size(), face.t_seen = piece.vt.size(), face.n_seen = piece.vn.size();
+  face.material = std::uint32_t(piece.usemtl.size() - 1);
+  for (std::string_view w = words.next(); !w.empty(); w = words.next()) {
+    Corner c;
+    const char* p = w.data();
+    const char* end = w.data() + w.size();
+    bool ok = parse_index(p, end, c.v);
+    if (ok && p < end) {  // "/t", "/t/n" or "//n"
+      ok = *p++ == '/';
+      if (ok && p < end && *p != '/') ok = parse_index(p, end, c.t);
+      if (ok && p < end) ok = *p++ == '/' && parse_index(p, end, c.n);
+      ok = ok && p == end;
+    }
+    if (!ok) {
+      error = fmt::format("f: '{}' is not a corner (v, v/t, v//n or v/t/n, each a nonzero index)",
+                          w);
+      return false;
+    }
+    if (piece.corners.size() - face.first == kMaxFaceCorners) {
+      error = fmt::format("f: more than {} corners", kMaxFaceCorners);
+      return false;
+    }
+    piece.corners.push_back(c);
+  }
+  face.count = std::uint32_t(piece.corners.size() - face.first);
+  if (face.count < 3) {
+    error = fmt::format("f: {} corner{} (a face needs 3 to {})", face.count,
+                        face.count == 1 ? "" : "s", kMaxFaceCorners);
+    return false;
+  }
+  piece.faces.push_back(face);
+  return true;
+}
+
+// One statement of a piece; false (and the error) for a malformed one.
+bool parse_statement(std::uint32_t line_no, std::string_view line, Piece& piece,
+                     std::string& error) {
+  Words words(line);
+  const std::string_view key = words.next();
+  if (key.empty()) return true;
+  float x[7];
+  if (key == "v") {
+    const int n = parse_floats(words, x, 7);
+    if (n < 3) return error = "v: expected x y z (and w, or r g b)", false;
+    piece.v.emplace_back(x[0], x[1], x[2]);
+  } else if (key == "vn") {
+    if (parse_floats(words, x, 3) != 3) return error = "vn: expected x y z", false;
+    piece.vn.emplace_back(x[0], x[1], x[2]);
+  } else if (key == "vt") {
+    const int n = parse_floats(words, x, 3);
+    if (n < 1) return error = "vt: expected u (v (w))", false;
+    piece.vt.emplace_back(x[0], n > 1 ? x[1] : 0.f);
+  } else if (key == "f" || key == "fo") {
+    if (!parse_face(words, piece, error)) return false;
+    piece.faces.back().line = line_no;
+  } else if (key == "usemtl") {
+    const std::string_view name = words.rest();
+    if (name.empty()) return error = "usemtl: expected a material name", false;
+    if (name != piece.usemtl.back()) {
+      piece.usemtl.emplace_back(name);
+      piece.usemtl_line.push_back(line_no);
+    }
+  } else if (key == "mtllib") {
+    // Several libraries may follow; a single one may hold spaces (Blender writes it so).
+    const std::string_view rest = words.rest();
+    if (rest.empty()) return error = "mtllib: expected a file", false;
+    piece.mtllib.push_back({line_no, std::string(rest)});
+  } else if (!is_ignored(key)) {
+    piece.skipped.push_back({line_no, std::string(key)});
+  }
+  return true;
+}
+
+void parse_piece(const std::string& text, std::size_t begin, std::size_t end, Piece& piece) {
+  piece.lines = for_each_line(text, begin, end, [&](std::size_t line_no, std::string_view line) {
+    if (piece.error_line != 0) return;
+    // Line numbers of a piece fit: a piece is at most the 4 GiB a mesh file may have.
+    if (!parse_statement(std::uint32_t(line_no), line, piece, piece.error))
+      piece.error_line = std::uint32_t(line_no);
+  });
+}
+
+}  // namespace
+
+ObjMaterials read_mtl(const std::string& text, const std::string& name,
+                      const std::filesystem::path& dir) {
+  ObjMaterials out;
+  std::string error;
+  std::size_t error_line = 0;
+  for_each_line(text, 0, text.size(), [&](std::size_t line_no, std::string_view line) {
+    if (error_line) return;
+    Words words(line);
+    const std::string_view key = words.next();
+    if (key.empty()) return;
+    const auto fail = [&](std::string what) { error = std::move(what), error_line = line_no; };
+    if (key == "newmtl") {
+      const std::string_view m = words.rest();
+      if (m.empty()) return fail("newmtl: expected a material name");
+      Material mat;
+      mat.ka = glm::vec3(0.f), mat.kd = glm::vec3(0.6f), mat.ks = glm::vec3(0.f), mat.ns = 0.f;
+      out.materials.push_back(mat);
+      out.names.emplace_back(m);
+      out.textures.emplace_back();
+      return;
+    }
+    const bool colour = key == "Ka" || key == "Kd" || key == "Ks";
+    if (!colour && key != "Ns" && key != "map_Kd") return;  // not shadelab's model
+    if (out.materials.empty()) return fail(fmt::format("{} before any newmtl", key));
+    Material& mat = out.materials.back();
+    if (colour) {
+      const Words peek = words;
+      if (const std::string_view w = Words(peek).next(); w == "spectral" || w == "xyz") {
+        out.warnings.push_back(fmt::format("{}:{}: {} {} is not an RGB colour: skipped", name,
+                                           line_no, key, w));
+        return;
+      }
+      float c[3];
+      const int n = parse_floats(words, c, 3);
+      if (n != 1 && n != 3) return fail(fmt::format("{}: expected r g b (or one grey)", key));
+      const glm::vec3 rgb = n == 1 ? glm::vec3(c[0]) : glm::vec3(c[0], c[1], c[2]);
+      (key == "Ka" ? mat.ka : key == "Kd" ? mat.kd : mat.ks) = rgb;
+    } else if (key == "Ns") {
+      float ns;
+      if (parse_floats(words, &ns, 1) != 1) return fail("Ns: expected an exponent");
+      mat.ns = ns;
+    } else {
+      // map_Kd [-option values…] file: the options' arities, as the MTL format gives them.
+      static const std::map<std::string_view, int> kOptionValues = {
+          {"-blendu", 1}, {"-blendv", 1}, {"-bm", 1},  {"-boost", 1}, {"-cc", 1},
+          {"-clamp", 1},  {"-imfchan", 1}, {"-mm", 2}, {"-o", 3},     {"-s", 3},
+          {"-t", 3},      {"-texres", 1}, {"-type", 1}};
+      Words rest = words;
+      for (;;) {
+        Words probe = rest;
+        const std::string_view w = probe.next();
+        const auto option = kOptionValues.find(w);
+        if (option == kOptionValues.end()) break;
+        rest = probe;
+        // -o, -s and -t take one to three numbers: the values are the numbers that follow.
+        for (int k = 0; k < option->second; ++k) {
+          Words value = rest;
+          const std::string_view v = value.next();
+          float f;
+          if (v.empty() || (option->second == 3 && k > 0 && !parse_float(v, f))) break;
+          rest = value;
+        }
+      }
+      std::string file(rest.rest());
+      if (file.empty()) return fail("map_Kd: expected a file");
+      std::replace(file.begin(), file.end(), '\\', '/');  // written on Windows
+      if (std::filesystem::path(file).is_relative())
+        file = (dir / file).lexically_normal().string();
+      out.textures.back() = file;
+    }
+  });
+  if (error_line) throw InputError(fmt::format("{}:{}: {}", name, error_line, error));
+  return out;
+}
+
+namespace {
+
+// The material libraries a file names, read once each, their materials in the order they are
+// defined (a name defined twice keeps its first); a missing library is a warning.
+ObjMaterials read_libraries(const std::vector<Piece>& pieces,
+                            const std::vector<std::size_t>& first_line,
+                            const std::string& name, const std::filesystem::path& dir,
+                            std::vector<std::string>& warnings) {
+  ObjMaterials all;
+  std::set<std::string> read, defined;
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+    for (const Piece::Library& lib : pieces[k].mtllib) {
+      std::string file = lib.file;
+      std::replace(file.begin(), file.end(), '\\', '/');
+      if (!read.insert(file).second) continue;
+      const std::filesystem::path path = dir / file;
+      const std::size_t line = first_line[k] + lib.line;
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(path, ec)) {
+        warnings.push_back(fmt::format("{}:{}: its material library {} is missing: the model "
+                                       "renders with the default material",
+                                       name, line, file));
+        continue;
+      }
+      const ObjMaterials lib_materials = read_mtl(
+          read_regular_file(path, path.string(), kMaxMtlBytes, "a material library"),
+          path.string(), path.parent_path());
+      warnings.insert(warnings.end(), lib_materials.warnings.begin(), lib_materials.warnings.end());
+      for (std::size_t m = 0; m < lib_materials.materials.size(); ++m) {
+        if (!defined.insert(lib_materials.names[m]).second) continue;
+        all.materials.push_back(lib_materials.materials[m]);
+        all.names.push_back(lib_materials.names[m]);
+        all.textures.push_back(lib_materials.textures[m]);
+      }
+    }
+  return all;
+}
+
+// Resolves a corner's index of one kind: 1-based, or negative counting back from `seen` (those
+// read before its face); −1 when it lies outside [0, total).
+std::int64_t resolve(std::int64_t index, std::uint64_t seen, std::uint64_t total) {
+  const std::int64_t i = index > 0 ? index - 1 : std::int64_t(seen) + index;
+  return i >= 0 && std::uint64_t(i) < total ? i : -1;
+}
+
+}  // namespace
+
+namespace {
+
+// The pieces of a parse, each one's place in the whole file: its first line, and the faces and
+// vertices of each kind before it.
+struct Layout {
+  std::vector<std::size_t> first_line, first_face;
+  std::vector<std::uint64_t> v0, t0, n0;
+  std::uint64_t nv = 0, nt = 0, nn = 0, corners = 0;  // the file's
+};
+
+std::vector<Piece> parse_pieces(const std::string& text) {
+  const int threads = text.size() > kParallelBytes ? std::max(1, omp_get_max_threads()) : 1;
+  const std::vector<std::size_t> starts = piece_starts(text, threads);
+  std::vector<Piece> pieces(starts.size() - 1);
+#pragma omp parallel for schedule(static, 1) num_threads(int(pieces.size()))
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    try {
+      parse_piece(text, starts[k], starts[k + 1], pieces[k]);
+    } catch (...) {  // nothing may leave a parallel region
+      pieces[k].failure = std::current_exception();
+    }
+  }
+  for (const Piece& p : pieces)
+    if (p.failure) std::rethrow_exception(p.failure);
+  return pieces;
+}
+
+// The pieces' layout; throws the first error of the file (in its order) with its line.
+Layout lay_out(const std::vector<Piece>& pieces, const std::string& name) {
+  const std::size_t n = pieces.size();
+  Layout l;
+  l.first_line.assign(n, 0), l.first_face.assign(n, 0);
+  l.v0.assign(n, 0), l.t0.assign(n, 0), l.n0.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Piece& p = pieces[k];
+    if (k > 0) {
+      const Piece& q = pieces[k - 1];
+      l.first_line[k] = l.first_line[k - 1] + q.lines;
+      l.first_face[k] = l.first_face[k - 1] + q.faces.size();
+      l.v0[k] = l.v0[k - 1] + q.v.size(), l.t0[k] = l.t0[k - 1] + q.vt.size();
+      l.n0[k] = l.n0[k - 1] + q.vn.size();
+    }
+    if (p.error_line)
+      throw InputError(fmt::format("{}:{}: {}", name, l.first_line[k] + p.error_line, p.error));
+    l.corners += p.corners.size();
+  }
+  l.nv = l.v0[n - 1] + pieces[n - 1].v.size();
+  l.nt = l.t0[n - 1] + pieces[n - 1].vt.size();
+  l.nn = l.n0[n - 1] + pieces[n - 1].vn.size();
+  if (l.nv >= std::uint64_t(kMiss32))
+    throw InputError(fmt::format("{}: {} vertices, more than a mesh may have", name, l.nv));
+  return l;
+}
+
+// Every corner's indices, resolved and checked: position, texture coordinate and normal, the
+// last two kMiss32 where the corner has none.
+struct Corners {
+  std::vector<std::uint32_t> v, t, n;
+  bool all_normals = false;  // every corner has one
+};
+
+Corners resolve_corners(const std::vector<Piece>& pieces, const Layout& l,
+                        const std::string& name) {
+  Corners out;
+  out.v.reserve(l.corners), out.t.reserve(l.corners), out.n.reserve(l.corners);
+  out.all_normals = l.nn > 0;
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    const Piece& p = pieces[k];
+    for (std::size_t f = 0; f < p.faces.size(); ++f) {
+      const Face& face = p.faces[f];
+      const auto fail = [&](const char* kind, std::int64_t index, std::uint64_t total) {
+        throw InputError(fmt::format(
+            "{}:{}: face {}: {}index {} out of range (the mesh has {} {})", name,
+            l.first_line[k] + face.line, l.first_face[k] + f, kind, index, total,
+            *kind == 't' ? "texture coordinates" : *kind == 'n' ? "normals" : "vertices"));
+      };
+      // One kind of index: absent (where allowed), or resolved into [0, total).
+      const auto index = [&](std::int64_t i, std::uint64_t seen, std::uint64_t total,
+                             const char* kind) {
+        if (i == kAbsent) return kMiss32;
+        const std::int64_t r = resolve(i, seen, total);
+        if (r < 0) fail(kind, i, total);
+        return std::uint32_t(r);
+      };
+      for (std::uint32_t j = 0; j < face.count; ++j) {
+        const Corner& c = p.corners[face.first + j];
+        out.v.push_back(index(c.v, l.v0[k] + face.v_seen, l.nv, ""));
+        out.t.push_back(index(c.t, l.t0[k] + face.t_seen, l.nt, "texture "));
+        out.n.push_back(index(c.n, l.n0[k] + face.n_seen, l.nn, "normal "));
+        out.all_normals = out.all_normals && c.n != kAbsent;
+      }
+    }
+  }
+  return out;
+}
+
+// The mesh's vertices: one a distinct (position, texture coordinate, normal) a corner uses, of
+// the kinds the mesh keeps — the file's positions as they are when it keeps neither. Returns
+// each corner's vertex.
+std::vector<std::uint32_t> make_vertices(const std::vector<Piece>& pieces, const Layout& l,
+                                         const Corners& c, bool keep_uv, Mesh& mesh) {
+  std::vector<glm::vec3> v_all;
+  v_all.reserve(l.nv);
+  for (const Piece& p : pieces) v_all.insert(v_all.end(), p.v.begin(), p.v.end());
+  const bool keep_n = c.all_normals;
+  if (!keep_uv && !keep_n) {
+    mesh.positions = std::move(v_all);
+    return c.v;
+  }
+  std::vector<glm::vec2> t_all;
+  std::vector<glm::vec3> n_all;
+  for (const Piece& p : pieces) {
+    t_all.insert(t_all.end(), p.vt.begin(), p.vt.end());
+    n_all.insert(n_all.end(), p.vn.begin(), p.vn.end());
+  }
+  // Per position, a chain of the vertices made of it (`next`), with their other indices.
+  std::vector<std::uint32_t> vertex_of(c.v.size()), head(l.nv, kMiss32), next, made_t, made_n;
+  for (std::size_t i = 0; i < c.v.size(); ++i) {
+    const std::uint32_t t = keep_uv ? c.t[i] : kMiss32, nr = keep_n ? c.n[i] : kMiss32;
+    std::uint32_t at = head[c.v[i]];
+    while (at != kMiss32 && (made_t[at] != t || made_n[at] != nr)) at = next[at];
+    if (at == kMiss32) {
+      at = std::uint32_t(mesh.positions.size());
+      mesh.positions.push_back(v_all[c.v[i]]);
+      if (keep_uv) mesh.uvs.push_back(t == kMiss32 ? glm::vec2(0.f) : t_all[t]);
+      if (keep_n) mesh.normals.push_back(n_all[nr]);
+      made_t.push_back(t), made_n.push_back(nr);
+      next.push_back(head[c.v[i]]);
+      head[c.v[i]] = at;
+    }
+    vertex_of[i] = at;
+  }
+  return vertex_of;
+}
+
+// Each statement skipped, once a kind, with its first line.
+void warn_skipped(const std::vector<Piece>& pieces, const Layout& l, const std::string& name,
+                  std::vector<std::string>& warnings) {
+  std::set<std::string> noted;
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+    for (const Piece::Note& s : pieces[k].skipped)
+      if (noted.insert(s.word).second)
+        warnings.push_back(fmt::format(
+            "{}:{}: '{}' {}: skipped", name, l.first_line[k] + s.line, s.word,
+            is_free_form(s.word) ? "is free-form geometry, which shadelab does not tessellate"
+                                 : "is not an OBJ statement shadelab reads"));
+}
+
+// The faces cut into triangles, with their materials' slots (kMiss32: the default material);
+// a usemtl that no library defines is a warning. Returns whether any face has a material.
+bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMaterials& lib,
+               const std::vector<std::uint32_t>& vertex_of, const std::string& name,
+               Mesh& mesh, std::vector<std::uint32_t>& material_of) {
+  std::map<std::string, std::uint32_t> slot_of;
+  for (std::size_t m = 0; m < lib.names.size(); ++m)
+    slot_of.emplace(lib.names[m], std::uint32_t(m));
+  std::set<std::string> unknown;
+  bool any_material = false;
+  std::size_t c0 = 0;  // the piece's first corner
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    const Piece& p = pieces[k];
+    std::vector<std::uint32_t> slot(p.usemtl.size(), kMiss32);
+    for (std::size_t u = 1; u < p.usemtl.size(); ++u) {
+      const auto it = slot_of.find(p.usemtl[u]);
+      if (it != slot_of.end())
+        slot[u] = it->second;
+      else if (unknown.insert(p.usemtl[u]).second)
+        mesh.warnings.push_back(
+            fmt::format("{}:{}: usemtl {}: no material library of the file defines it: its faces "
+                        "have the default material",
+                        name, l.first_line[k] + p.usemtl_line[u], p.usemtl[u]));
+    }
+    for (const Face& face : p.faces) {
+      mesh.add_polygon(vertex_of.data() + c0 + face.first, face.count);
+      const std::uint32_t s = slot[face.material];
+      any_material = any_material || s != kMiss32;
+      material_of.resize(mesh.triangles.size(), s);
+    }
+    c0 += p.corners.size();
+  }
+  return any_material;
+}
+
+}  // namespace
+
+Mesh read_obj(const std::string& text, const std::string& name, const std::filesystem::path& dir) {
+  const std::vector<Piece> pieces = parse_pieces(text);
+  const Layout layout = lay_out(pieces, name);
+  Mesh mesh;
+  warn_skipped(pieces, layout, name, mesh.warnings);
+  ObjMaterials lib = read_libraries(pieces, layout.first_line, name, dir, mesh.warnings);
+  const bool any_texture = std::any_of(lib.textures.begin(), lib.textures.end(),
+                                       [](const std::string& f) { return !f.empty(); });
+  const Corners corners = resolve_corners(pieces, layout, name);
+  const std::vector<std::uint32_t> vertex_of =
+      make_vertices(pieces, layout, corners, any_texture, mesh);
+  std::vector<std::uint32_t> material_of;
+  const bool any_material = add_faces(pieces, layout, lib, vertex_of, name, mesh, material_of);
+  if (!lib.materials.empty()) {
+    mesh.materials = std::move(lib.materials);
+    mesh.material_names = std::move(lib.names);
+    if (any_texture) mesh.texture_files = std::move(lib.textures);
+    if (any_material) mesh.material_of = std::move(material_of);
+  }
+  return mesh;
+}
+
+}  // namespace shadelab::detail
