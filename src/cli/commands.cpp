@@ -1,6 +1,7 @@
 #include "commands.h"
 #include "ranks.h"
 
+#include <omp.h>
 #include <sys/resource.h>
 
 #include <cmath>
@@ -426,8 +427,13 @@ Scene load_for_render(const RenderArgs& args) {
   // A model file is a still: its pattern is refused before it is loaded.
   if (pattern && args.frames.empty() && is_model_file(args.scene)) refuse_still_pattern();
   if (!pattern) check_outputs(args.output, true, args.stats);
+  // --threads bounds the whole run, the readers that parse a file in parallel and the image
+  // writer too; a scene's own [render] threads, once it is read.
+  if (args.overrides.threads && *args.overrides.threads > 0)
+    omp_set_num_threads(*args.overrides.threads);
   Scene scene = args.distribute == "objects" ? load_share(args) : load(args.scene);
   apply(args.overrides, scene);
+  omp_set_num_threads(resolve_threads(scene.render.threads));
   if (pattern && !scene.animated() && args.frames.empty()) refuse_still_pattern();
   if (scene.render.core == Core::Reference) check_reference_scene(scene);
   return scene;
