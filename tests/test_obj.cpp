@@ -147,41 +147,57 @@ TEST(Obj, WhatIsSkippedIsAWarningWithItsLine) {
 // place each one's relative indices and line numbers. The mesh is the one read in one piece, and
 // an error far into the file names its line — with a line continued across a cut, too.
 TEST(Obj, AFileReadInPiecesIsTheFileReadWhole) {
-  const int n = 400;  // a grid of n × n quads: some 6 MB
-  std::string obj = "# a grid\n";
+  test::TempDir dir;
+  dir.write("g.mtl", "newmtl a\nmap_Kd a.png\nnewmtl b\nKd 1 0 0\n");
+  const int n = 400;  // a grid of n × n quads: some 10 MB
+  // The material named at the top holds for the faces of every piece until the next usemtl.
+  std::string obj = "# a grid\nmtllib g.mtl\nusemtl a\n";
   for (int y = 0; y <= n; ++y)
-    for (int x = 0; x <= n; ++x) obj += fmt::format("v {} {} {}\\\n\n", x, y, (x * y) % 7);
-  // The continuations above leave a blank line after each vertex: two lines a vertex.
-  for (int y = 0; y < n; ++y)
+    for (int x = 0; x <= n; ++x)
+      obj += fmt::format("v {} {} {}\\\n\nvt {} {}\nvn 0 0 1\n", x, y, (x * y) % 7, x, y);
+  // The continuations above leave a blank line after each vertex: four lines a vertex.
+  for (int y = 0; y < n; ++y) {
+    if (y == n - 3) obj += "usemtl b\n";
     for (int x = 0; x < n; ++x) {
-      const int a = y * (n + 1) + x + 1;
+      const int a = y * (n + 1) + x + 1, m = (n + 1) * (n + 1);
       if ((x + y) % 2)
-        obj += fmt::format("f {} {} {} {}\n", a, a + 1, a + n + 2, a + n + 1);
+        obj += fmt::format("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2} {3}/{3}/{3}\n", a, a + 1,
+                           a + n + 2, a + n + 1);
       else  // relative: from the last vertex read (all of them)
-        obj += fmt::format("f {} {} {} {}\n", a - (n + 1) * (n + 1) - 1, a - (n + 1) * (n + 1),
-                           a + n + 1 - (n + 1) * (n + 1), a + n - (n + 1) * (n + 1));
+        obj += fmt::format("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2} {3}/{3}/{3}\n", a - m - 1,
+                           a - m, a + n + 1 - m, a + n - m);
     }
-  ASSERT_GT(obj.size(), std::size_t(2) << 20);
+  }
+  ASSERT_GT(obj.size(), std::size_t(4) << 20);
   const int previous = omp_get_max_threads();
   omp_set_num_threads(1);
-  const Mesh whole = detail::read_obj(obj, "g.obj", ".");
+  const Mesh whole = detail::read_obj(obj, "g.obj", dir.path());
   omp_set_num_threads(3);
-  const Mesh pieces = detail::read_obj(obj, "g.obj", ".");
+  const Mesh pieces = detail::read_obj(obj, "g.obj", dir.path());
   omp_set_num_threads(previous);
-  EXPECT_EQ(whole.triangles.size(), std::size_t(2 * n * n));
+  ASSERT_EQ(whole.triangles.size(), std::size_t(2 * n * n));
   EXPECT_EQ(whole.positions, pieces.positions);
+  EXPECT_EQ(whole.uvs, pieces.uvs);
+  EXPECT_EQ(whole.normals, pieces.normals);
   EXPECT_EQ(whole.triangles, pieces.triangles);
   EXPECT_EQ(whole.polygons, pieces.polygons);
+  EXPECT_EQ(whole.material_of, pieces.material_of);
+  // And the whole is what the file says: material a up to the last three rows, then b.
+  std::vector<std::uint32_t> materials(2 * std::size_t(n) * (n - 3), 0);
+  materials.resize(2 * std::size_t(n) * n, 1);
+  EXPECT_EQ(whole.material_of, materials);
+  for (std::size_t i = 0; i < whole.positions.size(); ++i)
+    ASSERT_EQ(whole.uvs[i], glm::vec2(whole.positions[i].x, whole.positions[i].y)) << i;
 
-  // The last face's index made out of range: its line is 1 + 2 (n + 1)² + n² (a comment, two
-  // lines a vertex, a line a face).
+  // The last face's index made out of range: its line is 3 + 4 (n + 1)² + n² + 1 (three lines
+  // of head, four lines a vertex, a line a face, and the second usemtl).
   std::string bad = obj;
   bad.insert(bad.rfind("f "), "f 1 2 99999999\n");
-  const std::size_t line = 1 + 2 * std::size_t(n + 1) * (n + 1) + std::size_t(n) * n;
+  const std::size_t line = 3 + 4 * std::size_t(n + 1) * (n + 1) + std::size_t(n) * n + 1;
   for (const int threads : {1, 3}) {
     omp_set_num_threads(threads);
     try {
-      detail::read_obj(bad, "g.obj", ".");
+      detail::read_obj(bad, "g.obj", dir.path());
       ADD_FAILURE() << "no error";
     } catch (const InputError& e) {
       EXPECT_EQ(std::string(e.what()),

@@ -180,7 +180,9 @@ struct Piece {
   std::vector<glm::vec2> vt;
   std::vector<Corner> corners;
   std::vector<Face> faces;
-  std::vector<std::string> usemtl{""};  // 0: no usemtl yet
+  // The materials its faces name, in order; 0: the one in use where the piece begins (none in
+  // the first piece; the last usemtl of those before it in the others).
+  std::vector<std::string> usemtl{""};
   std::vector<std::uint32_t> usemtl_line{0};
   struct Library {
     std::uint32_t line;
@@ -581,9 +583,11 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
   std::set<std::string> unknown;
   bool any_material = false;
   std::size_t c0 = 0;  // the piece's first corner
+  std::uint32_t carried = kMiss32;  // the material in use where the piece begins
   for (std::size_t k = 0; k < pieces.size(); ++k) {
     const Piece& p = pieces[k];
     std::vector<std::uint32_t> slot(p.usemtl.size(), kMiss32);
+    slot[0] = carried;
     for (std::size_t u = 1; u < p.usemtl.size(); ++u) {
       const auto it = slot_of.find(p.usemtl[u]);
       if (it != slot_of.end())
@@ -594,6 +598,7 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
                         "have the default material",
                         name, l.first_line[k] + p.usemtl_line[u], p.usemtl[u]));
     }
+    carried = slot.back();
     for (const Face& face : p.faces) {
       mesh.add_polygon(vertex_of.data() + c0 + face.first, face.count);
       const std::uint32_t s = slot[face.material];
