@@ -6,6 +6,14 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code throughout, so that the library links into the Python module (a
+# shared object). Hidden symbols and -fno-semantic-interposition keep its code what it was in
+# the programs (which GCC builds as PIE): globals reached directly, not through the GOT, and
+# calls within the library inlined as before.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+add_compile_options(-fno-semantic-interposition)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -196,6 +204,29 @@ endif()
 add_dependencies(shadelab shadelab_embedded shadelab_revision)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_internals CLI11::CLI11)
+
+# The Python module `shadelab` (python/shadelab_module.cpp), with pybind11 and NumPy from Debian,
+# built into build/python and installed into P/lib/python3/dist-packages (Debian's Python path
+# for P = /usr). It links the CLI's own commands, so that its arrays and figures are the CLI's.
+# Debian's interpreter: a python3 earlier on PATH (pyenv, a venv) may lack NumPy or another ABI.
+if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+option(SHADELAB_PYTHON "Build the Python module" ${pybind11_FOUND})
+# Not in a sanitizer build: Python would need the sanitizers' runtime preloaded.
+if(SHADELAB_PYTHON AND NOT SHADELAB_FUZZ AND NOT SHADELAB_SANITIZE)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(shadelab_python MODULE NO_EXTRAS python/shadelab_module.cpp
+    src/cli/commands.cpp src/cli/sweep.cpp src/cli/ranks.cpp)
+  set_target_properties(shadelab_python PROPERTIES OUTPUT_NAME shadelab
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python CXX_VISIBILITY_PRESET hidden)
+  add_dependencies(shadelab_python shadelab_embedded shadelab_revision)
+  target_include_directories(shadelab_python PRIVATE ${EMBED_DIR} src)
+  target_link_libraries(shadelab_python PRIVATE shadelab_internals CLI11::CLI11)
+  install(TARGETS shadelab_python LIBRARY DESTINATION lib/python3/dist-packages)
+endif()
 
 # `cmake --install build --prefix P`: the program in P/bin, its companions in
 # P/libexec/shadelab (where the program looks for them, companion.h), the library and its public

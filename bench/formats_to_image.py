@@ -17,12 +17,12 @@ import os
 import shutil
 import statistics
 import struct
-import subprocess
 import sys
 import tempfile
-import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+from time_to_image import run  # noqa: E402  (wall seconds, peak bytes, stdout of one process)
 STAGES = ["load", "prepare", "build", "render", "write"]
 
 
@@ -146,17 +146,6 @@ def write_glb(path, verts, tris, uvs=None, image=None):
     open(path, "wb").write(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)
 
 
-def run(cmd):
-    start = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    err = proc.stderr.read().decode()
-    if os.waitstatus_to_exitcode(status) != 0:
-        sys.exit(f"{' '.join(cmd)}: {err.strip()}")
-    return wall, usage.ru_maxrss * 1024
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
@@ -188,7 +177,7 @@ def main():
         rows = {k: [] for k in files}
         for _ in range(args.runs):
             for label, path in files.items():
-                wall, peak = run([exe, "render", path, "-q", "--stats", stats, "-o", os.path.join(d, "x.png")])
+                wall, peak, _ = run([exe, "render", path, "-q", "--stats", stats, "-o", os.path.join(d, "x.png")])
                 rows[label].append((wall, peak, json.load(open(stats))["seconds"]))
         print(f"{len(tris):,} triangles, {args.runs} runs each, medians "
               f"(`bench/formats_to_image.py --runs {args.runs}`)\n")

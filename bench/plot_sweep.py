@@ -114,24 +114,31 @@ def main(directory):
     spp = max(r["spp"] for r in runs)
     markers = {"flat": "s", "gouraud": "o", "phong": "^"}
     tessellations = []
+    # The ray-cast core's convergence, or the first core's when the sweep has no ray-cast runs.
+    cores = [r["core"] for r in runs]
+    core = "raycast" if "raycast" in cores else cores[0]
     for mode in ["flat", "gouraud", "phong"]:
         pts = sorted((r["tessellation"], r["rmse_interior"]) for r in runs
-                     if r["core"] == "raycast" and r["shading"] == mode and r["spp"] == spp)
+                     if r["core"] == core and r["shading"] == mode and r["spp"] == spp
+                     and r["rmse_interior"] > 0)
         if not pts:
             continue
         tessellations += [t for t, _ in pts]
         order = fit_order(pts)
         ax.loglog([t for t, _ in pts], [e for _, e in pts], markers[mode] + "-",
                   label=f"{mode}: order {order:.2f}" if order is not None else mode)
-    plain_log_ticks(ax.xaxis, tessellations)
-    plain_log_ticks(ax.yaxis)
-    ax.set_xlabel("tessellation t")
-    ax.set_ylabel("interior RMSE (pixels wholly on one object in both)")
-    ax.set_title(f"{scene}: convergence, ray-cast core, {spp} spp")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    save(fig, f"{directory}/convergence.png")
+    if tessellations:
+        plain_log_ticks(ax.xaxis, tessellations)
+        plain_log_ticks(ax.yaxis)
+        ax.set_xlabel("tessellation t")
+        ax.set_ylabel("interior RMSE (pixels wholly on one object in both)")
+        ax.set_title(f"{scene}: convergence, {core} core, {spp} spp")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        save(fig, f"{directory}/convergence.png")
+    else:  # nothing to draw: no file rather than an empty plot
+        plt.close(fig)
 
     mapped = [r for r in runs if r.get("shadow_map", 0) > 0]
     if mapped:

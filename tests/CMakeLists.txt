@@ -58,3 +58,12 @@ if(NOT SHADELAB_SANITIZE)
             -P ${CMAKE_SOURCE_DIR}/tests/consumer/run.cmake)
   set_tests_properties(Package.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
 endif()
+
+# The Python module's tests (tests/python, pytest), with Debian's interpreter, the module from
+# build/python and the program beside it for the CLI's side of each comparison.
+if(TARGET shadelab_python)
+  add_test(NAME Python.Module
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SHADELAB_EXE=$<TARGET_FILE:shadelab>;SHADELAB_SOURCE_DIR=${CMAKE_SOURCE_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -1,5 +1,6 @@
 #include "base/companion.h"
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -25,6 +26,20 @@ std::string find_companion(const std::string& name, const std::string& what, con
   const std::string installed =
       ec ? "" : (self.parent_path().parent_path() / "libexec" / "shadelab" / name).string();
   if (there(installed)) return installed;
+  // The library inside another program (the Python module, PREFIX/lib/python3/dist-packages):
+  // beside the shared object it is linked into, or in PREFIX/libexec/shadelab from there.
+  Dl_info info{};
+  if (::dladdr(reinterpret_cast<void*>(&find_companion), &info) && info.dli_fname &&
+      *info.dli_fname) {
+    const auto object = std::filesystem::absolute(info.dli_fname, ec);
+    if (!ec && object != self) {
+      const auto dir = object.parent_path();
+      if (there((dir / name).string())) return (dir / name).string();
+      const auto prefix = dir.parent_path().parent_path().parent_path();
+      const std::string libexec = (prefix / "libexec" / "shadelab" / name).string();
+      if (there(libexec)) return libexec;
+    }
+  }
   if (build_path && there(build_path)) return build_path;
   throw RunError(fmt::format("the {} '{}' is missing (looked for {})", what, name,
                              beside.empty() ? "it beside shadelab" : beside));

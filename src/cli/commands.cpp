@@ -540,6 +540,21 @@ void print_still(const RenderArgs& args, const RenderStats& st, const FrameMemor
 
 }  // namespace
 
+Frame render_scene(Scene& scene, int repeat, RenderStats& stats) {
+  if (scene.render.core == Core::Reference) check_reference_scene(scene);
+  if (scene.animated())
+    throw InputError(fmt::format("{}: an animated scene is a sequence, not a still", scene.name));
+  check_frame_memory(estimate_frame_memory(scene, scene.render.core));
+  const Stopwatch sw;
+  const PreparedScene ps = prepare_for(scene.render.core, scene);
+  const double prepare_seconds = sw.seconds();
+  const Frame frame =
+      render_frame(ps, frame_options(scene, scene.render.core).with_repeat(repeat));
+  stats = frame_stats(scene, ps, scene.render.core, frame);
+  stats.seconds.prepare = prepare_seconds;
+  return frame;
+}
+
 int run_render(const RenderArgs& args) {
   const Stopwatch total;
   Stopwatch sw;
@@ -593,6 +608,7 @@ nlohmann::ordered_json compare_json(const Comparison& c, bool has_visibility, do
   j["psnr"] = c.psnr;
   j["max_error"] = c.max_error;
   j["max_at"] = {c.max_x, c.max_y};
+  j["p99"] = c.p99;
   j["over_threshold"] = c.over_threshold;
   j["over_fraction"] = c.over_fraction;
   j["visibility_agreement"] =
@@ -610,7 +626,7 @@ int run_compare(const CompareArgs& args) {
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
   Stopwatch sw;
-  Scene scene = still_of(load(args.scene), args.frame);
+  Scene scene = still_of(args.loaded ? *args.loaded : load(args.scene), args.frame);
   apply(args.overrides, scene);
   const Core core_a = pick<Core>(args.a);
   const Core core_b = pick<Core>(args.b);

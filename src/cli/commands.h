@@ -4,10 +4,13 @@
 
 #include <optional>
 
-#include "shadelab/image.h"
-#include "shadelab/scene.h"
 #include <string>
 #include <vector>
+
+#include "base/stats.h"
+#include "shadelab/image.h"
+#include "shadelab/render.h"
+#include "shadelab/scene.h"
 
 namespace shadelab::cli {
 
@@ -30,6 +33,12 @@ struct SceneOverrides {
 // Throws InputError for a view option on a camera that is not fitted.
 void apply(const SceneOverrides& o, Scene& scene);
 
+// A still of `scene` (its overrides applied) in this one process, made as `render` makes it:
+// checked against the memory, prepared for its core, rendered `repeat` times (the first a
+// warm-up). `stats` gets the frame's figures but load and write. For the Python module, whose
+// arrays are then the pixels `render -o still.exr` writes.
+Frame render_scene(Scene& scene, int repeat, RenderStats& stats);
+
 struct RenderArgs {
   std::string scene;  // empty: the built-in default scene
   std::string output = "out.png";
@@ -45,6 +54,7 @@ struct RenderArgs {
 
 struct CompareArgs {
   std::string scene;
+  const Scene* loaded = nullptr;  // the scene itself, instead of reading `scene` (the Python module)
   std::string a = "raycast", b = "scanline";
   SceneOverrides overrides;
   std::string output;          // difference image, or empty
@@ -60,6 +70,7 @@ struct CompareArgs {
 
 struct SweepArgs {
   std::string scene;
+  const Scene* loaded = nullptr;  // the scene itself, instead of reading `scene` (the Python module)
   std::vector<int> tessellations = {4, 8, 16, 32, 64};  // at most kMaxSweepRuns combinations
   std::vector<std::string> shadings = {"flat", "gouraud", "phong"};
   std::vector<std::string> cores = {"raycast", "scanline"};

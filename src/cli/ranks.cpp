@@ -17,7 +17,7 @@ namespace shadelab::cli {
 namespace {
 
 Ranks g_ranks;
-bool g_started = false;
+[[maybe_unused]] bool g_started = false;  // MPI_Init ran (only an MPI build starts it)
 
 }  // namespace
 

@@ -380,7 +380,7 @@ std::vector<int> shadow_map_sizes(const Scene& scene, const SweepArgs& args) {
   if (!args.shadow_maps.empty() && !casting)
     throw InputError(fmt::format("{}: --shadow-map: no light of the scene casts shadows (a light "
                                  "with shadows = true)",
-                                 args.scene));
+                                 scene.name));
   if (!args.shadow_maps.empty()) return args.shadow_maps;
   return casting ? std::vector<int>{scene.render.shadow_map} : std::vector<int>{};
 }
@@ -405,16 +405,17 @@ int run_sweep(const SweepArgs& args) {
         fmt::format("-o {}: cannot create the directory: {}", args.output, ec.message()));
   check_output_file((dir / "sweep.csv").string(), "-o");
 
-  if (is_model_file(args.scene))
+  const std::string& name = args.loaded ? args.loaded->name : args.scene;
+  if (is_model_file(name) && (!args.loaded || args.loaded->light_rig))
     throw InputError(fmt::format("{}: a sweep measures tessellations against true surfaces, and "
                                  "a model file has none (sweep a scene of shapes)",
-                                 args.scene));
-  Scene scene = load_scene(args.scene);
-  print_warnings(scene);
+                                 name));
+  Scene scene = args.loaded ? *args.loaded : load_scene(args.scene);
+  if (!args.loaded) print_warnings(scene);
   for (const Object& o : scene.objects)
     if (!o.morph_to.empty())
       throw InputError(fmt::format("{}: {} morphs: a blend has no true surface to sweep against",
-                                   args.scene, o.label));
+                                   name, o.label));
   scene = still_of(scene, args.frame);
   if (args.width) scene.image.width = *args.width;
   if (args.height) scene.image.height = *args.height;

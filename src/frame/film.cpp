@@ -23,6 +23,17 @@ void enable_flush_to_zero() {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
+namespace {
+std::atomic<CancelCheck> g_cancel_check{nullptr};
+}  // namespace
+
+void set_cancel_check(CancelCheck check) {
+  g_cancel_check.store(check);
+}
+CancelCheck cancel_check() {
+  return g_cancel_check.load();
+}
+
 int resolve_threads(int requested) {
   return requested > 0 ? requested : omp_get_num_procs();
 }

@@ -97,8 +97,10 @@ void install_signal_cleanup() {
     sigemptyset(&sa.sa_mask);
     for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) {
       struct sigaction old {};
-      // A signal the parent chose to ignore (nohup, a shell's background job) stays ignored.
-      if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+      // A signal the parent chose to ignore (nohup, a shell's background job) stays ignored,
+      // and one the program handles itself (Python's SIGINT, when the library is its module)
+      // stays its own.
+      if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler != SIG_DFL) continue;
       ::sigaction(sig, &sa, nullptr);
     }
     ::signal(SIGXFSZ, SIG_IGN);  // write() then fails with EFBIG, reported as exit 3

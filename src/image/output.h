@@ -51,8 +51,10 @@ void commit_together(const std::vector<OutputFile*>& files);
 // Writes `bytes` to `path` through a temporary file and a rename. Throws RunError.
 void write_file_atomically(const std::string& path, std::string_view bytes);
 
-// Installs handlers for SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE that remove every
-// temporary file still open and re-raise the signal (so the exit status is 128 + N), and ignores
+// Installs handlers for SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE (those whose handling is
+// still the default: a signal ignored or handled by the program, as Python handles SIGINT, is
+// left as it is) that remove every temporary file still open and re-raise the signal (so the
+// exit status is 128 + N), and ignores
 // SIGXFSZ so that a write past `ulimit -f` fails with EFBIG and is reported like a full disk.
 // Idempotent; OutputFile calls it too.
 void install_signal_cleanup();

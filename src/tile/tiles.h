@@ -10,8 +10,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 
 namespace shadelab {
 
@@ -75,8 +77,21 @@ class ScopedThreads {
   int previous_;
 };
 
+// A frame stopped from outside: by a program that embeds the library (the Python module, on
+// Ctrl-C) and sets a check. The check is asked by the thread that started the frame, between its
+// tiles; once it says stop, no tile is begun, and the schedule throws Cancelled when every
+// thread is out of it (nothing leaves an OpenMP region half-done).
+class Cancelled : public std::runtime_error {
+ public:
+  Cancelled() : std::runtime_error("the frame was cancelled") {}
+};
+using CancelCheck = bool (*)();
+void set_cancel_check(CancelCheck check);  // nullptr (the default): frames are never stopped
+CancelCheck cancel_check();
+
 // The schedule: tiles of tile_size² pixels, handed out dynamically to `threads` threads (FTZ/DAZ
-// on). Calls body(tile, thread) for every tile, thread in [0, resolve_threads(threads)).
+// on). Calls body(tile, thread) for every tile, thread in [0, resolve_threads(threads)); throws
+// Cancelled when the cancel check stopped it.
 template <class Body>
 void for_each_tile(int width, int height, int tile_size, int threads, Body&& body) {
   const int tiles_x = tiles_across(width, tile_size), tiles = int(tile_count(width, height, tile_size));
@@ -85,12 +100,18 @@ void for_each_tile(int width, int height, int tile_size, int threads, Body&& bod
   // contended by both cores, cost ~10 % of a 1080p frame; chunks keep the balance.
   constexpr int kChunksPerThread = 64;
   const int chunk = std::max(1, tiles / (nthreads * kChunksPerThread));
+  const CancelCheck check = cancel_check();
+  std::atomic<bool> stop{false};
 #pragma omp parallel num_threads(nthreads)
   {
     enable_flush_to_zero();
     const int me = omp_get_thread_num();
 #pragma omp for schedule(dynamic, chunk) nowait
     for (int t = 0; t < tiles; ++t) {
+      if (check) {
+        if (me == 0 && check()) stop.store(true, std::memory_order_relaxed);
+        if (stop.load(std::memory_order_relaxed)) continue;
+      }
       const int tx = t % tiles_x, ty = t / tiles_x;  // the inverse of tile_index
       const Tile tile{tx * tile_size, ty * tile_size, std::min(width, (tx + 1) * tile_size),
                       std::min(height, (ty + 1) * tile_size)};
@@ -98,6 +119,7 @@ void for_each_tile(int width, int height, int tile_size, int threads, Body&& bod
     }
     fence_streaming_stores();  // once a thread, before the region's closing barrier
   }
+  if (stop.load()) throw Cancelled();
 }
 
 }  // namespace shadelab

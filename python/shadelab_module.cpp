@@ -1,0 +1,612 @@
+// The Python module `shadelab` (pybind11): load a scene or a model, change it, render it to a
+// NumPy array, compare two cores, sweep speed against error, write an image. Every entry is the
+// CLI's own path (src/cli/commands.h): the same overrides, the same frame, the same figures — an
+// array is the EXR `shadelab render` writes, bit for bit. The GIL is released while a frame
+// renders; Ctrl-C stops it between tiles (set_cancel_check) and raises KeyboardInterrupt.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <xmmintrin.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "image/output.h"
+#include "shadelab/compare.h"
+#include "shadelab/error.h"
+#include "shadelab/image.h"
+#include "shadelab/scene.h"
+#include "tile/tiles.h"
+
+namespace py = pybind11;
+
+namespace shadelab::python {
+
+namespace {
+
+using ScenePtr = std::shared_ptr<Scene>;
+using Vec3 = std::tuple<double, double, double>;
+
+Vec3 tuple_of(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+Vec3 tuple_of(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+glm::dvec3 dvec_of(const Vec3& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
+glm::vec3 vec_of(const Vec3& t) { return glm::vec3(dvec_of(t)); }
+
+// A scratch directory for the files the CLI's compare and sweep write, removed with it.
+class Scratch {
+ public:
+  Scratch() {
+    std::string templ = (std::filesystem::temp_directory_path() / "shadelab-py-XXXXXX").string();
+    if (!::mkdtemp(templ.data())) throw RunError("cannot make a temporary directory");
+    dir_ = templ;
+  }
+  ~Scratch() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+nlohmann::ordered_json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::ordered_json::parse(in);
+}
+
+// JSON as Python values (null → None, an object → dict in the JSON's order, …).
+template <class Json>
+py::object to_python(const Json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+py::array_t<float> array_of(const Image& image) {
+  py::array_t<float> a({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(3)});
+  std::memcpy(a.mutable_data(), image.pixels.data(), image.pixels.size() * sizeof(glm::vec3));
+  return a;
+}
+
+Image image_of(const py::array_t<float, py::array::c_style | py::array::forcecast>& a) {
+  if (a.ndim() != 3 || a.shape(2) != 3)
+    throw InputError(fmt::format("an image is an array of shape (H, W, 3), not one of {} "
+                                 "dimension{}",
+                                 a.ndim(), a.ndim() == 1 ? "" : "s"));
+  if (a.shape(0) < 1 || a.shape(1) < 1 || a.shape(0) > kMaxImageSide || a.shape(1) > kMaxImageSide)
+    throw InputError(fmt::format("an image of {}×{} pixels: each side must be 1 to {}",
+                                 a.shape(1), a.shape(0), kMaxImageSide));
+  Image image = Image::uninitialized(int(a.shape(1)), int(a.shape(0)));
+  std::memcpy(image.pixels.data(), a.data(), image.pixels.size() * sizeof(glm::vec3));
+  return image;
+}
+
+// Python's Ctrl-C, asked by the thread rendering the frame between its tiles.
+bool interrupted() {
+  py::gil_scoped_acquire gil;
+  return PyErr_CheckSignals() != 0;
+}
+
+// The calling thread's floating-point mode, kept: the library flushes denormals to zero in
+// every thread that renders (docs/DESIGN.md), the caller's too, and Python's own arithmetic (and
+// NumPy's) must get its mode back.
+class KeepFloatingPointMode {
+ public:
+  KeepFloatingPointMode() : csr_(_mm_getcsr()) {}
+  ~KeepFloatingPointMode() { _mm_setcsr(csr_); }
+
+ private:
+  unsigned csr_;
+};
+
+// Runs `work` with the GIL released; a frame stopped by Ctrl-C raises KeyboardInterrupt.
+template <class Work>
+auto without_gil(Work&& work) {
+  const KeepFloatingPointMode mode;
+  try {
+    py::gil_scoped_release release;
+    return work();
+  } catch (const Cancelled&) {
+    throw py::error_already_set();
+  }
+}
+
+// The CLI's overrides from keyword arguments (None: the scene's own).
+cli::SceneOverrides overrides(const std::optional<std::string>& core,
+                              const std::optional<std::string>& shading,
+                              const std::optional<int>& width, const std::optional<int>& height,
+                              const std::optional<int>& spp, const std::optional<int>& threads,
+                              const std::optional<std::string>& interp,
+                              const std::optional<std::string>& specular) {
+  cli::SceneOverrides o;
+  o.core = core, o.shading = shading, o.width = width, o.height = height, o.spp = spp;
+  o.threads = threads, o.interp = interp, o.specular = specular;
+  const auto check = [](const std::optional<std::string>& v, const char* what,
+                        std::initializer_list<const char*> allowed) {
+    if (!v) return;
+    for (const char* a : allowed)
+      if (*v == a) return;
+    std::string list;
+    for (const char* a : allowed) list += fmt::format("{}'{}'", list.empty() ? "" : ", ", a);
+    throw InputError(fmt::format("{}='{}': not one of {}", what, *v, list));
+  };
+  check(core, "core", {"raycast", "scanline", "reference"});
+  check(shading, "shading", {"flat", "gouraud", "phong"});
+  check(interp, "interp", {"perspective", "affine"});
+  check(specular, "specular", {"phong", "blinn"});
+  if (spp && spp_problem(*spp)) throw InputError(fmt::format("spp={}: {}", *spp, spp_problem(*spp)));
+  for (const auto& [v, what] : {std::pair{width, "width"}, std::pair{height, "height"}})
+    if (v && (*v < 1 || *v > kMaxImageSide))
+      throw InputError(fmt::format("{}={}: must be 1 to {}", what, *v, kMaxImageSide));
+  if (threads && (*threads < 0 || *threads > 1024))
+    throw InputError(fmt::format("threads={}: must be 0 (all cores) to 1024", *threads));
+  return o;
+}
+
+// --- Scene views: a camera, light, object or material of a scene, read and changed in place.
+
+struct CameraView {
+  ScenePtr scene;
+  CameraDesc& c() const { return scene->camera; }
+  // A camera placed by hand is no longer fitted to the scene (nor orbiting it).
+  void placed() const { c().fit = false, c().orbit = false; }
+};
+
+struct LightView {
+  ScenePtr scene;
+  std::size_t i;
+  LightDesc& l() const {
+    if (i >= scene->lights.size()) throw py::index_error("the light is no longer in the scene");
+    return scene->lights[i];
+  }
+};
+
+struct ObjectView {
+  ScenePtr scene;
+  std::size_t i;
+  Object& o() const {
+    if (i >= scene->objects.size()) throw py::index_error("the object is no longer in the scene");
+    return scene->objects[i];
+  }
+};
+
+// The material an object renders with: its scene's, the mesh's own (its first), or the default.
+Material material_of(const Scene& s, const Object& o) {
+  if (o.material >= 0) return s.materials[std::size_t(o.material)];
+  if (!o.mesh.materials.empty()) return o.mesh.materials[0];
+  return Material{};
+}
+
+void bind_views(py::module_& m) {
+  py::class_<Material>(m, "Material", R"(A surface's coefficients in the Phong model.
+
+Attributes
+----------
+ka, kd, ks : tuple of 3 float
+    Ambient, diffuse and specular reflectance, per channel.
+ns : float
+    The specular exponent.
+)")
+      .def(py::init([](Vec3 ka, Vec3 kd, Vec3 ks, double ns) {
+             Material mat;
+             mat.ka = vec_of(ka), mat.kd = vec_of(kd), mat.ks = vec_of(ks), mat.ns = float(ns);
+             return mat;
+           }),
+           py::arg("ka") = Vec3{0.8, 0.8, 0.8}, py::arg("kd") = Vec3{0.8, 0.8, 0.8},
+           py::arg("ks") = Vec3{0.2, 0.2, 0.2}, py::arg("ns") = 32.0)
+      .def_property("ka", [](const Material& x) { return tuple_of(x.ka); },
+                    [](Material& x, Vec3 v) { x.ka = vec_of(v); })
+      .def_property("kd", [](const Material& x) { return tuple_of(x.kd); },
+                    [](Material& x, Vec3 v) { x.kd = vec_of(v); })
+      .def_property("ks", [](const Material& x) { return tuple_of(x.ks); },
+                    [](Material& x, Vec3 v) { x.ks = vec_of(v); })
+      .def_property("ns", [](const Material& x) { return x.ns; },
+                    [](Material& x, double v) { x.ns = float(v); })
+      .def("__repr__", [](const Material& x) {
+        return fmt::format("Material(ka=({}, {}, {}), kd=({}, {}, {}), ks=({}, {}, {}), ns={})",
+                           x.ka.x, x.ka.y, x.ka.z, x.kd.x, x.kd.y, x.kd.z, x.ks.x, x.ks.y, x.ks.z,
+                           x.ns);
+      });
+
+  py::class_<CameraView>(m, "Camera", R"(A scene's camera, changed in place.
+
+Setting `eye` or `look_at` places the camera by hand: it is no longer fitted to the scene.
+
+Attributes
+----------
+eye, look_at, up : tuple of 3 float
+fov_y : float
+    The vertical field of view, in degrees.
+)")
+      .def_property("eye", [](const CameraView& v) { return tuple_of(v.c().eye); },
+                    [](const CameraView& v, Vec3 e) { v.c().eye = dvec_of(e), v.placed(); })
+      .def_property("look_at", [](const CameraView& v) { return tuple_of(v.c().look_at); },
+                    [](const CameraView& v, Vec3 e) { v.c().look_at = dvec_of(e), v.placed(); })
+      .def_property("up", [](const CameraView& v) { return tuple_of(v.c().up); },
+                    [](const CameraView& v, Vec3 e) { v.c().up = dvec_of(e); })
+      .def_property("fov_y", [](const CameraView& v) { return v.c().fov_y_deg; },
+                    [](const CameraView& v, double f) {
+                      if (!(f > 0 && f < 180))
+                        throw InputError(fmt::format("fov_y={}: must be in (0, 180)", f));
+                      v.c().fov_y_deg = f;
+                    });
+
+  py::class_<LightView>(m, "Light", R"(A light of a scene, changed in place.
+
+Attributes
+----------
+directional : bool
+    A directional light (`direction`) rather than a point light (`position`).
+position, direction : tuple of 3 float
+    Where a point light is; the direction a directional light travels.
+intensity : tuple of 3 float
+shadows : bool
+    Whether it casts shadows.
+)")
+      .def_property("directional", [](const LightView& v) { return v.l().directional; },
+                    [](const LightView& v, bool d) { v.l().directional = d; })
+      .def_property("position", [](const LightView& v) { return tuple_of(v.l().position); },
+                    [](const LightView& v, Vec3 p) { v.l().position = dvec_of(p); })
+      .def_property("direction", [](const LightView& v) { return tuple_of(v.l().direction); },
+                    [](const LightView& v, Vec3 d) {
+                      if (glm::length(dvec_of(d)) == 0)
+                        throw InputError("direction=(0, 0, 0): a direction must not be zero");
+                      v.l().direction = dvec_of(d);
+                    })
+      .def_property("intensity", [](const LightView& v) { return tuple_of(v.l().intensity); },
+                    [](const LightView& v, Vec3 i) { v.l().intensity = vec_of(i); })
+      .def_property("shadows", [](const LightView& v) { return v.l().shadows; },
+                    [](const LightView& v, bool s) { v.l().shadows = s; });
+
+  py::class_<ObjectView>(m, "Object", R"(An object of a scene, changed in place.
+
+Attributes
+----------
+label : str
+translate, rotate, scale : tuple of 3 float
+    Its transform: M = T · Rz · Ry · Rx · S, `rotate` in degrees about x, then y, then z.
+material : Material
+    The material it renders with (a copy); assign one to change it.
+triangles : int
+)")
+      .def_property_readonly("label", [](const ObjectView& v) { return v.o().label; })
+      .def_property_readonly("triangles",
+                             [](const ObjectView& v) { return v.o().mesh.triangles.size(); })
+      .def_property("translate", [](const ObjectView& v) { return tuple_of(v.o().transform.translate); },
+                    [](const ObjectView& v, Vec3 t) { v.o().transform.translate = dvec_of(t); })
+      .def_property("rotate", [](const ObjectView& v) { return tuple_of(v.o().transform.rotate_deg); },
+                    [](const ObjectView& v, Vec3 r) { v.o().transform.rotate_deg = dvec_of(r); })
+      .def_property("scale", [](const ObjectView& v) { return tuple_of(v.o().transform.scale); },
+                    [](const ObjectView& v, Vec3 s) { v.o().transform.scale = dvec_of(s); })
+      .def_property("material",
+                    [](const ObjectView& v) { return material_of(*v.scene, v.o()); },
+                    [](const ObjectView& v, const Material& mat) {
+                      Scene& s = *v.scene;
+                      s.material_names.push_back(fmt::format("python {}", s.materials.size()));
+                      s.materials.push_back(mat);
+                      v.o().material = int(s.materials.size() - 1);
+                    });
+}
+
+ScenePtr load(const std::string& path) {
+  if (path.empty()) throw InputError("load(''): name a scene (.toml) or a model file");
+  return std::make_shared<Scene>(load_any_scene(path));
+}
+
+void bind_scene(py::module_& m) {
+  py::class_<Scene, ScenePtr>(m, "Scene", R"(A scene: what `shadelab render` reads from a scene file or a model.
+
+Made by `load`. Its camera, lights, objects (their transforms and materials) and image size
+can be changed; `render`, `compare` and `sweep` take it as it is then.
+
+Attributes
+----------
+name : str
+    The file it was read from.
+width, height : int
+    The image size.
+camera : Camera
+lights : list of Light
+objects : list of Object
+ambient : tuple of 3 float
+warnings : list of str
+    What was read but could not be used, one located line each.
+)")
+      .def_property_readonly("name", [](const Scene& s) { return s.name; })
+      .def_property("width", [](const Scene& s) { return s.image.width; },
+                    [](Scene& s, int w) {
+                      if (w < 1 || w > kMaxImageSide)
+                        throw InputError(fmt::format("width={}: must be 1 to {}", w, kMaxImageSide));
+                      s.image.width = w;
+                    })
+      .def_property("height", [](const Scene& s) { return s.image.height; },
+                    [](Scene& s, int h) {
+                      if (h < 1 || h > kMaxImageSide)
+                        throw InputError(fmt::format("height={}: must be 1 to {}", h, kMaxImageSide));
+                      s.image.height = h;
+                    })
+      .def_property("ambient", [](const Scene& s) { return tuple_of(s.ambient); },
+                    [](Scene& s, Vec3 a) { s.ambient = vec_of(a); })
+      .def_property_readonly("camera", [](const ScenePtr& s) { return CameraView{s}; })
+      .def_property_readonly("lights",
+                             [](const ScenePtr& s) {
+                               std::vector<LightView> v;
+                               for (std::size_t i = 0; i < s->lights.size(); ++i) v.push_back({s, i});
+                               return v;
+                             })
+      .def_property_readonly("objects",
+                             [](const ScenePtr& s) {
+                               std::vector<ObjectView> v;
+                               for (std::size_t i = 0; i < s->objects.size(); ++i) v.push_back({s, i});
+                               return v;
+                             })
+      .def_property_readonly("triangles", [](const Scene& s) { return s.triangle_count(); })
+      .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; })
+      .def("copy", [](const Scene& s) { return std::make_shared<Scene>(s); },
+           "A copy of the scene, to change without changing this one.")
+      .def("__repr__", [](const Scene& s) {
+        return fmt::format("<shadelab.Scene '{}': {}×{}, {} objects, {} lights, {} triangles>",
+                           s.name, s.image.width, s.image.height, s.objects.size(),
+                           s.lights.size(), s.triangle_count());
+      });
+}
+
+// render(): the scene with the keyword overrides applied, as `shadelab render` applies them.
+py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
+                  const std::optional<std::string>& shading, std::optional<int> width,
+                  std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
+                  const std::optional<std::string>& interp,
+                  const std::optional<std::string>& specular, int repeat, bool stats) {
+  if (repeat < 1) throw InputError(fmt::format("repeat={}: must be at least 1", repeat));
+  const cli::SceneOverrides o = overrides(core, shading, width, height, spp, threads, interp, specular);
+  Scene s = *scene;
+  cli::apply(o, s);
+  RenderStats st;
+  const Frame frame = without_gil([&] { return cli::render_scene(s, repeat, st); });
+  py::array_t<float> image = array_of(frame.image);
+  if (!stats) return std::move(image);
+  return py::make_tuple(image, to_python(stats_json(st)));
+}
+
+py::object compare(const ScenePtr& scene, const std::string& a, const std::string& b,
+                   const std::optional<std::string>& shading, std::optional<int> width,
+                   std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
+                   double fail, double fail_percent, bool heatmap) {
+  cli::CompareArgs args;
+  args.loaded = scene.get();
+  args.a = a, args.b = b;
+  args.overrides = overrides(a, shading, width, height, spp, threads, std::nullopt, std::nullopt);
+  args.overrides.core.reset();
+  (void)overrides(b, std::nullopt, std::nullopt, std::nullopt, std::nullopt, std::nullopt,
+                  std::nullopt, std::nullopt);  // b checked as a core name
+  args.fail = fail, args.fail_percent = fail_percent, args.quiet = true;
+  const Scratch scratch;
+  args.stats = scratch.path("compare.json");
+  if (heatmap) args.output = scratch.path("heatmap.exr");
+  without_gil([&] { return cli::run_compare(args); });
+  const nlohmann::ordered_json j = read_json(args.stats);
+  py::dict d;
+  d["rmse"] = j["rmse"].get<double>();
+  d["psnr"] = j["psnr"].is_null() ? py::float_(INFINITY) : py::float_(j["psnr"].get<double>());
+  d["max"] = j["max_error"].get<double>();
+  d["max_at"] = py::make_tuple(j["max_at"][0].get<int>(), j["max_at"][1].get<int>());
+  d["p99"] = j["p99"].get<double>();
+  d["over"] = j["over_fraction"].get<double>();
+  d["over_pixels"] = j["over_threshold"].get<long long>();
+  d["visibility"] = to_python(j["visibility_agreement"]);
+  d["shadows"] = to_python(j["shadow_disagreement"]);
+  d["pass"] = j["pass"].get<bool>();
+  d["a"] = to_python(j["a"]);
+  d["b"] = to_python(j["b"]);
+  if (!heatmap) return std::move(d);
+  return py::make_tuple(d, array_of(read_image(args.output)));
+}
+
+py::list sweep(const ScenePtr& scene, const std::vector<int>& tessellation,
+               const std::vector<std::string>& shading, const std::vector<std::string>& core,
+               const std::vector<int>& spp, std::optional<int> width, std::optional<int> height,
+               std::optional<int> threads, int repeat, int reference_spp) {
+  cli::SweepArgs args;
+  args.loaded = scene.get();
+  args.tessellations = tessellation, args.shadings = shading, args.cores = core, args.spps = spp;
+  args.width = width, args.height = height, args.threads = threads;
+  args.repeat = repeat, args.reference_spp = reference_spp, args.quiet = true;
+  const Scratch scratch;
+  args.output = scratch.path("sweep");
+  without_gil([&] { return cli::run_sweep(args); });
+  // The CSV's rows as dicts, numbers as numbers (csv reads text).
+  py::object csv = py::module_::import("csv");
+  py::object io = py::module_::import("io");
+  std::ifstream in(args.output + "/sweep.csv");
+  std::stringstream text;
+  text << in.rdbuf();
+  py::list rows;
+  for (py::handle row : csv.attr("DictReader")(io.attr("StringIO")(text.str()))) {
+    py::dict out;
+    for (auto [k, v] : row.cast<py::dict>()) {
+      const std::string value = v.cast<std::string>();
+      char* end = nullptr;
+      const double number = std::strtod(value.c_str(), &end);
+      if (!value.empty() && end && *end == '\0')
+        out[k] = value.find_first_of(".eEn") == std::string::npos ? py::object(py::int_(static_cast<long long>(number)))
+                                                                   : py::object(py::float_(number));
+      else
+        out[k] = v;
+    }
+    rows.append(out);
+  }
+  return rows;
+}
+
+void write(const std::string& path, const py::array_t<float, py::array::c_style | py::array::forcecast>& a,
+           int png_compression) {
+  const Image image = image_of(a);
+  check_output_path(path, "");
+  OutputFile file(path);
+  write_image(image, file, WriteOptions{png_compression});
+  file.commit();
+}
+
+}  // namespace
+
+void bind(py::module_& m) {
+  m.doc() = R"(shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and by
+scan conversion, shaded flat, Gouraud or Phong.
+
+    import shadelab
+    scene = shadelab.load("scenes/teapot.toml")
+    image = shadelab.render(scene, core="scanline", shading="gouraud")   # (H, W, 3) float32
+
+Errors raise ValueError (bad input: the message names the file and line, as the CLI's does),
+RuntimeError or MemoryError (a failure while running).)";
+  bind_views(m);
+  bind_scene(m);
+  m.def("load", &load, py::arg("path"), R"(Read a scene file (.toml) or a model file as a Scene.
+
+Parameters
+----------
+path : str
+    A scene file, or a model (.obj, .ply, .off, .stl, .gltf, .glb) framed as `shadelab render
+    MODEL` frames it.
+
+Returns
+-------
+Scene
+
+Raises
+------
+ValueError
+    The file is missing or malformed; the message says where (`scene.toml:12:5: ...`).
+)");
+  m.def("render", &render, py::arg("scene"), py::kw_only(), py::arg("core") = "raycast",
+        py::arg("shading") = "phong", py::arg("width") = py::none(),
+        py::arg("height") = py::none(), py::arg("spp") = 1, py::arg("threads") = py::none(),
+        py::arg("interp") = "perspective", py::arg("specular") = "phong", py::arg("repeat") = 1,
+        py::arg("stats") = false,
+        R"(Render a still of the scene.
+
+The keyword arguments are `shadelab render`'s flags; None keeps the scene's own value. The GIL
+is released while the frame renders; Ctrl-C stops it (KeyboardInterrupt).
+
+Parameters
+----------
+scene : Scene
+core : {"raycast", "scanline", "reference"}
+shading : {"flat", "gouraud", "phong"}
+width, height : int, optional
+    The image size (a fitted camera is fitted again at it).
+spp : int
+    Samples a pixel, a square (1, 4, 9, ...).
+threads : int, optional
+    0 or None: every core.
+interp : {"perspective", "affine"}
+    The scanline core's interpolation.
+specular : {"phong", "blinn"}
+repeat : int
+    Frames rendered; the first a warm-up, the stats' time the median of the rest.
+stats : bool
+    Also return the stats, as `render --stats` writes them.
+
+Returns
+-------
+image : numpy.ndarray of float32, shape (height, width, 3)
+    Linear RGB, row 0 at the top: the pixels of the EXR `shadelab render -o still.exr` writes.
+stats : dict
+    With `stats=True`, the tuple (image, stats).
+)");
+  m.def("compare", &compare, py::arg("scene"), py::kw_only(), py::arg("a") = "raycast",
+        py::arg("b") = "scanline", py::arg("shading") = py::none(),
+        py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
+        py::arg("threads") = py::none(), py::arg("fail") = 1.0 / 255.0,
+        py::arg("fail_percent") = 0.01, py::arg("heatmap") = false,
+        R"(Render the scene with two cores and hold the images against each other.
+
+Parameters
+----------
+scene : Scene
+a, b : {"raycast", "scanline", "reference"}
+shading : {"flat", "gouraud", "phong"}, optional
+width, height, spp, threads : int, optional
+fail : float
+    A pixel whose error exceeds this is "off".
+fail_percent : float
+    The comparison passes when at most this % of pixels are off.
+heatmap : bool
+    Also return the error heat map.
+
+Returns
+-------
+figures : dict
+    The figures of `shadelab compare --stats`: "rmse", "psnr", "max", "max_at", "p99" (the
+    99th percentile of the per-pixel error), "over" (the fraction of pixels off), "over_pixels",
+    "visibility" (the fraction of samples that see the same triangle; None with the reference
+    core), "shadows", "pass", and each core's stats, "a" and "b".
+heatmap : numpy.ndarray of float32, shape (height, width, 3)
+    With `heatmap=True`, the tuple (figures, heatmap).
+)");
+  m.def("sweep", &sweep, py::arg("scene"), py::kw_only(),
+        py::arg("tessellation") = std::vector<int>{4, 8, 16, 32, 64},
+        py::arg("shading") = std::vector<std::string>{"flat", "gouraud", "phong"},
+        py::arg("core") = std::vector<std::string>{"raycast", "scanline"},
+        py::arg("spp") = std::vector<int>{1, 4}, py::arg("width") = py::none(),
+        py::arg("height") = py::none(), py::arg("threads") = py::none(),
+        py::arg("repeat") = 5, py::arg("reference_spp") = 64,
+        R"(Time every combination and measure it against the true surfaces.
+
+Parameters
+----------
+scene : Scene
+    A scene of shapes (a sweep measures tessellations against their true surfaces).
+tessellation, spp : list of int
+shading, core : list of str
+width, height, threads : int, optional
+repeat : int
+    Frames a combination: the first a warm-up, the time the median of the rest.
+reference_spp : int
+    Samples a pixel of the reference image.
+
+Returns
+-------
+list of dict
+    The rows of `shadelab sweep`'s sweep.csv, numbers as numbers.
+)");
+  m.def("write", &write, py::arg("path"), py::arg("image"), py::kw_only(),
+        py::arg("png_compression") = WriteOptions::kDefaultPngCompression,
+        R"(Write an image as `shadelab render -o PATH` would.
+
+Parameters
+----------
+path : str
+    Its format by its extension (.png, .exr, .tif, .jpg, ...); written whole or not at all.
+image : array_like, shape (height, width, 3)
+    Linear RGB (float32; encoded to sRGB for an 8-bit format).
+png_compression : int
+)");
+  set_cancel_check(&interrupted);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const RunError& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+}
+
+}  // namespace shadelab::python
+
+PYBIND11_MODULE(shadelab, m) {
+  shadelab::python::bind(m);
+}

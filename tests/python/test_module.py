@@ -1,0 +1,218 @@
+"""The Python module against the CLI it wraps, and against closed forms.
+
+Run by ctest (Python.Module) with PYTHONPATH=build/python and SHADELAB_EXE, the program.
+"""
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import shadelab
+
+EXE = os.environ.get("SHADELAB_EXE", "build/shadelab")
+SOURCE = os.environ.get("SHADELAB_SOURCE_DIR", ".")
+
+
+def scene_path(name):
+    return os.path.join(SOURCE, "scenes", name)
+
+
+def cli(*args):
+    return subprocess.run([EXE, *args], capture_output=True, text=True)
+
+
+PLANE = """ambient = [0.2, 0.3, 0.4]
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+fov_y = 30
+[image]
+width = 33
+height = 33
+[render]
+shading = "flat"
+[materials.m]
+ka = [0.5, 0.6, 0.7]
+kd = [0.3, 0.4, 0.5]
+ks = [0, 0, 0]
+[[lights]]
+type = "directional"
+direction = [0, 0, -1]
+intensity = [0.9, 0.8, 0.7]
+[[objects]]
+shape = "plane"
+size = 100
+rotate = [90, 0, 0]
+material = "m"
+"""
+
+
+def test_the_array_is_the_cli_exr(tmp_path):
+    """render()'s array, written by write(), is the CLI's EXR byte for byte: the same pixels."""
+    for core, shading, spp in [("raycast", "phong", 1), ("scanline", "gouraud", 4)]:
+        exr = tmp_path / f"cli_{core}.exr"
+        args = [scene_path("teapot.toml"), "--core", core, "--shading", shading, "--spp", str(spp),
+                "--width", "96", "--height", "64", "-q", "-o", str(exr)]
+        assert cli("render", *args).returncode == 0
+        image = shadelab.render(shadelab.load(scene_path("teapot.toml")), core=core,
+                                shading=shading, spp=spp, width=96, height=64)
+        assert image.shape == (64, 96, 3) and image.dtype == np.float32
+        mine = tmp_path / f"py_{core}.exr"
+        shadelab.write(str(mine), image)
+        assert mine.read_bytes() == exr.read_bytes()
+        assert image.max() > 0.1  # the teapot is there
+
+
+def test_a_model_file_is_framed_as_the_cli_frames_it(tmp_path):
+    model = os.path.join(SOURCE, "scenes", "models", "bunny.off")
+    exr = tmp_path / "cli.exr"
+    assert cli("render", model, "--width", "80", "--height", "120", "-q", "-o", str(exr)).returncode == 0
+    image = shadelab.render(shadelab.load(model), width=80, height=120)
+    mine = tmp_path / "py.exr"
+    shadelab.write(str(mine), image)
+    assert mine.read_bytes() == exr.read_bytes()
+
+
+def test_bad_input_raises_the_located_message(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[image]\nwidth = 64\nheight = -3\n")
+    run = cli("info", str(bad))
+    assert run.returncode == 2
+    expected = run.stderr.strip().removeprefix("shadelab: error: ")
+    assert re.match(re.escape(str(bad)) + r":3:\d+: ", expected)
+    with pytest.raises(ValueError) as e:
+        shadelab.load(str(bad))
+    assert str(e.value) == expected
+    with pytest.raises(ValueError, match=r"shading='glossy': not one of 'flat', 'gouraud', 'phong'"):
+        shadelab.render(shadelab.load(scene_path("default.toml")), shading="glossy")
+    with pytest.raises(ValueError, match=r"no such file"):
+        shadelab.load(str(tmp_path / "missing.obj"))
+
+
+def test_compare_gives_the_figures_of_compare_stats(tmp_path):
+    stats = tmp_path / "c.json"
+    args = [scene_path("spheres.toml"), "--shading", "gouraud", "--width", "96", "--height", "64",
+            "-q", "--stats", str(stats)]
+    run = cli("compare", *args)
+    assert run.returncode in (0, 1), run.stderr
+    j = json.loads(stats.read_text())
+    got, heat = shadelab.compare(shadelab.load(scene_path("spheres.toml")), shading="gouraud",
+                                 width=96, height=64, heatmap=True)
+    for key, theirs in [("rmse", "rmse"), ("max", "max_error"), ("p99", "p99"),
+                        ("over", "over_fraction"), ("visibility", "visibility_agreement")]:
+        assert got[key] == j[theirs], key
+    assert got["psnr"] == (math.inf if j["psnr"] is None else j["psnr"])
+    assert got["pass"] == j["pass"] and list(got["max_at"]) == j["max_at"]
+    assert heat.shape == (64 + 24, 96, 3)  # the map and its colour bar under it
+    assert got["a"]["core"] == "raycast" and got["b"]["core"] == "scanline"
+
+
+def test_a_sweep_of_two_points(tmp_path):
+    rows = shadelab.sweep(shadelab.load(scene_path("sphere.toml")), tessellation=[8],
+                          shading=["flat", "gouraud"], core=["scanline"], spp=[1], width=64,
+                          height=48, repeat=1, reference_spp=4)
+    assert [r["shading"] for r in rows] == ["flat", "gouraud"]
+    out = tmp_path / "sw"
+    assert cli("sweep", scene_path("sphere.toml"), "--tessellation", "8", "--shading",
+               "flat,gouraud", "--core", "scanline", "--spp", "1", "--width", "64", "--height",
+               "48", "--repeat", "1", "--reference-spp", "4", "-q", "-o", str(out)).returncode == 0
+    header = (out / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert list(rows[0].keys()) == header
+    cli_rows = [line.split(",") for line in (out / "sweep.csv").read_text().splitlines()[1:]]
+    for mine, theirs in zip(rows, cli_rows):
+        assert mine["rmse"] == pytest.approx(float(theirs[header.index("rmse")]), rel=1e-12)
+        assert mine["rmse"] > 0 and mine["triangles"] == int(theirs[header.index("triangles")])
+
+
+def test_a_light_changed_from_python_changes_the_pixel_as_the_model_says(tmp_path):
+    """A plane facing the eye under a directional light: ka·Ia + kd·I·cos θ at every pixel."""
+    path = tmp_path / "plane.toml"
+    path.write_text(PLANE)
+    scene = shadelab.load(str(path))
+    ka, kd, ia = np.array([0.5, 0.6, 0.7]), np.array([0.3, 0.4, 0.5]), np.array([0.2, 0.3, 0.4])
+    centre = lambda image: image[16, 16].astype(np.float64)
+    assert centre(shadelab.render(scene)) == pytest.approx(ka * ia + kd * [0.9, 0.8, 0.7], abs=1e-6)
+    theta = math.radians(50)
+    light = scene.lights[0]
+    light.direction = (-math.sin(theta), 0, -math.cos(theta))
+    light.intensity = (1.0, 0.5, 0.25)
+    expected = ka * ia + kd * np.array([1.0, 0.5, 0.25]) * math.cos(theta)
+    assert centre(shadelab.render(scene)) == pytest.approx(expected, abs=1e-6)
+    # The object's material, changed from Python: kd doubled.
+    material = scene.objects[0].material
+    material.kd = tuple(2 * kd)
+    scene.objects[0].material = material
+    expected = ka * ia + 2 * kd * np.array([1.0, 0.5, 0.25]) * math.cos(theta)
+    assert centre(shadelab.render(scene)) == pytest.approx(expected, abs=1e-6)
+    # A copy is changed apart from the scene it was made from.
+    other = scene.copy()
+    other.ambient = (0, 0, 0)
+    assert centre(shadelab.render(scene)) == pytest.approx(expected, abs=1e-6)
+
+
+def test_the_camera_and_the_size_change_from_python():
+    scene = shadelab.load(scene_path("default.toml"))
+    scene.width, scene.height = 40, 30
+    assert shadelab.render(scene).shape == (30, 40, 3)
+    scene.camera.eye = (0, 0, 1000)  # far away: the objects shrink to a few pixels
+    far = shadelab.render(scene)
+    assert (far.sum(axis=2) > 0.5).sum() < 20
+    with pytest.raises(ValueError, match="fov_y=200"):
+        scene.camera.fov_y = 200
+
+
+def test_python_keeps_its_floating_point_mode():
+    """The library flushes denormals to zero while it renders; Python's thread gets its mode back."""
+    tiny = np.float64(5e-324)  # the smallest subnormal double
+    shadelab.render(shadelab.load(scene_path("default.toml")), width=32, height=32)
+    assert tiny * np.float64(1.0) == tiny and tiny > 0
+    assert np.finfo(np.float64).smallest_subnormal > 0
+
+
+def test_the_gil_is_released_while_rendering():
+    scene = shadelab.load(scene_path("teapot.toml"))
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    shadelab.render(scene, width=640, height=480, repeat=4)
+    done.set()
+    t.join()
+    assert len(ticks) > 5
+
+
+def test_ctrl_c_interrupts_a_long_render():
+    scene = shadelab.load(scene_path("teapot.toml"))
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        shadelab.render(scene, core="reference", width=1280, height=720, spp=16, repeat=50)
+    assert time.monotonic() - start < 20
+
+
+def test_the_docs_example_runs(tmp_path):
+    """docs/python.md's example, run as the script it is, from the repository's root."""
+    text = open(os.path.join(SOURCE, "docs", "python.md")).read()
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    env = dict(os.environ, MPLBACKEND="Agg", OUT=str(tmp_path))
+    run = subprocess.run([sys.executable, "-c", code], cwd=SOURCE, env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert "samples agree" in run.stdout
+    for name in ("error_vs_time.png", "teapot.png", "heatmap.png"):
+        assert (tmp_path / name).stat().st_size > 1000, name
