@@ -226,6 +226,7 @@ if(SHADELAB_PYTHON AND NOT SHADELAB_FUZZ AND NOT SHADELAB_SANITIZE)
   target_include_directories(shadelab_python PRIVATE ${EMBED_DIR} src)
   target_link_libraries(shadelab_python PRIVATE shadelab_internals CLI11::CLI11)
   install(TARGETS shadelab_python LIBRARY DESTINATION lib/python3/dist-packages)
+  set(SHADELAB_PYTHON_DIR_RECORDED "\${PACKAGE_PREFIX_DIR}/lib/python3/dist-packages")
 endif()
 
 # `cmake --install build --prefix P`: the program in P/bin, its companions in

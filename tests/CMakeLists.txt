@@ -55,6 +55,7 @@ gtest_discover_tests(shadelab_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(NOT SHADELAB_SANITIZE)
   add_test(NAME Package.AConsumerBuildsAgainstTheInstalledPackage
     COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer
+            -DPYTHON=$<$<TARGET_EXISTS:shadelab_python>:${Python_EXECUTABLE}>
             -P ${CMAKE_SOURCE_DIR}/tests/consumer/run.cmake)
   set_tests_properties(Package.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
 endif()

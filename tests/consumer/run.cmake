@@ -44,4 +44,20 @@ file(SIZE ${WORK}/out.png size)
 if(size LESS 100)
   message(FATAL_ERROR "out.png is ${size} bytes")
 endif()
+# The installed Python module, where the build has one (-DPYTHON=its interpreter): imported from
+# the path the package records, it renders a model to EXR, which takes the installed image module.
+file(STRINGS ${config} python_dir REGEX "set\\(shadelab_PYTHON_DIR")
+if(PYTHON AND python_dir)
+  file(GLOB module ${WORK}/prefix/lib/python3/dist-packages/shadelab*.so)
+  if(NOT module)
+    message(FATAL_ERROR "the package records a Python module, and none is installed")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK}/prefix/lib/python3/dist-packages
+      ${PYTHON} -c "import shadelab, sys; assert shadelab.__file__.startswith(sys.argv[1]), shadelab.__file__; s = shadelab.load(sys.argv[2]); shadelab.write(sys.argv[3], shadelab.render(s, width=64, height=48))"
+      ${WORK}/prefix ${CMAKE_CURRENT_LIST_DIR}/../../scenes/models/bunny.off ${WORK}/py.exr
+    WORKING_DIRECTORY ${WORK} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 0 OR NOT EXISTS ${WORK}/py.exr)
+    message(FATAL_ERROR "the installed Python module: exit ${code}\n${out}\n${err}")
+  endif()
+endif()
 message(STATUS "the consumer built against the installed package and rendered")
