@@ -83,7 +83,7 @@ TEST(Obj, EveryDefectIsLocated) {
        ":5: face 0: texture index 2 out of range (the mesh has 1 texture coordinates)"},
       {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//1 2//1 3//1\n",
        ":4: face 0: normal index 1 out of range (the mesh has 0 normals)"},
-      {"v 0 0 0\nusemtl\n", ":2: usemtl: expected a material name"},
+      {"\xFE\xFF\0v", ": a UTF-16 file; an OBJ file is ASCII or UTF-8 text (save it as UTF-8)"},
       {"mtllib\n", ":1: mtllib: expected a file"},
       {"v 0 0 0\nv 1 0 0\nv 0 1 0\n", ": no triangles"},
   };
@@ -102,7 +102,6 @@ TEST(Obj, MaterialLibraryDefectsAreLocated) {
       {"newmtl a\nKd 1 1\n", ":2: Kd: expected r g b (or one grey)"},
       {"newmtl a\nKs red\n", ":2: Ks: expected r g b (or one grey)"},
       {"newmtl a\nNs\n", ":2: Ns: expected an exponent"},
-      {"newmtl\n", ":1: newmtl: expected a material name"},
       {"newmtl a\nmap_Kd -s 1 1 1\n", ":2: map_Kd: expected a file"},
   };
   for (const auto& [text, error] : cases) {
@@ -141,6 +140,31 @@ TEST(Obj, WhatIsSkippedIsAWarningWithItsLine) {
   EXPECT_EQ(m.materials[0].ks, glm::vec3(0.f));
   EXPECT_EQ(m.material_of, (std::vector<std::uint32_t>{0, ~0u}));
   EXPECT_TRUE(m.texture_files.empty());
+}
+
+// What exporters write that the format's letter does not say: a UTF-8 byte-order mark, an empty
+// usemtl (the default material), a usemtl with no library in the file (a label: no warning).
+TEST(Obj, WhatExportersWriteIsRead) {
+  test::TempDir dir;
+  const Mesh m = detail::read_obj("\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl Default\nf 1 2 3\n"
+                                  "usemtl\nf 3 2 1\n",
+                                  "m.obj", dir.path());
+  EXPECT_EQ(m.positions.size(), 3u);
+  EXPECT_EQ(m.triangles.size(), 2u);
+  EXPECT_TRUE(m.warnings.empty()) << m.warnings[0];
+  EXPECT_TRUE(m.material_of.empty());
+  dir.write("m.mtl", "newmtl a\nKd 1 0 0\n");
+  const Mesh lib = detail::read_obj("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n"
+                                    "usemtl\nf 3 2 1\n",
+                                    "m.obj", dir.path());
+  EXPECT_EQ(lib.material_of, (std::vector<std::uint32_t>{0, ~0u}));
+  EXPECT_TRUE(lib.warnings.empty()) << lib.warnings[0];
+  // Blender's material of no name, named so by newmtl and usemtl alike.
+  dir.write("e.mtl", "newmtl \nKd 0.25 0.5 1\n");
+  const Mesh empty = detail::read_obj("mtllib e.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl \nf 1 2 3\n",
+                                      "e.obj", dir.path());
+  ASSERT_EQ(empty.material_of, (std::vector<std::uint32_t>{0}));
+  EXPECT_EQ(empty.materials[0].kd, glm::vec3(0.25f, 0.5f, 1.f));
 }
 
 // A file over the parallel size is cut at line ends into a piece a thread; the pieces' counts

@@ -274,12 +274,9 @@ bool parse_statement(std::uint32_t line_no, std::string_view line, Piece& piece,
     if (!parse_face(words, piece, error)) return false;
     piece.faces.back().line = line_no;
   } else if (key == "usemtl") {
-    const std::string_view name = words.rest();
-    if (name.empty()) return error = "usemtl: expected a material name", false;
-    if (name != piece.usemtl.back()) {
-      piece.usemtl.emplace_back(name);
-      piece.usemtl_line.push_back(line_no);
-    }
+    // A name left empty (as some exporters write it) is the default material.
+    piece.usemtl.emplace_back(words.rest());
+    piece.usemtl_line.push_back(line_no);
   } else if (key == "mtllib") {
     // Several libraries may follow; a single one may hold spaces (Blender writes it so).
     const std::string_view rest = words.rest();
@@ -314,8 +311,7 @@ ObjMaterials read_mtl(const std::string& text, const std::string& name,
     if (key.empty()) return;
     const auto fail = [&](std::string what) { error = std::move(what), error_line = line_no; };
     if (key == "newmtl") {
-      const std::string_view m = words.rest();
-      if (m.empty()) return fail("newmtl: expected a material name");
+      const std::string_view m = words.rest();  // may be empty (Blender writes it so)
       Material mat;
       mat.ka = glm::vec3(0.f), mat.kd = glm::vec3(0.6f), mat.ks = glm::vec3(0.f), mat.ns = 0.f;
       out.materials.push_back(mat);
@@ -573,10 +569,15 @@ void warn_skipped(const std::vector<Piece>& pieces, const Layout& l, const std::
 }
 
 // The faces cut into triangles, with their materials' slots (kMiss32: the default material);
-// a usemtl that no library defines is a warning. Returns whether any face has a material.
+// in a file whose material libraries were read, a usemtl that none defines is a warning. An empty
+// name is a material's too (Blender writes `newmtl` and `usemtl` so), or else the default.
+// Returns whether any face has a material.
 bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMaterials& lib,
                const std::vector<std::uint32_t>& vertex_of, const std::string& name,
                Mesh& mesh, std::vector<std::uint32_t>& material_of) {
+  // Without a library read (none named, or each missing: a warning already), usemtl's names are
+  // labels.
+  const bool named_libraries = !lib.names.empty();
   std::map<std::string, std::uint32_t> slot_of;
   for (std::size_t m = 0; m < lib.names.size(); ++m)
     slot_of.emplace(lib.names[m], std::uint32_t(m));
@@ -592,7 +593,7 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
       const auto it = slot_of.find(p.usemtl[u]);
       if (it != slot_of.end())
         slot[u] = it->second;
-      else if (unknown.insert(p.usemtl[u]).second)
+      else if (!p.usemtl[u].empty() && named_libraries && unknown.insert(p.usemtl[u]).second)
         mesh.warnings.push_back(
             fmt::format("{}:{}: usemtl {}: no material library of the file defines it: its faces "
                         "have the default material",
@@ -613,6 +614,13 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
 }  // namespace
 
 Mesh read_obj(const std::string& text, const std::string& name, const std::filesystem::path& dir) {
+  // OBJ is text in ASCII or UTF-8: a UTF-8 byte-order mark is skipped, UTF-16 refused by name.
+  if (text.compare(0, 2, "\xFE\xFF") == 0 || text.compare(0, 2, "\xFF\xFE") == 0)
+    throw InputError(fmt::format("{}: a UTF-16 file; an OBJ file is ASCII or UTF-8 text (save it "
+                                 "as UTF-8)",
+                                 name));
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0)
+    return read_obj(text.substr(3), name, dir);
   const std::vector<Piece> pieces = parse_pieces(text);
   const Layout layout = lay_out(pieces, name);
   Mesh mesh;
