@@ -191,7 +191,13 @@ add_executable(shadelab-import
 target_include_directories(shadelab-import PRIVATE include src)
 target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
-add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp src/cli/ranks.cpp
+# The commands (render, compare, sweep, info), compiled once for the program and the Python
+# module; ranks.cpp is compiled for each, with MPI in the program alone.
+add_library(shadelab_commands OBJECT src/cli/commands.cpp src/cli/sweep.cpp)
+add_dependencies(shadelab_commands shadelab_embedded shadelab_revision)
+target_include_directories(shadelab_commands PRIVATE ${EMBED_DIR})
+target_link_libraries(shadelab_commands PRIVATE shadelab_internals CLI11::CLI11)
+add_executable(shadelab src/cli/main.cpp src/cli/ranks.cpp $<TARGET_OBJECTS:shadelab_commands>
   $<TARGET_OBJECTS:shadelab_large_pages>)
 # MPI (OpenMPI from Debian) for several processes (src/cli/ranks.h); the binary runs alone too.
 find_package(MPI COMPONENTS CXX QUIET)
@@ -219,7 +225,7 @@ option(SHADELAB_PYTHON "Build the Python module" ${pybind11_FOUND})
 if(SHADELAB_PYTHON AND NOT SHADELAB_FUZZ AND NOT SHADELAB_SANITIZE)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(shadelab_python MODULE NO_EXTRAS python/shadelab_module.cpp
-    src/cli/commands.cpp src/cli/sweep.cpp src/cli/ranks.cpp)
+    src/cli/ranks.cpp $<TARGET_OBJECTS:shadelab_commands>)
   set_target_properties(shadelab_python PROPERTIES OUTPUT_NAME shadelab
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python CXX_VISIBILITY_PRESET hidden)
   add_dependencies(shadelab_python shadelab_embedded shadelab_revision)
