@@ -1,9 +1,11 @@
 // Mesh files: the OFF and PLY readers' exact errors, Assimp's formats, welding and degenerate faces.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -332,6 +334,79 @@ TEST(Mesh, AnUnknownPlyHeaderLineIsSkippedWithAWarning) {
             (dir / "n.ply").string() + ":3: 'note' is not a PLY header line: skipped");
   const Mesh clean = load_mesh(dir.write("c.ply", ply_header("ascii", tri) + body));
   EXPECT_TRUE(clean.warnings.empty());
+}
+
+}  // namespace
+}  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// An OFF file over the parallel size is read a piece a thread: each piece's lines are counted
+// first, so that it knows which of its lines are vertices and which faces. The mesh is the one
+// read in one piece, and an error deep in the file (or the file ending early) names the line,
+// vertex or face the reader in one piece names.
+TEST(Mesh, AnOffFileReadInPiecesIsTheFileReadWhole) {
+  const int n = 300;  // a grid of n × n quads, with comments and blank lines between: ~3 MB
+  std::string off = fmt::format("OFF\n# a grid\n{} {} 0\n", (n + 1) * (n + 1), n * n);
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x)
+      off += fmt::format("{} {} {}{}\n", x, y, (x * y) % 7, x % 50 == 0 ? "\n# a row\n" : "");
+  const std::size_t faces_at = off.size();
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int a = y * (n + 1) + x;
+      off += fmt::format("4 {} {} {} {}\n", a, a + 1, a + n + 2, a + n + 1);
+    }
+  ASSERT_GT(off.size(), std::size_t(2) << 20);
+  const int previous = omp_get_max_threads();
+  const auto read = [&](int threads, const std::string& text) {
+    omp_set_num_threads(threads);
+    Mesh m = detail::read_off(text, "g.off");
+    omp_set_num_threads(previous);
+    return m;
+  };
+  const auto error = [&](int threads, const std::string& text) {
+    omp_set_num_threads(threads);
+    std::string what = "no error";
+    try {
+      detail::read_off(text, "g.off");
+    } catch (const InputError& e) {
+      what = e.what();
+    }
+    omp_set_num_threads(previous);
+    return what;
+  };
+  const Mesh whole = read(1, off), pieces = read(3, off);
+  ASSERT_EQ(whole.triangles.size(), std::size_t(2 * n * n));
+  EXPECT_EQ(whole.positions, pieces.positions);
+  EXPECT_EQ(whole.triangles, pieces.triangles);
+  EXPECT_EQ(whole.polygons, pieces.polygons);
+  EXPECT_EQ(whole.positions[std::size_t(n + 2)], glm::vec3(1, 1, 1));
+  // The next-to-last face given an index out of range; a vertex deep in the file spoiled; the
+  // file cut short.
+  std::string bad_face = off;
+  const std::size_t last = bad_face.rfind("\n4 ") + 1;
+  const std::size_t before = bad_face.rfind("\n4 ", last - 2) + 1;
+  bad_face.replace(before, last - before, "4 0 1 2 999999999\n");
+  std::string bad_vertex = off;
+  bad_vertex.replace(bad_vertex.find("\n200 200 "), 9, "\n200 x00 ");
+  // Cut after half the faces (a file still large enough for its header's counts).
+  const std::string short_file = off.substr(0, off.find('\n', faces_at + (off.size() - faces_at) / 2) + 1);
+  const auto kept = std::count(short_file.begin() + std::ptrdiff_t(faces_at), short_file.end(), '\n');
+  for (const std::string* text : {&std::as_const(bad_face), &std::as_const(bad_vertex), &short_file}) {
+    const std::string one = error(1, *text);
+    EXPECT_NE(one, "no error");
+    EXPECT_EQ(error(3, *text), one);
+  }
+  EXPECT_NE(error(3, bad_face).find(fmt::format(": face {}: index 999999999 out of range", n * n - 2)),
+            std::string::npos)
+      << error(3, bad_face);
+  EXPECT_NE(error(3, bad_vertex).find(": vertex 60400: expected three numbers"), std::string::npos)
+      << error(3, bad_vertex);
+  EXPECT_NE(error(3, short_file).find(fmt::format("file ends after {} of {} faces", kept, n * n)),
+            std::string::npos)
+      << error(3, short_file);
 }
 
 }  // namespace

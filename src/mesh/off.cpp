@@ -1,10 +1,14 @@
 // The OFF reader: `OFF`, then `nverts nfaces nedges`, the vertices, then faces `k i0 … ik-1`.
 // '#' starts a comment. Sizes in the header are checked against the file before anything is
-// allocated, so a lying header costs nothing. Hand-written rather than Assimp's: the line and
+// allocated, so a lying header costs nothing. A file over 1 MiB is read a piece a thread. Hand-written rather than Assimp's: the line and
 // face in every error are the feature.
+#include <omp.h>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <string_view>
 #include <vector>
 
@@ -25,12 +29,16 @@ constexpr std::uint64_t kMaxFaceCorners = 1u << 16;
 
 class LineReader {
  public:
-  LineReader(const std::string& text, const std::string& name) : text_(text), name_(name) {}
+  // The lines of text[begin, end), numbered on from `lines_before`.
+  LineReader(const std::string& text, const std::string& name, std::size_t begin = 0,
+             std::size_t end = std::string::npos, std::size_t lines_before = 0)
+      : text_(text), name_(name), pos_(begin), end_(std::min(end, text.size())),
+        line_no_(lines_before) {}
 
   // Advances to the next line that holds something besides white space and comments.
   bool next() {
-    while (pos_ < text_.size()) {
-      const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+    while (pos_ < end_) {
+      const std::size_t end = std::min(text_.find('\n', pos_), end_);
       std::string_view line(text_.data() + pos_, end - pos_);
       pos_ = end + 1;
       ++line_no_;
@@ -70,14 +78,72 @@ class LineReader {
   void expect_end(const char* what) {
     if (!token().empty()) fail(fmt::format("{}: unexpected extra values", what));
   }
+  std::size_t pos() const { return pos_; }
+  std::size_t line() const { return line_no_; }  // the lines read so far
 
  private:
   const std::string& text_;
   const std::string& name_;
-  std::size_t pos_ = 0;
+  std::size_t pos_ = 0, end_ = 0;
   std::size_t line_no_ = 0;
   std::string_view line_;
 };
+
+// A file over this size is read a piece a thread (read_off).
+constexpr std::size_t kParallelBytes = std::size_t(1) << 20;
+
+// Where the pieces of the body text[begin, size) begin: after a newline.
+std::vector<std::size_t> piece_starts(const std::string& text, std::size_t begin, int pieces) {
+  std::vector<std::size_t> starts{begin};
+  const std::size_t body = text.size() - begin;
+  for (int k = 1; k < pieces; ++k) {
+    const std::size_t at = text.find('\n', begin + body * std::size_t(k) / std::size_t(pieces));
+    if (at == std::string::npos || at + 1 >= text.size()) break;
+    if (at + 1 > starts.back()) starts.push_back(at + 1);
+  }
+  starts.push_back(text.size());
+  return starts;
+}
+
+// One piece of the body: its lines, its content lines (not blank, not comment), and the faces
+// it holds (their corners, in order).
+struct OffPiece {
+  std::size_t lines = 0, content = 0;
+  std::vector<std::uint32_t> corners, counts;
+  std::exception_ptr error;  // the first defect of the piece (an InputError with its line)
+};
+
+// Reads the content lines of piece k, numbered from `first` (the body's content lines before
+// it): the first nv are vertices (into `positions`), the next nf faces; the rest is ignored.
+void read_piece(LineReader& in, std::size_t first, std::uint64_t nv, std::uint64_t nf,
+                std::vector<glm::vec3>& positions, OffPiece& piece) {
+  for (std::size_t c = first; c < nv + nf && in.next(); ++c) {
+    if (c < nv) {
+      glm::dvec3 p;
+      if (!in.number(p.x) || !in.number(p.y) || !in.number(p.z))
+        in.fail(fmt::format("vertex {}: expected three numbers", c));
+      const glm::vec3 pf(p);
+      if (!std::isfinite(pf.x) || !std::isfinite(pf.y) || !std::isfinite(pf.z))
+        in.fail(fmt::format("vertex {}: coordinate is not finite", c));
+      positions[c] = pf;  // extra columns (colours) are ignored
+      continue;
+    }
+    const std::uint64_t f = c - nv;
+    std::uint64_t k = 0;
+    if (!in.number(k)) in.fail(fmt::format("face {}: expected a vertex count", f));
+    if (k < 3 || k > kMaxFaceCorners)
+      in.fail(fmt::format("face {}: {} vertices (a face needs 3 to {})", f, k, kMaxFaceCorners));
+    for (std::uint64_t j = 0; j < k; ++j) {
+      std::int64_t idx = 0;
+      if (!in.number(idx)) in.fail(fmt::format("face {}: expected {} vertex indices", f, k));
+      if (idx < 0 || std::uint64_t(idx) >= nv)
+        in.fail(
+            fmt::format("face {}: index {} out of range (the mesh has {} vertices)", f, idx, nv));
+      piece.corners.push_back(std::uint32_t(idx));
+    }
+    piece.counts.push_back(std::uint32_t(k));  // extra columns (colours) are ignored
+  }
+}
 
 }  // namespace
 
@@ -100,38 +166,52 @@ Mesh read_off(const std::string& text, const std::string& name) {
                     "can hold",
                     nv, nf, text.size()));
 
-  Mesh mesh;
-  mesh.positions.reserve(nv);
-  for (std::uint64_t i = 0; i < nv; ++i) {
-    if (!in.next()) in.fail(fmt::format("file ends after {} of {} vertices", i, nv));
-    glm::dvec3 p;
-    if (!in.number(p.x) || !in.number(p.y) || !in.number(p.z))
-      in.fail(fmt::format("vertex {}: expected three numbers", i));
-    const glm::vec3 pf(p);
-    if (!std::isfinite(pf.x) || !std::isfinite(pf.y) || !std::isfinite(pf.z))
-      in.fail(fmt::format("vertex {}: coordinate is not finite", i));
-    mesh.positions.push_back(pf);  // extra columns (colours) are ignored
+  // The body, a piece a thread when it is large: each piece's lines counted first, so that each
+  // knows which of its lines are vertices and which faces, and numbers its errors' lines and
+  // its vertices and faces as the whole file does; then each read.
+  const int threads = text.size() > kParallelBytes ? std::max(1, omp_get_max_threads()) : 1;
+  const std::vector<std::size_t> starts = piece_starts(text, in.pos(), threads);
+  const std::size_t n = starts.size() - 1;
+  std::vector<OffPiece> pieces(n);
+#pragma omp parallel for schedule(static, 1) num_threads(int(n)) if (n > 1)
+  for (std::size_t k = 0; k < n; ++k) {
+    LineReader count(text, name, starts[k], starts[k + 1]);
+    while (count.next()) ++pieces[k].content;
+    pieces[k].lines = count.line();
   }
-
+  std::vector<std::size_t> first_content(n, 0), first_line(n, in.line());
+  for (std::size_t k = 1; k < n; ++k) {
+    first_content[k] = first_content[k - 1] + pieces[k - 1].content;
+    first_line[k] = first_line[k - 1] + pieces[k - 1].lines;
+  }
+  Mesh mesh;
+  mesh.positions.resize(nv);
+#pragma omp parallel for schedule(static, 1) num_threads(int(n)) if (n > 1)
+  for (std::size_t k = 0; k < n; ++k) {
+    try {  // nothing may leave a parallel region
+      LineReader piece(text, name, starts[k], starts[k + 1], first_line[k]);
+      read_piece(piece, first_content[k], nv, nf, mesh.positions, pieces[k]);
+    } catch (...) {
+      pieces[k].error = std::current_exception();
+    }
+  }
+  for (const OffPiece& p : pieces)
+    if (p.error) std::rethrow_exception(p.error);
+  const std::size_t content = first_content[n - 1] + pieces[n - 1].content;
+  if (content < nv + nf) {
+    // As the reader in one piece says it: at the file's last line.
+    LineReader end(text, name, text.size(), text.size(), first_line[n - 1] + pieces[n - 1].lines);
+    if (content < nv) end.fail(fmt::format("file ends after {} of {} vertices", content, nv));
+    end.fail(fmt::format("file ends after {} of {} faces", content - nv, nf));
+  }
   mesh.triangles.reserve(nf);
   mesh.polygons.reserve(nf);
-  std::vector<std::uint32_t> corners;
-  for (std::uint64_t f = 0; f < nf; ++f) {
-    if (!in.next()) in.fail(fmt::format("file ends after {} of {} faces", f, nf));
-    std::uint64_t k = 0;
-    if (!in.number(k)) in.fail(fmt::format("face {}: expected a vertex count", f));
-    if (k < 3 || k > kMaxFaceCorners)
-      in.fail(fmt::format("face {}: {} vertices (a face needs 3 to {})", f, k, kMaxFaceCorners));
-    corners.resize(k);
-    for (std::uint64_t j = 0; j < k; ++j) {
-      std::int64_t idx = 0;
-      if (!in.number(idx)) in.fail(fmt::format("face {}: expected {} vertex indices", f, k));
-      if (idx < 0 || std::uint64_t(idx) >= nv)
-        in.fail(
-            fmt::format("face {}: index {} out of range (the mesh has {} vertices)", f, idx, nv));
-      corners[j] = std::uint32_t(idx);
+  for (const OffPiece& p : pieces) {
+    std::size_t at = 0;
+    for (const std::uint32_t k : p.counts) {
+      mesh.add_polygon(p.corners.data() + at, k);
+      at += k;
     }
-    mesh.add_polygon(corners.data(), corners.size());  // extra columns (colours) are ignored
   }
   return mesh;
 }
