@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <omp.h>
 #include <xmmintrin.h>
 
 #include <cstdio>
@@ -98,22 +99,27 @@ bool interrupted() {
   return PyErr_CheckSignals() != 0;
 }
 
-// The calling thread's floating-point mode, kept: the library flushes denormals to zero in
-// every thread that renders (docs/DESIGN.md), the caller's too, and Python's own arithmetic (and
-// NumPy's) must get its mode back.
-class KeepFloatingPointMode {
+// What a call leaves of the calling thread's state, restored: its floating-point mode (the
+// library flushes denormals to zero in every thread that renders, docs/DESIGN.md, the caller's
+// too, and Python's arithmetic and NumPy's must get theirs back) and OpenMP's thread count (the
+// commands set it from `threads=` for the whole of their run).
+class KeepCallerState {
  public:
-  KeepFloatingPointMode() : csr_(_mm_getcsr()) {}
-  ~KeepFloatingPointMode() { _mm_setcsr(csr_); }
+  KeepCallerState() : csr_(_mm_getcsr()), threads_(omp_get_max_threads()) {}
+  ~KeepCallerState() {
+    _mm_setcsr(csr_);
+    omp_set_num_threads(threads_);
+  }
 
  private:
   unsigned csr_;
+  int threads_;
 };
 
 // Runs `work` with the GIL released; a frame stopped by Ctrl-C raises KeyboardInterrupt.
 template <class Work>
 auto without_gil(Work&& work) {
-  const KeepFloatingPointMode mode;
+  const KeepCallerState kept;
   try {
     py::gil_scoped_release release;
     return work();

@@ -626,8 +626,11 @@ int run_compare(const CompareArgs& args) {
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
   Stopwatch sw;
+  if (args.overrides.threads && *args.overrides.threads > 0)  // as render's: the whole run
+    omp_set_num_threads(*args.overrides.threads);
   Scene scene = still_of(args.loaded ? *args.loaded : load(args.scene), args.frame);
   apply(args.overrides, scene);
+  omp_set_num_threads(resolve_threads(scene.render.threads));
   const Core core_a = pick<Core>(args.a);
   const Core core_b = pick<Core>(args.b);
   const double load_seconds = sw.seconds();

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include <omp.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -410,6 +411,7 @@ int run_sweep(const SweepArgs& args) {
     throw InputError(fmt::format("{}: a sweep measures tessellations against true surfaces, and "
                                  "a model file has none (sweep a scene of shapes)",
                                  name));
+  if (args.threads && *args.threads > 0) omp_set_num_threads(*args.threads);  // the whole run
   Scene scene = args.loaded ? *args.loaded : load_scene(args.scene);
   if (!args.loaded) print_warnings(scene);
   for (const Object& o : scene.objects)
