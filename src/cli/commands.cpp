@@ -414,6 +414,18 @@ double peak_memory_bytes() {
 
 namespace {
 
+// The scene `read` gives, its overrides applied. --threads bounds the whole run — the readers
+// that parse a file in parallel and the image writer too — and the scene's own [render] threads
+// once it is read.
+template <class Read>
+Scene read_and_apply(const SceneOverrides& overrides, Read&& read) {
+  if (overrides.threads && *overrides.threads > 0) omp_set_num_threads(*overrides.threads);
+  Scene scene = read();
+  apply(overrides, scene);
+  omp_set_num_threads(resolve_threads(scene.render.threads));
+  return scene;
+}
+
 // The scene a render reads (this rank's share with --distribute objects), its overrides applied,
 // with the outputs checked first where they can be: a still's -o and --stats before the scene is
 // read, and a frame number field in the name of a still refused.
@@ -427,13 +439,9 @@ Scene load_for_render(const RenderArgs& args) {
   // A model file is a still: its pattern is refused before it is loaded.
   if (pattern && args.frames.empty() && is_model_file(args.scene)) refuse_still_pattern();
   if (!pattern) check_outputs(args.output, true, args.stats);
-  // --threads bounds the whole run, the readers that parse a file in parallel and the image
-  // writer too; a scene's own [render] threads, once it is read.
-  if (args.overrides.threads && *args.overrides.threads > 0)
-    omp_set_num_threads(*args.overrides.threads);
-  Scene scene = args.distribute == "objects" ? load_share(args) : load(args.scene);
-  apply(args.overrides, scene);
-  omp_set_num_threads(resolve_threads(scene.render.threads));
+  Scene scene = read_and_apply(args.overrides, [&] {
+    return args.distribute == "objects" ? load_share(args) : load(args.scene);
+  });
   if (pattern && !scene.animated() && args.frames.empty()) refuse_still_pattern();
   if (scene.render.core == Core::Reference) check_reference_scene(scene);
   return scene;
@@ -626,13 +634,10 @@ int run_compare(const CompareArgs& args) {
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
   Stopwatch sw;
-  if (args.overrides.threads && *args.overrides.threads > 0)  // as render's: the whole run
-    omp_set_num_threads(*args.overrides.threads);
-  Scene scene = still_of(args.loaded ? *args.loaded : load(args.scene), args.frame);
-  apply(args.overrides, scene);
-  omp_set_num_threads(resolve_threads(scene.render.threads));
-  const Core core_a = pick<Core>(args.a);
-  const Core core_b = pick<Core>(args.b);
+  Scene scene = read_and_apply(args.overrides, [&] {
+    return still_of(args.loaded ? *args.loaded : load(args.scene), args.frame);
+  });
+  const Core core_a = pick<Core>(args.a), core_b = pick<Core>(args.b);
   const double load_seconds = sw.seconds();
   for (Core c : {core_a, core_b})
     if (c == Core::Reference) check_reference_scene(scene);
