@@ -8,7 +8,6 @@
 #include <pybind11/stl.h>
 
 #include <omp.h>
-#include <xmmintrin.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -99,27 +98,22 @@ bool interrupted() {
   return PyErr_CheckSignals() != 0;
 }
 
-// What a call leaves of the calling thread's state, restored: its floating-point mode (the
-// library flushes denormals to zero in every thread that renders, docs/DESIGN.md, the caller's
-// too, and Python's arithmetic and NumPy's must get theirs back) and OpenMP's thread count (the
-// commands set it from `threads=` for the whole of their run).
-class KeepCallerState {
+// OpenMP's thread count on the calling thread, given back after a call: the commands set it from
+// `threads=` for the whole of their run. (The floating-point mode the library gives back itself:
+// FlushToZero, tile/tiles.h.)
+class KeepThreadCount {
  public:
-  KeepCallerState() : csr_(_mm_getcsr()), threads_(omp_get_max_threads()) {}
-  ~KeepCallerState() {
-    _mm_setcsr(csr_);
-    omp_set_num_threads(threads_);
-  }
+  KeepThreadCount() : threads_(omp_get_max_threads()) {}
+  ~KeepThreadCount() { omp_set_num_threads(threads_); }
 
  private:
-  unsigned csr_;
   int threads_;
 };
 
 // Runs `work` with the GIL released; a frame stopped by Ctrl-C raises KeyboardInterrupt.
 template <class Work>
 auto without_gil(Work&& work) {
-  const KeepCallerState kept;
+  const KeepThreadCount kept;
   try {
     py::gil_scoped_release release;
     return work();
@@ -151,7 +145,8 @@ cli::SceneOverrides overrides(const std::optional<std::string>& core,
   check(shading, "shading", {"flat", "gouraud", "phong"});
   check(interp, "interp", {"perspective", "affine"});
   check(specular, "specular", {"phong", "blinn"});
-  if (spp && spp_problem(*spp)) throw InputError(fmt::format("spp={}: {}", *spp, spp_problem(*spp)));
+  if (spp && spp_problem(*spp))
+    throw InputError(fmt::format("spp={}: {}", *spp, spp_problem(*spp)));
   for (const auto& [v, what] : {std::pair{width, "width"}, std::pair{height, "height"}})
     if (v && (*v < 1 || *v > kMaxImageSide))
       throw InputError(fmt::format("{}={}: must be 1 to {}", what, *v, kMaxImageSide));
@@ -194,6 +189,16 @@ Material material_of(const Scene& s, const Object& o) {
   return Material{};
 }
 
+// A material's colour as a property: a tuple read, a tuple written.
+template <glm::vec3 Material::*colour>
+Vec3 colour_get(const Material& m) {
+  return tuple_of(m.*colour);
+}
+template <glm::vec3 Material::*colour>
+void colour_set(Material& m, Vec3 v) {
+  m.*colour = vec_of(v);
+}
+
 void bind_views(py::module_& m) {
   py::class_<Material>(m, "Material", R"(A surface's coefficients in the Phong model.
 
@@ -211,12 +216,9 @@ ns : float
            }),
            py::arg("ka") = Vec3{0.8, 0.8, 0.8}, py::arg("kd") = Vec3{0.8, 0.8, 0.8},
            py::arg("ks") = Vec3{0.2, 0.2, 0.2}, py::arg("ns") = 32.0)
-      .def_property("ka", [](const Material& x) { return tuple_of(x.ka); },
-                    [](Material& x, Vec3 v) { x.ka = vec_of(v); })
-      .def_property("kd", [](const Material& x) { return tuple_of(x.kd); },
-                    [](Material& x, Vec3 v) { x.kd = vec_of(v); })
-      .def_property("ks", [](const Material& x) { return tuple_of(x.ks); },
-                    [](Material& x, Vec3 v) { x.ks = vec_of(v); })
+      .def_property("ka", colour_get<&Material::ka>, colour_set<&Material::ka>)
+      .def_property("kd", colour_get<&Material::kd>, colour_set<&Material::kd>)
+      .def_property("ks", colour_get<&Material::ks>, colour_set<&Material::ks>)
       .def_property("ns", [](const Material& x) { return x.ns; },
                     [](Material& x, double v) { x.ns = float(v); })
       .def("__repr__", [](const Material& x) {
@@ -289,9 +291,11 @@ triangles : int
       .def_property_readonly("label", [](const ObjectView& v) { return v.o().label; })
       .def_property_readonly("triangles",
                              [](const ObjectView& v) { return v.o().mesh.triangles.size(); })
-      .def_property("translate", [](const ObjectView& v) { return tuple_of(v.o().transform.translate); },
+      .def_property("translate",
+                    [](const ObjectView& v) { return tuple_of(v.o().transform.translate); },
                     [](const ObjectView& v, Vec3 t) { v.o().transform.translate = dvec_of(t); })
-      .def_property("rotate", [](const ObjectView& v) { return tuple_of(v.o().transform.rotate_deg); },
+      .def_property("rotate",
+                    [](const ObjectView& v) { return tuple_of(v.o().transform.rotate_deg); },
                     [](const ObjectView& v, Vec3 r) { v.o().transform.rotate_deg = dvec_of(r); })
       .def_property("scale", [](const ObjectView& v) { return tuple_of(v.o().transform.scale); },
                     [](const ObjectView& v, Vec3 s) { v.o().transform.scale = dvec_of(s); })

@@ -23,6 +23,13 @@ void enable_flush_to_zero() {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
+FlushToZero::FlushToZero() : saved_(_mm_getcsr()), master_(omp_get_thread_num() == 0) {
+  enable_flush_to_zero();
+}
+FlushToZero::~FlushToZero() {
+  if (master_) _mm_setcsr(saved_);
+}
+
 namespace {
 std::atomic<CancelCheck> g_cancel_check{nullptr};
 }  // namespace

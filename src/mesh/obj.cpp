@@ -5,7 +5,7 @@
 // `v//n` or `v/t/n` (1-based; a negative index counts back from the last one read), `usemtl`,
 // `mtllib`; a line ending in '\' continues on the next; '#' starts a comment. Lines and points
 // (`l`, `p`), groups and smoothing (`g`, `o`, `s`, …) are skipped; free-form geometry and any
-// other statement are skipped with a warning. A file of more than kParallelBytes is cut into
+// other statement are skipped with a warning. A file of more than 1 MiB is cut into
 // one piece a thread at line ends and the pieces parsed in parallel; their counts then place
 // each piece's relative indices and line numbers.
 //
@@ -14,14 +14,12 @@
 // format (transparency, other maps, illumination models) is not shadelab's model and is skipped.
 // A material's unset colours are Assimp's defaults, which OBJ models rendered with before:
 // Ka 0, Kd 0.6, Ks 0, Ns 0.
-#include <omp.h>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <exception>
 #include <map>
 #include <set>
 #include <string_view>
@@ -30,6 +28,7 @@
 #include <fmt/format.h>
 
 #include "base/input.h"
+#include "mesh/text_pieces.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
 
@@ -37,10 +36,6 @@ namespace shadelab::detail {
 
 namespace {
 
-// A polygon with more corners than this is not a mesh face but a corrupt file (as OFF's).
-constexpr std::uint64_t kMaxFaceCorners = 1u << 16;
-// Larger files are parsed a piece a thread.
-constexpr std::size_t kParallelBytes = std::size_t(1) << 20;
 // An MTL file larger than this is not a material library.
 constexpr std::uint64_t kMaxMtlBytes = std::uint64_t(64) << 20;
 // No face's corner is absent of a position; 0 marks an absent texture or normal index (OBJ's
@@ -143,26 +138,6 @@ std::size_t for_each_line(const std::string& text, std::size_t begin, std::size_
   return line_no;
 }
 
-// Where the pieces of a parallel parse begin: after a newline that no '\' continues.
-std::vector<std::size_t> piece_starts(const std::string& text, int pieces) {
-  std::vector<std::size_t> starts{0};
-  for (int k = 1; k < pieces; ++k) {
-    std::size_t at = std::max(starts.back(), text.size() * std::size_t(k) / std::size_t(pieces));
-    for (;;) {
-      at = text.find('\n', at);
-      if (at == std::string::npos) break;
-      const bool continued = (at > 0 && text[at - 1] == '\\') ||
-                             (at > 1 && text[at - 1] == '\r' && text[at - 2] == '\\');
-      ++at;
-      if (!continued) break;
-    }
-    if (at == std::string::npos || at >= text.size()) break;
-    if (at > starts.back()) starts.push_back(at);
-  }
-  starts.push_back(text.size());
-  return starts;
-}
-
 struct Corner {
   std::int64_t v = 0, t = kAbsent, n = kAbsent;  // as the file gives them
 };
@@ -197,7 +172,6 @@ struct Piece {
   std::size_t lines = 0;
   std::uint32_t error_line = 0;  // 0: none
   std::string error;
-  std::exception_ptr failure;  // what no line caused (memory), rethrown after the parse
 };
 
 bool is_ignored(std::string_view w) {
@@ -431,19 +405,11 @@ struct Layout {
 };
 
 std::vector<Piece> parse_pieces(const std::string& text) {
-  const int threads = text.size() > kParallelBytes ? std::max(1, omp_get_max_threads()) : 1;
-  const std::vector<std::size_t> starts = piece_starts(text, threads);
+  const std::vector<std::size_t> starts = piece_starts(text);
   std::vector<Piece> pieces(starts.size() - 1);
-#pragma omp parallel for schedule(static, 1) num_threads(int(pieces.size()))
-  for (std::size_t k = 0; k < pieces.size(); ++k) {
-    try {
-      parse_piece(text, starts[k], starts[k + 1], pieces[k]);
-    } catch (...) {  // nothing may leave a parallel region
-      pieces[k].failure = std::current_exception();
-    }
-  }
-  for (const Piece& p : pieces)
-    if (p.failure) std::rethrow_exception(p.failure);
+  for_each_piece(pieces.size(), [&](std::size_t k) {
+    parse_piece(text, starts[k], starts[k + 1], pieces[k]);
+  });
   return pieces;
 }
 

@@ -1,19 +1,17 @@
 // The OFF reader: `OFF`, then `nverts nfaces nedges`, the vertices, then faces `k i0 … ik-1`.
 // '#' starts a comment. Sizes in the header are checked against the file before anything is
-// allocated, so a lying header costs nothing. A file over 1 MiB is read a piece a thread. Hand-written rather than Assimp's: the line and
-// face in every error are the feature.
-#include <omp.h>
-
+// allocated, so a lying header costs nothing. A file over 1 MiB is read a piece a thread.
+// Hand-written rather than Assimp's: the line and face in every error are the feature.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "mesh/text_pieces.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
 
@@ -24,8 +22,6 @@ namespace {
 // The fewest bytes a vertex line ("0 0 0\n") and a triangle line ("3 0 1 2\n") can take.
 constexpr std::size_t kMinVertexBytes = 6;
 constexpr std::size_t kMinFaceBytes = 8;
-// A polygon with more corners than this is not a mesh face but a corrupt file.
-constexpr std::uint64_t kMaxFaceCorners = 1u << 16;
 
 class LineReader {
  public:
@@ -89,28 +85,11 @@ class LineReader {
   std::string_view line_;
 };
 
-// A file over this size is read a piece a thread (read_off).
-constexpr std::size_t kParallelBytes = std::size_t(1) << 20;
-
-// Where the pieces of the body text[begin, size) begin: after a newline.
-std::vector<std::size_t> piece_starts(const std::string& text, std::size_t begin, int pieces) {
-  std::vector<std::size_t> starts{begin};
-  const std::size_t body = text.size() - begin;
-  for (int k = 1; k < pieces; ++k) {
-    const std::size_t at = text.find('\n', begin + body * std::size_t(k) / std::size_t(pieces));
-    if (at == std::string::npos || at + 1 >= text.size()) break;
-    if (at + 1 > starts.back()) starts.push_back(at + 1);
-  }
-  starts.push_back(text.size());
-  return starts;
-}
-
 // One piece of the body: its lines, its content lines (not blank, not comment), and the faces
 // it holds (their corners, in order).
 struct OffPiece {
   std::size_t lines = 0, content = 0;
   std::vector<std::uint32_t> corners, counts;
-  std::exception_ptr error;  // the first defect of the piece (an InputError with its line)
 };
 
 // Reads the content lines of piece k, numbered from `first` (the body's content lines before
@@ -169,16 +148,14 @@ Mesh read_off(const std::string& text, const std::string& name) {
   // The body, a piece a thread when it is large: each piece's lines counted first, so that each
   // knows which of its lines are vertices and which faces, and numbers its errors' lines and
   // its vertices and faces as the whole file does; then each read.
-  const int threads = text.size() > kParallelBytes ? std::max(1, omp_get_max_threads()) : 1;
-  const std::vector<std::size_t> starts = piece_starts(text, in.pos(), threads);
+  const std::vector<std::size_t> starts = piece_starts(text, in.pos());
   const std::size_t n = starts.size() - 1;
   std::vector<OffPiece> pieces(n);
-#pragma omp parallel for schedule(static, 1) num_threads(int(n)) if (n > 1)
-  for (std::size_t k = 0; k < n; ++k) {
+  for_each_piece(n, [&](std::size_t k) {
     LineReader count(text, name, starts[k], starts[k + 1]);
     while (count.next()) ++pieces[k].content;
     pieces[k].lines = count.line();
-  }
+  });
   std::vector<std::size_t> first_content(n, 0), first_line(n, in.line());
   for (std::size_t k = 1; k < n; ++k) {
     first_content[k] = first_content[k - 1] + pieces[k - 1].content;
@@ -186,17 +163,10 @@ Mesh read_off(const std::string& text, const std::string& name) {
   }
   Mesh mesh;
   mesh.positions.resize(nv);
-#pragma omp parallel for schedule(static, 1) num_threads(int(n)) if (n > 1)
-  for (std::size_t k = 0; k < n; ++k) {
-    try {  // nothing may leave a parallel region
-      LineReader piece(text, name, starts[k], starts[k + 1], first_line[k]);
-      read_piece(piece, first_content[k], nv, nf, mesh.positions, pieces[k]);
-    } catch (...) {
-      pieces[k].error = std::current_exception();
-    }
-  }
-  for (const OffPiece& p : pieces)
-    if (p.error) std::rethrow_exception(p.error);
+  for_each_piece(n, [&](std::size_t k) {
+    LineReader piece(text, name, starts[k], starts[k + 1], first_line[k]);
+    read_piece(piece, first_content[k], nv, nf, mesh.positions, pieces[k]);
+  });
   const std::size_t content = first_content[n - 1] + pieces[n - 1].content;
   if (content < nv + nf) {
     // As the reader in one piece says it: at the file's last line.

@@ -208,7 +208,7 @@ void prepare_flat(PreparedScene& ps, const Lighting& lighting, std::vector<glm::
   if (!ps.textures.empty()) specular.assign(nt, glm::vec3(0.f));
 #pragma omp parallel
   {
-    enable_flush_to_zero();  // every thread that evaluates the model, as in the cores
+    const FlushToZero ftz;  // every thread that evaluates the model, as in the cores
 #pragma omp for schedule(static)
     for (std::ptrdiff_t t = 0; t < nt; ++t) {
       const glm::uvec3 tri = ps.triangles[t];
@@ -272,7 +272,7 @@ void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<gl
   std::vector<glm::vec3> front(ns), back(two_sided ? ns : 0);
 #pragma omp parallel
   {
-    enable_flush_to_zero();
+    const FlushToZero ftz;
 #pragma omp for schedule(static)
     for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
       if (where[s] == std::uint32_t(-1)) continue;
@@ -291,7 +291,7 @@ void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<gl
   if (!ps.textures.empty()) specular.assign(3 * nt, glm::vec3(0.f));
 #pragma omp parallel
   {
-    enable_flush_to_zero();
+    const FlushToZero ftz;
 #pragma omp for schedule(static)
     for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
       const bool from_behind = two_sided && back_facing[t];

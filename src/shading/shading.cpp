@@ -684,7 +684,8 @@ void shadow_matters(const PreparedScene& ps, const ShadowLanes& S, const Light& 
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i) {
       const float tx = l.x - at * S.ox[i], ty = l.y - at * S.oy[i], tz = l.z - at * S.oz[i];
-      matters[i] = int(S.prim[i] != kMiss) & int((S.sx[i] * tx + S.sy[i] * ty) + S.sz[i] * tz > 0.f);
+      const float facing = (S.sx[i] * tx + S.sy[i] * ty) + S.sz[i] * tz;
+      matters[i] = int(S.prim[i] != kMiss) & int(facing > 0.f);
     }
     return;
   }

@@ -46,8 +46,8 @@ struct ShadowLanes {
   // the light's side, relative to the origin's largest coordinate: some 100 times what float
   // costs the point (its depth and ray each round once or twice).
   static constexpr float kShadowOffset = 1.0f / 65536;
-  // O: the point shaded (P, camera-relative) lifted off the flat triangle onto the surface its corner normals describe (Phong, and
-  // Gouraud with shadows); P where there are none (flat).
+  // O: the point shaded (P, camera-relative) lifted off the flat triangle onto the surface its
+  // corner normals describe (Phong, and Gouraud with shadows); P where there are none (flat).
   alignas(64) float ox[kLanes], oy[kLanes], oz[kLanes];
   alignas(64) float gx[kLanes], gy[kLanes], gz[kLanes];  // unit geometric normal (front)
   alignas(64) float scale[kLanes];                        // max(|O.x|, |O.y|, |O.z|)

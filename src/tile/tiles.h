@@ -57,6 +57,21 @@ inline std::size_t image_sample_index(int width, int spp, int x, int y, int s) {
 
 // Denormals flushed to zero in this thread (Embree's advice; the shading core's pow relies on it).
 void enable_flush_to_zero();
+// The same in a parallel region, and on the thread that started the region (its master) for the
+// guard's life only: its mode before is given back after, so that a program calling the library
+// (the Python module, another C++ program) keeps its own arithmetic. OpenMP's own threads keep
+// the mode, as they always did.
+class FlushToZero {
+ public:
+  FlushToZero();
+  ~FlushToZero();
+  FlushToZero(const FlushToZero&) = delete;
+  FlushToZero& operator=(const FlushToZero&) = delete;
+
+ private:
+  unsigned saved_;
+  bool master_;
+};
 // Orders this thread's non-temporal stores (resolve_tile's, film.h) before what follows: a
 // frame's last act in each thread, so that the image is whole when the frame returns.
 void fence_streaming_stores();
@@ -104,7 +119,7 @@ void for_each_tile(int width, int height, int tile_size, int threads, Body&& bod
   std::atomic<bool> stop{false};
 #pragma omp parallel num_threads(nthreads)
   {
-    enable_flush_to_zero();
+    const FlushToZero ftz;
     const int me = omp_get_thread_num();
 #pragma omp for schedule(dynamic, chunk) nowait
     for (int t = 0; t < tiles; ++t) {
