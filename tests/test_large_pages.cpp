@@ -40,11 +40,21 @@ TEST(LargePages, LargeBlocksAreHugePageMappingsAndSmallOnesAreNot) {
 }
 
 TEST(LargePages, AlignedAndNothrowFormsKeepTheirContracts) {
-  for (const std::size_t align : {64u, 128u, 4096u}) {
-    void* p = ::operator new(8 * kMiB, std::align_val_t(align));
-    EXPECT_EQ(std::uintptr_t(p) % align, 0u) << align;
-    std::memset(p, 1, 8 * kMiB);
-    ::operator delete(p, std::align_val_t(align));
+  // Small blocks (malloc's own alignment is only 16) and large ones (the mappings').
+  for (const std::size_t n : {std::size_t(1), std::size_t(64), std::size_t(1000), 8 * kMiB})
+    for (const std::size_t align : {32u, 64u, 128u, 4096u}) {
+      void* p = ::operator new(n, std::align_val_t(align));
+      EXPECT_EQ(std::uintptr_t(p) % align, 0u) << n << " bytes aligned to " << align;
+      std::memset(p, 1, n);
+      ::operator delete(p, std::align_val_t(align));
+    }
+  // What the frame loop does: a vector of cache-line-aligned per-thread counters.
+  struct alignas(64) PerThread {
+    double seconds[4];
+  };
+  for (std::size_t threads = 1; threads <= 16; ++threads) {
+    const std::vector<PerThread> spent(threads);
+    EXPECT_EQ(std::uintptr_t(spent.data()) % 64, 0u) << threads;
   }
   // More than the address space: nullptr from the nothrow form, bad_alloc from the other.
   // (A sanitizer's allocator aborts on such a size instead, as the sanitizer run asks it to.)

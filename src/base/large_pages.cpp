@@ -29,6 +29,7 @@
 
 #include <sys/mman.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
@@ -90,9 +91,11 @@ void* allocate(std::size_t n) {
       [n] { return n >= kLargeBlock ? map_large(n) : std::malloc(n == 0 ? 1 : n); });
 }
 
-// Aligned to `align` (a power of two): large blocks are 64-byte aligned, and more when asked.
+// Aligned to `align` (a power of two): malloc's blocks are aligned to max_align_t (16 bytes),
+// large blocks to 64; anything more is aligned_alloc's.
 void* allocate_aligned(std::size_t n, std::size_t align) {
-  if (align <= kHeader) return allocate(n);
+  if (align <= alignof(std::max_align_t)) return allocate(n);
+  if (align <= kHeader && n >= kLargeBlock) return with_new_handler([n] { return map_large(n); });
   return with_new_handler(
       [n, align] { return std::aligned_alloc(align, (n + align - 1) / align * align); });
 }
