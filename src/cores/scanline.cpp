@@ -373,6 +373,12 @@ __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
     }
     return;
   }
+  // Every lane is stored, the kept ones as they were: blended as bits, since a select of the
+  // old value becomes a masked store, which on AMD's cores costs several times a plain one.
+  using Bits = std::uint32_t __attribute__((may_alias));
+  Bits* const b1_bits = reinterpret_cast<Bits*>(b1);
+  Bits* const b2_bits = reinterpret_cast<Bits*>(b2);
+  Bits* const depth_bits = reinterpret_cast<Bits*>(depth);
   constexpr int kBlock = 8;  // one vector of doubles (AVX-512): short spans are the common case
   for (int p0 = 0; p0 < n; p0 += kBlock) {
 #pragma omp simd
@@ -380,11 +386,12 @@ __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
       const double dx = (double(col0 + j * k) + 0.5) * step - x4;
       const double q = i4.q + dx * d.q;
       const float a1 = float(i4.a1 + dx * d.a1), a2 = float(i4.a2 + dx * d.a2), fq = float(q);
-      const bool nearer = (j < n) & (q > double(depth[j]));  // nearer: the larger 1/w
-      prim_out[j] = nearer ? prim : prim_out[j];
-      b1[j] = nearer ? a1 : b1[j];
-      b2[j] = nearer ? a2 : b2[j];
-      depth[j] = nearer ? fq : depth[j];
+      // nearer: the larger 1/w; all ones or none
+      const std::uint32_t keep = -std::uint32_t((j < n) & (q > double(depth[j])));
+      prim_out[j] = (prim & keep) | (prim_out[j] & ~keep);
+      b1_bits[j] = (__builtin_bit_cast(std::uint32_t, a1) & keep) | (b1_bits[j] & ~keep);
+      b2_bits[j] = (__builtin_bit_cast(std::uint32_t, a2) & keep) | (b2_bits[j] & ~keep);
+      depth_bits[j] = (__builtin_bit_cast(std::uint32_t, fq) & keep) | (depth_bits[j] & ~keep);
     }
   }
 }
