@@ -119,7 +119,8 @@ namespace shadelab {
 namespace {
 
 // The table encoder gives the formula's code on every float from 2⁻¹³ to 1 (109 million of
-// them) and on the values around them: below 2⁻¹³, 0 and −0, negatives, above 1, infinities.
+// them) and on the values around them: below 2⁻¹³, 0 and −0, negatives, above 1, infinities,
+// NaN of either sign.
 TEST(Image, TableSrgbEncodingEqualsTheFormulaOnEveryFloat) {
   constexpr std::size_t kChunk = 1 << 20;
   std::vector<float> values(kChunk);
@@ -139,7 +140,9 @@ TEST(Image, TableSrgbEncodingEqualsTheFormulaOnEveryFloat) {
   const float edge[] = {0.f, -0.f, -1.f, 1e-30f, std::ldexp(1.f, -13) * 0.999f, 1.5e-4f, 1.f,
                         1.0001f, 7.f, std::numeric_limits<float>::infinity(),
                         -std::numeric_limits<float>::infinity(),
-                        std::numeric_limits<float>::denorm_min()};
+                        std::numeric_limits<float>::denorm_min(),
+                        std::numeric_limits<float>::quiet_NaN(),
+                        -std::numeric_limits<float>::quiet_NaN()};
   std::uint8_t out[std::size(edge)];
   encode_srgb8(edge, out, std::size(edge));
   for (std::size_t i = 0; i < std::size(edge); ++i)

@@ -18,6 +18,10 @@
 
 #include <fmt/format.h>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 #include "base/companion.h"
 #include "base/input.h"
 #include "image/image_codec.h"
@@ -125,34 +129,40 @@ namespace {
 // (12.92 · 255 · 2⁻¹³ < ½); from 1 up, 255. Buckets are narrower than the gaps between codes
 // (the narrowest gap, near 1, is ~0.009 wide; a bucket there 2⁻⁸), so one step each is enough;
 // building the table checks it.
+//
+// A bucket's floats share every bit above the low kLowBits, so the step is known by those bits
+// alone, and one 32-bit entry holds a bucket: its code above bit kLowBits + 1, and below, the
+// low bits of the step (2^kLowBits where the code does not change in the bucket, which no low
+// bits reach). A value's code is then one load and integer compares, no pow: a loop of them
+// vectorises (one gather a vector).
 struct SrgbTable {
-  static constexpr int kMinExponent = -13, kMantissaBits = 7;
+  static constexpr int kMinExponent = -13, kMantissaBits = 7, kLowBits = 23 - kMantissaBits;
   static constexpr int kBuckets = -kMinExponent << kMantissaBits;
-  std::uint8_t base[kBuckets];
-  float step[kBuckets];  // +inf where the code does not change within the bucket
+  static constexpr std::uint32_t kLowMask = (1u << kLowBits) - 1, kStepMask = (2u << kLowBits) - 1;
+  std::uint32_t entry[kBuckets];
 
   static std::uint32_t bits(float v) { return __builtin_bit_cast(std::uint32_t, v); }
   static float value(std::uint32_t b) { return __builtin_bit_cast(float, b); }
   static std::uint32_t first_bits(int bucket) {
-    return bits(std::ldexp(1.f, kMinExponent)) + (std::uint32_t(bucket) << (23 - kMantissaBits));
+    return bits(std::ldexp(1.f, kMinExponent)) + (std::uint32_t(bucket) << kLowBits);
   }
 
   SrgbTable() {
     for (int i = 0; i < kBuckets; ++i) {
       std::uint32_t lo = first_bits(i), hi = first_bits(i + 1) - 1;  // the bucket's floats
-      base[i] = encode_srgb8(value(lo));
-      const int rise = encode_srgb8(value(hi)) - base[i];
+      const std::uint32_t base = encode_srgb8(value(lo));
+      const int rise = int(encode_srgb8(value(hi))) - int(base);
       if (rise > 1) throw std::logic_error("sRGB table: a bucket holds two code steps");
-      step[i] = std::numeric_limits<float>::infinity();
+      entry[i] = base << (kLowBits + 1) | (kLowMask + 1);  // no step
       if (rise == 0) continue;
       while (lo < hi) {  // the first float of the bucket with the higher code
         const std::uint32_t mid = lo + (hi - lo) / 2;
-        if (encode_srgb8(value(mid)) > base[i])
+        if (encode_srgb8(value(mid)) > base)
           hi = mid;
         else
           lo = mid + 1;
       }
-      step[i] = value(lo);
+      entry[i] = base << (kLowBits + 1) | (lo & kLowMask);
     }
   }
 };
@@ -164,21 +174,75 @@ const SrgbTable& srgb_table() {
 
 }  // namespace
 
+namespace {
+
+// The codes of n values in this thread. On a float's bits as a signed integer: every negative
+// (and −0) is below the first bucket, every value from 1 up (+∞ too) at or above 1's bits, NaN
+// above +∞'s.
+void encode_run(const float* linear, std::uint8_t* codes, std::size_t n) {
+  const std::uint32_t* entry = srgb_table().entry;
+  const std::int32_t first = std::int32_t(SrgbTable::first_bits(0));
+  const std::int32_t one = std::int32_t(SrgbTable::bits(1.f)), inf = 0x7f800000;
+  static const std::uint8_t nan_code = encode_srgb8(std::numeric_limits<float>::quiet_NaN());
+  std::size_t i = 0;
+#if defined(__AVX2__)
+  // Eight at a time with a hardware gather: GCC's own vectorisation of the loop below gathers
+  // lane by lane, ~1.4× slower (measured: 1.10 against 0.77 ns a value, in L1).
+  const __m256i v_first = _mm256_set1_epi32(first), v_last = _mm256_set1_epi32(one - 1);
+  const __m256i v_below = _mm256_set1_epi32(first - 1), v_one = _mm256_set1_epi32(one);
+  const __m256i low_mask = _mm256_set1_epi32(SrgbTable::kLowMask);
+  const __m256i step_mask = _mm256_set1_epi32(SrgbTable::kStepMask);
+  const __m256i abs_mask = _mm256_set1_epi32(0x7fffffff), v_inf = _mm256_set1_epi32(inf);
+  const __m256i v_nan = _mm256_set1_epi32(nan_code), v_255 = _mm256_set1_epi32(255);
+  for (; i + 8 <= n; i += 8) {
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(linear + i));
+    const __m256i clamped = _mm256_min_epi32(_mm256_max_epi32(b, v_first), v_last);
+    const __m256i bucket = _mm256_srli_epi32(_mm256_sub_epi32(clamped, v_first), SrgbTable::kLowBits);
+    const __m256i e = _mm256_i32gather_epi32(reinterpret_cast<const int*>(entry), bucket, 4);
+    const __m256i low = _mm256_and_si256(b, low_mask);
+    const __m256i step = _mm256_and_si256(e, step_mask);
+    // base + (low >= step): a true compare is −1
+    const __m256i code = _mm256_sub_epi32(_mm256_srli_epi32(e, SrgbTable::kLowBits + 1),
+                                          _mm256_xor_si256(_mm256_cmpgt_epi32(step, low),
+                                                           _mm256_set1_epi32(-1)));
+    const __m256i in_table = _mm256_and_si256(_mm256_cmpgt_epi32(b, v_below), _mm256_cmpgt_epi32(v_one, b));
+    const __m256i is_nan = _mm256_cmpgt_epi32(_mm256_and_si256(b, abs_mask), v_inf);
+    __m256i out = _mm256_and_si256(_mm256_cmpgt_epi32(b, v_last), v_255);  // from 1 up
+    out = _mm256_blendv_epi8(out, v_nan, is_nan);
+    out = _mm256_blendv_epi8(out, code, in_table);
+    const __m128i words = _mm_packus_epi32(_mm256_castsi256_si128(out), _mm256_extracti128_si256(out, 1));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(codes + i), _mm_packus_epi16(words, words));
+  }
+#endif
+  using Bits = std::int32_t __attribute__((may_alias));
+  const Bits* in = reinterpret_cast<const Bits*>(linear);
+  for (; i < n; ++i) {
+    const std::int32_t b = in[i];
+    const bool in_table = b >= first && b < one;
+    // Outside the table the lookup reads an end bucket (and is not used).
+    const std::int32_t clamped = b < first ? first : b >= one ? one - 1 : b;
+    const std::uint32_t e = entry[(clamped - first) >> SrgbTable::kLowBits];
+    const std::uint32_t low = std::uint32_t(b) & SrgbTable::kLowMask;
+    const std::uint32_t code = (e >> (SrgbTable::kLowBits + 1)) + (low >= (e & SrgbTable::kStepMask));
+    const std::uint32_t magnitude = std::uint32_t(b) & 0x7fffffffu;
+    codes[i] = std::uint8_t(in_table                         ? code
+                            : magnitude > std::uint32_t(inf) ? nan_code
+                            : b >= one                       ? 255u
+                                                             : 0u);
+  }
+}
+
+}  // namespace
+
 void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n) {
-  const SrgbTable& t = srgb_table();
-  const std::uint32_t first = SrgbTable::first_bits(0);
-  const float lowest = SrgbTable::value(first);
-#pragma omp parallel for schedule(static) if (n >= (std::size_t(1) << 16))
-  for (std::size_t i = 0; i < n; ++i) {
-    const float v = linear[i];
-    if (v >= 1.f) {
-      codes[i] = 255;
-    } else if (v >= lowest) {
-      const std::uint32_t bucket = (SrgbTable::bits(v) - first) >> (23 - SrgbTable::kMantissaBits);
-      codes[i] = std::uint8_t(t.base[bucket] + (v >= t.step[bucket] ? 1 : 0));
-    } else {
-      codes[i] = v == v ? 0 : encode_srgb8(v);  // below 2⁻¹³, −0 and negatives: 0; NaN as ever
-    }
+  constexpr std::size_t kPiece = std::size_t(1) << 14;
+  if (n < 4 * kPiece) return encode_run(linear, codes, n);
+  // Large arrays split between the threads.
+  const std::ptrdiff_t pieces = std::ptrdiff_t((n + kPiece - 1) / kPiece);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t p = 0; p < pieces; ++p) {
+    const std::size_t at = std::size_t(p) * kPiece;
+    encode_run(linear + at, codes + at, std::min(n - at, kPiece));
   }
 }
 
