@@ -35,7 +35,9 @@
 #include "shadelab/names.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
+#include "shadelab/image.h"
 #include "shadelab/scene.h"
+#include "tile/tiles.h"
 #ifdef SHADELAB_HAVE_OSMESA
 #include "llvmpipe.h"
 #endif
@@ -312,6 +314,29 @@ void register_setup(const std::string& key, const std::string& label) {
   }
 }
 
+// The sRGB encoding every value of an 8-bit output goes through (encode_srgb8): a 4K frame's
+// 25M values from memory on 2 threads, as the writer encodes them, and a tile's 3,072 in L1 on one
+// thread, as a framebuffer of bytes would encode each tile (docs/performance.md, "An 8-bit
+// framebuffer"). The values are a smooth gradient, as shading gives.
+void register_encode() {
+  for (const bool tile : {false, true}) {
+    const std::size_t n = tile ? 3 * 32 * 32 : std::size_t(3840) * 2160 * 3;
+    const std::string name = tile ? "encode_srgb8/tile/threads:1" : "encode_srgb8/3840x2160/threads:2";
+    benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+      std::vector<float> linear(n);
+      for (std::size_t i = 0; i < n; ++i) linear[i] = float(i % 3840) / 3840.f;
+      std::vector<std::uint8_t> codes(n);
+      const ScopedThreads threads(tile ? 1 : 2);
+      const Stopwatch clock;
+      for (auto _ : state) {
+        encode_srgb8(linear.data(), codes.data(), n);
+        benchmark::DoNotOptimize(codes.data());
+      }
+      state.counters["ns_per_value"] = clock.seconds() * 1e9 / (double(state.iterations()) * double(n));
+    })->UseRealTime()->Unit(tile ? benchmark::kMicrosecond : benchmark::kMillisecond);
+  }
+}
+
 // A user's scene: the floor's variants and both cores in every mode (2 threads), llvmpipe's
 // Gouraud and Phong, and Gouraud at 1 thread, at the scene's own image size.
 void register_user_scene(const std::string& path) {
@@ -329,6 +354,7 @@ void register_user_scene(const std::string& path) {
 }
 
 void register_all(bool full) {
+  register_encode();
   const Resolution hd{1920, 1080};
   const ShadingMode modes[] = {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong};
   // The targets: teapot, bunny and the 16k sphere at 1920×1080, 1 spp, 2 threads (and 1).
