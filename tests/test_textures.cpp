@@ -22,6 +22,7 @@
 #include "shadelab/mesh.h"
 #include "shadelab/scene.h"
 #include "shadelab/texture.h"
+#include "tile/tiles.h"
 #include "util.h"
 
 namespace shadelab {
@@ -262,6 +263,65 @@ TEST(TextureFile, TheScenesTexturesShareABudget) {
   // A morph target's textures are never shown, and never decoded.
   std::remove((dir / "a.png").string().c_str());
   EXPECT_NO_THROW(load_mesh(dir / "quad.obj", nullptr));
+}
+
+// A model's textures are decoded on several threads at once, and what the materials get is what
+// decoding them one after another gives: each its own file's texels (a file shared by two
+// materials decoded once), a missing file's warning in its material's turn, the bytes charged,
+// and — when the textures together are over the budget — the refusal of the texture that
+// brings them over in material order, not of whichever thread got there last.
+TEST(TextureFile, TexturesDecodedTogetherAreTheTexturesDecodedInTurn) {
+  test::TempDir dir;
+  for (std::uint32_t w : {1u, 2u, 3u, 4u}) {
+    PngSpec spec;
+    spec.width = w;
+    dir.write(fmt::format("t{}.png", w), make_png(spec, {std::string(3 * w, char(40 * w))}));
+  }
+  dir.write("m.mtl",
+            "newmtl a\nmap_Kd t1.png\nnewmtl b\nmap_Kd t2.png\nnewmtl gone\nmap_Kd missing.png\n"
+            "newmtl c\nmap_Kd t3.png\nnewmtl a_again\nmap_Kd t1.png\nnewmtl d\nmap_Kd t4.png\n");
+  std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+  for (const char* m : {"a", "b", "gone", "c", "a_again", "d"})
+    obj += fmt::format("usemtl {}\nf 1/1 2/2 3/3\n", m);
+  dir.write("m.obj", obj);
+  for (int threads : {1, 2, 3}) {
+    const ScopedThreads scope(threads);
+    TextureBudget budget;
+    const Mesh mesh = load_mesh(dir / "m.obj", &budget);
+    ASSERT_EQ(mesh.textures.size(), 6u);
+    const int widths[] = {1, 2, 0, 3, 1, 4};
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (widths[i] == 0) {
+        EXPECT_EQ(mesh.textures[i], nullptr);
+        continue;
+      }
+      ASSERT_NE(mesh.textures[i], nullptr) << i;
+      EXPECT_EQ(mesh.textures[i]->width, widths[i]) << i;
+      EXPECT_EQ(mesh.textures[i]->codes8[0], std::uint8_t(40 * widths[i])) << i;
+    }
+    EXPECT_EQ(mesh.textures[0], mesh.textures[4]);  // one file, decoded once
+    EXPECT_EQ(budget.used, 3u * (1 + 2 + 3 + 4));
+    ASSERT_EQ(mesh.warnings.size(), 1u);
+    EXPECT_NE(mesh.warnings[0].find("material 'gone': " + (dir / "missing.png").string() +
+                                    ": no such file"),
+              std::string::npos)
+        << mesh.warnings[0];
+    // 3 + 6 + 9 bytes fit in 20; t4's 12 more do not, whichever thread decoded what first.
+    for (int run = 0; run < 10; ++run) {
+      TextureBudget tight;
+      tight.limit = 20;
+      try {
+        load_mesh(dir / "m.obj", &tight);
+        ADD_FAILURE() << "the textures fit";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("the texture of material 'd': " +
+                                             (dir / "t4.png").string() + ": 4×1, brings the "
+                                             "scene's textures to"),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
 }
 
 // A JPEG decodes to what OpenImageIO reads from it (8-bit codes, sRGB-decoded), colour and grey.

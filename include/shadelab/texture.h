@@ -1,6 +1,7 @@
 // Base-colour textures: a decoded image sampled at texture coordinates.
 #pragma once
 
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -18,10 +19,14 @@ namespace shadelab {
 inline constexpr std::uint64_t kMaxTextureSamples = std::uint64_t(1) << 30;
 inline constexpr std::uint64_t kMaxSceneTextureBytes = std::uint64_t(4) << 30;
 
-// The bytes the textures decoded so far keep, against the scene's limit.
+// The bytes the textures decoded so far keep, against the scene's limit. Textures decoded at
+// once on several threads (each with its own budget, counting its own bytes in `used`) share
+// one count of their bytes together, `shared`, which a texture must fit beside before its texels
+// are allocated; with it, `limit` bounds the shared count.
 struct TextureBudget {
   std::uint64_t used = 0;
   std::uint64_t limit = kMaxSceneTextureBytes;
+  std::atomic<std::uint64_t>* shared = nullptr;
 };
 
 // A texture keeps its file's codes and decodes a texel to linear RGB when it is read: an 8-bit

@@ -39,6 +39,14 @@ const float* decode_table(int bits, bool linear) {
   return linear ? linear16.data() : srgb16.data();
 }
 
+std::string over_budget(const std::string& where, std::uint64_t width, std::uint64_t height,
+                        std::uint64_t total, std::uint64_t limit) {
+  return fmt::format(
+      "{}: {}×{}, brings the scene's textures to {:.2f} GiB, more than the {:.2f} GiB a scene "
+      "may keep",
+      where, width, height, double(total) / double(1 << 30), double(limit) / double(1 << 30));
+}
+
 // The header's size against the limits, before anything is allocated; charges the budget.
 void admit(const std::string& where, std::uint64_t width, std::uint64_t height, int channels,
            int bytes_per_sample, TextureBudget& budget) {
@@ -51,12 +59,15 @@ void admit(const std::string& where, std::uint64_t width, std::uint64_t height, 
         where, width, height, channels, channels == 1 ? "" : "s", double(samples),
         double(kMaxTextureSamples)));
   const std::uint64_t bytes = samples * std::uint64_t(bytes_per_sample);
-  if (budget.used + bytes > budget.limit)
-    throw InputError(fmt::format(
-        "{}: {}×{}, brings the scene's textures to {:.2f} GiB, more than the {:.2f} GiB a scene "
-        "may keep",
-        where, width, height, double(budget.used + bytes) / double(1 << 30),
-        double(budget.limit) / double(1 << 30)));
+  if (budget.shared) {
+    std::uint64_t together = budget.shared->load();
+    do {
+      if (together + bytes > budget.limit)
+        throw InputError(over_budget(where, width, height, together + bytes, budget.limit));
+    } while (!budget.shared->compare_exchange_weak(together, together + bytes));
+  } else if (budget.used + bytes > budget.limit) {
+    throw InputError(over_budget(where, width, height, budget.used + bytes, budget.limit));
+  }
   budget.used += bytes;
 }
 
@@ -244,6 +255,21 @@ std::shared_ptr<const Texture> decode_texture(const std::string& bytes, const st
   if (!is_png(bytes) && !is_jpeg(bytes))
     throw InputError(fmt::format("{}: is neither a PNG nor a JPEG image", where));
   return decode_known(bytes, where, budget);
+}
+
+std::shared_ptr<const Texture> read_texture_in_process(const std::string& path,
+                                                       const std::string& where,
+                                                       TextureBudget& budget) {
+  const std::string bytes = read_regular_file(path, where, kMaxTextureFileBytes, "a texture");
+  return is_png(bytes) || is_jpeg(bytes) ? decode_known(bytes, where, budget) : nullptr;
+}
+
+void charge_texture(const Texture& t, std::uint64_t bytes, const std::string& where,
+                    TextureBudget& budget) {
+  if (budget.used + bytes > budget.limit)
+    throw TextureLimitError(over_budget(where, std::uint64_t(t.width), std::uint64_t(t.height),
+                                        budget.used + bytes, budget.limit));
+  budget.used += bytes;
 }
 
 std::shared_ptr<const Texture> read_texture(const std::string& path, const std::string& where,

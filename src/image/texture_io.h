@@ -34,5 +34,15 @@ std::shared_ptr<const Texture> decode_texture(const std::string& bytes, const st
 // module.
 std::shared_ptr<const Texture> read_texture(const std::string& path, const std::string& where,
                                             TextureBudget& budget);
+// read_texture for a PNG or JPEG file; nullptr (and nothing charged) for another format, which
+// needs the image module. Safe on several threads at once, each with its own budget (sharing
+// TextureBudget::shared).
+std::shared_ptr<const Texture> read_texture_in_process(const std::string& path,
+                                                       const std::string& where,
+                                                       TextureBudget& budget);
+// Charges `bytes` (what decoding `t` charged) to `budget`, as decoding it would have: throws
+// TextureLimitError, with the message decoding would have given, when they do not fit.
+void charge_texture(const Texture& t, std::uint64_t bytes, const std::string& where,
+                    TextureBudget& budget);
 
 }  // namespace shadelab

@@ -10,12 +10,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <cctype>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <set>
@@ -286,8 +288,6 @@ std::uint64_t estimate_mesh_triangles(const std::filesystem::path& path) {
 
 namespace {
 
-// The materials' base-colour textures decoded (texture_io.h), each file once; an embedded image
-// from its bytes in memory.
 // "material 'wood'" (or by its number when the file gives it no name).
 std::string material_called(const Mesh& mesh, std::size_t i) {
   return i < mesh.material_names.size() && !mesh.material_names[i].empty()
@@ -295,7 +295,11 @@ std::string material_called(const Mesh& mesh, std::size_t i) {
              : fmt::format("material {}", i);
 }
 
-void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
+// Gives each material its base-colour texture (texture_io.h), each file once, in material order:
+// an embedded image from its bytes in memory, `get(file, where, bytes)` with `bytes` its bytes
+// (nullptr for a file). Warnings and errors as a texture meets them, in material order.
+template <class Get>
+void assign_textures(Mesh& mesh, const std::string& name, Get&& get) {
   mesh.textures.assign(mesh.texture_files.size(), nullptr);
   std::map<std::string, std::shared_ptr<const Texture>> decoded;
   std::set<std::string> unreadable;  // files already warned about
@@ -322,13 +326,12 @@ void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
               "{} is embedded image {}, of no bytes: the material is untextured", where, n));
           continue;
         }
-        t = decode_texture(mesh.embedded[n], fmt::format("{} (embedded image {})", where, n),
-                           budget);
+        t = get(file, fmt::format("{} (embedded image {})", where, n), &mesh.embedded[n]);
       } else {
         // A texture file that is missing or cannot be decoded is a warning, the material
         // untextured; one refused for its size is an error.
         try {
-          t = read_texture(file, fmt::format("{}: {}", where, file), budget);
+          t = get(file, fmt::format("{}: {}", where, file), nullptr);
         } catch (const TextureLimitError&) {
           throw;
         } catch (const InputError& e) {
@@ -339,6 +342,80 @@ void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
       }
     }
     mesh.textures[i] = t;
+  }
+}
+
+// A texture decoded ahead, on one of several threads: what it gave (or threw) and the bytes it
+// charged its budget.
+struct Decoded {
+  std::string where;
+  const std::string* bytes = nullptr;  // an embedded image's; nullptr: a file
+  std::shared_ptr<const Texture> texture;  // nullptr: not PNG or JPEG, for the image module
+  std::uint64_t charged = 0;
+  std::exception_ptr error;
+};
+
+// Decodes every PNG and JPEG texture of the mesh at once, on the threads there are, each
+// admitted against what the others took of the budget before its texels are allocated; then
+// gives them to the materials in order, charging `budget` and meeting warnings and errors
+// exactly as one texture after another would. When the textures together did not fit, the
+// textures are decoded again one after another, so that the refusal is the one a sequential
+// decode makes.
+void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
+  const auto one_by_one = [&](const std::string& file, const std::string& where,
+                              const std::string* bytes) {
+    return bytes ? decode_texture(*bytes, where, budget) : read_texture(file, where, budget);
+  };
+  // Which textures there are, each named as its first material names it.
+  std::map<std::string, Decoded> ahead;
+  const std::size_t warned = mesh.warnings.size();
+  try {
+    assign_textures(mesh, name, [&](const std::string& file, const std::string& where,
+                                    const std::string* bytes) {
+      ahead.try_emplace(file, Decoded{where, bytes, nullptr, 0, nullptr});
+      return std::shared_ptr<const Texture>();
+    });
+  } catch (const InputError&) {  // an embedded image that is not there: met in its turn
+    ahead.clear();
+  }
+  mesh.warnings.resize(warned);  // the pass that gives the textures gives them again
+  if (ahead.size() < 2) {
+    assign_textures(mesh, name, one_by_one);
+    mesh.embedded.clear();
+    return;
+  }
+  std::vector<Decoded*> jobs;
+  for (auto& [file, d] : ahead) jobs.push_back(&d);
+  std::vector<std::string> files;
+  for (auto& [file, d] : ahead) files.push_back(file);
+  std::atomic<std::uint64_t> together{budget.used};
+  bool refused = false;
+#pragma omp parallel for schedule(dynamic, 1) reduction(|| : refused)
+  for (std::ptrdiff_t j = 0; j < std::ptrdiff_t(jobs.size()); ++j) {
+    Decoded& d = *jobs[std::size_t(j)];
+    TextureBudget mine{0, budget.limit, &together};
+    try {
+      d.texture = d.bytes ? decode_texture(*d.bytes, d.where, mine)
+                          : read_texture_in_process(files[std::size_t(j)], d.where, mine);
+    } catch (const TextureLimitError&) {
+      refused = true;
+    } catch (...) {
+      d.error = std::current_exception();
+    }
+    d.charged = mine.used;
+  }
+  if (refused) {  // one after another, as the refusal must be the same whatever the threads
+    ahead.clear();
+    assign_textures(mesh, name, one_by_one);
+  } else {
+    assign_textures(mesh, name, [&](const std::string& file, const std::string& where,
+                                    const std::string*) {
+      Decoded& d = ahead.at(file);
+      if (d.error) std::rethrow_exception(d.error);
+      if (!d.texture) return read_texture(file, where, budget);  // the image module's formats
+      charge_texture(*d.texture, d.charged, where, budget);
+      return d.texture;
+    });
   }
   mesh.embedded.clear();
 }
