@@ -272,14 +272,17 @@ TEST(TextureFile, TheScenesTexturesShareABudget) {
 // brings them over in material order, not of whichever thread got there last.
 TEST(TextureFile, TexturesDecodedTogetherAreTheTexturesDecodedInTurn) {
   test::TempDir dir;
+  // The last material's texture is the first file by name: textures decoded in the files'
+  // order and admitted as they come would refuse another.
   for (std::uint32_t w : {1u, 2u, 3u, 4u}) {
     PngSpec spec;
     spec.width = w;
-    dir.write(fmt::format("t{}.png", w), make_png(spec, {std::string(3 * w, char(40 * w))}));
+    dir.write(fmt::format("{}{}.png", w == 4 ? "a" : "t", w),
+              make_png(spec, {std::string(3 * w, char(40 * w))}));
   }
   dir.write("m.mtl",
             "newmtl a\nmap_Kd t1.png\nnewmtl b\nmap_Kd t2.png\nnewmtl gone\nmap_Kd missing.png\n"
-            "newmtl c\nmap_Kd t3.png\nnewmtl a_again\nmap_Kd t1.png\nnewmtl d\nmap_Kd t4.png\n");
+            "newmtl c\nmap_Kd t3.png\nnewmtl a_again\nmap_Kd t1.png\nnewmtl d\nmap_Kd a4.png\n");
   std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
   for (const char* m : {"a", "b", "gone", "c", "a_again", "d"})
     obj += fmt::format("usemtl {}\nf 1/1 2/2 3/3\n", m);
@@ -306,7 +309,7 @@ TEST(TextureFile, TexturesDecodedTogetherAreTheTexturesDecodedInTurn) {
                                     ": no such file"),
               std::string::npos)
         << mesh.warnings[0];
-    // 3 + 6 + 9 bytes fit in 20; t4's 12 more do not, whichever thread decoded what first.
+    // 3 + 6 + 9 bytes fit in 20; a4's 12 more do not, whichever thread decoded what first.
     for (int run = 0; run < 10; ++run) {
       TextureBudget tight;
       tight.limit = 20;
@@ -315,7 +318,7 @@ TEST(TextureFile, TexturesDecodedTogetherAreTheTexturesDecodedInTurn) {
         ADD_FAILURE() << "the textures fit";
       } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("the texture of material 'd': " +
-                                             (dir / "t4.png").string() + ": 4×1, brings the "
+                                             (dir / "a4.png").string() + ": 4×1, brings the "
                                              "scene's textures to"),
                   std::string::npos)
             << e.what();
