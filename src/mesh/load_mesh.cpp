@@ -384,19 +384,18 @@ void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
     mesh.embedded.clear();
     return;
   }
-  std::vector<Decoded*> jobs;
-  for (auto& [file, d] : ahead) jobs.push_back(&d);
-  std::vector<std::string> files;
-  for (auto& [file, d] : ahead) files.push_back(file);
+  std::vector<std::pair<const std::string, Decoded>*> jobs;  // the files and their decodes
+  for (auto& job : ahead) jobs.push_back(&job);
   std::atomic<std::uint64_t> together{budget.used};
   bool refused = false;
 #pragma omp parallel for schedule(dynamic, 1) reduction(|| : refused)
   for (std::ptrdiff_t j = 0; j < std::ptrdiff_t(jobs.size()); ++j) {
-    Decoded& d = *jobs[std::size_t(j)];
+    const std::string& file = jobs[std::size_t(j)]->first;
+    Decoded& d = jobs[std::size_t(j)]->second;
     TextureBudget mine{0, budget.limit, &together};
     try {
       d.texture = d.bytes ? decode_texture(*d.bytes, d.where, mine)
-                          : read_texture_in_process(files[std::size_t(j)], d.where, mine);
+                          : read_texture_in_process(file, d.where, mine);
     } catch (const TextureLimitError&) {
       refused = true;
     } catch (...) {
