@@ -104,6 +104,7 @@ add_library(shadelab_lib
   src/base/stats.cpp
   src/base/words.cpp
   src/cores/embree_device.cpp
+  src/cores/embree_isa.cpp
   src/cores/raycast.cpp
   src/cores/reference.cpp
   src/cores/scanline.cpp
@@ -210,6 +211,9 @@ endif()
 add_dependencies(shadelab shadelab_embedded shadelab_revision)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})
 target_link_libraries(shadelab PRIVATE shadelab_internals CLI11::CLI11)
+# --version names the -march= the program was built for.
+set_source_files_properties(src/cli/main.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SHADELAB_MARCH_NAME=\"${SHADELAB_MARCH}\"")
 
 # The Python module `shadelab` (python/shadelab_module.cpp), with pybind11 and NumPy from Debian,
 # built into build/python and installed into P/lib/python3/dist-packages (Debian's Python path

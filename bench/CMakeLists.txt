@@ -19,4 +19,4 @@ add_test(NAME Bench.TheSceneFlagTakesAModelFile
   COMMAND shadelab_bench --scene ${CMAKE_SOURCE_DIR}/scenes/models/bunny.off
           --benchmark_list_tests=true)
 set_tests_properties(Bench.TheSceneFlagTakesAModelFile PROPERTIES
-  PASS_REGULAR_EXPRESSION "render/bunny/phong/1280x720/scanline/threads:2")
+  PASS_REGULAR_EXPRESSION "render/bunny/phong/1280x720/scanline/threads:2" TIMEOUT 30)

@@ -8,6 +8,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cores/embree_device.h"
+#include "cores/embree_isa.h"
+
 namespace shadelab::bench {
 
 struct EmbreeFloor::Impl {
@@ -26,7 +29,9 @@ EmbreeFloor::EmbreeFloor(const std::vector<glm::vec3>& positions,
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.options = options;
-  const std::string config = "threads=" + std::to_string(options.threads);
+  // The core's own configuration (threads, then SHADELAB_EMBREE_CONFIG) and, below, its flags:
+  // a change to either shows in both.
+  const std::string config = embree_device_config(options.threads);
   m.device = rtcNewDevice(config.c_str());
   if (!m.device) throw std::runtime_error("floor: rtcNewDevice failed");
   m.sixteen = rtcGetDeviceProperty(m.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED);
@@ -70,7 +75,7 @@ std::size_t EmbreeFloor::Impl::trace(const CameraFrame& cam) {
   {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    context.flags = kPrimaryRayFlags;
     alignas(64) RayHit rh;
     alignas(64) int valid[N];
     std::vector<std::uint32_t> tile_prim(std::size_t(T) * T);

@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
   // The manual's way: a device, a scene, a triangle geometry with Embree's own buffers filled
   // from the mesh, committed.
   const double t1 = now();
-  RTCDevice device = rtcNewDevice(nullptr);
+  // SHADELAB_EMBREE_CONFIG, as shadelab reads it, so that both run the same kernels.
+  RTCDevice device = rtcNewDevice(std::getenv("SHADELAB_EMBREE_CONFIG"));
   RTCScene scene = rtcNewScene(device);
   RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   std::memcpy(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,

@@ -11,14 +11,20 @@ shadows.png: for each shading mode at the finest tessellation and fewest spp, th
 core's error against its time as its shadow maps grow (each point labelled with its size), and
 the ray-cast core's traced shadow beside it (a star).
 
-shadelab compiles this script in and runs it after a sweep; it can also be run by hand.
+shadelab compiles this script in and runs it after a sweep, on a staging folder whose plots it
+then commits with the sweep's other files; it can also be run by hand. Exit 5: matplotlib is
+missing; exit 3: a plot could not be written (one line on stderr says why).
 """
 import json
 import math
 import os
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError:  # exit 5: shadelab says "no plots: matplotlib is missing" and goes on
+    print("plot_sweep.py: matplotlib is missing", file=sys.stderr)
+    sys.exit(5)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -182,4 +188,8 @@ def plot_shadows(directory, data, runs):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    try:
+        main(sys.argv[1])
+    except OSError as e:  # a full disk, a folder that cannot be written: one line, exit 3
+        print(f"plot_sweep.py: {e.filename or sys.argv[1]}: {e.strerror or e}", file=sys.stderr)
+        sys.exit(3)

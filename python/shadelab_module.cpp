@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/rules.h"
 #include "image/output.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
@@ -43,6 +44,15 @@ Vec3 tuple_of(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 Vec3 tuple_of(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 glm::dvec3 dvec_of(const Vec3& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
 glm::vec3 vec_of(const Vec3& t) { return glm::vec3(dvec_of(t)); }
+
+// A setter's value held to the scene reader's own rule (scene.h): ValueError
+// "name=(x, y, z): why" when the rule refuses it.
+glm::dvec3 checked(const char* name, const Vec3& t, const char* (*rule)(const glm::dvec3&)) {
+  const glm::dvec3 v = dvec_of(t);
+  if (const char* why = rule(v))
+    throw InputError(fmt::format("{}=({}, {}, {}): {}", name, v.x, v.y, v.z, why));
+  return v;
+}
 
 // A scratch directory for the files the CLI's compare and sweep write, removed with it.
 class Scratch {
@@ -132,26 +142,7 @@ cli::SceneOverrides overrides(const std::optional<std::string>& core,
   cli::SceneOverrides o;
   o.core = core, o.shading = shading, o.width = width, o.height = height, o.spp = spp;
   o.threads = threads, o.interp = interp, o.specular = specular;
-  const auto check = [](const std::optional<std::string>& v, const char* what,
-                        std::initializer_list<const char*> allowed) {
-    if (!v) return;
-    for (const char* a : allowed)
-      if (*v == a) return;
-    std::string list;
-    for (const char* a : allowed) list += fmt::format("{}'{}'", list.empty() ? "" : ", ", a);
-    throw InputError(fmt::format("{}='{}': not one of {}", what, *v, list));
-  };
-  check(core, "core", {"raycast", "scanline", "reference"});
-  check(shading, "shading", {"flat", "gouraud", "phong"});
-  check(interp, "interp", {"perspective", "affine"});
-  check(specular, "specular", {"phong", "blinn"});
-  if (spp && spp_problem(*spp))
-    throw InputError(fmt::format("spp={}: {}", *spp, spp_problem(*spp)));
-  for (const auto& [v, what] : {std::pair{width, "width"}, std::pair{height, "height"}})
-    if (v && (*v < 1 || *v > kMaxImageSide))
-      throw InputError(fmt::format("{}={}: must be 1 to {}", what, *v, kMaxImageSide));
-  if (threads && (*threads < 0 || *threads > 1024))
-    throw InputError(fmt::format("threads={}: must be 0 (all cores) to 1024", *threads));
+  cli::check(o);  // as the CLI checks its flags, in its words
   return o;
 }
 
@@ -196,7 +187,13 @@ Vec3 colour_get(const Material& m) {
 }
 template <glm::vec3 Material::*colour>
 void colour_set(Material& m, Vec3 v) {
-  m.*colour = vec_of(v);
+  const char* name = colour == &Material::ka ? "ka" : colour == &Material::kd ? "kd" : "ks";
+  m.*colour = glm::vec3(checked(name, v, colour_problem));
+}
+
+float checked_ns(double ns) {
+  if (const char* why = ns_problem(ns)) throw InputError(fmt::format("ns={}: {}", ns, why));
+  return float(ns);
 }
 
 void bind_views(py::module_& m) {
@@ -211,7 +208,8 @@ ns : float
 )")
       .def(py::init([](Vec3 ka, Vec3 kd, Vec3 ks, double ns) {
              Material mat;
-             mat.ka = vec_of(ka), mat.kd = vec_of(kd), mat.ks = vec_of(ks), mat.ns = float(ns);
+             colour_set<&Material::ka>(mat, ka), colour_set<&Material::kd>(mat, kd);
+             colour_set<&Material::ks>(mat, ks), mat.ns = checked_ns(ns);
              return mat;
            }),
            py::arg("ka") = Vec3{0.8, 0.8, 0.8}, py::arg("kd") = Vec3{0.8, 0.8, 0.8},
@@ -220,7 +218,7 @@ ns : float
       .def_property("kd", colour_get<&Material::kd>, colour_set<&Material::kd>)
       .def_property("ks", colour_get<&Material::ks>, colour_set<&Material::ks>)
       .def_property("ns", [](const Material& x) { return x.ns; },
-                    [](Material& x, double v) { x.ns = float(v); })
+                    [](Material& x, double v) { x.ns = checked_ns(v); })
       .def("__repr__", [](const Material& x) {
         return fmt::format("Material(ka=({}, {}, {}), kd=({}, {}, {}), ks=({}, {}, {}), ns={})",
                            x.ka.x, x.ka.y, x.ka.z, x.kd.x, x.kd.y, x.kd.z, x.ks.x, x.ks.y, x.ks.z,
@@ -238,14 +236,18 @@ fov_y : float
     The vertical field of view, in degrees.
 )")
       .def_property("eye", [](const CameraView& v) { return tuple_of(v.c().eye); },
-                    [](const CameraView& v, Vec3 e) { v.c().eye = dvec_of(e), v.placed(); })
+                    [](const CameraView& v, Vec3 e) {
+                      v.c().eye = checked("eye", e, finite_problem), v.placed();
+                    })
       .def_property("look_at", [](const CameraView& v) { return tuple_of(v.c().look_at); },
-                    [](const CameraView& v, Vec3 e) { v.c().look_at = dvec_of(e), v.placed(); })
+                    [](const CameraView& v, Vec3 e) {
+                      v.c().look_at = checked("look_at", e, finite_problem), v.placed();
+                    })
       .def_property("up", [](const CameraView& v) { return tuple_of(v.c().up); },
-                    [](const CameraView& v, Vec3 e) { v.c().up = dvec_of(e); })
+                    [](const CameraView& v, Vec3 e) { v.c().up = checked("up", e, direction_problem); })
       .def_property("fov_y", [](const CameraView& v) { return v.c().fov_y_deg; },
                     [](const CameraView& v, double f) {
-                      if (!(f > 0 && f < 180))
+                      if (!(f > 0 && f < 180))  // camera_problem's rule
                         throw InputError(fmt::format("fov_y={}: must be in (0, 180)", f));
                       v.c().fov_y_deg = f;
                     });
@@ -265,15 +267,17 @@ shadows : bool
       .def_property("directional", [](const LightView& v) { return v.l().directional; },
                     [](const LightView& v, bool d) { v.l().directional = d; })
       .def_property("position", [](const LightView& v) { return tuple_of(v.l().position); },
-                    [](const LightView& v, Vec3 p) { v.l().position = dvec_of(p); })
+                    [](const LightView& v, Vec3 p) {
+                      v.l().position = checked("position", p, finite_problem);
+                    })
       .def_property("direction", [](const LightView& v) { return tuple_of(v.l().direction); },
                     [](const LightView& v, Vec3 d) {
-                      if (glm::length(dvec_of(d)) == 0)
-                        throw InputError("direction=(0, 0, 0): a direction must not be zero");
-                      v.l().direction = dvec_of(d);
+                      v.l().direction = checked("direction", d, direction_problem);
                     })
       .def_property("intensity", [](const LightView& v) { return tuple_of(v.l().intensity); },
-                    [](const LightView& v, Vec3 i) { v.l().intensity = vec_of(i); })
+                    [](const LightView& v, Vec3 i) {
+                      v.l().intensity = glm::vec3(checked("intensity", i, colour_problem));
+                    })
       .def_property("shadows", [](const LightView& v) { return v.l().shadows; },
                     [](const LightView& v, bool s) { v.l().shadows = s; });
 
@@ -293,12 +297,18 @@ triangles : int
                              [](const ObjectView& v) { return v.o().mesh.triangles.size(); })
       .def_property("translate",
                     [](const ObjectView& v) { return tuple_of(v.o().transform.translate); },
-                    [](const ObjectView& v, Vec3 t) { v.o().transform.translate = dvec_of(t); })
+                    [](const ObjectView& v, Vec3 t) {
+                      v.o().transform.translate = checked("translate", t, finite_problem);
+                    })
       .def_property("rotate",
                     [](const ObjectView& v) { return tuple_of(v.o().transform.rotate_deg); },
-                    [](const ObjectView& v, Vec3 r) { v.o().transform.rotate_deg = dvec_of(r); })
+                    [](const ObjectView& v, Vec3 r) {
+                      v.o().transform.rotate_deg = checked("rotate", r, finite_problem);
+                    })
       .def_property("scale", [](const ObjectView& v) { return tuple_of(v.o().transform.scale); },
-                    [](const ObjectView& v, Vec3 s) { v.o().transform.scale = dvec_of(s); })
+                    [](const ObjectView& v, Vec3 s) {
+                      v.o().transform.scale = checked("scale", s, scale_problem);
+                    })
       .def_property("material",
                     [](const ObjectView& v) { return material_of(*v.scene, v.o()); },
                     [](const ObjectView& v, const Material& mat) {
@@ -347,7 +357,7 @@ warnings : list of str
                       s.image.height = h;
                     })
       .def_property("ambient", [](const Scene& s) { return tuple_of(s.ambient); },
-                    [](Scene& s, Vec3 a) { s.ambient = vec_of(a); })
+                    [](Scene& s, Vec3 a) { s.ambient = glm::vec3(checked("ambient", a, colour_problem)); })
       .def_property_readonly("camera", [](const ScenePtr& s) { return CameraView{s}; })
       .def_property_readonly("lights",
                              [](const ScenePtr& s) {
@@ -378,7 +388,6 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
                   std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                   const std::optional<std::string>& interp,
                   const std::optional<std::string>& specular, int repeat, bool stats) {
-  if (repeat < 1) throw InputError(fmt::format("repeat={}: must be at least 1", repeat));
   const cli::SceneOverrides o = overrides(core, shading, width, height, spp, threads, interp, specular);
   Scene s = *scene;
   cli::apply(o, s);
@@ -396,10 +405,9 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
   cli::CompareArgs args;
   args.loaded = scene.get();
   args.a = a, args.b = b;
-  args.overrides = overrides(a, shading, width, height, spp, threads, std::nullopt, std::nullopt);
-  args.overrides.core.reset();
-  (void)overrides(b, std::nullopt, std::nullopt, std::nullopt, std::nullopt, std::nullopt,
-                  std::nullopt, std::nullopt);  // b checked as a core name
+  // a, b, fail and fail_percent run_compare checks as compare's flags.
+  args.overrides =
+      overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt);
   args.fail = fail, args.fail_percent = fail_percent, args.quiet = true;
   const Scratch scratch;
   args.stats = scratch.path("compare.json");
@@ -414,6 +422,7 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
   d["p99"] = j["p99"].get<double>();
   d["over"] = j["over_fraction"].get<double>();
   d["over_pixels"] = j["over_threshold"].get<long long>();
+  d["non_finite"] = j["non_finite"].get<long long>();
   d["visibility"] = to_python(j["visibility_agreement"]);
   d["shadows"] = to_python(j["shadow_disagreement"]);
   d["pass"] = j["pass"].get<bool>();
@@ -499,7 +508,7 @@ Raises
 ValueError
     The file is missing or malformed; the message says where (`scene.toml:12:5: ...`).
 )");
-  m.def("render", &render, py::arg("scene"), py::kw_only(), py::arg("core") = "raycast",
+  m.def("render", &render, py::arg("scene").none(false), py::kw_only(), py::arg("core") = "raycast",
         py::arg("shading") = "phong", py::arg("width") = py::none(),
         py::arg("height") = py::none(), py::arg("spp") = 1, py::arg("threads") = py::none(),
         py::arg("interp") = "perspective", py::arg("specular") = "phong", py::arg("repeat") = 1,
@@ -520,7 +529,7 @@ spp : int
     Samples a pixel, a square (1, 4, 9, ...).
 threads : int, optional
     0 or None: every core.
-interp : {"perspective", "affine"}
+interp : {"perspective", "screen"}
     The scanline core's interpolation.
 specular : {"phong", "blinn"}
 repeat : int
@@ -535,7 +544,7 @@ image : numpy.ndarray of float32, shape (height, width, 3)
 stats : dict
     With `stats=True`, the tuple (image, stats).
 )");
-  m.def("compare", &compare, py::arg("scene"), py::kw_only(), py::arg("a") = "raycast",
+  m.def("compare", &compare, py::arg("scene").none(false), py::kw_only(), py::arg("a") = "raycast",
         py::arg("b") = "scanline", py::arg("shading") = py::none(),
         py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
         py::arg("threads") = py::none(), py::arg("fail") = 1.0 / 255.0,
@@ -560,12 +569,13 @@ Returns
 figures : dict
     The figures of `shadelab compare --stats`: "rmse", "psnr", "max", "max_at", "p99" (the
     99th percentile of the per-pixel error), "over" (the fraction of pixels off), "over_pixels",
+    "non_finite" (pixels NaN or infinite in either image: each off, and a failure),
     "visibility" (the fraction of samples that see the same triangle; None with the reference
     core), "shadows", "pass", and each core's stats, "a" and "b".
 heatmap : numpy.ndarray of float32, shape (height, width, 3)
     With `heatmap=True`, the tuple (figures, heatmap).
 )");
-  m.def("sweep", &sweep, py::arg("scene"), py::kw_only(),
+  m.def("sweep", &sweep, py::arg("scene").none(false), py::kw_only(),
         py::arg("tessellation") = std::vector<int>{4, 8, 16, 32, 64},
         py::arg("shading") = std::vector<std::string>{"flat", "gouraud", "phong"},
         py::arg("core") = std::vector<std::string>{"raycast", "scanline"},

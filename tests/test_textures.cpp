@@ -409,10 +409,16 @@ TEST(TextureFile, AnEmptyEmbeddedImageIsAWarning) {
             std::string::npos)
       << r.out;
   const test::CliResult render = test::run_cli(fmt::format(
-      "render {} --width 16 --height 16 -q -o {}", (dir / "empty.glb").string(),
+      "render {} --width 16 --height 16 -o {}", (dir / "empty.glb").string(),
       (dir / "e.png").string()));
   EXPECT_EQ(render.exit_code, 0) << render.err;
   EXPECT_NE(render.err.find("shadelab: warning: "), std::string::npos) << render.err;
+  // --quiet prints nothing but errors (docs/cli.md): not the warning either.
+  const test::CliResult quiet = test::run_cli(fmt::format(
+      "render {} --width 16 --height 16 -q -o {}", (dir / "empty.glb").string(),
+      (dir / "e.png").string()));
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err, "");
 }
 
 // A scene that gives an object its own material never shows the file's textures: they are not

@@ -12,7 +12,9 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
+#include "cores/embree_isa.h"
 #include "cores/raycast.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
@@ -285,4 +287,32 @@ std::string gltf_quad(const nlohmann::json& pbr, const std::string& image, bool 
   return glb;
 }
 
+}  // namespace shadelab::test
+
+namespace shadelab::test {
+namespace {
+
+// Under SHADELAB_EMBREE_CONFIG naming kernels this CPU cannot run (the suite's isa=avx512 run
+// on an AVX2 machine: tests/CMakeLists.txt), the test program says why and exits 77, which ctest
+// counts as skipped (SKIP_RETURN_CODE), rather than failing on the refusal or dying of an
+// illegal instruction. (gtest's own skip from an environment is reported as a pass.)
+class KernelsThisCpuRuns : public ::testing::Environment {
+ public:
+  static constexpr int kSkipped = 77;
+  void SetUp() override {
+    try {
+      embree_user_config();
+    } catch (const InputError& e) {
+      const std::string why = e.what();
+      if (why.find("cannot run it") == std::string::npos) return;
+      std::fprintf(stdout, "skipped: %s\n", why.c_str());
+      std::fflush(stdout);
+      std::_Exit(kSkipped);
+    }
+  }
+};
+
+const auto* const kKernels = ::testing::AddGlobalTestEnvironment(new KernelsThisCpuRuns);
+
+}  // namespace
 }  // namespace shadelab::test

@@ -16,7 +16,9 @@ struct Comparison {
   int max_x = 0, max_y = 0;        // where it is
   double p99 = 0;                  // the 99th percentile of the per-pixel error: the error at
                                    // rank ⌊0.99 n⌋ (from 0) of the n sorted (the largest, n ≤ 100)
-  std::size_t over_threshold = 0;  // pixels whose error exceeds the threshold
+  std::size_t over_threshold = 0;  // pixels whose error exceeds the threshold, or not finite
+  std::size_t non_finite = 0;      // pixels with a NaN or infinite channel in either image: each
+                                   // is over the threshold, and left out of the other figures
   double over_fraction = 0;        // … as a fraction of all pixels
   double visibility_agreement = 1;  // samples where both saw the same triangle, or both nothing
 };

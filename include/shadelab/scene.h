@@ -132,6 +132,18 @@ constexpr int kMaxImageSide = 16384;
 constexpr int kMaxSpp = 256;
 // Why an spp value is refused, or nullptr.
 const char* spp_problem(long long spp);
+// Why a colour (a material's ka, kd or ks, a light's intensity, the ambient light, the
+// background) is refused, or nullptr: each channel finite, ≥ 0 and at most a float's largest,
+// 3.4·10³⁸ (the scene reader, the CLI's --background and the Python module's setters).
+const char* colour_problem(const glm::dvec3& rgb);
+// Why a material's specular exponent ns is refused, or nullptr: it must lie in [0, 10⁶].
+const char* ns_problem(double ns);
+// Why a position, a translation or a rotation is refused, or nullptr: each coordinate finite.
+const char* finite_problem(const glm::dvec3& v);
+// Why a direction, an up vector or a scale is refused, or nullptr: finite, and (a direction, an
+// up vector) not zero or (a scale) no coordinate zero.
+const char* direction_problem(const glm::dvec3& v);
+const char* scale_problem(const glm::dvec3& v);
 
 // Reads and validates a scene file; mesh paths are relative to it. Throws InputError with
 // "file:line:column: what" on any defect.

@@ -31,6 +31,11 @@ Comparison compare_images(const Image& a, const Image& b, double threshold,
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) {
       if (mask && !(*mask)[std::size_t(y) * a.width + x]) continue;
+      const glm::vec3 pa = a.at(x, y), pb = b.at(x, y);
+      if (!std::isfinite(pa.x + pa.y + pa.z) || !std::isfinite(pb.x + pb.y + pb.z)) {
+        ++c.non_finite, ++c.over_threshold;
+        continue;
+      }
       const glm::dvec3 d = glm::dvec3(a.at(x, y)) - glm::dvec3(b.at(x, y));
       sum_sq += glm::dot(d, d);
       const double e = pixel_error(a.at(x, y), b.at(x, y));
@@ -42,7 +47,8 @@ Comparison compare_images(const Image& a, const Image& b, double threshold,
   const double mse = n > 0 ? sum_sq / (3.0 * n) : 0.0;
   c.rmse = std::sqrt(mse);
   c.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
-  c.over_fraction = n > 0 ? double(c.over_threshold) / n : 0.0;
+  const double counted = n + double(c.non_finite);
+  c.over_fraction = counted > 0 ? double(c.over_threshold) / counted : 0.0;
   if (!errors.empty()) {
     const std::size_t k = std::min(errors.size() - 1, std::size_t(0.99 * n));
     std::nth_element(errors.begin(), errors.begin() + std::ptrdiff_t(k), errors.end());

@@ -43,4 +43,12 @@ std::string join_quoted(const std::vector<std::string>& words) {
   return s;
 }
 
+std::string_view utf8_prefix(std::string_view text, std::size_t bytes) {
+  if (text.size() <= bytes) return text;
+  std::size_t end = bytes;
+  // Back off the continuation bytes (10xxxxxx) of a character the cut would split.
+  while (end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) --end;
+  return text.substr(0, end);
+}
+
 }  // namespace shadelab

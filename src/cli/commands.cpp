@@ -1,5 +1,6 @@
 #include "commands.h"
 #include "ranks.h"
+#include "rules.h"
 
 #include <omp.h>
 #include <sys/resource.h>
@@ -45,7 +46,7 @@ E pick(const std::string& word) {
 }
 
 // The scene a command names: the built-in default, a model file as the scene, or a scene file;
-// its warnings printed, unless `quiet_warnings` (info lists them itself).
+// its warnings printed, unless `quiet_warnings` (--quiet; info lists them itself).
 Scene load(const std::string& path, bool quiet_warnings = false) {
   Scene scene = load_any_scene(path);
   if (!quiet_warnings) print_warnings(scene);
@@ -54,7 +55,37 @@ Scene load(const std::string& path, bool quiet_warnings = false) {
 
 }  // namespace
 
+void check(const SceneOverrides& o) {
+  const auto name = [](const char* flag, const std::optional<std::string>& v, auto e) {
+    if (v) require(flag, choice_problem(*v, names_of<decltype(e)>()), *v);
+  };
+  name("--core", o.core, Core{});
+  name("--shading", o.shading, ShadingMode{});
+  name("--specular", o.specular, SpecularModel{});
+  name("--interp", o.interp, Interp{});
+  name("--bvh-quality", o.bvh_quality, BvhQuality{});
+  if (o.spp) require("--spp", spp_rule(*o.spp), *o.spp);
+  if (o.threads) require("--threads", range_problem(*o.threads, kThreadsRange), *o.threads);
+  if (o.width) require("--width", range_problem(*o.width, kImageSideRange), *o.width);
+  if (o.height) require("--height", range_problem(*o.height, kImageSideRange), *o.height);
+  if (o.shadow_map)
+    require("--shadow-map", range_problem(*o.shadow_map, kShadowMapRange), *o.shadow_map);
+  if (o.azimuth) require("--azimuth", number_problem(*o.azimuth, -360, 360), *o.azimuth);
+  if (o.elevation) require("--elevation", number_problem(*o.elevation, -89.9, 89.9), *o.elevation);
+  if (o.up)
+    require("--up", choice_problem(*o.up, {"+y", "-y", "+z", "-z", "+x", "-x"}), *o.up);
+  if (o.background) {
+    if (o.background->size() != 3)
+      throw InputError(fmt::format("--background: expected R,G,B, not {} numbers",
+                                   o.background->size()));
+    const std::vector<double>& b = *o.background;
+    if (const char* why = colour_problem({b[0], b[1], b[2]}))
+      throw InputError(fmt::format("--background: {}, not {},{},{}", why, b[0], b[1], b[2]));
+  }
+}
+
 void apply(const SceneOverrides& o, Scene& scene) {
+  check(o);
   if (o.strict && !scene.warnings.empty())
     throw InputError(fmt::format("{}: {} warning{} (--strict: a warning is an error)", scene.name,
                                  scene.warnings.size(), scene.warnings.size() == 1 ? "" : "s"));
@@ -440,7 +471,7 @@ Scene load_for_render(const RenderArgs& args) {
   if (pattern && args.frames.empty() && is_model_file(args.scene)) refuse_still_pattern();
   if (!pattern) check_outputs(args.output, true, args.stats);
   Scene scene = read_and_apply(args.overrides, [&] {
-    return args.distribute == "objects" ? load_share(args) : load(args.scene);
+    return args.distribute == "objects" ? load_share(args) : load(args.scene, args.quiet);
   });
   if (pattern && !scene.animated() && args.frames.empty()) refuse_still_pattern();
   if (scene.render.core == Core::Reference) check_reference_scene(scene);
@@ -549,6 +580,7 @@ void print_still(const RenderArgs& args, const RenderStats& st, const FrameMemor
 }  // namespace
 
 Frame render_scene(Scene& scene, int repeat, RenderStats& stats) {
+  require("--repeat", range_problem(repeat, kRepeatRange), repeat);
   if (scene.render.core == Core::Reference) check_reference_scene(scene);
   if (scene.animated())
     throw InputError(fmt::format("{}: an animated scene is a sequence, not a still", scene.name));
@@ -619,6 +651,7 @@ nlohmann::ordered_json compare_json(const Comparison& c, bool has_visibility, do
   j["p99"] = c.p99;
   j["over_threshold"] = c.over_threshold;
   j["over_fraction"] = c.over_fraction;
+  j["non_finite"] = c.non_finite;
   j["visibility_agreement"] =
       has_visibility ? nlohmann::ordered_json(c.visibility_agreement) : nlohmann::ordered_json();
   j["threshold"] = threshold;
@@ -631,11 +664,18 @@ nlohmann::ordered_json compare_json(const Comparison& c, bool has_visibility, do
 }  // namespace
 
 int run_compare(const CompareArgs& args) {
+  // Every argument checked as its flag is (rules.h): the Python module builds CompareArgs itself.
+  for (const auto& [flag, core] : {std::pair{"--a", &args.a}, {"--b", &args.b}})
+    require(flag, choice_problem(*core, names_of<Core>()), *core);
+  require("--fail", fail_problem(args.fail), args.fail);
+  require("--failpercent", fail_percent_problem(args.fail_percent), args.fail_percent);
+  if (args.diff_scale) require("--diff-scale", diff_scale_problem(*args.diff_scale), *args.diff_scale);
+  require("--repeat", range_problem(args.repeat, kRepeatRange), args.repeat);
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
   Stopwatch sw;
   Scene scene = read_and_apply(args.overrides, [&] {
-    return still_of(args.loaded ? *args.loaded : load(args.scene), args.frame);
+    return still_of(args.loaded ? *args.loaded : load(args.scene, args.quiet), args.frame);
   });
   const Core core_a = pick<Core>(args.a), core_b = pick<Core>(args.b);
   const double load_seconds = sw.seconds();
@@ -662,7 +702,8 @@ int run_compare(const CompareArgs& args) {
   const Comparison c = compare_images(a.image, b.image, args.fail, a.prims, b.prims);
   const int shadow_lights = ps.lighting.shadow_lights;
   const ShadowComparison shadows = compare_shadows(a.shadows, b.shadows, shadow_lights);
-  const bool pass = c.over_fraction * 100.0 <= args.fail_percent;
+  // A pixel that is not a number is never an agreement, whatever --failpercent allows.
+  const bool pass = c.non_finite == 0 && c.over_fraction * 100.0 <= args.fail_percent;
   const double full_scale =
       args.diff_scale ? *args.diff_scale : std::max(c.max_error, args.fail);
 
@@ -704,6 +745,10 @@ int run_compare(const CompareArgs& args) {
                c.max_error, c.max_x, c.max_y);
     fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold,
                args.fail, 100.0 * c.over_fraction, args.fail_percent);
+    if (c.non_finite > 0)
+      fmt::print("  not finite {} pixels (NaN or infinite in either image): FAIL whatever the "
+                 "threshold\n",
+                 c.non_finite);
     if (has_visibility)
       fmt::print("  agree   {:.4f} % of samples see the same triangle\n",
                  100.0 * c.visibility_agreement);

@@ -29,6 +29,10 @@ struct SceneOverrides {
   std::optional<int> shadow_map;
 };
 
+// Throws InputError, worded as the CLI's flag would be refused, for any override a flag would
+// refuse (rules.h): the Python module's keywords reach the commands through these.
+void check(const SceneOverrides& o);
+
 // The overrides applied to `scene`, which is then framed at its final size (frame_scene).
 // Throws InputError for a view option on a camera that is not fitted.
 void apply(const SceneOverrides& o, Scene& scene);

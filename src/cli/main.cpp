@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <new>
 #include <string>
 #include <type_traits>
@@ -11,7 +12,9 @@
 #include <CLI/CLI.hpp>
 
 #include "base/words.h"
+#include "cores/embree_isa.h"
 #include "commands.h"
+#include "rules.h"
 #include "frame/film.h"
 #include "image/output.h"
 #include "ranks.h"
@@ -23,6 +26,7 @@
 namespace {
 
 using shadelab::cli::SceneOverrides;
+namespace cli = shadelab::cli;
 
 // Prints a failure as one line and ends the process with `code`. Under mpirun no rank may be
 // left waiting: a rank that fails before the ranks' last checkpoint joins it with its error, so
@@ -48,17 +52,37 @@ int report_failure(std::string error, int code, bool agreed) {
   return code;
 }
 
-const CLI::Validator kSquareSpp(
-    [](std::string& value) -> std::string {
-      try {
-        std::size_t used = 0;
-        const long long v = std::stoll(value, &used);
-        if (used == value.size() && !shadelab::spp_problem(v)) return "";
-      } catch (const std::exception&) {
-      }
-      return "must be a perfect square from 1 to 256 (1, 4, 9, 16, …), not '" + value + "'";
-    },
-    "SQUARE");
+// A CLI11 validator of one of the commands' rules (rules.h): an integer, held to `rule`.
+template <class Rule>
+CLI::Validator integer_rule(Rule rule, const char* kind) {
+  return CLI::Validator(
+      [rule](std::string& value) -> std::string {
+        long long v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stoll(value, &used);
+          if (used != value.size()) return fmt::format("must be an integer, not '{}'", value);
+        } catch (const std::exception&) {
+          return fmt::format("must be an integer, not '{}'", value);
+        }
+        const std::string why = rule(v);
+        return why.empty() ? "" : fmt::format("{}, not '{}'", why, value);
+      },
+      kind);
+}
+CLI::Validator in_range(cli::IntRange r) {
+  return integer_rule([r](long long v) { return cli::range_problem(v, r); }, "INT");
+}
+const CLI::Validator kSquareSpp = integer_rule(cli::spp_rule, "SQUARE");
+// One of `choices`, in the commands' words (rules.h).
+CLI::Validator one_of(std::vector<std::string> choices) {
+  return CLI::Validator(
+      [choices](std::string& value) -> std::string {
+        const std::string why = cli::choice_problem(value, choices);
+        return why.empty() ? "" : fmt::format("{}, not '{}'", why, value);
+      },
+      "NAME");
+}
 
 // A list, as arguments split at commas here ("4,8" or "4 8"): an empty item is refused on its own
 // ("--tessellation ',,'" would otherwise leave CLI11 taking the next argument as the list), and
@@ -100,22 +124,26 @@ void add_list(CLI::App* cmd, const std::string& name, std::vector<T>& out,
           check.get_description()));
 }
 
-// A finite number in [lo, hi] (NaN and ±inf refused; CLI11's ranges let NaN through). The
-// message prints the bounds as a reader writes them: "≥ 0", not 0 to 1.79769e+308.
-CLI::Validator finite_number(double lo, double hi) {
-  const std::string bounds =
-      std::isinf(hi) ? fmt::format("≥ {}", lo) : fmt::format("from {} to {}", lo, hi);
+// A finite number in [lo, hi] (NaN and ±inf refused; CLI11's ranges let NaN through), by the
+// commands' rule (rules.h).
+template <class Rule>
+CLI::Validator number_rule(Rule rule) {
   return CLI::Validator(
-      [lo, hi, bounds](std::string& value) -> std::string {
+      [rule](std::string& value) -> std::string {
+        double v = NAN;
         try {
           std::size_t used = 0;
-          const double v = std::stod(value, &used);
-          if (used == value.size() && std::isfinite(v) && v >= lo && v <= hi) return "";
+          v = std::stod(value, &used);
+          if (used != value.size()) v = NAN;
         } catch (const std::exception&) {
         }
-        return fmt::format("must be a finite number {}, not '{}'", bounds, value);
+        const std::string why = rule(v);
+        return why.empty() ? "" : fmt::format("{}, not '{}'", why, value);
       },
       "NUMBER");
+}
+CLI::Validator finite_number(double lo, double hi) {
+  return number_rule([lo, hi](double v) { return cli::number_problem(v, lo, hi); });
 }
 
 const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
@@ -124,9 +152,9 @@ const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
 // is fitted after them, at the final size.
 void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
   cmd->add_option("--width", o.width, "Image width in pixels")
-      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+      ->check(in_range(cli::kImageSideRange));
   cmd->add_option("--height", o.height, "Image height in pixels")
-      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+      ->check(in_range(cli::kImageSideRange));
   cmd->add_option("--azimuth", o.azimuth,
                   "A fitted camera turned round the model's centre about its up axis, degrees "
                   "from the front towards the right (default 21.8: the model view)")
@@ -135,11 +163,11 @@ void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
                   "A fitted camera raised above the model's horizon, degrees (default 15.6)")
       ->check(finite_number(-89.9, 89.9));
   cmd->add_option("--up", o.up, "The model's up axis: +y (default), -y, +z (CAD, scans), -z, +x, -x")
-      ->check(CLI::IsMember({"+y", "-y", "+z", "-z", "+x", "-x"}));
+      ->check(one_of({"+y", "-y", "+z", "-z", "+x", "-x"}));
   cmd->add_option("--background", o.background, "Background colour R,G,B (linear, ≥ 0)")
       ->delimiter(',')
       ->expected(3)
-      ->check(finite_number(0.0, HUGE_VAL));
+      ->check(finite_number(0.0, double(std::numeric_limits<float>::max())));
   cmd->add_flag("--strict", o.strict,
                 "A warning (a texture or material library that cannot be read) is an error, "
                 "exit 2");
@@ -156,28 +184,28 @@ void add_shadow_flags(CLI::App* cmd, SceneOverrides& o) {
                   fmt::format("The scanline core's shadow maps: texels a side of each face, {} "
                               "to {} (default 2048)",
                               shadelab::kMinShadowMap, shadelab::kMaxShadowMap))
-      ->check(CLI::Range(shadelab::kMinShadowMap, shadelab::kMaxShadowMap));
+      ->check(in_range(cli::kShadowMapRange));
 }
 
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
   if (with_core)
     cmd->add_option("--core", o.core,
                     "Core: raycast, scanline, or reference (the true surfaces of analytic shapes)")
-        ->check(CLI::IsMember(kCores));
+        ->check(one_of(kCores));
   cmd->add_option("--shading", o.shading, "Shading: flat, gouraud or phong")
-      ->check(CLI::IsMember(shadelab::names_of<shadelab::ShadingMode>()));
+      ->check(one_of(shadelab::names_of<shadelab::ShadingMode>()));
   cmd->add_option("--specular", o.specular, "Specular term: phong or blinn")
-      ->check(CLI::IsMember(shadelab::names_of<shadelab::SpecularModel>()));
+      ->check(one_of(shadelab::names_of<shadelab::SpecularModel>()));
   cmd->add_option("--interp", o.interp, "Scanline interpolation: perspective or screen")
-      ->check(CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
+      ->check(one_of(shadelab::names_of<shadelab::Interp>()));
   cmd->add_option("--bvh-quality", o.bvh_quality,
                   "Ray-cast BVH build quality: auto (high below 2^18 triangles, else medium), "
                   "low, medium or high; compact (smaller, faster to build) below 16 rays a "
                   "triangle")
-      ->check(CLI::IsMember(shadelab::names_of<shadelab::BvhQuality>()));
+      ->check(one_of(shadelab::names_of<shadelab::BvhQuality>()));
   add_size_and_view_flags(cmd, o);
   cmd->add_option("--spp", o.spp, "Samples per pixel: a square k² up to 256")->check(kSquareSpp);
-  cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(in_range(cli::kThreadsRange));
   add_shadow_flags(cmd, o);
 }
 
@@ -199,7 +227,7 @@ CLI::App* add_render(CLI::App& app, shadelab::cli::RenderArgs& render) {
       ->add_option("--repeat", render.repeat,
                    "Render N frames of the prepared scene; frame 1 is a warm-up and the median "
                    "of frames 2…N is the render time (default 1: a single still)")
-      ->check(CLI::Range(1, 10000));
+      ->check(in_range(cli::kRepeatRange));
   render_cmd->add_option("--frames", render.frames,
                          "Frames A:B (or A) of an animated scene, numbered from 0 (default: all); "
                          "-o then needs a frame number field, e.g. frame_%04d.png");
@@ -207,14 +235,14 @@ CLI::App* add_render(CLI::App& app, shadelab::cli::RenderArgs& render) {
       ->add_option("--bvh-update", render.bvh_update,
                    "A sequence's ray-cast BVH from frame to frame: rebuild (the default, "
                    "measured the faster) or refit (while the triangles stay the same)")
-      ->check(CLI::IsMember({"refit", "rebuild"}));
+      ->check(one_of({"refit", "rebuild"}));
   render_cmd
       ->add_option("--distribute", render.distribute,
                    "Under mpirun, what the ranks share of a still: tiles (the default: each "
                    "renders its tiles of the whole scene) or objects (each loads and renders "
                    "its share of the objects, balanced by triangles, and the images are "
                    "composited by depth)")
-      ->check(CLI::IsMember({"tiles", "objects"}));
+      ->check(one_of({"tiles", "objects"}));
   render_cmd
       ->add_option("--png-compression", render.png_compression,
                    fmt::format("zlib level of a PNG output, 0 (stored) to 9 (smallest) "
@@ -233,9 +261,9 @@ CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
   compare_cmd->add_option("scene", compare.scene,
                           kSceneHelp);
   compare_cmd->add_option("--a", compare.a, "First core (default raycast)")
-      ->check(CLI::IsMember(kCores));
+      ->check(one_of(kCores));
   compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")
-      ->check(CLI::IsMember(kCores));
+      ->check(one_of(kCores));
   add_scene_flags(compare_cmd, compare.overrides, false);
   compare_cmd->add_option("-o,--output", compare.output,
                           "Write a heat map of the per-pixel error here, over a faint copy of the "
@@ -244,20 +272,20 @@ CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
       ->add_option("--repeat", compare.repeat,
                    "Render N frames with each core; frame 1 is a warm-up and the median of frames "
                    "2…N is its time (default 1)")
-      ->check(CLI::Range(1, 10000));
+      ->check(in_range(cli::kRepeatRange));
   compare_cmd
       ->add_option("--diff-scale", compare.diff_scale,
                    "The error the heat map shows as white (default: the larger of the largest "
                    "error and --fail)")
-      ->check(finite_number(1e-12, HUGE_VAL));
+      ->check(number_rule(cli::diff_scale_problem));
   compare_cmd
       ->add_option("--fail", compare.fail,
                    "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
-      ->check(finite_number(0.0, HUGE_VAL));
+      ->check(number_rule(cli::fail_problem));
   compare_cmd
       ->add_option("--failpercent", compare.fail_percent,
                    "Percent of pixels that may be off (default 0.01)")
-      ->check(finite_number(0.0, 100.0));
+      ->check(number_rule(cli::fail_percent_problem));
   compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
   compare_cmd->add_option("--frame", compare.frame,
                           "The frame of an animated scene to compare (default 0)");
@@ -275,19 +303,19 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   add_list(sweep_cmd, "--tessellation", sweep.tessellations,
            "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; "
            "teapot: t; plane: subdivisions t)",
-           CLI::Range(2, 4096));
+           in_range(cli::kTessellationRange));
   add_list(sweep_cmd, "--shading", sweep.shadings, "Shading modes",
-           CLI::IsMember(shadelab::names_of<shadelab::ShadingMode>()));
+           one_of(shadelab::names_of<shadelab::ShadingMode>()));
   add_list(sweep_cmd, "--core", sweep.cores, "Cores",
-           CLI::IsMember({shadelab::name_of(shadelab::Core::Raycast),
+           one_of({shadelab::name_of(shadelab::Core::Raycast),
                           shadelab::name_of(shadelab::Core::Scanline)}));
   add_list(sweep_cmd, "--spp", sweep.spps, "Samples per pixel (squares)", kSquareSpp);
   add_list(sweep_cmd, "--interp", sweep.interps, "Scanline interpolation",
-           CLI::IsMember(shadelab::names_of<shadelab::Interp>()));
+           one_of(shadelab::names_of<shadelab::Interp>()));
   add_list(sweep_cmd, "--shadow-map", sweep.shadow_maps,
            "The scanline core's shadow-map sizes, e.g. 256,1024,4096 (a scene whose lights cast "
            "shadows; default: its own)",
-           CLI::Range(shadelab::kMinShadowMap, shadelab::kMaxShadowMap));
+           in_range(cli::kShadowMapRange));
   sweep_cmd
       ->add_option("--reference-spp", sweep.reference_spp,
                    "Samples per pixel of the reference (default 64)")
@@ -295,15 +323,15 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   sweep_cmd
       ->add_option("--repeat", sweep.repeat,
                    "Frames timed per combination; the median is kept (default 5)")
-      ->check(CLI::Range(1, 1000));
+      ->check(in_range(cli::kSweepRepeatRange));
   sweep_cmd->add_option("-o,--output", sweep.output,
                         "Directory for sweep.csv, sweep.json and the plots (default sweep/)");
   sweep_cmd->add_option("--width", sweep.width, "Image width")
-      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+      ->check(in_range(cli::kImageSideRange));
   sweep_cmd->add_option("--height", sweep.height, "Image height")
-      ->check(CLI::Range(1, shadelab::kMaxImageSide));
+      ->check(in_range(cli::kImageSideRange));
   sweep_cmd->add_option("--threads", sweep.threads, "Threads (0: all cores)")
-      ->check(CLI::Range(0, 1024));
+      ->check(in_range(cli::kThreadsRange));
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "Print nothing but errors");
   sweep_cmd->add_option("--frame", sweep.frame,
                         "The frame of an animated scene (its camera path) to sweep (default 0)");
@@ -322,15 +350,18 @@ CLI::App* add_info(CLI::App& app, shadelab::cli::InfoArgs& info) {
 }
 
 // "shadelab 0.1.0 (git 0123456789ab)": the version CMake gives and the revision it was built
-// from.
+// from; then what it runs on: the -march= it was built for, and Embree's kernels on this CPU.
 std::string version() {
-  const std::string revision = SHADELAB_REVISION;
-  return fmt::format("shadelab {}{}", SHADELAB_VERSION,
-                     revision.empty() ? "" : fmt::format(" (git {})", revision));
+  const std::string revision = SHADELAB_REVISION, march = SHADELAB_MARCH_NAME;
+  return fmt::format("shadelab {}{}\nbuilt for -march={}; {}", SHADELAB_VERSION,
+                     revision.empty() ? "" : fmt::format(" (git {})", revision),
+                     march.empty() ? "(the compiler's default)" : march,
+                     shadelab::embree_summary());
 }
 
-// A subcommand or a long flag that is not one, with the nearest that is ("" when every word is
-// known): CLI11's own messages name neither.
+// A subcommand or a long flag that is not one, with the nearest that is, or a long flag given an
+// empty value ("" when every word is known and every --flag= has a value): CLI11's own messages
+// name neither.
 std::string misspelt(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return "";
   const std::string command = argv[1];
@@ -353,6 +384,8 @@ std::string misspelt(const CLI::App& app, int argc, char** argv) {
     if (std::find(flags.begin(), flags.end(), flag) == flags.end())
       return fmt::format("{}: unknown flag '{}'{}", command, flag,
                          shadelab::suggestion(flag, flags));
+    // "--up=" is a flag given nothing, which CLI11 would answer with the next argument.
+    if (arg.size() == flag.size() + 1) return fmt::format("{}: {}: an empty value", command, flag);
   }
   return "";
 }

@@ -17,9 +17,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
+#include <memory>
+
 #include <fmt/format.h>
 
 #include "analysis/sweep.h"
+#include "base/input.h"
 #include "base/stats.h"
 #include "commands.h"
 #include "cores/reference.h"
@@ -27,6 +32,7 @@
 #include "image/output.h"
 #include "kPlotSweepPy.h"
 #include "ranks.h"
+#include "rules.h"
 #include "scene/animation.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
@@ -226,28 +232,57 @@ std::string describe(const SweepRun& r) {
                      r.all.rmse);
 }
 
-// sweep.csv, sweep.json and reference.png, committed together; then the plots. Returns whether
-// the plots were made.
-// Runs a program with these arguments — no shell, so a path is never parsed as a command —
-// its stderr on our stdout, and waits for it; true when it exits 0.
-bool run_program(const std::vector<std::string>& args) {
+// Runs a program with these arguments — no shell, so a path is never parsed as a command — its
+// stdout to /dev/null and its stderr into `err`, and waits for it. Returns its exit status, or
+// -1 when it could not be started (no such program) or did not exit by itself.
+int run_program(const std::vector<std::string>& args, std::string& err) {
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  int pipe_fds[2];
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) return -1;
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDERR_FILENO);
   std::fflush(stdout);
   pid_t pid = 0;
-  const int err = ::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int spawned = ::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (err != 0) return false;
+  ::close(pipe_fds[1]);
+  if (spawned == 0) {
+    char buf[4096];
+    for (ssize_t n; (n = ::read(pipe_fds[0], buf, sizeof buf)) != 0;) {
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) break;
+      err.append(buf, std::size_t(n));
+      if (err.size() > 65536) err.erase(0, err.size() - 65536);  // the end says why
+    }
+  }
+  ::close(pipe_fds[0]);
+  if (spawned != 0) return -1;
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// The last line of a program's stderr that says anything.
+std::string last_line(const std::string& text) {
+  std::size_t end = text.find_last_not_of(" \t\r\n");
+  if (end == std::string::npos) return "it exited with an error and said nothing";
+  const std::size_t start = text.rfind('\n', end);
+  return text.substr(start == std::string::npos ? 0 : start + 1, end + 1 - (start == std::string::npos ? 0 : start + 1));
+}
+
+// The plot script's exit status for "matplotlib is missing" (bench/plot_sweep.py).
+constexpr int kNoMatplotlib = 5;
+
+// sweep.csv, sweep.json, reference.png and the plots, committed together: the plots are drawn
+// first, by the compiled-in script with Debian's matplotlib, into a staging folder beside them,
+// so that a plot that cannot be written (a full disk) fails the sweep (RunError, exit 3) with
+// nothing of it replaced. Without python3 or matplotlib the rest is written and the plots are
+// not. Returns whether they were made.
 bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::path& dir) {
   std::string csv =
       "tessellation,shading,core,interp,spp,shadow_map,triangles,seconds,seconds_min,seconds_max,"
@@ -287,21 +322,44 @@ bool write_sweep(const SweepReport& r, const Image& ref, const std::filesystem::
   j["runs"] = nlohmann::ordered_json::array();
   for (const SweepRun& run : r.runs) j["runs"].push_back(run_json(run));
   const std::string json = j.dump(2) + "\n";
-  const std::string ref_path = (dir / "reference.png").string();
-  OutputFile csv_file((dir / "sweep.csv").string()), json_file((dir / "sweep.json").string()),
-      ref_file(ref_path);
-  csv_file.write(csv);
-  json_file.write(json);
-  write_image(ref, ref_file);
-  commit_together({&csv_file, &json_file, &ref_file});
 
-  // The plots, by the compiled-in script with Debian's matplotlib.
-  const std::filesystem::path script = dir / ".plot_sweep.py";
-  write_file_atomically(script.string(), kPlotSweepPy);
-  const bool plotted = run_program({"/usr/bin/python3", script.string(), dir.string()});
+  const std::filesystem::path staging = dir / fmt::format(".sweep-plots.tmp.{}", ::getpid());
   std::error_code ec;
-  std::filesystem::remove(script, ec);
-  return plotted;
+  std::filesystem::remove_all(staging, ec);
+  if (!std::filesystem::create_directory(staging, ec) || ec)
+    throw RunError(fmt::format("{}: cannot be made: {}", staging.string(), ec.message()));
+  struct RemoveStaging {
+    const std::filesystem::path& path;
+    ~RemoveStaging() {
+      std::error_code e;
+      std::filesystem::remove_all(path, e);
+    }
+  } remove_staging{staging};
+  write_file_atomically((staging / "sweep.json").string(), json);
+  write_file_atomically((staging / "plot_sweep.py").string(), kPlotSweepPy);
+  std::string said;
+  const int status =
+      run_program({"/usr/bin/python3", (staging / "plot_sweep.py").string(), staging.string()}, said);
+  if (status != 0 && status != kNoMatplotlib && status != -1)
+    throw RunError(fmt::format("sweep: the plots could not be made ({})", last_line(said)));
+
+  std::vector<std::unique_ptr<OutputFile>> files;
+  const auto file = [&](const char* name) {
+    files.push_back(std::make_unique<OutputFile>((dir / name).string()));
+    return files.back().get();
+  };
+  file("sweep.csv")->write(csv);
+  file("sweep.json")->write(json);
+  write_image(ref, *file("reference.png"));
+  if (status == 0)
+    for (const char* plot : {"error_vs_time.png", "convergence.png", "shadows.png"})
+      if (std::filesystem::exists(staging / plot, ec))
+        file(plot)->write(read_regular_file(staging / plot, (staging / plot).string(),
+                                            std::uint64_t(1) << 30, "a plot"));
+  std::vector<OutputFile*> all;
+  for (auto& f : files) all.push_back(f.get());
+  commit_together(all);
+  return status == 0;
 }
 
 void print_sweep(const SweepReport& r, const std::string& output, bool plotted) {
@@ -388,7 +446,36 @@ std::vector<int> shadow_map_sizes(const Scene& scene, const SweepArgs& args) {
 
 }  // namespace
 
+namespace {
+
+// Every argument checked as its flag is (rules.h): the Python module builds SweepArgs itself.
+void check(const SweepArgs& args) {
+  const auto each = [](const char* flag, const auto& list, auto rule) {
+    if (list.empty()) throw InputError(fmt::format("{}: an empty list", flag));
+    for (const auto& v : list) require(flag, rule(v), v);
+  };
+  each("--tessellation", args.tessellations,
+       [](long long t) { return range_problem(t, kTessellationRange); });
+  each("--shading", args.shadings,
+       [](const std::string& v) { return choice_problem(v, names_of<ShadingMode>()); });
+  each("--core", args.cores, [](const std::string& v) {
+    return choice_problem(v, {name_of(Core::Raycast), name_of(Core::Scanline)});
+  });
+  each("--spp", args.spps, spp_rule);
+  each("--interp", args.interps,
+       [](const std::string& v) { return choice_problem(v, names_of<Interp>()); });
+  for (int m : args.shadow_maps) require("--shadow-map", range_problem(m, kShadowMapRange), m);
+  require("--reference-spp", spp_rule(args.reference_spp), args.reference_spp);
+  require("--repeat", range_problem(args.repeat, kSweepRepeatRange), args.repeat);
+  for (const auto& [flag, v] : {std::pair{"--width", args.width}, {"--height", args.height}})
+    if (v) require(flag, range_problem(*v, kImageSideRange), *v);
+  if (args.threads) require("--threads", range_problem(*args.threads, kThreadsRange), *args.threads);
+}
+
+}  // namespace
+
 int run_sweep(const SweepArgs& args) {
+  check(args);
   // The output directory first: a path that cannot take the results is exit 2 before any work.
   // As render's -o: the folder it goes in must exist (the directory itself is made).
   std::error_code ec;
@@ -413,7 +500,7 @@ int run_sweep(const SweepArgs& args) {
                                  name));
   if (args.threads && *args.threads > 0) omp_set_num_threads(*args.threads);  // the whole run
   Scene scene = args.loaded ? *args.loaded : load_scene(args.scene);
-  if (!args.loaded) print_warnings(scene);
+  if (!args.loaded && !args.quiet) print_warnings(scene);
   for (const Object& o : scene.objects)
     if (!o.morph_to.empty())
       throw InputError(fmt::format("{}: {} morphs: a blend has no true surface to sweep against",
@@ -463,7 +550,7 @@ int run_sweep(const SweepArgs& args) {
   const int top_spp = *std::max_element(args.spps.begin(), args.spps.end());
   analyse(report, shadings, top_spp);
   report.noise = sweep_noise(report.runs);
-  if (report.noise.noisy())
+  if (report.noise.noisy() && !args.quiet)
     fmt::print(stderr,
                "shadelab: warning: a run's frame times spread by {:.0f} % of its median, more "
                "than the {:.0f} % between the closest runs of the Pareto front: the ranking and "

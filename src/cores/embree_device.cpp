@@ -4,12 +4,13 @@
 
 #include <fmt/format.h>
 
+#include "cores/embree_isa.h"
 #include "shadelab/error.h"
 
 namespace shadelab {
 
 EmbreeDevice::EmbreeDevice(int threads) {
-  const std::string config = threads > 0 ? fmt::format("threads={}", threads) : std::string();
+  const std::string config = embree_device_config(threads);  // InputError for a bad variable
   device_ = rtcNewDevice(config.empty() ? nullptr : config.c_str());
   if (!device_)
     throw RunError(

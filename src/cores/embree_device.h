@@ -13,9 +13,24 @@
 
 namespace shadelab {
 
+// The context flags of shadelab's packets. Primary rays: coherent (a 4×4 or 4×2 block of one
+// tile, from the eye). Occlusion rays: incoherent, though a block's shadow rays are coherent
+// enough to gain from it, because Embree 3.13's coherent occlusion traversal
+// (BVHNIntersectorKHybrid::occludedCoherent) never ends in its AVX-512 kernels when GCC before
+// 14 built it, as Debian's was: the 16-bit lane mask read into a 64-bit register keeps stray
+// high bits, so the loop over the packet's octants never runs out of lanes (Embree's fix, in
+// its own tree since December 2025, masks it to 16 bits). The incoherent path has no such loop
+// and passes every shadow test on AVX-512. The coherent intersection path has the loop too but
+// was not miscompiled (every primary-ray test passes there). docs/DESIGN.md, "Embree's
+// kernels", says how this was found, docs/performance.md what the flag costs.
+constexpr RTCIntersectContextFlags kPrimaryRayFlags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+constexpr RTCIntersectContextFlags kOcclusionRayFlags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+
 class EmbreeDevice {
  public:
-  // `threads` Embree threads build the BVH (0: all cores). Throws RunError when Embree cannot
+  // `threads` Embree threads build the BVH (0: all cores), configured as
+  // embree_device_config(threads) says (cores/embree_isa.h: SHADELAB_EMBREE_CONFIG too).
+  // Throws InputError for a configuration variable it refuses, RunError when Embree cannot
   // make a device.
   explicit EmbreeDevice(int threads = 0);
   ~EmbreeDevice();

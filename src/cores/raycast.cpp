@@ -87,7 +87,7 @@ struct RaycastCore::Impl {
 void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  context.flags = kOcclusionRayFlags;  // not COHERENT: it never ends on AVX-512 (embree_device.h)
   alignas(64) RTCRay16 ray;
   alignas(64) int valid[kLanes];
   for (int i = 0; i < kLanes; ++i)  // what every packet shares
@@ -120,7 +120,7 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
   const CameraFrame& cam = ps.camera;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  context.flags = kPrimaryRayFlags;
   alignas(64) typename P::RayHit rh;
   alignas(64) int valid[W];
   alignas(64) std::uint32_t prim[W];

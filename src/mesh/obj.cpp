@@ -25,9 +25,14 @@
 #include <string_view>
 #include <vector>
 
+#include <sys/stat.h>
+
+#include <cerrno>
+
 #include <fmt/format.h>
 
 #include "base/input.h"
+#include "base/warnings.h"
 #include "mesh/text_pieces.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
@@ -70,20 +75,42 @@ class Words {
   std::string_view rest_;
 };
 
-bool parse_float(std::string_view w, float& out) {
+// A number's word as a float: false when it is not a number or lies beyond a float's range. One
+// too small for a float's least (1e-50) is 0 with its sign, as a float holds it, not an error.
+bool parse_float(std::string_view w, float& out, bool* too_large = nullptr) {
   if (w.empty()) return false;
   const char* first = w.data();
   const char* last = w.data() + w.size();
   if (*first == '+') ++first;  // from_chars takes no leading '+'
   const auto [ptr, ec] = std::from_chars(first, last, out);
+  if (ec == std::errc::result_out_of_range && ptr == last) {
+    double d = 0;
+    const auto wide = std::from_chars(first, last, d);
+    const std::size_t e = w.find_first_of("eE");  // beyond a double too: the exponent's sign
+    const bool tiny = wide.ec == std::errc() ? std::abs(d) < 1.0
+                                             : e != std::string_view::npos && e + 1 < w.size() &&
+                                                   w[e + 1] == '-';
+    if (tiny) return out = *first == '-' ? -0.f : 0.f, true;
+    if (too_large) *too_large = true;
+    return false;
+  }
   return ec == std::errc() && ptr == last;
 }
 
-// Up to `most` numbers into `out`; how many there were, or −1 when a word is not a number.
-int parse_floats(Words& words, float* out, int most) {
+// Up to `most` numbers into `out`; how many there were, or −1 when a word is not a number. A
+// word beyond a float's range, or not finite ("inf", "nan"), is `error`.
+int parse_floats(Words& words, float* out, int most, std::string* error = nullptr) {
   int n = 0;
   for (std::string_view w = words.next(); !w.empty(); w = words.next()) {
-    if (n == most || !parse_float(w, out[n])) return -1;
+    bool too_large = false;
+    if (n == most || !parse_float(w, out[n], &too_large)) {
+      if (too_large && error) *error = fmt::format("'{}' is beyond a float's range (±3.4e38)", w);
+      return -1;
+    }
+    if (!std::isfinite(out[n])) {
+      if (error) *error = fmt::format("'{}' is not a finite number", w);
+      return -1;
+    }
     ++n;
   }
   return n;
@@ -233,16 +260,21 @@ bool parse_statement(std::uint32_t line_no, std::string_view line, Piece& piece,
   const std::string_view key = words.next();
   if (key.empty()) return true;
   float x[7];
+  std::string bad;  // a number out of range or not finite
+  const auto refuse = [&](const char* expected) {
+    error = bad.empty() ? std::string(expected) : fmt::format("{}: {}", key, bad);
+    return false;
+  };
   if (key == "v") {
-    const int n = parse_floats(words, x, 7);
-    if (n < 3) return error = "v: expected x y z (and w, or r g b)", false;
+    const int n = parse_floats(words, x, 7, &bad);
+    if (n < 3) return refuse("v: expected x y z (and w, or r g b)");
     piece.v.emplace_back(x[0], x[1], x[2]);
   } else if (key == "vn") {
-    if (parse_floats(words, x, 3) != 3) return error = "vn: expected x y z", false;
+    if (parse_floats(words, x, 3, &bad) != 3) return refuse("vn: expected x y z");
     piece.vn.emplace_back(x[0], x[1], x[2]);
   } else if (key == "vt") {
-    const int n = parse_floats(words, x, 3);
-    if (n < 1) return error = "vt: expected u (v (w))", false;
+    const int n = parse_floats(words, x, 3, &bad);
+    if (n < 1) return refuse("vt: expected u (v (w))");
     piece.vt.emplace_back(x[0], n > 1 ? x[1] : 0.f);
   } else if (key == "f" || key == "fo") {
     if (!parse_face(words, piece, error)) return false;
@@ -276,9 +308,12 @@ void parse_piece(const std::string& text, std::size_t begin, std::size_t end, Pi
 ObjMaterials read_mtl(const std::string& text, const std::string& name,
                       const std::filesystem::path& dir) {
   ObjMaterials out;
+  CappedWarnings warnings(out.warnings);
   std::string error;
   std::size_t error_line = 0;
-  for_each_line(text, 0, text.size(), [&](std::size_t line_no, std::string_view line) {
+  // A UTF-8 byte-order mark is skipped, as the OBJ reader skips it.
+  const std::size_t begin = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  for_each_line(text, begin, text.size(), [&](std::size_t line_no, std::string_view line) {
     if (error_line) return;
     Words words(line);
     const std::string_view key = words.next();
@@ -300,8 +335,9 @@ ObjMaterials read_mtl(const std::string& text, const std::string& name,
     if (colour) {
       const Words peek = words;
       if (const std::string_view w = Words(peek).next(); w == "spectral" || w == "xyz") {
-        out.warnings.push_back(fmt::format("{}:{}: {} {} is not an RGB colour: skipped", name,
-                                           line_no, key, w));
+        warnings.add("colours not RGB", [&] {
+          return fmt::format("{}:{}: {} {} is not an RGB colour: skipped", name, line_no, key, w);
+        });
         return;
       }
       float c[3];
@@ -344,13 +380,40 @@ ObjMaterials read_mtl(const std::string& text, const std::string& name,
     }
   });
   if (error_line) throw InputError(fmt::format("{}:{}: {}", name, error_line, error));
+  warnings.close(name);
   return out;
 }
 
 namespace {
 
+// The files an `mtllib` line names: the whole rest of the line when a file beside the OBJ has
+// that name (one name with spaces, as Blender writes it), else each word.
+std::vector<std::string> library_files(const std::string& rest, const std::filesystem::path& dir) {
+  std::string whole = rest;
+  std::replace(whole.begin(), whole.end(), '\\', '/');  // written on Windows
+  struct stat st {};
+  if (whole.find_first_of(" \t") == std::string::npos || ::lstat((dir / whole).c_str(), &st) == 0)
+    return {whole};
+  std::vector<std::string> files;
+  Words words(whole);
+  for (std::string_view w = words.next(); !w.empty(); w = words.next()) files.emplace_back(w);
+  return files;
+}
+
+// Why a material library cannot be read ("is missing", "is a directory", …), or "" when it is a
+// regular file.
+std::string unreadable_library(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    return errno == ENOENT ? "is missing" : fmt::format("cannot be read ({})", std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) return "is a directory";
+  if (!S_ISREG(st.st_mode)) return "is not a regular file (a device, FIFO or socket)";
+  return "";
+}
+
 // The material libraries a file names, read once each, their materials in the order they are
-// defined (a name defined twice keeps its first); a missing library is a warning.
+// defined (a name defined twice keeps its first); a library that is missing or not a regular
+// file is a warning.
 ObjMaterials read_libraries(const std::vector<Piece>& pieces,
                             const std::vector<std::size_t>& first_line,
                             const std::string& name, const std::filesystem::path& dir,
@@ -358,30 +421,29 @@ ObjMaterials read_libraries(const std::vector<Piece>& pieces,
   ObjMaterials all;
   std::set<std::string> read, defined;
   for (std::size_t k = 0; k < pieces.size(); ++k)
-    for (const Piece::Library& lib : pieces[k].mtllib) {
-      std::string file = lib.file;
-      std::replace(file.begin(), file.end(), '\\', '/');
-      if (!read.insert(file).second) continue;
-      const std::filesystem::path path = dir / file;
-      const std::size_t line = first_line[k] + lib.line;
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(path, ec)) {
-        warnings.push_back(fmt::format("{}:{}: its material library {} is missing: the model "
-                                       "renders with the default material",
-                                       name, line, file));
-        continue;
+    for (const Piece::Library& lib : pieces[k].mtllib)
+      for (const std::string& file : library_files(lib.file, dir)) {
+        if (!read.insert(file).second) continue;
+        const std::filesystem::path path = dir / file;
+        const std::size_t line = first_line[k] + lib.line;
+        if (const std::string why = unreadable_library(path); !why.empty()) {
+          warnings.push_back(fmt::format("{}:{}: its material library {} {}: the model renders "
+                                         "with the default material",
+                                         name, line, file, why));
+          continue;
+        }
+        const ObjMaterials lib_materials = read_mtl(
+            read_regular_file(path, path.string(), kMaxMtlBytes, "a material library"),
+            path.string(), path.parent_path());
+        warnings.insert(warnings.end(), lib_materials.warnings.begin(),
+                        lib_materials.warnings.end());
+        for (std::size_t m = 0; m < lib_materials.materials.size(); ++m) {
+          if (!defined.insert(lib_materials.names[m]).second) continue;
+          all.materials.push_back(lib_materials.materials[m]);
+          all.names.push_back(lib_materials.names[m]);
+          all.textures.push_back(lib_materials.textures[m]);
+        }
       }
-      const ObjMaterials lib_materials = read_mtl(
-          read_regular_file(path, path.string(), kMaxMtlBytes, "a material library"),
-          path.string(), path.parent_path());
-      warnings.insert(warnings.end(), lib_materials.warnings.begin(), lib_materials.warnings.end());
-      for (std::size_t m = 0; m < lib_materials.materials.size(); ++m) {
-        if (!defined.insert(lib_materials.names[m]).second) continue;
-        all.materials.push_back(lib_materials.materials[m]);
-        all.names.push_back(lib_materials.names[m]);
-        all.textures.push_back(lib_materials.textures[m]);
-      }
-    }
   return all;
 }
 
@@ -525,13 +587,17 @@ std::vector<std::uint32_t> make_vertices(const std::vector<Piece>& pieces, const
 void warn_skipped(const std::vector<Piece>& pieces, const Layout& l, const std::string& name,
                   std::vector<std::string>& warnings) {
   std::set<std::string> noted;
+  CappedWarnings capped(warnings);
   for (std::size_t k = 0; k < pieces.size(); ++k)
     for (const Piece::Note& s : pieces[k].skipped)
       if (noted.insert(s.word).second)
-        warnings.push_back(fmt::format(
-            "{}:{}: '{}' {}: skipped", name, l.first_line[k] + s.line, s.word,
-            is_free_form(s.word) ? "is free-form geometry, which shadelab does not tessellate"
-                                 : "is not an OBJ statement shadelab reads"));
+        capped.add("statements skipped", [&] {
+          return fmt::format(
+              "{}:{}: '{}' {}: skipped", name, l.first_line[k] + s.line, s.word,
+              is_free_form(s.word) ? "is free-form geometry, which shadelab does not tessellate"
+                                   : "is not an OBJ statement shadelab reads");
+        });
+  capped.close(name);
 }
 
 // The faces cut into triangles, with their materials' slots (kMiss32: the default material);
@@ -548,6 +614,7 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
   for (std::size_t m = 0; m < lib.names.size(); ++m)
     slot_of.emplace(lib.names[m], std::uint32_t(m));
   std::set<std::string> unknown;
+  CappedWarnings capped(mesh.warnings);
   bool any_material = false;
   std::size_t c0 = 0;  // the piece's first corner
   std::uint32_t carried = kMiss32;  // the material in use where the piece begins
@@ -560,10 +627,12 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
       if (it != slot_of.end())
         slot[u] = it->second;
       else if (!p.usemtl[u].empty() && named_libraries && unknown.insert(p.usemtl[u]).second)
-        mesh.warnings.push_back(
-            fmt::format("{}:{}: usemtl {}: no material library of the file defines it: its faces "
-                        "have the default material",
-                        name, l.first_line[k] + p.usemtl_line[u], p.usemtl[u]));
+        capped.add("materials undefined", [&] {
+          return fmt::format(
+              "{}:{}: usemtl {}: no material library of the file defines it: its faces have the "
+              "default material",
+              name, l.first_line[k] + p.usemtl_line[u], p.usemtl[u]);
+        });
     }
     carried = slot.back();
     for (const Face& face : p.faces) {
@@ -574,6 +643,7 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
     }
     c0 += p.corners.size();
   }
+  capped.close(name);
   return any_material;
 }
 

@@ -17,6 +17,8 @@
 
 #include <fmt/format.h>
 
+#include "base/warnings.h"
+#include "base/words.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
 
@@ -78,6 +80,7 @@ struct Element {
   std::string name;
   std::uint64_t count = 0;
   std::vector<Property> properties;
+  std::size_t line = 0;  // the header's `element` line
 };
 
 // The body: values one at a time, as text tokens or binary numbers of either byte order.
@@ -231,6 +234,7 @@ Header read_header(const std::string& data, const std::string& name) {
   };
   if (!next_line() || line != "ply") fail("not a PLY file (it must start with 'ply')");
   Header h;
+  CappedWarnings warnings(h.warnings);
   bool have_format = false;
   for (;;) {
     if (!next_line()) fail("the header has no 'end_header'");
@@ -256,6 +260,7 @@ Header read_header(const std::string& data, const std::string& name) {
       Element e;
       if (w.size() != 3) fail("expected 'element NAME COUNT'");
       e.name = std::string(w[1]);
+      e.line = line_no;
       const auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
       if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
         fail(fmt::format("element {}: '{}' is not a count", w[1], w[2]));
@@ -266,11 +271,14 @@ Header read_header(const std::string& data, const std::string& name) {
     } else {
       // Not PLY, but a note some exporters (Blender 2.4's) write without 'comment': skipped,
       // as a comment, with a warning.
-      const std::string_view shown = line.substr(0, 24);
-      h.warnings.push_back(fmt::format("{}:{}: '{}{}' is not a PLY header line: skipped", name,
-                                       line_no, shown, shown.size() < line.size() ? "…" : ""));
+      warnings.add("header lines skipped", [&] {
+        const std::string_view shown = utf8_prefix(line, 24);
+        return fmt::format("{}:{}: '{}{}' is not a PLY header line: skipped", name, line_no,
+                           shown, shown.size() < line.size() ? "…" : "");
+      });
     }
   }
+  warnings.close(name);
   if (!have_format) fail("the header has no 'format' line");
   h.body = pos, h.lines = line_no;
   return h;
@@ -291,6 +299,11 @@ Layout layout_of(const Header& h, const std::string& data, const std::string& na
   const std::size_t body = data.size() - h.body;
   std::uint64_t least = 0;
   for (const Element& e : h.elements) {
+    // Instances of nothing take no bytes, so no size of file bounds their count: refused, as
+    // no exporter writes them.
+    if (e.properties.empty() && e.count > 0)
+      throw InputError(fmt::format("{}:{}: element {} declares {} instances but no properties",
+                                   name, e.line, e.name, e.count));
     if (e.name == "vertex" && !l.vertex) l.vertex = &e;
     if (e.name == "face" && !l.face) l.face = &e;
     std::uint64_t bytes = 0;

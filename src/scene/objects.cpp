@@ -314,8 +314,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     const toml::node* n = r.take("scale");
     o.transform.scale =
         n->is_array() ? r.vec3("scale", glm::dvec3(1.0)) : glm::dvec3(r.number("scale", 1.0));
-    const glm::dvec3 s = o.transform.scale;
-    if (s.x == 0.0 || s.y == 0.0 || s.z == 0.0) r.fail_value("scale", "must not be zero");
+    if (const char* problem = scale_problem(o.transform.scale)) r.fail_value("scale", problem);
   }
   r.take("mesh");
   r.take("shape");

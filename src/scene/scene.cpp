@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <string>
 #include <vector>
@@ -113,7 +114,8 @@ Material read_material(TableReader& r) {
   m.ka = r.colour("ka", m.ka);
   m.kd = r.colour("kd", m.kd);
   m.ks = r.colour("ks", m.ks);
-  m.ns = float(r.number("ns", m.ns, 0.0, 1e6, "≥ 0 (and at most 1e6)"));
+  m.ns = float(r.number("ns", m.ns));
+  if (const char* problem = ns_problem(m.ns); problem && r.has("ns")) r.fail_value("ns", problem);
   r.finish();
   return m;
 }
@@ -124,7 +126,7 @@ LightDesc read_light(TableReader& r) {
   l.intensity = r.colour("intensity", l.intensity);
   if (l.directional) {
     l.direction = r.vec3("direction", l.direction);
-    if (!(glm::length(l.direction) > 0.0)) r.fail_value("direction", "must not be zero");
+    if (const char* problem = direction_problem(l.direction)) r.fail_value("direction", problem);
   } else {
     l.position = r.vec3("position", l.position);
     const glm::dvec3 c = r.vec3("attenuation", glm::dvec3(l.attenuation));
@@ -148,6 +150,35 @@ const char* spp_problem(long long spp) {
   if (spp < 1 || spp > kMaxSpp || k * k != spp)
     return "must be a perfect square from 1 to 256 (1, 4, 9, 16, …)";
   return nullptr;
+}
+
+const char* colour_problem(const glm::dvec3& rgb) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(rgb[i])) return "must hold finite numbers";
+    if (rgb[i] < 0) return "must be ≥ 0";
+    if (rgb[i] > double(std::numeric_limits<float>::max()))
+      return "must be at most 3.4e38 (a float's range)";
+  }
+  return nullptr;
+}
+
+const char* ns_problem(double ns) {
+  return ns >= 0.0 && ns <= 1e6 ? nullptr : "must be ≥ 0 (and at most 1e6)";
+}
+
+const char* finite_problem(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) ? nullptr
+                                                                       : "must hold finite numbers";
+}
+
+const char* direction_problem(const glm::dvec3& v) {
+  if (const char* p = finite_problem(v)) return p;
+  return glm::length(v) > 0.0 ? nullptr : "must not be zero";
+}
+
+const char* scale_problem(const glm::dvec3& v) {
+  if (const char* p = finite_problem(v)) return p;
+  return v.x != 0.0 && v.y != 0.0 && v.z != 0.0 ? nullptr : "must not be zero";
 }
 
 bool Scene::animated() const { return animation.frames > 1; }

@@ -24,6 +24,8 @@
 #define TOML_UNREACHABLE __builtin_unreachable()
 #include <toml++/toml.h>
 
+#include "shadelab/scene.h"
+
 #include "base/words.h"
 #include "shadelab/error.h"
 
@@ -140,7 +142,8 @@ class TableReader {
   }
   glm::vec3 colour(std::string_view key, glm::vec3 fallback) {
     const glm::dvec3 v = vec3(key, glm::dvec3(fallback));
-    if (has(key) && (v.x < 0 || v.y < 0 || v.z < 0)) fail_value(key, "must be ≥ 0");
+    if (!has(key)) return fallback;
+    if (const char* problem = colour_problem(v)) fail_value(key, problem);
     return glm::vec3(v);
   }
   const toml::table* table(std::string_view key) {

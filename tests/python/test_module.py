@@ -91,7 +91,12 @@ def test_bad_input_raises_the_located_message(tmp_path):
     with pytest.raises(ValueError) as e:
         shadelab.load(str(bad))
     assert str(e.value) == expected
-    with pytest.raises(ValueError, match=r"shading='glossy': not one of 'flat', 'gouraud', 'phong'"):
+    # A keyword is refused in the words the CLI refuses its flag in.
+    run = cli("render", "--shading", "glossy", "-o", str(tmp_path / "x.png"))
+    assert run.returncode == 2
+    assert "--shading: must be one of 'flat', 'gouraud' or 'phong', not 'glossy'" in run.stderr
+    with pytest.raises(ValueError, match=r"^--shading: must be one of 'flat', 'gouraud' or "
+                                         r"'phong', not 'glossy'$"):
         shadelab.render(shadelab.load(scene_path("default.toml")), shading="glossy")
     with pytest.raises(ValueError, match=r"no such file"):
         shadelab.load(str(tmp_path / "missing.obj"))
@@ -216,3 +221,113 @@ def test_the_docs_example_runs(tmp_path):
     assert "samples agree" in run.stdout
     for name in ("error_vs_time.png", "teapot.png", "heatmap.png"):
         assert (tmp_path / name).stat().st_size > 1000, name
+
+
+# --- Hostile input: every function and setter given wrong types, None, NaN, negative and huge
+# values raises TypeError, ValueError or MemoryError, never crashes the interpreter, hangs or
+# renders NaN.
+
+def test_none_for_a_scene_is_a_type_error():
+    for call in (shadelab.render, shadelab.compare, shadelab.sweep):
+        with pytest.raises(TypeError):
+            call(None)
+
+
+def test_every_sweep_argument_is_checked_as_the_cli_checks_its_flag(tmp_path):
+    scene = shadelab.load(scene_path("sphere.toml"))
+    cases = [
+        (dict(tessellation=[-1]), "--tessellation: must be an integer from 2 to 4096, not '-1'"),
+        (dict(tessellation=[0]), "--tessellation: must be an integer from 2 to 4096, not '0'"),
+        (dict(tessellation=[1]), "--tessellation: must be an integer from 2 to 4096, not '1'"),
+        (dict(tessellation=[]), "--tessellation: an empty list"),
+        (dict(spp=[0]), "--spp: must be a perfect square from 1 to 256 (1, 4, 9, 16, …), not '0'"),
+        (dict(repeat=0), "--repeat: must be an integer from 1 to 1000, not '0'"),
+        (dict(reference_spp=0), "--reference-spp: must be a perfect square from 1 to 256"),
+        (dict(reference_spp=-1), "--reference-spp: must be a perfect square from 1 to 256"),
+        (dict(core=["reference"]), "--core: must be one of 'raycast' or 'scanline'"),
+        (dict(shading=["glossy"]), "--shading: must be one of"),
+        (dict(width=0), "--width: must be an integer from 1 to 16384, not '0'"),
+        (dict(threads=-1), "--threads: must be an integer from 0 to 1024, not '-1'"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(ValueError) as e:
+            shadelab.sweep(scene, **kwargs)
+        assert str(e.value).startswith(message), (kwargs, str(e.value))
+    # The CLI's own words for the same flag.
+    run = cli("sweep", scene_path("sphere.toml"), "--tessellation", "1", "-o", str(tmp_path / "s"))
+    assert run.returncode == 2
+    assert "--tessellation: must be an integer from 2 to 4096, not '1'" in run.stderr
+
+
+def test_every_setter_refuses_what_the_scene_reader_refuses():
+    scene = shadelab.load(scene_path("default.toml"))
+    nan, big = float("nan"), 1e39
+    light, obj, cam = scene.lights[0], scene.objects[0], scene.camera
+    cases = [
+        (lambda: setattr(scene, "ambient", (nan, 0, 0)), "ambient=(nan, 0, 0): must hold finite numbers"),
+        (lambda: setattr(scene, "ambient", (-1, 0, 0)), "ambient=(-1, 0, 0): must be ≥ 0"),
+        (lambda: setattr(scene, "ambient", (big, 0, 0)), "must be at most 3.4e38 (a float's range)"),
+        (lambda: setattr(light, "intensity", (big, 1, 1)), "intensity=(1e+39, 1, 1): must be at most"),
+        (lambda: setattr(light, "position", (nan, 1, 1)), "position=(nan, 1, 1): must hold finite"),
+        (lambda: setattr(light, "direction", (0, 0, 0)), "direction=(0, 0, 0): must not be zero"),
+        (lambda: setattr(cam, "up", (0, 0, 0)), "up=(0, 0, 0): must not be zero"),
+        (lambda: setattr(cam, "eye", (0, math.inf, 0)), "eye=(0, inf, 0): must hold finite numbers"),
+        (lambda: setattr(cam, "fov_y", nan), "fov_y=nan"),
+        (lambda: setattr(obj, "scale", (1, 0, 1)), "scale=(1, 0, 1): must not be zero"),
+        (lambda: setattr(obj, "translate", (nan, 0, 0)), "translate=(nan, 0, 0): must hold finite"),
+        (lambda: shadelab.Material(kd=(-1, 0, 0)), "kd=(-1, 0, 0): must be ≥ 0"),
+        (lambda: shadelab.Material(ns=-5), "ns=-5: must be ≥ 0 (and at most 1e6)"),
+        (lambda: setattr(shadelab.Material(), "ks", (nan, 0, 0)), "ks=(nan, 0, 0): must hold finite"),
+    ]
+    for set_it, message in cases:
+        with pytest.raises(ValueError) as e:
+            set_it()
+        assert message in str(e.value), str(e.value)
+
+
+def test_compare_refuses_a_nan_threshold_and_fails_on_nan_pixels():
+    scene = shadelab.load(scene_path("default.toml"))
+    for kwargs, message in [(dict(fail=float("nan")), "--fail: must be a finite number ≥ 0"),
+                            (dict(fail_percent=101), "--failpercent: must be a finite number from 0 to 100"),
+                            (dict(a="glossy"), "--a: must be one of")]:
+        with pytest.raises(ValueError) as e:
+            shadelab.compare(scene, width=8, height=8, **kwargs)
+        assert str(e.value).startswith(message), str(e.value)
+
+
+def test_wrong_types_none_nan_and_huge_values_raise_and_never_crash(tmp_path):
+    """Each entry point and setter with values of every wrong kind: only TypeError, ValueError or
+    MemoryError come back."""
+    scene = shadelab.load(scene_path("default.toml"))
+    values = [None, "x", float("nan"), float("inf"), -1, 0, -(2**40), 2**62, 1e39, (1, 2), [],
+              (float("nan"),) * 3, (1e39,) * 3, (-1,) * 3, (0,) * 3, object()]
+    calls = []
+    for key in ["core", "shading", "width", "height", "spp", "threads", "interp", "specular",
+                "repeat"]:
+        calls.append(lambda v, k=key: shadelab.render(scene, width=16, height=16, **{k: v})
+                     if k not in ("width", "height") else shadelab.render(scene, **{k: v}))
+    for key in ["a", "b", "shading", "width", "spp", "fail", "fail_percent"]:
+        calls.append(lambda v, k=key: shadelab.compare(scene, width=16, height=16, **{k: v}))
+    for key in ["tessellation", "spp", "shading", "core", "repeat", "reference_spp", "width"]:
+        # The rest small, so that a value it takes sweeps in a moment.
+        small = dict(tessellation=[4], shading=["flat"], core=["raycast"], spp=[1], repeat=1,
+                     reference_spp=1, width=16, height=16)
+        calls.append(lambda v, k=key, small=small: shadelab.sweep(scene, **{**small, k: v}))
+    for target, names in [(scene, ["width", "height", "ambient"]),
+                          (scene.camera, ["eye", "look_at", "up", "fov_y"]),
+                          (scene.lights[0], ["position", "direction", "intensity"]),
+                          (scene.objects[0], ["translate", "rotate", "scale", "material"])]:
+        calls += [lambda v, t=target, n=name: setattr(t, n, v) for name in names]
+    calls += [lambda v: shadelab.load(v),
+              lambda v: shadelab.write(v if not isinstance(v, str) else str(tmp_path / v),
+                                       np.zeros((2, 2, 3))),
+              lambda v: shadelab.write(str(tmp_path / "x.png"), v), lambda v: shadelab.Material(ns=v)]
+    for call in calls:
+        for v in values:
+            try:
+                result = call(v)
+            except (TypeError, ValueError, MemoryError):
+                continue
+            if isinstance(result, np.ndarray):
+                assert np.isfinite(result).all(), (call, v)
+        scene = shadelab.load(scene_path("default.toml"))
