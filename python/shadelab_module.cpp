@@ -43,7 +43,6 @@ using Vec3 = std::tuple<double, double, double>;
 Vec3 tuple_of(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 Vec3 tuple_of(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 glm::dvec3 dvec_of(const Vec3& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-glm::vec3 vec_of(const Vec3& t) { return glm::vec3(dvec_of(t)); }
 
 // A setter's value held to the scene reader's own rule (scene.h): ValueError
 // "name=(x, y, z): why" when the rule refuses it.

@@ -8,6 +8,7 @@ add_executable(shadelab_tests
   test_cli.cpp
   test_compare.cpp
   test_curves.cpp
+  test_hostile.cpp
   test_image.cpp
   test_input.cpp
   test_isa.cpp

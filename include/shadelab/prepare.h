@@ -105,8 +105,14 @@ struct Bounds {
 Bounds bounds_of(const std::vector<glm::vec3>& positions);
 double near_distance(const CameraDesc& camera, const Bounds& bounds);
 
+// The sizes of scene float arithmetic renders right in both triangle cores (measured on a
+// tetrahedron framed at every power of ten, docs/DESIGN.md): the camera-relative box's diagonal
+// and its furthest corner from the eye.
+constexpr double kMinSceneSpan = 1e-8, kMaxSceneSpan = 1e11;
+
 // Uses scene.render (mode, specular, two-sidedness, spp) and scene.image (size, background).
-// Throws RunError beyond kMaxTriangles.
+// Throws RunError beyond kMaxTriangles, InputError (naming the scene) for a scene outside
+// [kMinSceneSpan, kMaxSceneSpan].
 PreparedScene prepare(const Scene& scene);
 // prepare(), freeing each object's mesh as soon as it is prepared, for a caller that renders
 // with the triangle cores only (they read the prepared scene alone): a 4M-triangle scene's

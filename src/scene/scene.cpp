@@ -248,7 +248,7 @@ Scene parse_scene(const std::string& text, const std::string& name,
       const auto casting = std::count_if(scene.lights.begin(), scene.lights.end(),
                                          [](const LightDesc& l) { return l.shadows; });
       if (scene.lights.back().shadows && casting > kMaxShadowLights)
-        r.fail_value("shadows", fmt::format("at most {} lights cast shadows", kMaxShadowLights));
+        r.fail_key("shadows", fmt::format("at most {} lights cast shadows", kMaxShadowLights));
     }
   }
   std::vector<std::function<Mesh()>> generators;

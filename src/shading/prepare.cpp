@@ -357,6 +357,23 @@ void prepare_mode(PreparedScene& ps) {
   free_vector(ps.shade_corners);
 }
 
+// Refuses a scene too large or too small for float arithmetic: beyond kMaxSceneSpan across, or
+// seen from further than that, the triangle tests' products overflow (Embree's Phong hits went
+// NaN at 1e15, every hit vanished at 1e20; the scanline core's at 1e20); below kMinSceneSpan
+// they vanish into denormals (Embree's hits were lost at 1e-15, wrong at 1e-12).
+void check_scale(const std::string& name, const Bounds& box) {
+  if (!(box.lo.x <= box.hi.x)) return;  // no vertices
+  const glm::dvec3 lo(box.lo), hi(box.hi);
+  const double across = glm::length(hi - lo);
+  const double far = glm::length(glm::max(glm::abs(lo), glm::abs(hi)));  // from the eye
+  if (across >= kMinSceneSpan && across <= kMaxSceneSpan && far <= kMaxSceneSpan) return;
+  throw InputError(fmt::format(
+      "{}: the scene is {:.3g} units across and reaches {:.3g} from the eye; shadelab renders "
+      "scenes {:g} to {:g} units across and within {:g} of the eye, where a float's products "
+      "neither overflow nor vanish: scale it (an object's scale, or the model's units)",
+      name, across, far, kMinSceneSpan, kMaxSceneSpan, kMaxSceneSpan));
+}
+
 // prepare(), and with `release` (the same scene) each object's mesh freed once prepared.
 PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const ScopedThreads threads(scene.render.threads);  // normals and evaluation obey --threads
@@ -401,7 +418,9 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
     throw RunError(fmt::format("{}: {} triangles and {} vertices; a frame takes at most {} of each",
                                scene.name, ps.triangles.size(), ps.positions.size(),
                                kMaxTriangles));
-  const double near = near_distance(scene.camera, bounds_of(ps.positions));
+  const Bounds box = bounds_of(ps.positions);
+  check_scale(scene.name, box);
+  const double near = near_distance(scene.camera, box);
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
 
   prepare_mode(ps);
