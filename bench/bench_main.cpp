@@ -30,6 +30,7 @@
 
 #include "base/stats.h"
 #include "base/stopwatch.h"
+#include "cores/embree_isa.h"
 #include "embree_floor.h"
 #include "frame/frame_renderer.h"
 #include "shadelab/names.h"
@@ -425,6 +426,8 @@ class Reporter : public benchmark::ConsoleReporter {
     err << "***WARNING*** shadelab_bench was built without NDEBUG: its timings are not "
            "shadelab's\n";
 #endif
+    err << "shadelab_bench: built for -march=" << SHADELAB_MARCH_NAME << "; " << embree_summary()
+        << "\n";
     return go_on;
   }
 };
@@ -457,6 +460,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "shadelab_bench: %s\n", e.what());
     return 2;
   }
+  // In the JSON too (its "context"), whatever the reporter: which kernels the figures are of.
+  benchmark::AddCustomContext("shadelab_march", SHADELAB_MARCH_NAME);
+  benchmark::AddCustomContext("embree", shadelab::embree_summary());
   int n = int(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;

@@ -15,6 +15,8 @@ meshes=("$@")
 median_ms() { python3 -c 'import statistics,sys; print("%.1f" % (1e3 * statistics.median(map(float, sys.argv[1:]))))' "$@"; }
 render_s() { "$exe" render "$@" -q --stats "$work/s.json" -o "$work/x.png" &&
   python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["seconds"]["render"])' "$work/s.json"; }
+# Which CPU and kernels the figures are of (the ray-cast core's cost is Embree's kernels').
+echo "shadow_cost: $(lscpu | sed -n 's/^Model name: *//p'); $("$exe" --version | sed -n 2p)"
 printf '%-12s %-9s %-7s %12s %12s %7s\n' model core mode unshadowed shadowed ratio
 for mesh in "${meshes[@]}"; do
   for core in raycast "scanline" "scanline --shadow-map 1024"; do

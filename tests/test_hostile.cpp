@@ -184,6 +184,30 @@ TEST(Obj, ANumberBeyondAFloatIsLocated) {
   EXPECT_EQ(tiny.positions[2].z, 0.f);
 }
 
+// A concave face of more corners than ear clipping takes is fanned, with a warning (it was
+// silent); a convex one of as many corners is no warning.
+TEST(Mesh, ALargeConcaveFaceFannedIsAWarning) {
+  test::TempDir dir;
+  const auto star = [](int corners, bool concave) {
+    std::string off = fmt::format("OFF\n{} 1 0\n", corners);
+    for (int i = 0; i < corners; ++i) {
+      const double a = 2 * M_PI * i / corners, r = concave && i % 2 ? 0.5 : 1.0;
+      off += fmt::format("{} {} 0\n", r * std::cos(a), r * std::sin(a));
+    }
+    off += std::to_string(corners);
+    for (int i = 0; i < corners; ++i) off += " " + std::to_string(i);
+    return off + "\n";
+  };
+  const Mesh concave = load_mesh(dir.write("star.off", star(2000, true)));
+  ASSERT_EQ(concave.warnings.size(), 1u);
+  EXPECT_EQ(concave.warnings[0],
+            (dir / "star.off").string() +
+                ": 1 concave face of more than 1024 corners, cut as a fan from the first corner: "
+                "it may cover more than the face");
+  EXPECT_TRUE(load_mesh(dir.write("disc.off", star(2000, false))).warnings.empty());
+  EXPECT_TRUE(load_mesh(dir.write("small.off", star(1000, true))).warnings.empty());  // clipped
+}
+
 // A colour beyond a float's range was accepted as a double and rendered infinite.
 TEST(Input, AColourBeyondAFloatIsRefused) {
   EXPECT_EQ(test::parse_error("[[lights]]\ntype = \"point\"\nintensity = [1e39, 1, 1]\n"),

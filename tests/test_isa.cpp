@@ -124,6 +124,21 @@ TEST(Isa, TheKernelsNamedAreTheKernelsEmbreeRuns) {
   EXPECT_TRUE(cpu_runs(EmbreeIsa::Sse2));  // x86-64 has it
 }
 
+// The rule this machine may not be able to run: Embree's AVX-512 kernels trace shadow packets
+// incoherent, for their coherent occlusion never ends (embree_device.h); every other set
+// coherent, which ends and is faster. (On an AVX-512 machine the canary runs the rule itself.)
+TEST(Isa, OcclusionIsTracedIncoherentInTheAvx512KernelsAlone) {
+  for (EmbreeIsa isa : {EmbreeIsa::Sse2, EmbreeIsa::Sse42, EmbreeIsa::Avx, EmbreeIsa::Avx2})
+    EXPECT_EQ(occlusion_ray_flags(isa), RTC_INTERSECT_CONTEXT_FLAG_COHERENT) << name_of(isa);
+  EXPECT_EQ(occlusion_ray_flags(EmbreeIsa::Avx512), RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+  if (cpu_runs(EmbreeIsa::Avx512)) {
+    const ScopedEmbreeConfig scoped("isa=avx512");
+    EXPECT_EQ(EmbreeDevice(1).isa(), EmbreeIsa::Avx512);
+  }
+  const ScopedEmbreeConfig scoped("isa=sse4.2");
+  EXPECT_EQ(EmbreeDevice(1).isa(), EmbreeIsa::Sse42);
+}
+
 std::string config_error(const std::string& config) {
   const ScopedEmbreeConfig scoped(config);
   try {

@@ -72,6 +72,26 @@ TEST_P(FullDisk, EveryFormatReportsTheErrorAndKeepsTheOldFile) {
 
 INSTANTIATE_TEST_SUITE_P(Output, FullDisk, ::testing::Values("png", "jpg", "tif", "exr"));
 
+// A sweep whose plots do not fit: exit 3 with the reason, and nothing of it written (it said
+// "matplotlib is missing" and exited 0, with its CSV and JSON but no plots).
+TEST(Output, ASweepOnAFullDiskIsExitThreeAndWritesNothing) {
+  SmallFileSystem fs(64, "old.txt");  // room for the CSV and JSON, not for the plots
+  SKIP_UNLESS_MOUNTED(fs);
+  const auto out = fs / "sweep";
+  const test::CliResult r = test::run_cli(fmt::format(
+      "sweep {} --tessellation 4 --shading flat --core raycast --spp 1 --repeat 1 "
+      "--reference-spp 1 --width 320 --height 240 -q -o {}",
+      (test::source_dir() / "scenes" / "sphere.toml").string(), out.string()));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(r.err.rfind("shadelab: error: sweep: the plots could not be made (plot_sweep.py: ", 0),
+            0u)
+      << r.err;
+  EXPECT_NE(r.err.find("No space left on device)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;  // one line
+  EXPECT_EQ(test::directory_listing(out), std::vector<std::string>{});
+  EXPECT_EQ(test::read_bytes(fs / "old.txt"), kOld);
+}
+
 TEST(Output, WritePastTheFileSizeLimitIsExitThree) {
   test::TempDir dir;
   const auto target = dir.write("old.png", kOld);

@@ -421,6 +421,25 @@ TEST(TextureFile, AnEmptyEmbeddedImageIsAWarning) {
   EXPECT_EQ(quiet.err, "");
 }
 
+// One file reached through a symlink and by its own name is decoded once: both materials hold
+// the same texture (an 18000² PNG reached both ways took 1.9 GB), charged once.
+TEST(TextureFile, OneFileByTwoNamesIsDecodedOnce) {
+  test::TempDir dir;
+  PngSpec spec = png_spec(2);
+  spec.width = spec.height = 2;
+  dir.write("wood.png", make_png(spec, {std::string(6, '\x80'), std::string(6, '\x40')}));
+  std::filesystem::create_symlink(dir / "wood.png", dir / "alias.png");
+  dir.write("two.mtl", "newmtl a\nKd 1 1 1\nmap_Kd wood.png\nnewmtl b\nKd 1 1 1\nmap_Kd alias.png\n");
+  dir.write("two.obj", "mtllib two.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\n"
+                       "vt 0 1\nusemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 2/2 4/1 3/3\n");
+  TextureBudget budget;
+  const Mesh m = load_mesh(dir / "two.obj", &budget);
+  ASSERT_EQ(m.textures.size(), 2u);
+  ASSERT_TRUE(m.textures[0]);
+  EXPECT_EQ(m.textures[0], m.textures[1]);
+  EXPECT_EQ(budget.used, 2u * 2u * 3u);  // one 2×2 RGB texture's samples
+}
+
 // A scene that gives an object its own material never shows the file's textures: they are not
 // read, so a missing or broken one is no error.
 TEST(TextureFile, ASceneMaterialLeavesTheFilesTexturesUnread) {

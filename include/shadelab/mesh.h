@@ -42,6 +42,7 @@ struct Mesh {
   std::vector<std::string> embedded;
   std::vector<std::shared_ptr<const Texture>> textures;
   std::size_t degenerate = 0;  // zero-area triangles dropped by remove_degenerate()
+  std::size_t concave_fanned = 0;  // concave polygons of more than 1024 corners, fanned (a warning)
   std::vector<std::string> warnings;  // what load_mesh read but could not use, a line each
 
   std::size_t triangle_count() const { return triangles.size(); }
@@ -57,7 +58,8 @@ struct Mesh {
   void reserve(std::size_t vertices, std::size_t triangle_count, bool with_normals);
   // Appends a polygon as triangles of one polygon id, in its winding: a convex one as the fan
   // v0 v1 v2, v0 v2 v3, …; a concave one (its corners among `positions`, at most 1024 of them)
-  // by ear clipping in the plane it faces, so that the triangles cover the polygon and no more.
+  // by ear clipping in the plane it faces, so that the triangles cover the polygon and no more;
+  // a concave one of more corners as the fan, counted in concave_fanned.
   void add_polygon(const std::uint32_t* indices, std::size_t count);
 };
 

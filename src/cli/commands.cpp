@@ -663,14 +663,57 @@ nlohmann::ordered_json compare_json(const Comparison& c, bool has_visibility, do
 
 }  // namespace
 
-int run_compare(const CompareArgs& args) {
-  // Every argument checked as its flag is (rules.h): the Python module builds CompareArgs itself.
+namespace {
+
+// Every argument checked as its flag is (rules.h): the Python module builds CompareArgs itself.
+void check(const CompareArgs& args) {
   for (const auto& [flag, core] : {std::pair{"--a", &args.a}, {"--b", &args.b}})
     require(flag, choice_problem(*core, names_of<Core>()), *core);
   require("--fail", fail_problem(args.fail), args.fail);
   require("--failpercent", fail_percent_problem(args.fail_percent), args.fail_percent);
   if (args.diff_scale) require("--diff-scale", diff_scale_problem(*args.diff_scale), *args.diff_scale);
   require("--repeat", range_problem(args.repeat, kRepeatRange), args.repeat);
+}
+
+// compare's console report of figures `c` (and the shadows') between frames a and b.
+void print_compare(const CompareArgs& args, const Scene& scene, const PreparedScene& ps,
+                   const Frame& a, const Frame& b, const Comparison& c,
+                   const ShadowComparison& shadows, bool has_visibility, double full_scale,
+                   bool pass) {
+  fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name,
+             args.a, args.b, name_of(scene.render.shading), ps.camera.width, ps.camera.height,
+             ps.spp, ps.triangle_count());
+  fmt::print("  frame   {} {:.4f} s · {} {:.4f} s · {}/{} = {:.2f}\n", args.a, a.render_seconds,
+             args.b, b.render_seconds, args.b, args.a, b.render_seconds / a.render_seconds);
+  fmt::print("  error   RMSE {:.3g} · PSNR {} · max {:.3g} at ({}, {})\n", c.rmse,
+             std::isfinite(c.psnr) ? fmt::format("{:.1f} dB", c.psnr) : std::string("∞"),
+             c.max_error, c.max_x, c.max_y);
+  fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold,
+             args.fail, 100.0 * c.over_fraction, args.fail_percent);
+  if (c.non_finite > 0)
+    fmt::print("  not finite {} pixels (NaN or infinite in either image): FAIL whatever the "
+               "threshold\n",
+               c.non_finite);
+  if (has_visibility)
+    fmt::print("  agree   {:.4f} % of samples see the same triangle\n",
+               100.0 * c.visibility_agreement);
+  else
+    fmt::print("  agree   — (the reference core sees surfaces, not triangles)\n");
+  const int shadow_lights = ps.lighting.shadow_lights;
+  if (shadow_lights > 0)
+    fmt::print("  shadows {:.4f} % of the samples both hit see the shadowing light{} "
+               "differently ({} of {})\n",
+               100.0 * shadows.fraction(), shadow_lights == 1 ? "" : "s", shadows.differ,
+               shadows.samples);
+  if (!args.output.empty())
+    fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
+  fmt::print("  {}\n", pass ? "PASS" : "FAIL");
+}
+
+}  // namespace
+
+int run_compare(const CompareArgs& args) {
+  check(args);
   const Stopwatch total;
   check_outputs(args.output, false, args.stats);
   Stopwatch sw;
@@ -734,35 +777,8 @@ int run_compare(const CompareArgs& args) {
   std::vector<OutputFile*> to_commit;
   for (auto& f : files) to_commit.push_back(f.get());
   commit_together(to_commit);
-  if (!args.quiet) {
-    fmt::print("compare {}: {} vs {}, {} shading, {}×{}, {} spp, {} triangles\n", scene.name,
-               args.a, args.b, name_of(scene.render.shading), ps.camera.width, ps.camera.height,
-               ps.spp, ps.triangle_count());
-    fmt::print("  frame   {} {:.4f} s · {} {:.4f} s · {}/{} = {:.2f}\n", args.a, a.render_seconds,
-               args.b, b.render_seconds, args.b, args.a, b.render_seconds / a.render_seconds);
-    fmt::print("  error   RMSE {:.3g} · PSNR {} · max {:.3g} at ({}, {})\n", c.rmse,
-               std::isfinite(c.psnr) ? fmt::format("{:.1f} dB", c.psnr) : std::string("∞"),
-               c.max_error, c.max_x, c.max_y);
-    fmt::print("  over    {} pixels above {:.4g} ({:.4f} %, {:.4f} % allowed)\n", c.over_threshold,
-               args.fail, 100.0 * c.over_fraction, args.fail_percent);
-    if (c.non_finite > 0)
-      fmt::print("  not finite {} pixels (NaN or infinite in either image): FAIL whatever the "
-                 "threshold\n",
-                 c.non_finite);
-    if (has_visibility)
-      fmt::print("  agree   {:.4f} % of samples see the same triangle\n",
-                 100.0 * c.visibility_agreement);
-    else
-      fmt::print("  agree   — (the reference core sees surfaces, not triangles)\n");
-    if (shadow_lights > 0)
-      fmt::print("  shadows {:.4f} % of the samples both hit see the shadowing light{} "
-                 "differently ({} of {})\n",
-                 100.0 * shadows.fraction(), shadow_lights == 1 ? "" : "s", shadows.differ,
-                 shadows.samples);
-    if (!args.output.empty())
-      fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, full_scale);
-    fmt::print("  {}\n", pass ? "PASS" : "FAIL");
-  }
+  if (!args.quiet)
+    print_compare(args, scene, ps, a, b, c, shadows, has_visibility, full_scale, pass);
   return pass ? kExitOk : kExitCompareFailed;
 }
 

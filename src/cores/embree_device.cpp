@@ -11,6 +11,7 @@ namespace shadelab {
 
 EmbreeDevice::EmbreeDevice(int threads) {
   const std::string config = embree_device_config(threads);  // InputError for a bad variable
+  isa_ = embree_isa(embree_user_config());
   device_ = rtcNewDevice(config.empty() ? nullptr : config.c_str());
   if (!device_)
     throw RunError(

@@ -11,20 +11,27 @@
 
 #include <glm/glm.hpp>
 
+#include "cores/embree_isa.h"
+
 namespace shadelab {
 
 // The context flags of shadelab's packets. Primary rays: coherent (a 4×4 or 4×2 block of one
-// tile, from the eye). Occlusion rays: incoherent, though a block's shadow rays are coherent
-// enough to gain from it, because Embree 3.13's coherent occlusion traversal
-// (BVHNIntersectorKHybrid::occludedCoherent) never ends in its AVX-512 kernels when GCC before
-// 14 built it, as Debian's was: the 16-bit lane mask read into a 64-bit register keeps stray
-// high bits, so the loop over the packet's octants never runs out of lanes (Embree's fix, in
-// its own tree since December 2025, masks it to 16 bits). The incoherent path has no such loop
-// and passes every shadow test on AVX-512. The coherent intersection path has the loop too but
-// was not miscompiled (every primary-ray test passes there). docs/DESIGN.md, "Embree's
-// kernels", says how this was found, docs/performance.md what the flag costs.
+// tile, from the eye). Occlusion rays (a run of one row of a tile towards one light): coherent
+// too, but not in Embree's AVX-512 kernels, whose coherent occlusion traversal
+// (BVHNIntersectorKHybrid::occludedCoherent, Embree 3.13.5) never ends when GCC before 14 built
+// it, as Debian's was: the 16-bit lane mask read into a 64-bit register keeps stray high bits,
+// so the loop over the packet's octants never runs out of lanes (Embree's fix, in its own tree
+// since December 2025, masks it to 16 bits). The incoherent path has no such loop and passes
+// every shadow test on AVX-512; the kernels of 8 lanes and fewer hold their masks in vector
+// registers, where movemask gives clean bits, and keep the faster coherent path. The coherent
+// intersection path has the loop too but was not miscompiled (every primary-ray test passes on
+// AVX-512). docs/DESIGN.md, "Embree's kernels", says how this was found, docs/performance.md
+// what the flag costs.
 constexpr RTCIntersectContextFlags kPrimaryRayFlags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-constexpr RTCIntersectContextFlags kOcclusionRayFlags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+constexpr RTCIntersectContextFlags occlusion_ray_flags(EmbreeIsa isa) {
+  return isa == EmbreeIsa::Avx512 ? RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT
+                                  : RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+}
 
 class EmbreeDevice {
  public:
@@ -38,6 +45,8 @@ class EmbreeDevice {
   EmbreeDevice& operator=(const EmbreeDevice&) = delete;
 
   RTCDevice get() const { return device_; }
+  // The kernel set Embree runs for this device (its configuration on this CPU).
+  EmbreeIsa isa() const { return isa_; }
   bool native_ray16() const;
   // Throws RunError naming the first error Embree reported, if any.
   void throw_if_error();
@@ -49,6 +58,7 @@ class EmbreeDevice {
   static bool on_memory(void* user, std::ptrdiff_t delta, bool);
 
   RTCDevice device_ = nullptr;
+  EmbreeIsa isa_ = EmbreeIsa::Sse2;
   std::mutex error_mutex_;
   std::string error_;
   std::atomic<std::ptrdiff_t> bytes_{0}, peak_bytes_{0};

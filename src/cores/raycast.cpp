@@ -64,6 +64,7 @@ struct RaycastCore::Impl {
   EmbreeDevice device;
   RTCScene scene = nullptr;
   bool sixteen = false;
+  RTCIntersectContextFlags occlusion_flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
 
   BvhQuality quality = BvhQuality::Medium;
   bool compact = false;
@@ -87,7 +88,7 @@ struct RaycastCore::Impl {
 void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  context.flags = kOcclusionRayFlags;  // not COHERENT: it never ends on AVX-512 (embree_device.h)
+  context.flags = occlusion_flags;  // not coherent on AVX-512, where it never ends (embree_device.h)
   alignas(64) RTCRay16 ray;
   alignas(64) int valid[kLanes];
   for (int i = 0; i < kLanes; ++i)  // what every packet shares
@@ -188,6 +189,7 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
     : impl_(std::make_unique<Impl>(ps, threads)) {
   Impl& m = *impl_;
   m.sixteen = m.device.native_ray16();
+  m.occlusion_flags = occlusion_ray_flags(m.device.isa());
   if (rays <= 0) rays = double(ps.camera.width) * ps.camera.height * ps.spp;
   m.quality = quality == BvhQuality::Auto ? auto_bvh_quality(double(ps.triangle_count()))
                                           : quality;

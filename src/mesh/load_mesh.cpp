@@ -345,6 +345,19 @@ void assign_textures(Mesh& mesh, const std::string& name, Get&& get) {
   }
 }
 
+// Texture files that are one file (a symlink and its target, two spellings of one path) named
+// as the first material names it, so that the file is decoded once (an 18000² PNG reached both
+// ways took 1.9 GB). A file that cannot be stat'ed keeps its name: it fails in its turn.
+void same_files_one_name(Mesh& mesh) {
+  std::map<std::pair<dev_t, ino_t>, std::string> first;
+  for (std::string& file : mesh.texture_files) {
+    if (file.empty() || file[0] == '*' || file == Mesh::kEmptyTexture) continue;
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) continue;
+    file = first.try_emplace({st.st_dev, st.st_ino}, file).first->second;
+  }
+}
+
 // A texture decoded ahead, on one of several threads: what it gave (or threw) and the bytes it
 // charged its budget.
 struct Decoded {
@@ -362,6 +375,7 @@ struct Decoded {
 // textures are decoded again one after another, so that the refusal is the one a sequential
 // decode makes.
 void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
+  same_files_one_name(mesh);
   const auto one_by_one = [&](const std::string& file, const std::string& where,
                               const std::string* bytes) {
     return bytes ? decode_texture(*bytes, where, budget) : read_texture(file, where, budget);
@@ -450,6 +464,12 @@ Mesh load_mesh(const std::filesystem::path& path, TextureBudget* textures) {
       throw InputError(fmt::format("{}: material {}: the exponent must be finite and ≥ 0, not {}",
                                    name, i, m.ns));
   }
+  if (mesh.concave_fanned > 0)
+    mesh.warnings.push_back(fmt::format(
+        "{}: {} concave face{} of more than 1024 corners, cut as a fan from the first corner: "
+        "{} may cover more than the face",
+        name, mesh.concave_fanned, mesh.concave_fanned == 1 ? "" : "s",
+        mesh.concave_fanned == 1 ? "it" : "they"));
   check_mesh(mesh, name);
   for (std::size_t i = 0; i < mesh.uvs.size(); ++i)
     if (!std::isfinite(mesh.uvs[i].x + mesh.uvs[i].y))

@@ -75,8 +75,11 @@ void Mesh::add_polygon(const std::uint32_t* idx, std::size_t count) {
   constexpr std::size_t kEarClipCorners = 1024;
   const auto known = [&](std::uint32_t i) { return i < positions.size(); };
   Plane2 pl;
-  if (count > 3 && count <= kEarClipCorners && std::all_of(idx, idx + count, known))
-    pl = project(positions, idx, count);
+  if (count > 3 && std::all_of(idx, idx + count, known)) pl = project(positions, idx, count);
+  if (count > kEarClipCorners) {  // fanned whatever its shape: counted when that is wrong
+    if (pl.sign != 0.0 && !convex(pl)) ++concave_fanned;
+    pl = Plane2{};
+  }
   if (pl.sign == 0.0 || convex(pl)) {
     for (std::size_t j = 1; j + 1 < count; ++j) cut(idx[0], idx[j], idx[j + 1]);
     return;
