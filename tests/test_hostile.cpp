@@ -179,6 +179,12 @@ TEST(Obj, ANumberBeyondAFloatIsLocated) {
             "m.obj:4: vt: 'nan' is not a finite number");
   EXPECT_EQ(obj_error("v 0 0 0\nv 1 0 0\nvn 0 -inf 0\nf 1 2 3\n"),
             "m.obj:3: vn: '-inf' is not a finite number");
+  try {
+    detail::read_mtl("newmtl a\nKd 1e39 0 0\n", "m.mtl", ".");
+    ADD_FAILURE() << "Kd 1e39 read";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "m.mtl:2: Kd: '1e39' is beyond a float's range (±3.4e38)");
+  }
   const Mesh tiny = detail::read_obj("v 1e-50 0 0\nv 1 0 0\nv 0 1 -1e-400\nf 1 2 3\n", "m.obj", ".");
   EXPECT_EQ(tiny.positions[0].x, 0.f);
   EXPECT_EQ(tiny.positions[2].z, 0.f);

@@ -341,13 +341,17 @@ ObjMaterials read_mtl(const std::string& text, const std::string& name,
         return;
       }
       float c[3];
-      const int n = parse_floats(words, c, 3);
+      std::string bad;
+      const int n = parse_floats(words, c, 3, &bad);
+      if (!bad.empty()) return fail(fmt::format("{}: {}", key, bad));
       if (n != 1 && n != 3) return fail(fmt::format("{}: expected r g b (or one grey)", key));
       const glm::vec3 rgb = n == 1 ? glm::vec3(c[0]) : glm::vec3(c[0], c[1], c[2]);
       (key == "Ka" ? mat.ka : key == "Kd" ? mat.kd : mat.ks) = rgb;
     } else if (key == "Ns") {
       float ns;
-      if (parse_floats(words, &ns, 1) != 1) return fail("Ns: expected an exponent");
+      std::string bad;
+      if (parse_floats(words, &ns, 1, &bad) != 1)
+        return fail(bad.empty() ? std::string("Ns: expected an exponent") : "Ns: " + bad);
       mat.ns = ns;
     } else {
       // map_Kd [-option values…] file: the options' arities, as the MTL format gives them.
