@@ -59,7 +59,7 @@ if(SHADELAB_SANITIZE)
 else()
   set(test_timeout 60)
 endif()
-set(slow_tests "Memory.*:Mpi.*:Output.SameRenderSameBytesInEveryFormat:Model.*")
+set(slow_tests "Memory.*:Mpi.*:Output.SameRenderSameBytesInEveryFormat:Model.*:Isa.AnotherBuild*")
 set(slow_timeout 170)
 # Canary.* goes first: a shadow and a primary packet through the ray-cast core (test_isa.cpp).
 # Every other test requires it, so that rays that never end (a kernel's hang, as Embree's

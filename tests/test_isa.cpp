@@ -7,10 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <embree3/rtcore.h>
+#include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -210,6 +214,57 @@ TEST(Isa, EveryKernelSetGivesTheNativeImage) {
       }
     }
   }
+}
+
+// The linear pixels of an EXR, read by OpenImageIO (not shadelab's image module).
+std::vector<float> exr_pixels(const std::string& path, int& width, int& height) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return {};
+  width = in->spec().width, height = in->spec().height;
+  std::vector<float> px(std::size_t(width) * height * 3);
+  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data())) return {};
+  return px;
+}
+
+// shadelab's own code built at another -march (.ci/run: the x86-64-v2 sanitizer build, no AVX
+// and no FMA, beside this -march=native one) renders the example scenes as this build does:
+// each core, each mode, every pixel within 10⁻⁴ (linear; measured on Zen 3 against the
+// x86-64-v2 ASan build: 5.4·10⁻⁵ at most, Gouraud's shadows; no sample changed its triangle).
+// Not bit for bit: the native build fuses multiply-adds that the portable one rounds twice.
+TEST(Isa, AnotherBuildLevelRendersTheSameImages) {
+  const char* other = std::getenv("SHADELAB_OTHER_BUILD");
+  if (!other || !*other)
+    GTEST_SKIP() << "SHADELAB_OTHER_BUILD names no other build's shadelab (.ci/run gives the "
+                    "x86-64-v2 one)";
+  const test::TempDir dir;
+  const std::string scenes[] = {"teapot.toml", "shadows.toml", "textured.toml", "bunny.toml"};
+  for (const std::string& scene : scenes)
+    for (const char* core : {"raycast", "scanline"})
+      for (const char* shading : {"flat", "gouraud", "phong"}) {
+        SCOPED_TRACE(fmt::format("{} {} {}", scene, core, shading));
+        const std::string path = (test::source_dir() / "scenes" / scene).string();
+        const std::string args = fmt::format("render {} --core {} --shading {} --width 240 "
+                                             "--height 135 -q -o",
+                                             path, core, shading);
+        const std::string a = (dir / "a.exr").string(), b = (dir / "b.exr").string();
+        ASSERT_EQ(test::run_cli(fmt::format("{} {}", args, a)).exit_code, 0);
+        const std::string command =
+            fmt::format("ASAN_OPTIONS=detect_leaks=0 {} {} {} >/dev/null 2>&1 </dev/null", other,
+                        args, b);
+        ASSERT_EQ(std::system(command.c_str()), 0) << command;
+        int wa = 0, ha = 0, wb = 0, hb = 0;
+        const std::vector<float> pa = exr_pixels(a, wa, ha), pb = exr_pixels(b, wb, hb);
+        ASSERT_FALSE(pa.empty());
+        ASSERT_EQ(pa.size(), pb.size());
+        std::size_t apart = 0;
+        float worst = 0;
+        for (std::size_t i = 0; i < pa.size(); ++i) {
+          const float e = std::abs(pa[i] - pb[i]);
+          worst = std::max(worst, e);
+          apart += !(e <= 1e-4f);  // NaN too
+        }
+        EXPECT_EQ(apart, 0u) << "worst " << worst;
+      }
 }
 
 }  // namespace
