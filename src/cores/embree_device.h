@@ -22,7 +22,7 @@ namespace shadelab {
 // it, as Debian's was: the 16-bit lane mask read into a 64-bit register keeps stray high bits,
 // so the loop over the packet's octants never runs out of lanes (Embree's fix, in its own tree
 // since December 2025, masks it to 16 bits). The incoherent path has no such loop and passes
-// every shadow test on AVX-512; the kernels of 8 lanes and fewer hold their masks in vector
+// every shadow test on AVX-512; the SSE, AVX and AVX2 kernels hold their masks in vector
 // registers, where movemask gives clean bits, and keep the faster coherent path. The coherent
 // intersection path has the loop too but was not miscompiled (every primary-ray test passes on
 // AVX-512). docs/DESIGN.md, "Embree's kernels", says how this was found, docs/performance.md
