@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "base/words.h"
 #include "shadelab/error.h"
 #include "shadelab/scene.h"
 
@@ -64,10 +65,7 @@ void require(const char* flag, const std::string& why, const T& value) {
 inline std::string choice_problem(const std::string& v, const std::vector<std::string>& choices) {
   for (const std::string& c : choices)
     if (v == c) return "";
-  std::string list;
-  for (std::size_t i = 0; i < choices.size(); ++i)
-    list += (i ? (i + 1 == choices.size() ? " or '" : ", '") : "'") + choices[i] + "'";
-  return "must be one of " + list;
+  return "must be one of " + join_quoted(choices);
 }
 
 }  // namespace shadelab::cli

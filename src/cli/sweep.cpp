@@ -269,10 +269,10 @@ int run_program(const std::vector<std::string>& args, std::string& err) {
 
 // The last line of a program's stderr that says anything.
 std::string last_line(const std::string& text) {
-  std::size_t end = text.find_last_not_of(" \t\r\n");
+  const std::size_t end = text.find_last_not_of(" \t\r\n");
   if (end == std::string::npos) return "it exited with an error and said nothing";
-  const std::size_t start = text.rfind('\n', end);
-  return text.substr(start == std::string::npos ? 0 : start + 1, end + 1 - (start == std::string::npos ? 0 : start + 1));
+  const std::size_t start = text.rfind('\n', end) + 1;  // npos + 1 == 0: the first line
+  return text.substr(start, end + 1 - start);
 }
 
 // The plot script's exit status for "matplotlib is missing" (bench/plot_sweep.py).

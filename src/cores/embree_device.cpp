@@ -10,8 +10,9 @@
 namespace shadelab {
 
 EmbreeDevice::EmbreeDevice(int threads) {
-  const std::string config = embree_device_config(threads);  // InputError for a bad variable
-  isa_ = embree_isa(embree_user_config());
+  const std::string user = embree_user_config();  // InputError for a bad variable
+  isa_ = embree_isa(user);
+  const std::string config = embree_device_config(threads, user);
   device_ = rtcNewDevice(config.empty() ? nullptr : config.c_str());
   if (!device_)
     throw RunError(

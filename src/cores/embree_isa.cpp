@@ -187,11 +187,14 @@ EmbreeIsa embree_isa(std::string_view user_config) {
   return isa;
 }
 
-std::string embree_device_config(int threads) {
+std::string embree_device_config(int threads, const std::string& user_config) {
   std::string config = threads > 0 ? fmt::format("threads={}", threads) : std::string();
-  const std::string user = embree_user_config();
-  if (!user.empty()) config += (config.empty() ? "" : ",") + user;
+  if (!user_config.empty()) config += (config.empty() ? "" : ",") + user_config;
   return config;
+}
+
+std::string embree_device_config(int threads) {
+  return embree_device_config(threads, embree_user_config());
 }
 
 std::string embree_summary() {

@@ -33,7 +33,8 @@ EmbreeIsa embree_isa(std::string_view user_config);
 
 // The configuration shadelab gives rtcNewDevice: threads=N (N > 0) and then the user's, whose
 // settings, coming later, win.
-std::string embree_device_config(int threads);
+std::string embree_device_config(int threads, const std::string& user_config);
+std::string embree_device_config(int threads);  // with embree_user_config()
 
 // One line for logs and --version: "Embree 3.13.5, avx2 kernels (CPU: AMD EPYC, up to avx2)".
 std::string embree_summary();
