@@ -11,7 +11,7 @@ if(OSMESA_FOUND)
   target_compile_definitions(shadelab_bench PRIVATE SHADELAB_HAVE_OSMESA)
 endif()
 
-# The time-to-image baseline (bench/time_to_image.sh): a minimal Embree program, no shadelab code.
+# The time-to-image baseline (bench/time_to_image.py): a minimal Embree program, no shadelab code.
 add_executable(embree_still embree_still.cpp)
 target_link_libraries(embree_still PRIVATE embree OpenMP::OpenMP_CXX)
 

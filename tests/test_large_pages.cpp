@@ -1,4 +1,4 @@
-// The program's operator new (src/large_pages.cpp): large blocks are huge-page mappings, small
+// The program's operator new (src/base/large_pages.cpp): large blocks are huge-page mappings, small
 // ones malloc's, and both free as they should.
 #include <gtest/gtest.h>
 

@@ -209,7 +209,7 @@ TEST(Mesh, WeldingJoinsIdenticalPositions) {
 namespace shadelab {
 namespace {
 
-// shadelab's own PLY reader (src/ply.cpp).
+// shadelab's own PLY reader (src/mesh/ply.cpp).
 std::string ply_header(const std::string& format, const std::string& elements) {
   return "ply\nformat " + format + " 1.0\ncomment made by hand\n" + elements + "end_header\n";
 }

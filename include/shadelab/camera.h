@@ -1,5 +1,5 @@
 // The pinhole camera. Geometry reaches the cores camera-relative (the eye at the origin), so the
-// frame both cores use has no position: only its axes, its field of view and its image size.
+// frame every core uses has no position: only its axes, its field of view and its image size.
 #pragma once
 
 #include <cmath>
@@ -43,7 +43,7 @@ struct CameraFrame {
     return {2.f * px / float(width) - 1.f, 1.f - 2.f * py / float(height)};
   }
   // The direction through image point (px, py), scaled so that dot(dir, forward) = 1: a ray's
-  // parameter t is then the view depth of what it hits, the quantity both cores compare.
+  // parameter t is then the view depth of what it hits, the quantity the cores compare.
   glm::vec3 ray_direction(float px, float py) const {
     const glm::vec2 n = ndc(px, py);
     return forward + right * (n.x * tan_half_fov * aspect) + up * (n.y * tan_half_fov);

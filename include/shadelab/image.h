@@ -1,5 +1,5 @@
 // Images: linear RGB floats in memory; written and read through OpenImageIO — in a module of its
-// own, loaded on first use (src/image_codec.h) — and never half-written.
+// own, loaded on first use (src/image/image_codec.h) — and never half-written.
 #pragma once
 
 #include <cstdint>

@@ -33,7 +33,7 @@ struct ShadowMapSettings {
 // round a point light.
 inline int shadow_map_faces(bool directional) { return directional ? 1 : 6; }
 
-// A scene ready for both cores and the shading core: geometry camera-relative in one triangle
+// A scene ready for the cores and the shading core: geometry camera-relative in one triangle
 // list, and only what the shading mode needs precomputed.
 struct PreparedScene {
   ShadingMode mode = ShadingMode::Phong;

@@ -41,7 +41,7 @@ struct FrameOptions {
   // ray-cast core's BVH quality and compaction); 0: `repeat`. A benchmark's steady state: many.
   double expected_frames = 0;
   BvhQuality bvh = BvhQuality::Auto;    // ray-cast only
-  // A core whose geometry can be moved from frame to frame (TileKernel::move_vertices): for the
+  // A core whose geometry can be moved from frame to frame (TileKernel::movable, update_positions): for the
   // ray-cast core, a BVH that can be refitted.
   bool movable = false;
   FrameShare share;

@@ -21,7 +21,7 @@ Progress::~Progress() {
 
 void Progress::tick(std::size_t n) {
   // Disabled, a tick touches nothing shared: an atomic add per tile, bounced between cores, cost
-  // 19 % of a 1080p flat frame (perf, when tiles were 8×8).
+  // 19 % of a 1080p flat frame of 8×8 tiles (perf).
   if (!enabled_) return;
   const std::size_t now_done = count_.fetch_add(n, std::memory_order_relaxed) + n;
   std::unique_lock<std::mutex> lock(draw_mutex_, std::try_to_lock);

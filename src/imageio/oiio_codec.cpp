@@ -1,4 +1,4 @@
-// libshadelab-imageio.so: shadelab's image I/O through OpenImageIO (src/image_codec.h).
+// libshadelab-imageio.so: shadelab's image I/O through OpenImageIO (src/image/image_codec.h).
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 

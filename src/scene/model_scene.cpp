@@ -82,7 +82,7 @@ glm::dvec3 orbit_direction(const CameraDesc& c) {
   glm::dvec3 right, up, front;
   orbit_axes(c.up, right, up, front);
   if (std::isnan(c.azimuth_deg) && std::isnan(c.elevation_deg))
-    return glm::normalize(0.4 * right + 0.3 * up + 1.0 * front);  // the model view, as it was
+    return glm::normalize(0.4 * right + 0.3 * up + 1.0 * front);  // the model view
   const double a = std::isnan(c.azimuth_deg) ? std::atan2(0.4, 1.0) : radians(c.azimuth_deg);
   const double e = std::isnan(c.elevation_deg) ? std::atan2(0.3, std::hypot(0.4, 1.0))
                                                : radians(c.elevation_deg);

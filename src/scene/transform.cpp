@@ -18,7 +18,7 @@ double radians(double degrees) {
 glm::dmat4 translation(const glm::dvec3& t) { return glm::translate(glm::dmat4(1.0), t); }
 
 // GLM's rotations about one axis (gtx/euler_angles: cos and sin placed as in the notes), from
-// degrees converted with this file's own π/180, as before GLM was used: the same bits.
+// degrees converted with this file's own π/180 (radians, above).
 glm::dmat4 rotation_x(double degrees) { return glm::eulerAngleX(radians(degrees)); }
 glm::dmat4 rotation_y(double degrees) { return glm::eulerAngleY(radians(degrees)); }
 glm::dmat4 rotation_z(double degrees) { return glm::eulerAngleZ(radians(degrees)); }

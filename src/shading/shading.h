@@ -1,5 +1,5 @@
-// The shading core: the Phong illumination model of the course notes, and the one function both
-// cores hand their hits to. Neither core shades by itself; this header includes neither core.
+// The shading core: the Phong illumination model of the course notes, and the one function every
+// core hands its hits to. No core shades by itself; this header includes no core.
 //
 //   I = ka·Ia + Σ_l f_l · I_l · ( kd·max(N·L, 0) + [N·L > 0] · ks·max(R·V, 0)^ns )
 //   R = 2(N·L)N − L  (specular "phong"),  or  max(N·H, 0)^ns, H = normalize(L + V)  ("blinn")

@@ -112,7 +112,7 @@ void for_each_tile(int width, int height, int tile_size, int threads, Body&& bod
   const int tiles_x = tiles_across(width, tile_size), tiles = int(tile_count(width, height, tile_size));
   const int nthreads = resolve_threads(threads);
   // Tiles are handed out in chunks, ~kChunksPerThread per thread: one atomic per 8×8 tile,
-  // contended by both cores, cost ~10 % of a 1080p frame; chunks keep the balance.
+  // contended by two hardware threads, cost ~10 % of a 1080p frame; chunks keep the balance.
   constexpr int kChunksPerThread = 64;
   const int chunk = std::max(1, tiles / (nthreads * kChunksPerThread));
   const CancelCheck check = cancel_check();
