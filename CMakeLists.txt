@@ -96,6 +96,7 @@ add_library(shadelab_lib
   src/analysis/compare.cpp
   src/analysis/sweep.cpp
   src/base/companion.cpp
+  src/base/parallel.cpp
   src/base/error.cpp
   src/base/input.cpp
   src/base/memory.cpp
@@ -107,6 +108,7 @@ add_library(shadelab_lib
   src/cores/embree_isa.cpp
   src/cores/raycast.cpp
   src/cores/reference.cpp
+  src/cores/registry.cpp
   src/cores/scanline.cpp
   src/cores/shadow_maps.cpp
   src/frame/film.cpp
@@ -131,7 +133,8 @@ add_library(shadelab_lib
   src/scene/transform.cpp
   src/shading/normals.cpp
   src/shading/prepare.cpp
-  src/shading/shading.cpp)
+  src/shading/shading.cpp
+  src/tile/hits.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
 # speculate floating-point operations (no FP traps are used) and sqrt need not set errno: no
@@ -192,15 +195,15 @@ add_executable(shadelab-import
 target_include_directories(shadelab-import PRIVATE include src)
 target_link_libraries(shadelab-import PRIVATE glm::glm fmt::fmt assimp::assimp)
 
-# The commands (render, compare, sweep, info), compiled once for the program and the Python
-# module; ranks.cpp is compiled for each, with MPI in the program alone.
-add_library(shadelab_commands OBJECT src/cli/commands.cpp src/cli/sweep.cpp)
-add_dependencies(shadelab_commands shadelab_embedded shadelab_revision)
-target_include_directories(shadelab_commands PRIVATE ${EMBED_DIR})
-target_link_libraries(shadelab_commands PRIVATE shadelab_internals CLI11::CLI11)
-add_executable(shadelab src/cli/main.cpp src/cli/ranks.cpp $<TARGET_OBJECTS:shadelab_commands>
-  $<TARGET_OBJECTS:shadelab_large_pages>)
-# MPI (OpenMPI from Debian) for several processes (src/cli/ranks.h); the binary runs alone too.
+# The application layer (src/app/: render, compare, sweep, info as functions and result
+# structs), compiled once for the program and the Python module; ranks.cpp is compiled for each,
+# with MPI in the program alone.
+add_library(shadelab_app OBJECT src/app/overrides.cpp src/app/still.cpp src/app/compare.cpp
+  src/app/sweep.cpp src/app/info.cpp)
+target_link_libraries(shadelab_app PRIVATE shadelab_internals)
+add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
+  src/app/ranks.cpp $<TARGET_OBJECTS:shadelab_app> $<TARGET_OBJECTS:shadelab_large_pages>)
+# MPI (OpenMPI from Debian) for several processes (src/app/ranks.h); the binary runs alone too.
 find_package(MPI COMPONENTS CXX QUIET)
 option(SHADELAB_MPI "Build the program with MPI (mpirun -n R shadelab …)" ${MPI_CXX_FOUND})
 if(SHADELAB_MPI)
@@ -217,7 +220,8 @@ set_source_files_properties(src/cli/main.cpp PROPERTIES
 
 # The Python module `shadelab` (python/shadelab_module.cpp), with pybind11 and NumPy from Debian,
 # built into build/python and installed into P/lib/python3/dist-packages (Debian's Python path
-# for P = /usr). It links the CLI's own commands, so that its arrays and figures are the CLI's.
+# for P = /usr). It links the application layer the CLI runs, so that its arrays and figures
+# are the CLI's.
 # Debian's interpreter: a python3 earlier on PATH (pyenv, a venv) may lack NumPy or another ABI.
 if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3)
@@ -229,12 +233,11 @@ option(SHADELAB_PYTHON "Build the Python module" ${pybind11_FOUND})
 if(SHADELAB_PYTHON AND NOT SHADELAB_FUZZ AND NOT SHADELAB_SANITIZE)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(shadelab_python MODULE NO_EXTRAS python/shadelab_module.cpp
-    src/cli/ranks.cpp $<TARGET_OBJECTS:shadelab_commands>)
+    src/app/ranks.cpp $<TARGET_OBJECTS:shadelab_app>)
   set_target_properties(shadelab_python PROPERTIES OUTPUT_NAME shadelab
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python CXX_VISIBILITY_PRESET hidden)
-  add_dependencies(shadelab_python shadelab_embedded shadelab_revision)
-  target_include_directories(shadelab_python PRIVATE ${EMBED_DIR} src)
-  target_link_libraries(shadelab_python PRIVATE shadelab_internals CLI11::CLI11)
+  target_include_directories(shadelab_python PRIVATE src)
+  target_link_libraries(shadelab_python PRIVATE shadelab_internals)
   install(TARGETS shadelab_python LIBRARY DESTINATION lib/python3/dist-packages)
   set(SHADELAB_PYTHON_DIR_RECORDED "\${PACKAGE_PREFIX_DIR}/lib/python3/dist-packages")
 endif()

@@ -1,7 +1,7 @@
 // The Python module `shadelab` (pybind11): load a scene or a model, change it, render it to a
 // NumPy array, compare two cores, sweep speed against error, write an image. Every entry is the
-// CLI's own path (src/cli/commands.h): the same overrides, the same frame, the same figures — an
-// array is the EXR `shadelab render` writes, bit for bit. The GIL is released while a frame
+// application layer the CLI runs (src/app/): the same overrides, the same frame, the same
+// figures, returned as objects — an array is the EXR `shadelab render` writes, bit for bit. The GIL is released while a frame
 // renders; Ctrl-C stops it between tiles (set_cancel_check) and raises KeyboardInterrupt.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -11,25 +11,28 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.h"
-#include "cli/rules.h"
+#include "app/compare.h"
+#include "app/overrides.h"
+#include "app/rules.h"
+#include "app/still.h"
+#include "app/sweep.h"
+#include "base/parallel.h"
+#include "base/stopwatch.h"
 #include "image/output.h"
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
 #include "shadelab/scene.h"
-#include "tile/tiles.h"
+#include "scene/animation.h"
+#include "shadelab/names.h"
 
 namespace py = pybind11;
 
@@ -51,29 +54,6 @@ glm::dvec3 checked(const char* name, const Vec3& t, const char* (*rule)(const gl
   if (const char* why = rule(v))
     throw InputError(fmt::format("{}=({}, {}, {}): {}", name, v.x, v.y, v.z, why));
   return v;
-}
-
-// A scratch directory for the files the CLI's compare and sweep write, removed with it.
-class Scratch {
- public:
-  Scratch() {
-    std::string templ = (std::filesystem::temp_directory_path() / "shadelab-py-XXXXXX").string();
-    if (!::mkdtemp(templ.data())) throw RunError("cannot make a temporary directory");
-    dir_ = templ;
-  }
-  ~Scratch() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
- private:
-  std::filesystem::path dir_;
-};
-
-nlohmann::ordered_json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::ordered_json::parse(in);
 }
 
 // JSON as Python values (null → None, an object → dict in the JSON's order, …).
@@ -132,16 +112,16 @@ auto without_gil(Work&& work) {
 }
 
 // The CLI's overrides from keyword arguments (None: the scene's own).
-cli::SceneOverrides overrides(const std::optional<std::string>& core,
+app::SceneOverrides overrides(const std::optional<std::string>& core,
                               const std::optional<std::string>& shading,
                               const std::optional<int>& width, const std::optional<int>& height,
                               const std::optional<int>& spp, const std::optional<int>& threads,
                               const std::optional<std::string>& interp,
                               const std::optional<std::string>& specular) {
-  cli::SceneOverrides o;
+  app::SceneOverrides o;
   o.core = core, o.shading = shading, o.width = width, o.height = height, o.spp = spp;
   o.threads = threads, o.interp = interp, o.specular = specular;
-  cli::check(o);  // as the CLI checks its flags, in its words
+  app::check(o);  // as the CLI checks its flags, in its words
   return o;
 }
 
@@ -387,83 +367,96 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
                   std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                   const std::optional<std::string>& interp,
                   const std::optional<std::string>& specular, int repeat, bool stats) {
-  const cli::SceneOverrides o = overrides(core, shading, width, height, spp, threads, interp, specular);
+  const app::SceneOverrides o = overrides(core, shading, width, height, spp, threads, interp, specular);
   Scene s = *scene;
-  cli::apply(o, s);
-  RenderStats st;
-  const Frame frame = without_gil([&] { return cli::render_scene(s, repeat, st); });
-  py::array_t<float> image = array_of(frame.image);
+  app::apply(o, s);
+  app::StillOptions options;
+  options.repeat = repeat;
+  const app::Still still = without_gil([&] { return app::render_still(s, options); });
+  py::array_t<float> image = array_of(still.frame.image);
   if (!stats) return std::move(image);
-  return py::make_tuple(image, to_python(stats_json(st)));
+  return py::make_tuple(image, to_python(stats_json(still.stats)));
+}
+
+// compare's figures as a dict: the keys docs/python.md names, each core's stats as render's.
+py::dict figures_of(const app::CompareResult& r) {
+  const Comparison& c = r.figures;
+  py::dict d;
+  d["rmse"] = c.rmse;
+  d["psnr"] = c.psnr;  // +inf for identical images
+  d["max"] = c.max_error;
+  d["max_at"] = py::make_tuple(c.max_x, c.max_y);
+  d["p99"] = c.p99;
+  d["over"] = c.over_fraction;
+  d["over_pixels"] = static_cast<long long>(c.over_threshold);
+  d["non_finite"] = static_cast<long long>(c.non_finite);
+  d["visibility"] = r.has_visibility ? py::object(py::float_(c.visibility_agreement)) : py::none();
+  d["shadows"] = r.shadow_lights > 0 ? py::object(py::float_(r.shadows.fraction())) : py::none();
+  d["pass"] = r.pass;
+  d["a"] = to_python(stats_json(r.a));
+  d["b"] = to_python(stats_json(r.b));
+  return d;
 }
 
 py::object compare(const ScenePtr& scene, const std::string& a, const std::string& b,
                    const std::optional<std::string>& shading, std::optional<int> width,
                    std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                    double fail, double fail_percent, bool heatmap) {
-  cli::CompareArgs args;
-  args.loaded = scene.get();
-  args.a = a, args.b = b;
-  // a, b, fail and fail_percent run_compare checks as compare's flags.
-  args.overrides =
+  app::CompareOptions options;
+  options.a = a, options.b = b;  // checked by app::compare as compare's flags
+  options.fail = fail, options.fail_percent = fail_percent, options.heat_map = heatmap;
+  app::check(options);
+  const app::SceneOverrides o =
       overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt);
-  args.fail = fail, args.fail_percent = fail_percent, args.quiet = true;
-  const Scratch scratch;
-  args.stats = scratch.path("compare.json");
-  if (heatmap) args.output = scratch.path("heatmap.exr");
-  without_gil([&] { return cli::run_compare(args); });
-  const nlohmann::ordered_json j = read_json(args.stats);
-  py::dict d;
-  d["rmse"] = j["rmse"].get<double>();
-  d["psnr"] = j["psnr"].is_null() ? py::float_(INFINITY) : py::float_(j["psnr"].get<double>());
-  d["max"] = j["max_error"].get<double>();
-  d["max_at"] = py::make_tuple(j["max_at"][0].get<int>(), j["max_at"][1].get<int>());
-  d["p99"] = j["p99"].get<double>();
-  d["over"] = j["over_fraction"].get<double>();
-  d["over_pixels"] = j["over_threshold"].get<long long>();
-  d["non_finite"] = j["non_finite"].get<long long>();
-  d["visibility"] = to_python(j["visibility_agreement"]);
-  d["shadows"] = to_python(j["shadow_disagreement"]);
-  d["pass"] = j["pass"].get<bool>();
-  d["a"] = to_python(j["a"]);
-  d["b"] = to_python(j["b"]);
+  const app::CompareResult r = without_gil([&] {
+    const Stopwatch sw;
+    const Scene s = app::read_and_apply(o, [&] { return still_of(*scene, std::nullopt); });
+    return app::compare(s, options, sw.seconds());
+  });
+  py::dict d = figures_of(r);
   if (!heatmap) return std::move(d);
-  return py::make_tuple(d, array_of(read_image(args.output)));
+  return py::make_tuple(d, array_of(r.heat_map));
+}
+
+// A sweep's run as a dict: sweep.csv's columns, in its order, numbers as numbers.
+py::dict row_of(const SweepRun& r) {
+  py::dict d;
+  d["tessellation"] = r.c.tessellation;
+  d["shading"] = name_of(r.c.shading);
+  d["core"] = name_of(r.c.core);
+  d["interp"] = name_of(r.c.interp);
+  d["spp"] = r.c.spp;
+  d["shadow_map"] = r.c.shadow_map;
+  d["triangles"] = r.triangles;
+  d["seconds"] = r.seconds;
+  d["seconds_min"] = r.seconds_min;
+  d["seconds_max"] = r.seconds_max;
+  d["rmse"] = r.all.rmse;
+  d["psnr"] = r.all.psnr;
+  d["max"] = r.all.max;
+  d["p99"] = r.all.p99;
+  d["rmse_interior"] = r.interior.rmse;
+  d["psnr_interior"] = r.interior.psnr;
+  d["max_interior"] = r.interior.max;
+  d["p99_interior"] = r.interior.p99;
+  d["rank"] = r.rank;
+  d["host"] = r.host;
+  return d;
 }
 
 py::list sweep(const ScenePtr& scene, const std::vector<int>& tessellation,
                const std::vector<std::string>& shading, const std::vector<std::string>& core,
                const std::vector<int>& spp, std::optional<int> width, std::optional<int> height,
                std::optional<int> threads, int repeat, int reference_spp) {
-  cli::SweepArgs args;
-  args.loaded = scene.get();
-  args.tessellations = tessellation, args.shadings = shading, args.cores = core, args.spps = spp;
-  args.width = width, args.height = height, args.threads = threads;
-  args.repeat = repeat, args.reference_spp = reference_spp, args.quiet = true;
-  const Scratch scratch;
-  args.output = scratch.path("sweep");
-  without_gil([&] { return cli::run_sweep(args); });
-  // The CSV's rows as dicts, numbers as numbers (csv reads text).
-  py::object csv = py::module_::import("csv");
-  py::object io = py::module_::import("io");
-  std::ifstream in(args.output + "/sweep.csv");
-  std::stringstream text;
-  text << in.rdbuf();
+  app::SweepOptions options;
+  options.tessellations = tessellation, options.shadings = shading, options.cores = core;
+  options.spps = spp, options.width = width, options.height = height, options.threads = threads;
+  options.repeat = repeat, options.reference_spp = reference_spp;
+  const app::SweepResult result = without_gil([&] {
+    return app::run_sweep(app::plan_sweep(*scene, options), options);
+  });
   py::list rows;
-  for (py::handle row : csv.attr("DictReader")(io.attr("StringIO")(text.str()))) {
-    py::dict out;
-    for (auto [k, v] : row.cast<py::dict>()) {
-      const std::string value = v.cast<std::string>();
-      char* end = nullptr;
-      const double number = std::strtod(value.c_str(), &end);
-      if (!value.empty() && end && *end == '\0')
-        out[k] = value.find_first_of(".eEn") == std::string::npos ? py::object(py::int_(static_cast<long long>(number)))
-                                                                   : py::object(py::float_(number));
-      else
-        out[k] = v;
-    }
-    rows.append(out);
-  }
+  for (const SweepRun& r : result.report.runs) rows.append(row_of(r));
   return rows;
 }
 

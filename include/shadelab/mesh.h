@@ -15,6 +15,11 @@
 
 namespace shadelab {
 
+// How a mesh's vertex normals are made (normals.h).
+// Auto (a scene's default): File where the mesh file gives every vertex a normal, else Average;
+// resolved when the scene is read, so that prepare() never sees it.
+enum class NormalSource { Average, Area, Angle, File, Exact, Auto };
+
 struct Mesh {
   std::vector<glm::vec3> positions;
   std::vector<glm::uvec3> triangles;  // counter-clockwise seen from the front

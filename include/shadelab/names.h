@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "shadelab/lighting.h"
+#include "shadelab/options.h"
 #include "shadelab/scene.h"
 
 namespace shadelab {

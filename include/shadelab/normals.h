@@ -11,11 +11,9 @@
 
 #include <glm/glm.hpp>
 
-namespace shadelab {
+#include "shadelab/mesh.h"
 
-// Auto (a scene's default): File where the mesh file gives every vertex a normal, else Average;
-// resolved when the scene is read, so that prepare() never sees it.
-enum class NormalSource { Average, Area, Angle, File, Exact, Auto };
+namespace shadelab {
 
 struct CornerNormals {
   std::vector<glm::vec3> normals;   // unit

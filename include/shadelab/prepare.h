@@ -14,14 +14,38 @@
 #include <glm/glm.hpp>
 
 #include "shadelab/camera.h"
-#include "shadelab/lighting.h"
 #include "shadelab/material.h"
+#include "shadelab/options.h"
 #include "shadelab/scene.h"
 #include "shadelab/texture.h"
 
 namespace shadelab {
 
-// The scanline core's shadow maps (RenderSettings' shadow_* keys).
+// What lights a scene, as the shading core takes it (PreparedScene::lighting): the lights
+// relative to the eye. The model itself is the shading core's (src/shading/shading.h).
+
+// A light as the shading core sees it: camera-relative, in float.
+struct Light {
+  bool directional = false;
+  glm::vec3 position{0.f};  // point light
+  glm::vec3 to_light{0.f};  // directional light: unit vector towards the light
+  glm::vec3 intensity{1.f};
+  glm::vec3 attenuation{1.f, 0.f, 0.f};  // c0, c1, c2
+  // Casts shadows: its diffuse and specular terms are multiplied by the sample's visibility of
+  // it (TileHits::shadow, the shadow_index-th array), which the core fills.
+  bool shadows = false;
+  int shadow_index = -1;  // among the shadowing lights, in order; -1: casts none
+};
+
+struct Lighting {
+  glm::vec3 ambient{0.1f};  // Ia
+  std::vector<Light> lights;
+  SpecularModel specular = SpecularModel::Phong;
+  bool two_sided = true;  // a face seen from behind is lit with −N
+  int shadow_lights = 0;  // how many lights cast shadows
+};
+
+// The scanline core's shadow maps (RenderOptions' shadow_* keys).
 struct ShadowMapSettings {
   int size = 2048;                      // texels a side of each face
   double bias = 1.0, slope_bias = 1.0;  // in texels of the map at the receiver

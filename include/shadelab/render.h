@@ -81,11 +81,8 @@ struct Frame {
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
 
-// Whether `core` reads the scene itself after prepare (the reference core's true surfaces): the
-// triangle cores read the prepared scene alone.
-bool core_reads_scene(Core core);
 // The scene prepared for `core`: prepare_and_release (the object-space meshes freed as each
-// object is prepared) unless the core reads the scene.
+// object is prepared) unless the core reads the scene (the reference core's true surfaces).
 PreparedScene prepare_for(Core core, Scene& scene);
 // The frame times of N frames, in order: frame 1 is the warm-up (render_first); render and
 // render_min are the median and minimum of frames 2…N (of frame 1 alone when N = 1).

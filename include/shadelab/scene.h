@@ -11,44 +11,13 @@
 #include <glm/glm.hpp>
 
 #include "shadelab/camera.h"
-#include "shadelab/lighting.h"
 #include "shadelab/material.h"
 #include "shadelab/mesh.h"
-#include "shadelab/normals.h"
+#include "shadelab/options.h"
 #include "shadelab/shapes.h"
 #include "shadelab/transform.h"
 
 namespace shadelab {
-
-enum class Core { Raycast, Scanline, Reference };  // reference: the true surfaces (reference.h)
-enum class Interp { Perspective, Screen };         // scanline core: attribute interpolation
-// The ray-cast core's BVH: Embree's build quality, or auto (raycast.h: chosen from the work).
-enum class BvhQuality { Auto, Low, Medium, High };
-// The scanline core's shadow-map lookup: one depth test, or percentage-closer filtering.
-enum class ShadowFilter { None, Pcf };
-
-// The sizes a shadow map's face may have (render.shadow_map, --shadow-map).
-constexpr int kMinShadowMap = 16, kMaxShadowMap = 16384;
-
-struct RenderSettings {
-  Core core = Core::Raycast;
-  ShadingMode shading = ShadingMode::Phong;
-  SpecularModel specular = SpecularModel::Phong;
-  Interp interp = Interp::Perspective;
-  BvhQuality bvh_quality = BvhQuality::Auto;
-  bool two_sided = true;
-  int spp = 1;      // a square k², at most kMaxSpp
-  int threads = 0;  // 0: all cores
-  // Shadows (lights with shadows = true): the scanline core's shadow maps, each face
-  // shadow_map² texels; the depth bias in texels of the map at the receiver, constant plus
-  // slope-scaled (times tan θ, θ between the surface and the light); and the filter, none or
-  // percentage-closer over shadow_pcf × shadow_pcf texels. The ray-cast and reference cores
-  // trace occlusion rays and use none of these.
-  int shadow_map = 2048;
-  double shadow_bias = 1.0, shadow_slope_bias = 1.0;
-  ShadowFilter shadow_filter = ShadowFilter::None;
-  int shadow_pcf = 3;
-};
 
 struct ImageSettings {
   int width = 1280, height = 720;
@@ -112,7 +81,7 @@ struct Scene {
   glm::vec3 ambient{0.1f};
   CameraDesc camera;
   ImageSettings image;
-  RenderSettings render;
+  RenderOptions render;
   std::vector<std::string> material_names;
   std::vector<Material> materials;
   std::vector<LightDesc> lights;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cores/registry.h"
+
 namespace shadelab {
 
 std::vector<SweepCombination> sweep_combinations(const std::vector<int>& tessellations,
@@ -18,8 +20,9 @@ std::vector<SweepCombination> sweep_combinations(const std::vector<int>& tessell
       for (Core c : cores)
         for (Interp i : interps)
           for (int spp : spps)
-            for (int map : c == Core::Scanline && !shadow_maps.empty() ? shadow_maps : no_maps)
-              if (!(c == Core::Raycast && i == Interp::Screen)) out.push_back({t, m, c, i, spp, map});
+            for (int map : core_row(c).shadow_maps && !shadow_maps.empty() ? shadow_maps : no_maps)
+              if (i != Interp::Screen || core_row(c).screen_interp)
+                out.push_back({t, m, c, i, spp, map});
   return out;
 }
 

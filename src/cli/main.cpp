@@ -14,10 +14,10 @@
 #include "base/words.h"
 #include "cores/embree_isa.h"
 #include "commands.h"
-#include "rules.h"
-#include "frame/film.h"
+#include "app/rules.h"
+#include "base/parallel.h"
 #include "image/output.h"
-#include "ranks.h"
+#include "app/ranks.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
 #include "revision.h"
@@ -25,7 +25,7 @@
 
 namespace {
 
-using shadelab::cli::SceneOverrides;
+using shadelab::app::SceneOverrides;
 namespace cli = shadelab::cli;
 
 // Prints a failure as one line and ends the process with `code`. Under mpirun no rank may be
@@ -34,21 +34,21 @@ namespace cli = shadelab::cli;
 // the failing rank prints its message and ends them all. `agreed`: the ranks know the failure.
 int report_failure(std::string error, int code, bool agreed) {
   namespace cli = shadelab::cli;
-  const cli::Ranks& r = cli::ranks();
+  const shadelab::app::Ranks& r = shadelab::app::ranks();
   if (r.size > 1 && !agreed) {
-    if (cli::past_last_checkpoint()) {
+    if (shadelab::app::past_last_checkpoint()) {
       fmt::print(stderr, "shadelab: error: rank {}: {}\n", r.rank, error);
       std::fflush(stderr);
-      cli::abort_ranks(code);
+      shadelab::app::abort_ranks(code);
     }
     try {
-      cli::agree({}, true, error, code);
-    } catch (const cli::AgreedFailure& f) {
+      shadelab::app::agree({}, true, error, code);
+    } catch (const shadelab::app::AgreedFailure& f) {
       error = shadelab::printable(f.message), code = f.code;
     }
   }
   if (r.root()) fmt::print(stderr, "shadelab: error: {}\n", error);
-  cli::stop_ranks();
+  shadelab::app::stop_ranks();
   return code;
 }
 
@@ -70,15 +70,15 @@ CLI::Validator integer_rule(Rule rule, const char* kind) {
       },
       kind);
 }
-CLI::Validator in_range(cli::IntRange r) {
-  return integer_rule([r](long long v) { return cli::range_problem(v, r); }, "INT");
+CLI::Validator in_range(shadelab::app::IntRange r) {
+  return integer_rule([r](long long v) { return shadelab::app::range_problem(v, r); }, "INT");
 }
-const CLI::Validator kSquareSpp = integer_rule(cli::spp_rule, "SQUARE");
+const CLI::Validator kSquareSpp = integer_rule(shadelab::app::spp_rule, "SQUARE");
 // One of `choices`, in the commands' words (rules.h).
 CLI::Validator one_of(std::vector<std::string> choices) {
   return CLI::Validator(
       [choices](std::string& value) -> std::string {
-        const std::string why = cli::choice_problem(value, choices);
+        const std::string why = shadelab::app::choice_problem(value, choices);
         return why.empty() ? "" : fmt::format("{}, not '{}'", why, value);
       },
       "NAME");
@@ -143,7 +143,7 @@ CLI::Validator number_rule(Rule rule) {
       "NUMBER");
 }
 CLI::Validator finite_number(double lo, double hi) {
-  return number_rule([lo, hi](double v) { return cli::number_problem(v, lo, hi); });
+  return number_rule([lo, hi](double v) { return shadelab::app::number_problem(v, lo, hi); });
 }
 
 const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
@@ -152,9 +152,9 @@ const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
 // is fitted after them, at the final size.
 void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
   cmd->add_option("--width", o.width, "Image width in pixels")
-      ->check(in_range(cli::kImageSideRange));
+      ->check(in_range(shadelab::app::kImageSideRange));
   cmd->add_option("--height", o.height, "Image height in pixels")
-      ->check(in_range(cli::kImageSideRange));
+      ->check(in_range(shadelab::app::kImageSideRange));
   cmd->add_option("--azimuth", o.azimuth,
                   "A fitted camera turned round the model's centre about its up axis, degrees "
                   "from the front towards the right (default 21.8: the model view)")
@@ -184,7 +184,7 @@ void add_shadow_flags(CLI::App* cmd, SceneOverrides& o) {
                   fmt::format("The scanline core's shadow maps: texels a side of each face, {} "
                               "to {} (default 2048)",
                               shadelab::kMinShadowMap, shadelab::kMaxShadowMap))
-      ->check(in_range(cli::kShadowMapRange));
+      ->check(in_range(shadelab::app::kShadowMapRange));
 }
 
 void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
@@ -205,7 +205,7 @@ void add_scene_flags(CLI::App* cmd, SceneOverrides& o, bool with_core) {
       ->check(one_of(shadelab::names_of<shadelab::BvhQuality>()));
   add_size_and_view_flags(cmd, o);
   cmd->add_option("--spp", o.spp, "Samples per pixel: a square k² up to 256")->check(kSquareSpp);
-  cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(in_range(cli::kThreadsRange));
+  cmd->add_option("--threads", o.threads, "Threads (0: all cores)")->check(in_range(shadelab::app::kThreadsRange));
   add_shadow_flags(cmd, o);
 }
 
@@ -227,7 +227,7 @@ CLI::App* add_render(CLI::App& app, shadelab::cli::RenderArgs& render) {
       ->add_option("--repeat", render.repeat,
                    "Render N frames of the prepared scene; frame 1 is a warm-up and the median "
                    "of frames 2…N is the render time (default 1: a single still)")
-      ->check(in_range(cli::kRepeatRange));
+      ->check(in_range(shadelab::app::kRepeatRange));
   render_cmd->add_option("--frames", render.frames,
                          "Frames A:B (or A) of an animated scene, numbered from 0 (default: all); "
                          "-o then needs a frame number field, e.g. frame_%04d.png");
@@ -260,32 +260,32 @@ CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
       "--failpercent % of pixels differ by more than --fail, 1 when more, 2 on bad input");
   compare_cmd->add_option("scene", compare.scene,
                           kSceneHelp);
-  compare_cmd->add_option("--a", compare.a, "First core (default raycast)")
+  compare_cmd->add_option("--a", compare.options.a, "First core (default raycast)")
       ->check(one_of(kCores));
-  compare_cmd->add_option("--b", compare.b, "Second core (default scanline)")
+  compare_cmd->add_option("--b", compare.options.b, "Second core (default scanline)")
       ->check(one_of(kCores));
   add_scene_flags(compare_cmd, compare.overrides, false);
   compare_cmd->add_option("-o,--output", compare.output,
                           "Write a heat map of the per-pixel error here, over a faint copy of the "
                           "first image, with a colour bar and its scale");
   compare_cmd
-      ->add_option("--repeat", compare.repeat,
+      ->add_option("--repeat", compare.options.repeat,
                    "Render N frames with each core; frame 1 is a warm-up and the median of frames "
                    "2…N is its time (default 1)")
-      ->check(in_range(cli::kRepeatRange));
+      ->check(in_range(shadelab::app::kRepeatRange));
   compare_cmd
-      ->add_option("--diff-scale", compare.diff_scale,
+      ->add_option("--diff-scale", compare.options.diff_scale,
                    "The error the heat map shows as white (default: the larger of the largest "
                    "error and --fail)")
-      ->check(number_rule(cli::diff_scale_problem));
+      ->check(number_rule(shadelab::app::diff_scale_problem));
   compare_cmd
-      ->add_option("--fail", compare.fail,
+      ->add_option("--fail", compare.options.fail,
                    "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")
-      ->check(number_rule(cli::fail_problem));
+      ->check(number_rule(shadelab::app::fail_problem));
   compare_cmd
-      ->add_option("--failpercent", compare.fail_percent,
+      ->add_option("--failpercent", compare.options.fail_percent,
                    "Percent of pixels that may be off (default 0.01)")
-      ->check(number_rule(cli::fail_percent_problem));
+      ->check(number_rule(shadelab::app::fail_percent_problem));
   compare_cmd->add_flag("-q,--quiet", compare.quiet, "Print nothing but errors");
   compare_cmd->add_option("--frame", compare.frame,
                           "The frame of an animated scene to compare (default 0)");
@@ -300,40 +300,40 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
       "sweep",
       "Speed against error: time every combination and measure it against the true surfaces");
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) of analytic shapes")->required();
-  add_list(sweep_cmd, "--tessellation", sweep.tessellations,
+  add_list(sweep_cmd, "--tessellation", sweep.options.tessellations,
            "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; "
            "teapot: t; plane: subdivisions t)",
-           in_range(cli::kTessellationRange));
-  add_list(sweep_cmd, "--shading", sweep.shadings, "Shading modes",
+           in_range(shadelab::app::kTessellationRange));
+  add_list(sweep_cmd, "--shading", sweep.options.shadings, "Shading modes",
            one_of(shadelab::names_of<shadelab::ShadingMode>()));
-  add_list(sweep_cmd, "--core", sweep.cores, "Cores",
+  add_list(sweep_cmd, "--core", sweep.options.cores, "Cores",
            one_of({shadelab::name_of(shadelab::Core::Raycast),
                           shadelab::name_of(shadelab::Core::Scanline)}));
-  add_list(sweep_cmd, "--spp", sweep.spps, "Samples per pixel (squares)", kSquareSpp);
-  add_list(sweep_cmd, "--interp", sweep.interps, "Scanline interpolation",
+  add_list(sweep_cmd, "--spp", sweep.options.spps, "Samples per pixel (squares)", kSquareSpp);
+  add_list(sweep_cmd, "--interp", sweep.options.interps, "Scanline interpolation",
            one_of(shadelab::names_of<shadelab::Interp>()));
-  add_list(sweep_cmd, "--shadow-map", sweep.shadow_maps,
+  add_list(sweep_cmd, "--shadow-map", sweep.options.shadow_maps,
            "The scanline core's shadow-map sizes, e.g. 256,1024,4096 (a scene whose lights cast "
            "shadows; default: its own)",
-           in_range(cli::kShadowMapRange));
+           in_range(shadelab::app::kShadowMapRange));
   sweep_cmd
-      ->add_option("--reference-spp", sweep.reference_spp,
+      ->add_option("--reference-spp", sweep.options.reference_spp,
                    "Samples per pixel of the reference (default 64)")
       ->check(kSquareSpp);
   sweep_cmd
-      ->add_option("--repeat", sweep.repeat,
+      ->add_option("--repeat", sweep.options.repeat,
                    "Frames timed per combination; the median is kept (default 5)")
-      ->check(in_range(cli::kSweepRepeatRange));
+      ->check(in_range(shadelab::app::kSweepRepeatRange));
   sweep_cmd->add_option("-o,--output", sweep.output,
                         "Directory for sweep.csv, sweep.json and the plots (default sweep/)");
-  sweep_cmd->add_option("--width", sweep.width, "Image width")
-      ->check(in_range(cli::kImageSideRange));
-  sweep_cmd->add_option("--height", sweep.height, "Image height")
-      ->check(in_range(cli::kImageSideRange));
-  sweep_cmd->add_option("--threads", sweep.threads, "Threads (0: all cores)")
-      ->check(in_range(cli::kThreadsRange));
+  sweep_cmd->add_option("--width", sweep.options.width, "Image width")
+      ->check(in_range(shadelab::app::kImageSideRange));
+  sweep_cmd->add_option("--height", sweep.options.height, "Image height")
+      ->check(in_range(shadelab::app::kImageSideRange));
+  sweep_cmd->add_option("--threads", sweep.options.threads, "Threads (0: all cores)")
+      ->check(in_range(shadelab::app::kThreadsRange));
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "Print nothing but errors");
-  sweep_cmd->add_option("--frame", sweep.frame,
+  sweep_cmd->add_option("--frame", sweep.options.frame,
                         "The frame of an animated scene (its camera path) to sweep (default 0)");
 
   return sweep_cmd;
@@ -426,9 +426,9 @@ int parse(CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  shadelab::cli::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
+  shadelab::app::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
   struct StopRanks {
-    ~StopRanks() { shadelab::cli::stop_ranks(); }
+    ~StopRanks() { shadelab::app::stop_ranks(); }
   } stop_ranks_on_return;
   shadelab::install_signal_cleanup();  // no temporary file outlives a signal
   shadelab::enable_flush_to_zero();    // docs/DESIGN.md: FTZ/DAZ in every thread, this one too
@@ -460,7 +460,7 @@ int main(int argc, char** argv) {
     if (*compare_cmd) code = shadelab::cli::run_compare(compare);
     if (*sweep_cmd) code = shadelab::cli::run_sweep(sweep);
     if (*info_cmd) code = shadelab::cli::run_info(info);
-  } catch (const shadelab::cli::AgreedFailure& f) {
+  } catch (const shadelab::app::AgreedFailure& f) {
     error = shadelab::printable(f.message), code = f.code, agreed = true;
   } catch (const shadelab::InputError& e) {
     error = shadelab::printable(e.what()), code = shadelab::kExitBadInput;
@@ -474,6 +474,6 @@ int main(int argc, char** argv) {
     error = "an unexpected failure", code = shadelab::kExitRunFailure;
   }
   if (!error.empty()) return report_failure(error, code, agreed);
-  shadelab::cli::stop_ranks();
+  shadelab::app::stop_ranks();
   return code;
 }

@@ -1,5 +1,7 @@
 #include "cores/shadow_maps.h"
 
+#include "cores/registry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -147,10 +149,10 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
 }  // namespace
 
 std::size_t shadow_map_bytes(const Lighting& lighting, int size) {
-  std::size_t faces = 0;
+  std::uint64_t faces = 0;
   for (const Light& l : lighting.lights)
-    if (l.shadows) faces += std::size_t(shadow_map_faces(l.directional));
-  return faces * std::size_t(size) * std::size_t(size) * sizeof(float);
+    if (l.shadows) faces += std::uint64_t(shadow_map_faces(l.directional));
+  return std::size_t(shadow_map_bytes(faces, size));
 }
 
 ShadowMaps::ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings)

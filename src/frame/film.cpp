@@ -14,65 +14,6 @@
 
 namespace shadelab {
 
-void fence_streaming_stores() {
-  _mm_sfence();
-}
-
-void enable_flush_to_zero() {
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
-
-FlushToZero::FlushToZero() : saved_(_mm_getcsr()), master_(omp_get_thread_num() == 0) {
-  enable_flush_to_zero();
-}
-FlushToZero::~FlushToZero() {
-  if (master_) _mm_setcsr(saved_);
-}
-
-namespace {
-std::atomic<CancelCheck> g_cancel_check{nullptr};
-}  // namespace
-
-void set_cancel_check(CancelCheck check) {
-  g_cancel_check.store(check);
-}
-CancelCheck cancel_check() {
-  return g_cancel_check.load();
-}
-
-int resolve_threads(int requested) {
-  return requested > 0 ? requested : omp_get_num_procs();
-}
-
-ScopedThreads::ScopedThreads(int threads) : previous_(omp_get_max_threads()) {
-  omp_set_num_threads(resolve_threads(threads));
-}
-ScopedThreads::~ScopedThreads() {
-  omp_set_num_threads(previous_);
-}
-
-void SampleBuffer::resize(std::size_t samples, bool surfaces, int shadow_lights) {
-  const std::size_t n = round_up_to_lanes(samples) + kLanes;
-  prim_.assign(n, kMiss);
-  for (AlignedVector<float>* a : {&b1_, &b2_, &depth_, &r_, &g_, &b_}) a->assign(n, 0.f);
-  point_.assign(surfaces ? n : 0, glm::vec3(0.f));
-  normal_.assign(surfaces ? n : 0, glm::vec3(0.f, 0.f, 1.f));
-  material_.assign(surfaces ? n : 0, 0);
-  shadow_.assign(std::size_t(shadow_lights) * n, 1.f);
-}
-
-TileHits SampleBuffer::hits() {
-  TileHits h{prim_.data(), b1_.data(), b2_.data(), depth_.data()};
-  if (!point_.empty()) h.point = point_.data(), h.normal = normal_.data(), h.material = material_.data();
-  if (!shadow_.empty()) h.shadow = shadow_.data(), h.shadow_stride = prim_.size();
-  return h;
-}
-
-TileColours SampleBuffer::colours() {
-  return {r_.data(), g_.data(), b_.data()};
-}
-
 void FrameBuffers::reserve(int width, int height, std::size_t tile_samples, int threads,
                            bool surfaces, int shadow_lights) {
   const std::size_t nthreads = std::size_t(resolve_threads(threads));
@@ -99,16 +40,17 @@ void FrameBuffers::reserve(int width, int height, std::size_t tile_samples, int 
   glm::vec3* pixels = image.pixels.data();
   const std::ptrdiff_t rows = image_fits ? 0 : height;
   const std::size_t row = std::size_t(width);
-#pragma omp parallel num_threads(int(nthreads))
-  {
-    SampleBuffer& mine = scratch[std::size_t(omp_get_thread_num())];
+  // Each thread's scratch sized by that thread (first touched where it is used), then the
+  // framebuffer first touched by the threads in parallel.
+  parallel_team(int(nthreads), [&](int me, int) {
+    SampleBuffer& mine = scratch[std::size_t(me)];
     if (mine.capacity() < tile_samples || (surfaces && !mine.has_surfaces()) ||
         mine.shadow_lights() != shadow_lights)
       mine.resize(tile_samples, surfaces, shadow_lights);
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t y = 0; y < rows; ++y)
-      std::fill(pixels + std::size_t(y) * row, pixels + std::size_t(y + 1) * row, glm::vec3(0.f));
-  }
+  });
+  parallel_for(int(nthreads), rows, [&](std::ptrdiff_t y) {
+    std::fill(pixels + std::size_t(y) * row, pixels + std::size_t(y + 1) * row, glm::vec3(0.f));
+  });
 }
 
 void record_prims(const Tile& tile, int width, int spp, const TileHits& hits,

@@ -8,9 +8,7 @@
 #include "base/memory.h"
 #include "base/stats.h"
 #include "base/stopwatch.h"
-#include "cores/raycast.h"
-#include "cores/reference.h"
-#include "cores/scanline.h"
+#include "cores/registry.h"
 #include "frame/film.h"
 #include "frame/frame_renderer.h"
 #include "shadelab/error.h"
@@ -46,28 +44,20 @@ FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Cor
   // (indices, shading corners, materials, colours or normals).
   m.geometry = 64 * triangles + 48 * vertices;
   m.textures = size.texture_bytes;
-  const std::uint64_t raycast = 120 * triangles, scanline = 40 * vertices + 4 * triangles;
-  // The reference's fine tessellations: positions, triangles, each corner's curve parameter
-  // and Embree's BVH over them, ~150 bytes a triangle.
-  m.core = core == Core::Raycast    ? raycast
-           : core == Core::Scanline ? scanline
-                                    : 150 * reference_triangles(scene);
-  if (cores > 1) m.core = std::max(m.core, raycast + scanline);
+  const CoreSize z{triangles, vertices};
+  m.core = core_row(core).bytes(scene, z);
+  if (cores > 1)  // compare: the ray-cast and the scanline core's at once, at least
+    m.core = std::max(m.core, core_row(Core::Raycast).bytes(scene, z) +
+                                  core_row(Core::Scanline).bytes(scene, z));
   // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
   m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
   const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
   m.samples = std::uint64_t(threads) * tile * (4 * (4 + 3));
   if (record_prims) m.prims = std::uint64_t(cores) * samples * sizeof(std::uint32_t);
-  // The scanline core's shadow maps (compare's second core is the scanline core unless named):
-  // a float a texel, six faces round a point light, one for a directional light; and the
-  // projected pieces binned to a face (~80 bytes a triangle).
-  if (core == Core::Scanline || cores > 1) {
-    std::uint64_t faces = 0;
-    for (const LightDesc& l : scene.lights)
-      if (l.shadows) faces += std::uint64_t(shadow_map_faces(l.directional));
-    const std::uint64_t side = std::uint64_t(scene.render.shadow_map);
-    if (faces) m.shadow_maps = faces * side * side * sizeof(float) + 80 * triangles;
-  }
+  // The shadow maps of a core that makes them (compare's second core is the scanline core
+  // unless named).
+  if (core_row(core).shadow_maps || cores > 1)
+    m.shadow_maps = scene_shadow_map_bytes(scene, triangles);
   return m;
 }
 
@@ -110,8 +100,8 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   f.threads = renderer.threads();
   f.build_seconds = renderer.build_seconds();
   f.setup_seconds = renderer.setup_seconds();
-  // The reference sees surfaces, not triangles: its objects are no visibility to compare.
-  const bool record = options.keep_prims && options.core != Core::Reference;
+  // A core that sees surfaces, not triangles (the reference): no visibility to compare.
+  const bool record = options.keep_prims && core_row(options.core).sees_triangles;
   if (record) f.prims.assign(std::size_t(w) * h * ps.spp, kMiss);
   Progress progress(name_of(options.core),
                     tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
@@ -127,12 +117,8 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   return f;
 }
 
-bool core_reads_scene(Core core) {
-  return core == Core::Reference;
-}
-
 PreparedScene prepare_for(Core core, Scene& scene) {
-  return core_reads_scene(core) ? prepare(scene) : prepare_and_release(scene);
+  return core_row(core).reads_scene ? prepare(scene) : prepare_and_release(scene);
 }
 
 Image resolve_film(const SampleFilm& film, int threads) {
@@ -151,21 +137,16 @@ Image resolve_film(const SampleFilm& film, int threads) {
 }
 
 std::unique_ptr<TileKernel> make_kernel(const PreparedScene& ps, const FrameOptions& options) {
-  switch (options.core) {
-    case Core::Raycast:
-      return std::make_unique<RaycastCore>(
-          ps, options.threads, options.bvh,
-          double(ps.camera.width) * ps.camera.height * ps.spp *
-              (options.expected_frames > 0 ? options.expected_frames : std::max(1, options.repeat)),
-          options.progress, options.movable);
-    case Core::Scanline:
-      return std::make_unique<ScanlineCore>(ps,
-                                            ScanlineOptions{options.interp == Interp::Screen});
-    case Core::Reference:
-      if (!options.scene) throw RunError("the reference core needs the scene");
-      return std::make_unique<ReferenceCore>(*options.scene, ps, options.threads);
-  }
-  throw RunError("unknown core");
+  CoreOptions o;
+  o.threads = options.threads;
+  o.interp = options.interp;
+  o.bvh = options.bvh;
+  o.rays = double(ps.camera.width) * ps.camera.height * ps.spp *
+           (options.expected_frames > 0 ? options.expected_frames : std::max(1, options.repeat));
+  o.progress = options.progress;
+  o.movable = options.movable;
+  o.scene = options.scene;
+  return make_kernel(options.core, ps, o);
 }
 
 FrameRenderer::FrameRenderer(const PreparedScene& ps, const FrameOptions& options, bool warm_up)

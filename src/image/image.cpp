@@ -24,6 +24,7 @@
 
 #include "base/companion.h"
 #include "base/input.h"
+#include "base/parallel.h"
 #include "image/image_codec.h"
 #include "image/output.h"
 #include "image/png.h"
@@ -239,11 +240,10 @@ void encode_srgb8(const float* linear, std::uint8_t* codes, std::size_t n) {
   if (n < 4 * kPiece) return encode_run(linear, codes, n);
   // Large arrays split between the threads.
   const std::ptrdiff_t pieces = std::ptrdiff_t((n + kPiece - 1) / kPiece);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t p = 0; p < pieces; ++p) {
+  parallel_for(0, pieces, [&](std::ptrdiff_t p) {
     const std::size_t at = std::size_t(p) * kPiece;
     encode_run(linear + at, codes + at, std::min(n - at, kPiece));
-  }
+  });
 }
 
 float decode_srgb(float s) {

@@ -1,12 +1,15 @@
 #include "image/png.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
 
 #include <zlib.h>
+
+#include "base/parallel.h"
 
 namespace shadelab {
 
@@ -160,33 +163,29 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
   std::vector<std::uint8_t> filtered(filtered_row * std::size_t(height));
   std::vector<std::vector<std::uint8_t>> deflated(static_cast<std::size_t>(strips));
   std::vector<uLong> adler(static_cast<std::size_t>(strips));
-  bool failed = false;
-#pragma omp parallel
-  {
-    std::vector<std::uint8_t> zeros;
-    std::unique_ptr<StripDeflater> deflater;
-#pragma omp for schedule(static)
-    for (int y = 0; y < height; ++y)
-      filter_row(rgb + std::size_t(y) * row_bytes,
-                 y > 0 ? rgb + std::size_t(y - 1) * row_bytes : nullptr, row_bytes, level,
-                 filtered.data() + std::size_t(y) * filtered_row, zeros);
-#pragma omp for schedule(dynamic, 1)
-    for (int s = 0; s < strips; ++s) {
-      const std::size_t first = std::size_t(s) * kStripRows * filtered_row;
-      const std::size_t n =
-          std::size_t(std::min(kStripRows, height - s * kStripRows)) * filtered_row;
-      const std::size_t dict_n = std::min(first, kWindow);
-      adler[s] = adler32(adler32(0, nullptr, 0), filtered.data() + first, uInt(n));
-      try {
-        if (!deflater) deflater = std::make_unique<StripDeflater>(level);
-        deflated[s] = deflater->strip(filtered.data() + first, n, filtered.data() + first - dict_n,
-                                      dict_n, s + 1 == strips);
-      } catch (const std::exception&) {
-#pragma omp atomic write
-        failed = true;
-      }
+  std::atomic<bool> failed{false};
+  parallel_for(0, height, [&](std::ptrdiff_t y) {
+    std::vector<std::uint8_t> zeros;  // the first row's row above
+    filter_row(rgb + std::size_t(y) * row_bytes,
+               y > 0 ? rgb + std::size_t(y - 1) * row_bytes : nullptr, row_bytes, level,
+               filtered.data() + std::size_t(y) * filtered_row, zeros);
+  });
+  std::vector<std::unique_ptr<StripDeflater>> deflaters(std::size_t(team_size(0)));
+  parallel_for_dynamic(0, strips, [&](std::ptrdiff_t s, int thread) {
+    const std::size_t first = std::size_t(s) * kStripRows * filtered_row;
+    const std::size_t n =
+        std::size_t(std::min(kStripRows, height - int(s) * kStripRows)) * filtered_row;
+    const std::size_t dict_n = std::min(first, kWindow);
+    adler[s] = adler32(adler32(0, nullptr, 0), filtered.data() + first, uInt(n));
+    try {
+      std::unique_ptr<StripDeflater>& deflater = deflaters[std::size_t(thread)];
+      if (!deflater) deflater = std::make_unique<StripDeflater>(level);
+      deflated[s] = deflater->strip(filtered.data() + first, n, filtered.data() + first - dict_n,
+                                    dict_n, s + 1 == strips);
+    } catch (const std::exception&) {
+      failed = true;
     }
-  }
+  });
   if (failed) throw std::runtime_error("zlib: deflate failed");
 
   std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};

@@ -29,6 +29,7 @@
 #include "base/companion.h"
 #include "base/input.h"
 #include "base/memory.h"
+#include "base/parallel.h"
 #include "image/texture_io.h"
 #include "mesh/mesh_wire.h"
 #include "shadelab/error.h"
@@ -401,9 +402,8 @@ void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
   std::vector<std::pair<const std::string, Decoded>*> jobs;  // the files and their decodes
   for (auto& job : ahead) jobs.push_back(&job);
   std::atomic<std::uint64_t> together{budget.used};
-  bool refused = false;
-#pragma omp parallel for schedule(dynamic, 1) reduction(|| : refused)
-  for (std::ptrdiff_t j = 0; j < std::ptrdiff_t(jobs.size()); ++j) {
+  std::atomic<bool> refused{false};
+  parallel_for_dynamic(0, std::ptrdiff_t(jobs.size()), [&](std::ptrdiff_t j, int) {
     const std::string& file = jobs[std::size_t(j)]->first;
     Decoded& d = jobs[std::size_t(j)]->second;
     TextureBudget mine{0, budget.limit, &together};
@@ -416,7 +416,7 @@ void load_textures(Mesh& mesh, const std::string& name, TextureBudget& budget) {
       d.error = std::current_exception();
     }
     d.charged = mine.used;
-  }
+  });
   if (refused) {  // one after another, as the refusal must be the same whatever the threads
     ahead.clear();
     assign_textures(mesh, name, one_by_one);

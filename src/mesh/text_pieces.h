@@ -3,14 +3,14 @@
 // for the caller (nothing may leave an OpenMP region).
 #pragma once
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
 #include <string>
 #include <vector>
+
+#include "base/parallel.h"
 
 namespace shadelab::detail {
 
@@ -23,7 +23,7 @@ inline constexpr std::size_t kParallelBytes = std::size_t(1) << 20;
 // piece else): each after a newline that no '\' continues (OBJ's continuation; in OFF such a
 // cut is as good as another). The last entry is text.size().
 inline std::vector<std::size_t> piece_starts(const std::string& text, std::size_t begin = 0) {
-  const int pieces = text.size() > kParallelBytes ? omp_get_max_threads() : 1;
+  const int pieces = text.size() > kParallelBytes ? default_threads() : 1;
   std::vector<std::size_t> starts{begin};
   const std::size_t body = text.size() - begin;
   for (int k = 1; k < pieces; ++k) {
@@ -47,17 +47,7 @@ inline std::vector<std::size_t> piece_starts(const std::string& text, std::size_
 // in the pieces' order, is rethrown.
 template <class Work>
 void for_each_piece(std::size_t pieces, Work&& work) {
-  std::vector<std::exception_ptr> failed(pieces);
-#pragma omp parallel for schedule(static, 1) num_threads(int(pieces)) if (pieces > 1)
-  for (std::size_t k = 0; k < pieces; ++k) {
-    try {
-      work(k);
-    } catch (...) {
-      failed[k] = std::current_exception();
-    }
-  }
-  for (const std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
+  parallel_pieces(pieces, work);
 }
 
 }  // namespace shadelab::detail

@@ -85,7 +85,7 @@ void read_image(TableReader& r, ImageSettings& im) {
   r.finish();
 }
 
-void read_render(TableReader& r, RenderSettings& s) {
+void read_render(TableReader& r, RenderOptions& s) {
   s.core = Core(r.choice("core", int(s.core), names_of<Core>()));
   s.shading = ShadingMode(r.choice("shading", int(s.shading), names_of<ShadingMode>()));
   s.specular = SpecularModel(r.choice("specular", int(s.specular), names_of<SpecularModel>()));

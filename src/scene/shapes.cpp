@@ -1,5 +1,6 @@
 #include "shadelab/shapes.h"
 
+#include "base/parallel.h"
 #include "scene/shape_finish.h"
 
 #include <algorithm>
@@ -88,29 +89,27 @@ Mesh make_sphere(double radius, int stacks, int slices) {
   const auto ring = [&](std::size_t i, std::size_t j) {
     return std::uint32_t(1 + (i - 1) * cols + (j % cols));
   };
-#pragma omp parallel
-  {
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t i = 1; i <= std::ptrdiff_t(rings); ++i)
-      for (std::size_t j = 0; j < cols; ++j)
-        vertex(ring(std::size_t(i), j), kPi * double(i) / stacks, 2.0 * kPi * double(j) / slices);
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t i = 0; i <= std::ptrdiff_t(rings); ++i)
-      for (std::size_t j = 0; j < cols; ++j) {
-        if (i == 0) {  // the north fan: triangles and polygons 0 … slices − 1
-          m.triangles[j] = {0, ring(1, j), ring(1, j + 1)};
-          m.polygons[j] = std::uint32_t(j);
-        } else if (std::size_t(i) == rings) {  // the south fan, last
-          const std::size_t t = cols + 2 * (rings - 1) * cols + j;
-          m.triangles[t] = {std::uint32_t(south), ring(rings, j + 1), ring(rings, j)};
-          m.polygons[t] = std::uint32_t(cols + (rings - 1) * cols + j);
-        } else {
-          const std::size_t q = (std::size_t(i) - 1) * cols + j;  // the quad's number
-          put_quad(m, cols + 2 * q, std::uint32_t(cols + q), ring(i, j), ring(i + 1, j),
-                   ring(i + 1, j + 1), ring(i, j + 1));
-        }
+  parallel_for(0, std::ptrdiff_t(rings), [&](std::ptrdiff_t r) {
+    const std::size_t i = std::size_t(r) + 1;
+    for (std::size_t j = 0; j < cols; ++j)
+      vertex(ring(i, j), kPi * double(i) / stacks, 2.0 * kPi * double(j) / slices);
+  });
+  parallel_for(0, std::ptrdiff_t(rings) + 1, [&](std::ptrdiff_t i) {
+    for (std::size_t j = 0; j < cols; ++j) {
+      if (i == 0) {  // the north fan: triangles and polygons 0 … slices − 1
+        m.triangles[j] = {0, ring(1, j), ring(1, j + 1)};
+        m.polygons[j] = std::uint32_t(j);
+      } else if (std::size_t(i) == rings) {  // the south fan, last
+        const std::size_t t = cols + 2 * (rings - 1) * cols + j;
+        m.triangles[t] = {std::uint32_t(south), ring(rings, j + 1), ring(rings, j)};
+        m.polygons[t] = std::uint32_t(cols + (rings - 1) * cols + j);
+      } else {
+        const std::size_t q = (std::size_t(i) - 1) * cols + j;  // the quad's number
+        put_quad(m, cols + 2 * q, std::uint32_t(cols + q), ring(i, j), ring(i + 1, j),
+                 ring(i + 1, j + 1), ring(i, j + 1));
       }
-  }
+    }
+  });
   return finish_grid_shape(std::move(m));
 }
 
@@ -121,8 +120,7 @@ Mesh make_torus(double major, double minor, int segments, int sides) {
   const auto at = [&](std::size_t i, std::size_t j) {
     return std::uint32_t((i % rows) * cols + (j % cols));
   };
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(rows); ++i)
+  parallel_for(0, std::ptrdiff_t(rows), [&](std::ptrdiff_t i) {
     for (std::size_t j = 0; j < cols; ++j) {
       const double u = 2.0 * kPi * double(i) / segments, v = 2.0 * kPi * double(j) / sides;
       const glm::dvec3 n(std::cos(v) * std::cos(u), std::sin(v), -std::cos(v) * std::sin(u));
@@ -132,6 +130,7 @@ Mesh make_torus(double major, double minor, int segments, int sides) {
       m.normals[k] = glm::vec3(n);
       put_quad(m, 2 * std::size_t(k), k, k, at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
     }
+  });
   return finish_grid_shape(std::move(m));
 }
 

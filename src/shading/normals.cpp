@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include <omp.h>
+#include "base/parallel.h"
 
 namespace shadelab {
 
@@ -69,10 +69,10 @@ void plain_normals(const std::vector<glm::vec3>& positions,
   std::vector<double> total(nv, 0.0);
   std::vector<std::uint32_t> last_polygon(weighting == NormalSource::Average ? nv : 0,
                                           std::uint32_t(-1));
-#pragma omp parallel
-  {
-    const std::size_t threads = std::size_t(omp_get_num_threads());
-    const std::size_t me = std::size_t(omp_get_thread_num());
+  // Each thread sums the vertices of its own range, in triangle order: the same sums whatever
+  // the threads.
+  parallel_team(0, [&](int me_, int team) {
+    const std::size_t threads = std::size_t(team), me = std::size_t(me_);
     const std::uint32_t lo = std::uint32_t(nv * me / threads);
     const std::uint32_t hi = std::uint32_t(nv * (me + 1) / threads);
     for (std::size_t t = 0; t < nt; ++t) {
@@ -103,21 +103,19 @@ void plain_normals(const std::vector<glm::vec3>& positions,
         total[v] += w[j];
       }
     }
-  }
+  });
   // A vertex whose sum cancels gets each face's own normal instead.
   out.normals.resize(nv);
   std::vector<std::uint8_t> cancelled(nv, 0);
-  std::uint8_t any_cancelled = 0;
-#pragma omp parallel for schedule(static) reduction(| : any_cancelled)
-  for (std::ptrdiff_t v = 0; v < std::ptrdiff_t(nv); ++v) {
+  const bool any_cancelled = parallel_count(0, std::ptrdiff_t(nv), [&](std::ptrdiff_t v) {
     const double len = glm::length(sum[v]);
     if (len > kCancelled * total[v]) {
       out.normals[v] = glm::vec3(sum[v] / len);
-    } else {
-      cancelled[v] = 1;
-      any_cancelled = 1;
+      return false;
     }
-  }
+    cancelled[v] = 1;
+    return true;
+  }) > 0;
   if (!any_cancelled) {
     std::copy(triangles.begin(), triangles.end(), out.corners.begin());
     return;
@@ -144,11 +142,10 @@ void creased_normals(const std::vector<glm::vec3>& positions,
                      NormalSource weighting, double crease_deg, CornerNormals& out) {
   const std::size_t nt = triangles.size(), nv = positions.size();
   std::vector<Face> faces(nt);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
+  parallel_for(0, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
     const glm::uvec3 tri = triangles[t];
     faces[t] = face_of(positions[tri.x], positions[tri.y], positions[tri.z]);
-  }
+  });
 
   // Incident corners of each vertex (t·3 + j), in triangle order, as a compressed list.
   std::vector<std::uint32_t> first(nv + 1, 0), incident(3 * nt);

@@ -8,6 +8,8 @@
 
 #include "shadelab/error.h"
 #include "shadelab/normals.h"
+
+#include "base/parallel.h"
 #include "tile/tiles.h"
 
 namespace shadelab {
@@ -60,11 +62,10 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
   Appended a{ps.positions.size(), ps.triangles.size(), 0, {}};
   ps.positions.resize(a.first_vertex + nv);
   glm::vec3* const positions = ps.positions.data() + a.first_vertex;
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nv); ++i) {
+  parallel_for(0, std::ptrdiff_t(nv), [&](std::ptrdiff_t i) {
     const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(o.mesh.positions[i]), 1.0));
     positions[i] = glm::vec3(w - eye);
-  }
+  });
   // Far from the eye two corners can round to one float: such a triangle is never seen.
   const std::uint32_t base = std::uint32_t(a.first_vertex);
   const auto moved = [&](std::size_t i) {
@@ -73,13 +74,11 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
     return t;
   };
   std::vector<std::uint8_t> dropped(nt);
-  std::size_t degenerate = 0;
-#pragma omp parallel for schedule(static) reduction(+ : degenerate)
-  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nt); ++i) {
+  const std::size_t degenerate = parallel_count(0, std::ptrdiff_t(nt), [&](std::ptrdiff_t i) {
     const glm::uvec3 t = moved(std::size_t(i));
     dropped[i] = is_degenerate(ps.positions[t.x], ps.positions[t.y], ps.positions[t.z]);
-    degenerate += dropped[i];
-  }
+    return dropped[i] != 0;
+  });
   ps.degenerate += degenerate;
   a.count = nt - degenerate;
   if (degenerate > 0) {
@@ -90,8 +89,8 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
   ps.triangles.resize(a.first_triangle + a.count);
   ps.material_of.resize(a.first_triangle + a.count, default_material);
   glm::uvec3* const triangles = ps.triangles.data() + a.first_triangle;
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(a.count); ++i) triangles[i] = moved(a.source(i));
+  parallel_for(0, std::ptrdiff_t(a.count),
+               [&](std::ptrdiff_t i) { triangles[i] = moved(a.source(i)); });
   std::uint32_t* const material = ps.material_of.data() + a.first_triangle;
   if (o.material >= 0) {
     std::fill(material, material + a.count, std::uint32_t(o.material));
@@ -206,25 +205,21 @@ void prepare_flat(PreparedScene& ps, const Lighting& lighting, std::vector<glm::
   const bool two_sided = lighting.two_sided;
   colour.resize(nt);
   if (!ps.textures.empty()) specular.assign(nt, glm::vec3(0.f));
-#pragma omp parallel
-  {
-    const FlushToZero ftz;  // every thread that evaluates the model, as in the cores
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t t = 0; t < nt; ++t) {
-      const glm::uvec3 tri = ps.triangles[t];
-      const glm::vec3 centroid =
-          (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
-      glm::vec3 n = face_normal(ps, std::uint32_t(t));
-      if (two_sided && seen_from_behind(ps, t)) n = -n;
-      const Material& m = ps.materials[ps.material_of[t]];
-      if (m.texture < 0) {
-        colour[t] = illuminate(m, lighting, centroid, n);
-      } else {
-        colour[t] = illuminate(lit_white(m), lighting, centroid, n);
-        specular[t] = illuminate(specular_only(m), lighting, centroid, n);
-      }
+  // Every thread that evaluates the model flushes denormals, as the cores' threads do.
+  parallel_for_flushed(0, nt, [&](std::ptrdiff_t t) {
+    const glm::uvec3 tri = ps.triangles[t];
+    const glm::vec3 centroid =
+        (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
+    glm::vec3 n = face_normal(ps, std::uint32_t(t));
+    if (two_sided && seen_from_behind(ps, t)) n = -n;
+    const Material& m = ps.materials[ps.material_of[t]];
+    if (m.texture < 0) {
+      colour[t] = illuminate(m, lighting, centroid, n);
+    } else {
+      colour[t] = illuminate(lit_white(m), lighting, centroid, n);
+      specular[t] = illuminate(specular_only(m), lighting, centroid, n);
     }
-  }
+  });
 }
 
 // Which faces the eye sees from behind, with two-sided lighting (empty without).
@@ -232,8 +227,7 @@ std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps) {
   if (!ps.lighting.two_sided) return {};
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   std::vector<std::uint8_t> back(nt);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t t = 0; t < nt; ++t) back[t] = seen_from_behind(ps, t);
+  parallel_for(0, nt, [&](std::ptrdiff_t t) { back[t] = seen_from_behind(ps, t); });
   return back;
 }
 
@@ -245,12 +239,11 @@ void prepare_phong(PreparedScene& ps) {
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   ps.face_sign.resize(nt);
   ps.corner_normal.resize(3 * std::size_t(nt));
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t t = 0; t < nt; ++t) {
+  parallel_for(0, nt, [&](std::ptrdiff_t t) {
     ps.face_sign[t] = !back.empty() && back[t] ? -1.f : 1.f;
     for (int j = 0; j < 3; ++j)
       ps.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
-  }
+  });
 }
 
 // Gouraud: the model once per shading vertex — at the position of a triangle corner that uses
@@ -270,51 +263,41 @@ void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<gl
       needs[s] |= two_sided && back_facing[t] ? 2 : 1;
     }
   std::vector<glm::vec3> front(ns), back(two_sided ? ns : 0);
-#pragma omp parallel
-  {
-    const FlushToZero ftz;
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(ns); ++s) {
-      if (where[s] == std::uint32_t(-1)) continue;
-      const std::uint32_t t = where[s] / 3;
-      const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
-      const Material& m = ps.materials[ps.material_of[t]];
-      if (needs[s] & 1) front[s] = illuminate(m, lighting, P, ps.vertex_normals[s]);
-      if (needs[s] & 2) back[s] = illuminate(m, lighting, P, -ps.vertex_normals[s]);
-    }
-  }
+  parallel_for_flushed(0, std::ptrdiff_t(ns), [&](std::ptrdiff_t s) {
+    if (where[s] == std::uint32_t(-1)) return;
+    const std::uint32_t t = where[s] / 3;
+    const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
+    const Material& m = ps.materials[ps.material_of[t]];
+    if (needs[s] & 1) front[s] = illuminate(m, lighting, P, ps.vertex_normals[s]);
+    if (needs[s] & 2) back[s] = illuminate(m, lighting, P, -ps.vertex_normals[s]);
+  });
   // A lit vertex is a (shading vertex, material) pair: a corner whose triangle's material is not
   // that of the first triangle at its vertex (faces of two materials meet there) is lit with its
   // own material.
   // A textured material's corners are lit apart, in its two parts.
   colour.resize(3 * nt);
   if (!ps.textures.empty()) specular.assign(3 * nt, glm::vec3(0.f));
-#pragma omp parallel
-  {
-    const FlushToZero ftz;
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(nt); ++t) {
-      const bool from_behind = two_sided && back_facing[t];
-      const std::vector<glm::vec3>& c = from_behind ? back : front;
-      const std::uint32_t material = ps.material_of[std::size_t(t)];
-      const Material& m = ps.materials[material];
-      for (int j = 0; j < 3; ++j) {
-        const std::uint32_t s = ps.shade_corners[t][j];
-        if (m.texture >= 0) {
-          const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
-          const glm::vec3 P = ps.positions[ps.triangles[t][j]];
-          colour[3 * t + j] = illuminate(lit_white(m), lighting, P, N);
-          specular[3 * t + j] = illuminate(specular_only(m), lighting, P, N);
-        } else if (ps.material_of[where[s] / 3] == material) {
-          colour[3 * t + j] = c[s];
-        } else {
-          const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
-          colour[3 * t + j] =
-              illuminate(ps.materials[material], lighting, ps.positions[ps.triangles[t][j]], N);
-        }
+  parallel_for_flushed(0, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
+    const bool from_behind = two_sided && back_facing[t];
+    const std::vector<glm::vec3>& c = from_behind ? back : front;
+    const std::uint32_t material = ps.material_of[std::size_t(t)];
+    const Material& m = ps.materials[material];
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t s = ps.shade_corners[t][j];
+      if (m.texture >= 0) {
+        const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
+        const glm::vec3 P = ps.positions[ps.triangles[t][j]];
+        colour[3 * t + j] = illuminate(lit_white(m), lighting, P, N);
+        specular[3 * t + j] = illuminate(specular_only(m), lighting, P, N);
+      } else if (ps.material_of[where[s] / 3] == material) {
+        colour[3 * t + j] = c[s];
+      } else {
+        const glm::vec3 N = from_behind ? -ps.vertex_normals[s] : ps.vertex_normals[s];
+        colour[3 * t + j] =
+            illuminate(ps.materials[material], lighting, ps.positions[ps.triangles[t][j]], N);
       }
     }
-  }
+  });
 }
 
 // The lights as layers for the modes that light ahead (flat, Gouraud): layer 0 the ambient and
@@ -378,7 +361,7 @@ void check_scale(const std::string& name, const Bounds& box) {
 PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const ScopedThreads threads(scene.render.threads);  // normals and evaluation obey --threads
   PreparedScene ps;
-  const RenderSettings& rs = scene.render;
+  const RenderOptions& rs = scene.render;
   ps.mode = rs.shading;
   ps.spp = rs.spp;
   ps.shadow_maps = {rs.shadow_map, rs.shadow_bias, rs.shadow_slope_bias, rs.shadow_filter,

@@ -12,7 +12,6 @@
 
 #include <glm/glm.hpp>
 
-#include "shadelab/lighting.h"
 #include "shadelab/material.h"
 #include "shadelab/prepare.h"
 #include "tile/hits.h"

@@ -11,7 +11,6 @@
 #include "shadelab/compare.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
-#include "shadelab/lighting.h"
 #include "shadelab/material.h"
 #include "shadelab/mesh.h"
 #include "shadelab/names.h"

@@ -133,7 +133,7 @@ def test_a_sweep_of_two_points(tmp_path):
     assert list(rows[0].keys()) == header
     cli_rows = [line.split(",") for line in (out / "sweep.csv").read_text().splitlines()[1:]]
     for mine, theirs in zip(rows, cli_rows):
-        assert mine["rmse"] == pytest.approx(float(theirs[header.index("rmse")]), rel=1e-12)
+        assert mine["rmse"] == pytest.approx(float(theirs[header.index("rmse")]), rel=1e-8)  # the CSV prints 9 significant digits
         assert mine["rmse"] > 0 and mine["triangles"] == int(theirs[header.index("triangles")])
 
 

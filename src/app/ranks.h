@@ -21,7 +21,7 @@
 #include "frame/film.h"
 #include "shadelab/prepare.h"
 
-namespace shadelab::cli {
+namespace shadelab::app {
 
 struct Ranks {
   int rank = 0, size = 1;
@@ -90,4 +90,4 @@ class SharedCounter {
   long* cell_ = nullptr;
 };
 
-}  // namespace shadelab::cli
+}  // namespace shadelab::app

@@ -17,7 +17,7 @@
 #include "shadelab/error.h"
 #include "shadelab/scene.h"
 
-namespace shadelab::cli {
+namespace shadelab::app {
 
 struct IntRange {
   long long lo, hi;
@@ -68,4 +68,4 @@ inline std::string choice_problem(const std::string& v, const std::vector<std::s
   return "must be one of " + join_quoted(choices);
 }
 
-}  // namespace shadelab::cli
+}  // namespace shadelab::app

@@ -12,7 +12,7 @@
 #include <mpi.h>
 #endif
 
-namespace shadelab::cli {
+namespace shadelab::app {
 
 namespace {
 
@@ -259,4 +259,4 @@ long SharedCounter::next() {
   return local_++;
 }
 
-}  // namespace shadelab::cli
+}  // namespace shadelab::app
