@@ -120,6 +120,7 @@ add_library(shadelab_lib
   src/mesh/load_mesh.cpp
   src/mesh/mesh.cpp
   src/mesh/mesh_wire.cpp
+  src/mesh/mtl.cpp
   src/mesh/obj.cpp
   src/mesh/off.cpp
   src/mesh/ply.cpp

@@ -175,7 +175,7 @@ float checked_ns(double ns) {
   return float(ns);
 }
 
-void bind_views(py::module_& m) {
+void bind_material(py::module_& m) {
   py::class_<Material>(m, "Material", R"(A surface's coefficients in the Phong model.
 
 Attributes
@@ -203,7 +203,9 @@ ns : float
                            x.ka.x, x.ka.y, x.ka.z, x.kd.x, x.kd.y, x.kd.z, x.ks.x, x.ks.y, x.ks.z,
                            x.ns);
       });
+}
 
+void bind_camera(py::module_& m) {
   py::class_<CameraView>(m, "Camera", R"(A scene's camera, changed in place.
 
 Setting `eye` or `look_at` places the camera by hand: it is no longer fitted to the scene.
@@ -230,7 +232,9 @@ fov_y : float
                         throw InputError(fmt::format("fov_y={}: must be in (0, 180)", f));
                       v.c().fov_y_deg = f;
                     });
+}
 
+void bind_light(py::module_& m) {
   py::class_<LightView>(m, "Light", R"(A light of a scene, changed in place.
 
 Attributes
@@ -259,7 +263,9 @@ shadows : bool
                     })
       .def_property("shadows", [](const LightView& v) { return v.l().shadows; },
                     [](const LightView& v, bool s) { v.l().shadows = s; });
+}
 
+void bind_object(py::module_& m) {
   py::class_<ObjectView>(m, "Object", R"(An object of a scene, changed in place.
 
 Attributes
@@ -296,6 +302,13 @@ triangles : int
                       s.materials.push_back(mat);
                       v.o().material = int(s.materials.size() - 1);
                     });
+}
+
+void bind_views(py::module_& m) {
+  bind_material(m);
+  bind_camera(m);
+  bind_light(m);
+  bind_object(m);
 }
 
 ScenePtr load(const std::string& path) {
@@ -469,20 +482,7 @@ void write(const std::string& path, const py::array_t<float, py::array::c_style 
   file.commit();
 }
 
-}  // namespace
-
-void bind(py::module_& m) {
-  m.doc() = R"(shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and by
-scan conversion, shaded flat, Gouraud or Phong.
-
-    import shadelab
-    scene = shadelab.load("scenes/teapot.toml")
-    image = shadelab.render(scene, core="scanline", shading="gouraud")   # (H, W, 3) float32
-
-Errors raise ValueError (bad input: the message names the file and line, as the CLI's does),
-RuntimeError or MemoryError (a failure while running).)";
-  bind_views(m);
-  bind_scene(m);
+void bind_load_function(py::module_& m) {
   m.def("load", &load, py::arg("path"), R"(Read a scene file (.toml) or a model file as a Scene.
 
 Parameters
@@ -500,6 +500,9 @@ Raises
 ValueError
     The file is missing or malformed; the message says where (`scene.toml:12:5: ...`).
 )");
+}
+
+void bind_render_function(py::module_& m) {
   m.def("render", &render, py::arg("scene").none(false), py::kw_only(), py::arg("core") = "raycast",
         py::arg("shading") = "phong", py::arg("width") = py::none(),
         py::arg("height") = py::none(), py::arg("spp") = 1, py::arg("threads") = py::none(),
@@ -536,6 +539,9 @@ image : numpy.ndarray of float32, shape (height, width, 3)
 stats : dict
     With `stats=True`, the tuple (image, stats).
 )");
+}
+
+void bind_compare_function(py::module_& m) {
   m.def("compare", &compare, py::arg("scene").none(false), py::kw_only(), py::arg("a") = "raycast",
         py::arg("b") = "scanline", py::arg("shading") = py::none(),
         py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
@@ -567,6 +573,9 @@ figures : dict
 heatmap : numpy.ndarray of float32, shape (height, width, 3)
     With `heatmap=True`, the tuple (figures, heatmap).
 )");
+}
+
+void bind_sweep_function(py::module_& m) {
   m.def("sweep", &sweep, py::arg("scene").none(false), py::kw_only(),
         py::arg("tessellation") = std::vector<int>{4, 8, 16, 32, 64},
         py::arg("shading") = std::vector<std::string>{"flat", "gouraud", "phong"},
@@ -593,6 +602,9 @@ Returns
 list of dict
     The rows of `shadelab sweep`'s sweep.csv, numbers as numbers.
 )");
+}
+
+void bind_write_function(py::module_& m) {
   m.def("write", &write, py::arg("path"), py::arg("image"), py::kw_only(),
         py::arg("png_compression") = WriteOptions::kDefaultPngCompression,
         R"(Write an image as `shadelab render -o PATH` would.
@@ -605,6 +617,27 @@ image : array_like, shape (height, width, 3)
     Linear RGB (float32; encoded to sRGB for an 8-bit format).
 png_compression : int
 )");
+}
+
+}  // namespace
+
+void bind(py::module_& m) {
+  m.doc() = R"(shadelab: still images of triangle scenes on the CPU, by ray casting (Embree) and by
+scan conversion, shaded flat, Gouraud or Phong.
+
+    import shadelab
+    scene = shadelab.load("scenes/teapot.toml")
+    image = shadelab.render(scene, core="scanline", shading="gouraud")   # (H, W, 3) float32
+
+Errors raise ValueError (bad input: the message names the file and line, as the CLI's does),
+RuntimeError or MemoryError (a failure while running).)";
+  bind_views(m);
+  bind_scene(m);
+  bind_load_function(m);
+  bind_render_function(m);
+  bind_compare_function(m);
+  bind_sweep_function(m);
+  bind_write_function(m);
   set_cancel_check(&interrupted);
   py::register_exception_translator([](std::exception_ptr p) {
     try {

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """scripts/function_lengths.py [--max N] [DIR…]: the functions of src/ (or DIR…) longer than N
-lines (default 90), longest first, from Universal Ctags' definitions and their end lines. Exits 1
+lines (default 70), longest first, from Universal Ctags' definitions and their end lines. Exits 1
 when there is one: CI holds src/ to it (.ci/run)."""
 import argparse
 import json
@@ -8,7 +8,7 @@ import subprocess
 import sys
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-parser.add_argument("--max", type=int, default=90, help="the most lines a function may have")
+parser.add_argument("--max", type=int, default=70, help="the most lines a function may have")
 parser.add_argument("--all", action="store_true", help="list every function, not only the long")
 parser.add_argument("dirs", nargs="*", default=["src"])
 args = parser.parse_args()

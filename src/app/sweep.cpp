@@ -12,6 +12,7 @@
 #include "app/still.h"
 #include "base/parallel.h"
 #include "base/progress.h"
+#include "cores/registry.h"
 #include "frame/frame_renderer.h"
 #include "scene/animation.h"
 #include "shadelab/error.h"
@@ -89,6 +90,46 @@ std::vector<E> values_named(const std::vector<std::string>& names) {
   return out;
 }
 
+// Every rank's runs on rank 0, in the combinations' order, each naming the rank and host that
+// timed it (the others get none). `taken`: the combination each of this rank's runs measured.
+std::vector<SweepRun> gather_runs(std::vector<SweepRun> runs, const std::vector<std::size_t>& taken,
+                                  const std::vector<SweepCombination>& combos) {
+  const Ranks& mpi = ranks();
+  const std::vector<std::string> hosts = host_names();
+  if (mpi.size == 1) {
+    for (SweepRun& r : runs) r.host = hosts.front();
+    return runs;
+  }
+  // Rank 0 gets each run as numbers: its combination, the rank, the triangles, the times and
+  // the eight errors.
+  constexpr std::size_t kFields = 14;
+  std::vector<double> rows;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const SweepRun& r = runs[k];
+    rows.insert(rows.end(), {double(taken[k]), double(mpi.rank), double(r.triangles), r.seconds,
+                             r.all.rmse, r.all.psnr, r.all.max, r.all.p99, r.interior.rmse,
+                             r.interior.psnr, r.interior.max, r.interior.p99, r.seconds_min,
+                             r.seconds_max});
+  }
+  rows = gather_to_root(rows);
+  if (!mpi.root()) return {};
+  std::vector<SweepRun> all(combos.size());
+  for (std::size_t at = 0; at + kFields <= rows.size(); at += kFields) {
+    const double* v = rows.data() + at;
+    SweepRun& r = all[std::size_t(v[0])];
+    r.c = combos[std::size_t(v[0])];
+    r.rank = int(v[1]);
+    r.host = hosts[std::size_t(r.rank)];
+    r.triangles = std::size_t(v[2]);
+    r.seconds = v[3];
+    r.all = {v[4], v[5], v[6], v[7]};
+    r.interior = {v[8], v[9], v[10], v[11]};
+    r.seconds_min = v[12], r.seconds_max = v[13];
+  }
+  return all;
+}
+
+
 // Renders every combination and measures it against the reference. Under mpirun each rank takes
 // the next combination from a counter on rank 0, and rank 0 gets every run, in the
 // combinations' order, each naming the rank and host that timed it (the others get none).
@@ -136,38 +177,7 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
     runs.push_back(run);
   }
   progress.done();
-  const std::vector<std::string> hosts = host_names();
-  if (mpi.size == 1) {
-    for (SweepRun& r : runs) r.host = hosts.front();
-    return runs;
-  }
-  // Rank 0 gets each run as numbers: its combination, the rank, the triangles, the times and
-  // the eight errors.
-  constexpr std::size_t kFields = 14;
-  std::vector<double> rows;
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    const SweepRun& r = runs[k];
-    rows.insert(rows.end(), {double(taken[k]), double(mpi.rank), double(r.triangles), r.seconds,
-                             r.all.rmse, r.all.psnr, r.all.max, r.all.p99, r.interior.rmse,
-                             r.interior.psnr, r.interior.max, r.interior.p99, r.seconds_min,
-                             r.seconds_max});
-  }
-  rows = gather_to_root(rows);
-  if (!mpi.root()) return {};
-  std::vector<SweepRun> all(combos.size());
-  for (std::size_t at = 0; at + kFields <= rows.size(); at += kFields) {
-    const double* v = rows.data() + at;
-    SweepRun& r = all[std::size_t(v[0])];
-    r.c = combos[std::size_t(v[0])];
-    r.rank = int(v[1]);
-    r.host = hosts[std::size_t(r.rank)];
-    r.triangles = std::size_t(v[2]);
-    r.seconds = v[3];
-    r.all = {v[4], v[5], v[6], v[7]};
-    r.interior = {v[8], v[9], v[10], v[11]};
-    r.seconds_min = v[12], r.seconds_max = v[13];
-  }
-  return all;
+  return gather_runs(std::move(runs), taken, combos);
 }
 
 // The analysis: the Pareto front, each mode's fitted convergence order (the ray-cast core at
@@ -260,7 +270,7 @@ void check(const SweepOptions& args) {
   each("--shading", args.shadings,
        [](const std::string& v) { return choice_problem(v, names_of<ShadingMode>()); });
   each("--core", args.cores, [](const std::string& v) {
-    return choice_problem(v, {name_of(Core::Raycast), name_of(Core::Scanline)});
+    return choice_problem(v, triangle_core_names());
   });
   each("--spp", args.spps, spp_rule);
   each("--interp", args.interps,

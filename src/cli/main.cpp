@@ -12,7 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "base/words.h"
-#include "cores/embree_isa.h"
+#include "cores/registry.h"
 #include "commands.h"
 #include "app/rules.h"
 #include "base/parallel.h"
@@ -307,8 +307,7 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   add_list(sweep_cmd, "--shading", sweep.options.shadings, "Shading modes",
            one_of(shadelab::names_of<shadelab::ShadingMode>()));
   add_list(sweep_cmd, "--core", sweep.options.cores, "Cores",
-           one_of({shadelab::name_of(shadelab::Core::Raycast),
-                          shadelab::name_of(shadelab::Core::Scanline)}));
+           one_of(shadelab::triangle_core_names()));
   add_list(sweep_cmd, "--spp", sweep.options.spps, "Samples per pixel (squares)", kSquareSpp);
   add_list(sweep_cmd, "--interp", sweep.options.interps, "Scanline interpolation",
            one_of(shadelab::names_of<shadelab::Interp>()));
@@ -356,7 +355,7 @@ std::string version() {
   return fmt::format("shadelab {}{}\nbuilt for -march={}; {}", SHADELAB_VERSION,
                      revision.empty() ? "" : fmt::format(" (git {})", revision),
                      march.empty() ? "(the compiler's default)" : march,
-                     shadelab::embree_summary());
+                     shadelab::kernels_summary());
 }
 
 // A subcommand or a long flag that is not one, with the nearest that is, or a long flag given an

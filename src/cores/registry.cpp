@@ -2,10 +2,12 @@
 
 #include <algorithm>
 
+#include "cores/embree_isa.h"
 #include "cores/raycast.h"
 #include "cores/reference.h"
 #include "cores/scanline.h"
 #include "shadelab/error.h"
+#include "shadelab/names.h"
 
 namespace shadelab {
 
@@ -58,6 +60,17 @@ const CoreRow& core_row(Core core) {
 std::unique_ptr<TileKernel> make_kernel(Core core, const PreparedScene& ps,
                                         const CoreOptions& options) {
   return core_row(core).make(ps, options);
+}
+
+std::vector<std::string> triangle_core_names() {
+  std::vector<std::string> names;
+  for (const CoreRow& row : kRows)
+    if (row.sees_triangles) names.push_back(name_of(row.core));
+  return names;
+}
+
+std::string kernels_summary() {
+  return embree_summary();
 }
 
 std::uint64_t shadow_map_bytes(std::uint64_t faces, int size) {

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "shadelab/options.h"
 #include "shadelab/prepare.h"
@@ -59,6 +61,14 @@ const CoreRow& core_row(Core core);
 // cannot render).
 std::unique_ptr<TileKernel> make_kernel(Core core, const PreparedScene& ps,
                                         const CoreOptions& options);
+
+// The names of the cores whose hits are triangles, in the enumeration's order: what a sweep's
+// tessellation changes (sweep --core).
+std::vector<std::string> triangle_core_names();
+
+// What the cores run on this CPU, for --version: "Embree 3.13.5, avx2 kernels (CPU: AMD EPYC,
+// up to avx2)" (embree_isa.h).
+std::string kernels_summary();
 
 // The bytes the shadow maps of `faces` faces take at `size` texels a side, and those of a
 // scene's shadowing lights: the scanline core's maps, counted by one formula.

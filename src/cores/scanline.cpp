@@ -196,6 +196,10 @@ struct ScanlineCore::Bins {
   // Clips triangle t against w = near; appends 0, 1 or 2 pieces to `out`.
   void clip(std::uint32_t t, std::vector<ClippedTriangle>& out) const;
   void bin(int threads, bool screen_space);
+  // Chunk c's triangles [first, last) into its bins; `count`: the triangle–tile pairs it met
+  // (stored while they stay within `limit`).
+  void bin_chunk(Chunk& chunk, std::uint32_t first, std::uint32_t last, bool screen_space,
+                 std::uint64_t limit, std::uint64_t& count);
 };
 
 void ScanlineCore::Bins::project(int threads) {
@@ -250,10 +254,56 @@ void ScanlineCore::Bins::clip(std::uint32_t t, std::vector<ClippedTriangle>& out
   if (n == 4) out.push_back({{s[0], s[2], s[3]}, t});
 }
 
+void ScanlineCore::Bins::bin_chunk(Chunk& chunk, std::uint32_t first, std::uint32_t last,
+                                   bool screen_space, std::uint64_t limit,
+                                   std::uint64_t& count) {
+  const double near = ps.camera.near;
+  // A set-up is ~250 bytes: written and read back it costs about what setting up the triangle
+  // again costs (measured: storing every multi-tile triangle's made a frame of 4M triangles
+  // ~15 % slower). So a triangle is set up once for all its tiles when it reaches four or more,
+  // and by each tile otherwise.
+  const auto shared_set_up = [](const TileRange& r) {
+    return (r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1) >= 4;
+  };
+  chunk.pieces.clear();
+  chunk.setups.clear();
+  for (auto& b : chunk.bins) b.clear();
+  const auto add = [&](const ScreenVertex v[3], std::uint32_t prim, std::uint32_t item) {
+    TileRange r;
+    if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
+    if (shared_set_up(r)) {
+      TriangleSetup& s = chunk.setups.emplace_back();
+      if (!set_up(v[0], v[1], v[2], prim, k, screen_space, s)) {
+        chunk.setups.pop_back();  // covers no sample: binned nowhere
+        return;
+      }
+      item = kSetUp | std::uint32_t(chunk.setups.size() - 1);
+    }
+    count += std::uint64_t(r.x1 - r.x0 + 1) * std::uint64_t(r.y1 - r.y0 + 1);
+    if (count > limit) return;
+    for (int ty = r.y0; ty <= r.y1; ++ty)
+      for (int tx = r.x0; tx <= r.x1; ++tx)
+        chunk.bins[std::size_t(ty) * tiles_x + tx].push_back(item);
+  };
+  for (std::uint32_t t = first; t < last; ++t) {
+    const glm::uvec3 tri = ps.triangles[t];
+    if (screen[tri.x].w >= near && screen[tri.y].w >= near && screen[tri.z].w >= near) {
+      ScreenVertex v[3];
+      corners(t, v);
+      add(v, t, kTriangle | t);
+      continue;
+    }
+    // Crosses the near plane: clipped, its pieces binned in its place.
+    const std::size_t before = chunk.pieces.size();
+    clip(t, chunk.pieces);
+    for (std::size_t i = before; i < chunk.pieces.size(); ++i)
+      add(chunk.pieces[i].v, t, kPiece | std::uint32_t(i));
+  }
+}
+
 void ScanlineCore::Bins::bin(int threads, bool screen_space) {
   const std::uint32_t nt = std::uint32_t(ps.triangles.size());
   const int ntiles = tiles_x * tiles_y;
-  const double near = ps.camera.near;
   // Each thread bins one contiguous range of triangles, in order, so every bin lists its
   // triangles in ascending order whatever the threads.
   const int nchunks = std::max(1, threads);
@@ -272,54 +322,9 @@ void ScanlineCore::Bins::bin(int threads, bool screen_space) {
     for (const auto& b : c.bins) held += b.capacity();
   const std::uint64_t limit = held + available_memory() / 3 / sizeof(std::uint32_t);
   std::vector<std::uint64_t> pairs(nchunks, 0);
-  // A set-up is ~250 bytes: written and read back it costs about what setting up the triangle
-  // again costs (measured: storing every multi-tile triangle's made a frame of 4M triangles
-  // ~15 % slower). So a triangle is set up once for all its tiles when it reaches four or more,
-  // and by each tile otherwise.
-  const auto shared_set_up = [](const TileRange& r) {
-    return (r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1) >= 4;
-  };
-
 #pragma omp parallel for schedule(static, 1) num_threads(nchunks)
-  for (int c = 0; c < nchunks; ++c) {
-    Chunk& chunk = chunks[c];
-    chunk.pieces.clear();
-    chunk.setups.clear();
-    for (auto& b : chunk.bins) b.clear();
-    std::uint64_t& count = pairs[c];
-    const std::uint64_t my_limit = limit / nchunks;
-    const auto add = [&](const ScreenVertex v[3], std::uint32_t prim, std::uint32_t item) {
-      TileRange r;
-      if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
-      if (shared_set_up(r)) {
-        TriangleSetup& s = chunk.setups.emplace_back();
-        if (!set_up(v[0], v[1], v[2], prim, k, screen_space, s)) {
-          chunk.setups.pop_back();  // covers no sample: binned nowhere
-          return;
-        }
-        item = kSetUp | std::uint32_t(chunk.setups.size() - 1);
-      }
-      count += std::uint64_t(r.x1 - r.x0 + 1) * std::uint64_t(r.y1 - r.y0 + 1);
-      if (count > my_limit) return;
-      for (int ty = r.y0; ty <= r.y1; ++ty)
-        for (int tx = r.x0; tx <= r.x1; ++tx)
-          chunk.bins[std::size_t(ty) * tiles_x + tx].push_back(item);
-    };
-    for (std::uint32_t t = first_of(c); t < first_of(c + 1); ++t) {
-      const glm::uvec3 tri = ps.triangles[t];
-      if (screen[tri.x].w >= near && screen[tri.y].w >= near && screen[tri.z].w >= near) {
-        ScreenVertex v[3];
-        corners(t, v);
-        add(v, t, kTriangle | t);
-        continue;
-      }
-      // Crosses the near plane: clipped, its pieces binned in its place.
-      const std::size_t before = chunk.pieces.size();
-      clip(t, chunk.pieces);
-      for (std::size_t i = before; i < chunk.pieces.size(); ++i)
-        add(chunk.pieces[i].v, t, kPiece | std::uint32_t(i));
-    }
-  }
+  for (int c = 0; c < nchunks; ++c)
+    bin_chunk(chunks[c], first_of(c), first_of(c + 1), screen_space, limit / nchunks, pairs[c]);
 
   std::uint64_t total = 0;
   bool over = false;

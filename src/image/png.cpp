@@ -149,6 +149,33 @@ class StripDeflater {
   z_stream z_{};
 };
 
+// The signature and the chunks before the image data: IHDR (8-bit RGB), sRGB and what the
+// specification asks a writer of an sRGB chunk to add for older decoders, and the text.
+std::vector<std::uint8_t> png_header(int width, int height, const std::string& date_time) {
+  std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::uint8_t ihdr[13] = {};
+  for (int i = 0; i < 4; ++i) {
+    ihdr[i] = std::uint8_t(std::uint32_t(width) >> (24 - 8 * i));
+    ihdr[4 + i] = std::uint8_t(std::uint32_t(height) >> (24 - 8 * i));
+  }
+  ihdr[8] = 8;  // bits a sample
+  ihdr[9] = 2;  // RGB
+  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
+  const std::uint8_t srgb[1] = {0};  // perceptual intent
+  put_chunk(out, "sRGB", srgb, 1);
+  // What the specification asks a writer of an sRGB chunk to add for older decoders: gamma
+  // 1/2.2 and the sRGB primaries and white point, times 100000.
+  std::vector<std::uint8_t> gama, chrm;
+  put_u32(gama, 45455);
+  for (std::uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u})
+    put_u32(chrm, v);
+  put_chunk(out, "gAMA", gama.data(), gama.size());
+  put_chunk(out, "cHRM", chrm.data(), chrm.size());
+  put_text(out, "Software", "shadelab");
+  if (!date_time.empty()) put_text(out, "DateTime", date_time);
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int height, int level,
@@ -188,27 +215,7 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
   });
   if (failed) throw std::runtime_error("zlib: deflate failed");
 
-  std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  std::uint8_t ihdr[13] = {};
-  for (int i = 0; i < 4; ++i) {
-    ihdr[i] = std::uint8_t(std::uint32_t(width) >> (24 - 8 * i));
-    ihdr[4 + i] = std::uint8_t(std::uint32_t(height) >> (24 - 8 * i));
-  }
-  ihdr[8] = 8;  // bits a sample
-  ihdr[9] = 2;  // RGB
-  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
-  const std::uint8_t srgb[1] = {0};  // perceptual intent
-  put_chunk(out, "sRGB", srgb, 1);
-  // What the specification asks a writer of an sRGB chunk to add for older decoders: gamma
-  // 1/2.2 and the sRGB primaries and white point, times 100000.
-  std::vector<std::uint8_t> gama, chrm;
-  put_u32(gama, 45455);
-  for (std::uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u})
-    put_u32(chrm, v);
-  put_chunk(out, "gAMA", gama.data(), gama.size());
-  put_chunk(out, "cHRM", chrm.data(), chrm.size());
-  put_text(out, "Software", "shadelab");
-  if (!date_time.empty()) put_text(out, "DateTime", date_time);
+  std::vector<std::uint8_t> out = png_header(width, height, date_time);
 
   // The zlib stream: its header (deflate, 32 KiB window, the level's class), the strips, and
   // the Adler-32 of all the filtered bytes, combined strip by strip.

@@ -110,6 +110,43 @@ std::string encode_import_error(ImportStatus status, std::string_view message) {
   return out;
 }
 
+namespace {
+
+// What the rest of shadelab relies on of a reply's mesh: every array's count and every index in
+// range, the warnings one line each.
+void check_reply_mesh(Mesh& m) {
+  if (!m.material_names.empty() && m.material_names.size() != m.materials.size())
+    Reader::malformed("material names ≠ materials");
+  for (std::string& w : m.warnings) {
+    if (w.size() > kMaxMessage) Reader::malformed("an overlong warning");
+    for (char& c : w)
+      if (c == '\n' || c == '\r') c = ' ';
+  }
+  if (!m.uv_corners.empty() && m.uv_corners.size() != m.triangles.size())
+    Reader::malformed("uv corners ≠ triangles");
+  if (!m.uvs.empty() && m.uv_corners.empty() && m.uvs.size() != m.positions.size())
+    Reader::malformed("uvs ≠ positions");
+  for (const glm::uvec3& c : m.uv_corners)
+    if (c.x >= m.uvs.size() || c.y >= m.uvs.size() || c.z >= m.uvs.size())
+      Reader::malformed("a uv index out of range");
+  if (!m.texture_files.empty() && m.texture_files.size() != m.materials.size())
+    Reader::malformed("textures ≠ materials");
+  // What the rest of shadelab relies on: one polygon per triangle, corners for every triangle.
+  if (m.polygons.size() != m.triangles.size()) Reader::malformed("polygons ≠ triangles");
+  if (!m.normal_corners.empty() && m.normal_corners.size() != m.triangles.size())
+    Reader::malformed("normal corners ≠ triangles");
+  if (!m.material_of.empty() && m.material_of.size() != m.triangles.size())
+    Reader::malformed("materials ≠ triangles");
+  for (const glm::uvec3& c : m.normal_corners)
+    if (c.x >= m.normals.size() || c.y >= m.normals.size() || c.z >= m.normals.size())
+      Reader::malformed("a normal index out of range");
+  for (std::uint32_t k : m.material_of)
+    if (k != std::uint32_t(-1) && k >= m.materials.size())
+      Reader::malformed("a material index out of range");
+}
+
+}  // namespace
+
 ImportReply decode_import_reply(std::string_view bytes) {
   Reader r(bytes);
   if (r.take(sizeof kMagic) != std::string_view(kMagic, sizeof kMagic))
@@ -148,34 +185,7 @@ ImportReply decode_import_reply(std::string_view bytes) {
     m.embedded = r.get_strings();
     m.material_names = r.get_strings();
     m.warnings = r.get_strings();
-    if (!m.material_names.empty() && m.material_names.size() != m.materials.size())
-      Reader::malformed("material names ≠ materials");
-    for (std::string& w : m.warnings) {
-      if (w.size() > kMaxMessage) Reader::malformed("an overlong warning");
-      for (char& c : w)
-        if (c == '\n' || c == '\r') c = ' ';
-    }
-    if (!m.uv_corners.empty() && m.uv_corners.size() != m.triangles.size())
-      Reader::malformed("uv corners ≠ triangles");
-    if (!m.uvs.empty() && m.uv_corners.empty() && m.uvs.size() != m.positions.size())
-      Reader::malformed("uvs ≠ positions");
-    for (const glm::uvec3& c : m.uv_corners)
-      if (c.x >= m.uvs.size() || c.y >= m.uvs.size() || c.z >= m.uvs.size())
-        Reader::malformed("a uv index out of range");
-    if (!m.texture_files.empty() && m.texture_files.size() != m.materials.size())
-      Reader::malformed("textures ≠ materials");
-    // What the rest of shadelab relies on: one polygon per triangle, corners for every triangle.
-    if (m.polygons.size() != m.triangles.size()) Reader::malformed("polygons ≠ triangles");
-    if (!m.normal_corners.empty() && m.normal_corners.size() != m.triangles.size())
-      Reader::malformed("normal corners ≠ triangles");
-    if (!m.material_of.empty() && m.material_of.size() != m.triangles.size())
-      Reader::malformed("materials ≠ triangles");
-    for (const glm::uvec3& c : m.normal_corners)
-      if (c.x >= m.normals.size() || c.y >= m.normals.size() || c.z >= m.normals.size())
-        Reader::malformed("a normal index out of range");
-    for (std::uint32_t k : m.material_of)
-      if (k != std::uint32_t(-1) && k >= m.materials.size())
-        Reader::malformed("a material index out of range");
+    check_reply_mesh(m);
   } else {
     Reader::malformed("an unknown status");
   }

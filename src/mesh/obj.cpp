@@ -1,5 +1,6 @@
-// The OBJ and MTL readers: Wavefront's text formats, read in this process (Assimp's reader ran in
-// the importer process; this one is ten times faster and names the line of every defect).
+// The OBJ reader: Wavefront's text format, read in this process (Assimp's reader ran in the
+// importer process; this one is ten times faster and names the line of every defect). The
+// material libraries its mtllib lines name are read by mtl.cpp.
 //
 // OBJ: `v x y z [w | r g b]`, `vt u [v [w]]`, `vn x y z`, `f`/`fo` with corners `v`, `v/t`,
 // `v//n` or `v/t/n` (1-based; a negative index counts back from the last one read), `usemtl`,
@@ -8,12 +9,6 @@
 // other statement are skipped with a warning. A file of more than 1 MiB is cut into
 // one piece a thread at line ends and the pieces parsed in parallel; their counts then place
 // each piece's relative indices and line numbers.
-//
-// MTL: `newmtl`, `Ka`, `Kd`, `Ks` (one grey or three numbers), `Ns` and `map_Kd` (its options
-// skipped, the rest of the line the file, relative to the library's directory); the rest of the
-// format (transparency, other maps, illumination models) is not shadelab's model and is skipped.
-// A material's unset colours are Assimp's defaults, which OBJ models rendered with before:
-// Ka 0, Kd 0.6, Ks 0, Ns 0.
 
 #include <algorithm>
 #include <charconv>
@@ -33,6 +28,7 @@
 
 #include "base/input.h"
 #include "base/warnings.h"
+#include "mesh/obj_text.h"
 #include "mesh/text_pieces.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
@@ -48,74 +44,6 @@ constexpr std::uint64_t kMaxMtlBytes = std::uint64_t(64) << 20;
 constexpr std::int64_t kAbsent = 0;
 constexpr std::uint32_t kMiss32 = ~0u;  // no such index
 
-bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
-
-// One logical line's words, read left to right.
-class Words {
- public:
-  explicit Words(std::string_view line) : rest_(line) {}
-  std::string_view next() {
-    std::size_t b = 0;
-    while (b < rest_.size() && blank(rest_[b])) ++b;
-    std::size_t e = b;
-    while (e < rest_.size() && !blank(rest_[e])) ++e;
-    const std::string_view w = rest_.substr(b, e - b);
-    rest_ = rest_.substr(e);
-    return w;
-  }
-  // What is left, without the white space round it (a file name may hold spaces).
-  std::string_view rest() const {
-    std::size_t b = 0, e = rest_.size();
-    while (b < e && blank(rest_[b])) ++b;
-    while (e > b && blank(rest_[e - 1])) --e;
-    return rest_.substr(b, e - b);
-  }
-
- private:
-  std::string_view rest_;
-};
-
-// A number's word as a float: false when it is not a number or lies beyond a float's range. One
-// too small for a float's least (1e-50) is 0 with its sign, as a float holds it, not an error.
-bool parse_float(std::string_view w, float& out, bool* too_large = nullptr) {
-  if (w.empty()) return false;
-  const char* first = w.data();
-  const char* last = w.data() + w.size();
-  if (*first == '+') ++first;  // from_chars takes no leading '+'
-  const auto [ptr, ec] = std::from_chars(first, last, out);
-  if (ec == std::errc::result_out_of_range && ptr == last) {
-    double d = 0;
-    const auto wide = std::from_chars(first, last, d);
-    const std::size_t e = w.find_first_of("eE");  // beyond a double too: the exponent's sign
-    const bool tiny = wide.ec == std::errc() ? std::abs(d) < 1.0
-                                             : e != std::string_view::npos && e + 1 < w.size() &&
-                                                   w[e + 1] == '-';
-    if (tiny) return out = *first == '-' ? -0.f : 0.f, true;
-    if (too_large) *too_large = true;
-    return false;
-  }
-  return ec == std::errc() && ptr == last;
-}
-
-// Up to `most` numbers into `out`; how many there were, or −1 when a word is not a number. A
-// word beyond a float's range, or not finite ("inf", "nan"), is `error`.
-int parse_floats(Words& words, float* out, int most, std::string* error = nullptr) {
-  int n = 0;
-  for (std::string_view w = words.next(); !w.empty(); w = words.next()) {
-    bool too_large = false;
-    if (n == most || !parse_float(w, out[n], &too_large)) {
-      if (too_large && error) *error = fmt::format("'{}' is beyond a float's range (±3.4e38)", w);
-      return -1;
-    }
-    if (!std::isfinite(out[n])) {
-      if (error) *error = fmt::format("'{}' is not a finite number", w);
-      return -1;
-    }
-    ++n;
-  }
-  return n;
-}
-
 bool parse_index(const char*& p, const char* end, std::int64_t& out) {
   const char* first = p;
   if (first < end && *first == '+') ++first;
@@ -123,46 +51,6 @@ bool parse_index(const char*& p, const char* end, std::int64_t& out) {
   if (ec != std::errc() || out == 0) return false;
   p = ptr;
   return true;
-}
-
-// Calls f(line number, logical line) for each logical line of text[begin, end): a line ending
-// in '\' goes on with the next (joined by a space), numbered by the line it starts on; the
-// comment is cut off. Returns the number of physical lines.
-template <class F>
-std::size_t for_each_line(const std::string& text, std::size_t begin, std::size_t end, F&& f) {
-  std::size_t line_no = 0, pos = begin;
-  std::string joined;
-  while (pos < end) {
-    const std::size_t first = line_no + 1;
-    std::string_view line;
-    bool continued_once = false;
-    for (;;) {
-      const char* nl = static_cast<const char*>(std::memchr(text.data() + pos, '\n', end - pos));
-      const std::size_t stop_at = nl ? std::size_t(nl - text.data()) : end;
-      std::size_t stop = stop_at;
-      if (stop > pos && text[stop - 1] == '\r') --stop;
-      ++line_no;
-      const bool continued = stop > pos && text[stop - 1] == '\\';
-      const std::string_view part(text.data() + pos, stop - pos - (continued ? 1 : 0));
-      pos = stop_at + 1;
-      if (!continued && !continued_once) {
-        line = part;
-        break;
-      }
-      if (!continued_once) joined.clear();
-      continued_once = true;
-      joined.append(part.data(), part.size());
-      if (!continued || pos >= end) {
-        line = joined;
-        break;
-      }
-      joined += ' ';
-    }
-    if (const std::size_t hash = line.find('#'); hash != std::string_view::npos)
-      line = line.substr(0, hash);
-    f(first, line);
-  }
-  return line_no;
 }
 
 struct Corner {
@@ -304,89 +192,6 @@ void parse_piece(const std::string& text, std::size_t begin, std::size_t end, Pi
 }
 
 }  // namespace
-
-ObjMaterials read_mtl(const std::string& text, const std::string& name,
-                      const std::filesystem::path& dir) {
-  ObjMaterials out;
-  CappedWarnings warnings(out.warnings);
-  std::string error;
-  std::size_t error_line = 0;
-  // A UTF-8 byte-order mark is skipped, as the OBJ reader skips it.
-  const std::size_t begin = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  for_each_line(text, begin, text.size(), [&](std::size_t line_no, std::string_view line) {
-    if (error_line) return;
-    Words words(line);
-    const std::string_view key = words.next();
-    if (key.empty()) return;
-    const auto fail = [&](std::string what) { error = std::move(what), error_line = line_no; };
-    if (key == "newmtl") {
-      const std::string_view m = words.rest();  // may be empty (Blender writes it so)
-      Material mat;
-      mat.ka = glm::vec3(0.f), mat.kd = glm::vec3(0.6f), mat.ks = glm::vec3(0.f), mat.ns = 0.f;
-      out.materials.push_back(mat);
-      out.names.emplace_back(m);
-      out.textures.emplace_back();
-      return;
-    }
-    const bool colour = key == "Ka" || key == "Kd" || key == "Ks";
-    if (!colour && key != "Ns" && key != "map_Kd") return;  // not shadelab's model
-    if (out.materials.empty()) return fail(fmt::format("{} before any newmtl", key));
-    Material& mat = out.materials.back();
-    if (colour) {
-      const Words peek = words;
-      if (const std::string_view w = Words(peek).next(); w == "spectral" || w == "xyz") {
-        warnings.add("colours not RGB", [&] {
-          return fmt::format("{}:{}: {} {} is not an RGB colour: skipped", name, line_no, key, w);
-        });
-        return;
-      }
-      float c[3];
-      std::string bad;
-      const int n = parse_floats(words, c, 3, &bad);
-      if (!bad.empty()) return fail(fmt::format("{}: {}", key, bad));
-      if (n != 1 && n != 3) return fail(fmt::format("{}: expected r g b (or one grey)", key));
-      const glm::vec3 rgb = n == 1 ? glm::vec3(c[0]) : glm::vec3(c[0], c[1], c[2]);
-      (key == "Ka" ? mat.ka : key == "Kd" ? mat.kd : mat.ks) = rgb;
-    } else if (key == "Ns") {
-      float ns;
-      std::string bad;
-      if (parse_floats(words, &ns, 1, &bad) != 1)
-        return fail(bad.empty() ? std::string("Ns: expected an exponent") : "Ns: " + bad);
-      mat.ns = ns;
-    } else {
-      // map_Kd [-option values…] file: the options' arities, as the MTL format gives them.
-      static const std::map<std::string_view, int> kOptionValues = {
-          {"-blendu", 1}, {"-blendv", 1}, {"-bm", 1},  {"-boost", 1}, {"-cc", 1},
-          {"-clamp", 1},  {"-imfchan", 1}, {"-mm", 2}, {"-o", 3},     {"-s", 3},
-          {"-t", 3},      {"-texres", 1}, {"-type", 1}};
-      Words rest = words;
-      for (;;) {
-        Words probe = rest;
-        const std::string_view w = probe.next();
-        const auto option = kOptionValues.find(w);
-        if (option == kOptionValues.end()) break;
-        rest = probe;
-        // -o, -s and -t take one to three numbers: the values are the numbers that follow.
-        for (int k = 0; k < option->second; ++k) {
-          Words value = rest;
-          const std::string_view v = value.next();
-          float f;
-          if (v.empty() || (option->second == 3 && k > 0 && !parse_float(v, f))) break;
-          rest = value;
-        }
-      }
-      std::string file(rest.rest());
-      if (file.empty()) return fail("map_Kd: expected a file");
-      std::replace(file.begin(), file.end(), '\\', '/');  // written on Windows
-      if (std::filesystem::path(file).is_relative())
-        file = (dir / file).lexically_normal().string();
-      out.textures.back() = file;
-    }
-  });
-  if (error_line) throw InputError(fmt::format("{}:{}: {}", name, error_line, error));
-  warnings.close(name);
-  return out;
-}
 
 namespace {
 

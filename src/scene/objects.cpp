@@ -246,6 +246,37 @@ void read_normals(TableReader& r, Object& o, bool has_mesh, bool terrain, bool l
 }  // namespace
 
 // `load`: the object's geometry is loaded or generated; else only its settings are read.
+namespace {
+
+// An object's `material`: the scene material it names (−1: none, the file's own).
+int read_material_name(TableReader& r, const Scene& scene) {
+  if (!r.has("material")) {
+    r.take("material");
+    return -1;
+  }
+  const std::string name = r.string("material", "");
+  const auto it = std::find(scene.material_names.begin(), scene.material_names.end(), name);
+  if (it == scene.material_names.end())
+    r.fail_value("material", fmt::format("names an unknown material '{}'{}", name,
+                                         suggestion(name, scene.material_names)));
+  return int(it - scene.material_names.begin());
+}
+
+// An object's translate, rotate and scale (one number or three).
+TransformDesc read_transform(TableReader& r) {
+  TransformDesc t;
+  t.translate = r.vec3("translate", t.translate);
+  t.rotate_deg = r.vec3("rotate", t.rotate_deg);
+  if (r.has("scale")) {
+    const toml::node* n = r.take("scale");
+    t.scale = n->is_array() ? r.vec3("scale", glm::dvec3(1.0)) : glm::dvec3(r.number("scale", 1.0));
+    if (const char* problem = scale_problem(t.scale)) r.fail_value("scale", problem);
+  }
+  return t;
+}
+
+}  // namespace
+
 Object read_object(TableReader& r, std::size_t index, const Scene& scene,
                    const std::filesystem::path& base, ShapeBudget& generated, bool load,
                    std::function<Mesh()>& generate, MorphSource& morph) {
@@ -282,16 +313,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     if (!load) generate = nullptr;
   }
 
-  if (r.has("material")) {
-    const std::string name = r.string("material", "");
-    const auto it = std::find(scene.material_names.begin(), scene.material_names.end(), name);
-    if (it == scene.material_names.end())
-      r.fail_value("material", fmt::format("names an unknown material '{}'{}", name,
-                                           suggestion(name, scene.material_names)));
-    o.material = int(it - scene.material_names.begin());
-  } else {
-    r.take("material");
-  }
+  o.material = read_material_name(r, scene);
 
   read_normals(r, o, has_mesh, shape == "terrain", load);
   if (r.has("morph_to")) {
@@ -308,14 +330,7 @@ Object read_object(TableReader& r, std::size_t index, const Scene& scene,
     r.fail_value("ease", "needs morph_to");
   }
 
-  o.transform.translate = r.vec3("translate", o.transform.translate);
-  o.transform.rotate_deg = r.vec3("rotate", o.transform.rotate_deg);
-  if (r.has("scale")) {
-    const toml::node* n = r.take("scale");
-    o.transform.scale =
-        n->is_array() ? r.vec3("scale", glm::dvec3(1.0)) : glm::dvec3(r.number("scale", 1.0));
-    if (const char* problem = scale_problem(o.transform.scale)) r.fail_value("scale", problem);
-  }
+  o.transform = read_transform(r);
   r.take("mesh");
   r.take("shape");
   r.finish();

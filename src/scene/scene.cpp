@@ -193,6 +193,52 @@ std::size_t Scene::triangle_count() const {
   return n;
 }
 
+namespace {
+
+// [camera], which must be one at every frame of its path.
+void read_camera_table(TableReader& top, const std::string& name, Scene& scene) {
+  const toml::table* t = top.table("camera");
+  if (!t) return;
+  TableReader r(name, *t, "camera");
+  read_camera(r, scene.camera, name, scene.animation);
+  for (int f = 0; f < scene.animation.frames && !scene.animation.camera_keys.empty(); ++f)
+    if (const CameraProblem p = camera_problem(camera_at(scene, f)); p.what)
+      r.fail_value("keys", fmt::format("put the camera where it cannot be at frame {}: {}", f,
+                                       p.what));
+}
+
+// [materials.NAME] tables, in the file's order.
+void read_materials(TableReader& top, const std::string& name, Scene& scene) {
+  const toml::table* t = top.table("materials");
+  if (!t) return;
+  for (auto&& [key, node] : *t) {
+    const std::string mname(key.str());
+    const std::string path = fmt::format("materials.{}", mname);
+    if (!node.is_table())
+      throw InputError(fmt::format("{}:{}:{}: {} must be a table", name, node.source().begin.line,
+                                   node.source().begin.column, path));
+    TableReader r(name, *node.as_table(), path);
+    scene.material_names.push_back(mname);
+    scene.materials.push_back(read_material(r));
+  }
+}
+
+// [[lights]], at most kMaxShadowLights of them casting shadows.
+void read_lights(TableReader& top, const std::string& name, Scene& scene) {
+  const toml::array* a = top.array_of_tables("lights");
+  if (!a) return;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    TableReader r(name, *a->get(i)->as_table(), fmt::format("lights[{}]", i));
+    scene.lights.push_back(read_light(r));
+    const auto casting = std::count_if(scene.lights.begin(), scene.lights.end(),
+                                       [](const LightDesc& l) { return l.shadows; });
+    if (scene.lights.back().shadows && casting > kMaxShadowLights)
+      r.fail_key("shadows", fmt::format("at most {} lights cast shadows", kMaxShadowLights));
+  }
+}
+
+}  // namespace
+
 Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits) {
   check_toml_key_depth(text, name);
@@ -212,15 +258,7 @@ Scene parse_scene(const std::string& text, const std::string& name,
     TableReader r(name, *t, "animation");
     read_animation(r, scene.animation);
   }
-  if (const toml::table* t = top.table("camera")) {
-    TableReader r(name, *t, "camera");
-    read_camera(r, scene.camera, name, scene.animation);
-    // The camera must be one at every frame of its path.
-    for (int f = 0; f < scene.animation.frames && !scene.animation.camera_keys.empty(); ++f)
-      if (const CameraProblem p = camera_problem(camera_at(scene, f)); p.what)
-        r.fail_value("keys", fmt::format("put the camera where it cannot be at frame {}: {}", f,
-                                         p.what));
-  }
+  read_camera_table(top, name, scene);
   if (const toml::table* t = top.table("image")) {
     TableReader r(name, *t, "image");
     read_image(r, scene.image);
@@ -229,28 +267,8 @@ Scene parse_scene(const std::string& text, const std::string& name,
     TableReader r(name, *t, "render");
     read_render(r, scene.render);
   }
-  if (const toml::table* t = top.table("materials")) {
-    for (auto&& [key, node] : *t) {
-      const std::string mname(key.str());
-      const std::string path = fmt::format("materials.{}", mname);
-      if (!node.is_table())
-        throw InputError(fmt::format("{}:{}:{}: {} must be a table", name, node.source().begin.line,
-                                     node.source().begin.column, path));
-      TableReader r(name, *node.as_table(), path);
-      scene.material_names.push_back(mname);
-      scene.materials.push_back(read_material(r));
-    }
-  }
-  if (const toml::array* a = top.array_of_tables("lights")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      TableReader r(name, *a->get(i)->as_table(), fmt::format("lights[{}]", i));
-      scene.lights.push_back(read_light(r));
-      const auto casting = std::count_if(scene.lights.begin(), scene.lights.end(),
-                                         [](const LightDesc& l) { return l.shadows; });
-      if (scene.lights.back().shadows && casting > kMaxShadowLights)
-        r.fail_key("shadows", fmt::format("at most {} lights cast shadows", kMaxShadowLights));
-    }
-  }
+  read_materials(top, name, scene);
+  read_lights(top, name, scene);
   std::vector<std::function<Mesh()>> generators;
   std::vector<MorphSource> morphs;
   if (const toml::array* a = top.array_of_tables("objects")) {

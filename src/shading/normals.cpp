@@ -53,6 +53,42 @@ struct Polygons {
   std::uint32_t operator()(std::size_t t) const { return of.empty() ? std::uint32_t(t) : of[t]; }
 };
 
+// Each vertex's sum made unit, out.normals[v]; a vertex whose sum cancels gets each face's own
+// normal at its corners instead.
+void normalise_sums(const std::vector<glm::vec3>& positions,
+                    const std::vector<glm::uvec3>& triangles, const std::vector<glm::dvec3>& sum,
+                    const std::vector<double>& total, CornerNormals& out) {
+  const std::size_t nt = triangles.size(), nv = positions.size();
+  out.normals.resize(nv);
+  std::vector<std::uint8_t> cancelled(nv, 0);
+  const bool any_cancelled = parallel_count(0, std::ptrdiff_t(nv), [&](std::ptrdiff_t v) {
+    const double len = glm::length(sum[v]);
+    if (len > kCancelled * total[v]) {
+      out.normals[v] = glm::vec3(sum[v] / len);
+      return false;
+    }
+    cancelled[v] = 1;
+    return true;
+  }) > 0;
+  if (!any_cancelled) {
+    std::copy(triangles.begin(), triangles.end(), out.corners.begin());
+    return;
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t v = triangles[t][j];
+      if (cancelled[v]) {
+        out.corners[t][j] = std::uint32_t(out.normals.size());
+        const glm::uvec3 tri = triangles[t];
+        out.normals.push_back(
+            glm::vec3(face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]).n));
+      } else {
+        out.corners[t][j] = v;
+      }
+    }
+  }
+}
+
 // One normal a vertex (no crease): out.normals[v] for each vertex, out.corners = triangles; a
 // vertex whose sum cancels gets each face's own normal at its corners instead.
 void plain_normals(const std::vector<glm::vec3>& positions,
@@ -104,35 +140,7 @@ void plain_normals(const std::vector<glm::vec3>& positions,
       }
     }
   });
-  // A vertex whose sum cancels gets each face's own normal instead.
-  out.normals.resize(nv);
-  std::vector<std::uint8_t> cancelled(nv, 0);
-  const bool any_cancelled = parallel_count(0, std::ptrdiff_t(nv), [&](std::ptrdiff_t v) {
-    const double len = glm::length(sum[v]);
-    if (len > kCancelled * total[v]) {
-      out.normals[v] = glm::vec3(sum[v] / len);
-      return false;
-    }
-    cancelled[v] = 1;
-    return true;
-  }) > 0;
-  if (!any_cancelled) {
-    std::copy(triangles.begin(), triangles.end(), out.corners.begin());
-    return;
-  }
-  for (std::size_t t = 0; t < nt; ++t) {
-    for (int j = 0; j < 3; ++j) {
-      const std::uint32_t v = triangles[t][j];
-      if (cancelled[v]) {
-        out.corners[t][j] = std::uint32_t(out.normals.size());
-        const glm::uvec3 tri = triangles[t];
-        out.normals.push_back(
-            glm::vec3(face_normal_of(positions[tri.x], positions[tri.y], positions[tri.z]).n));
-      } else {
-        out.corners[t][j] = v;
-      }
-    }
-  }
+  normalise_sums(positions, triangles, sum, total, out);
 }
 
 // Creased: a normal per corner, the sum over the faces at its vertex that bend from its own
