@@ -135,6 +135,7 @@ add_library(shadelab_lib
   src/shading/normals.cpp
   src/shading/prepare.cpp
   src/shading/shading.cpp
+  src/shading/shadow_lanes.cpp
   src/tile/hits.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
@@ -147,7 +148,8 @@ add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio
 set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp
   PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
-set_source_files_properties(src/shading/shading.cpp src/cores/scanline.cpp
+set_source_files_properties(src/shading/shading.cpp src/shading/shadow_lanes.cpp
+  src/cores/scanline.cpp
   src/cores/shadow_maps.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 # include/shadelab: the installed headers, the library's surface; src: the layers' own headers,

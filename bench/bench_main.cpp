@@ -300,10 +300,10 @@ void register_setup(const std::string& key, const std::string& label) {
                                      bytes = ps.positions.capacity() * sizeof(glm::vec3) +
                                              ps.triangles.capacity() * sizeof(glm::uvec3) +
                                              ps.material_of.capacity() * 4 +
-                                             ps.face_colour.capacity() * sizeof(glm::vec3) +
-                                             ps.corner_normal.capacity() * sizeof(glm::vec3) +
-                                             ps.corner_colour.capacity() * sizeof(glm::vec3) +
-                                             ps.face_sign.capacity() * sizeof(float);
+                                             ps.cache.face_colour.capacity() * sizeof(glm::vec3) +
+                                             ps.cache.corner_normal.capacity() * sizeof(glm::vec3) +
+                                             ps.cache.corner_colour.capacity() * sizeof(glm::vec3) +
+                                             ps.cache.face_sign.capacity() * sizeof(float);
                                    }
                                    state.counters["prepared_MB"] = double(bytes) / (1 << 20);
                                    state.counters["triangles"] = double(p.ps.triangle_count());

@@ -106,7 +106,7 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.width = width, m.height = height, m.mode = mode, m.ps = &ps;
-  if (ps.corner_normal.empty())
+  if (ps.cache.corner_normal.empty())
     throw std::runtime_error("llvmpipe: the scene must be prepared with normals");
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
@@ -132,7 +132,7 @@ Llvmpipe::Llvmpipe(const PreparedScene& ps, ShadingMode mode, int width, int hei
   std::vector<std::vector<std::uint32_t>> by_material(ps.materials.size());
   for (std::size_t t = 0; t < ps.triangles.size(); ++t)
     for (int j = 0; j < 3; ++j) {
-      const glm::vec3 n = ps.corner_normal[3 * t + j];
+      const glm::vec3 n = ps.cache.corner_normal[3 * t + j];
       const Key key{ps.triangles[t][j], n.x, n.y, n.z};
       auto [it, added] = ids.try_emplace(key, std::uint32_t(vertices.size() / 6));
       if (added) {

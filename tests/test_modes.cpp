@@ -94,7 +94,7 @@ TEST(ShadingModes, GouraudEqualsTheModelAtVerticesAndInterpolates) {
     const glm::dvec3 n = glm::normalize(glm::dvec3(s.objects[0].mesh.normals[j]));
     vertex[j] =
         test::reference_illuminate(ps.materials[0], ps.lighting, glm::dvec3(ps.positions[t[j]]), n);
-    const glm::vec3 got = ps.corner_colour[j];  // triangle 0, corner j
+    const glm::vec3 got = ps.cache.corner_colour[j];  // triangle 0, corner j
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], vertex[j][k], 1e-5) << "vertex " << j;
   }
   const int n = for_interior_pixels(ps, im, [&](double b1, double b2, const glm::vec3& got) {
@@ -120,7 +120,7 @@ TEST(ShadingModes, PhongEqualsTheModelWithTheInterpolatedNormal) {
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(got[k], want[k], 2e-4);
   });
   EXPECT_GT(n, 1000);
-  EXPECT_TRUE(ps.corner_colour.empty()) << "Phong shading evaluates no vertex colours";
+  EXPECT_TRUE(ps.cache.corner_colour.empty()) << "Phong shading evaluates no vertex colours";
 }
 
 TEST(ShadingModes, CancellingNormalsFallBackToTheFaceNormal) {

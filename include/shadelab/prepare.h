@@ -57,16 +57,9 @@ struct ShadowMapSettings {
 // round a point light.
 inline int shadow_map_faces(bool directional) { return directional ? 1 : 6; }
 
-// A scene ready for the cores and the shading core: geometry camera-relative in one triangle
-// list, and only what the shading mode needs precomputed.
-struct PreparedScene {
-  ShadingMode mode = ShadingMode::Phong;
-  Lighting lighting;
-  CameraFrame camera;
-  glm::vec3 background{0.f};
-  int spp = 1;  // samples per pixel, a square k²
-  ShadowMapSettings shadow_maps;  // what the scanline core's maps are (lights that cast shadows)
-
+// A prepared scene's geometry: camera-relative, in one triangle list, with its materials and
+// textures — what every core reads, whatever the shading mode.
+struct PreparedGeometry {
   // Camera-relative; with room for one more vertex, so that the ray-cast core's BVH can be
   // built over these arrays in place (RaycastCore).
   std::vector<glm::vec3> positions;
@@ -79,6 +72,16 @@ struct PreparedScene {
   std::vector<std::shared_ptr<const Texture>> textures;
   std::vector<glm::vec2> corner_uv;
 
+  std::size_t objects = 0;
+  std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end
+  std::size_t degenerate = 0;  // triangles dropped as zero-area (in the files or after transform)
+
+  std::size_t triangle_count() const { return triangles.size(); }
+};
+
+// What the shading mode precomputes over the geometry (prepare): only its own mode's arrays are
+// made.
+struct ModeCache {
   std::vector<glm::vec3> face_colour;  // flat: the model at each centroid, face normal
   // Flat and Gouraud on a textured material: face_colour / corner_colour are the model with
   // ka = kd = 1 and no specular, and these the specular term alone (0 where untextured), so that
@@ -99,16 +102,23 @@ struct PreparedScene {
   // laid out alike (and a textured material's specular part of it), which a sample scales by
   // its visibility of that light.
   std::vector<std::vector<glm::vec3>> shadow_colour, shadow_specular;
+};
+
+// A scene ready for the cores and the shading core: the prepared geometry, how it is seen and
+// lit, and the shading mode's cache.
+struct PreparedScene : PreparedGeometry {
+  ShadingMode mode = ShadingMode::Phong;
+  Lighting lighting;
+  CameraFrame camera;
+  glm::vec3 background{0.f};
+  int spp = 1;  // samples per pixel, a square k²
+  ShadowMapSettings shadow_maps;  // what the scanline core's maps are (lights that cast shadows)
+
+  ModeCache cache;  // the mode's arrays
   // While preparing (Gouraud and Phong), per triangle the three shading vertices (a vertex split
   // by a crease or a file normal is several) and their normals; freed once used.
   std::vector<glm::uvec3> shade_corners;
   std::vector<glm::vec3> vertex_normals;
-
-  std::size_t objects = 0;
-  std::vector<std::uint32_t> object_first;  // per object, its first triangle; one more at the end
-  std::size_t degenerate = 0;  // triangles dropped as zero-area (in the files or after transform)
-
-  std::size_t triangle_count() const { return triangles.size(); }
 };
 
 // The most triangles (and vertices) a prepared scene holds: the shading core indexes its

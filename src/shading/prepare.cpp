@@ -237,12 +237,12 @@ std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps) {
 void prepare_phong(PreparedScene& ps) {
   const std::vector<std::uint8_t> back = find_back_faces(ps);
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
-  ps.face_sign.resize(nt);
-  ps.corner_normal.resize(3 * std::size_t(nt));
+  ps.cache.face_sign.resize(nt);
+  ps.cache.corner_normal.resize(3 * std::size_t(nt));
   parallel_for(0, nt, [&](std::ptrdiff_t t) {
-    ps.face_sign[t] = !back.empty() && back[t] ? -1.f : 1.f;
+    ps.cache.face_sign[t] = !back.empty() && back[t] ? -1.f : 1.f;
     for (int j = 0; j < 3; ++j)
-      ps.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
+      ps.cache.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
   });
 }
 
@@ -325,14 +325,14 @@ void prepare_mode(PreparedScene& ps) {
       else
         prepare_gouraud(ps, l, colour, specular);
     };
-    std::vector<glm::vec3>& colour = ps.mode == ShadingMode::Flat ? ps.face_colour : ps.corner_colour;
+    std::vector<glm::vec3>& colour = ps.mode == ShadingMode::Flat ? ps.cache.face_colour : ps.cache.corner_colour;
     std::vector<glm::vec3>& specular =
-        ps.mode == ShadingMode::Flat ? ps.face_specular : ps.corner_specular;
+        ps.mode == ShadingMode::Flat ? ps.cache.face_specular : ps.cache.corner_specular;
     run(layers[0], colour, specular);
-    ps.shadow_colour.resize(layers.size() - 1);
-    ps.shadow_specular.resize(layers.size() - 1);
+    ps.cache.shadow_colour.resize(layers.size() - 1);
+    ps.cache.shadow_specular.resize(layers.size() - 1);
     for (std::size_t i = 1; i < layers.size(); ++i)
-      run(layers[i], ps.shadow_colour[i - 1], ps.shadow_specular[i - 1]);
+      run(layers[i], ps.cache.shadow_colour[i - 1], ps.cache.shadow_specular[i - 1]);
     if (ps.mode == ShadingMode::Gouraud && ps.lighting.shadow_lights > 0) prepare_phong(ps);
   }
   // Past this point the colours and normals are per corner: the shading vertices go.

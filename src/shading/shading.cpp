@@ -1,6 +1,8 @@
 #include "shading/shading.h"
 
 #include "shadelab/prepare.h"
+#include "shading/lanes.h"
+#include "shading/model.h"
 #include "tile/tiles.h"
 
 #include <algorithm>
@@ -12,125 +14,18 @@ namespace shadelab {
 
 namespace {
 
+using model::add_light;
+using model::illuminate_with;
+using model::LaneReflectance;
+using model::LaneRgb;
+using model::LaneSurface;
+using detail::block_rays;
+using detail::BlockRays;
+using detail::triangle_or_zero;
+
 // An interpolated normal shorter than this has cancelled (opposite vertex normals): its
 // direction is noise, so the face normal stands in.
 constexpr float kMinInterpolatedNormal = 1e-6f;
-
-// max(x, 0)^ns, branch-free so that it vectorises: 2^(ns·log2 x) with log2 from the atanh
-// series (|s| ≤ 0.172: the first term left out is below 1e-9) and 2^f from its Taylor series
-// about ½ (the first term left out is below 6e-9), so the relative error is ~1e-7 where the value
-// matters. Results below 2^-126 are 0, as FTZ would make them: no denormal ever reaches a sum.
-// (libmvec's powf sends such lanes, and x = 0, to a scalar slow path.) x ≤ 0 gives 0, or 1 when
-// ns = 0, as max(x, 0)^0 = 1.
-__attribute__((always_inline)) inline float specular_power(float x, float ns) {
-  const bool positive = x > 0.f;
-  const float xs = positive ? x : 1.f;
-  const std::uint32_t bits = __builtin_bit_cast(std::uint32_t, xs);
-  // xs = m·2^e with m in [√½, √2)
-  int e = int((bits >> 23) & 0xff) - 127;
-  float m = __builtin_bit_cast(float, (bits & 0x007fffffu) | 0x3f800000u);
-  const bool above = m > 1.41421356f;
-  m = above ? m * 0.5f : m;
-  e += above ? 1 : 0;
-  const float t = (m - 1.f) / (m + 1.f), t2 = t * t;
-  const float ln_m =
-      2.f * t * (1.f + t2 * (1.f / 3 + t2 * (1.f / 5 + t2 * (1.f / 7 + t2 * (1.f / 9)))));
-  const float log2x = float(e) + ln_m * 1.44269504f;
-  const float y0 = ns * log2x;  // clamped with selects: fminf/fmaxf do not vectorise
-  const float y = y0 < -127.f ? -127.f : (y0 > 127.f ? 127.f : y0);
-  const float n = std::floor(y);
-  const float f = y - n - 0.5f;  // 2^y = 2^n · √2 · 2^f, |f| ≤ ½
-  const float a = f * 0.693147181f;
-  const float p =
-      1.f +
-      a * (1.f +
-           a * (0.5f + a * (1.f / 6 + a * (1.f / 24 +
-                                           a * (1.f / 120 + a * (1.f / 720 + a * (1.f / 5040)))))));
-  const int ni = int(n);
-  const std::uint32_t scale_bits = std::uint32_t(ni > -127 ? ni + 127 : 0)
-                                   << 23;  // 2^n, 0 below 2^-126
-  const float scale = __builtin_bit_cast(float, scale_bits);
-  const float value = p * 1.41421356f * scale;  // scale is 0 below 2^-126
-  const float at_zero = ns == 0.f ? 1.f : 0.f;
-  return positive ? value : at_zero;
-}
-
-// One light's term of the model at one point, added to (r, g, b): the single transcription of
-//   f·I_l·( kd·max(N·L, 0) + [N·L > 0]·ks·max(R·V, 0)^ns )   (or N·H for Blinn)
-// that every shading path uses. Plain floats, no branches on data, so that `omp simd` loops
-// can run it over many samples at once.
-// `visible`: the sample's visibility of the light (1 for a light that casts no shadow).
-template <bool kDirectional, SpecularModel kSpecular, bool kWithSpecular = true>
-inline void add_light(const Light& light, float px, float py, float pz, float nx, float ny,
-                      float nz, float vx, float vy, float vz, float kdr, float kdg, float kdb,
-                      float ksr, float ksg, float ksb, float ns, float visible, float& r,
-                      float& g, float& b) {
-  float lx, ly, lz, f;
-  bool valid;
-  if constexpr (kDirectional) {
-    lx = light.to_light.x, ly = light.to_light.y, lz = light.to_light.z;
-    f = 1.f;
-    valid = true;
-  } else {
-    const float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
-    const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    valid = dist > 0.f;  // a light on the point has no direction to light from
-    const float inv = 1.f / (valid ? dist : 1.f);  // (no division under a condition: it vectorises)
-    lx = dx * inv, ly = dy * inv, lz = dz * inv;
-    const glm::vec3& c = light.attenuation;
-    const float fa = 1.f / (c.x + c.y * dist + c.z * dist * dist);
-    f = fa < 1.f ? fa : 1.f;  // min(1, …) as a select: std::min vectorises less readily
-  }
-  const float ndotl = nx * lx + ny * ly + nz * lz;
-  float cosine = 0.f;
-  if constexpr (!kWithSpecular) {
-    // ks = 0: the specular term is zero, and not computed
-  } else if constexpr (kSpecular == SpecularModel::Phong) {
-    const float t = 2.f * ndotl;  // R = 2(N·L)N − L
-    cosine = (t * nx - lx) * vx + (t * ny - ly) * vy + (t * nz - lz) * vz;
-  } else {
-    const float hx = lx + vx, hy = ly + vy, hz = lz + vz;
-    const float len = std::sqrt(hx * hx + hy * hy + hz * hz);
-    cosine = len > 0.f ? (nx * hx + ny * hy + nz * hz) / (len > 0.f ? len : 1.f) : 0.f;
-  }
-  const float spec = kWithSpecular ? specular_power(cosine > 0.f ? cosine : 0.f, ns) : 0.f;
-  // kd·max(N·L, 0) and [N·L > 0] are both zero unless N·L > 0.
-  const float w = (valid & (ndotl > 0.f)) ? f * visible : 0.f;  // & not &&: no branch
-  r += w * light.intensity.x * (kdr * ndotl + ksr * spec);
-  g += w * light.intensity.y * (kdg * ndotl + ksg * spec);
-  b += w * light.intensity.z * (kdb * ndotl + ksb * spec);
-}
-
-template <SpecularModel kSpecular>
-glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm::vec3& P,
-                          const glm::vec3& N, const float* visible) {
-  const float dist_eye = glm::length(P);
-  const glm::vec3 V = dist_eye > 0.f ? -P / dist_eye : N;
-  float r = m.ka.x * lighting.ambient.x, g = m.ka.y * lighting.ambient.y,
-        b = m.ka.z * lighting.ambient.z;
-  const bool specular = m.ks.x != 0.f || m.ks.y != 0.f || m.ks.z != 0.f;
-  for (const Light& light : lighting.lights) {
-    const auto add = [&](auto directional, auto with_specular) {
-      add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
-          light, P.x, P.y, P.z, N.x, N.y, N.z, V.x, V.y, V.z, m.kd.x, m.kd.y, m.kd.z, m.ks.x,
-          m.ks.y, m.ks.z, m.ns, visible && light.shadows ? visible[light.shadow_index] : 1.f, r,
-          g, b);
-    };
-    using yes = std::true_type;
-    using no = std::false_type;
-    if (light.directional)
-      specular ? add(yes{}, yes{}) : add(yes{}, no{});
-    else
-      specular ? add(no{}, yes{}) : add(no{}, no{});
-  }
-  return {r, g, b};
-}
-
-// A lane's triangle as an index every lane can load: a miss (kMiss, −1 as an int) reads triangle
-// 0. In this form (not `hit ? p : 0`) GCC keeps the gathers' indices 32-bit: 16-lane gathers.
-inline int triangle_or_zero(int p) {
-  return p < 0 ? 0 : p;
-}
 
 // Calls block(first) for every block of kLanes samples [first, first + kLanes) with a hit in it;
 // a block of background alone (common round an object) gets the background and is not shaded.
@@ -156,29 +51,6 @@ void for_each_hit_block(const PreparedScene& ps, const TileHits& hits, std::size
 }
 
 // The Phong path works on blocks of kLanes samples: gather, material, model.
-
-// Where a block's samples look: u and v of each lane's ray (camera.h RayGrid), from where the
-// sample sits in its tile (tiles.h). Float arithmetic stands in for the integer divisions, exact
-// here: an index i < 2^24 is ½/plane from the nearest multiple of plane.
-struct BlockRays {
-  alignas(64) float u[kLanes], v[kLanes];
-};
-
-void block_rays(const RayGrid& grid, const Tile& tile, int spp, std::size_t first, BlockRays& R) {
-  const int k = samples_per_side(spp), tw = tile.width(), plane = int(tile.pixels());
-  const float inv_plane = 1.f / float(plane), inv_tw = 1.f / float(tw), inv_k = 1.f / float(k);
-  const float x0 = float(tile.x0), y0 = float(tile.y0);
-#pragma omp simd
-  for (int i = 0; i < kLanes; ++i) {
-    const int index = int(first) + i;
-    const int s = int((float(index) + 0.5f) * inv_plane), p = index - s * plane;
-    const int row = int((float(p) + 0.5f) * inv_tw), col = p - row * tw;
-    const int sj = int((float(s) + 0.5f) * inv_k), si = s - sj * k;
-    // As the ray-cast core places sample (si, sj) of pixel (x0 + col, y0 + row).
-    R.u[i] = grid.u(x0 + float(col) + (float(si) + 0.5f) * inv_k);
-    R.v[i] = grid.v(y0 + float(row) + (float(sj) + 0.5f) * inv_k);
-  }
-}
 
 // The one triangle a block's hits all lie on (lanes that miss aside), or −1 when they lie on
 // several or the block is all misses. Large triangles make most blocks single-triangle ones:
@@ -242,11 +114,11 @@ struct PhongLanes {
 // normal, and is not shown.
 void gather_phong(const PreparedScene& ps, const RayGrid& grid, const TileHits& hits,
                   std::size_t first, const BlockRays& R, PhongLanes& L) {
-  const float* sign = ps.face_sign.data();
+  const float* sign = ps.cache.face_sign.data();
   // Lanes past n are misses (shade_samples pads the last block).
   const int* prim = reinterpret_cast<const int*>(hits.prim + first);
   const float* depth = hits.depth + first;
-  interpolate_corners(&ps.corner_normal[0].x, prim, hits.b1 + first, hits.b2 + first, L.nx, L.ny,
+  interpolate_corners(&ps.cache.corner_normal[0].x, prim, hits.b1 + first, hits.b2 + first, L.nx, L.ny,
                       L.nz);
   int cancelled = 0;
 #pragma omp simd reduction(| : cancelled)
@@ -388,9 +260,9 @@ void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t 
       const glm::vec3* c = v.data() + 3 * std::size_t(p);
       return (1.f - b1 - b2) * c[0] + b1 * c[1] + b2 * c[2];
     };
-    glm::vec3 s = at(per_corner ? ps.corner_specular : ps.face_specular);
-    for (std::size_t l = 0; hits.shadow && l < ps.shadow_specular.size(); ++l)
-      s += hits.visibility(int(l))[first + i] * at(ps.shadow_specular[l]);
+    glm::vec3 s = at(per_corner ? ps.cache.corner_specular : ps.cache.face_specular);
+    for (std::size_t l = 0; hits.shadow && l < ps.cache.shadow_specular.size(); ++l)
+      s += hits.visibility(int(l))[first + i] * at(ps.cache.shadow_specular[l]);
     r[i] = t.x * r[i] + s.x, g[i] = t.y * g[i] + s.y, b[i] = t.z * b[i] + s.z;
   }
 }
@@ -421,9 +293,11 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
 #pragma omp simd
         for (int i = 0; i < kLanes; ++i) {
           const auto m = material(i);
+          const LaneSurface at{L.px[i], L.py[i], L.pz[i], L.nx[i], L.ny[i],
+                               L.nz[i], L.vx[i], L.vy[i], L.vz[i]};
           add_light<decltype(directional)::value, kSpecular, decltype(with_specular)::value>(
-              l, L.px[i], L.py[i], L.pz[i], L.nx[i], L.ny[i], L.nz[i], L.vx[i], L.vy[i], L.vz[i],
-              m.kdr, m.kdg, m.kdb, m.ksr, m.ksg, m.ksb, m.ns, visible[i], r[i], g[i], b[i]);
+              l, at, {m.kdr, m.kdg, m.kdb, m.ksr, m.ksg, m.ksb, m.ns}, visible[i],
+              {r[i], g[i], b[i]});
         }
       };
       using yes = std::true_type;
@@ -521,8 +395,8 @@ void add_shadowed_lights(const PreparedScene& ps, const TileHits& hits, std::siz
                          bool per_corner, float* r, float* g, float* b) {
   const int* prim = reinterpret_cast<const int*>(hits.prim + first);
   alignas(64) float lr[kLanes], lg[kLanes], lb[kLanes];
-  for (std::size_t l = 0; l < ps.shadow_colour.size(); ++l) {
-    const float* c = &ps.shadow_colour[l][0].x;
+  for (std::size_t l = 0; l < ps.cache.shadow_colour.size(); ++l) {
+    const float* c = &ps.cache.shadow_colour[l][0].x;
     if (per_corner)
       interpolate_corners(c, prim, hits.b1 + first, hits.b2 + first, lr, lg, lb);
     else
@@ -538,7 +412,7 @@ void add_shadowed_lights(const PreparedScene& ps, const TileHits& hits, std::siz
 
 void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                 TileColours& out) {
-  const float* c = &ps.face_colour[0].x;
+  const float* c = &ps.cache.face_colour[0].x;
   for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
     flat_block(c, reinterpret_cast<const int*>(hits.prim + first), ps.background, out.r + first,
                out.g + first, out.b + first);
@@ -550,7 +424,7 @@ void shade_flat(const PreparedScene& ps, const TileHits& hits, std::size_t n,
 
 void shade_gouraud(const PreparedScene& ps, const TileHits& hits, std::size_t n,
                    TileColours& out) {
-  const float* c = &ps.corner_colour[0].x;  // 9 floats a triangle
+  const float* c = &ps.cache.corner_colour[0].x;  // 9 floats a triangle
   const glm::vec3 bg = ps.background;
   for_each_hit_block(ps, hits, n, out, [&](std::size_t first) {
     const std::uint32_t* prim = hits.prim + first;
@@ -582,153 +456,25 @@ void shade_surfaces(const PreparedScene& ps, const TileHits& hits, std::size_t n
 
 }  // namespace
 
-namespace {
+namespace detail {
 
-// shadow_lanes' lane loop, branch-free so that it vectorises: every lane reads its triangle's
-// corners (a miss reads triangle 0; its lane is not traced), in the order of operations the
-// scalar form had, so that each origin is the same float.
-template <bool kSmooth, bool kPhong>
-void shadow_lane_loop(const PreparedScene& ps, const TileHits& hits, std::size_t first,
-                      const RayGrid& grid, const BlockRays& R, ShadowLanes& S) {
-  const int* __restrict prim = reinterpret_cast<const int*>(hits.prim + first);
-  const float* __restrict depth = hits.depth + first;
-  const float* __restrict b1s = hits.b1 + first;
-  const float* __restrict b2s = hits.b2 + first;
-  const int* __restrict corner = reinterpret_cast<const int*>(&ps.triangles[0].x);
-  const float* __restrict pos = &ps.positions[0].x;
-  const float* __restrict cn = kSmooth ? &ps.corner_normal[0].x : nullptr;
-  const float* __restrict sign = kSmooth ? ps.face_sign.data() : nullptr;
+void block_rays(const RayGrid& grid, const Tile& tile, int spp, std::size_t first, BlockRays& R) {
+  const int k = samples_per_side(spp), tw = tile.width(), plane = int(tile.pixels());
+  const float inv_plane = 1.f / float(plane), inv_tw = 1.f / float(tw), inv_k = 1.f / float(k);
+  const float x0 = float(tile.x0), y0 = float(tile.y0);
 #pragma omp simd
   for (int i = 0; i < kLanes; ++i) {
-    const int p = prim[i];
-    const int q = triangle_or_zero(p);
-    // The point the shading core shades: the hit's depth along the sample's ray (loaded in
-    // every lane, then chosen: a masked load would not vectorise).
-    const float d = depth[i];
-    const float t = p != -1 ? d : 0.f;
-    const float px = t * ((grid.forward.x + grid.right.x * R.u[i]) + grid.up.x * R.v[i]);
-    const float py = t * ((grid.forward.y + grid.right.y * R.u[i]) + grid.up.y * R.v[i]);
-    const float pz = t * ((grid.forward.z + grid.right.z * R.u[i]) + grid.up.z * R.v[i]);
-    const int ia = 3 * corner[3 * q], ib = 3 * corner[3 * q + 1], ic = 3 * corner[3 * q + 2];
-    const float ax = pos[ia], ay = pos[ia + 1], az = pos[ia + 2];
-    const float bx = pos[ib], by = pos[ib + 1], bz = pos[ib + 2];
-    const float cx = pos[ic], cy = pos[ic + 1], cz = pos[ic + 2];
-    // The geometric normal, in float: it only picks the side and the direction of the offset.
-    // Divided, not multiplied by 1/len: a sliver's 1/len overflows, and 0·∞ is not a number.
-    const float ux = bx - ax, uy = by - ay, uz = bz - az, vx = cx - ax, vy = cy - ay, vz = cz - az;
-    const float nx = uy * vz - vy * uz, ny = uz * vx - vz * ux, nz = ux * vy - vx * uy;
-    const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
-    // A miss (or a degenerate triangle) gets the normal (0, 0, 1) and the origin 0.
-    const float l = (p != -1) & (len > 0.f) ? len : 0.f;
-    float ox = px, oy = py, oz = pz;
-    if constexpr (kSmooth) {
-      // The shadow terminator: a coarse triangle lies inside the smooth surface its corner
-      // normals describe, so that a point its interpolated normal lights can be shadowed by its
-      // own neighbours. Lifted as Hanika does ("Hacking the shadow terminator", Ray Tracing
-      // Gems II): onto the tangent planes of the corners it lies below, blended by the
-      // barycentrics; a point above them (a concave corner) is not moved.
-      const float w1 = b1s[i], w2 = b2s[i], w0 = (1.f - w1) - w2;
-      const int c = 9 * q;  // int indices: 32-bit gathers
-      const float d0 =
-          std::min(0.f, ((px - ax) * cn[c] + (py - ay) * cn[c + 1]) + (pz - az) * cn[c + 2]);
-      const float d1 =
-          std::min(0.f, ((px - bx) * cn[c + 3] + (py - by) * cn[c + 4]) + (pz - bz) * cn[c + 5]);
-      const float d2 =
-          std::min(0.f, ((px - cx) * cn[c + 6] + (py - cy) * cn[c + 7]) + (pz - cz) * cn[c + 8]);
-      const float k0 = w0 * d0, k1 = w1 * d1, k2 = w2 * d2;
-      ox = ((ox - k0 * cn[c]) - k1 * cn[c + 3]) - k2 * cn[c + 6];
-      oy = ((oy - k0 * cn[c + 1]) - k1 * cn[c + 4]) - k2 * cn[c + 7];
-      oz = ((oz - k0 * cn[c + 2]) - k1 * cn[c + 5]) - k2 * cn[c + 8];
-      if constexpr (kPhong) {  // the shading normal, which only shadow_matters reads
-        const float side = sign[q];
-        S.sx[i] = ((w0 * cn[c] + w1 * cn[c + 3]) + w2 * cn[c + 6]) * side;
-        S.sy[i] = ((w0 * cn[c + 1] + w1 * cn[c + 4]) + w2 * cn[c + 7]) * side;
-        S.sz[i] = ((w0 * cn[c + 2] + w1 * cn[c + 5]) + w2 * cn[c + 8]) * side;
-      }
-    }
-    S.prim[i] = std::uint32_t(p);
-    S.ox[i] = p != -1 ? ox : 0.f, S.oy[i] = p != -1 ? oy : 0.f, S.oz[i] = p != -1 ? oz : 0.f;
-    S.gx[i] = l > 0.f ? nx / l : 0.f;
-    S.gy[i] = l > 0.f ? ny / l : 0.f;
-    S.gz[i] = l > 0.f ? nz / l : 1.f;
-    const float m = std::max(std::abs(ox), std::abs(oy));
-    S.scale[i] = p != -1 ? std::max(m, std::abs(oz)) : 0.f;
+    const int index = int(first) + i;
+    const int s = int((float(index) + 0.5f) * inv_plane), p = index - s * plane;
+    const int row = int((float(p) + 0.5f) * inv_tw), col = p - row * tw;
+    const int sj = int((float(s) + 0.5f) * inv_k), si = s - sj * k;
+    // As the ray-cast core places sample (si, sj) of pixel (x0 + col, y0 + row).
+    R.u[i] = grid.u(x0 + float(col) + (float(si) + 0.5f) * inv_k);
+    R.v[i] = grid.v(y0 + float(row) + (float(sj) + 0.5f) * inv_k);
   }
 }
 
-}  // namespace
-
-void ShadowLanes::rays(const Light& light, float* __restrict org_x, float* __restrict org_y,
-                       float* __restrict org_z, float* __restrict dir_x, float* __restrict dir_y,
-                       float* __restrict dir_z) const {
-  // towards − at·O: the vector to a point light (at = 1), a directional light's (at = 0).
-  const float at = light.directional ? 0.f : 1.f;
-  const glm::vec3 l = light.directional ? light.to_light : light.position;
-#pragma omp simd
-  for (int i = 0; i < kLanes; ++i) {
-    const float tx = l.x - at * ox[i], ty = l.y - at * oy[i], tz = l.z - at * oz[i];
-    const float side = (gx[i] * tx + gy[i] * ty) + gz[i] * tz >= 0.f ? 1.f : -1.f;
-    const float lift = side * kShadowOffset * scale[i];
-    const float x = ox[i] + lift * gx[i], y = oy[i] + lift * gy[i], z = oz[i] + lift * gz[i];
-    org_x[i] = x, org_y[i] = y, org_z[i] = z;
-    dir_x[i] = l.x - at * x, dir_y[i] = l.y - at * y, dir_z[i] = l.z - at * z;
-  }
-}
-
-void shadow_matters(const PreparedScene& ps, const ShadowLanes& S, const Light& light,
-                    int* matters) {
-  // Phong: the lane hit, and its shading normal faces the light.
-  if (S.phong) {
-    const float at = light.directional ? 0.f : 1.f;  // as in ShadowLanes::rays
-    const glm::vec3 l = light.directional ? light.to_light : light.position;
-#pragma omp simd
-    for (int i = 0; i < kLanes; ++i) {
-      const float tx = l.x - at * S.ox[i], ty = l.y - at * S.oy[i], tz = l.z - at * S.oz[i];
-      const float facing = (S.sx[i] * tx + S.sy[i] * ty) + S.sz[i] * tz;
-      matters[i] = int(S.prim[i] != kMiss) & int(facing > 0.f);
-    }
-    return;
-  }
-  // Flat and Gouraud: the lane hit a triangle whose layer of this light is not all zero.
-  const auto layer = [&](const std::vector<std::vector<glm::vec3>>& layers) -> const glm::vec3* {
-    return layers.empty() || layers[std::size_t(light.shadow_index)].empty()
-               ? nullptr
-               : layers[std::size_t(light.shadow_index)].data();
-  };
-  const glm::vec3* colour = layer(ps.shadow_colour);
-  const glm::vec3* specular = layer(ps.shadow_specular);
-  const std::size_t per = ps.mode == ShadingMode::Flat ? 1 : 3;
-  const auto lit = [&](const glm::vec3* l, std::uint32_t p) {
-    if (!l) return false;
-    for (std::size_t j = 0; j < per; ++j)
-      if (l[per * p + j] != glm::vec3(0.f)) return true;
-    return false;
-  };
-  for (int i = 0; i < kLanes; ++i) {
-    const std::uint32_t p = S.prim[i];
-    matters[i] = int(p != kMiss && (lit(colour, p) || lit(specular, p)));
-  }
-}
-
-bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hits,
-                  std::size_t first, ShadowLanes& S) {
-  const std::uint32_t* prim = hits.prim + first;
-  int any_hit = 0;
-  for (int i = 0; i < kLanes; ++i) any_hit |= int(prim[i] != kMiss);
-  if (!any_hit || ps.triangles.empty()) return false;
-  const RayGrid grid(ps.camera);
-  BlockRays R;
-  block_rays(grid, tile, ps.spp, first, R);
-  S.phong = ps.mode == ShadingMode::Phong;
-  if (S.phong)
-    shadow_lane_loop<true, true>(ps, hits, first, grid, R, S);
-  else if (!ps.corner_normal.empty())
-    shadow_lane_loop<true, false>(ps, hits, first, grid, R, S);
-  else
-    shadow_lane_loop<false, false>(ps, hits, first, grid, R, S);
-  return true;
-}
-
+}  // namespace detail
 
 glm::vec3 illuminate(const Material& m, const Lighting& lighting, const glm::vec3& P,
                      const glm::vec3& N, const float* visible) {
