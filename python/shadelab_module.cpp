@@ -7,8 +7,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <omp.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -87,13 +85,13 @@ bool interrupted() {
   return PyErr_CheckSignals() != 0;
 }
 
-// OpenMP's thread count on the calling thread, given back after a call: the commands set it from
-// `threads=` for the whole of their run. (The floating-point mode the library gives back itself:
-// FlushToZero, tile/tiles.h.)
+// The default thread count (base/parallel.h) given back after a call: the application layer sets
+// it from `threads=` for the whole of a call. (The floating-point mode the library gives back
+// itself: FlushToZero, base/parallel.h.)
 class KeepThreadCount {
  public:
-  KeepThreadCount() : threads_(omp_get_max_threads()) {}
-  ~KeepThreadCount() { omp_set_num_threads(threads_); }
+  KeepThreadCount() : threads_(default_threads()) {}
+  ~KeepThreadCount() { set_default_threads(threads_); }
 
  private:
   int threads_;
