@@ -21,11 +21,12 @@ struct CornerNormals {
 };
 
 // Normals computed from the faces. `polygons` gives each triangle's polygon (may be empty: each
-// triangle its own). crease_deg >= 180 smooths everything that shares a vertex.
+// triangle its own). crease_deg >= 180 smooths everything that shares a vertex. `threads`: the
+// threads that sum them (0: the default).
 CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
                              const std::vector<glm::uvec3>& triangles,
                              const std::vector<std::uint32_t>& polygons, NormalSource weighting,
-                             double crease_deg);
+                             double crease_deg, int threads = 0);
 
 // Normals given by a file or a shape, already in the triangles' space: normalised; a zero one
 // falls back to the face normal of each triangle that uses it.

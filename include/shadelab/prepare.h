@@ -53,6 +53,9 @@ struct ShadowMapSettings {
   int pcf = 3;  // k of the k × k filter
 };
 
+// The maps RenderOptions' shadow_* knobs ask for.
+ShadowMapSettings shadow_map_settings(const RenderOptions& options);
+
 // The faces of a light's shadow map: one orthographic for a directional light, a cube's six
 // round a point light.
 inline int shadow_map_faces(bool directional) { return directional ? 1 : 6; }

@@ -130,6 +130,15 @@ std::vector<SweepRun> gather_runs(std::vector<SweepRun> runs, const std::vector<
 }
 
 
+// The render options of combination `c` of a sweep of a scene with `base`: its samples and, for
+// a core with shadow maps, its map size (0: the scene's). The one place a run's knobs are set,
+// for its memory estimate and its frames alike.
+RenderOptions run_options(RenderOptions base, const SweepCombination& c) {
+  base.spp = c.spp;
+  if (c.shadow_map) base.shadow_map = c.shadow_map;
+  return base;
+}
+
 // Renders every combination and measures it against the reference. Under mpirun each rank takes
 // the next combination from a counter on rank 0, and rank 0 gets every run, in the
 // combinations' order, each naming the rank and host that timed it (the others get none).
@@ -154,8 +163,10 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
       ps = prepare(s);
       prepared_t = c.tessellation, prepared_mode = c.shading;
     }
-    ps.spp = c.spp;
-    if (c.shadow_map) ps.shadow_maps.size = c.shadow_map;
+    // The run's knobs, as prepare would set them from its options.
+    const RenderOptions options = run_options(scene.render, c);
+    ps.spp = options.spp;
+    ps.shadow_maps = shadow_map_settings(options);
     std::vector<double> times;
     std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
     FrameRenderer renderer(
@@ -236,8 +247,7 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
       }
       sized_t = c.tessellation;
     }
-    settings.render.spp = c.spp;
-    if (c.shadow_map) settings.render.shadow_map = c.shadow_map;
+    settings.render = run_options(scene.render, c);
     FrameMemory m = estimate_frame_memory(settings, size, c.core, true);
     m.image += kept;
     if (m.total() > largest.total()) largest = m;

@@ -57,11 +57,11 @@ struct Polygons {
 // normal at its corners instead.
 void normalise_sums(const std::vector<glm::vec3>& positions,
                     const std::vector<glm::uvec3>& triangles, const std::vector<glm::dvec3>& sum,
-                    const std::vector<double>& total, CornerNormals& out) {
+                    const std::vector<double>& total, CornerNormals& out, int threads) {
   const std::size_t nt = triangles.size(), nv = positions.size();
   out.normals.resize(nv);
   std::vector<std::uint8_t> cancelled(nv, 0);
-  const bool any_cancelled = parallel_count(0, std::ptrdiff_t(nv), [&](std::ptrdiff_t v) {
+  const bool any_cancelled = parallel_count(threads, std::ptrdiff_t(nv), [&](std::ptrdiff_t v) {
     const double len = glm::length(sum[v]);
     if (len > kCancelled * total[v]) {
       out.normals[v] = glm::vec3(sum[v] / len);
@@ -93,7 +93,7 @@ void normalise_sums(const std::vector<glm::vec3>& positions,
 // vertex whose sum cancels gets each face's own normal at its corners instead.
 void plain_normals(const std::vector<glm::vec3>& positions,
                    const std::vector<glm::uvec3>& triangles, Polygons polygon,
-                   NormalSource weighting, CornerNormals& out) {
+                   NormalSource weighting, CornerNormals& out, int threads) {
   const std::size_t nt = triangles.size(), nv = positions.size();
   // One normal a vertex: Σ w_k N_k scattered from the faces to their corners in triangle
   // order — the order, and so the rounding, of a sum over each vertex's faces. Each thread
@@ -107,7 +107,7 @@ void plain_normals(const std::vector<glm::vec3>& positions,
                                           std::uint32_t(-1));
   // Each thread sums the vertices of its own range, in triangle order: the same sums whatever
   // the threads.
-  parallel_team(0, [&](int me_, int team) {
+  parallel_team(threads, [&](int me_, int team) {
     const std::size_t threads = std::size_t(team), me = std::size_t(me_);
     const std::uint32_t lo = std::uint32_t(nv * me / threads);
     const std::uint32_t hi = std::uint32_t(nv * (me + 1) / threads);
@@ -140,17 +140,18 @@ void plain_normals(const std::vector<glm::vec3>& positions,
       }
     }
   });
-  normalise_sums(positions, triangles, sum, total, out);
+  normalise_sums(positions, triangles, sum, total, out, threads);
 }
 
 // Creased: a normal per corner, the sum over the faces at its vertex that bend from its own
 // face by at most the crease; the corners at one vertex that come out equal share it.
 void creased_normals(const std::vector<glm::vec3>& positions,
                      const std::vector<glm::uvec3>& triangles, Polygons polygon,
-                     NormalSource weighting, double crease_deg, CornerNormals& out) {
+                     NormalSource weighting, double crease_deg, CornerNormals& out,
+                     int threads) {
   const std::size_t nt = triangles.size(), nv = positions.size();
   std::vector<Face> faces(nt);
-  parallel_for(0, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
+  parallel_for(threads, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
     const glm::uvec3 tri = triangles[t];
     faces[t] = face_of(positions[tri.x], positions[tri.y], positions[tri.z]);
   });
@@ -220,13 +221,14 @@ void creased_normals(const std::vector<glm::vec3>& positions,
 CornerNormals smooth_normals(const std::vector<glm::vec3>& positions,
                              const std::vector<glm::uvec3>& triangles,
                              const std::vector<std::uint32_t>& polygons, NormalSource weighting,
-                             double crease_deg) {
+                             double crease_deg, int threads) {
   CornerNormals out;
   out.corners.resize(triangles.size());
   if (crease_deg < 180.0)
-    creased_normals(positions, triangles, Polygons{polygons}, weighting, crease_deg, out);
+    creased_normals(positions, triangles, Polygons{polygons}, weighting, crease_deg, out,
+                    threads);
   else
-    plain_normals(positions, triangles, Polygons{polygons}, weighting, out);
+    plain_normals(positions, triangles, Polygons{polygons}, weighting, out, threads);
   return out;
 }
 

@@ -55,14 +55,15 @@ struct Appended {
 // Appends one object's vertices (camera-relative) and its triangles (less those degenerate in
 // float), in parallel where the order allows.
 Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye,
-                       std::uint32_t default_material, std::vector<int>& file_material_slot) {
+                       std::uint32_t default_material, std::vector<int>& file_material_slot,
+                       int threads) {
   const glm::dmat4 m = object_to_world(o.transform);
   const bool mirrored = glm::determinant(glm::dmat3(m)) < 0.0;  // keeps front faces in front
   const std::size_t nv = o.mesh.positions.size(), nt = o.mesh.triangles.size();
   Appended a{ps.positions.size(), ps.triangles.size(), 0, {}};
   ps.positions.resize(a.first_vertex + nv);
   glm::vec3* const positions = ps.positions.data() + a.first_vertex;
-  parallel_for(0, std::ptrdiff_t(nv), [&](std::ptrdiff_t i) {
+  parallel_for(threads, std::ptrdiff_t(nv), [&](std::ptrdiff_t i) {
     const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(o.mesh.positions[i]), 1.0));
     positions[i] = glm::vec3(w - eye);
   });
@@ -74,7 +75,7 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
     return t;
   };
   std::vector<std::uint8_t> dropped(nt);
-  const std::size_t degenerate = parallel_count(0, std::ptrdiff_t(nt), [&](std::ptrdiff_t i) {
+  const std::size_t degenerate = parallel_count(threads, std::ptrdiff_t(nt), [&](std::ptrdiff_t i) {
     const glm::uvec3 t = moved(std::size_t(i));
     dropped[i] = is_degenerate(ps.positions[t.x], ps.positions[t.y], ps.positions[t.z]);
     return dropped[i] != 0;
@@ -89,7 +90,7 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
   ps.triangles.resize(a.first_triangle + a.count);
   ps.material_of.resize(a.first_triangle + a.count, default_material);
   glm::uvec3* const triangles = ps.triangles.data() + a.first_triangle;
-  parallel_for(0, std::ptrdiff_t(a.count),
+  parallel_for(threads, std::ptrdiff_t(a.count),
                [&](std::ptrdiff_t i) { triangles[i] = moved(a.source(i)); });
   std::uint32_t* const material = ps.material_of.data() + a.first_triangle;
   if (o.material >= 0) {
@@ -136,7 +137,7 @@ Material specular_only(Material m) {
 }
 
 // The object's shading vertices, appended to ps.vertex_normals and ps.shade_corners.
-void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
+void append_normals(PreparedScene& ps, const Object& o, const Appended& a, int threads) {
   const std::size_t nt = a.count;
   const bool mirrored = glm::determinant(glm::dmat3(object_to_world(o.transform))) < 0.0;
   // The object's triangles in prepared space, indexed from its first vertex, and its positions:
@@ -175,7 +176,7 @@ void append_normals(PreparedScene& ps, const Object& o, const Appended& a) {
       for (std::size_t i = 0; i < nt; ++i) polygons_copy[i] = o.mesh.polygons[a.kept[i]];
     }
     cn = smooth_normals(positions, tris, a.kept.empty() ? o.mesh.polygons : polygons_copy,
-                        o.normals, o.crease_deg);
+                        o.normals, o.crease_deg, threads);
   }
   const std::uint32_t nbase = std::uint32_t(ps.vertex_normals.size());
   if (nbase == 0 && ps.shade_corners.empty()) {  // the first object: taken as it is
@@ -200,13 +201,13 @@ bool seen_from_behind(const PreparedScene& ps, std::size_t t) {
 // Flat: the model once per triangle, at its centroid, with the normal of the side seen, under
 // `lighting`, into `colour` (and a textured material's specular part into `specular`).
 void prepare_flat(PreparedScene& ps, const Lighting& lighting, std::vector<glm::vec3>& colour,
-                  std::vector<glm::vec3>& specular) {
+                  std::vector<glm::vec3>& specular, int threads) {
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   const bool two_sided = lighting.two_sided;
   colour.resize(nt);
   if (!ps.textures.empty()) specular.assign(nt, glm::vec3(0.f));
   // Every thread that evaluates the model flushes denormals, as the cores' threads do.
-  parallel_for_flushed(0, nt, [&](std::ptrdiff_t t) {
+  parallel_for_flushed(threads, nt, [&](std::ptrdiff_t t) {
     const glm::uvec3 tri = ps.triangles[t];
     const glm::vec3 centroid =
         (ps.positions[tri.x] + ps.positions[tri.y] + ps.positions[tri.z]) / 3.f;
@@ -223,23 +224,23 @@ void prepare_flat(PreparedScene& ps, const Lighting& lighting, std::vector<glm::
 }
 
 // Which faces the eye sees from behind, with two-sided lighting (empty without).
-std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps) {
+std::vector<std::uint8_t> find_back_faces(const PreparedScene& ps, int threads) {
   if (!ps.lighting.two_sided) return {};
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   std::vector<std::uint8_t> back(nt);
-  parallel_for(0, nt, [&](std::ptrdiff_t t) { back[t] = seen_from_behind(ps, t); });
+  parallel_for(threads, nt, [&](std::ptrdiff_t t) { back[t] = seen_from_behind(ps, t); });
   return back;
 }
 
 // Phong: each triangle's corner normals, and the normal's sign per face as a float, so that the
 // shading core's gathers of them vectorise.
 // (Gouraud with shadows keeps the corner normals too: the occlusion rays start from them.)
-void prepare_phong(PreparedScene& ps) {
-  const std::vector<std::uint8_t> back = find_back_faces(ps);
+void prepare_phong(PreparedScene& ps, int threads) {
+  const std::vector<std::uint8_t> back = find_back_faces(ps, threads);
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   ps.cache.face_sign.resize(nt);
   ps.cache.corner_normal.resize(3 * std::size_t(nt));
-  parallel_for(0, nt, [&](std::ptrdiff_t t) {
+  parallel_for(threads, nt, [&](std::ptrdiff_t t) {
     ps.cache.face_sign[t] = !back.empty() && back[t] ? -1.f : 1.f;
     for (int j = 0; j < 3; ++j)
       ps.cache.corner_normal[3 * t + j] = ps.vertex_normals[ps.shade_corners[t][j]];
@@ -250,8 +251,8 @@ void prepare_phong(PreparedScene& ps) {
 // it, with that corner's material, and with −N only for vertices of faces seen from behind —
 // then given to every triangle corner, so that a sample reads its triangle's three colours.
 void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<glm::vec3>& colour,
-                     std::vector<glm::vec3>& specular) {
-  const std::vector<std::uint8_t> back_facing = find_back_faces(ps);
+                     std::vector<glm::vec3>& specular, int threads) {
+  const std::vector<std::uint8_t> back_facing = find_back_faces(ps, threads);
   const std::size_t nt = ps.triangles.size(), ns = ps.vertex_normals.size();
   const bool two_sided = !back_facing.empty();
   std::vector<std::uint32_t> where(ns, std::uint32_t(-1));  // a corner t·3 + j using it
@@ -263,7 +264,7 @@ void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<gl
       needs[s] |= two_sided && back_facing[t] ? 2 : 1;
     }
   std::vector<glm::vec3> front(ns), back(two_sided ? ns : 0);
-  parallel_for_flushed(0, std::ptrdiff_t(ns), [&](std::ptrdiff_t s) {
+  parallel_for_flushed(threads, std::ptrdiff_t(ns), [&](std::ptrdiff_t s) {
     if (where[s] == std::uint32_t(-1)) return;
     const std::uint32_t t = where[s] / 3;
     const glm::vec3 P = ps.positions[ps.triangles[t][where[s] % 3]];
@@ -277,7 +278,7 @@ void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<gl
   // A textured material's corners are lit apart, in its two parts.
   colour.resize(3 * nt);
   if (!ps.textures.empty()) specular.assign(3 * nt, glm::vec3(0.f));
-  parallel_for_flushed(0, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
+  parallel_for_flushed(threads, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
     const bool from_behind = two_sided && back_facing[t];
     const std::vector<glm::vec3>& c = from_behind ? back : front;
     const std::uint32_t material = ps.material_of[std::size_t(t)];
@@ -313,17 +314,17 @@ std::vector<Lighting> lighting_layers(const Lighting& lighting) {
 }
 
 // The shading mode's arrays: flat's and Gouraud's per layer (lighting_layers), Phong's normals.
-void prepare_mode(PreparedScene& ps) {
+void prepare_mode(PreparedScene& ps, int threads) {
   if (ps.mode == ShadingMode::Phong) {
-    prepare_phong(ps);
+    prepare_phong(ps, threads);
   } else {
     const std::vector<Lighting> layers = lighting_layers(ps.lighting);
     const auto run = [&](const Lighting& l, std::vector<glm::vec3>& colour,
                          std::vector<glm::vec3>& specular) {
       if (ps.mode == ShadingMode::Flat)
-        prepare_flat(ps, l, colour, specular);
+        prepare_flat(ps, l, colour, specular, threads);
       else
-        prepare_gouraud(ps, l, colour, specular);
+        prepare_gouraud(ps, l, colour, specular, threads);
     };
     std::vector<glm::vec3>& colour = ps.mode == ShadingMode::Flat ? ps.cache.face_colour : ps.cache.corner_colour;
     std::vector<glm::vec3>& specular =
@@ -333,7 +334,7 @@ void prepare_mode(PreparedScene& ps) {
     ps.cache.shadow_specular.resize(layers.size() - 1);
     for (std::size_t i = 1; i < layers.size(); ++i)
       run(layers[i], ps.cache.shadow_colour[i - 1], ps.cache.shadow_specular[i - 1]);
-    if (ps.mode == ShadingMode::Gouraud && ps.lighting.shadow_lights > 0) prepare_phong(ps);
+    if (ps.mode == ShadingMode::Gouraud && ps.lighting.shadow_lights > 0) prepare_phong(ps, threads);
   }
   // Past this point the colours and normals are per corner: the shading vertices go.
   free_vector(ps.vertex_normals);
@@ -359,13 +360,12 @@ void check_scale(const std::string& name, const Bounds& box) {
 
 // prepare(), and with `release` (the same scene) each object's mesh freed once prepared.
 PreparedScene prepare_scene(const Scene& scene, Scene* release) {
-  const ScopedThreads threads(scene.render.threads);  // normals and evaluation obey --threads
+  const int threads = resolve_threads(scene.render.threads);  // normals and evaluation obey it
   PreparedScene ps;
   const RenderOptions& rs = scene.render;
   ps.mode = rs.shading;
   ps.spp = rs.spp;
-  ps.shadow_maps = {rs.shadow_map, rs.shadow_bias, rs.shadow_slope_bias, rs.shadow_filter,
-                    rs.shadow_pcf};
+  ps.shadow_maps = shadow_map_settings(rs);
   ps.background = scene.image.background;
   const glm::dvec3 eye = scene.camera.eye;
   ps.lighting = make_lighting(scene);
@@ -389,8 +389,8 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
     const Object& o = scene.objects[i];
     ps.object_first.push_back(std::uint32_t(ps.triangles.size()));
     std::vector<int> file_material_slot(o.mesh.materials.size(), -1);
-    const Appended a = append_object(ps, o, eye, default_material, file_material_slot);
-    if (needs_normals) append_normals(ps, o, a);
+    const Appended a = append_object(ps, o, eye, default_material, file_material_slot, threads);
+    if (needs_normals) append_normals(ps, o, a, threads);
     if (release) release->objects[i].mesh = Mesh{};
   }
 
@@ -406,7 +406,7 @@ PreparedScene prepare_scene(const Scene& scene, Scene* release) {
   const double near = near_distance(scene.camera, box);
   ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height, near);
 
-  prepare_mode(ps);
+  prepare_mode(ps, threads);
   return ps;
 }
 
@@ -422,6 +422,10 @@ double near_distance(const CameraDesc& camera, const Bounds& b) {
   if (camera.near > 0.0) return camera.near;
   if (!(b.lo.x <= b.hi.x)) return kNearFraction;  // no vertices: the diagonal is taken as 1
   return kNearFraction * glm::length(glm::dvec3(b.hi) - glm::dvec3(b.lo));
+}
+
+ShadowMapSettings shadow_map_settings(const RenderOptions& o) {
+  return {o.shadow_map, o.shadow_bias, o.shadow_slope_bias, o.shadow_filter, o.shadow_pcf};
 }
 
 PreparedScene prepare(const Scene& scene) { return prepare_scene(scene, nullptr); }
