@@ -5,7 +5,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "shadelab/image.h"
+#include <glm/glm.hpp>
+
+namespace shadelab {
+struct Image;  // shadelab/image.h
+}  // namespace shadelab
 
 namespace shadelab {
 

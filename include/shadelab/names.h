@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "shadelab/options.h"
-#include "shadelab/scene.h"
 
 namespace shadelab {
 

@@ -1,7 +1,7 @@
 // The renderer's knobs — the core, the shading mode, the samples, the threads, the shadow maps —
-// and their enumerations: what a scene's [render] table and the command line's flags set
-// (docs/scene-format.md, docs/cli.md), and what a frame is rendered with. Plain values: every
-// layer may read them.
+// and the enumerations a user names (names.h gives their names): what a scene's [render] table
+// and the command line's flags set (docs/scene-format.md, docs/cli.md), and what a frame is
+// rendered with. Plain values: every layer may read them.
 #pragma once
 
 namespace shadelab {
@@ -14,6 +14,9 @@ enum class Interp { Perspective, Screen };         // scanline core: attribute i
 enum class BvhQuality { Auto, Low, Medium, High };
 // The scanline core's shadow-map lookup: one depth test, or percentage-closer filtering.
 enum class ShadowFilter { None, Pcf };
+
+// How a morph moves from its first frame to its last: s = t, or s = 3t² − 2t³ (at rest at both).
+enum class Ease { Linear, Smoothstep };
 
 // The sizes a shadow map's face may have (render.shadow_map, --shadow-map).
 constexpr int kMinShadowMap = 16, kMaxShadowMap = 16384;

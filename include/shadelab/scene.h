@@ -37,8 +37,6 @@ struct LightDesc {
 // its mesh; a mesh file, terrain or cube is left as it is.
 void retessellate(struct Object& object, int t);
 
-// How a morph moves from its first frame to its last: s = t, or s = 3t² − 2t³ (at rest at both).
-enum class Ease { Linear, Smoothstep };
 
 struct Object {
   std::string label;  // "objects[0] (models/bunny.off)", for messages and `info`

@@ -1,4 +1,5 @@
 #include "shadelab/compare.h"
+#include "shadelab/image.h"
 
 #include <algorithm>
 #include <cmath>
