@@ -62,10 +62,16 @@ std::unique_ptr<TileKernel> make_kernel(Core core, const PreparedScene& ps,
   return core_row(core).make(ps, options);
 }
 
+std::vector<const CoreRow*> core_rows() {
+  std::vector<const CoreRow*> rows;
+  for (const CoreRow& row : kRows) rows.push_back(&row);
+  return rows;
+}
+
 std::vector<std::string> triangle_core_names() {
   std::vector<std::string> names;
-  for (const CoreRow& row : kRows)
-    if (row.sees_triangles) names.push_back(name_of(row.core));
+  for (const CoreRow* row : core_rows())
+    if (row->sees_triangles) names.push_back(name_of(row->core));
   return names;
 }
 

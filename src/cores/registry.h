@@ -56,6 +56,8 @@ struct CoreRow {
 };
 
 const CoreRow& core_row(Core core);
+// Every core's row, in the enumeration's order.
+std::vector<const CoreRow*> core_rows();
 
 // The core `core` over `ps`. Throws RunError (Embree) or InputError (a scene the reference core
 // cannot render).

@@ -46,9 +46,12 @@ FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Cor
   m.textures = size.texture_bytes;
   const CoreSize z{triangles, vertices};
   m.core = core_row(core).bytes(scene, z);
-  if (cores > 1)  // compare: the ray-cast and the scanline core's at once, at least
-    m.core = std::max(m.core, core_row(Core::Raycast).bytes(scene, z) +
-                                  core_row(Core::Scanline).bytes(scene, z));
+  if (cores > 1) {  // compare: at least every triangle core's at once (its defaults)
+    std::uint64_t triangle_cores = 0;
+    for (const CoreRow* row : core_rows())
+      if (row->sees_triangles) triangle_cores += row->bytes(scene, z);
+    m.core = std::max(m.core, triangle_cores);
+  }
   // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
   m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
   const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);

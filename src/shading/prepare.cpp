@@ -52,6 +52,39 @@ struct Appended {
   std::size_t source(std::size_t i) const { return kept.empty() ? i : kept[i]; }
 };
 
+// An object's own materials (a mesh file's): they join the scene's in the order its triangles
+// first use them, each with its texture, and its corners get their texture coordinates.
+void append_file_materials(PreparedScene& ps, const Object& o, const Appended& a, bool mirrored,
+                           std::vector<int>& file_material_slot) {
+  std::uint32_t* const material = ps.material_of.data() + a.first_triangle;
+  // The file's materials join the scene's in the order the triangles first use them.
+  for (std::size_t i = 0; i < a.count; ++i) {
+    const std::uint32_t file_material = o.mesh.material_of[a.source(i)];
+    if (file_material == std::uint32_t(-1)) continue;
+    int& slot = file_material_slot[file_material];
+    if (slot < 0) {
+      slot = int(ps.materials.size());
+      ps.materials.push_back(o.mesh.materials[file_material]);
+      if (file_material < o.mesh.textures.size() && o.mesh.textures[file_material]) {
+        ps.materials.back().texture = int(ps.textures.size());
+        ps.textures.push_back(o.mesh.textures[file_material]);
+      }
+    }
+    material[i] = std::uint32_t(slot);
+  }
+  // Texture coordinates for the corners, when the object's materials have textures.
+  const bool textured =
+      std::any_of(o.mesh.textures.begin(), o.mesh.textures.end(), [](const auto& t) { return bool(t); });
+  if (textured && !o.mesh.uvs.empty()) {
+    ps.corner_uv.resize(3 * (a.first_triangle + a.count));  // earlier objects' (0, 0)
+    for (std::size_t i = 0; i < a.count; ++i) {
+      glm::uvec3 c = o.mesh.uv_corner(a.source(i));
+      if (mirrored) std::swap(c.y, c.z);
+      for (int j = 0; j < 3; ++j) ps.corner_uv[3 * (a.first_triangle + i) + j] = o.mesh.uvs[c[j]];
+    }
+  }
+}
+
 // Appends one object's vertices (camera-relative) and its triangles (less those degenerate in
 // float), in parallel where the order allows.
 Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye,
@@ -75,11 +108,12 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
     return t;
   };
   std::vector<std::uint8_t> dropped(nt);
-  const std::size_t degenerate = parallel_count(threads, std::ptrdiff_t(nt), [&](std::ptrdiff_t i) {
+  const auto is_dropped = [&](std::ptrdiff_t i) {
     const glm::uvec3 t = moved(std::size_t(i));
     dropped[i] = is_degenerate(ps.positions[t.x], ps.positions[t.y], ps.positions[t.z]);
     return dropped[i] != 0;
-  });
+  };
+  const std::size_t degenerate = parallel_count(threads, std::ptrdiff_t(nt), is_dropped);
   ps.degenerate += degenerate;
   a.count = nt - degenerate;
   if (degenerate > 0) {
@@ -96,32 +130,7 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
   if (o.material >= 0) {
     std::fill(material, material + a.count, std::uint32_t(o.material));
   } else if (!o.mesh.material_of.empty()) {
-    // The file's materials join the scene's in the order the triangles first use them.
-    for (std::size_t i = 0; i < a.count; ++i) {
-      const std::uint32_t file_material = o.mesh.material_of[a.source(i)];
-      if (file_material == std::uint32_t(-1)) continue;
-      int& slot = file_material_slot[file_material];
-      if (slot < 0) {
-        slot = int(ps.materials.size());
-        ps.materials.push_back(o.mesh.materials[file_material]);
-        if (file_material < o.mesh.textures.size() && o.mesh.textures[file_material]) {
-          ps.materials.back().texture = int(ps.textures.size());
-          ps.textures.push_back(o.mesh.textures[file_material]);
-        }
-      }
-      material[i] = std::uint32_t(slot);
-    }
-    // Texture coordinates for the corners, when the object's materials have textures.
-    const bool textured =
-        std::any_of(o.mesh.textures.begin(), o.mesh.textures.end(), [](const auto& t) { return bool(t); });
-    if (textured && !o.mesh.uvs.empty()) {
-      ps.corner_uv.resize(3 * (a.first_triangle + a.count));  // earlier objects' (0, 0)
-      for (std::size_t i = 0; i < a.count; ++i) {
-        glm::uvec3 c = o.mesh.uv_corner(a.source(i));
-        if (mirrored) std::swap(c.y, c.z);
-        for (int j = 0; j < 3; ++j) ps.corner_uv[3 * (a.first_triangle + i) + j] = o.mesh.uvs[c[j]];
-      }
-    }
+    append_file_materials(ps, o, a, mirrored, file_material_slot);
   }
   return a;
 }
