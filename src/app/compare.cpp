@@ -88,8 +88,8 @@ std::string compare_json(const CompareResult& r, double fail) {
   j["pass"] = r.pass;
   j["a"] = stats_json(r.a);
   j["b"] = stats_json(r.b);
-  j["shadow_disagreement"] = r.shadow_lights > 0 ? nlohmann::ordered_json(r.shadows.fraction())
-                                                 : nlohmann::ordered_json();
+  j["shadow_disagreement"] =
+      r.shadow_lights > 0 ? nlohmann::ordered_json(r.shadows.fraction()) : nlohmann::ordered_json();
   return j.dump(2) + "\n";
 }
 

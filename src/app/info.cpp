@@ -21,9 +21,9 @@ std::string describe_normals(const Object& o) {
     case NormalSource::Angle:
       return "averaged by angle";
     default:
-      return (o.crease_deg < 180.0 ? fmt::format("averaged (the notes' rule), crease {}°",
-                                                 o.crease_deg)
-                                   : std::string("averaged (the notes' rule)")) +
+      return (o.crease_deg < 180.0
+                  ? fmt::format("averaged (the notes' rule), crease {}°", o.crease_deg)
+                  : std::string("averaged (the notes' rule)")) +
              why;
   }
 }

@@ -22,8 +22,8 @@ struct ObjectInfo {
 
 struct SceneInfo {
   std::vector<ObjectInfo> objects;
-  WorldBounds bounds;  // every object's
-  FrameMemory memory;  // a frame's estimate with the scene's core
+  WorldBounds bounds;           // every object's
+  FrameMemory memory;           // a frame's estimate with the scene's core
   std::uint64_t available = 0;  // bytes of memory available
   // The scene's warnings, and the degenerate triangles skipped.
   std::vector<std::string> warnings;

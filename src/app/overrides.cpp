@@ -24,12 +24,11 @@ void check(const SceneOverrides& o) {
     require("--shadow-map", range_problem(*o.shadow_map, kShadowMapRange), *o.shadow_map);
   if (o.azimuth) require("--azimuth", number_problem(*o.azimuth, -360, 360), *o.azimuth);
   if (o.elevation) require("--elevation", number_problem(*o.elevation, -89.9, 89.9), *o.elevation);
-  if (o.up)
-    require("--up", choice_problem(*o.up, {"+y", "-y", "+z", "-z", "+x", "-x"}), *o.up);
+  if (o.up) require("--up", choice_problem(*o.up, {"+y", "-y", "+z", "-z", "+x", "-x"}), *o.up);
   if (o.background) {
     if (o.background->size() != 3)
-      throw InputError(fmt::format("--background: expected R,G,B, not {} numbers",
-                                   o.background->size()));
+      throw InputError(
+          fmt::format("--background: expected R,G,B, not {} numbers", o.background->size()));
     const std::vector<double>& b = *o.background;
     if (const char* why = colour_problem({b[0], b[1], b[2]}))
       throw InputError(fmt::format("--background: {}, not {},{},{}", why, b[0], b[1], b[2]));
@@ -51,14 +50,15 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (o.threads) r.threads = *o.threads;
   if (o.width) scene.image.width = *o.width;
   if (o.height) scene.image.height = *o.height;
-  if (o.background) scene.image.background = glm::vec3((*o.background)[0], (*o.background)[1],
-                                                       (*o.background)[2]);
+  if (o.background)
+    scene.image.background = glm::vec3((*o.background)[0], (*o.background)[1], (*o.background)[2]);
   if (o.shadow_map) r.shadow_map = *o.shadow_map;
   if (o.shadows) {
     if (scene.lights.empty())
-      throw InputError(fmt::format("{}: --shadows: the scene has no light to cast them (ambient "
-                                   "light alone casts none)",
-                                   scene.name));
+      throw InputError(
+          fmt::format("{}: --shadows: the scene has no light to cast them (ambient "
+                      "light alone casts none)",
+                      scene.name));
     for (std::size_t i = 0; i < scene.lights.size(); ++i)
       scene.lights[i].shadows = !scene.light_rig || i == 0;  // a rig's key light
     if (scene.lights.size() > std::size_t(kMaxShadowLights))
@@ -67,15 +67,17 @@ void apply(const SceneOverrides& o, Scene& scene) {
   }
   CameraDesc& c = scene.camera;
   if (o.ground && !c.fit)
-    throw InputError(fmt::format("{}: --ground goes under a fitted camera's objects: a model "
-                                 "file, or a scene with [camera] fit = true",
-                                 scene.name));
+    throw InputError(
+        fmt::format("{}: --ground goes under a fitted camera's objects: a model "
+                    "file, or a scene with [camera] fit = true",
+                    scene.name));
   if (o.ground) add_ground(scene);
   const bool view = o.azimuth || o.elevation || o.up;
   if (view && !c.fit)
-    throw InputError(fmt::format("{}: --azimuth, --elevation and --up turn a fitted camera: a "
-                                 "model file, or a scene with [camera] fit = true",
-                                 scene.name));
+    throw InputError(
+        fmt::format("{}: --azimuth, --elevation and --up turn a fitted camera: a "
+                    "model file, or a scene with [camera] fit = true",
+                    scene.name));
   if (o.up) {
     const std::string& u = *o.up;
     const double sign = u[0] == '-' ? -1.0 : 1.0;

@@ -116,25 +116,29 @@ Scene load_share(const std::string& path, bool sequence, bool shadows, const War
     return path.empty() ? default_scene(limits) : load_scene(path, limits);
   };
   if (is_model_file(path))
-    throw InputError(fmt::format("{}: --distribute objects shares a scene's objects; a model file "
-                                 "is one object",
-                                 path));
+    throw InputError(
+        fmt::format("{}: --distribute objects shares a scene's objects; a model file "
+                    "is one object",
+                    path));
   SceneLimits outline_limits;
   outline_limits.load_geometry = [](std::size_t) { return false; };
   const Scene outline = read(outline_limits);
   if (outline.camera.fit)
-    throw InputError(fmt::format("{}: [camera] fit needs every object's bounds, which no rank "
-                                 "has with --distribute objects: give the camera",
-                                 outline.name));
+    throw InputError(
+        fmt::format("{}: [camera] fit needs every object's bounds, which no rank "
+                    "has with --distribute objects: give the camera",
+                    outline.name));
   if (outline.animated() || sequence)
-    throw InputError(fmt::format("{}: --distribute objects renders a still; a sequence's frames "
-                                 "are shared between the ranks without it",
-                                 outline.name));
+    throw InputError(
+        fmt::format("{}: --distribute objects renders a still; a sequence's frames "
+                    "are shared between the ranks without it",
+                    outline.name));
   // A rank sees only its own objects: what another rank's objects shadow it cannot know.
   if (outline.casts_shadows() || shadows)
-    throw InputError(fmt::format("{}: --distribute objects cannot cast shadows (a rank has only "
-                                 "its objects to cast them); share the tiles instead",
-                                 outline.name));
+    throw InputError(
+        fmt::format("{}: --distribute objects cannot cast shadows (a rank has only "
+                    "its objects to cast them); share the tiles instead",
+                    outline.name));
   std::vector<double> weights;
   for (const Object& o : outline.objects) weights.push_back(o.triangles);
   const Ranks& mpi = ranks();
@@ -182,8 +186,9 @@ Still render_still(Scene& scene, const StillOptions& options) {
   agree(shape, !options.by_objects);
   // Each rank prepared part of the scene: the near plane is the whole scene's.
   if (options.by_objects)
-    ps.camera = make_camera_frame(scene.camera, scene.image.width, scene.image.height,
-                                  near_distance(scene.camera, union_of_bounds(bounds_of(ps.positions))));
+    ps.camera =
+        make_camera_frame(scene.camera, scene.image.width, scene.image.height,
+                          near_distance(scene.camera, union_of_bounds(bounds_of(ps.positions))));
   const double prepare_seconds = sw.seconds();
 
   still.frame = render_shared(scene, ps, options, shape);
@@ -243,9 +248,10 @@ std::vector<FrameTimes> render_my_frames(const Scene& scene, const FrameRange& r
   const Ranks& mpi = ranks();
   std::vector<FrameTimes> times;
   SharedCounter next_frame;
-  Progress bar(fmt::format("{} frames", range.count()),
-               std::size_t(mpi.size > 1 ? (range.count() + mpi.size - 1) / mpi.size : range.count()),
-               show_progress && mpi.root());
+  Progress bar(
+      fmt::format("{} frames", range.count()),
+      std::size_t(mpi.size > 1 ? (range.count() + mpi.size - 1) / mpi.size : range.count()),
+      show_progress && mpi.root());
   PreparedScene ps;  // at one address for the whole sequence: the BVH reads its positions
   std::unique_ptr<FrameRenderer> renderer;
   FrameOptions options = frame_options(scene, core).with_movable(refit);
@@ -294,13 +300,13 @@ Sequence render_sequence(const Scene& scene, const FrameRange& range, bool refit
   agree({scene.image.width, scene.image.height, scene.render.spp, range.count(), "frames"}, true);
   Sequence seq;
   seq.range = range;
-  seq.times = gather_frame_times(render_my_frames(scene, range, refit, progress, sink,
-                                                  seq.triangles));
+  seq.times =
+      gather_frame_times(render_my_frames(scene, range, refit, progress, sink, seq.triangles));
   return seq;
 }
 
-std::string sequence_json(const Scene& scene, const Sequence& seq, bool refit,
-                          double load_seconds, double total_seconds) {
+std::string sequence_json(const Scene& scene, const Sequence& seq, bool refit, double load_seconds,
+                          double total_seconds) {
   const Core core = scene.render.core;
   nlohmann::ordered_json j;
   j["scene"] = scene.name;

@@ -45,10 +45,10 @@ struct RankReport {
 };
 
 struct Still {
-  Frame frame;            // on rank 0, the whole image
-  RenderStats stats;      // but load, write and total
-  FrameMemory memory;     // the frame's estimate (this rank's)
-  RankReport ranks;       // with several ranks
+  Frame frame;         // on rank 0, the whole image
+  RenderStats stats;   // but load, write and total
+  FrameMemory memory;  // the frame's estimate (this rank's)
+  RankReport ranks;    // with several ranks
   bool by_objects = false;
 };
 
@@ -89,7 +89,7 @@ Sequence render_sequence(const Scene& scene, const FrameRange& range, bool refit
                          const FrameSink& sink);
 
 // The stats JSON `render --stats` writes of a sequence.
-std::string sequence_json(const Scene& scene, const Sequence& seq, bool refit,
-                          double load_seconds, double total_seconds);
+std::string sequence_json(const Scene& scene, const Sequence& seq, bool refit, double load_seconds,
+                          double total_seconds);
 
 }  // namespace shadelab::app

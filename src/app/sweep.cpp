@@ -35,16 +35,24 @@ SweepErrors errors_of(const Image& image, const Image& reference,
 
 nlohmann::ordered_json run_json(const SweepRun& r) {
   const auto err = [](const SweepErrors& e) {
-    return nlohmann::ordered_json{{"rmse", e.rmse}, {"psnr", e.psnr}, {"max", e.max}, {"p99", e.p99}};
+    return nlohmann::ordered_json{
+        {"rmse", e.rmse}, {"psnr", e.psnr}, {"max", e.max}, {"p99", e.p99}};
   };
-  return {{"tessellation", r.c.tessellation}, {"shading", name_of(r.c.shading)},
-          {"core", name_of(r.c.core)},         {"interp", name_of(r.c.interp)},
-          {"spp", r.c.spp},                    {"shadow_map", r.c.shadow_map},
+  return {{"tessellation", r.c.tessellation},
+          {"shading", name_of(r.c.shading)},
+          {"core", name_of(r.c.core)},
+          {"interp", name_of(r.c.interp)},
+          {"spp", r.c.spp},
+          {"shadow_map", r.c.shadow_map},
           {"triangles", r.triangles},
-          {"seconds", r.seconds},              {"seconds_min", r.seconds_min},
-          {"seconds_max", r.seconds_max},      {"rmse", r.all.rmse},
-          {"rmse_interior", r.interior.rmse},  {"all", err(r.all)},
-          {"interior", err(r.interior)},       {"rank", r.rank},
+          {"seconds", r.seconds},
+          {"seconds_min", r.seconds_min},
+          {"seconds_max", r.seconds_max},
+          {"rmse", r.all.rmse},
+          {"rmse_interior", r.interior.rmse},
+          {"all", err(r.all)},
+          {"interior", err(r.interior)},
+          {"rank", r.rank},
           {"host", r.host}};
 }
 
@@ -106,10 +114,10 @@ std::vector<SweepRun> gather_runs(std::vector<SweepRun> runs, const std::vector<
   std::vector<double> rows;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SweepRun& r = runs[k];
-    rows.insert(rows.end(), {double(taken[k]), double(mpi.rank), double(r.triangles), r.seconds,
-                             r.all.rmse, r.all.psnr, r.all.max, r.all.p99, r.interior.rmse,
-                             r.interior.psnr, r.interior.max, r.interior.p99, r.seconds_min,
-                             r.seconds_max});
+    rows.insert(rows.end(),
+                {double(taken[k]), double(mpi.rank), double(r.triangles), r.seconds, r.all.rmse,
+                 r.all.psnr, r.all.max, r.all.p99, r.interior.rmse, r.interior.psnr, r.interior.max,
+                 r.interior.p99, r.seconds_min, r.seconds_max});
   }
   rows = gather_to_root(rows);
   if (!mpi.root()) return {};
@@ -128,7 +136,6 @@ std::vector<SweepRun> gather_runs(std::vector<SweepRun> runs, const std::vector<
   }
   return all;
 }
-
 
 // The render options of combination `c` of a sweep of a scene with `base`: its samples and, for
 // a core with shadow maps, its map size (0: the scene's). The one place a run's knobs are set,
@@ -170,7 +177,8 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
     std::vector<double> times;
     std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
     FrameRenderer renderer(
-        ps, FrameOptions().with_core(c.core).with_interp(c.interp).with_threads(scene.render.threads),
+        ps,
+        FrameOptions().with_core(c.core).with_interp(c.interp).with_threads(scene.render.threads),
         true);
     for (int r = 0; r < repeat; ++r) {
       times.push_back(renderer.render(r + 1 == repeat ? prims.data() : nullptr));
@@ -212,10 +220,11 @@ void analyse(SweepReport& r, const std::vector<ShadingMode>& shadings, int top_s
 void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos,
                  const SweepOptions& args) {
   if (combos.size() > kMaxSweepRuns)
-    throw InputError(fmt::format("the sweep's lists make {} runs (tessellations × shadings × "
-                                 "cores × spp × interpolations × shadow maps), more than the {} "
-                                 "a sweep may have",
-                                 combos.size(), kMaxSweepRuns));
+    throw InputError(
+        fmt::format("the sweep's lists make {} runs (tessellations × shadings × "
+                    "cores × spp × interpolations × shadow maps), more than the {} "
+                    "a sweep may have",
+                    combos.size(), kMaxSweepRuns));
   check_core(scene, Core::Reference);
   const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
   // The reference's image, its object a pixel, and (while it renders) each sample's object.
@@ -237,10 +246,10 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
         const bool redone = set_resolution(shape, c.tessellation);
         const double n = redone ? shape_triangles(shape) : double(o.mesh.triangle_count());
         if (n > limits.max_generated_triangles)
-          throw InputError(fmt::format("--tessellation {}: {} would have {:.3g} triangles, more "
-                                       "than the {:.3g} a shape may have",
-                                       c.tessellation, o.label, n,
-                                       limits.max_generated_triangles));
+          throw InputError(
+              fmt::format("--tessellation {}: {} would have {:.3g} triangles, more "
+                          "than the {:.3g} a shape may have",
+                          c.tessellation, o.label, n, limits.max_generated_triangles));
         size.triangles += std::uint64_t(n);
         size.vertices +=
             redone ? std::uint64_t(n) : o.mesh.positions.size() + o.mesh.normals.size();
@@ -260,9 +269,10 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
 std::vector<int> shadow_map_sizes(const Scene& scene, const SweepOptions& args) {
   const bool casting = scene.casts_shadows();
   if (!args.shadow_maps.empty() && !casting)
-    throw InputError(fmt::format("{}: --shadow-map: no light of the scene casts shadows (a light "
-                                 "with shadows = true)",
-                                 scene.name));
+    throw InputError(
+        fmt::format("{}: --shadow-map: no light of the scene casts shadows (a light "
+                    "with shadows = true)",
+                    scene.name));
   if (!args.shadow_maps.empty()) return args.shadow_maps;
   return casting ? std::vector<int>{scene.render.shadow_map} : std::vector<int>{};
 }
@@ -279,9 +289,8 @@ void check(const SweepOptions& args) {
        [](long long t) { return range_problem(t, kTessellationRange); });
   each("--shading", args.shadings,
        [](const std::string& v) { return choice_problem(v, names_of<ShadingMode>()); });
-  each("--core", args.cores, [](const std::string& v) {
-    return choice_problem(v, triangle_core_names());
-  });
+  each("--core", args.cores,
+       [](const std::string& v) { return choice_problem(v, triangle_core_names()); });
   each("--spp", args.spps, spp_rule);
   each("--interp", args.interps,
        [](const std::string& v) { return choice_problem(v, names_of<Interp>()); });
@@ -290,15 +299,17 @@ void check(const SweepOptions& args) {
   require("--repeat", range_problem(args.repeat, kSweepRepeatRange), args.repeat);
   for (const auto& [flag, v] : {std::pair{"--width", args.width}, {"--height", args.height}})
     if (v) require(flag, range_problem(*v, kImageSideRange), *v);
-  if (args.threads) require("--threads", range_problem(*args.threads, kThreadsRange), *args.threads);
+  if (args.threads)
+    require("--threads", range_problem(*args.threads, kThreadsRange), *args.threads);
 }
 
 SweepPlan plan_sweep(const Scene& loaded, const SweepOptions& args) {
   check(args);
   if (is_model_file(loaded.name) && loaded.light_rig)
-    throw InputError(fmt::format("{}: a sweep measures tessellations against true surfaces, and "
-                                 "a model file has none (sweep a scene of shapes)",
-                                 loaded.name));
+    throw InputError(
+        fmt::format("{}: a sweep measures tessellations against true surfaces, and "
+                    "a model file has none (sweep a scene of shapes)",
+                    loaded.name));
   for (const Object& o : loaded.objects)
     if (!o.morph_to.empty())
       throw InputError(fmt::format("{}: {} morphs: a blend has no true surface to sweep against",
@@ -312,9 +323,9 @@ SweepPlan plan_sweep(const Scene& loaded, const SweepOptions& args) {
   if (args.width || args.height) frame_scene(scene);  // a fitted camera, at the final size
   if (args.threads) scene.render.threads = *args.threads;
   plan.shadings = values_named<ShadingMode>(args.shadings);
-  plan.combos = sweep_combinations(args.tessellations, plan.shadings, values_named<Core>(args.cores),
-                                   values_named<Interp>(args.interps), args.spps,
-                                   shadow_map_sizes(scene, args));
+  plan.combos = sweep_combinations(
+      args.tessellations, plan.shadings, values_named<Core>(args.cores),
+      values_named<Interp>(args.interps), args.spps, shadow_map_sizes(scene, args));
   check_sweep(scene, plan.combos, args);
   return plan;
 }
@@ -331,17 +342,22 @@ SweepResult run_sweep(const SweepPlan& plan, const SweepOptions& args) {
   scene.render.shading = ShadingMode::Flat;
   PreparedScene ref_ps = prepare(scene);
   const int threads = scene.render.threads;
-  const FrameOptions ref_options =
-      FrameOptions().with_core(Core::Reference).with_threads(threads).with_prims(true).with_scene(&scene);
+  const FrameOptions ref_options = FrameOptions()
+                                       .with_core(Core::Reference)
+                                       .with_threads(threads)
+                                       .with_prims(true)
+                                       .with_scene(&scene);
   ref_ps.spp = args.reference_spp;
-  const ReferenceImage reference = render_reference(ref_ps, ref_options, args.progress && ranks().root());
+  const ReferenceImage reference =
+      render_reference(ref_ps, ref_options, args.progress && ranks().root());
   const double ref_seconds = reference.seconds;
   const int quarter_spp = std::max(1, args.reference_spp / 4);
   ref_ps.spp = quarter_spp;
   const Image ref_quarter = render_reference(ref_ps, ref_options, false).image;
   const Comparison convergence = compare_images(ref_quarter, reference.image, 1.0 / 255.0);
 
-  std::vector<SweepRun> runs = measure_runs(plan.scene, combos, reference, args.repeat, args.progress);
+  std::vector<SweepRun> runs =
+      measure_runs(plan.scene, combos, reference, args.repeat, args.progress);
   SweepResult result{SweepReport{scene.name, ref_ps.camera.width, ref_ps.camera.height,
                                  resolve_threads(threads), args.repeat, args.reference_spp,
                                  ref_seconds, quarter_spp, convergence, std::move(runs)},
@@ -363,10 +379,9 @@ std::string sweep_csv(const SweepReport& r) {
         "{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.9g},{:.4f},{:.9g},{:.9g},{:.9g},{:.4f},"
         "{:.9g},{:.9g},{},{}\n",
         run.c.tessellation, name_of(run.c.shading), name_of(run.c.core), name_of(run.c.interp),
-        run.c.spp, run.c.shadow_map, run.triangles, run.seconds, run.seconds_min, run.seconds_max, run.all.rmse,
-        run.all.psnr, run.all.max,
-        run.all.p99, run.interior.rmse, run.interior.psnr, run.interior.max, run.interior.p99,
-        run.rank, run.host);
+        run.c.spp, run.c.shadow_map, run.triangles, run.seconds, run.seconds_min, run.seconds_max,
+        run.all.rmse, run.all.psnr, run.all.max, run.all.p99, run.interior.rmse, run.interior.psnr,
+        run.interior.max, run.interior.p99, run.rank, run.host);
   return csv;
 }
 

@@ -63,7 +63,6 @@ struct SweepReport {
   SweepNoise noise = {};  // the timing spread against the gaps the ranking depends on
 };
 
-
 struct SweepResult {
   SweepReport report;
   Image reference;  // the reference's image, at SweepOptions::reference_spp

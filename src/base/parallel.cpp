@@ -1,7 +1,7 @@
 #include "base/parallel.h"
 
-#include <omp.h>
 #include <immintrin.h>
+#include <omp.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 

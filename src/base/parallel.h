@@ -59,7 +59,9 @@ class ScopedThreads {
 };
 
 // The team a loop runs on: `threads` threads, or the default (0: default_threads()).
-inline int team_size(int threads) { return threads > 0 ? threads : default_threads(); }
+inline int team_size(int threads) {
+  return threads > 0 ? threads : default_threads();
+}
 
 // body(i) for every i in [0, n), split into one contiguous run a thread (a static schedule).
 template <class Body>

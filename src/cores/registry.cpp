@@ -27,7 +27,9 @@ std::unique_ptr<TileKernel> make_reference(const PreparedScene& ps, const CoreOp
 }
 
 // Embree's BVH, ~120 bytes a triangle.
-std::uint64_t raycast_bytes(const Scene&, const CoreSize& z) { return 120 * z.triangles; }
+std::uint64_t raycast_bytes(const Scene&, const CoreSize& z) {
+  return 120 * z.triangles;
+}
 // The projected vertices and at least one bin entry a triangle (its shadow maps are counted
 // apart: scene_shadow_map_bytes).
 std::uint64_t scanline_bytes(const Scene&, const CoreSize& z) {
@@ -39,6 +41,8 @@ std::uint64_t reference_bytes(const Scene& scene, const CoreSize&) {
   return 150 * reference_triangles(scene);
 }
 
+// A table, a row a core.
+// clang-format off
 const CoreRow kRows[] = {
     // core           reads  triangles maps   bvh    screen
     {Core::Raycast,   false, true,     false, true,  false, accepts_any, raycast_bytes,
@@ -48,6 +52,7 @@ const CoreRow kRows[] = {
     {Core::Reference, true,  false,    false, false, false, check_reference_scene,
      reference_bytes, make_reference},
 };
+// clang-format on
 
 }  // namespace
 

@@ -56,9 +56,9 @@ Defect read_exponent(Words words, Material& mat) {
 // them; the file relative to the library's directory.
 Defect read_texture_map(Words words, const std::filesystem::path& dir, std::string& texture) {
   static const std::map<std::string_view, int> kOptionValues = {
-      {"-blendu", 1}, {"-blendv", 1}, {"-bm", 1},  {"-boost", 1}, {"-cc", 1},
-      {"-clamp", 1},  {"-imfchan", 1}, {"-mm", 2}, {"-o", 3},     {"-s", 3},
-      {"-t", 3},      {"-texres", 1}, {"-type", 1}};
+      {"-blendu", 1}, {"-blendv", 1},  {"-bm", 1},  {"-boost", 1}, {"-cc", 1},
+      {"-clamp", 1},  {"-imfchan", 1}, {"-mm", 2},  {"-o", 3},     {"-s", 3},
+      {"-t", 3},      {"-texres", 1},  {"-type", 1}};
   Words rest = words;
   for (;;) {
     Words probe = rest;
@@ -112,7 +112,7 @@ ObjMaterials read_mtl(const std::string& text, const std::string& name,
     if (!colour && key != "Ns" && key != "map_Kd") return;  // not shadelab's model
     if (out.materials.empty()) return fail(fmt::format("{} before any newmtl", key));
     Material& mat = out.materials.back();
-    const Defect defect = colour ? read_colour(key, words, mat, warnings, name, line_no)
+    const Defect defect = colour        ? read_colour(key, words, mat, warnings, name, line_no)
                           : key == "Ns" ? read_exponent(words, mat)
                                         : read_texture_map(words, dir, out.textures.back());
     if (!defect.empty()) fail(defect);

@@ -14,7 +14,9 @@
 
 namespace shadelab::detail {
 
-inline bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+inline bool blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 
 // One logical line's words, read left to right.
 class Words {
@@ -53,9 +55,9 @@ inline bool parse_float(std::string_view w, float& out, bool* too_large = nullpt
     double d = 0;
     const auto wide = std::from_chars(first, last, d);
     const std::size_t e = w.find_first_of("eE");  // beyond a double too: the exponent's sign
-    const bool tiny = wide.ec == std::errc() ? std::abs(d) < 1.0
-                                             : e != std::string_view::npos && e + 1 < w.size() &&
-                                                   w[e + 1] == '-';
+    const bool tiny = wide.ec == std::errc()
+                          ? std::abs(d) < 1.0
+                          : e != std::string_view::npos && e + 1 < w.size() && w[e + 1] == '-';
     if (tiny) return out = *first == '-' ? -0.f : 0.f, true;
     if (too_large) *too_large = true;
     return false;
