@@ -29,7 +29,6 @@ for line in block.splitlines():
 rank = {name: len(stack) - i for i, name in enumerate(stack)}  # higher: nearer the top
 
 # The installed headers' layers: "| `a.h`, `b.h` | layer |" cells of the table after the block.
-table = layout.split("```", 2)[2].split("\n\n", 2)
 header_layer = {}
 for row in layout.split("```", 2)[2].splitlines():
     if not row.startswith("|"):

@@ -136,19 +136,16 @@ using CancelCheck = bool (*)();
 void set_cancel_check(CancelCheck check);  // nullptr (the default): frames are never stopped
 CancelCheck cancel_check();
 
-// The schedule: tiles of tile_size² pixels, handed out dynamically to `threads` threads (FTZ/DAZ
-// on). Calls body(x0, y0, x1, y1, thread) for every tile — pixels [x0, x1) × [y0, y1) —
-// thread in [0, resolve_threads(threads)); throws
-// Cancelled when the cancel check stopped it.
+// The frame's schedule: items (a frame's tiles) handed out dynamically to `threads` threads, FTZ/DAZ
+// on in each. Calls body(item, thread) for every item in [0, items), thread in
+// [0, resolve_threads(threads)); throws Cancelled when the cancel check stopped it.
 template <class Body>
-void parallel_tiles(int width, int height, int tile_size, int threads, Body&& body) {
-  const int tiles_x = (width + tile_size - 1) / tile_size;
-  const int tiles = tiles_x * ((height + tile_size - 1) / tile_size);
+void parallel_schedule(int items, int threads, Body&& body) {
   const int nthreads = resolve_threads(threads);
-  // Tiles are handed out in chunks, ~kChunksPerThread per thread: one atomic per 8×8 tile,
+  // Items are handed out in chunks, ~kChunksPerThread per thread: one atomic per 8×8 tile,
   // contended by two hardware threads, cost ~10 % of a 1080p frame; chunks keep the balance.
   constexpr int kChunksPerThread = 64;
-  const int chunk = std::max(1, tiles / (nthreads * kChunksPerThread));
+  const int chunk = std::max(1, items / (nthreads * kChunksPerThread));
   const CancelCheck check = cancel_check();
   std::atomic<bool> stop{false};
 #pragma omp parallel num_threads(nthreads)
@@ -156,14 +153,12 @@ void parallel_tiles(int width, int height, int tile_size, int threads, Body&& bo
     const FlushToZero ftz;
     const int me = omp_get_thread_num();
 #pragma omp for schedule(dynamic, chunk) nowait
-    for (int t = 0; t < tiles; ++t) {
+    for (int t = 0; t < items; ++t) {
       if (check) {
         if (me == 0 && check()) stop.store(true, std::memory_order_relaxed);
         if (stop.load(std::memory_order_relaxed)) continue;
       }
-      const int tx = t % tiles_x, ty = t / tiles_x;  // row-major (tile_index, tile/tiles.h)
-      body(tx * tile_size, ty * tile_size, std::min(width, (tx + 1) * tile_size),
-           std::min(height, (ty + 1) * tile_size), me);
+      body(t, me);
     }
     fence_streaming_stores();  // once a thread, before the region's closing barrier
   }

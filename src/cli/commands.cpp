@@ -32,10 +32,6 @@ void print_warning(const std::string& w) {
   if (app::ranks().root()) fmt::print(stderr, "shadelab: warning: {}\n", printable(w));
 }
 
-// Whether the core builds a BVH that a sequence rebuilds or refits (its registry row).
-bool core_builds_bvh(Core core) {
-  return core_row(core).bvh;
-}
 
 // A path as the file it names: its folder resolved (".", "..", symlinks), then its name.
 std::filesystem::path resolved(const std::string& path) {
@@ -119,7 +115,7 @@ void print_sequence(const RenderArgs& args, const Scene& scene, const app::Seque
   fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
              "total {:.3f} s\n",
              load_seconds, build / double(times.size()),
-             refitted ? "refit" : core_builds_bvh(core) ? "rebuilt" : "none",
+             refitted ? "refit" : core_row(core).bvh ? "rebuilt" : "none",
              render / double(times.size()), total.seconds());
 }
 

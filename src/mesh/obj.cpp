@@ -278,7 +278,7 @@ struct Layout {
 std::vector<Piece> parse_pieces(const std::string& text) {
   const std::vector<std::size_t> starts = piece_starts(text);
   std::vector<Piece> pieces(starts.size() - 1);
-  for_each_piece(pieces.size(), [&](std::size_t k) {
+  parallel_pieces(pieces.size(), [&](std::size_t k) {
     parse_piece(text, starts[k], starts[k + 1], pieces[k]);
   });
   return pieces;

@@ -151,7 +151,7 @@ Mesh read_off(const std::string& text, const std::string& name) {
   const std::vector<std::size_t> starts = piece_starts(text, in.pos());
   const std::size_t n = starts.size() - 1;
   std::vector<OffPiece> pieces(n);
-  for_each_piece(n, [&](std::size_t k) {
+  parallel_pieces(n, [&](std::size_t k) {
     LineReader count(text, name, starts[k], starts[k + 1]);
     while (count.next()) ++pieces[k].content;
     pieces[k].lines = count.line();
@@ -163,7 +163,7 @@ Mesh read_off(const std::string& text, const std::string& name) {
   }
   Mesh mesh;
   mesh.positions.resize(nv);
-  for_each_piece(n, [&](std::size_t k) {
+  parallel_pieces(n, [&](std::size_t k) {
     LineReader piece(text, name, starts[k], starts[k + 1], first_line[k]);
     read_piece(piece, first_content[k], nv, nf, mesh.positions, pieces[k]);
   });

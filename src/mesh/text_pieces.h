@@ -1,6 +1,6 @@
 // What the text mesh readers (OBJ, OFF) share: their limit on a face's corners, and reading a
 // large file a piece a thread — cut at line ends, each piece parsed alone, its exceptions kept
-// for the caller (nothing may leave an OpenMP region).
+// for the caller (parallel_pieces, base/parallel.h).
 #pragma once
 
 #include <algorithm>
@@ -41,13 +41,6 @@ inline std::vector<std::size_t> piece_starts(const std::string& text, std::size_
   }
   starts.push_back(text.size());
   return starts;
-}
-
-// work(k) for every piece k of `pieces`, a thread each; then the first exception a piece threw,
-// in the pieces' order, is rethrown.
-template <class Work>
-void for_each_piece(std::size_t pieces, Work&& work) {
-  parallel_pieces(pieces, work);
 }
 
 }  // namespace shadelab::detail

@@ -113,6 +113,18 @@ inline void add_light(const Light& light, const LaneSurface& at, const LaneRefle
   out.b += w * light.intensity.z * (k.kdb * ndotl + k.ksb * spec);
 }
 
+// Calls add(directional, with_specular) with each as std::true_type or std::false_type, so that
+// each of add_light's four forms is compiled apart and the lane loops carry no branch on them.
+template <class Add>
+inline void for_light_kind(bool directional, bool with_specular, Add&& add) {
+  using yes = std::true_type;
+  using no = std::false_type;
+  if (directional)
+    with_specular ? add(yes{}, yes{}) : add(yes{}, no{});
+  else
+    with_specular ? add(no{}, yes{}) : add(no{}, no{});
+}
+
 // The model at one point: ambient, then every light (`visible`: per shadowing light, or null).
 template <SpecularModel kSpecular>
 glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm::vec3& P,
@@ -129,12 +141,7 @@ glm::vec3 illuminate_with(const Material& m, const Lighting& lighting, const glm
           {m.kd.x, m.kd.y, m.kd.z, m.ks.x, m.ks.y, m.ks.z, m.ns},
           visible && light.shadows ? visible[light.shadow_index] : 1.f, {r, g, b});
     };
-    using yes = std::true_type;
-    using no = std::false_type;
-    if (light.directional)
-      specular ? add(yes{}, yes{}) : add(yes{}, no{});
-    else
-      specular ? add(no{}, yes{}) : add(no{}, no{});
+    for_light_kind(light.directional, specular, add);
   }
   return {r, g, b};
 }

@@ -15,6 +15,7 @@ namespace shadelab {
 namespace {
 
 using model::add_light;
+using model::for_light_kind;
 using model::illuminate_with;
 using model::LaneReflectance;
 using model::LaneRgb;
@@ -300,12 +301,7 @@ void phong_model(const PreparedScene& ps, const PhongLanes& L, const Material* s
               {r[i], g[i], b[i]});
         }
       };
-      using yes = std::true_type;
-      using no = std::false_type;
-      if (light.directional)
-        any_specular ? add(yes{}, yes{}) : add(yes{}, no{});
-      else
-        any_specular ? add(no{}, yes{}) : add(no{}, no{});
+      for_light_kind(light.directional, any_specular, add);
     }
   };
   struct Lane {

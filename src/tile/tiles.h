@@ -1,5 +1,5 @@
-// Tiles and where their samples sit. The schedule every frame uses is for_each_tile
-// (base/parallel.h).
+// Tiles, where their samples sit, and the schedule every frame uses (for_each_tile, over
+// base/parallel.h's parallel_schedule).
 //
 // Pixel (x, y) has spp = k² samples, sample s = j·k + i at image position
 // (x + (i + 0.5)/k, y + (j + 0.5)/k). A tile's samples are stored in sample planes: plane s holds
@@ -54,12 +54,16 @@ inline std::size_t image_sample_index(int width, int spp, int x, int y, int s) {
   return (std::size_t(y) * width + x) * spp + s;
 }
 
-// The schedule (parallel_tiles, base/parallel.h) over the image's tiles: body(tile, thread) for
-// every tile, thread in [0, resolve_threads(threads)).
+// The schedule (parallel_schedule, base/parallel.h) over the image's tiles, in tile_index order:
+// body(tile, thread) for every tile, thread in [0, resolve_threads(threads)).
 template <class Body>
 void for_each_tile(int width, int height, int tile_size, int threads, Body&& body) {
-  parallel_tiles(width, height, tile_size, threads, [&](int x0, int y0, int x1, int y1, int me) {
-    body(Tile{x0, y0, x1, y1}, me);
+  const int tiles_x = tiles_across(width, tile_size);
+  parallel_schedule(int(tile_count(width, height, tile_size)), threads, [&](int t, int me) {
+    const int tx = t % tiles_x, ty = t / tiles_x;  // the inverse of tile_index
+    body(Tile{tx * tile_size, ty * tile_size, std::min(width, (tx + 1) * tile_size),
+              std::min(height, (ty + 1) * tile_size)},
+         me);
   });
 }
 
