@@ -2,10 +2,15 @@
 // origin, and the same bytes for any thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <memory>
 
 #include "cores/raycast.h"
+#include "cores/registry.h"
+#include "shadelab/names.h"
 #include "util.h"
 
 namespace shadelab {
@@ -144,6 +149,56 @@ rotate = [90, 0, 0]
                            double(h.b1) * glm::dvec3(ps.positions[t.y]) +
                            double(h.b2) * glm::dvec3(ps.positions[t.z]);
     EXPECT_LT(glm::length(got - want), 1e-4) << x << ", " << y;
+  }
+}
+
+// A sample that hits nothing is a miss with b1 = b2 = 0 and depth ∞ (hits.h) in both triangle
+// cores, whatever its thread's buffer held from an earlier tile: here NaN everywhere. (Embree
+// leaves a missed ray's u and v as they were; the ray-cast core once passed on a stack frame's
+// leftovers, which the shading core's shadowed Gouraud turned into a NaN background pixel.)
+TEST(Raycast, AMissIsZeroBarycentricsWhateverTheBufferHeld) {
+  // A small plane in the middle of a 16×16 frame: a ring of misses round it.
+  const Scene s = test::scene_from_toml(R"(
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+[image]
+width = 16
+height = 16
+[[objects]]
+shape = "plane"
+size = 1
+rotate = [90, 0, 0]
+)");
+  const PreparedScene ps = prepare(s);
+  for (const Core core : {Core::Raycast, Core::Scanline}) {
+    SCOPED_TRACE(name_of(core));
+    const std::unique_ptr<TileKernel> kernel = make_kernel(core, ps, CoreOptions{});
+    kernel->begin_frame(1);
+    const Tile tile{0, 0, 8, 8};  // the frame's top-left quarter: misses and hits
+    SampleBuffer buffer;
+    buffer.resize(64, false);
+    TileHits hits = buffer.hits();
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::fill(hits.b1, hits.b1 + 64, nan);
+    std::fill(hits.b2, hits.b2 + 64, nan);
+    std::fill(hits.depth, hits.depth + 64, nan);
+    kernel->trace_tile(tile, hits);
+    int misses = 0, hit = 0;
+    for (std::size_t i = 0; i < 64; ++i) {
+      const Hit h = hits.at(i);
+      if (h.prim != kMiss) {
+        ++hit;
+        EXPECT_TRUE(std::isfinite(h.b1) && std::isfinite(h.b2) && std::isfinite(h.depth)) << i;
+        continue;
+      }
+      ++misses;
+      EXPECT_EQ(h.b1, 0.f) << i;
+      EXPECT_EQ(h.b2, 0.f) << i;
+      EXPECT_EQ(h.depth, std::numeric_limits<float>::infinity()) << i;
+    }
+    EXPECT_GT(misses, 0);
+    EXPECT_GT(hit, 0);
   }
 }
 

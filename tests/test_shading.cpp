@@ -2,11 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <fmt/format.h>
 
 #include "shading/shading.h"
+#include "tile/hits.h"
+#include "tile/tiles.h"
 #include "util.h"
 
 namespace shadelab {
@@ -133,6 +136,44 @@ TEST(Illumination, LightBehindTheSurfaceGivesAmbientOnly) {
   l.lights = {Light{true, {}, glm::vec3(0, 0, -1), glm::vec3(1.f), {1, 0, 0}}};
   const glm::vec3 I = illuminate(m, l, glm::vec3(0, 0, -5), glm::vec3(0, 0, 1));
   for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(I[c], m.ka[c] * 0.25f);
+}
+
+// A miss is the background, bit for bit, in every mode with a light that casts shadows, whatever
+// its lanes hold: NaN barycentrics, depth and visibility (the shading core selects the
+// background; a miss's term scaled by 0 was NaN once).
+TEST(Illumination, AMissIsTheBackgroundWhateverItsLanesHold) {
+  for (const char* mode : {"flat", "gouraud", "phong"}) {
+    SCOPED_TRACE(mode);
+    Scene s = test::scene_from_toml(plane_scene(mode, "kd = [0.5, 0.5, 0.5]", R"(
+[[lights]]
+type = "point"
+position = [1, 2, 3]
+shadows = true
+)"));
+    s.image.background = glm::vec3(0.25f, 0.5f, 0.75f);
+    const PreparedScene ps = prepare(s);
+    const Tile tile{0, 0, 8, 8};
+    SampleBuffer buffer;
+    buffer.resize(64, false, 1);
+    TileHits hits = buffer.hits();
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t i = 0; i < 64; ++i) {
+      // Every other sample hits triangle 0 in its middle; the rest are misses full of NaN.
+      const bool hit = i % 2 == 0;
+      hits.set(i, hit ? Hit{0, 0.25f, 0.25f, 5.f} : Hit{kMiss, nan, nan, nan});
+      hits.visibility(0)[i] = hit ? 1.f : nan;
+    }
+    TileColours out = buffer.colours();
+    shade_samples(ps, tile, hits, out);
+    for (std::size_t i = 0; i < 64; ++i) {
+      const glm::vec3 c(out.r[i], out.g[i], out.b[i]);
+      if (i % 2 == 0) {
+        EXPECT_TRUE(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z)) << i;
+      } else {
+        EXPECT_EQ(c, s.image.background) << i;
+      }
+    }
+  }
 }
 
 }  // namespace

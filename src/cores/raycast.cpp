@@ -154,6 +154,9 @@ void RaycastCore::Impl::trace(const Tile& tile, TileHits& hits) const {
           rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
           rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
           rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+          // Embree leaves a miss's u and v as they were: a miss carries b1 = b2 = 0 (hits.h),
+          // not what an earlier packet left in this stack frame.
+          rh.hit.u[lane] = rh.hit.v[lane] = 0.f;
         }
         P::intersect(valid, scene, &context, &rh);
 #pragma omp simd

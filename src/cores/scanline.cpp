@@ -528,7 +528,8 @@ void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
     const bool hit = hits.prim[s] != kMiss;
     const float w = 1.f / (hit ? hits.depth[s] : 1.f);
     const float scale = perspective * w + (1.f - perspective);
-    hits.b1[s] *= scale, hits.b2[s] *= scale;
+    hits.b1[s] = hit ? hits.b1[s] * scale : 0.f;  // a miss: b1 = b2 = 0 (hits.h)
+    hits.b2[s] = hit ? hits.b2[s] * scale : 0.f;
     hits.depth[s] = hit ? w : std::numeric_limits<float>::infinity();
   }
 }

@@ -400,8 +400,11 @@ void add_shadowed_lights(const PreparedScene& ps, const TileHits& hits, std::siz
     const float* visible = hits.visibility(int(l)) + first;
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i) {
-      const float w = prim[i] != -1 ? visible[i] : 0.f;
-      r[i] += w * lr[i], g[i] += w * lg[i], b[i] += w * lb[i];
+      // Chosen, not scaled by 0: a miss lane's term is whatever its barycentrics gave.
+      const bool hit = prim[i] != -1;
+      r[i] += hit ? visible[i] * lr[i] : 0.f;
+      g[i] += hit ? visible[i] * lg[i] : 0.f;
+      b[i] += hit ? visible[i] * lb[i] : 0.f;
     }
   }
 }

@@ -33,7 +33,8 @@ struct Hit {
 };
 constexpr std::uint32_t kMiss = Hit::kMiss;
 
-// A tile's hits. The triangle cores fill prim, b1, b2 and depth. A core that sees true surfaces
+// A tile's hits. The triangle cores fill prim, b1, b2 and depth; a miss with kMiss, b1 = b2 = 0
+// and depth ∞, whatever the buffer held before. A core that sees true surfaces
 // (the reference) fills prim with the object it hit, depth, and point, normal and material:
 // the camera-relative point, its exact unit normal on the side seen, and the material to
 // shade it with; the triangle cores leave those null.
