@@ -58,8 +58,9 @@ std::string sphere_name(int stacks) {
   return fmt::format("sphere{}", 4 * stacks * (stacks - 1));
 }
 
-// A bench scene by its key, or a user's scene (--scene: what `shadelab render` takes).
-Scene make_scene(const std::string& name) {
+// A bench scene by its key, or a user's scene (--scene: what `shadelab render` takes), with its
+// file's render options.
+SceneFile make_scene(const std::string& name) {
   if (name.find(':') == std::string::npos && name != "teapot" && name != "bunny")
     return load_any_scene(name);
   if (name == "teapot" || name == "bunny")
@@ -101,7 +102,7 @@ FrameOptions steady_state(Core core) {
 
 // One scene prepared for one mode, with its BVH, kept while benchmarks of that scene run.
 struct Prepared {
-  Scene scene;
+  SceneFile scene;
   PreparedScene ps;
   std::shared_ptr<TileKernel> raycast;
   double prepare_seconds = 0, build_seconds = 0;
@@ -128,7 +129,7 @@ class Cache {
   }
   // Points the prepared camera at W×H (prepare depends on the image size only through it).
   static void set_resolution(Prepared& p, int width, int height) {
-    p.ps.camera = make_camera_frame(p.scene.camera, width, height, p.ps.camera.near);
+    p.ps.camera = make_camera_frame(p.scene.scene.camera, width, height, p.ps.camera.near);
   }
 
  private:
@@ -342,7 +343,7 @@ void register_encode() {
 // Gouraud and Phong, and Gouraud at 1 thread, at the scene's own image size.
 void register_user_scene(const std::string& path) {
   const std::string label = std::filesystem::path(path).stem().string();
-  const Scene scene = make_scene(path);
+  const Scene scene = make_scene(path).scene;
   const Resolution r{scene.image.width, scene.image.height};
   register_floors(path, label, r, 2);
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})

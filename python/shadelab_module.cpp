@@ -38,7 +38,9 @@ namespace shadelab::python {
 
 namespace {
 
-using ScenePtr = std::shared_ptr<Scene>;
+// A Python Scene: what a file says, its scene and its [render] options (which render's keywords
+// override, as the CLI's flags do).
+using ScenePtr = std::shared_ptr<SceneFile>;
 using Vec3 = std::tuple<double, double, double>;
 
 Vec3 tuple_of(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
@@ -127,7 +129,7 @@ app::SceneOverrides overrides(const std::optional<std::string>& core,
 
 struct CameraView {
   ScenePtr scene;
-  CameraDesc& c() const { return scene->camera; }
+  CameraDesc& c() const { return scene->scene.camera; }
   // A camera placed by hand is no longer fitted to the scene (nor orbiting it).
   void placed() const { c().fit = false, c().orbit = false; }
 };
@@ -136,8 +138,8 @@ struct LightView {
   ScenePtr scene;
   std::size_t i;
   LightDesc& l() const {
-    if (i >= scene->lights.size()) throw py::index_error("the light is no longer in the scene");
-    return scene->lights[i];
+    if (i >= scene->scene.lights.size()) throw py::index_error("the light is no longer in the scene");
+    return scene->scene.lights[i];
   }
 };
 
@@ -145,8 +147,8 @@ struct ObjectView {
   ScenePtr scene;
   std::size_t i;
   Object& o() const {
-    if (i >= scene->objects.size()) throw py::index_error("the object is no longer in the scene");
-    return scene->objects[i];
+    if (i >= scene->scene.objects.size()) throw py::index_error("the object is no longer in the scene");
+    return scene->scene.objects[i];
   }
 };
 
@@ -293,9 +295,9 @@ triangles : int
                       v.o().transform.scale = checked("scale", s, scale_problem);
                     })
       .def_property("material",
-                    [](const ObjectView& v) { return material_of(*v.scene, v.o()); },
+                    [](const ObjectView& v) { return material_of(v.scene->scene, v.o()); },
                     [](const ObjectView& v, const Material& mat) {
-                      Scene& s = *v.scene;
+                      Scene& s = v.scene->scene;
                       s.material_names.push_back(fmt::format("python {}", s.materials.size()));
                       s.materials.push_back(mat);
                       v.o().material = int(s.materials.size() - 1);
@@ -311,11 +313,11 @@ void bind_views(py::module_& m) {
 
 ScenePtr load(const std::string& path) {
   if (path.empty()) throw InputError("load(''): name a scene (.toml) or a model file");
-  return std::make_shared<Scene>(load_any_scene(path));
+  return std::make_shared<SceneFile>(load_any_scene(path));
 }
 
 void bind_scene(py::module_& m) {
-  py::class_<Scene, ScenePtr>(m, "Scene", R"(A scene: what `shadelab render` reads from a scene file or a model.
+  py::class_<SceneFile, ScenePtr>(m, "Scene", R"(A scene: what `shadelab render` reads from a scene file or a model.
 
 Made by `load`. Its camera, lights, objects (their transforms and materials) and image size
 can be changed; `render`, `compare` and `sweep` take it as it is then.
@@ -333,39 +335,40 @@ ambient : tuple of 3 float
 warnings : list of str
     What was read but could not be used, one located line each.
 )")
-      .def_property_readonly("name", [](const Scene& s) { return s.name; })
-      .def_property("width", [](const Scene& s) { return s.image.width; },
-                    [](Scene& s, int w) {
+      .def_property_readonly("name", [](const SceneFile& f) { return f.scene.name; })
+      .def_property("width", [](const SceneFile& f) { return f.scene.image.width; },
+                    [](SceneFile& f, int w) {
                       if (w < 1 || w > kMaxImageSide)
                         throw InputError(fmt::format("width={}: must be 1 to {}", w, kMaxImageSide));
-                      s.image.width = w;
+                      f.scene.image.width = w;
                     })
-      .def_property("height", [](const Scene& s) { return s.image.height; },
-                    [](Scene& s, int h) {
+      .def_property("height", [](const SceneFile& f) { return f.scene.image.height; },
+                    [](SceneFile& f, int h) {
                       if (h < 1 || h > kMaxImageSide)
                         throw InputError(fmt::format("height={}: must be 1 to {}", h, kMaxImageSide));
-                      s.image.height = h;
+                      f.scene.image.height = h;
                     })
-      .def_property("ambient", [](const Scene& s) { return tuple_of(s.ambient); },
-                    [](Scene& s, Vec3 a) { s.ambient = glm::vec3(checked("ambient", a, colour_problem)); })
+      .def_property("ambient", [](const SceneFile& f) { return tuple_of(f.scene.ambient); },
+                    [](SceneFile& f, Vec3 a) { f.scene.ambient = glm::vec3(checked("ambient", a, colour_problem)); })
       .def_property_readonly("camera", [](const ScenePtr& s) { return CameraView{s}; })
       .def_property_readonly("lights",
                              [](const ScenePtr& s) {
                                std::vector<LightView> v;
-                               for (std::size_t i = 0; i < s->lights.size(); ++i) v.push_back({s, i});
+                               for (std::size_t i = 0; i < s->scene.lights.size(); ++i) v.push_back({s, i});
                                return v;
                              })
       .def_property_readonly("objects",
                              [](const ScenePtr& s) {
                                std::vector<ObjectView> v;
-                               for (std::size_t i = 0; i < s->objects.size(); ++i) v.push_back({s, i});
+                               for (std::size_t i = 0; i < s->scene.objects.size(); ++i) v.push_back({s, i});
                                return v;
                              })
-      .def_property_readonly("triangles", [](const Scene& s) { return s.triangle_count(); })
-      .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; })
-      .def("copy", [](const Scene& s) { return std::make_shared<Scene>(s); },
+      .def_property_readonly("triangles", [](const SceneFile& f) { return f.scene.triangle_count(); })
+      .def_property_readonly("warnings", [](const SceneFile& f) { return f.scene.warnings; })
+      .def("copy", [](const SceneFile& f) { return std::make_shared<SceneFile>(f); },
            "A copy of the scene, to change without changing this one.")
-      .def("__repr__", [](const Scene& s) {
+      .def("__repr__", [](const SceneFile& f) {
+        const Scene& s = f.scene;
         return fmt::format("<shadelab.Scene '{}': {}×{}, {} objects, {} lights, {} triangles>",
                            s.name, s.image.width, s.image.height, s.objects.size(),
                            s.lights.size(), s.triangle_count());
@@ -379,7 +382,7 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
                   const std::optional<std::string>& interp,
                   const std::optional<std::string>& specular, int repeat, bool stats) {
   const app::SceneOverrides o = overrides(core, shading, width, height, spp, threads, interp, specular);
-  Scene s = *scene;
+  SceneFile s = *scene;
   app::apply(o, s);
   app::StillOptions options;
   options.repeat = repeat;
@@ -421,7 +424,9 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
       overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt);
   const app::CompareResult r = without_gil([&] {
     const Stopwatch sw;
-    const Scene s = app::read_and_apply(o, [&] { return still_of(*scene, std::nullopt); });
+    const SceneFile s = app::read_and_apply(o, [&] {
+      return SceneFile{still_of(scene->scene, std::nullopt), scene->render};
+    });
     return app::compare(s, options, sw.seconds());
   });
   py::dict d = figures_of(r);

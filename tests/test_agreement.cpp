@@ -24,12 +24,12 @@ class Agreement : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Agreement, ComparePassesWithTheDefaults) {
   const Case& c = GetParam();
-  Scene s = load_scene(test::source_dir() / "scenes" / (c.scene + ".toml"));
+  SceneFile s = load_scene(test::source_dir() / "scenes" / (c.scene + ".toml"));
   // A sequence is held to it halfway, where the morph is a blend of its two meshes.
-  if (s.animated()) s = scene_at_frame(s, s.animation.frames / 2);
+  if (s.scene.animated()) s.scene = scene_at_frame(s.scene, s.scene.animation.frames / 2);
   // Shadows are where the cores differ by design (rays against maps: Shadows, below); without
   // them a shadow scene is the same mathematical image in both.
-  for (LightDesc& l : s.lights) l.shadows = false;
+  for (LightDesc& l : s.scene.lights) l.shadows = false;
   s.render.shading = c.mode;
   s.render.spp = c.spp;
   const test::CoreComparison r = test::compare_cores(s);
@@ -83,9 +83,9 @@ TEST(Agreement, ShadowMapsAndRaysDifferOnlyAtShadowEdges) {
   for (const char* name : {"shadows", "shadow_pole", "shadow_grazing", "bunny_shadow"})
     for (ShadingMode m : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
       SCOPED_TRACE(fmt::format("{} {}", name, name_of(m)));
-      Scene s = load_scene(test::source_dir() / "scenes" / (std::string(name) + ".toml"));
+      SceneFile s = load_scene(test::source_dir() / "scenes" / (std::string(name) + ".toml"));
       s.render.shading = m;
-      s.image.width = 640, s.image.height = 360;
+      s.scene.image.width = 640, s.scene.image.height = 360;
       const PreparedScene ps = prepare(s);
       ASSERT_EQ(ps.lighting.shadow_lights, 1);
       Frame f[2];

@@ -30,7 +30,7 @@ TEST(Animation, EasingAndFrameTimes) {
   EXPECT_EQ(eased(Ease::Smoothstep, 0.5), 0.5);
   EXPECT_EQ(eased(Ease::Smoothstep, 1.0), 1.0);
   Scene s = test::scene_from_toml(sphere_morph(5, "{ shape = \"sphere\", radius = 2, stacks = 8, "
-                                                  "slices = 16 }"));
+                                                  "slices = 16 }")).scene;
   EXPECT_EQ(frame_time(s, 0), 0.0);
   EXPECT_EQ(frame_time(s, 1), 0.25);
   EXPECT_EQ(frame_time(s, 4), 1.0);
@@ -40,9 +40,9 @@ TEST(Animation, EasingAndFrameTimes) {
 // first frame is the first mesh exactly and the last the target exactly.
 TEST(Animation, AMorphBlendsTheVerticesAndEndsOnEachMeshExactly) {
   const Scene s = test::scene_from_toml(
-      sphere_morph(5, "{ shape = \"sphere\", radius = 2, stacks = 8, slices = 16 }"));
+      sphere_morph(5, "{ shape = \"sphere\", radius = 2, stacks = 8, slices = 16 }")).scene;
   const Scene big = test::scene_from_toml(
-      std::string(kLit) + "[[objects]]\nshape = \"sphere\"\nradius = 2\nstacks = 8\nslices = 16\n");
+      std::string(kLit) + "[[objects]]\nshape = \"sphere\"\nradius = 2\nstacks = 8\nslices = 16\n").scene;
   const Mesh& first = s.objects[0].mesh;
   EXPECT_EQ(scene_at_frame(s, 0).objects[0].mesh.positions, first.positions);
   EXPECT_EQ(scene_at_frame(s, 4).objects[0].mesh.positions, big.objects[0].mesh.positions);
@@ -52,8 +52,8 @@ TEST(Animation, AMorphBlendsTheVerticesAndEndsOnEachMeshExactly) {
   EXPECT_EQ(mid.triangles, first.triangles);
   EXPECT_TRUE(scene_at_frame(s, 2).objects[0].morph_to.empty());
   // The last frame renders as the target does, pixel for pixel.
-  const Image a = test::render_raycast(scene_at_frame(s, 4));
-  const Image b = test::render_raycast(big);
+  const Image a = test::render_raycast({scene_at_frame(s, 4), {}});
+  const Image b = test::render_raycast({big, {}});
   ASSERT_EQ(a.pixels.size(), b.pixels.size());
   for (std::size_t i = 0; i < a.pixels.size(); ++i) ASSERT_EQ(a.pixels[i], b.pixels[i]) << i;
 }
@@ -90,7 +90,7 @@ TEST(Animation, TheCameraFollowsItsKeys) {
   const Scene s = test::scene_from_toml(
       "[animation]\nframes = 11\n[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n"
       "[[camera.keys]]\nframe = 2\neye = [0, 0, 4]\n[[camera.keys]]\nframe = 6\neye = [4, 0, 0]\n"
-      "look_at = [0, 1, 0]\n[[objects]]\nshape = \"cube\"\n");
+      "look_at = [0, 1, 0]\n[[objects]]\nshape = \"cube\"\n").scene;
   EXPECT_EQ(camera_at(s, 0).eye, glm::dvec3(0, 0, 4));  // before the first key: held
   EXPECT_EQ(camera_at(s, 4).eye, glm::dvec3(2, 0, 2));  // halfway from frame 2 to 6
   EXPECT_EQ(camera_at(s, 10).eye, glm::dvec3(4, 0, 0));
@@ -183,8 +183,8 @@ TEST(Animation, AMorphTargetIsAnyShapeAnObjectCanBe) {
   const Scene s = test::scene_from_toml(
       std::string(kLit) +
       "[animation]\nframes = 3\n[[objects]]\nshape = \"cube\"\nmorph_to = { shape = \"cube\", "
-      "size = 3 }\n");
-  const Scene big = test::scene_from_toml(std::string(kLit) + "[[objects]]\nshape = \"cube\"\nsize = 3\n");
+      "size = 3 }\n").scene;
+  const Scene big = test::scene_from_toml(std::string(kLit) + "[[objects]]\nshape = \"cube\"\nsize = 3\n").scene;
   EXPECT_EQ(scene_at_frame(s, 2).objects[0].mesh.positions, big.objects[0].mesh.positions);
   for (const std::string& shape : shape_names()) {
     if (shape == "curve") continue;  // its control points are needed: a shape of its own

@@ -149,7 +149,7 @@ TEST(Cli, RenderWritesImageAndStats) {
   // The stats parsed, their counts against the scene's own: the teapot's patches and the plane,
   // less the degenerate triangles of the patches' collapsed rows.
   const nlohmann::json st = nlohmann::json::parse(test::read_bytes(stats));
-  const Scene scene = load_scene(test::source_dir() / "scenes/teapot.toml");
+  const SceneFile scene = load_scene(test::source_dir() / "scenes/teapot.toml");
   EXPECT_EQ(st["core"], "raycast");
   EXPECT_EQ(st["shading"], "gouraud");
   EXPECT_EQ(st["specular"], "phong");
@@ -157,9 +157,9 @@ TEST(Cli, RenderWritesImageAndStats) {
   EXPECT_EQ(st["height"], 48);
   EXPECT_EQ(st["spp"], 4);
   EXPECT_EQ(st["threads"], 2);
-  EXPECT_EQ(st["triangles"].get<std::size_t>(), scene.triangle_count());
-  EXPECT_EQ(st["objects"].get<std::size_t>(), scene.objects.size());
-  EXPECT_EQ(st["lights"].get<std::size_t>(), scene.lights.size());
+  EXPECT_EQ(st["triangles"].get<std::size_t>(), scene.scene.triangle_count());
+  EXPECT_EQ(st["objects"].get<std::size_t>(), scene.scene.objects.size());
+  EXPECT_EQ(st["lights"].get<std::size_t>(), scene.scene.lights.size());
   EXPECT_EQ(st["frames"], 1);
   EXPECT_TRUE(st["scene"].is_string());
   for (const char* key : {"load", "prepare", "build", "setup", "render", "write", "total"})

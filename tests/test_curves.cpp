@@ -54,7 +54,7 @@ TEST(Curves, AStraightBSplineIsACylinderWithRadialNormals) {
 // The cylinder's front seen head-on by the reference core: N = L = V = +z at the centre pixel,
 // so it is ka·Ia + kd·I + ks·I exactly.
 TEST(Curves, TheCylindersCentrePixelIsTheClosedForm) {
-  const Scene s = test::scene_from_toml(
+  const SceneFile s = test::scene_from_toml(
       "ambient = [0.1, 0.1, 0.1]\n[camera]\neye = [0, 0, 5]\n[image]\nwidth = 33\nheight = 33\n"
       "[materials.m]\nka = [0.2, 0.2, 0.2]\nkd = [0.5, 0.5, 0.5]\nks = [0.25, 0.25, 0.25]\n"
       "ns = 10\n[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n[[objects]]\n"
@@ -63,7 +63,7 @@ TEST(Curves, TheCylindersCentrePixelIsTheClosedForm) {
   const PreparedScene ps = prepare(s);
   FrameOptions options;
   options.core = Core::Reference;
-  options.scene = &s;
+  options.scene = &s.scene;
   const Image im = render_frame(ps, options).image;
   const glm::vec3 centre = im.pixels[16 * 33 + 16];
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(centre[c], 0.2 * 0.1 + 0.5 + 0.25, 1e-5);
@@ -109,13 +109,13 @@ TEST(Curves, BezierAndBSplineFormsOfOneCurveAgree) {
 // (bracketed on a fine grid, then bisected) where p lies in the plane normal to the curve and
 // at the distance r(u) from it.
 TEST(Curves, ReferenceHitsLieOnTheTrueTube) {
-  const Scene s = test::scene_from_toml(
+  const SceneFile s = test::scene_from_toml(
       "[camera]\neye = [0, 1.5, 6]\n[image]\nwidth = 64\nheight = 36\n[[objects]]\n"
       "shape = \"curve\"\npoints = [[-2, 0, 0], [-1, 1.5, 0.5], [0, -1, 0], [1, 1.2, -0.5], "
       "[2, 0, 0], [2.5, 1, 1]]\nradius = [0.1, 0.3, 0.2, 0.35, 0.15, 0.1]\n");
   const CubicCurve curve = wavy();
   const PreparedScene ps = prepare(s);
-  const ReferenceCore core(s, ps);
+  const ReferenceCore core(s.scene, ps);
   const CameraFrame& cam = ps.camera;
   int hits = 0;
   for (int y = 0; y < cam.height; ++y)
@@ -127,7 +127,7 @@ TEST(Curves, ReferenceHitsLieOnTheTrueTube) {
       ReferenceHit h;
       if (!core.intersect(d, h)) continue;
       ++hits;
-      const glm::dvec3 p = h.position + s.camera.eye;  // object space: no transform
+      const glm::dvec3 p = h.position + s.scene.camera.eye;  // object space: no transform
       const auto plane = [&](double u) {
         glm::dvec3 c, d1, d2;
         double r, dr;
@@ -172,16 +172,16 @@ TEST(Curves, BadCurvesAreRefusedAtTheirKeys) {
 TEST(Curves, ZeroAndTinyRadiiRenderAsNothingInTheReference) {
   for (const char* radius : {"[0, 0, 0, 0]", "1e-300", "[0, 1e-30, 0, 0]"}) {
     SCOPED_TRACE(radius);
-    const Scene s = test::scene_from_toml(fmt::format(
+    const SceneFile s = test::scene_from_toml(fmt::format(
         "[camera]\neye = [0, 0, 5]\n[image]\nwidth = 32\nheight = 32\n[[lights]]\n"
         "type = \"point\"\nposition = [2, 2, 5]\n[[objects]]\nshape = \"curve\"\n"
         "points = [[-1, 0, 0], [0, 1, 0], [1, 0, 0], [2, 1, 0]]\nradius = {}\n",
         radius));
     const PreparedScene ps = prepare(s);
     const Image im =
-        render_frame(ps, FrameOptions().with_core(Core::Reference).with_threads(1).with_scene(&s))
+        render_frame(ps, FrameOptions().with_core(Core::Reference).with_threads(1).with_scene(&s.scene))
             .image;
-    for (const glm::vec3& p : im.pixels) ASSERT_EQ(p, s.image.background);
+    for (const glm::vec3& p : im.pixels) ASSERT_EQ(p, s.scene.image.background);
   }
   test::TempDir dir;
   dir.write("zero.toml",
@@ -233,10 +233,12 @@ TEST(Curves, TheReferencesTessellationIsBudgetedAndRefusedUpFront) {
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
   // What the reference would build is in the frame's memory estimate.
-  Scene s = test::scene_from_toml("[[objects]]\nshape = \"curve\"\npoints = [[0, 0, 0], [1, 0, "
+  SceneFile s = test::scene_from_toml("[[objects]]\nshape = \"curve\"\npoints = [[0, 0, 0], [1, 0, "
                                   "0], [2, 1, 0], [3, 0, 0], [4, 1, 0]]\n");
-  EXPECT_EQ(reference_triangles(s), 2u * 2 * ReferenceCore::kCurveSegments * ReferenceCore::kCurveSides);
-  EXPECT_GE(estimate_frame_memory(s, Core::Reference).core, 100 * reference_triangles(s));
+  EXPECT_EQ(reference_triangles(s.scene),
+            2u * 2 * ReferenceCore::kCurveSegments * ReferenceCore::kCurveSides);
+  EXPECT_GE(estimate_frame_memory(s.scene, s.render, Core::Reference).core,
+            100 * reference_triangles(s.scene));
 }
 
 }  // namespace

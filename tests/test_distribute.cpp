@@ -78,7 +78,7 @@ TEST(Film, ObjectsRenderedApartAndCompositedAreTheWholeScenesImage) {
   for (const char* core : {"raycast", "scanline"})
     for (const char* shading : {"flat", "gouraud", "phong"}) {
       SCOPED_TRACE(fmt::format("{} {}", core, shading));
-      Scene whole = test::scene_from_toml(kCrossing);
+      SceneFile whole = test::scene_from_toml(kCrossing);
       whole.render.core = *from_name<Core>(core);
       whole.render.shading = *from_name<ShadingMode>(shading);
       const PreparedScene ps = prepare(whole);
@@ -90,16 +90,17 @@ TEST(Film, ObjectsRenderedApartAndCompositedAreTheWholeScenesImage) {
       Bounds bounds;
       for (const std::vector<std::size_t>& share :
            {std::vector<std::size_t>{0, 2}, std::vector<std::size_t>{1}}) {
-        Scene part = whole;
-        part.objects.clear();
-        for (std::size_t i : share) part.objects.push_back(whole.objects[i]);
+        SceneFile part = whole;
+        part.scene.objects.clear();
+        for (std::size_t i : share) part.scene.objects.push_back(whole.scene.objects[i]);
         parts.push_back(prepare(part));
         bounds.add(bounds_of(parts.back().positions));
       }
       std::vector<SampleFilm> films(parts.size());
       for (std::size_t p = 0; p < parts.size(); ++p) {
-        parts[p].camera = make_camera_frame(whole.camera, whole.image.width, whole.image.height,
-                                            near_distance(whole.camera, bounds));
+        parts[p].camera =
+            make_camera_frame(whole.scene.camera, whole.scene.image.width, whole.scene.image.height,
+                              near_distance(whole.scene.camera, bounds));
         FrameShare share;
         share.film = &films[p];
         render_frame(parts[p], FrameOptions(options).with_share(share));
@@ -130,22 +131,26 @@ TEST(Share, ASceneReadWithoutGeometryWeighsItsObjects) {
       (test::source_dir() / "scenes/models/bunny.off").string());
   SceneLimits none;
   none.load_geometry = [](std::size_t) { return false; };
-  const Scene outline = parse_scene(toml, "s.toml", ".", none);
-  const Scene whole = parse_scene(toml, "s.toml", ".");
-  ASSERT_EQ(outline.objects.size(), 2u);
-  for (const Object& o : outline.objects) EXPECT_TRUE(o.mesh.positions.empty());
-  EXPECT_EQ(outline.objects[0].triangles, 2.0 * 20 * (10 - 1));  // 2·slices·(stacks − 1)
-  EXPECT_EQ(outline.objects[0].triangles, double(whole.objects[0].mesh.triangle_count()));
+  const SceneFile outline = parse_scene(toml, "s.toml", ".", none);
+  const SceneFile whole = parse_scene(toml, "s.toml", ".");
+  ASSERT_EQ(outline.scene.objects.size(), 2u);
+  for (const Object& o : outline.scene.objects) EXPECT_TRUE(o.mesh.positions.empty());
+  EXPECT_EQ(outline.scene.objects[0].triangles, 2.0 * 20 * (10 - 1));  // 2·slices·(stacks − 1)
+  EXPECT_EQ(outline.scene.objects[0].triangles,
+            double(whole.scene.objects[0].mesh.triangle_count()));
   // The OFF header's face count; the loaded mesh has as many, less any degenerate faces.
-  EXPECT_GE(outline.objects[1].triangles, double(whole.objects[1].mesh.triangle_count()));
-  EXPECT_LE(outline.objects[1].triangles,
-            double(whole.objects[1].mesh.triangle_count() + whole.objects[1].mesh.degenerate));
+  EXPECT_GE(outline.scene.objects[1].triangles,
+            double(whole.scene.objects[1].mesh.triangle_count()));
+  EXPECT_LE(outline.scene.objects[1].triangles,
+            double(whole.scene.objects[1].mesh.triangle_count() +
+                   whole.scene.objects[1].mesh.degenerate));
   // Only the objects asked for are loaded.
   SceneLimits second;
   second.load_geometry = [](std::size_t i) { return i == 1; };
-  const Scene share = parse_scene(toml, "s.toml", ".", second);
-  EXPECT_TRUE(share.objects[0].mesh.positions.empty());
-  EXPECT_EQ(share.objects[1].mesh.triangle_count(), whole.objects[1].mesh.triangle_count());
+  const SceneFile share = parse_scene(toml, "s.toml", ".", second);
+  EXPECT_TRUE(share.scene.objects[0].mesh.positions.empty());
+  EXPECT_EQ(share.scene.objects[1].mesh.triangle_count(),
+            whole.scene.objects[1].mesh.triangle_count());
 }
 
 }  // namespace

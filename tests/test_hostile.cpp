@@ -247,10 +247,10 @@ TEST(Scale, EveryPowerOfTenIsACorrectImageOrALocatedRefusal) {
                                  s));
   };
   const auto render = [&](const std::filesystem::path& path, Core core, ShadingMode mode) {
-    Scene scene = load_any_scene(path);
-    scene.image.width = scene.image.height = 48;
+    SceneFile scene = load_any_scene(path);
+    scene.scene.image.width = scene.scene.image.height = 48;
     scene.render.shading = mode;
-    frame_scene(scene);
+    frame_scene(scene.scene);
     const PreparedScene ps = prepare(scene);
     return render_frame(ps, FrameOptions().with_core(core)).image;
   };

@@ -86,11 +86,11 @@ subdivisions = 4
 }
 
 Frame render_shadowed(const char* shading) {
-  const Scene scene = test::scene_from_toml(shadowed_scene(shading));
+  const SceneFile scene = test::scene_from_toml(shadowed_scene(shading));
   const PreparedScene ps = prepare(scene);
   return render_frame(ps, FrameOptions()
                               .with_core(Core::Raycast)
-                              .with_scene(&scene)
+                              .with_scene(&scene.scene)
                               .with_prims(true)
                               .with_shadows(true));
 }

@@ -28,7 +28,7 @@ namespace shadelab {
 namespace {
 
 #ifdef SHADELAB_HAVE_OSMESA
-Scene bunny(const char* shading, const char* specular) {
+SceneFile bunny(const char* shading, const char* specular) {
   return test::scene_from_toml(
       std::string("ambient = [0.08, 0.08, 0.08]\n[camera]\neye = [0.0, 0.35, 2.2]\n"
                   "look_at = [0.0, 0.0, 0.0]\nfov_y = 35\n[image]\nwidth = 1920\nheight = 1080\n"
@@ -46,14 +46,15 @@ Scene bunny(const char* shading, const char* specular) {
 int code(float v) { return int(std::lround(std::clamp(double(v), 0.0, 1.0) * 255.0)); }
 
 void hold_against_llvmpipe(const char* shading, const char* specular) {
-  const Scene s = bunny(shading, specular);
+  const SceneFile file = bunny(shading, specular);
+  const Scene& s = file.scene;
   // llvmpipe needs the vertex normals, which a Phong preparation keeps.
-  Scene with_normals = s;
-  with_normals.render.shading = ShadingMode::Phong;
-  const PreparedScene gl_ps = prepare(with_normals);
+  RenderOptions with_normals = file.render;
+  with_normals.shading = ShadingMode::Phong;
+  const PreparedScene gl_ps = prepare(s, with_normals);
   bench::Llvmpipe::set_threads(2);
-  const bench::Llvmpipe gl(gl_ps, s.render.shading, s.image.width, s.image.height);
-  const PreparedScene ps = prepare(s);
+  const bench::Llvmpipe gl(gl_ps, file.render.shading, s.image.width, s.image.height);
+  const PreparedScene ps = prepare(file);
   const int w = s.image.width, h = s.image.height;
   const auto covered = [&](const Image& im, int x, int y) {
     return im.at(x, y) != s.image.background;

@@ -94,7 +94,7 @@ TEST(Model, CameraFitKeepsTheEyesDirection) {
   // +z (the sphere round its bounding box has radius √3, the box's half-diagonal).
   const Scene s = test::scene_from_toml(
       "[camera]\nfit = true\neye = [0, 0, 10]\n[image]\nwidth = 400\nheight = 400\n"
-      "[[objects]]\nshape = \"cube\"\nsize = 2\ntranslate = [5, 0, 0]\n");
+      "[[objects]]\nshape = \"cube\"\nsize = 2\ntranslate = [5, 0, 0]\n").scene;
   EXPECT_EQ(s.camera.look_at, glm::dvec3(5, 0, 0));
   const glm::dvec3 eye = s.camera.eye - glm::dvec3(5, 0, 0);
   EXPECT_NEAR(eye.x, 0.0, 1e-12);
@@ -181,7 +181,7 @@ TEST(Model, AuthoredNormalsAreTheDefault) {
       "[render]\nshading = \"gouraud\"\n[[lights]]\ntype = \"directional\"\n"
       "direction = [0, 0, -1]\n";
   const auto centre = [&](const std::string& object) {
-    const Scene s = test::scene_from_toml(lit + "[[objects]]\n" + object, dir.path());
+    const SceneFile s = test::scene_from_toml(lit + "[[objects]]\n" + object, dir.path());
     const Image im = test::render_raycast(s);
     return im.at(32, 32);
   };
@@ -190,7 +190,7 @@ TEST(Model, AuthoredNormalsAreTheDefault) {
               1e-6f);
   // A file without normals is averaged by default.
   EXPECT_NEAR(centre("mesh = \"plain.obj\"\n").x, 0.5f / std::sqrt(3.f), 1e-6f);
-  const Scene s = test::scene_from_toml(lit + "[[objects]]\nmesh = \"box.obj\"\n", dir.path());
+  const Scene s = test::scene_from_toml(lit + "[[objects]]\nmesh = \"box.obj\"\n", dir.path()).scene;
   EXPECT_EQ(s.objects[0].normals, NormalSource::Average);
   EXPECT_EQ(s.objects[0].crease_deg, 60.0);
 }
@@ -207,7 +207,7 @@ TEST(Model, GouraudVerticesAreLitPerMaterial) {
             "mtllib two.mtl\nv -1 -1 0\nv 0 -1 0\nv 0 1 0\nv -1 1 0\nv 1 -1 0\nv 1 1 0\n"
             "usemtl red\nf 1 2 3 4\nusemtl blue\nf 2 5 6 3\n");
   for (const char* core : {"raycast", "scanline"}) {
-    Scene s = test::scene_from_toml(
+    SceneFile s = test::scene_from_toml(
         fmt::format("ambient = [0, 0, 0]\n[camera]\neye = [0, 0, 3]\n[image]\nwidth = 64\n"
                     "height = 64\n[render]\nshading = \"gouraud\"\ncore = \"{}\"\n"
                     "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n"
@@ -268,7 +268,7 @@ TEST(Texture, TheTexelReplacesTheDiffuseColourInEveryModeAndCore) {
   for (const char* shading : {"flat", "gouraud", "phong"})
     for (const char* core : {"raycast", "scanline"}) {
       SCOPED_TRACE(fmt::format("{} {}", shading, core));
-      const Scene s = test::scene_from_toml(
+      const SceneFile s = test::scene_from_toml(
           fmt::format("{}[render]\nshading = \"{}\"\ncore = \"{}\"\n[[objects]]\n"
                       "mesh = \"quad.obj\"\n",
                       kHeadOn, shading, core),
@@ -338,7 +338,7 @@ TEST(Texture, GltfAndGlbTexturesRenderTheSameAsTheObjs) {
   dir.write("quad.glb", gltf_quad(white, png, true));
   dir.write("quad.gltf", gltf_quad(white, "four.png", false));
   const auto render = [&](const std::string& mesh) {
-    const Scene s = test::scene_from_toml(
+    const SceneFile s = test::scene_from_toml(
         fmt::format("{}[render]\nshading = \"gouraud\"\n[[objects]]\nmesh = \"{}\"\n", kHeadOn,
                     mesh),
         dir.path());
@@ -363,7 +363,7 @@ TEST(Texture, BothCoresAgreeAndScreenSpaceInterpolationSwims) {
   dir.write("quad.mtl", "newmtl tex\nKa 1 1 1\nKd 1 1 1\nKs 0.5 0.5 0.5\nNs 20\nmap_Kd four.png\n");
   for (const char* shading : {"flat", "gouraud", "phong"}) {
     SCOPED_TRACE(shading);
-    const Scene s = test::scene_from_toml(
+    const SceneFile s = test::scene_from_toml(
         fmt::format("[image]\nwidth = 160\nheight = 120\n[camera]\neye = [0.3, -2.2, 0.9]\n"
                     "[render]\nshading = \"{}\"\n[[lights]]\nposition = [1, -1, 2]\n"
                     "[[objects]]\nmesh = \"quad.obj\"\n",
@@ -439,7 +439,7 @@ TEST(Texture, AMissingTextureOrMaterialLibraryIsAWarning) {
   // A scene that gives the object its own material reads none of the file's textures.
   const Scene s = test::scene_from_toml(
       "[materials.m]\nkd = [1, 1, 1]\n[[objects]]\nmesh = \"quad.obj\"\nmaterial = \"m\"\n",
-      dir.path());
+      dir.path()).scene;
   ASSERT_EQ(s.warnings.size(), 1u);  // the library alone
   EXPECT_NE(s.warnings[0].find("gone.mtl"), std::string::npos);
 }
@@ -562,7 +562,7 @@ namespace {
 TEST(Model, ASceneTurnsItsFittedCameraByAngles) {
   const Scene s = test::scene_from_toml(
       "[camera]\nfit = true\nazimuth = 90\nelevation = 0\n[image]\nwidth = 400\nheight = 400\n"
-      "[[objects]]\nshape = \"cube\"\nsize = 2\ntranslate = [5, 0, 0]\n");
+      "[[objects]]\nshape = \"cube\"\nsize = 2\ntranslate = [5, 0, 0]\n").scene;
   const glm::dvec3 eye = s.camera.eye - glm::dvec3(5, 0, 0);
   EXPECT_NEAR(eye.x, 1.05 * std::sqrt(3.0) / std::sin(20.0 * kPi / 180.0), 1e-12);
   EXPECT_NEAR(eye.y, 0.0, 1e-12);

@@ -12,8 +12,8 @@ namespace shadelab {
 namespace {
 
 // One tilted triangle with three different file normals, lit by a point and a directional light.
-Scene triangle_scene(const char* mode) {
-  Scene s = test::scene_from_toml(std::string(R"(
+SceneFile triangle_scene(const char* mode) {
+  SceneFile s = test::scene_from_toml(std::string(R"(
 ambient = [0.1, 0.1, 0.1]
 [camera]
 eye = [0, 0, 3]
@@ -48,7 +48,7 @@ intensity = [0.4, 0.4, 0.4]
   o.mesh.normal_corners = {{0, 1, 2}};
   o.normals = NormalSource::File;
   o.material = 0;
-  s.objects.push_back(o);
+  s.scene.objects.push_back(o);
   return s;
 }
 
@@ -70,7 +70,7 @@ int for_interior_pixels(const PreparedScene& ps, const Image& im, F&& expect) {
 }
 
 TEST(ShadingModes, FlatIsTheModelAtTheCentroidWithTheFaceNormal) {
-  const Scene s = triangle_scene("flat");
+  const SceneFile s = triangle_scene("flat");
   const PreparedScene ps = prepare(s);
   const Image im = test::render_raycast(s);
   const glm::uvec3 t = ps.triangles[0];
@@ -85,13 +85,13 @@ TEST(ShadingModes, FlatIsTheModelAtTheCentroidWithTheFaceNormal) {
 }
 
 TEST(ShadingModes, GouraudEqualsTheModelAtVerticesAndInterpolates) {
-  const Scene s = triangle_scene("gouraud");
+  const SceneFile s = triangle_scene("gouraud");
   const PreparedScene ps = prepare(s);
   const Image im = test::render_raycast(s);
   const glm::uvec3 t = ps.triangles[0];
   glm::dvec3 vertex[3];
   for (int j = 0; j < 3; ++j) {
-    const glm::dvec3 n = glm::normalize(glm::dvec3(s.objects[0].mesh.normals[j]));
+    const glm::dvec3 n = glm::normalize(glm::dvec3(s.scene.objects[0].mesh.normals[j]));
     vertex[j] =
         test::reference_illuminate(ps.materials[0], ps.lighting, glm::dvec3(ps.positions[t[j]]), n);
     const glm::vec3 got = ps.cache.corner_colour[j];  // triangle 0, corner j
@@ -105,13 +105,14 @@ TEST(ShadingModes, GouraudEqualsTheModelAtVerticesAndInterpolates) {
 }
 
 TEST(ShadingModes, PhongEqualsTheModelWithTheInterpolatedNormal) {
-  const Scene s = triangle_scene("phong");
+  const SceneFile s = triangle_scene("phong");
   const PreparedScene ps = prepare(s);
   const Image im = test::render_raycast(s);
   const glm::uvec3 t = ps.triangles[0];
   const glm::dvec3 a(ps.positions[t.x]), b(ps.positions[t.y]), c(ps.positions[t.z]);
   glm::dvec3 nv[3];
-  for (int j = 0; j < 3; ++j) nv[j] = glm::normalize(glm::dvec3(s.objects[0].mesh.normals[j]));
+  for (int j = 0; j < 3; ++j)
+    nv[j] = glm::normalize(glm::dvec3(s.scene.objects[0].mesh.normals[j]));
   const int n = for_interior_pixels(ps, im, [&](double b1, double b2, const glm::vec3& got) {
     const double b0 = 1 - b1 - b2;
     const glm::dvec3 P = b0 * a + b1 * b + b2 * c;
@@ -125,8 +126,8 @@ TEST(ShadingModes, PhongEqualsTheModelWithTheInterpolatedNormal) {
 
 TEST(ShadingModes, CancellingNormalsFallBackToTheFaceNormal) {
   // Opposite vertex normals: halfway along the edge between them they cancel exactly.
-  Scene s = triangle_scene("phong");
-  Mesh& m = s.objects[0].mesh;
+  SceneFile s = triangle_scene("phong");
+  Mesh& m = s.scene.objects[0].mesh;
   m.normals = {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(0, 0, 1)};
   const PreparedScene ps = prepare(s);
   const glm::uvec3 t = ps.triangles[0];
@@ -148,12 +149,13 @@ TEST(ShadingModes, TwoSidedLightsTheBackWithTheNegatedNormal) {
   // Seen from behind, a two-sided face is the mirror image of its front: the same colours as
   // the scene seen from the front with the geometry and lights mirrored through its plane.
   for (const char* mode : {"flat", "gouraud", "phong"}) {
-    Scene front = triangle_scene(mode);
-    Scene back = triangle_scene(mode);
+    SceneFile front = triangle_scene(mode);
+    SceneFile back = triangle_scene(mode);
     // Reverse the triangle's winding and negate its normals: the eye now sees its back.
-    back.objects[0].mesh.triangles = {{0, 2, 1}};
-    back.objects[0].mesh.normal_corners = {{0, 2, 1}};
-    for (auto& n : back.objects[0].mesh.normals) n = -n;
+    Mesh& mesh = back.scene.objects[0].mesh;
+    mesh.triangles = {{0, 2, 1}};
+    mesh.normal_corners = {{0, 2, 1}};
+    for (auto& n : mesh.normals) n = -n;
     const Image a = test::render_raycast(front), b = test::render_raycast(back);
     EXPECT_LT(compare_images(a, b, 1e-5).max_error, 1e-5) << mode;
     back.render.two_sided = false;

@@ -48,7 +48,7 @@ TEST(Numerics, CancellingNormalsOnAThinFoldStayFinite) {
   }
   m.normal_corners = m.triangles;
   for (ShadingMode mode : {ShadingMode::Gouraud, ShadingMode::Phong}) {
-    Scene s = test::scene_from_toml(R"(
+    SceneFile s = test::scene_from_toml(R"(
 [camera]
 eye = [0, 0, 3]
 look_at = [0, 0, 0]
@@ -59,16 +59,16 @@ height = 64
 position = [0.5, 0.5, 3]
 )");
     s.render.shading = mode;
-    s.objects.push_back(test::object_from(m, NormalSource::File));
+    s.scene.objects.push_back(test::object_from(m, NormalSource::File));
     const test::CoreComparison r = test::compare_cores(s);
     EXPECT_TRUE(finite(r.raycast.image)) << name_of(mode);
     EXPECT_TRUE(finite(r.scanline.image)) << name_of(mode);
     EXPECT_TRUE(r.passes()) << name_of(mode) << " max " << r.metrics.max_error;
   }
   // Where the normal cancels exactly, the colour is the model with the face normal.
-  Scene s =
+  SceneFile s =
       test::scene_from_toml("[[lights]]\nposition = [0.5, 0.5, 3]\n[camera]\neye = [0, 0, 3]\n");
-  s.objects.push_back(test::object_from(m, NormalSource::File));
+  s.scene.objects.push_back(test::object_from(m, NormalSource::File));
   const PreparedScene ps = prepare(s);
   const glm::uvec3 t = ps.triangles[0];
   const glm::vec3 P = 0.5f * (ps.positions[t.x] + ps.positions[t.y]);
@@ -148,7 +148,7 @@ TEST(Numerics, ShadingNormalBehindTheViewerFollowsOneRuleInBothCores) {
   // Ng faces the eye but the vertex normals lean so far that Ns·V < 0 over part of each face.
   // The rule (docs/DESIGN.md): the side is the face's (Ng·V); within it Ns is used as
   // interpolated, so the colour is continuous across the shared edge. Both cores apply it.
-  Scene s = test::scene_from_toml(R"(
+  SceneFile s = test::scene_from_toml(R"(
 [camera]
 eye = [0, 0, 3]
 look_at = [0, 0, 0]
@@ -168,7 +168,7 @@ direction = [0.2, 0.3, -1]
   m.normals = {glm::normalize(glm::vec3(-0.3f, 0, 1)), lean,
                glm::normalize(glm::vec3(0.4f, 0.3f, 1)), lean};
   m.normal_corners = m.triangles;
-  s.objects.push_back(test::object_from(m, NormalSource::File));
+  s.scene.objects.push_back(test::object_from(m, NormalSource::File));
   const test::CoreComparison r = test::compare_cores(s);
   EXPECT_TRUE(r.passes());
   EXPECT_TRUE(finite(r.raycast.image));
@@ -191,8 +191,8 @@ direction = [0.2, 0.3, -1]
 }
 
 // The teapot and its camera (and light) moved by `offset` along (1, 1, 1).
-Scene offset_teapot(double offset, double scale = 1.0) {
-  Scene s = test::scene_from_toml(R"(
+SceneFile offset_teapot(double offset, double scale = 1.0) {
+  SceneFile s = test::scene_from_toml(R"(
 [image]
 width = 160
 height = 100
@@ -208,11 +208,11 @@ shape = "teapot"
 tessellation = 8
 scale = 0.5
 )");
-  s.camera.eye = (glm::dvec3(2.2, 1.8, 3.0) * scale) + offset;
-  s.camera.look_at = (glm::dvec3(0.0, 0.6, 0.0) * scale) + offset;
-  s.lights[1].position = s.lights[1].position * scale + offset;
-  s.objects[0].transform.scale = glm::dvec3(0.5 * scale);
-  s.objects[0].transform.translate = glm::dvec3(offset);
+  s.scene.camera.eye = (glm::dvec3(2.2, 1.8, 3.0) * scale) + offset;
+  s.scene.camera.look_at = (glm::dvec3(0.0, 0.6, 0.0) * scale) + offset;
+  s.scene.lights[1].position = s.scene.lights[1].position * scale + offset;
+  s.scene.objects[0].transform.scale = glm::dvec3(0.5 * scale);
+  s.scene.objects[0].transform.translate = glm::dvec3(offset);
   return s;
 }
 
@@ -249,7 +249,7 @@ TEST(Numerics, ScaleDoesNotChangeTheImage) {
 
 TEST(Numerics, NearlyCoincidentPlanesResolveToTheNearerInBoth) {
   // Two parallel planes 1e-3 apart at distance 100, near = 1e-4: the nearer one everywhere.
-  Scene s = test::scene_from_toml(R"(
+  SceneFile s = test::scene_from_toml(R"(
 [camera]
 eye = [0, 0, 100]
 look_at = [0, 0, 0]

@@ -136,20 +136,21 @@ Object random_object(Rng& r, Scene& s) {
   return o;
 }
 
-Scene random_scene(unsigned seed) {
+SceneFile random_scene(unsigned seed) {
   Rng r(seed);
-  Scene s;
+  SceneFile file;
+  Scene& s = file.scene;
   s.name = fmt::format("random scene {}", seed);
   s.ambient = r.colour(0.3);
   const int sizes[3][2] = {{24, 40}, {40, 24}, {32, 32}};
   const int pick = r.integer(0, 2);
   s.image.width = sizes[pick][0], s.image.height = sizes[pick][1];
   s.image.background = r.colour(0.2);
-  s.render.spp = r.chance(0.5) ? 1 : 4;
-  s.render.shading = ShadingMode(r.integer(0, 2));
-  s.render.specular = r.chance(0.5) ? SpecularModel::Phong : SpecularModel::Blinn;
-  s.render.two_sided = r.chance(0.8);
-  s.render.threads = 1;
+  file.render.spp = r.chance(0.5) ? 1 : 4;
+  file.render.shading = ShadingMode(r.integer(0, 2));
+  file.render.specular = r.chance(0.5) ? SpecularModel::Phong : SpecularModel::Blinn;
+  file.render.two_sided = r.chance(0.8);
+  file.render.threads = 1;
   for (int i = r.integer(0, 2); i > 0; --i) {
     s.material_names.push_back(fmt::format("m{}", i));
     s.materials.push_back(random_material(r));
@@ -175,7 +176,7 @@ Scene random_scene(unsigned seed) {
   }
   s.camera.look_at = glm::dvec3(r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3));
   s.camera.fov_y_deg = r.uniform(35, 55);
-  return s;
+  return file;
 }
 
 struct Outcome {
@@ -183,8 +184,9 @@ struct Outcome {
   double worst = 0;
 };
 
-Outcome against_oracle(const Scene& s, const oracle::Image& want, Core core) {
-  const PreparedScene ps = prepare(s);
+Outcome against_oracle(const SceneFile& file, const oracle::Image& want, Core core) {
+  const Scene& s = file.scene;
+  const PreparedScene ps = prepare(file);
   const Image got = render_frame(ps, FrameOptions().with_core(core).with_threads(1)).image;
   Outcome o;
   for (int y = 0; y < s.image.height; ++y)
@@ -217,12 +219,12 @@ TEST(Oracle, BothCoresMatchAnIndependentRendererOnRandomScenes) {
   Outcome total;
   int modes[3] = {0, 0, 0};
   for (unsigned seed = 1; seed <= kScenes; ++seed) {
-    const Scene s = random_scene(seed);
+    const SceneFile s = random_scene(seed);
     ++modes[int(s.render.shading)];
     const oracle::Image want = oracle::render(s);
     for (Core core : {Core::Raycast, Core::Scanline}) {
       const Outcome o = against_oracle(s, want, core);
-      EXPECT_EQ(o.off, 0) << s.name << " (" << name_of(s.render.shading) << ", "
+      EXPECT_EQ(o.off, 0) << s.scene.name << " (" << name_of(s.render.shading) << ", "
                           << name_of(core) << ")";
       total.checked += o.checked, total.excluded += o.excluded, total.off += o.off;
       total.covered += o.covered;

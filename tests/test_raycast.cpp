@@ -22,7 +22,7 @@ TEST(Raycast, SphereSilhouetteCoversItsProjectedDisc) {
   // material on black: the image's sum is the covered area in pixels.
   const double r = 1.0, D = 4.0, fov = 40.0;
   const int W = 320, H = 320;
-  const Scene s = test::scene_from_toml(R"(
+  const SceneFile s = test::scene_from_toml(R"(
 ambient = [1, 1, 1]
 [camera]
 eye = [0, 0, 4]
@@ -55,7 +55,7 @@ material = "white"
 }
 
 // The teapot on a plane, under a point light, with everything moved by `offset`.
-Scene moved_scene(double offset, const char* mode) {
+SceneFile moved_scene(double offset, const char* mode) {
   const std::string o = std::to_string(offset);
   return test::scene_from_toml(std::string(R"(
 [camera]
@@ -99,7 +99,7 @@ TEST(Raycast, SceneMovedWithItsCameraGivesTheSameImage) {
 
 TEST(Raycast, ThreadCountDoesNotChangeOneBit) {
   for (const char* mode : {"flat", "gouraud", "phong"}) {
-    Scene s = moved_scene(0.0, mode);
+    SceneFile s = moved_scene(0.0, mode);
     s.render.spp = 4;
     const Image one = test::render_raycast(s, 1), two = test::render_raycast(s, 2);
     ASSERT_EQ(one.pixels.size(), two.pixels.size());
@@ -111,7 +111,7 @@ TEST(Raycast, ThreadCountDoesNotChangeOneBit) {
 
 TEST(Raycast, HitsCarryBarycentricsAndViewDepth) {
   // A plane at z = 0 seen from z = 5: every hit's depth is 5 (t is view depth).
-  const Scene s = test::scene_from_toml(R"(
+  const SceneFile s = test::scene_from_toml(R"(
 [camera]
 eye = [0, 0, 5]
 look_at = [0, 0, 0]
@@ -158,7 +158,7 @@ rotate = [90, 0, 0]
 // leftovers, which the shading core's shadowed Gouraud turned into a NaN background pixel.)
 TEST(Raycast, AMissIsZeroBarycentricsWhateverTheBufferHeld) {
   // A small plane in the middle of a 16×16 frame: a ring of misses round it.
-  const Scene s = test::scene_from_toml(R"(
+  const SceneFile s = test::scene_from_toml(R"(
 [camera]
 eye = [0, 0, 5]
 look_at = [0, 0, 0]

@@ -15,7 +15,7 @@
 namespace shadelab {
 namespace {
 
-Scene analytic_scene(const std::string& objects) {
+SceneFile analytic_scene(const std::string& objects) {
   return test::scene_from_toml(R"(
 [camera]
 eye = [0.4, 1.6, 4.5]
@@ -41,11 +41,11 @@ int for_grid_hits(const ReferenceCore& rc, const PreparedScene& ps, F&& f) {
 }
 
 TEST(Reference, SphereHitsAreOnTheSphereWithRadialNormals) {
-  const Scene s = analytic_scene(
+  const SceneFile s = analytic_scene(
       "[[objects]]\nshape = \"sphere\"\nradius = 1.3\ntranslate = [0.2, 0.3, -0.1]\n");
   const PreparedScene ps = prepare(s);
-  const ReferenceCore rc(s, ps);
-  const glm::dvec3 centre = glm::dvec3(0.2, 0.3, -0.1) - s.camera.eye;
+  const ReferenceCore rc(s.scene, ps);
+  const glm::dvec3 centre = glm::dvec3(0.2, 0.3, -0.1) - s.scene.camera.eye;
   const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
     EXPECT_NEAR(glm::length(h.position - centre), 1.3, 1e-12);
     const glm::dvec3 radial = glm::normalize(h.position - centre);
@@ -55,12 +55,12 @@ TEST(Reference, SphereHitsAreOnTheSphereWithRadialNormals) {
 }
 
 TEST(Reference, TorusHitsArePolishedOntoTheQuartic) {
-  const Scene s = analytic_scene(
+  const SceneFile s = analytic_scene(
       "[[objects]]\nshape = \"torus\"\nmajor = 1.2\nminor = 0.35\nrotate = [30, 0, 0]\n");
   const PreparedScene ps = prepare(s);
-  const ReferenceCore rc(s, ps);
-  const glm::dmat4 to_object =
-      glm::inverse(translation(-s.camera.eye) * object_to_world(s.objects[0].transform));
+  const ReferenceCore rc(s.scene, ps);
+  const glm::dmat4 to_object = glm::inverse(translation(-s.scene.camera.eye) *
+                                            object_to_world(s.scene.objects[0].transform));
   int polished = 0;
   const int n = for_grid_hits(rc, ps, [&](const ReferenceHit& h) {
     EXPECT_LT(h.residual, 1e-12);
@@ -78,11 +78,11 @@ TEST(Reference, TorusHitsArePolishedOntoTheQuartic) {
 }
 
 TEST(Reference, TeapotHitsLieOnThePatches) {
-  const Scene s = analytic_scene("[[objects]]\nshape = \"teapot\"\nscale = 0.5\n");
+  const SceneFile s = analytic_scene("[[objects]]\nshape = \"teapot\"\nscale = 0.5\n");
   const PreparedScene ps = prepare(s);
-  const ReferenceCore rc(s, ps);
-  const glm::dmat4 to_object =
-      glm::inverse(translation(-s.camera.eye) * object_to_world(s.objects[0].transform));
+  const ReferenceCore rc(s.scene, ps);
+  const glm::dmat4 to_object = glm::inverse(translation(-s.scene.camera.eye) *
+                                            object_to_world(s.scene.objects[0].transform));
   // The distance from p to the nearest patch, found here and not by the core: on each patch
   // the nearest of a 33×33 grid, then Gauss-Newton on |S(u, v) − p|² from there; the least.
   const auto distance_to_patches = [](const glm::dvec3& p) {
@@ -122,13 +122,13 @@ TEST(Reference, TeapotHitsLieOnThePatches) {
 }
 
 TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
-  Scene s = load_scene(test::source_dir() / "scenes/teapot.toml");
-  s.image.width = 200;
-  s.image.height = 112;
+  SceneFile s = load_scene(test::source_dir() / "scenes/teapot.toml");
+  s.scene.image.width = 200;
+  s.scene.image.height = 112;
   PreparedScene ps = prepare(s);
   const auto reference_at = [&](int spp) {
     ps.spp = spp;
-    return render_frame(ps, FrameOptions().with_core(Core::Reference).with_scene(&s)).image;
+    return render_frame(ps, FrameOptions().with_core(Core::Reference).with_scene(&s.scene)).image;
   };
   const Image a = reference_at(16), b = reference_at(64);
   const Comparison c = compare_images(a, b, 1.0 / 255.0);
@@ -137,8 +137,8 @@ TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
   EXPECT_LT(c.rmse, 5e-3);
   // …and the tessellated cores approach it: a fine teapot at 16 spp is closer than a coarse one.
   const auto error_at = [&](int t) {
-    Scene fine = s;
-    retessellate(fine.objects[0], t);
+    SceneFile fine = s;
+    retessellate(fine.scene.objects[0], t);
     fine.render.spp = 16;
     const PreparedScene pf = prepare(fine);
     return compare_images(render_frame(pf, FrameOptions()).image, b, 1.0).rmse;
@@ -147,8 +147,8 @@ TEST(Reference, SixtyFourSamplesConvergeFromSixteen) {
 }
 
 TEST(Reference, MeshesAndTerrainAreRefused) {
-  const Scene s = analytic_scene("[[objects]]\nshape = \"terrain\"\n");
-  EXPECT_THROW(ReferenceCore(s, prepare(s)), InputError);
+  const SceneFile s = analytic_scene("[[objects]]\nshape = \"terrain\"\n");
+  EXPECT_THROW(ReferenceCore(s.scene, prepare(s)), InputError);
   const test::CliResult r =
       test::run_cli("render " + (test::source_dir() / "scenes/bunny.toml").string() +
                     " --core reference -q -o /tmp/shadelab-never-written.png");
@@ -163,11 +163,11 @@ TEST(Reference, MeshesAndTerrainAreRefused) {
 // The plane is a square of its size: a ray hits it exactly where |x| and |z| are within half the
 // size (seen from straight above, in closed form).
 TEST(Reference, APlaneEndsAtHalfItsSize) {
-  const Scene s = test::scene_from_toml(
+  const SceneFile s = test::scene_from_toml(
       "[camera]\neye = [0, 3, 0]\nlook_at = [0, 0, 0]\nup = [0, 0, -1]\n[image]\nwidth = 8\n"
       "height = 8\n[[objects]]\nshape = \"plane\"\nsize = 2\n");
   const PreparedScene ps = prepare(s);
-  const ReferenceCore rc(s, ps);
+  const ReferenceCore rc(s.scene, ps);
   int hits = 0, checked = 0;
   for (double x = -1.9; x < 2; x += 0.2)
     for (double z = -1.9; z < 2; z += 0.2) {

@@ -17,7 +17,7 @@ namespace shadelab {
 namespace {
 
 // A camera at (0, 0, 5) looking at the origin, W×H, `spp`, and the text of more TOML.
-Scene head_on(int width, int height, int spp, const char* shading = "gouraud",
+SceneFile head_on(int width, int height, int spp, const char* shading = "gouraud",
               const std::string& more = "") {
   return test::scene_from_toml(fmt::format(R"(
 [camera]
@@ -65,7 +65,7 @@ Mesh jittered_grid(int nx, int ny, double sx, double sy, double jitter, unsigned
 }
 
 // Every image sample's coverage count under the scanline core.
-std::vector<std::uint32_t> coverage_of(const Scene& s) {
+std::vector<std::uint32_t> coverage_of(const SceneFile& s) {
   const PreparedScene ps = prepare(s);
   std::vector<std::uint32_t> counts(std::size_t(ps.camera.width) * ps.camera.height * ps.spp, 0);
   auto core = std::make_shared<ScanlineCore>(ps);
@@ -77,11 +77,11 @@ std::vector<std::uint32_t> coverage_of(const Scene& s) {
 TEST(Watertight, JitteredGridIsCoveredExactlyOnceAndRaysMissNothing) {
   for (int spp : {1, 4}) {
     for (double tilt : {0.0, 35.0}) {
-      Scene s = head_on(320, 240, spp);
+      SceneFile s = head_on(320, 240, spp);
       Object o = test::object_from(jittered_grid(100, 80, 6.0, 5.0, 0.24, 11 + spp));
       o.transform.rotate_deg = {tilt, tilt / 2, 0};
-      s.objects.push_back(o);
-      ASSERT_GT(s.objects[0].mesh.triangle_count(), 9000u);
+      s.scene.objects.push_back(o);
+      ASSERT_GT(s.scene.objects[0].mesh.triangle_count(), 9000u);
       const std::vector<std::uint32_t> counts = coverage_of(s);
       std::size_t twice = 0, never = 0;
       for (std::uint32_t c : counts) twice += c > 1, never += c == 0;
@@ -96,7 +96,7 @@ TEST(Watertight, JitteredGridIsCoveredExactlyOnceAndRaysMissNothing) {
 
 // fov 90° and a camera 1 unit away put NDC on the world's x and y: with 64×64 pixels, vertex
 // (x, y) lands on pixel (32 + 32x, 32 − 32y) exactly.
-Scene pixel_aligned(const char* shading) {
+SceneFile pixel_aligned(const char* shading) {
   return test::scene_from_toml(fmt::format(R"(
 [camera]
 eye = [0, 0, 1]
@@ -115,9 +115,9 @@ position = [0.3, 0.2, 2]
 
 TEST(Watertight, EdgesThroughPixelCentres) {
   // Grid edges at multiples of 1/32 offset by 1/64 run along rows and columns of pixel centres.
-  Scene s = pixel_aligned("gouraud");
+  SceneFile s = pixel_aligned("gouraud");
   Mesh m = jittered_grid(32, 32, 1.0 + 1.0 / 64, 1.0 + 1.0 / 64, 0.0, 3);
-  s.objects.push_back(test::object_from(m));
+  s.scene.objects.push_back(test::object_from(m));
   const std::vector<std::uint32_t> counts = coverage_of(s);
   EXPECT_EQ(std::count(counts.begin(), counts.end(), 1u), std::ptrdiff_t(counts.size()));
   const test::CoreComparison r = test::compare_cores(s);
@@ -131,7 +131,7 @@ TEST(Watertight, EdgesThroughPixelCentres) {
 // whose three edges run through pixel centres owns the samples on its top and left edges and
 // not those on its bottom-right edge or its bottom and right corners.
 TEST(Watertight, TheFillRuleIsTopLeft) {
-  Scene s = pixel_aligned("flat");
+  SceneFile s = pixel_aligned("flat");
   // Pixel (8.5, 8.5), (8.5, 24.5), (24.5, 8.5): a top edge on row 8's centres, a left edge on
   // column 8's, and the hypotenuse x + y = 33 through centres such as (16.5, 16.5).
   const auto world = [](double px, double py) {
@@ -141,7 +141,7 @@ TEST(Watertight, TheFillRuleIsTopLeft) {
   m.positions = {world(8.5, 8.5), world(8.5, 24.5), world(24.5, 8.5)};
   m.triangles = {{0, 1, 2}};
   m.polygons = {0};
-  s.objects.push_back(test::object_from(m));
+  s.scene.objects.push_back(test::object_from(m));
   const std::vector<std::uint32_t> counts = coverage_of(s);
   const auto covered = [&](int i, int j) { return counts[std::size_t(j) * 64 + i] == 1; };
   EXPECT_TRUE(covered(8, 8));    // the top-left corner
@@ -161,7 +161,7 @@ TEST(Watertight, TheFillRuleIsTopLeft) {
 
 TEST(HardCases, TriangleCrossingTheNearPlane) {
   // A floor that runs from behind the eye to the horizon: cut at the near plane, nothing wraps.
-  Scene s = test::scene_from_toml(R"(
+  SceneFile s = test::scene_from_toml(R"(
 [camera]
 eye = [0, 0.5, 0]
 look_at = [0, 0.3, -5]
@@ -190,14 +190,14 @@ subdivisions = 2
 
 TEST(HardCases, NearPlaneCutLooksTheSameInBoth) {
   // A plane slanting away from the camera, cut by near = 4.5 across the middle of the image.
-  Scene s = head_on(160, 120, 4, "phong", R"(
+  SceneFile s = head_on(160, 120, 4, "phong", R"(
 [[objects]]
 shape = "plane"
 size = 6
 subdivisions = 3
 rotate = [60, 0, 0]
 )");
-  s.camera.near = 4.5;
+  s.scene.camera.near = 4.5;
   const test::CoreComparison r = test::compare_cores(s);
   EXPECT_TRUE(r.passes()) << r.metrics.max_error;
   EXPECT_GE(r.metrics.visibility_agreement, 0.9999);
@@ -206,15 +206,15 @@ rotate = [60, 0, 0]
 }
 
 TEST(HardCases, EyeInsideAClosedMesh) {
-  Scene s = head_on(128, 96, 1, "phong", R"(
+  SceneFile s = head_on(128, 96, 1, "phong", R"(
 [[objects]]
 shape = "sphere"
 radius = 8
 stacks = 24
 slices = 48
 )");
-  s.lights[0].position = {0.5, 0.5, 5.5};
-  s.camera.look_at = {0, 0, 6};
+  s.scene.lights[0].position = {0.5, 0.5, 5.5};
+  s.scene.camera.look_at = {0, 0, 6};
   const test::CoreComparison r = test::compare_cores(s);
   EXPECT_TRUE(r.passes()) << r.metrics.max_error;
   EXPECT_GE(r.metrics.visibility_agreement, 0.9999);
@@ -224,7 +224,7 @@ slices = 48
 
 TEST(HardCases, SubPixelTriangles) {
   // 130k triangles in a sphere ~60 pixels across: most are far smaller than a pixel.
-  Scene s = head_on(128, 128, 4, "phong", R"(
+  SceneFile s = head_on(128, 128, 4, "phong", R"(
 [[objects]]
 shape = "sphere"
 radius = 0.8
@@ -248,8 +248,8 @@ TEST(HardCases, Slivers) {
   for (int i = 0; i < n; ++i)
     m.triangles.push_back({0, std::uint32_t(i + 1), std::uint32_t(i + 2)});
   for (int spp : {1, 4}) {
-    Scene s = head_on(200, 150, spp);
-    s.objects.push_back(test::object_from(m));
+    SceneFile s = head_on(200, 150, spp);
+    s.scene.objects.push_back(test::object_from(m));
     const std::vector<std::uint32_t> counts = coverage_of(s);
     EXPECT_EQ(std::count_if(counts.begin(), counts.end(), [](std::uint32_t c) { return c > 1; }),
               0);
@@ -263,7 +263,7 @@ TEST(HardCases, Slivers) {
 
 TEST(HardCases, VerticesAMillionPixelsOffScreen) {
   // Two triangles of a quad whose corners project 10⁶ pixels beyond the image.
-  Scene s = head_on(160, 120, 4, "gouraud");
+  SceneFile s = head_on(160, 120, 4, "gouraud");
   const double half_width =
       5.0 * std::tan(20.0 * M_PI / 180.0) * 160.0 / 120.0;  // world units at z = 0
   const double far = half_width * (1e6 / 80.0);
@@ -271,7 +271,7 @@ TEST(HardCases, VerticesAMillionPixelsOffScreen) {
   m.positions = {
       {-far, -far * 0.7, 0}, {far, -far * 0.9, 0}, {far * 1.1, far, 0}, {-far, far * 0.8, 0}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
-  s.objects.push_back(test::object_from(m));
+  s.scene.objects.push_back(test::object_from(m));
   const std::vector<std::uint32_t> counts = coverage_of(s);
   EXPECT_EQ(std::count(counts.begin(), counts.end(), 1u), std::ptrdiff_t(counts.size()));
   const test::CoreComparison r = test::compare_cores(s);
@@ -281,7 +281,7 @@ TEST(HardCases, VerticesAMillionPixelsOffScreen) {
 
 TEST(HardCases, MeshFarFromTheOriginViewedUpClose) {
   const auto scene = [](double offset) {
-    Scene s = test::scene_from_toml(R"(
+    SceneFile s = test::scene_from_toml(R"(
 [image]
 width = 160
 height = 120
@@ -292,10 +292,10 @@ shape = "teapot"
 tessellation = 8
 scale = 0.5
 )");
-    s.camera.eye = glm::dvec3(0.9, 1.1, 1.1) + offset;
-    s.camera.look_at = glm::dvec3(0.0, 0.6, 0.0) + offset;
-    s.lights[0].position += offset;
-    s.objects[0].transform.translate = glm::dvec3(offset);
+    s.scene.camera.eye = glm::dvec3(0.9, 1.1, 1.1) + offset;
+    s.scene.camera.look_at = glm::dvec3(0.0, 0.6, 0.0) + offset;
+    s.scene.lights[0].position += offset;
+    s.scene.objects[0].transform.translate = glm::dvec3(offset);
     return s;
   };
   const test::CoreComparison at_origin = test::compare_cores(scene(0.0)),
@@ -307,9 +307,9 @@ scale = 0.5
 }
 
 TEST(Scanline, ThreadCountDoesNotChangeOneBit) {
-  Scene s = load_scene(test::source_dir() / "scenes/teapot.toml");
-  s.image.width = 300;
-  s.image.height = 200;
+  SceneFile s = load_scene(test::source_dir() / "scenes/teapot.toml");
+  s.scene.image.width = 300;
+  s.scene.image.height = 200;
   s.render.spp = 4;
   const PreparedScene ps = prepare(s);
   const FrameOptions options = FrameOptions().with_core(Core::Scanline).with_prims(true);
@@ -322,30 +322,30 @@ TEST(Scanline, ThreadCountDoesNotChangeOneBit) {
 }
 
 TEST(Scanline, ZeroAreaTrianglesProduceNothing) {
-  Scene s = head_on(64, 64, 1);
+  SceneFile s = head_on(64, 64, 1);
   Mesh m;
   m.positions = {{-1, -1, 0}, {1, 1, 0}, {0.5f, 0.5f, 0}, {-1, 1, 0}, {1, -1, 0}};
   m.triangles = {{0, 1, 2}};  // collinear: refused by prepare, and by the scanline core besides
   m.triangles.push_back({3, 4, 0});
-  s.objects.push_back(test::object_from(m));
+  s.scene.objects.push_back(test::object_from(m));
   const PreparedScene ps = prepare(s);
   EXPECT_EQ(ps.triangle_count(), 1u);
   EXPECT_EQ(ps.degenerate, 1u);
   // A triangle seen exactly edge-on has zero area on screen.
-  Scene edge = head_on(64, 64, 1);
+  SceneFile edge = head_on(64, 64, 1);
   Mesh e;
   e.positions = {{-1, 0, -1}, {1, 0, -1}, {0, 0, 1}};
   e.triangles = {{0, 1, 2}};
-  edge.camera.eye = {0, 0, 5};
-  edge.objects.push_back(test::object_from(e));
+  edge.scene.camera.eye = {0, 0, 5};
+  edge.scene.objects.push_back(test::object_from(e));
   const std::vector<std::uint32_t> counts = coverage_of(edge);
   EXPECT_EQ(std::count(counts.begin(), counts.end(), 0u), std::ptrdiff_t(counts.size()));
 }
 
 // A 1-quad plane with very different colours at its corners (a point light close to one), so
 // that Gouraud interpolation has something to get wrong.
-Scene gouraud_plane(double tilt_deg) {
-  Scene s = head_on(200, 150, 1, "gouraud",
+SceneFile gouraud_plane(double tilt_deg) {
+  SceneFile s = head_on(200, 150, 1, "gouraud",
                     fmt::format(R"(
 [[objects]]
 shape = "plane"
@@ -353,13 +353,13 @@ size = 8
 rotate = [{}, 0, 0]
 )",
                                 90.0 - tilt_deg));
-  s.lights[0].position = {-3.5, 0.6, 3.5};
-  s.lights[0].attenuation = {0.2f, 0.f, 0.5f};
+  s.scene.lights[0].position = {-3.5, 0.6, 3.5};
+  s.scene.lights[0].attenuation = {0.2f, 0.f, 0.5f};
   return s;
 }
 
 TEST(ScreenSpaceInterpolation, IsWrongAtGrazingAnglesAndExactHeadOn) {
-  const auto error_of = [](const Scene& s) {
+  const auto error_of = [](const SceneFile& s) {
     const PreparedScene ps = prepare(s);
     const Frame perspective =
         render_frame(ps, FrameOptions().with_core(Core::Scanline));

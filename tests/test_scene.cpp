@@ -9,21 +9,21 @@ namespace shadelab {
 namespace {
 
 TEST(Scene, EmptySceneHasTheDocumentedDefaults) {
-  const Scene s = test::scene_from_toml("");
-  EXPECT_EQ(s.image.width, 1280);
-  EXPECT_EQ(s.image.height, 720);
+  const SceneFile s = test::scene_from_toml("");
+  EXPECT_EQ(s.scene.image.width, 1280);
+  EXPECT_EQ(s.scene.image.height, 720);
   EXPECT_EQ(s.render.core, Core::Raycast);
   EXPECT_EQ(s.render.shading, ShadingMode::Phong);
   EXPECT_EQ(s.render.specular, SpecularModel::Phong);
   EXPECT_TRUE(s.render.two_sided);
   EXPECT_EQ(s.render.spp, 1);
-  EXPECT_EQ(s.camera.eye, glm::dvec3(0, 1, 5));
-  EXPECT_EQ(s.camera.fov_y_deg, 40.0);
-  EXPECT_EQ(s.ambient, glm::vec3(0.1f));
+  EXPECT_EQ(s.scene.camera.eye, glm::dvec3(0, 1, 5));
+  EXPECT_EQ(s.scene.camera.fov_y_deg, 40.0);
+  EXPECT_EQ(s.scene.ambient, glm::vec3(0.1f));
 }
 
 TEST(Scene, KeysAreRead) {
-  const Scene s = test::scene_from_toml(R"(
+  const SceneFile s = test::scene_from_toml(R"(
 ambient = [0.2, 0.3, 0.4]
 [camera]
 eye = [1, 2, 3]
@@ -63,27 +63,27 @@ translate = [1, 0, 0]
 rotate = [0, 90, 0]
 scale = [1, 2, 3]
 )");
-  EXPECT_EQ(s.ambient, glm::vec3(0.2f, 0.3f, 0.4f));
-  EXPECT_EQ(s.camera.up, glm::dvec3(0, 0, 1));
-  EXPECT_EQ(s.camera.near, 0.01);
-  EXPECT_EQ(s.image.width, 64);
+  EXPECT_EQ(s.scene.ambient, glm::vec3(0.2f, 0.3f, 0.4f));
+  EXPECT_EQ(s.scene.camera.up, glm::dvec3(0, 0, 1));
+  EXPECT_EQ(s.scene.camera.near, 0.01);
+  EXPECT_EQ(s.scene.image.width, 64);
   EXPECT_EQ(s.render.shading, ShadingMode::Gouraud);
   EXPECT_EQ(s.render.specular, SpecularModel::Blinn);
   EXPECT_FALSE(s.render.two_sided);
   EXPECT_EQ(s.render.spp, 9);
   EXPECT_EQ(s.render.threads, 3);
-  ASSERT_EQ(s.materials.size(), 1u);
-  EXPECT_EQ(s.materials[0].ka, glm::vec3(0.1f, 0.2f, 0.3f));
-  EXPECT_EQ(s.materials[0].ns, 0.f);
-  ASSERT_EQ(s.lights.size(), 2u);
-  EXPECT_TRUE(s.lights[0].directional);
-  EXPECT_FALSE(s.lights[1].directional);
-  EXPECT_EQ(s.lights[1].attenuation, glm::vec3(1, 0.5f, 0.25f));
-  ASSERT_EQ(s.objects.size(), 1u);
-  EXPECT_EQ(s.objects[0].mesh.triangle_count(), 2u * 12 * 6);
-  EXPECT_EQ(s.objects[0].material, 0);
-  EXPECT_EQ(s.objects[0].normals, NormalSource::Exact);
-  EXPECT_EQ(s.objects[0].transform.scale, glm::dvec3(1, 2, 3));
+  ASSERT_EQ(s.scene.materials.size(), 1u);
+  EXPECT_EQ(s.scene.materials[0].ka, glm::vec3(0.1f, 0.2f, 0.3f));
+  EXPECT_EQ(s.scene.materials[0].ns, 0.f);
+  ASSERT_EQ(s.scene.lights.size(), 2u);
+  EXPECT_TRUE(s.scene.lights[0].directional);
+  EXPECT_FALSE(s.scene.lights[1].directional);
+  EXPECT_EQ(s.scene.lights[1].attenuation, glm::vec3(1, 0.5f, 0.25f));
+  ASSERT_EQ(s.scene.objects.size(), 1u);
+  EXPECT_EQ(s.scene.objects[0].mesh.triangle_count(), 2u * 12 * 6);
+  EXPECT_EQ(s.scene.objects[0].material, 0);
+  EXPECT_EQ(s.scene.objects[0].normals, NormalSource::Exact);
+  EXPECT_EQ(s.scene.objects[0].transform.scale, glm::dvec3(1, 2, 3));
 }
 
 // A code point that toml++ 3.3.0's whitespace table leaves out, where a value must end, reached
@@ -173,14 +173,14 @@ TEST(Scene, MeshErrorsSayWhichObjectAndWhereInTheMesh) {
 }
 
 TEST(Scene, DefaultSceneIsTheTeapotOnAPlaneWithTwoLights) {
-  const Scene s = default_scene();
-  ASSERT_EQ(s.objects.size(), 2u);
-  EXPECT_EQ(s.objects[0].label, "objects[0] (teapot)");
-  EXPECT_EQ(s.objects[1].label, "objects[1] (plane)");
-  EXPECT_EQ(s.lights.size(), 2u);
+  const SceneFile s = default_scene();
+  ASSERT_EQ(s.scene.objects.size(), 2u);
+  EXPECT_EQ(s.scene.objects[0].label, "objects[0] (teapot)");
+  EXPECT_EQ(s.scene.objects[1].label, "objects[1] (plane)");
+  EXPECT_EQ(s.scene.lights.size(), 2u);
   // The compiled-in text is scenes/default.toml.
-  const Scene file = load_scene(test::source_dir() / "scenes/default.toml");
-  EXPECT_EQ(file.triangle_count(), s.triangle_count());
+  const SceneFile file = load_scene(test::source_dir() / "scenes/default.toml");
+  EXPECT_EQ(file.scene.triangle_count(), s.scene.triangle_count());
 }
 
 TEST(Scene, EveryExampleSceneLoads) {
@@ -204,14 +204,14 @@ TEST(Scene, TheReadmesExampleIsAValidScene) {
   ASSERT_NE(open, std::string::npos);
   const std::size_t close = readme.find("```", open + 8);
   ASSERT_NE(close, std::string::npos);
-  const Scene s = parse_scene(readme.substr(open + 8, close - open - 8), "README.md",
+  const SceneFile s = parse_scene(readme.substr(open + 8, close - open - 8), "README.md",
                               std::string(SHADELAB_SOURCE_DIR) + "/scenes");
-  ASSERT_EQ(s.objects.size(), 1u);
-  EXPECT_GT(s.objects[0].mesh.triangle_count(), 60000u);  // the bunny
-  ASSERT_EQ(s.material_names, std::vector<std::string>{"gold"});
-  EXPECT_EQ(s.objects[0].material, 0);
-  ASSERT_EQ(s.lights.size(), 1u);
-  EXPECT_FALSE(s.lights[0].directional);
+  ASSERT_EQ(s.scene.objects.size(), 1u);
+  EXPECT_GT(s.scene.objects[0].mesh.triangle_count(), 60000u);  // the bunny
+  ASSERT_EQ(s.scene.material_names, std::vector<std::string>{"gold"});
+  EXPECT_EQ(s.scene.objects[0].material, 0);
+  ASSERT_EQ(s.scene.lights.size(), 1u);
+  EXPECT_FALSE(s.scene.lights[0].directional);
 }
 
 }  // namespace

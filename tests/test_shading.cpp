@@ -144,13 +144,13 @@ TEST(Illumination, LightBehindTheSurfaceGivesAmbientOnly) {
 TEST(Illumination, AMissIsTheBackgroundWhateverItsLanesHold) {
   for (const char* mode : {"flat", "gouraud", "phong"}) {
     SCOPED_TRACE(mode);
-    Scene s = test::scene_from_toml(plane_scene(mode, "kd = [0.5, 0.5, 0.5]", R"(
+    SceneFile s = test::scene_from_toml(plane_scene(mode, "kd = [0.5, 0.5, 0.5]", R"(
 [[lights]]
 type = "point"
 position = [1, 2, 3]
 shadows = true
 )"));
-    s.image.background = glm::vec3(0.25f, 0.5f, 0.75f);
+    s.scene.image.background = glm::vec3(0.25f, 0.5f, 0.75f);
     const PreparedScene ps = prepare(s);
     const Tile tile{0, 0, 8, 8};
     SampleBuffer buffer;
@@ -170,7 +170,7 @@ shadows = true
       if (i % 2 == 0) {
         EXPECT_TRUE(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z)) << i;
       } else {
-        EXPECT_EQ(c, s.image.background) << i;
+        EXPECT_EQ(c, s.scene.image.background) << i;
       }
     }
   }

@@ -46,9 +46,9 @@ std::string scene_toml(const ShadowScene& s, bool shadows) {
 Image render_with(const ShadowScene& s, bool shadows, Core core, const std::string& shading = "phong") {
   ShadowScene t = s;
   t.render += fmt::format("shading = \"{}\"\n", shading);
-  const Scene scene = test::scene_from_toml(scene_toml(t, shadows));
+  const SceneFile scene = test::scene_from_toml(scene_toml(t, shadows));
   const PreparedScene ps = prepare(scene);
-  return render_frame(ps, FrameOptions().with_core(core).with_scene(&scene)).image;
+  return render_frame(ps, FrameOptions().with_core(core).with_scene(&scene.scene)).image;
 }
 
 // What the closed form sees through image point (px, py): 0 the background, 1 the sphere, 2 the
@@ -205,9 +205,9 @@ TEST(Shadows, NoAcneFarFromTheOrigin) {
     };
     Image im[2];
     for (int i = 0; i < 2; ++i) {
-      const Scene scene = test::scene_from_toml(toml(i == 1));
+      const SceneFile scene = test::scene_from_toml(toml(i == 1));
       const PreparedScene ps = prepare(scene);
-      im[i] = render_frame(ps, FrameOptions().with_core(core).with_scene(&scene)).image;
+      im[i] = render_frame(ps, FrameOptions().with_core(core).with_scene(&scene.scene)).image;
     }
     std::size_t plane = 0, differ = 0;
     for (std::size_t p = 0; p < im[0].pixels.size(); ++p) {
@@ -293,7 +293,7 @@ TEST(Shadows, PcfFiltersTheEdgeIntoFractions) {
   const auto visibilities = [&](const std::string& extra) {
     ShadowScene t = s;
     t.render += extra;
-    const Scene scene = test::scene_from_toml(scene_toml(t, true));
+    const SceneFile scene = test::scene_from_toml(scene_toml(t, true));
     const PreparedScene ps = prepare(scene);
     return render_frame(ps, FrameOptions().with_core(Core::Scanline).with_shadows(true)).shadows;
   };

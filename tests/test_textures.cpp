@@ -447,12 +447,12 @@ TEST(TextureFile, ASceneMaterialLeavesTheFilesTexturesUnread) {
   textured_quad_mesh(dir, "t.png", make_png(PngSpec{}, {"\x10\x20\x30"}));
   std::remove((dir / "t.png").string().c_str());
   EXPECT_EQ(load_mesh(dir / "quad.obj").warnings.size(), 1u);  // read alone: a missing file
-  const Scene s = test::scene_from_toml(
+  const SceneFile s = test::scene_from_toml(
       "[materials.red]\nkd = [1, 0, 0]\n[[objects]]\nmesh = \"quad.obj\"\nmaterial = \"red\"\n",
       dir.path());
-  ASSERT_EQ(s.objects.size(), 1u);
-  EXPECT_TRUE(s.objects[0].mesh.textures.empty());
-  EXPECT_TRUE(s.warnings.empty());
+  ASSERT_EQ(s.scene.objects.size(), 1u);
+  EXPECT_TRUE(s.scene.objects[0].mesh.textures.empty());
+  EXPECT_TRUE(s.scene.warnings.empty());
 }
 
 }  // namespace

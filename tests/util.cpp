@@ -43,7 +43,7 @@ std::filesystem::path TempDir::write(const std::string& name, const std::string&
   return p;
 }
 
-Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base) {
+SceneFile scene_from_toml(const std::string& toml, const std::filesystem::path& base) {
   return parse_scene(toml, "test.toml", base);
 }
 
@@ -56,13 +56,13 @@ std::string parse_error(const std::string& toml) {
   return "(no error)";
 }
 
-Image render_raycast(const Scene& scene, int threads) {
-  const PreparedScene ps = prepare(scene);
+Image render_raycast(const SceneFile& file, int threads) {
+  const PreparedScene ps = prepare(file);
   return render_frame(ps, FrameOptions().with_threads(threads)).image;
 }
 
-CoreComparison compare_cores(const Scene& scene, Interp interp) {
-  const PreparedScene ps = prepare(scene);
+CoreComparison compare_cores(const SceneFile& file, Interp interp) {
+  const PreparedScene ps = prepare(file);
   CoreComparison c;
   const FrameOptions options = FrameOptions().with_interp(interp).with_prims(true);
   c.raycast = render_frame(ps, FrameOptions(options).with_core(Core::Raycast));

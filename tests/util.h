@@ -35,12 +35,12 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-Scene scene_from_toml(const std::string& toml, const std::filesystem::path& base = ".");
+SceneFile scene_from_toml(const std::string& toml, const std::filesystem::path& base = ".");
 // The message of the InputError scene_from_toml(toml) throws, or "(no error)".
 std::string parse_error(const std::string& toml);
 
 // The ray-cast core's frame of `scene`, with `threads` threads.
-Image render_raycast(const Scene& scene, int threads = 0);
+Image render_raycast(const SceneFile& file, int threads = 0);
 
 // Both cores on one prepared scene, compared as `shadelab compare` compares them.
 struct CoreComparison {
@@ -49,7 +49,7 @@ struct CoreComparison {
   // compare's default verdict: at most 0.01 % of pixels off by more than 1/255
   bool passes() const { return metrics.over_fraction * 100.0 <= 0.01; }
 };
-CoreComparison compare_cores(const Scene& scene, Interp interp = Interp::Perspective);
+CoreComparison compare_cores(const SceneFile& file, Interp interp = Interp::Perspective);
 
 // An object from a mesh built in the test.
 Object object_from(Mesh mesh, NormalSource normals = NormalSource::Average, int material = -1);

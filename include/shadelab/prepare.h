@@ -147,17 +147,21 @@ double near_distance(const CameraDesc& camera, const Bounds& bounds);
 // and its furthest corner from the eye.
 constexpr double kMinSceneSpan = 1e-8, kMaxSceneSpan = 1e11;
 
-// Uses scene.render (mode, specular, two-sidedness, spp) and scene.image (size, background).
-// Throws RunError beyond kMaxTriangles, InputError (naming the scene) for a scene outside
+// The scene as `options` render it: their mode, specular term, two-sidedness, spp, shadow maps
+// and threads (the count its loops use), and scene.image's size and background. Throws RunError
+// beyond kMaxTriangles, InputError (naming the scene) for a scene outside
 // [kMinSceneSpan, kMaxSceneSpan].
-PreparedScene prepare(const Scene& scene);
+PreparedScene prepare(const Scene& scene, const RenderOptions& options);
+// A scene file as its own [render] table renders it.
+inline PreparedScene prepare(const SceneFile& file) { return prepare(file.scene, file.render); }
 // prepare(), freeing each object's mesh as soon as it is prepared, for a caller that renders
 // with the triangle cores only (they read the prepared scene alone): a 4M-triangle scene's
 // object-space copy (~110 MB) is gone before the shading mode's arrays are made, where
 // preparing would otherwise peak. The objects keep everything but their meshes.
-PreparedScene prepare_and_release(Scene& scene);
+PreparedScene prepare_and_release(Scene& scene, const RenderOptions& options);
 
-// The scene's lights relative to the eye, as the shading core takes them.
-Lighting make_lighting(const Scene& scene);
+// The scene's lights relative to the eye, as the shading core takes them, with the options'
+// specular term and sidedness.
+Lighting make_lighting(const Scene& scene, const RenderOptions& options);
 
 }  // namespace shadelab

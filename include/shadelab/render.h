@@ -81,9 +81,10 @@ struct Frame {
 
 Frame render_frame(const PreparedScene& ps, const FrameOptions& options);
 
-// The scene prepared for `core`: prepare_and_release (the object-space meshes freed as each
-// object is prepared) unless the core reads the scene (the reference core's true surfaces).
-PreparedScene prepare_for(Core core, Scene& scene);
+// The scene prepared for `core` under `options`: prepare_and_release (the object-space meshes
+// freed as each object is prepared) unless the core reads the scene (the reference core's true
+// surfaces).
+PreparedScene prepare_for(Core core, Scene& scene, const RenderOptions& options);
 // The frame times of N frames, in order: frame 1 is the warm-up (render_first); render and
 // render_min are the median and minimum of frames 2…N (of frame 1 alone when N = 1).
 void set_frame_times(Frame& frame, std::vector<double> times);
@@ -101,8 +102,8 @@ struct FrameMemory {
   }
   std::string describe() const;  // "1.2 GiB (geometry …, BVH …, image …, samples …)"
 };
-FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims = false,
-                                  int cores = 1);
+FrameMemory estimate_frame_memory(const Scene& scene, const RenderOptions& options, Core core,
+                                  bool record_prims = false, int cores = 1);
 // What the estimate counts of a scene's meshes: triangles, vertices (positions and normals) and
 // the bytes its textures keep.
 struct SceneSize {
@@ -110,8 +111,9 @@ struct SceneSize {
 };
 SceneSize scene_size(const Scene& scene);
 // The same for meshes of `size` (a sweep's tessellation, before it is made).
-FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Core core,
-                                  bool record_prims, int cores = 1);
+FrameMemory estimate_frame_memory(const Scene& scene, const RenderOptions& options,
+                                  const SceneSize& size, Core core, bool record_prims,
+                                  int cores = 1);
 
 // Throws RunError (exit 3) naming the estimate when it exceeds available_memory().
 void check_frame_memory(const FrameMemory& estimate);

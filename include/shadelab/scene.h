@@ -79,7 +79,6 @@ struct Scene {
   glm::vec3 ambient{0.1f};
   CameraDesc camera;
   ImageSettings image;
-  RenderOptions render;
   std::vector<std::string> material_names;
   std::vector<Material> materials;
   std::vector<LightDesc> lights;
@@ -93,6 +92,14 @@ struct Scene {
   std::size_t triangle_count() const;
   bool animated() const;  // more than one frame
   bool casts_shadows() const;  // a light has shadows = true
+};
+
+// What a scene file says: the scene, and the renderer's options its [render] table sets. Kept
+// apart: the same scene renders under any options, and a front end's flags or keywords override
+// the file's (app/overrides.h) without touching the scene.
+struct SceneFile {
+  Scene scene;
+  RenderOptions render;
 };
 
 constexpr int kMaxImageSide = 16384;
@@ -114,7 +121,7 @@ const char* scale_problem(const glm::dvec3& v);
 
 // Reads and validates a scene file; mesh paths are relative to it. Throws InputError with
 // "file:line:column: what" on any defect.
-Scene load_scene(const std::filesystem::path& path);
+SceneFile load_scene(const std::filesystem::path& path);
 // What a scene may ask for beyond its files: the shapes it generates, together (the fuzz
 // targets lower it).
 struct SceneLimits {
@@ -125,10 +132,10 @@ struct SceneLimits {
   std::function<bool(std::size_t object)> load_geometry;
 };
 // The same from text; `name` is used in messages, `base` resolves mesh paths.
-Scene parse_scene(const std::string& text, const std::string& name,
+SceneFile parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits = {});
 // The same, read under `limits`.
-Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits);
+SceneFile load_scene(const std::filesystem::path& path, const SceneLimits& limits);
 // The world-space box of an object's mesh (empty, lo > hi, without vertices).
 // A box in world space (empty: lo > hi).
 struct WorldBounds {
@@ -168,10 +175,11 @@ bool is_model_file(const std::filesystem::path& path);
 // InputError for the file's defects.
 Scene model_scene(const std::filesystem::path& path);
 // What `shadelab render PATH` renders: a model file's scene (model_scene), a scene file's
-// (load_scene), or with an empty path the built-in default scene.
-Scene load_any_scene(const std::filesystem::path& path);
+// (load_scene), or with an empty path the built-in default scene; a model's options are the
+// defaults.
+SceneFile load_any_scene(const std::filesystem::path& path);
 
 // The built-in default scene (scenes/default.toml, compiled in).
-Scene default_scene(const SceneLimits& limits = {});
+SceneFile default_scene(const SceneLimits& limits = {});
 
 }  // namespace shadelab

@@ -24,21 +24,22 @@ void check(const CompareOptions& o) {
   require("--repeat", range_problem(o.repeat, kRepeatRange), o.repeat);
 }
 
-CompareResult compare(const Scene& scene, const CompareOptions& o, double load_seconds) {
+CompareResult compare(const SceneFile& file, const CompareOptions& o, double load_seconds) {
+  const Scene& scene = file.scene;
   check(o);
   const Core core_a = pick<Core>(o.a), core_b = pick<Core>(o.b);
   for (Core c : {core_a, core_b}) check_core(scene, c);
   // Both cores' frames are kept: the larger core's estimate, with two framebuffers.
-  const FrameMemory ma = estimate_frame_memory(scene, core_a, true, 2),
-                    mb = estimate_frame_memory(scene, core_b, true, 2);
+  const FrameMemory ma = estimate_frame_memory(scene, file.render, core_a, true, 2),
+                    mb = estimate_frame_memory(scene, file.render, core_b, true, 2);
   check_frame_memory(ma.total() >= mb.total() ? ma : mb);
 
   const Stopwatch sw;
-  const PreparedScene ps = prepare(scene);
+  const PreparedScene ps = prepare(file);
   const double prepare_seconds = sw.seconds();
 
   const auto options = [&](Core core) {
-    return frame_options(scene, core)
+    return frame_options(file, core)
         .with_progress(o.progress)
         .with_prims(true)
         .with_shadows(true)
@@ -48,7 +49,7 @@ CompareResult compare(const Scene& scene, const CompareOptions& o, double load_s
   const Frame b = render_frame(ps, options(core_b));
   CompareResult r;
   r.scene = scene.name;
-  r.shading = name_of(scene.render.shading);
+  r.shading = name_of(file.render.shading);
   r.width = ps.camera.width, r.height = ps.camera.height, r.spp = ps.spp;
   r.triangles = ps.triangle_count();
   r.shadow_lights = ps.lighting.shadow_lights;
@@ -60,8 +61,8 @@ CompareResult compare(const Scene& scene, const CompareOptions& o, double load_s
   if (o.heat_map) r.heat_map = error_heat_map(a.image, b.image, r.full_scale);
   // A core that sees surfaces, not triangles (the reference): no visibility to compare.
   r.has_visibility = !a.prims.empty() && !b.prims.empty();
-  r.a = frame_stats(scene, ps, core_a, a);
-  r.b = frame_stats(scene, ps, core_b, b);
+  r.a = frame_stats(file, ps, core_a, a);
+  r.b = frame_stats(file, ps, core_b, b);
   for (RenderStats* st : {&r.a, &r.b}) {
     Timings& t = st->seconds;
     t.load = load_seconds;

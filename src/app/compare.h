@@ -41,9 +41,10 @@ struct CompareResult {
   Image heat_map;         // with CompareOptions::heat_map
 };
 
-// Both cores' frames of `scene` (read, its overrides applied) and the comparison. `load_seconds`
-// goes into both cores' stats.
-CompareResult compare(const Scene& scene, const CompareOptions& options, double load_seconds);
+// Both cores' frames of `file` (read, its overrides applied) and the comparison: one prepared
+// scene under the file's render options, each core's frame. `load_seconds` goes into both
+// cores' stats.
+CompareResult compare(const SceneFile& file, const CompareOptions& options, double load_seconds);
 
 // compare's --stats: the figures, the threshold and the verdict, and both cores' render stats.
 // Identical images have an infinite PSNR, which JSON writes as null (nlohmann-json does).

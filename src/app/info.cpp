@@ -40,7 +40,8 @@ std::string describe_materials(const Object& o) {
 
 }  // namespace
 
-SceneInfo describe(const Scene& scene) {
+SceneInfo describe(const SceneFile& file) {
+  const Scene& scene = file.scene;
   SceneInfo info;
   std::size_t degenerate = 0;
   for (const Object& o : scene.objects) {
@@ -56,7 +57,7 @@ SceneInfo describe(const Scene& scene) {
     degenerate += o.mesh.degenerate;
     info.objects.push_back(std::move(oi));
   }
-  info.memory = estimate_frame_memory(scene, scene.render.core);
+  info.memory = estimate_frame_memory(scene, file.render, file.render.core);
   info.available = available_memory();
   info.warnings = scene.warnings;
   if (degenerate)

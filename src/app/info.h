@@ -29,6 +29,7 @@ struct SceneInfo {
   std::vector<std::string> warnings;
 };
 
-SceneInfo describe(const Scene& scene);
+// A scene file's scene, and a frame's memory under its render options.
+SceneInfo describe(const SceneFile& file);
 
 }  // namespace shadelab::app

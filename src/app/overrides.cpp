@@ -35,12 +35,13 @@ void check(const SceneOverrides& o) {
   }
 }
 
-void apply(const SceneOverrides& o, Scene& scene) {
+void apply(const SceneOverrides& o, SceneFile& file) {
+  Scene& scene = file.scene;
   check(o);
   if (o.strict && !scene.warnings.empty())
     throw InputError(fmt::format("{}: {} warning{} (--strict: a warning is an error)", scene.name,
                                  scene.warnings.size(), scene.warnings.size() == 1 ? "" : "s"));
-  RenderOptions& r = scene.render;
+  RenderOptions& r = file.render;
   if (o.core) r.core = pick<Core>(*o.core);
   if (o.shading) r.shading = pick<ShadingMode>(*o.shading);
   if (o.specular) r.specular = pick<SpecularModel>(*o.specular);
@@ -90,19 +91,19 @@ void apply(const SceneOverrides& o, Scene& scene) {
   if (view || o.width || o.height || o.ground) frame_scene(scene);
 }
 
-Scene load(const std::string& path, const WarningSink& warn) {
-  Scene scene = load_any_scene(path);
+SceneFile load(const std::string& path, const WarningSink& warn) {
+  SceneFile file = load_any_scene(path);
   if (warn)
-    for (const std::string& w : scene.warnings) warn(w);
-  return scene;
+    for (const std::string& w : file.scene.warnings) warn(w);
+  return file;
 }
 
-Scene read_and_apply(const SceneOverrides& overrides, const std::function<Scene()>& read) {
+SceneFile read_and_apply(const SceneOverrides& overrides, const std::function<SceneFile()>& read) {
   if (overrides.threads && *overrides.threads > 0) set_default_threads(*overrides.threads);
-  Scene scene = read();
-  apply(overrides, scene);
-  set_default_threads(resolve_threads(scene.render.threads));
-  return scene;
+  SceneFile file = read();
+  apply(overrides, file);
+  set_default_threads(resolve_threads(file.render.threads));
+  return file;
 }
 
 }  // namespace shadelab::app

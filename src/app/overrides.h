@@ -16,7 +16,7 @@
 
 namespace shadelab::app {
 
-// Flags that override the scene's [render] and [image] tables.
+// Flags that override a scene file's render options ([render]) and its scene's [image] table.
 struct SceneOverrides {
   std::optional<std::string> core, shading, specular, interp, bvh_quality;
   std::optional<int> width, height, spp, threads;
@@ -35,21 +35,22 @@ struct SceneOverrides {
 // refuse (rules.h): the Python module's keywords reach the commands through these.
 void check(const SceneOverrides& o);
 
-// The overrides applied to `scene`, which is then framed at its final size (frame_scene).
-// Throws InputError for a view option on a camera that is not fitted.
-void apply(const SceneOverrides& o, Scene& scene);
+// The overrides applied to `file`: its render options, and its scene, which is then framed at
+// its final size (frame_scene). Throws InputError for a view option on a camera that is not
+// fitted.
+void apply(const SceneOverrides& o, SceneFile& file);
 
 // Where a scene's warnings go as it is read (the CLI prints them; none: dropped).
 using WarningSink = std::function<void(const std::string&)>;
 
 // The scene a command names: the built-in default (an empty path), a model file as the scene,
 // or a scene file; each of its warnings given to `warn`.
-Scene load(const std::string& path, const WarningSink& warn);
+SceneFile load(const std::string& path, const WarningSink& warn);
 
-// The scene `read` gives, its overrides applied. --threads bounds the whole run — the readers
-// that parse a file in parallel and the image writer too — and the scene's own [render] threads
-// once it is read (set_default_threads, base/parallel.h).
-Scene read_and_apply(const SceneOverrides& overrides, const std::function<Scene()>& read);
+// The scene file `read` gives, its overrides applied. --threads bounds the whole run — the
+// readers that parse a file in parallel and the image writer too — and the file's own [render]
+// threads once it is read (set_default_threads, base/parallel.h).
+SceneFile read_and_apply(const SceneOverrides& overrides, const std::function<SceneFile()>& read);
 
 // The enumeration value a checked name names.
 template <class E>

@@ -40,7 +40,7 @@ RankReport gather_rank_report(std::size_t triangles) {
 // tiles, and rank 0 sums their images; or (by objects) each renders its objects, keeping every
 // sample with its depth, and rank 0 keeps the nearest of each sample and averages them into
 // pixels.
-Frame render_shared(const Scene& scene, const PreparedScene& ps, const StillOptions& o,
+Frame render_shared(const SceneFile& file, const PreparedScene& ps, const StillOptions& o,
                     const Shape& shape) {
   const Ranks& mpi = ranks();
   SampleFilm film;
@@ -49,7 +49,7 @@ Frame render_shared(const Scene& scene, const PreparedScene& ps, const StillOpti
     share.film = &film;
   else
     share.part = mpi.rank, share.parts = mpi.size;
-  const FrameOptions options = frame_options(scene, scene.render.core)
+  const FrameOptions options = frame_options(file, file.render.core)
                                    .with_progress(o.progress && mpi.root())
                                    .with_repeat(o.repeat)
                                    .with_share(share);
@@ -69,19 +69,19 @@ Frame render_shared(const Scene& scene, const PreparedScene& ps, const StillOpti
   agree(shape, true, error, kExitBadInput);
   const Stopwatch sw;
   nearest_to_root(film.samples.data(), film.samples.size());
-  if (mpi.root()) frame.image = resolve_film(film, scene.render.threads);
+  if (mpi.root()) frame.image = resolve_film(film, file.render.threads);
   frame.render_seconds += sw.seconds();  // the composite is part of the frame
   return frame;
 }
 
 }  // namespace
 
-RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, const Frame& f) {
+RenderStats frame_stats(const SceneFile& file, const PreparedScene& ps, Core core, const Frame& f) {
   RenderStats st;
-  st.scene = scene.name;
+  st.scene = file.scene.name;
   st.core = name_of(core);
-  st.shading = name_of(scene.render.shading);
-  st.specular = name_of(scene.render.specular);
+  st.shading = name_of(file.render.shading);
+  st.specular = name_of(file.render.specular);
   st.width = ps.camera.width;
   st.height = ps.camera.height;
   st.spp = ps.spp;
@@ -98,20 +98,21 @@ RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, 
   return st;
 }
 
-FrameOptions frame_options(const Scene& scene, Core core) {
+FrameOptions frame_options(const SceneFile& file, Core core) {
   return FrameOptions()
       .with_core(core)
-      .with_interp(scene.render.interp)
-      .with_threads(scene.render.threads)
-      .with_scene(&scene)
-      .with_bvh(scene.render.bvh_quality);
+      .with_interp(file.render.interp)
+      .with_threads(file.render.threads)
+      .with_scene(&file.scene)
+      .with_bvh(file.render.bvh_quality);
 }
 
 void check_core(const Scene& scene, Core core) {
   core_row(core).check(scene);
 }
 
-Scene load_share(const std::string& path, bool sequence, bool shadows, const WarningSink& warn) {
+SceneFile load_share(const std::string& path, bool sequence, bool shadows,
+                     const WarningSink& warn) {
   const auto read = [&](const SceneLimits& limits) {
     return path.empty() ? default_scene(limits) : load_scene(path, limits);
   };
@@ -122,7 +123,7 @@ Scene load_share(const std::string& path, bool sequence, bool shadows, const War
                     path));
   SceneLimits outline_limits;
   outline_limits.load_geometry = [](std::size_t) { return false; };
-  const Scene outline = read(outline_limits);
+  const Scene outline = read(outline_limits).scene;
   if (outline.camera.fit)
     throw InputError(
         fmt::format("{}: [camera] fit needs every object's bounds, which no rank "
@@ -147,14 +148,15 @@ Scene load_share(const std::string& path, bool sequence, bool shadows, const War
   mine.load_geometry = [&](std::size_t i) { return owner[i] == mpi.rank; };
   // Each rank reads other files: one may fail alone, and then all end with its message at the
   // next checkpoint (agree, ranks.h).
-  Scene scene = read(mine);
+  SceneFile file = read(mine);
+  Scene& scene = file.scene;
   if (warn)
     for (const std::string& w : scene.warnings) warn(w);
   std::vector<Object> kept;
   for (std::size_t i = 0; i < scene.objects.size(); ++i)
     if (owner[i] == mpi.rank) kept.push_back(std::move(scene.objects[i]));
   scene.objects = std::move(kept);
-  return scene;
+  return file;
 }
 
 // VmHWM, this program image's own high-water mark. (The rusage maximum is not: it is carried
@@ -169,20 +171,22 @@ double peak_memory_bytes() {
   return 1024.0 * double(u.ru_maxrss);
 }
 
-Still render_still(Scene& scene, const StillOptions& options) {
+Still render_still(SceneFile& file, const StillOptions& options) {
+  Scene& scene = file.scene;
+  const RenderOptions& render = file.render;
   require("--repeat", range_problem(options.repeat, kRepeatRange), options.repeat);
-  check_core(scene, scene.render.core);
+  check_core(scene, render.core);
   if (scene.animated())
     throw InputError(fmt::format("{}: an animated scene is a sequence, not a still", scene.name));
   Still still;
   still.by_objects = options.by_objects;
-  still.memory = estimate_frame_memory(scene, scene.render.core);
+  still.memory = estimate_frame_memory(scene, render, render.core);
   check_frame_memory(still.memory);
 
   const Stopwatch sw;
-  PreparedScene ps = prepare_for(scene.render.core, scene);
+  PreparedScene ps = prepare_for(render.core, scene, render);
   // Every rank has read and prepared its scene: all go on to the collectives, or all stop.
-  const Shape shape{scene.image.width, scene.image.height, scene.render.spp};
+  const Shape shape{scene.image.width, scene.image.height, render.spp};
   agree(shape, !options.by_objects);
   // Each rank prepared part of the scene: the near plane is the whole scene's.
   if (options.by_objects)
@@ -191,9 +195,9 @@ Still render_still(Scene& scene, const StillOptions& options) {
                           near_distance(scene.camera, union_of_bounds(bounds_of(ps.positions))));
   const double prepare_seconds = sw.seconds();
 
-  still.frame = render_shared(scene, ps, options, shape);
+  still.frame = render_shared(file, ps, options, shape);
   still.ranks = gather_rank_report(ps.triangle_count());
-  still.stats = frame_stats(scene, ps, scene.render.core, still.frame);
+  still.stats = frame_stats(file, ps, render.core, still.frame);
   still.stats.seconds.prepare = prepare_seconds;
   if (options.by_objects && ranks().root()) {
     still.stats.triangles = 0;
@@ -241,10 +245,10 @@ std::vector<FrameTimes> gather_frame_times(const std::vector<FrameTimes>& mine) 
 }
 
 // This rank's frames of `range`, each handed to `sink` as soon as it is rendered.
-std::vector<FrameTimes> render_my_frames(const Scene& scene, const FrameRange& range, bool refit,
+std::vector<FrameTimes> render_my_frames(const SceneFile& file, const FrameRange& range, bool refit,
                                          bool show_progress, const FrameSink& sink,
                                          std::size_t& triangles) {
-  const Core core = scene.render.core;
+  const Core core = file.render.core;
   const Ranks& mpi = ranks();
   std::vector<FrameTimes> times;
   SharedCounter next_frame;
@@ -254,13 +258,13 @@ std::vector<FrameTimes> render_my_frames(const Scene& scene, const FrameRange& r
       show_progress && mpi.root());
   PreparedScene ps;  // at one address for the whole sequence: the BVH reads its positions
   std::unique_ptr<FrameRenderer> renderer;
-  FrameOptions options = frame_options(scene, core).with_movable(refit);
+  FrameOptions options = frame_options(file, core).with_movable(refit);
   for (int f; (f = range.first + int(next_frame.next())) <= range.last;) {
     FrameTimes t;
     t.frame = f, t.rank = mpi.rank;
     Stopwatch sw;
-    Scene frame = scene_at_frame(scene, f);
-    PreparedScene next = prepare_for(core, frame);
+    Scene frame = scene_at_frame(file.scene, f);
+    PreparedScene next = prepare_for(core, frame, file.render);
     t.prepare = sw.seconds();
     sw = Stopwatch();
     if (renderer && renderer->movable() && next.triangles == ps.triangles) {
@@ -293,28 +297,31 @@ std::vector<FrameTimes> render_my_frames(const Scene& scene, const FrameRange& r
 
 }  // namespace
 
-Sequence render_sequence(const Scene& scene, const FrameRange& range, bool refit, bool progress,
+Sequence render_sequence(const SceneFile& file, const FrameRange& range, bool refit, bool progress,
                          const FrameSink& sink) {
-  check_core(scene, scene.render.core);
-  check_frame_memory(estimate_frame_memory(scene, scene.render.core));
-  agree({scene.image.width, scene.image.height, scene.render.spp, range.count(), "frames"}, true);
+  const Scene& scene = file.scene;
+  const RenderOptions& render = file.render;
+  check_core(scene, render.core);
+  check_frame_memory(estimate_frame_memory(scene, render, render.core));
+  agree({scene.image.width, scene.image.height, render.spp, range.count(), "frames"}, true);
   Sequence seq;
   seq.range = range;
   seq.times =
-      gather_frame_times(render_my_frames(scene, range, refit, progress, sink, seq.triangles));
+      gather_frame_times(render_my_frames(file, range, refit, progress, sink, seq.triangles));
   return seq;
 }
 
-std::string sequence_json(const Scene& scene, const Sequence& seq, bool refit, double load_seconds,
-                          double total_seconds) {
-  const Core core = scene.render.core;
+std::string sequence_json(const SceneFile& file, const Sequence& seq, bool refit,
+                          double load_seconds, double total_seconds) {
+  const Scene& scene = file.scene;
+  const Core core = file.render.core;
   nlohmann::ordered_json j;
   j["scene"] = scene.name;
   j["core"] = name_of(core);
-  j["shading"] = name_of(scene.render.shading);
+  j["shading"] = name_of(file.render.shading);
   j["width"] = scene.image.width;
   j["height"] = scene.image.height;
-  j["spp"] = scene.render.spp;
+  j["spp"] = file.render.spp;
   j["triangles"] = seq.triangles;
   j["frames"] = scene.animation.frames;
   j["first"] = seq.range.first;

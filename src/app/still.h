@@ -21,16 +21,16 @@ namespace shadelab::app {
 // --distribute objects: the scene is read once without geometry, to weigh its objects by their
 // triangles, then again with this rank's share loaded; the other ranks' objects are dropped.
 // `path` empty: the built-in default scene.
-Scene load_share(const std::string& path, bool sequence, bool shadows, const WarningSink& warn);
+SceneFile load_share(const std::string& path, bool sequence, bool shadows, const WarningSink& warn);
 
 // The core the scene names, able to render it (its registry row's validation, cores/registry.h):
 // throws InputError for a scene the core cannot render.
 void check_core(const Scene& scene, Core core);
 
-// The frame options a scene's [render] settings give `core`.
-FrameOptions frame_options(const Scene& scene, Core core);
-// The stats of one core's frame of `scene` (prepared as `ps`): all but load, write and total.
-RenderStats frame_stats(const Scene& scene, const PreparedScene& ps, Core core, const Frame& f);
+// The frame options a scene file's render options give `core`.
+FrameOptions frame_options(const SceneFile& file, Core core);
+// The stats of one core's frame of `file` (prepared as `ps`): all but load, write and total.
+RenderStats frame_stats(const SceneFile& file, const PreparedScene& ps, Core core, const Frame& f);
 
 struct StillOptions {
   int repeat = 1;           // frames: the first a warm-up, the median of the rest reported
@@ -52,11 +52,11 @@ struct Still {
   bool by_objects = false;
 };
 
-// A still of `scene` (its overrides applied): checked against the memory, prepared for its
-// core, rendered `repeat` times. Under mpirun every rank returns; rank 0's holds the image.
-// The triangle cores render from the prepared scene alone: the object-space meshes are released
-// as they are prepared (prepare_for).
-Still render_still(Scene& scene, const StillOptions& options);
+// A still of `file` (its overrides applied) with its render options: checked against the memory,
+// prepared for its core, rendered `repeat` times. Under mpirun every rank returns; rank 0's holds
+// the image. The triangle cores render from the prepared scene alone: the object-space meshes are
+// released as they are prepared (prepare_for).
+Still render_still(SceneFile& file, const StillOptions& options);
 
 // The stats JSON `render --stats` writes of a still: the frame's, its memory beside the
 // process's measured peak, and each rank's with several.
@@ -85,11 +85,11 @@ using FrameSink = std::function<void(int frame, const Image& image)>;
 // ray-cast core builds its BVH again each frame, or with `refit` refits it while the triangles
 // stay the same; the scanline core bins every frame anyway. Under mpirun each rank takes the
 // next frame from a counter on rank 0 until none is left; rank 0's progress bar counts its own.
-Sequence render_sequence(const Scene& scene, const FrameRange& range, bool refit, bool progress,
+Sequence render_sequence(const SceneFile& file, const FrameRange& range, bool refit, bool progress,
                          const FrameSink& sink);
 
 // The stats JSON `render --stats` writes of a sequence.
-std::string sequence_json(const Scene& scene, const Sequence& seq, bool refit, double load_seconds,
-                          double total_seconds);
+std::string sequence_json(const SceneFile& file, const Sequence& seq, bool refit,
+                          double load_seconds, double total_seconds);
 
 }  // namespace shadelab::app

@@ -137,10 +137,11 @@ std::vector<SweepRun> gather_runs(std::vector<SweepRun> runs, const std::vector<
   return all;
 }
 
-// The render options of combination `c` of a sweep of a scene with `base`: its samples and, for
-// a core with shadow maps, its map size (0: the scene's). The one place a run's knobs are set,
-// for its memory estimate and its frames alike.
+// The render options of combination `c` of a sweep of a scene file with `base`: its shading
+// mode, its samples and, for a core with shadow maps, its map size (0: the file's). The one
+// place a run's knobs are set, for its memory estimate and its frames alike.
 RenderOptions run_options(RenderOptions base, const SweepCombination& c) {
+  base.shading = c.shading;
   base.spp = c.spp;
   if (c.shadow_map) base.shadow_map = c.shadow_map;
   return base;
@@ -149,7 +150,8 @@ RenderOptions run_options(RenderOptions base, const SweepCombination& c) {
 // Renders every combination and measures it against the reference. Under mpirun each rank takes
 // the next combination from a counter on rank 0, and rank 0 gets every run, in the
 // combinations' order, each naming the rank and host that timed it (the others get none).
-std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCombination>& combos,
+std::vector<SweepRun> measure_runs(const SceneFile& file,
+                                   const std::vector<SweepCombination>& combos,
                                    const ReferenceImage& reference, int repeat, bool progress_bar) {
   const Ranks& mpi = ranks();
   const std::size_t share = (combos.size() + std::size_t(mpi.size) - 1) / std::size_t(mpi.size);
@@ -163,22 +165,20 @@ std::vector<SweepRun> measure_runs(const Scene& scene, const std::vector<SweepCo
   for (std::size_t i; (i = std::size_t(next_run.next())) < combos.size();) {
     const SweepCombination& c = combos[i];
     taken.push_back(i);
+    const RenderOptions options = run_options(file.render, c);
     if (c.tessellation != prepared_t || c.shading != prepared_mode) {
-      Scene s = scene;
+      Scene s = file.scene;
       for (Object& o : s.objects) retessellate(o, c.tessellation);
-      s.render.shading = c.shading;
-      ps = prepare(s);
+      ps = prepare(s, options);
       prepared_t = c.tessellation, prepared_mode = c.shading;
     }
-    // The run's knobs, as prepare would set them from its options.
-    const RenderOptions options = run_options(scene.render, c);
+    // A run of the same mesh and mode: its own knobs, as prepare sets them from its options.
     ps.spp = options.spp;
     ps.shadow_maps = shadow_map_settings(options);
     std::vector<double> times;
     std::vector<std::uint32_t> prims(std::size_t(ps.camera.width) * ps.camera.height * c.spp);
     FrameRenderer renderer(
-        ps,
-        FrameOptions().with_core(c.core).with_interp(c.interp).with_threads(scene.render.threads),
+        ps, FrameOptions().with_core(c.core).with_interp(c.interp).with_threads(options.threads),
         true);
     for (int r = 0; r < repeat; ++r) {
       times.push_back(renderer.render(r + 1 == repeat ? prims.data() : nullptr));
@@ -217,8 +217,9 @@ void analyse(SweepReport& r, const std::vector<ShadingMode>& shadings, int top_s
 // shapes within the scene's triangle limit, and the larger of the reference's frame and the
 // largest run's (with the reference's image kept beside it) within the memory available (exit 3
 // with the breakdown, as render's).
-void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos,
+void check_sweep(const SceneFile& file, const std::vector<SweepCombination>& combos,
                  const SweepOptions& args) {
+  const Scene& scene = file.scene;
   if (combos.size() > kMaxSweepRuns)
     throw InputError(
         fmt::format("the sweep's lists make {} runs (tessellations × shadings × "
@@ -229,9 +230,9 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
   const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
   // The reference's image, its object a pixel, and (while it renders) each sample's object.
   const std::uint64_t kept = pixels * (12 + 4);
-  Scene settings = scene;  // the image and render settings alone: the sizes come from `size`
+  Scene settings = scene;  // the image and lights alone: the sizes come from `size`
   settings.objects.clear();
-  FrameMemory largest = estimate_frame_memory(scene, Core::Reference);
+  FrameMemory largest = estimate_frame_memory(scene, file.render, Core::Reference);
   largest.prims += pixels * 4 * std::uint64_t(args.reference_spp);
   const SceneLimits limits;
   const SceneSize loaded = scene_size(scene);
@@ -256,8 +257,8 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
       }
       sized_t = c.tessellation;
     }
-    settings.render = run_options(scene.render, c);
-    FrameMemory m = estimate_frame_memory(settings, size, c.core, true);
+    FrameMemory m =
+        estimate_frame_memory(settings, run_options(file.render, c), size, c.core, true);
     m.image += kept;
     if (m.total() > largest.total()) largest = m;
   }
@@ -266,7 +267,8 @@ void check_sweep(const Scene& scene, const std::vector<SweepCombination>& combos
 
 // The scanline core's map sizes: --shadow-map's, or the scene's own when its lights cast
 // shadows; none for a scene whose lights cast none (which refuses --shadow-map).
-std::vector<int> shadow_map_sizes(const Scene& scene, const SweepOptions& args) {
+std::vector<int> shadow_map_sizes(const SceneFile& file, const SweepOptions& args) {
+  const Scene& scene = file.scene;
   const bool casting = scene.casts_shadows();
   if (!args.shadow_maps.empty() && !casting)
     throw InputError(
@@ -274,7 +276,7 @@ std::vector<int> shadow_map_sizes(const Scene& scene, const SweepOptions& args) 
                     "with shadows = true)",
                     scene.name));
   if (!args.shadow_maps.empty()) return args.shadow_maps;
-  return casting ? std::vector<int>{scene.render.shadow_map} : std::vector<int>{};
+  return casting ? std::vector<int>{file.render.shadow_map} : std::vector<int>{};
 }
 
 }  // namespace
@@ -303,7 +305,8 @@ void check(const SweepOptions& args) {
     require("--threads", range_problem(*args.threads, kThreadsRange), *args.threads);
 }
 
-SweepPlan plan_sweep(const Scene& loaded, const SweepOptions& args) {
+SweepPlan plan_sweep(const SceneFile& file, const SweepOptions& args) {
+  const Scene& loaded = file.scene;
   check(args);
   if (is_model_file(loaded.name) && loaded.light_rig)
     throw InputError(
@@ -316,32 +319,33 @@ SweepPlan plan_sweep(const Scene& loaded, const SweepOptions& args) {
                                    loaded.name, o.label));
   if (args.threads && *args.threads > 0) set_default_threads(*args.threads);  // the whole run
   SweepPlan plan;
-  plan.scene = still_of(loaded, args.frame);
-  Scene& scene = plan.scene;
+  plan.file = {still_of(loaded, args.frame), file.render};
+  Scene& scene = plan.file.scene;
   if (args.width) scene.image.width = *args.width;
   if (args.height) scene.image.height = *args.height;
   if (args.width || args.height) frame_scene(scene);  // a fitted camera, at the final size
-  if (args.threads) scene.render.threads = *args.threads;
+  if (args.threads) plan.file.render.threads = *args.threads;
   plan.shadings = values_named<ShadingMode>(args.shadings);
   plan.combos = sweep_combinations(
       args.tessellations, plan.shadings, values_named<Core>(args.cores),
-      values_named<Interp>(args.interps), args.spps, shadow_map_sizes(scene, args));
-  check_sweep(scene, plan.combos, args);
+      values_named<Interp>(args.interps), args.spps, shadow_map_sizes(plan.file, args));
+  check_sweep(plan.file, plan.combos, args);
   return plan;
 }
 
 SweepResult run_sweep(const SweepPlan& plan, const SweepOptions& args) {
   const std::vector<SweepCombination>& combos = plan.combos;
-  Scene scene = plan.scene;
+  const Scene& scene = plan.file.scene;
   // Every rank has read its scene and checked the sweep: all go on to share it, or all stop.
   agree({scene.image.width, scene.image.height, args.reference_spp,
          static_cast<long long>(combos.size()), "runs"},
         true);
 
   // The reference, at --reference-spp, and at a quarter of it to show that it has converged.
-  scene.render.shading = ShadingMode::Flat;
-  PreparedScene ref_ps = prepare(scene);
-  const int threads = scene.render.threads;
+  RenderOptions flat = plan.file.render;  // the reference's exact normals: no mode's arrays
+  flat.shading = ShadingMode::Flat;
+  PreparedScene ref_ps = prepare(scene, flat);
+  const int threads = flat.threads;
   const FrameOptions ref_options = FrameOptions()
                                        .with_core(Core::Reference)
                                        .with_threads(threads)
@@ -357,7 +361,7 @@ SweepResult run_sweep(const SweepPlan& plan, const SweepOptions& args) {
   const Comparison convergence = compare_images(ref_quarter, reference.image, 1.0 / 255.0);
 
   std::vector<SweepRun> runs =
-      measure_runs(plan.scene, combos, reference, args.repeat, args.progress);
+      measure_runs(plan.file, combos, reference, args.repeat, args.progress);
   SweepResult result{SweepReport{scene.name, ref_ps.camera.width, ref_ps.camera.height,
                                  resolve_threads(threads), args.repeat, args.reference_spp,
                                  ref_seconds, quarter_spp, convergence, std::move(runs)},

@@ -35,18 +35,18 @@ inline constexpr std::size_t kMaxSweepRuns = 1000;
 // Throws InputError for an option its flag would refuse (rules.h).
 void check(const SweepOptions& options);
 
-// A sweep checked and ready to run: the still it measures, at its final size, and its
-// combinations in order.
+// A sweep checked and ready to run: the still it measures, at its final size, with the file's
+// render options, and its combinations in order.
 struct SweepPlan {
-  Scene scene;
+  SceneFile file;
   std::vector<ShadingMode> shadings;
   std::vector<SweepCombination> combos;
 };
 
-// The plan of a sweep of `scene`: refused (InputError) for a model file or a morph (no true
+// The plan of a sweep of `file`: refused (InputError) for a model file or a morph (no true
 // surface to measure against), for more than kMaxSweepRuns runs or more triangles than a shape
 // may have, and (RunError, exit 3) for more memory than there is.
-SweepPlan plan_sweep(const Scene& scene, const SweepOptions& options);
+SweepPlan plan_sweep(const SceneFile& file, const SweepOptions& options);
 
 // What a sweep found, as it is written and printed.
 struct SweepReport {

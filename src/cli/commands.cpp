@@ -95,9 +95,10 @@ FrameRange sequence_range(const RenderArgs& args, const Scene& scene) {
   return range;
 }
 
-void print_sequence(const RenderArgs& args, const Scene& scene, const app::Sequence& seq,
+void print_sequence(const RenderArgs& args, const SceneFile& file, const app::Sequence& seq,
                     double load_seconds, const Stopwatch& total) {
-  const Core core = scene.render.core;
+  const Scene& scene = file.scene;
+  const Core core = file.render.core;
   const FrameRange& range = seq.range;
   const std::vector<app::FrameTimes>& times = seq.times;
   const std::size_t triangles = seq.triangles;
@@ -111,7 +112,7 @@ void print_sequence(const RenderArgs& args, const Scene& scene, const app::Seque
                                        frame_file(args.output, range.first),
                                        frame_file(args.output, range.last));
   fmt::print("wrote {} ({}×{}, {} core, {} shading; {} triangles)\n", files, scene.image.width,
-             scene.image.height, name_of(core), name_of(scene.render.shading), triangles);
+             scene.image.height, name_of(core), name_of(file.render.shading), triangles);
   fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
              "total {:.3f} s\n",
              load_seconds, build / double(times.size()),
@@ -156,7 +157,7 @@ void print_still(const RenderArgs& args, const app::Still& still) {
 // The scene a render reads (this rank's share with --distribute objects), its overrides applied,
 // with the outputs checked first where they can be: a still's -o and --stats before the scene is
 // read, and a frame number field in the name of a still refused.
-Scene load_for_render(const RenderArgs& args) {
+SceneFile load_for_render(const RenderArgs& args) {
   const bool pattern = has_frame_field(args.output, "-o");
   const auto refuse_still_pattern = [&] {
     throw InputError(fmt::format("-o {}: a frame number in the name of a still; name the one "
@@ -167,31 +168,31 @@ Scene load_for_render(const RenderArgs& args) {
   if (pattern && args.frames.empty() && is_model_file(args.scene)) refuse_still_pattern();
   if (!pattern) check_outputs(args.output, true, args.stats);
   const app::WarningSink warn = args.quiet ? app::WarningSink() : print_warning;
-  Scene scene = app::read_and_apply(args.overrides, [&] {
+  SceneFile file = app::read_and_apply(args.overrides, [&] {
     return args.distribute == "objects"
                ? app::load_share(args.scene, !args.frames.empty(), args.overrides.shadows, warn)
                : app::load(args.scene, warn);
   });
-  if (pattern && !scene.animated() && args.frames.empty()) refuse_still_pattern();
-  app::check_core(scene, scene.render.core);
-  return scene;
+  if (pattern && !file.scene.animated() && args.frames.empty()) refuse_still_pattern();
+  app::check_core(file.scene, file.render.core);
+  return file;
 }
 
 // The frames of an animated scene (or --frames of any scene), each written to its own file as
 // soon as it is rendered (atomically, as every image), with a progress bar over the frames.
-int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds,
+int run_sequence(const RenderArgs& args, const SceneFile& file, double load_seconds,
                  const Stopwatch& total) {
-  const FrameRange range = sequence_range(args, scene);
+  const FrameRange range = sequence_range(args, file.scene);
   const bool refit = args.bvh_update == "refit";
   const app::Sequence seq =
-      app::render_sequence(scene, range, refit, !args.quiet, [&](int f, const Image& image) {
+      app::render_sequence(file, range, refit, !args.quiet, [&](int f, const Image& image) {
         write_image(image, frame_file(args.output, f), WriteOptions{args.png_compression});
       });
   if (!app::ranks().root()) return kExitOk;
   if (!args.stats.empty())
     write_file_atomically(args.stats,
-                          app::sequence_json(scene, seq, refit, load_seconds, total.seconds()));
-  if (!args.quiet) print_sequence(args, scene, seq, load_seconds, total);
+                          app::sequence_json(file, seq, refit, load_seconds, total.seconds()));
+  if (!args.quiet) print_sequence(args, file, seq, load_seconds, total);
   return kExitOk;
 }
 
@@ -200,18 +201,18 @@ int run_sequence(const RenderArgs& args, const Scene& scene, double load_seconds
 int run_render(const RenderArgs& args) {
   const Stopwatch total;
   Stopwatch sw;
-  Scene scene = load_for_render(args);
+  SceneFile file = load_for_render(args);
   const double load_seconds = sw.seconds();
-  if (scene.animated() || !args.frames.empty()) {
+  if (file.scene.animated() || !args.frames.empty()) {
     check_output_path(frame_file(args.output, 0), "-o");
     if (!args.stats.empty()) check_output_file(args.stats, "--stats");
-    return run_sequence(args, scene, load_seconds, total);
+    return run_sequence(args, file, load_seconds, total);
   }
   app::StillOptions options;
   options.repeat = args.repeat;
   options.progress = !args.quiet;
   options.by_objects = args.distribute == "objects";
-  app::Still still = app::render_still(scene, options);
+  app::Still still = app::render_still(file, options);
   if (!app::ranks().root()) return kExitOk;
   still.stats.seconds.load = load_seconds;
   write_still(args, still, total);
@@ -262,12 +263,15 @@ int run_compare(const CompareArgs& args) {
   check_outputs(args.output, false, args.stats);
   const Stopwatch sw;
   const app::WarningSink warn = args.quiet ? app::WarningSink() : print_warning;
-  const Scene scene = app::read_and_apply(
-      args.overrides, [&] { return still_of(app::load(args.scene, warn), args.frame); });
+  const SceneFile file = app::read_and_apply(args.overrides, [&] {
+    SceneFile f = app::load(args.scene, warn);
+    f.scene = still_of(f.scene, args.frame);
+    return f;
+  });
   app::CompareOptions options = args.options;
   options.progress = !args.quiet;
   options.heat_map = !args.output.empty();
-  const app::CompareResult r = app::compare(scene, options, sw.seconds());
+  const app::CompareResult r = app::compare(file, options, sw.seconds());
   // The heat map and the stats are committed together, as render's image and stats are.
   std::vector<std::unique_ptr<OutputFile>> files;
   if (!args.output.empty()) {
@@ -312,14 +316,15 @@ void print_animation(const Scene& scene) {
 }  // namespace
 
 int run_info(const InfoArgs& args) {
-  Scene scene = app::load(args.scene, nullptr);  // info lists the warnings itself
-  app::apply(args.overrides, scene);
-  const app::SceneInfo info = app::describe(scene);
+  SceneFile file = app::load(args.scene, nullptr);  // info lists the warnings itself
+  app::apply(args.overrides, file);
+  const Scene& scene = file.scene;
+  const RenderOptions& render = file.render;
+  const app::SceneInfo info = app::describe(file);
   fmt::print("scene      {}\n", scene.name);
   fmt::print("image      {}×{}, {} spp; {} core, {} shading, {} specular, {}\n", scene.image.width,
-             scene.image.height, scene.render.spp, name_of(scene.render.core),
-             name_of(scene.render.shading), name_of(scene.render.specular),
-             scene.render.two_sided ? "two-sided" : "one-sided");
+             scene.image.height, render.spp, name_of(render.core), name_of(render.shading),
+             name_of(render.specular), render.two_sided ? "two-sided" : "one-sided");
   const CameraDesc& c = scene.camera;
   fmt::print("camera     eye ({:.6g}, {:.6g}, {:.6g}) → look_at ({:.6g}, {:.6g}, {:.6g}), fov_y {}°{}\n",
              c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg,
@@ -351,7 +356,7 @@ int run_info(const InfoArgs& args) {
   }
   fmt::print("triangles  {}\n", scene.triangle_count());
   fmt::print("memory     estimated {} for a frame with the {} core; {} available\n",
-             info.memory.describe(), name_of(scene.render.core),
+             info.memory.describe(), name_of(render.core),
              human_bytes(double(info.available)));
   const WorldBounds& all = info.bounds;
   if (!scene.objects.empty())

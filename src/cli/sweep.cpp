@@ -183,14 +183,14 @@ int run_sweep(const SweepArgs& args) {
                                  args.scene));
   if (args.options.threads && *args.options.threads > 0)
     set_default_threads(*args.options.threads);  // the reader too
-  const Scene scene = load_scene(args.scene);
-  if (!args.quiet) print_warnings(scene);
+  const SceneFile file = load_scene(args.scene);
+  if (!args.quiet) print_warnings(file.scene);
   app::SweepOptions options = args.options;
   options.progress = !args.quiet;
-  const app::SweepPlan plan = app::plan_sweep(scene, options);
+  const app::SweepPlan plan = app::plan_sweep(file, options);
   const std::size_t runs = plan.combos.size();
   if (!args.quiet && app::ranks().root())
-    fmt::print("sweep {}: {} run{} of {} frame{} each, after the reference\n", plan.scene.name,
+    fmt::print("sweep {}: {} run{} of {} frame{} each, after the reference\n", plan.file.scene.name,
                runs, runs == 1 ? "" : "s", options.repeat, options.repeat == 1 ? "" : "s");
   const app::SweepResult result = app::run_sweep(plan, options);
   if (!app::ranks().root()) return kExitOk;  // rank 0 writes the one report

@@ -90,11 +90,11 @@ std::uint64_t shadow_map_bytes(std::uint64_t faces, int size) {
 
 // A float a texel, six faces round a point light, one for a directional light; and the
 // projected pieces binned to a face (~80 bytes a triangle).
-std::uint64_t scene_shadow_map_bytes(const Scene& scene, std::uint64_t triangles) {
+std::uint64_t scene_shadow_map_bytes(const Scene& scene, int shadow_map, std::uint64_t triangles) {
   std::uint64_t faces = 0;
   for (const LightDesc& l : scene.lights)
     if (l.shadows) faces += std::uint64_t(shadow_map_faces(l.directional));
-  return faces ? shadow_map_bytes(faces, scene.render.shadow_map) + 80 * triangles : 0;
+  return faces ? shadow_map_bytes(faces, shadow_map) + 80 * triangles : 0;
 }
 
 }  // namespace shadelab

@@ -75,6 +75,6 @@ std::string kernels_summary();
 // The bytes the shadow maps of `faces` faces take at `size` texels a side, and those of a
 // scene's shadowing lights: the scanline core's maps, counted by one formula.
 std::uint64_t shadow_map_bytes(std::uint64_t faces, int size);
-std::uint64_t scene_shadow_map_bytes(const Scene& scene, std::uint64_t triangles);
+std::uint64_t scene_shadow_map_bytes(const Scene& scene, int shadow_map, std::uint64_t triangles);
 
 }  // namespace shadelab

@@ -29,16 +29,17 @@ SceneSize scene_size(const Scene& scene) {
   return z;
 }
 
-FrameMemory estimate_frame_memory(const Scene& scene, Core core, bool record_prims, int cores) {
-  return estimate_frame_memory(scene, scene_size(scene), core, record_prims, cores);
+FrameMemory estimate_frame_memory(const Scene& scene, const RenderOptions& options, Core core,
+                                  bool record_prims, int cores) {
+  return estimate_frame_memory(scene, options, scene_size(scene), core, record_prims, cores);
 }
 
-FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Core core,
-                                  bool record_prims, int cores) {
+FrameMemory estimate_frame_memory(const Scene& scene, const RenderOptions& options,
+                                  const SceneSize& size, Core core, bool record_prims, int cores) {
   const std::uint64_t triangles = size.triangles, vertices = size.vertices;
   const std::uint64_t pixels = std::uint64_t(scene.image.width) * scene.image.height;
-  const std::uint64_t samples = pixels * std::uint64_t(scene.render.spp);
-  const int threads = resolve_threads(scene.render.threads);
+  const std::uint64_t samples = pixels * std::uint64_t(options.spp);
+  const int threads = resolve_threads(options.threads);
   FrameMemory m;
   // The scene's mesh (indices, polygon ids, positions) and the prepared, camera-relative copy
   // (indices, shading corners, materials, colours or normals).
@@ -54,13 +55,13 @@ FrameMemory estimate_frame_memory(const Scene& scene, const SceneSize& size, Cor
   }
   // The linear float framebuffer, the 8-bit (or float) copy being encoded and the encoded file.
   m.image = std::uint64_t(cores) * 12 * pixels + 6 * pixels;
-  const std::uint64_t tile = 32 * 32 * std::uint64_t(scene.render.spp);
+  const std::uint64_t tile = 32 * 32 * std::uint64_t(options.spp);
   m.samples = std::uint64_t(threads) * tile * (4 * (4 + 3));
   if (record_prims) m.prims = std::uint64_t(cores) * samples * sizeof(std::uint32_t);
   // The shadow maps of a core that makes them (compare's second core is the scanline core
   // unless named).
   if (core_row(core).shadow_maps || cores > 1)
-    m.shadow_maps = scene_shadow_map_bytes(scene, triangles);
+    m.shadow_maps = scene_shadow_map_bytes(scene, options.shadow_map, triangles);
   return m;
 }
 
@@ -120,8 +121,8 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   return f;
 }
 
-PreparedScene prepare_for(Core core, Scene& scene) {
-  return core_row(core).reads_scene ? prepare(scene) : prepare_and_release(scene);
+PreparedScene prepare_for(Core core, Scene& scene, const RenderOptions& options) {
+  return core_row(core).reads_scene ? prepare(scene, options) : prepare_and_release(scene, options);
 }
 
 Image resolve_film(const SampleFilm& film, int threads) {

@@ -64,7 +64,6 @@ Scene scene_at_frame(const Scene& scene, int frame) {
   s.ambient = scene.ambient;
   s.camera = camera_at(scene, frame);
   s.image = scene.image;
-  s.render = scene.render;
   s.material_names = scene.material_names;
   s.materials = scene.materials;
   s.lights = scene.lights;

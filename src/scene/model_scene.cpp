@@ -148,8 +148,9 @@ void frame_scene(Scene& scene) {
   if (scene.light_rig) place_light_rig(scene);
 }
 
-Scene load_any_scene(const std::filesystem::path& path) {
-  return path.empty() ? default_scene() : is_model_file(path) ? model_scene(path) : load_scene(path);
+SceneFile load_any_scene(const std::filesystem::path& path) {
+  if (path.empty()) return default_scene();
+  return is_model_file(path) ? SceneFile{model_scene(path), RenderOptions{}} : load_scene(path);
 }
 
 bool is_model_file(const std::filesystem::path& path) {

@@ -1,6 +1,7 @@
-// The scene loader: TOML in, a validated Scene out. Every key is optional, every unknown key is
-// an error, and every error names file:line:column and the key's path. The sections are read
-// here; the objects by scene/objects.cpp, each table by TableReader (scene/toml_reader.h).
+// The scene loader: TOML in, a validated SceneFile out (the Scene, and the [render] table as its
+// RenderOptions). Every key is optional, every unknown key is an error, and every error names
+// file:line:column and the key's path. The sections are read here; the objects by
+// scene/objects.cpp, each table by TableReader (scene/toml_reader.h).
 #include "shadelab/scene.h"
 
 #include <algorithm>
@@ -239,8 +240,8 @@ void read_lights(TableReader& top, const std::string& name, Scene& scene) {
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& name,
-                  const std::filesystem::path& base, const SceneLimits& limits) {
+SceneFile parse_scene(const std::string& text, const std::string& name,
+                      const std::filesystem::path& base, const SceneLimits& limits) {
   check_toml_key_depth(text, name);
   toml::table root;
   try {
@@ -249,7 +250,8 @@ Scene parse_scene(const std::string& text, const std::string& name,
     throw InputError(fmt::format("{}:{}:{}: {}", name, e.source().begin.line,
                                  e.source().begin.column, printable(e.description())));
   }
-  Scene scene;
+  SceneFile file;
+  Scene& scene = file.scene;
   scene.name = name;
   ShapeBudget generated{0.0, limits.max_generated_triangles};
   TableReader top(name, root, "");
@@ -265,7 +267,7 @@ Scene parse_scene(const std::string& text, const std::string& name,
   }
   if (const toml::table* t = top.table("render")) {
     TableReader r(name, *t, "render");
-    read_render(r, scene.render);
+    read_render(r, file.render);
   }
   read_materials(top, name, scene);
   read_lights(top, name, scene);
@@ -292,18 +294,20 @@ Scene parse_scene(const std::string& text, const std::string& name,
   }
   // A scene read in part (limits.load_geometry) cannot see all its bounds: its reader frames it.
   if (scene.camera.fit && !limits.load_geometry) fit_camera(scene);
-  return scene;
+  return file;
 }
 
-Scene load_scene(const std::filesystem::path& path) { return load_scene(path, SceneLimits{}); }
+SceneFile load_scene(const std::filesystem::path& path) {
+  return load_scene(path, SceneLimits{});
+}
 
-Scene load_scene(const std::filesystem::path& path, const SceneLimits& limits) {
+SceneFile load_scene(const std::filesystem::path& path, const SceneLimits& limits) {
   const std::string name = path.string();
   return parse_scene(read_regular_file(path, name, kMaxSceneBytes, "a scene"), name,
                      path.parent_path(), limits);
 }
 
-Scene default_scene(const SceneLimits& limits) {
+SceneFile default_scene(const SceneLimits& limits) {
   return parse_scene(kDefaultSceneToml, "<default scene>", ".", limits);
 }
 

@@ -14,12 +14,12 @@
 
 namespace shadelab {
 
-Lighting make_lighting(const Scene& scene) {
+Lighting make_lighting(const Scene& scene, const RenderOptions& options) {
   const glm::dvec3 eye = scene.camera.eye;
   Lighting l;
   l.ambient = scene.ambient;
-  l.specular = scene.render.specular;
-  l.two_sided = scene.render.two_sided;
+  l.specular = options.specular;
+  l.two_sided = options.two_sided;
   for (const LightDesc& d : scene.lights) {
     Light light;
     light.directional = d.directional;
@@ -368,16 +368,15 @@ void check_scale(const std::string& name, const Bounds& box) {
 }
 
 // prepare(), and with `release` (the same scene) each object's mesh freed once prepared.
-PreparedScene prepare_scene(const Scene& scene, Scene* release) {
-  const int threads = resolve_threads(scene.render.threads);  // normals and evaluation obey it
+PreparedScene prepare_scene(const Scene& scene, const RenderOptions& options, Scene* release) {
+  const int threads = resolve_threads(options.threads);  // normals and evaluation obey it
   PreparedScene ps;
-  const RenderOptions& rs = scene.render;
-  ps.mode = rs.shading;
-  ps.spp = rs.spp;
-  ps.shadow_maps = shadow_map_settings(rs);
+  ps.mode = options.shading;
+  ps.spp = options.spp;
+  ps.shadow_maps = shadow_map_settings(options);
   ps.background = scene.image.background;
   const glm::dvec3 eye = scene.camera.eye;
-  ps.lighting = make_lighting(scene);
+  ps.lighting = make_lighting(scene, options);
   ps.objects = scene.objects.size();
 
   ps.materials = scene.materials;
@@ -437,8 +436,12 @@ ShadowMapSettings shadow_map_settings(const RenderOptions& o) {
   return {o.shadow_map, o.shadow_bias, o.shadow_slope_bias, o.shadow_filter, o.shadow_pcf};
 }
 
-PreparedScene prepare(const Scene& scene) { return prepare_scene(scene, nullptr); }
+PreparedScene prepare(const Scene& scene, const RenderOptions& options) {
+  return prepare_scene(scene, options, nullptr);
+}
 
-PreparedScene prepare_and_release(Scene& scene) { return prepare_scene(scene, &scene); }
+PreparedScene prepare_and_release(Scene& scene, const RenderOptions& options) {
+  return prepare_scene(scene, options, &scene);
+}
 
 }  // namespace shadelab

@@ -24,7 +24,7 @@
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
-  const shadelab::Scene scene = shadelab::parse_scene(
+  const shadelab::SceneFile scene = shadelab::parse_scene(
       "ambient = [0.1, 0.1, 0.1]\n[image]\nwidth = 65\nheight = 65\n[camera]\neye = [0, 0, 4]\n"
       "[materials.m]\nka = [1, 0.5, 0.25]\nkd = [0.5, 0.25, 0.125]\nks = [0, 0, 0]\n"
       "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n"

@@ -28,13 +28,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }();
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    Scene scene = parse_scene(text, "fuzz.toml", base, SceneLimits{double(1 << 16), nullptr});
+    SceneFile file = parse_scene(text, "fuzz.toml", base, SceneLimits{double(1 << 16), nullptr});
+    Scene& scene = file.scene;
     if (reference_triangles(scene) > (1u << 17) || scene.objects.empty()) return 0;
     check_reference_scene(scene);
     scene.image.width = scene.image.height = 8;
-    scene.render.spp = 1;
-    scene.render.threads = 1;
-    const PreparedScene ps = prepare(scene);
+    file.render.spp = 1;
+    file.render.threads = 1;
+    const PreparedScene ps = prepare(file);
     const Frame f =
         render_frame(ps, FrameOptions().with_core(Core::Reference).with_threads(1).with_scene(&scene));
     for (const glm::vec3& p : f.image.pixels)

@@ -145,7 +145,8 @@ dvec3 lookup(const Texture& tex, dvec2 uv) {
 }
 
 // The Phong illumination model at P with unit normal N (DESIGN, "Illumination model").
-dvec3 illuminate(const Scene& s, const Material& m, const dvec3& P, const dvec3& N) {
+dvec3 illuminate(const SceneFile& file, const Material& m, const dvec3& P, const dvec3& N) {
+  const Scene& s = file.scene;
   const dvec3 V = unit_or(s.camera.eye - P, N);
   dvec3 I = dvec3(m.ka) * dvec3(s.ambient);
   for (const LightDesc& l : s.lights) {
@@ -163,7 +164,7 @@ dvec3 illuminate(const Scene& s, const Material& m, const dvec3& P, const dvec3&
     const double ndotl = glm::dot(N, L);
     if (ndotl <= 0) continue;
     double cosine;
-    if (s.render.specular == SpecularModel::Phong)
+    if (file.render.specular == SpecularModel::Phong)
       cosine = glm::dot(2.0 * ndotl * N - L, V);
     else
       cosine = glm::dot(N, unit_or(L + V, dvec3(0.0)));
@@ -183,9 +184,9 @@ Material specular_only(Material m) {
 }
 
 // One sample's colour on triangle t at barycentrics (b1, b2), hit point P.
-dvec3 shade(const Scene& s, const Tri& t, double b1, double b2, const dvec3& P) {
+dvec3 shade(const SceneFile& s, const Tri& t, double b1, double b2, const dvec3& P) {
   const double b0 = 1 - b1 - b2;
-  const bool behind = s.render.two_sided && glm::dot(t.ng, t.p[0] - s.camera.eye) > 0;
+  const bool behind = s.render.two_sided && glm::dot(t.ng, t.p[0] - s.scene.camera.eye) > 0;
   const double sign = behind ? -1.0 : 1.0;
   const dvec3 texel = t.texture ? lookup(*t.texture, b0 * t.uv[0] + b1 * t.uv[1] + b2 * t.uv[2])
                                 : dvec3(1.0);
@@ -254,7 +255,8 @@ glm::dmat4 model_matrix(const TransformDesc& t) {
 }
 
 
-Image render(const Scene& scene, double edge_eps) {
+Image render(const SceneFile& file, double edge_eps) {
+  const Scene& scene = file.scene;
   std::vector<Tri> tris;
   for (const Object& o : scene.objects) add_object(scene, o, tris);
   const CameraDesc& c = scene.camera;
@@ -263,7 +265,7 @@ Image render(const Scene& scene, double edge_eps) {
   const dvec3 up = glm::cross(right, forward);
   const int w = scene.image.width, h = scene.image.height;
   const double tan_half = std::tan(c.fov_y_deg * kPi / 360.0), aspect = double(w) / h;
-  const int k = int(std::lround(std::sqrt(double(scene.render.spp))));
+  const int k = int(std::lround(std::sqrt(double(file.render.spp))));
   Image out;
   out.width = w, out.height = h;
   out.pixels.assign(std::size_t(w) * h, dvec3(0.0));
@@ -294,7 +296,7 @@ Image render(const Scene& scene, double edge_eps) {
           }
           const double b0 = 1 - bb1 - bb2;
           if (std::min({b0, bb1, bb2}) < edge_eps || second - best < edge_eps * best) ++unsure;
-          sum += shade(scene, *nearest, bb1, bb2, c.eye + best * d);
+          sum += shade(file, *nearest, bb1, bb2, c.eye + best * d);
         }
       out.pixels[std::size_t(y) * w + x] = sum / double(k * k);
       out.ambiguous[std::size_t(y) * w + x] = unsure;

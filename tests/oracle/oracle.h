@@ -30,7 +30,8 @@ struct Image {
   std::vector<int> ambiguous;
 };
 
-Image render(const Scene& scene, double edge_eps = 1e-4);
+// The scene as its file's render options ask: their mode, specular term, sidedness and spp.
+Image render(const SceneFile& file, double edge_eps = 1e-4);
 
 // An object's placement, M = T · Rz · Ry · Rx · S (angles in degrees), as the oracle computes it.
 glm::dmat4 model_matrix(const TransformDesc& transform);
