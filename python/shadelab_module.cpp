@@ -117,10 +117,13 @@ app::SceneOverrides overrides(const std::optional<std::string>& core,
                               const std::optional<int>& width, const std::optional<int>& height,
                               const std::optional<int>& spp, const std::optional<int>& threads,
                               const std::optional<std::string>& interp,
-                              const std::optional<std::string>& specular) {
+                              const std::optional<std::string>& specular,
+                              const std::optional<std::string>& normals,
+                              const std::optional<double>& crease) {
   app::SceneOverrides o;
   o.core = core, o.shading = shading, o.width = width, o.height = height, o.spp = spp;
   o.threads = threads, o.interp = interp, o.specular = specular;
+  o.normals = normals, o.crease = crease;
   app::check(o);  // as the CLI checks its flags, in its words
   return o;
 }
@@ -380,8 +383,11 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
                   const std::optional<std::string>& shading, std::optional<int> width,
                   std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                   const std::optional<std::string>& interp,
-                  const std::optional<std::string>& specular, int repeat, bool stats) {
-  const app::SceneOverrides o = overrides(core, shading, width, height, spp, threads, interp, specular);
+                  const std::optional<std::string>& specular,
+                  const std::optional<std::string>& normals, std::optional<double> crease,
+                  int repeat, bool stats) {
+  const app::SceneOverrides o =
+      overrides(core, shading, width, height, spp, threads, interp, specular, normals, crease);
   SceneFile s = *scene;
   app::apply(o, s);
   app::StillOptions options;
@@ -415,13 +421,15 @@ py::dict figures_of(const app::CompareResult& r) {
 py::object compare(const ScenePtr& scene, const std::string& a, const std::string& b,
                    const std::optional<std::string>& shading, std::optional<int> width,
                    std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
+                   const std::optional<std::string>& normals, std::optional<double> crease,
                    double fail, double fail_percent, bool heatmap) {
   app::CompareOptions options;
   options.a = a, options.b = b;  // checked by app::compare as compare's flags
   options.fail = fail, options.fail_percent = fail_percent, options.heat_map = heatmap;
   app::check(options);
   const app::SceneOverrides o =
-      overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt);
+      overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt,
+                normals, crease);
   const app::CompareResult r = without_gil([&] {
     const Stopwatch sw;
     const SceneFile s = app::read_and_apply(o, [&] {
@@ -509,7 +517,8 @@ void bind_render_function(py::module_& m) {
   m.def("render", &render, py::arg("scene").none(false), py::kw_only(), py::arg("core") = "raycast",
         py::arg("shading") = "phong", py::arg("width") = py::none(),
         py::arg("height") = py::none(), py::arg("spp") = 1, py::arg("threads") = py::none(),
-        py::arg("interp") = "perspective", py::arg("specular") = "phong", py::arg("repeat") = 1,
+        py::arg("interp") = "perspective", py::arg("specular") = "phong",
+        py::arg("normals") = py::none(), py::arg("crease") = py::none(), py::arg("repeat") = 1,
         py::arg("stats") = false,
         R"(Render a still of the scene.
 
@@ -530,6 +539,11 @@ threads : int, optional
 interp : {"perspective", "screen"}
     The scanline core's interpolation.
 specular : {"phong", "blinn"}
+normals : {"average", "area", "angle", "file", "auto"}, optional
+    A mesh's normals (`--normals`): a model's, or a scene's mesh objects'.
+crease : float, optional
+    A mesh's crease angle in degrees, 0 to 180 (`--crease`): faces meeting at a sharper angle
+    are not smoothed together.
 repeat : int
     Frames rendered; the first a warm-up, the stats' time the median of the rest.
 stats : bool
@@ -548,7 +562,8 @@ void bind_compare_function(py::module_& m) {
   m.def("compare", &compare, py::arg("scene").none(false), py::kw_only(), py::arg("a") = "raycast",
         py::arg("b") = "scanline", py::arg("shading") = py::none(),
         py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
-        py::arg("threads") = py::none(), py::arg("fail") = 1.0 / 255.0,
+        py::arg("threads") = py::none(), py::arg("normals") = py::none(),
+        py::arg("crease") = py::none(), py::arg("fail") = 1.0 / 255.0,
         py::arg("fail_percent") = 0.01, py::arg("heatmap") = false,
         R"(Render the scene with two cores and hold the images against each other.
 
@@ -558,6 +573,9 @@ scene : Scene
 a, b : {"raycast", "scanline", "reference"}
 shading : {"flat", "gouraud", "phong"}, optional
 width, height, spp, threads : int, optional
+normals : {"average", "area", "angle", "file", "auto"}, optional
+crease : float, optional
+    As `render`'s.
 fail : float
     A pixel whose error exceeds this is "off".
 fail_percent : float

@@ -2,7 +2,10 @@
 // no output file; a good render writes its image and its stats.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -509,6 +512,71 @@ TEST(Cli, VersionSuggestionsAndSingularFrames) {
   EXPECT_EQ(still.err,
             "shadelab: error: --frames 0:3: the scene is a still: its one frame is 0 (an "
             "animation has [animation] frames = N)\n");
+}
+
+// The messages of a value a flag refuses, each the exact line: the nearest name for a value
+// that is not one, a size given whole, a flag given twice, a background that is not three sRGB
+// numbers, a model format shadelab does not read; and bare `shadelab`, the usage.
+TEST(Cli, ARefusedValueSaysWhatTheFlagWants) {
+  test::TempDir dir;
+  const std::string out = (dir / "x.png").string();
+  const std::string off = dir.write("tri.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").string();
+  const std::string fbx = dir.write("tri.fbx", "; FBX 7.4.0 project file\n").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {"render --shading phongg",
+       "--shading: must be one of 'flat', 'gouraud' or 'phong', not 'phongg' (did you mean "
+       "'phong'?) (see shadelab --help)"},
+      {"render --shading Phong",
+       "--shading: must be one of 'flat', 'gouraud' or 'phong', not 'Phong' (did you mean "
+       "'phong'?) (see shadelab --help)"},
+      {"render --core scanlin",
+       "--core: must be one of 'raycast', 'scanline' or 'reference', not 'scanlin' (did you mean "
+       "'scanline'?) (see shadelab --help)"},
+      {"render " + off + " --up z",
+       "--up: must be one of '+y', '-y', '+z', '-z', '+x' or '-x', not 'z' (did you mean '+z'?) "
+       "(see shadelab --help)"},
+      {"render --width 800x600",
+       "--width: one side in pixels, not '800x600': give the size as --width 800 --height 600 "
+       "(see shadelab --help)"},
+      {"render --width 800 --width 600",
+       "render: --width is given 2 times; give it once (see shadelab --help)"},
+      {"render --background 1,1 " + off,
+       "--background: three numbers R,G,B from 0 to 1 (sRGB), not '1,1' (see shadelab --help)"},
+      {"render --background 2,0.5,0.5",
+       "--background: R, G and B are sRGB, each a number from 0 to 1, not '2,0.5,0.5' (see "
+       "shadelab --help)"},
+      {"render " + fbx,
+       fbx + ": '.fbx' is not a format shadelab reads: a scene (.toml) or a model (.obj .ply "
+             ".stl .off .gltf .glb)"},
+  };
+  for (const auto& [args, line] : cases) {
+    const test::CliResult r = test::run_cli(fmt::format("{} -o {}", args, out));
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(r.err, "shadelab: error: " + line + "\n") << args;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const test::CliResult bare = test::run_cli("");
+  EXPECT_EQ(bare.exit_code, 2);
+  EXPECT_EQ(bare.err.rfind("shadelab: still images", 0), 0u) << bare.err;
+  EXPECT_NE(bare.err.find("Usage: shadelab [OPTIONS] SUBCOMMAND"), std::string::npos) << bare.err;
+}
+
+// An sRGB --background is the linear colour that encodes to it: 0.5 is linear 0.214.
+TEST(Cli, TheBackgroundFlagIsSrgb) {
+  test::TempDir dir;
+  const std::string out = (dir / "bg.exr").string();
+  const std::string scene = dir.write("empty.toml", "[image]\nwidth = 4\nheight = 2\n").string();
+  const test::CliResult r =
+      test::run_cli(fmt::format("render {} -q --background 0.5,0,1 -o {}", scene, out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Image im = read_image(out);
+  // The sRGB curve's inverse, written out: ((0.5 + 0.055) / 1.055)^2.4.
+  const double half = std::pow((0.5 + 0.055) / 1.055, 2.4);
+  for (const glm::vec3& p : im.pixels) {
+    EXPECT_NEAR(p.x, half, 1e-6);
+    EXPECT_EQ(p.y, 0.f);
+    EXPECT_EQ(p.z, 1.f);
+  }
 }
 
 }  // namespace

@@ -223,8 +223,8 @@ TEST(Input, AColourBeyondAFloatIsRefused) {
   const test::CliResult r = test::run_cli("render --background 1e39,0,0 -o x.png");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err,
-            "shadelab: error: --background: must be a finite number ≥ 0 (and at most 3.4e38, a "
-            "float's range), not '1e39' (see shadelab --help)\n");
+            "shadelab: error: --background: R, G and B are sRGB, each a number from 0 to 1, not "
+            "'1e39,0,0' (see shadelab --help)\n");
 }
 
 // "--up=" gives the flag nothing, which CLI11 answered with the next argument ("-o").

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -17,6 +19,7 @@
 #include "shadelab/scene.h"
 #include "shadelab/shapes.h"
 #include "shadelab/texture.h"
+#include "shading/shading.h"
 #include "util.h"
 
 namespace shadelab {
@@ -188,8 +191,10 @@ TEST(Model, AuthoredNormalsAreTheDefault) {
   EXPECT_NEAR(centre("mesh = \"box.obj\"\n").x, 0.5f, 1e-6f);
   EXPECT_NEAR(centre("mesh = \"box.obj\"\nnormals = \"average\"\n").x, 0.5f / std::sqrt(3.f),
               1e-6f);
-  // A file without normals is averaged by default.
-  EXPECT_NEAR(centre("mesh = \"plain.obj\"\n").x, 0.5f / std::sqrt(3.f), 1e-6f);
+  // A file without normals is averaged by default within a 75° crease: the box's 90° edges
+  // stay sharp (its corner lit as its face), unless the crease is opened to 180°.
+  EXPECT_NEAR(centre("mesh = \"plain.obj\"\n").x, 0.5f, 1e-6f);
+  EXPECT_NEAR(centre("mesh = \"plain.obj\"\ncrease_angle = 180\n").x, 0.5f / std::sqrt(3.f), 1e-6f);
   const Scene s = test::scene_from_toml(lit + "[[objects]]\nmesh = \"box.obj\"\n", dir.path()).scene;
   EXPECT_EQ(s.objects[0].normals, NormalSource::Average);
   EXPECT_EQ(s.objects[0].crease_deg, 60.0);
@@ -512,6 +517,70 @@ TEST(Model, AModelIsFramedAtTheFinalSizeFromEveryDirection) {
   }
 }
 
+// A mesh file without normals is averaged within a 75° crease: a box OFF keeps its edges sharp
+// in Phong (every corner's normal its own face's), and the bunny scan stays smooth (every
+// vertex one normal, shared by all its corners); --crease 180 smooths the box's away too.
+TEST(Model, AMeshWithoutNormalsKeepsACubesEdgesAndAScansSmoothness) {
+  test::TempDir dir;
+  box_files(dir);
+  RenderOptions phong;
+  phong.shading = ShadingMode::Phong;
+  const auto corner_is_face = [](const PreparedScene& ps, std::size_t t, int j) {
+    return glm::length(ps.cache.corner_normal[3 * t + j] - face_normal(ps, std::uint32_t(t))) < 1e-6f;
+  };
+  const PreparedScene box = prepare(model_scene(dir / "box.off"), phong);
+  ASSERT_EQ(box.triangle_count(), 12u);
+  for (std::size_t t = 0; t < 12; ++t)
+    for (int j = 0; j < 3; ++j) EXPECT_TRUE(corner_is_face(box, t, j)) << t << " " << j;
+  Scene smooth = model_scene(dir / "box.off");
+  smooth.objects[0].crease_deg = 180.0;  // what --crease 180 sets (TheNormalsFlagsAreSaidByInfo)
+  const PreparedScene blob = prepare(smooth, phong);
+  for (std::size_t t = 0; t < 12; ++t)
+    for (int j = 0; j < 3; ++j) EXPECT_FALSE(corner_is_face(blob, t, j)) << t << " " << j;
+
+  const PreparedScene bunny =
+      prepare(model_scene(test::source_dir() / "scenes/models/bunny.off"), phong);
+  std::vector<glm::vec3> normal_of(bunny.positions.size(), glm::vec3(NAN));
+  std::size_t split = 0;
+  for (std::size_t t = 0; t < bunny.triangles.size(); ++t)
+    for (int j = 0; j < 3; ++j) {
+      glm::vec3& n = normal_of[bunny.triangles[t][j]];
+      const glm::vec3 c = bunny.cache.corner_normal[3 * t + j];
+      if (std::isnan(n.x)) n = c;
+      split += n != c;
+    }
+  EXPECT_EQ(split, 0u);
+}
+
+// --normals and --crease reach a model's object, and info says which normals it got and why.
+TEST(Model, TheNormalsFlagsAreSaidByInfo) {
+  test::TempDir dir;
+  box_files(dir);
+  const std::string box = (dir / "box.off").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {"", "normals averaged (the notes' rule), crease 75° (auto: the file has no normals)"},
+      {"--crease 30", "normals averaged (the notes' rule), crease 30° (auto: the file has no normals)"},
+      {"--normals angle --crease 100", "normals averaged by angle, crease 100° (--normals angle)"},
+      {"--normals average --crease 180", "normals averaged (the notes' rule) (--normals average)"},
+  };
+  for (const auto& [flags, said] : cases) {
+    const test::CliResult r = test::run_cli(fmt::format("info {} {}", box, flags));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("; " + said + "\n"), std::string::npos) << flags << "\n" << r.out;
+  }
+  const test::CliResult file = test::run_cli(fmt::format("info {} --normals file", box));
+  EXPECT_EQ(file.exit_code, 2);
+  EXPECT_EQ(file.err, fmt::format("shadelab: error: {}: --normals file: objects[0] (box.off) has no "
+                                  "normals in its file\n",
+                                  box));
+  const test::CliResult shapes = test::run_cli(fmt::format(
+      "info {} --crease 30", (test::source_dir() / "scenes/teapot.toml").string()));
+  EXPECT_EQ(shapes.exit_code, 2);
+  EXPECT_NE(shapes.err.find("--crease set a mesh's normals, and the scene has none"),
+            std::string::npos)
+      << shapes.err;
+}
+
 // The command line's size and view reach the fitted camera: a model at 480×800 and at
 // 800×480 touches no border of its image, seen from behind too, on the background asked for;
 // and a camera that is not fitted refuses the view flags.
@@ -531,7 +600,9 @@ TEST(Model, TheViewFlagsTurnTheFittedCamera) {
     std::size_t border_lit = 0, lit = 0;
     for (int y = 0; y < im.height; ++y)
       for (int x = 0; x < im.width; ++x) {
-        const bool object = im.at(x, y) != glm::vec3(0.25f, 0.5f, 0.125f);
+        // --background is sRGB; the image holds its linear colour.
+        const bool object = im.at(x, y) != glm::vec3(decode_srgb(0.25f), decode_srgb(0.5f),
+                                                     decode_srgb(0.125f));
         lit += object;
         border_lit += object && (x == 0 || y == 0 || x == im.width - 1 || y == im.height - 1);
       }

@@ -175,8 +175,9 @@ bool is_model_file(const std::filesystem::path& path);
 // InputError for the file's defects.
 Scene model_scene(const std::filesystem::path& path);
 // What `shadelab render PATH` renders: a model file's scene (model_scene), a scene file's
-// (load_scene), or with an empty path the built-in default scene; a model's options are the
-// defaults.
+// (load_scene: .toml, or a name without an extension), or with an empty path the built-in
+// default scene; a model's options are the defaults. Any other extension is refused
+// (InputError) before the file is read.
 SceneFile load_any_scene(const std::filesystem::path& path);
 
 // The built-in default scene (scenes/default.toml, compiled in).

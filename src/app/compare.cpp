@@ -17,7 +17,7 @@ namespace shadelab::app {
 
 void check(const CompareOptions& o) {
   for (const auto& [flag, core] : {std::pair{"--a", &o.a}, {"--b", &o.b}})
-    require(flag, choice_problem(*core, names_of<Core>()), *core);
+    require_choice(flag, *core, names_of<Core>());
   require("--fail", fail_problem(o.fail), o.fail);
   require("--failpercent", fail_percent_problem(o.fail_percent), o.fail_percent);
   if (o.diff_scale) require("--diff-scale", diff_scale_problem(*o.diff_scale), *o.diff_scale);

@@ -8,23 +8,23 @@ namespace shadelab::app {
 
 namespace {
 
-// Which normals an object's vertices get, as `info` says it.
+// Which normals an object's vertices get, as `info` says it, and why (normals = "auto",
+// --normals).
 std::string describe_normals(const Object& o) {
   const std::string why = o.normals_why.empty() ? "" : " (" + o.normals_why + ")";
+  const std::string crease =
+      o.crease_deg < 180.0 ? fmt::format(", crease {}°", o.crease_deg) : std::string();
   switch (o.normals) {
     case NormalSource::File:
-      return "from the file";
+      return "from the file" + why;
     case NormalSource::Exact:
       return "exact (the shape's)";
     case NormalSource::Area:
-      return "averaged by area";
+      return "averaged by area" + crease + why;
     case NormalSource::Angle:
-      return "averaged by angle";
+      return "averaged by angle" + crease + why;
     default:
-      return (o.crease_deg < 180.0
-                  ? fmt::format("averaged (the notes' rule), crease {}°", o.crease_deg)
-                  : std::string("averaged (the notes' rule)")) +
-             why;
+      return "averaged (the notes' rule)" + crease + why;
   }
 }
 

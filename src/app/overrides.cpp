@@ -2,14 +2,20 @@
 
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
+
+#include "shadelab/image.h"
+
 #include "app/rules.h"
 #include "base/parallel.h"
+#include "scene/objects.h"
 
 namespace shadelab::app {
 
 void check(const SceneOverrides& o) {
   const auto name = [](const char* flag, const std::optional<std::string>& v, auto e) {
-    if (v) require(flag, choice_problem(*v, names_of<decltype(e)>()), *v);
+    if (v) require_choice(flag, *v, names_of<decltype(e)>());
   };
   name("--core", o.core, Core{});
   name("--shading", o.shading, ShadingMode{});
@@ -24,15 +30,80 @@ void check(const SceneOverrides& o) {
     require("--shadow-map", range_problem(*o.shadow_map, kShadowMapRange), *o.shadow_map);
   if (o.azimuth) require("--azimuth", number_problem(*o.azimuth, -360, 360), *o.azimuth);
   if (o.elevation) require("--elevation", number_problem(*o.elevation, -89.9, 89.9), *o.elevation);
-  if (o.up) require("--up", choice_problem(*o.up, {"+y", "-y", "+z", "-z", "+x", "-x"}), *o.up);
-  if (o.background) {
-    if (o.background->size() != 3)
-      throw InputError(
-          fmt::format("--background: expected R,G,B, not {} numbers", o.background->size()));
-    const std::vector<double>& b = *o.background;
-    if (const char* why = colour_problem({b[0], b[1], b[2]}))
-      throw InputError(fmt::format("--background: {}, not {},{},{}", why, b[0], b[1], b[2]));
+  if (o.up) require_choice("--up", *o.up, kUpAxes);
+  if (o.background) check_background(*o.background);
+  if (o.normals) require_choice("--normals", *o.normals, normal_names());
+  if (o.crease) require("--crease", number_problem(*o.crease, 0.0, 180.0), *o.crease);
+}
+
+const std::vector<std::string>& normal_names() {
+  static const std::vector<std::string> names = {"average", "area", "angle", "file", "auto"};
+  return names;
+}
+
+namespace {
+
+// --normals and --crease on every mesh object (not an analytic shape's, not the ground).
+void apply_normals(const SceneOverrides& o, Scene& scene) {
+  if (!o.normals && !o.crease) return;
+  const char* flags = o.normals && o.crease ? "--normals and --crease" : o.normals ? "--normals" : "--crease";
+  bool any = false;
+  for (Object& obj : scene.objects) {
+    if (obj.shape.kind != AnalyticShape::Kind::None || obj.ground) continue;
+    any = true;
+    if (o.normals && *o.normals == "auto") {
+      const AutoNormals a = auto_normals(obj.mesh, true, obj.where);
+      obj.normals = a.source, obj.normals_why = a.why;
+      if (!o.crease) obj.crease_deg = a.crease_deg;
+    } else if (o.normals) {
+      const NormalSource kinds[] = {NormalSource::Average, NormalSource::Area, NormalSource::Angle,
+                                    NormalSource::File};
+      const auto at = std::find(normal_names().begin(), normal_names().end(), *o.normals);
+      obj.normals = kinds[at - normal_names().begin()];
+      obj.normals_why = "--normals " + *o.normals;
+      if (obj.normals == NormalSource::File && obj.mesh.normals.empty())
+        throw InputError(
+            fmt::format("{}: --normals file: {} has no normals in its file", scene.name, obj.label));
+    }
+    if (o.crease) obj.crease_deg = *o.crease;
   }
+  if (!any)
+    throw InputError(fmt::format("{}: {} set a mesh's normals, and the scene has none (its "
+                                 "shapes' normals are exact)",
+                                 scene.name, flags));
+}
+
+}  // namespace
+
+std::vector<double> parse_background(const std::string& text) {
+  std::vector<double> rgb;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', at);
+    const std::string item = text.substr(at, comma == std::string::npos ? comma : comma - at);
+    double v = NAN;
+    try {
+      std::size_t used = 0;
+      v = std::stod(item, &used);
+      if (used != item.size()) v = NAN;
+    } catch (const std::exception&) {
+    }
+    rgb.push_back(v);
+    if (comma == std::string::npos) return rgb;
+    at = comma + 1;
+  }
+}
+
+void check_background(const std::vector<double>& rgb, std::string given) {
+  if (given.empty())
+    for (const double v : rgb) given += fmt::format("{}{}", given.empty() ? "" : ",", v);
+  if (rgb.size() != 3)
+    throw InputError(fmt::format(
+        "--background: three numbers R,G,B from 0 to 1 (sRGB), not '{}'", given));
+  for (const double v : rgb)
+    if (!(v >= 0.0 && v <= 1.0))
+      throw InputError(fmt::format(
+          "--background: R, G and B are sRGB, each a number from 0 to 1, not '{}'", given));
 }
 
 void apply(const SceneOverrides& o, SceneFile& file) {
@@ -51,9 +122,13 @@ void apply(const SceneOverrides& o, SceneFile& file) {
   if (o.threads) r.threads = *o.threads;
   if (o.width) scene.image.width = *o.width;
   if (o.height) scene.image.height = *o.height;
-  if (o.background)
-    scene.image.background = glm::vec3((*o.background)[0], (*o.background)[1], (*o.background)[2]);
+  if (o.background) {  // sRGB, as given, to the linear colour the scene holds
+    const std::vector<double>& b = *o.background;
+    scene.image.background =
+        glm::vec3(decode_srgb(float(b[0])), decode_srgb(float(b[1])), decode_srgb(float(b[2])));
+  }
   if (o.shadow_map) r.shadow_map = *o.shadow_map;
+  apply_normals(o, scene);
   if (o.shadows) {
     if (scene.lights.empty())
       throw InputError(

@@ -20,7 +20,8 @@ namespace shadelab::app {
 struct SceneOverrides {
   std::optional<std::string> core, shading, specular, interp, bvh_quality;
   std::optional<int> width, height, spp, threads;
-  // The view of a fitted camera (a model file, [camera] fit = true), and the background.
+  // The view of a fitted camera (a model file, [camera] fit = true), and the background: R, G
+  // and B in sRGB, each 0 to 1 (as a colour picker gives them; the scene's own is linear).
   std::optional<double> azimuth, elevation;
   std::optional<std::string> up;  // +y -y +z -z +x -x
   std::optional<std::vector<double>> background;
@@ -29,11 +30,26 @@ struct SceneOverrides {
   // camera's objects, and the scanline core's map size.
   bool shadows = false, ground = false;
   std::optional<int> shadow_map;
+  // The normals of every object whose mesh is not an analytic shape's (a model file's one
+  // object): average, area, angle, file or auto (normal_names), and the crease angle in degrees
+  // (0 to 180) within which faces are smoothed together.
+  std::optional<std::string> normals;
+  std::optional<double> crease;
 };
+
+// --normals' values.
+const std::vector<std::string>& normal_names();
 
 // Throws InputError, worded as the CLI's flag would be refused, for any override a flag would
 // refuse (rules.h): the Python module's keywords reach the commands through these.
 void check(const SceneOverrides& o);
+
+// --background's text, "R,G,B", as its numbers (NaN for one that is not a number), and the
+// check its flag and keyword share: three numbers, each from 0 to 1 (sRGB). Throws InputError
+// "--background: …".
+std::vector<double> parse_background(const std::string& text);
+// `given`: the text as the user wrote it, for the message (empty: the numbers).
+void check_background(const std::vector<double>& rgb, std::string given = "");
 
 // The overrides applied to `file`: its render options, and its scene, which is then framed at
 // its final size (frame_scene). Throws InputError for a view option on a camera that is not

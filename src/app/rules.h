@@ -68,4 +68,21 @@ inline std::string choice_problem(const std::string& v, const std::vector<std::s
   return "must be one of " + join_quoted(choices);
 }
 
+// Why `v` is not one of `choices`, as the flag's message goes on after its name: "must be one of
+// 'flat', 'gouraud' or 'phong', not 'phongg' (did you mean 'phong'?)"; "" for one of them.
+inline std::string choice_refusal(const std::string& v, const std::vector<std::string>& choices) {
+  const std::string why = choice_problem(v, choices);
+  return why.empty() ? "" : fmt::format("{}, not '{}'{}", why, v, suggestion(v, choices));
+}
+
+// Throws InputError "FLAG: " + choice_refusal(v, choices) for a value that is none of them.
+inline void require_choice(const char* flag, const std::string& v,
+                           const std::vector<std::string>& choices) {
+  if (const std::string why = choice_refusal(v, choices); !why.empty())
+    throw InputError(fmt::format("{}: {}", flag, why));
+}
+
+// The --up values: an axis and its sign.
+inline const std::vector<std::string> kUpAxes = {"+y", "-y", "+z", "-z", "+x", "-x"};
+
 }  // namespace shadelab::app

@@ -73,13 +73,28 @@ CLI::Validator integer_rule(Rule rule, const char* kind) {
 CLI::Validator in_range(shadelab::app::IntRange r) {
   return integer_rule([r](long long v) { return shadelab::app::range_problem(v, r); }, "INT");
 }
+// --width and --height: a side in pixels; a size given whole ("800x600") is told how to give it.
+CLI::Validator image_side() {
+  const CLI::Validator side = in_range(shadelab::app::kImageSideRange);
+  return CLI::Validator(
+      [side](std::string& value) -> std::string {
+        const std::size_t x = value.find_first_of("xX");
+        const auto digits = [](const std::string& s) {
+          return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+        };
+        if (x != std::string::npos && digits(value.substr(0, x)) && digits(value.substr(x + 1)))
+          return fmt::format("one side in pixels, not '{}': give the size as --width {} --height {}",
+                             value, value.substr(0, x), value.substr(x + 1));
+        return side(value);
+      },
+      "INT");
+}
 const CLI::Validator kSquareSpp = integer_rule(shadelab::app::spp_rule, "SQUARE");
 // One of `choices`, in the commands' words (rules.h).
 CLI::Validator one_of(std::vector<std::string> choices) {
   return CLI::Validator(
       [choices](std::string& value) -> std::string {
-        const std::string why = shadelab::app::choice_problem(value, choices);
-        return why.empty() ? "" : fmt::format("{}, not '{}'", why, value);
+        return shadelab::app::choice_refusal(value, choices);
       },
       "NAME");
 }
@@ -151,10 +166,8 @@ const std::vector<std::string> kCores = shadelab::names_of<shadelab::Core>();
 // The image's size and a fitted camera's view (model files, [camera] fit = true): the camera
 // is fitted after them, at the final size.
 void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
-  cmd->add_option("--width", o.width, "Image width in pixels")
-      ->check(in_range(shadelab::app::kImageSideRange));
-  cmd->add_option("--height", o.height, "Image height in pixels")
-      ->check(in_range(shadelab::app::kImageSideRange));
+  cmd->add_option("--width", o.width, "Image width in pixels")->check(image_side());
+  cmd->add_option("--height", o.height, "Image height in pixels")->check(image_side());
   cmd->add_option("--azimuth", o.azimuth,
                   "A fitted camera turned round the model's centre about its up axis, degrees "
                   "from the front towards the right (default 21.8: the model view)")
@@ -163,11 +176,32 @@ void add_size_and_view_flags(CLI::App* cmd, SceneOverrides& o) {
                   "A fitted camera raised above the model's horizon, degrees (default 15.6)")
       ->check(finite_number(-89.9, 89.9));
   cmd->add_option("--up", o.up, "The model's up axis: +y (default), -y, +z (CAD, scans), -z, +x, -x")
-      ->check(one_of({"+y", "-y", "+z", "-z", "+x", "-x"}));
-  cmd->add_option("--background", o.background, "Background colour R,G,B (linear, ≥ 0)")
-      ->delimiter(',')
-      ->expected(3)
-      ->check(finite_number(0.0, double(std::numeric_limits<float>::max())));
+      ->check(one_of(shadelab::app::kUpAxes));
+  cmd->add_option_function<std::string>(
+         "--background",
+         [&o](const std::string& text) { o.background = shadelab::app::parse_background(text); },
+         "Background colour R,G,B in sRGB, each 0 to 1, as a colour picker gives it (0.2,0.2,0.2: "
+         "a mid-dark grey)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            try {
+              shadelab::app::check_background(shadelab::app::parse_background(text), text);
+            } catch (const shadelab::InputError& e) {
+              const std::string what = e.what();
+              return what.substr(what.find(": ") + 2);  // CLI11 names the flag
+            }
+            return "";
+          },
+          "R,G,B"));
+  cmd->add_option("--normals", o.normals,
+                  "A mesh's normals (a model file's, a scene's mesh objects): average (the notes' "
+                  "rule), area, angle, file (the file's own) or auto (the default: the file's, "
+                  "else averaged within a 75° crease)")
+      ->check(one_of(shadelab::app::normal_names()));
+  cmd->add_option("--crease", o.crease,
+                  "A mesh's crease angle, degrees 0 to 180: faces that meet at a sharper angle are "
+                  "not smoothed together (180: everything smooth)")
+      ->check(finite_number(0.0, 180.0));
   cmd->add_flag("--strict", o.strict,
                 "A warning (a texture or material library that cannot be read) is an error, "
                 "exit 2");
@@ -325,10 +359,8 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
       ->check(in_range(shadelab::app::kSweepRepeatRange));
   sweep_cmd->add_option("-o,--output", sweep.output,
                         "Directory for sweep.csv, sweep.json and the plots (default sweep/)");
-  sweep_cmd->add_option("--width", sweep.options.width, "Image width")
-      ->check(in_range(shadelab::app::kImageSideRange));
-  sweep_cmd->add_option("--height", sweep.options.height, "Image height")
-      ->check(in_range(shadelab::app::kImageSideRange));
+  sweep_cmd->add_option("--width", sweep.options.width, "Image width")->check(image_side());
+  sweep_cmd->add_option("--height", sweep.options.height, "Image height")->check(image_side());
   sweep_cmd->add_option("--threads", sweep.options.threads, "Threads (0: all cores)")
       ->check(in_range(shadelab::app::kThreadsRange));
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "Print nothing but errors");
@@ -358,9 +390,31 @@ std::string version() {
                      shadelab::kernels_summary());
 }
 
-// A subcommand or a long flag that is not one, with the nearest that is, or a long flag given an
-// empty value ("" when every word is known and every --flag= has a value): CLI11's own messages
-// name neither.
+// A flag of one value given more than once, named as the user gave it ("" when none is): CLI11
+// would say "At Most 1 required but received 2".
+std::string given_twice(const CLI::App& sub, int argc, char** argv) {
+  for (const CLI::Option* o : sub.get_options()) {
+    if (o->get_expected_max() != 1 || o->get_type_size_max() < 1 || o->get_positional() ||
+        o->get_multi_option_policy() != CLI::MultiOptionPolicy::Throw)
+      continue;
+    std::vector<std::string> names;
+    for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+    for (const std::string& n : o->get_snames()) names.push_back("-" + n);
+    std::vector<std::string> seen;
+    for (int i = 2; i < argc; ++i) {
+      const std::string arg = argv[i], flag = arg.substr(0, arg.find('='));
+      if (std::find(names.begin(), names.end(), flag) != names.end()) seen.push_back(flag);
+    }
+    if (seen.size() > 1)
+      return fmt::format("{}: {} is given {} times; give it once", sub.get_name(), seen[1],
+                         seen.size());
+  }
+  return "";
+}
+
+// A subcommand or a long flag that is not one, with the nearest that is, a long flag given an
+// empty value, or a flag of one value given twice ("" when every word is known, every --flag= has
+// a value and none is repeated): CLI11's own messages name none of them.
 std::string misspelt(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return "";
   const std::string command = argv[1];
@@ -386,12 +440,16 @@ std::string misspelt(const CLI::App& app, int argc, char** argv) {
     // "--up=" is a flag given nothing, which CLI11 would answer with the next argument.
     if (arg.size() == flag.size() + 1) return fmt::format("{}: {}: an empty value", command, flag);
   }
-  return "";
+  return given_twice(*sub, argc, argv);
 }
 
 // Parses the command line: -1 to go on, else the exit code (help or the version printed, or a
 // usage error reported).
 int parse(CLI::App& app, int argc, char** argv) {
+  if (argc < 2) {  // bare `shadelab`: the usage, as a usage error
+    std::fputs(app.help().c_str(), stderr);
+    return shadelab::kExitBadInput;
+  }
   if (const std::string problem = misspelt(app, argc, argv); !problem.empty())
     return report_failure(fmt::format("{} (see shadelab --help)", problem),
                           shadelab::kExitBadInput, false);

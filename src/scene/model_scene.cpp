@@ -150,7 +150,13 @@ void frame_scene(Scene& scene) {
 
 SceneFile load_any_scene(const std::filesystem::path& path) {
   if (path.empty()) return default_scene();
-  return is_model_file(path) ? SceneFile{model_scene(path), RenderOptions{}} : load_scene(path);
+  if (is_model_file(path)) return SceneFile{model_scene(path), RenderOptions{}};
+  const std::string ext = lower_extension(path);
+  if (!ext.empty() && ext != ".toml")
+    throw InputError(fmt::format("{}: '{}' is not a format shadelab reads: a scene (.toml) or a "
+                                 "model (.obj .ply .stl .off .gltf .glb)",
+                                 path.string(), ext));
+  return load_scene(path);
 }
 
 bool is_model_file(const std::filesystem::path& path) {

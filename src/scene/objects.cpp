@@ -210,7 +210,9 @@ bool normals_are_per_face(const Mesh& mesh) {
 }  // namespace
 
 AutoNormals auto_normals(const Mesh& mesh, bool from_file, const std::filesystem::path& file) {
-  if (!from_file || mesh.normals.empty()) return {};
+  if (!from_file) return {};
+  if (mesh.normals.empty())
+    return {NormalSource::Average, kNoNormalsCrease, "auto: the file has no normals"};
   if (lower_extension(file) == ".stl")
     return {NormalSource::Average, kPerFaceCrease, "auto: an STL's normals are its facets'"};
   if (normals_are_per_face(mesh))

@@ -47,8 +47,12 @@ struct MorphSource {
 // `from_file` — a loaded mesh file whose surface does not change), else the notes' average.
 // Where the file's normals are per face (an STL's always, and any whose normals are their
 // faces' own) the average too, within a crease of kPerFaceCrease, so that the surface is smooth
-// and its hard edges (a box's) stay hard; `why` says so.
+// and its hard edges (a box's) stay hard; `why` says so. A mesh file without normals is averaged
+// within kNoNormalsCrease: a cube's 90° edges stay sharp, and a scan stays smooth (of the edges
+// between two faces, 0 % of the bunny's are sharper than 75°, 0.04 % of the armadillo's, 1.5 %
+// of the 20k-triangle dragon's, while 3.6 % of the fandisk CAD part's are: its creases).
 constexpr double kPerFaceCrease = 60.0;
+constexpr double kNoNormalsCrease = 75.0;
 struct AutoNormals {
   NormalSource source = NormalSource::Average;
   double crease_deg = 180.0;

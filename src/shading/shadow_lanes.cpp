@@ -54,7 +54,7 @@ void shadow_lane_loop(const PreparedScene& ps, const TileHits& hits, std::size_t
     const float nx = uy * vz - vy * uz, ny = uz * vx - vz * ux, nz = ux * vy - vx * uy;
     const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
     // A miss (or a degenerate triangle) gets the normal (0, 0, 1) and the origin 0.
-    const float l = (p != -1) & (len > 0.f) ? len : 0.f;
+    const float l = ((p != -1) & (len > 0.f)) ? len : 0.f;
     float ox = px, oy = py, oz = pz;
     if constexpr (kSmooth) {
       // The shadow terminator: a coarse triangle lies inside the smooth surface its corner

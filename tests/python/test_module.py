@@ -81,6 +81,31 @@ def test_a_model_file_is_framed_as_the_cli_frames_it(tmp_path):
     assert mine.read_bytes() == exr.read_bytes()
 
 
+def test_normals_and_crease_are_the_cli_flags(tmp_path):
+    """normals= and crease= change the picture as --normals and --crease do, and are refused in
+    the flags' words."""
+    model = os.path.join(SOURCE, "scenes", "models", "fandisk.off")
+    scene = shadelab.load(model)
+    images = {}
+    for normals, crease in [(None, None), ("area", 20.0), ("auto", 180.0)]:
+        exr = tmp_path / f"cli_{normals}_{crease}.exr"
+        flags = (["--normals", normals] if normals else []) + (["--crease", str(crease)] if crease else [])
+        assert cli("render", model, *flags, "--width", "64", "--height", "48", "-q", "-o",
+                   str(exr)).returncode == 0
+        image = shadelab.render(scene, normals=normals, crease=crease, width=64, height=48)
+        mine = tmp_path / f"py_{normals}_{crease}.exr"
+        shadelab.write(str(mine), image)
+        assert mine.read_bytes() == exr.read_bytes(), (normals, crease)
+        images[(normals, crease)] = image
+    # The default keeps the part's creases; 180° smooths them away: the pictures differ.
+    assert np.abs(images[(None, None)] - images[("auto", 180.0)]).max() > 0.05
+    with pytest.raises(ValueError, match=re.escape(
+            "--normals: must be one of 'average', 'area', 'angle', 'file' or 'auto', not 'flat'")):
+        shadelab.render(scene, normals="flat")
+    with pytest.raises(ValueError, match=re.escape("--crease: must be a finite number from 0 to 180")):
+        shadelab.render(scene, crease=200.0)
+
+
 def test_bad_input_raises_the_located_message(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[image]\nwidth = 64\nheight = -3\n")
