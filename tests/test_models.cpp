@@ -2,6 +2,7 @@
 // the rig), the author's normals by default, the file's materials, base-colour textures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -14,12 +15,14 @@
 #include "shadelab/error.h"
 #include "shadelab/image.h"
 #include "shadelab/mesh.h"
+#include "shadelab/names.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/shapes.h"
 #include "shadelab/texture.h"
 #include "shading/shading.h"
+#include "tile/hits.h"
 #include "util.h"
 
 namespace shadelab {
@@ -85,11 +88,15 @@ TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
     EXPECT_LT(std::abs(x), 1.0) << i;
     EXPECT_LT(std::abs(y), 1.0) << i;
   }
-  // The rig: a key light and a fill, at the eye's distance from it.
+  // The rig: a key light and a fill, at the eye's distance from the centre; the ambient light and
+  // the background a model gets.
   ASSERT_EQ(s.lights.size(), 2u);
   EXPECT_GT(s.lights[0].intensity.x, s.lights[1].intensity.x);
   for (const LightDesc& l : s.lights)
-    EXPECT_NEAR(glm::length(l.position - c.eye), distance, 1e-9 * distance);
+    EXPECT_NEAR(glm::length(l.position - c.look_at), distance, 1e-9 * distance);
+  EXPECT_EQ(s.ambient, glm::vec3(kModelAmbient));
+  EXPECT_EQ(encode_srgb8(s.image.background.x), 51);  // sRGB 0.2: code 51 of 255
+  EXPECT_EQ(s.image.background.x, s.image.background.z);
 }
 
 TEST(Model, CameraFitKeepsTheEyesDirection) {
@@ -509,10 +516,43 @@ TEST(Model, AModelIsFramedAtTheFinalSizeFromEveryDirection) {
         EXPECT_LE(std::max(margin.x, margin.y), 1.0 + 1e-6);
         EXPECT_NEAR(w <= h ? margin.x : margin.y, 1.0, 1e-6);
         EXPECT_LT(std::max(bounds.x, bounds.y), 0.96);
-        // The camera's up is the model's, and the lights follow the eye.
+        // The camera's up is the model's, and the lights follow the eye: each at its distance
+        // from the centre, on its side.
         EXPECT_GT(glm::dot(glm::dvec3(frame.up), c.up), 0.5);
-        for (const LightDesc& l : s.lights) EXPECT_NEAR(glm::length(l.position - c.eye), d, 1e-9 * d);
+        for (const LightDesc& l : s.lights) {
+          EXPECT_NEAR(glm::length(l.position - c.look_at), d, 1e-9 * d);
+          EXPECT_GT(glm::dot(l.position - c.look_at, c.eye - c.look_at), 0.0);
+        }
       }
+    }
+  }
+}
+
+// A model's default look has contrast: of its own pixels' sRGB luminance codes, the 5th
+// percentile is at most 90 and the 95th at least 200 (the shaded side dark, the lit side
+// bright), in both triangle cores, for every untextured model the suite holds. (The textured
+// globe's brightest pixels are bounded by its texture's colours: its 95th is 175.)
+TEST(Model, AModelsLookSpansDarkToBright) {
+  const auto code = [](const glm::vec3& c) {  // the luminance's sRGB code, 0 to 255
+    return double(encode_srgb8(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z));
+  };
+  for (const char* model : {"bunny.off", "fandisk.off", "wuson.stl"}) {
+    Scene s = model_scene(test::source_dir() / "scenes/models" / model);
+    s.image.width = 640, s.image.height = 360;
+    frame_scene(s);
+    for (const Core core : {Core::Raycast, Core::Scanline}) {
+      SCOPED_TRACE(fmt::format("{} {}", model, name_of(core)));
+      RenderOptions options;
+      const PreparedScene ps = prepare(s, options);
+      const Frame f = render_frame(ps, FrameOptions().with_core(core).with_prims(true));
+      std::vector<double> codes;
+      for (std::size_t i = 0; i < f.prims.size(); ++i)
+        if (f.prims[i] != kMiss) codes.push_back(code(f.image.pixels[i]));
+      ASSERT_GT(codes.size(), 10000u);
+      std::sort(codes.begin(), codes.end());
+      const double p5 = codes[codes.size() * 5 / 100], p95 = codes[codes.size() * 95 / 100];
+      EXPECT_LE(p5, 90.0);
+      EXPECT_GE(p95, 200.0);
     }
   }
 }
@@ -690,8 +730,9 @@ TEST(Model, FaceNormalsFromTheFileAreAveraged) {
       im[i] = read_image(out);
     }
     std::size_t object = 0, differ = 0;
+    const glm::vec3 background = im[0].pixels[0];  // a corner: the model keeps off the edges
     for (std::size_t p = 0; p < im[0].pixels.size(); ++p) {
-      if (im[0].pixels[p] == glm::vec3(0.f)) continue;
+      if (im[0].pixels[p] == background) continue;
       ++object;
       differ += glm::length(im[0].pixels[p] - im[1].pixels[p]) > 1.f / 255.f;
     }
@@ -730,10 +771,12 @@ TEST(Model, WusonIsFramedAtEverySizeAndSmoothInPhong) {
       im[i] = read_image(out);
     }
     std::size_t object = 0, differ = 0, border = 0;
+    // A model's background: sRGB 0.2 grey (model_scene).
+    const glm::vec3 background(float(std::pow((kModelBackgroundSrgb + 0.055) / 1.055, 2.4)));
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const glm::vec3 flat = im[0].at(x, y), phong = im[1].at(x, y);
-        if (flat == glm::vec3(0.f) && phong == glm::vec3(0.f)) continue;
+        if (flat == background && phong == background) continue;
         ++object;
         border += x == 0 || y == 0 || x == w - 1 || y == h - 1;
         differ += glm::length(flat - phong) > 1.f / 255.f;

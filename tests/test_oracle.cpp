@@ -326,17 +326,21 @@ TEST(Oracle, AModelsKeyLightIsAboveLeftAndItsFillRight) {
   const Scene s = model_scene(dir / "box.off");
   ASSERT_EQ(s.lights.size(), 2u);
   const Frame f = frame_of(s.camera);
-  const double distance = glm::length(s.camera.eye - s.camera.look_at);
+  const glm::dvec3 centre = s.camera.look_at;
+  const double distance = glm::length(s.camera.eye - centre);
   const LightDesc &key = s.lights[0], &fill = s.lights[1];
   for (const LightDesc* l : {&key, &fill}) {
     EXPECT_FALSE(l->directional);
-    EXPECT_NEAR(glm::length(l->position - f.eye), distance, 1e-9 * distance);
+    EXPECT_NEAR(glm::length(l->position - centre), distance, 1e-9 * distance);
+    EXPECT_GT(glm::dot(l->position - centre, -f.forward), 0.0);  // on the eye's side
   }
-  EXPECT_GT(glm::dot(key.position - f.eye, f.up), 0.5 * distance);       // above
-  EXPECT_LT(glm::dot(key.position - f.eye, f.right), -0.3 * distance);   // left
-  EXPECT_GT(glm::dot(fill.position - f.eye, f.right), 0.5 * distance);   // right
-  EXPECT_LT(glm::dot(fill.position - f.eye, f.up), 0.0);                 // a little below
-  EXPECT_GT(key.intensity.x, fill.intensity.x);
+  // The key from the upper left, well to the side of the eye (−1.2, 1, 0.5 in right, up, back).
+  EXPECT_NEAR(glm::dot(key.position - centre, f.up), distance / std::sqrt(2.69), 1e-9 * distance);
+  EXPECT_NEAR(glm::dot(key.position - centre, f.right), -1.2 * distance / std::sqrt(2.69),
+              1e-9 * distance);
+  EXPECT_GT(glm::dot(fill.position - centre, f.right), 0.8 * distance);  // right
+  EXPECT_LT(glm::dot(fill.position - centre, f.up), 0.0);                // a little below
+  EXPECT_GT(key.intensity.x, 5 * fill.intensity.x);
 }
 
 }  // namespace

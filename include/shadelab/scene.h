@@ -164,15 +164,21 @@ void add_ground(Scene& scene);
 void fit_camera(Scene& scene);
 constexpr double kFitMargin = 1.05;
 
+// A model file's look (model_scene): its light rig's key and fill intensities, its ambient light,
+// its background (sRGB) and the albedo of the ground --ground puts under it.
+constexpr float kKeyLight = 1.1f, kFillLight = 0.14f, kModelAmbient = 0.03f;
+constexpr double kModelBackgroundSrgb = 0.2;
+constexpr float kGroundAlbedo = 0.3f;
+
 // Whether `path` names a mesh file that `model_scene` takes (by its extension: .obj .ply .stl
 // .off .gltf .glb).
 bool is_model_file(const std::filesystem::path& path);
 // A model file as the scene (`shadelab render bunny.obj`): the model as one object with its
 // file's materials and normals ("auto"), the default image and render settings, the camera
 // looking at it from the front, a little right and above (eye − look_at along (0.4, 0.3, 1)),
-// fitted (fit_camera), and a light rig around the eye: a key light above and to the left
-// (intensity 0.75) and a fill to the right (0.3), each at the eye's distance from it. Throws
-// InputError for the file's defects.
+// fitted (fit_camera), a light rig (a key light from the upper left, kKeyLight, and a weak fill
+// from the right, kFillLight, each at the eye's distance from the centre), ambient kModelAmbient
+// and a grey background (kModelBackgroundSrgb). Throws InputError for the file's defects.
 Scene model_scene(const std::filesystem::path& path);
 // What `shadelab render PATH` renders: a model file's scene (model_scene), a scene file's
 // (load_scene: .toml, or a name without an extension), or with an empty path the built-in

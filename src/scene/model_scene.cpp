@@ -90,9 +90,12 @@ glm::dvec3 orbit_direction(const CameraDesc& c) {
                         std::sin(e) * up);
 }
 
-// A model's two lights, in the camera's frame (right, up and back towards the eye): a key
-// above and to the left of the eye, a fill to the right and a little below, each at the eye's
-// distance from the centre.
+// A model's two lights, in the camera's frame (right, up and back towards the eye), each at the
+// eye's distance from the centre: a key from the upper left, well to the side of the eye
+// (−1.2 right + up + 0.5 back), so that the side turned from it falls into shade and a scan's
+// folds read; a weak fill from the right at the eye's height (right + 0.5 back − 0.1 up). With
+// kModelAmbient they give a model's own pixels a 5th percentile of at most 90 and a 95th of at
+// least 200 in sRGB codes (docs/performance.md: the look of a model).
 void place_light_rig(Scene& scene) {
   const CameraDesc& c = scene.camera;
   const glm::dvec3 back = glm::normalize(c.eye - c.look_at);
@@ -100,10 +103,10 @@ void place_light_rig(Scene& scene) {
   const glm::dvec3 up = glm::cross(back, right);
   const double distance = glm::length(c.eye - c.look_at);
   LightDesc key, fill;
-  key.position = c.eye + distance * glm::normalize(0.8 * up - 0.6 * right);
-  key.intensity = glm::vec3(0.75f);
-  fill.position = c.eye + distance * glm::normalize(0.8 * right - 0.2 * up);
-  fill.intensity = glm::vec3(0.3f);
+  key.position = c.look_at + distance * glm::normalize(-1.2 * right + 1.0 * up + 0.5 * back);
+  key.intensity = glm::vec3(kKeyLight);
+  fill.position = c.look_at + distance * glm::normalize(1.0 * right - 0.1 * up + 0.5 * back);
+  fill.intensity = glm::vec3(kFillLight);
   // Placed anew at every framing: which of them casts shadows (--shadows: the key) stays.
   for (std::size_t i = 0; i < std::min<std::size_t>(2, scene.lights.size()); ++i)
     (i == 0 ? key : fill).shadows = scene.lights[i].shadows;
@@ -130,7 +133,14 @@ void fit_camera(Scene& scene) {
 void add_ground(Scene& scene) {
   for (const Object& o : scene.objects)
     if (o.ground) return;
+  // Darker than a model's default material (kd 0.8), so that a model stands out from it.
+  Material ground;
+  ground.ka = ground.kd = glm::vec3(kGroundAlbedo);
+  ground.ks = glm::vec3(0.f);
+  scene.material_names.push_back("(the ground)");
+  scene.materials.push_back(ground);
   Object g;
+  g.material = int(scene.materials.size() - 1);
   g.label = fmt::format("objects[{}] (the ground)", scene.objects.size());
   g.where = "--ground";
   g.shape.kind = AnalyticShape::Kind::Plane;
@@ -181,6 +191,9 @@ Scene model_scene(const std::filesystem::path& path) {
   CameraDesc& c = scene.camera;
   c.fit = c.orbit = true;
   scene.light_rig = true;
+  scene.ambient = glm::vec3(kModelAmbient);
+  // A grey of 0.2 in sRGB terms (as f3d's), as the linear colour the image holds.
+  scene.image.background = glm::vec3(float(std::pow((kModelBackgroundSrgb + 0.055) / 1.055, 2.4)));
   frame_scene(scene);
   return scene;
 }
