@@ -241,6 +241,8 @@ if(SHADELAB_PYTHON AND NOT SHADELAB_FUZZ AND NOT SHADELAB_SANITIZE)
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python CXX_VISIBILITY_PRESET hidden)
   target_include_directories(shadelab_python PRIVATE src)
   target_link_libraries(shadelab_python PRIVATE shadelab_internals)
+  # shadelab.__version__: the project's version, as `shadelab --version` gives it.
+  target_compile_definitions(shadelab_python PRIVATE SHADELAB_MODULE_VERSION="${PROJECT_VERSION}")
   install(TARGETS shadelab_python LIBRARY DESTINATION lib/python3/dist-packages)
   set(SHADELAB_PYTHON_DIR_RECORDED "\${PACKAGE_PREFIX_DIR}/lib/python3/dist-packages")
 endif()

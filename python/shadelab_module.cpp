@@ -128,6 +128,27 @@ app::SceneOverrides overrides(const std::optional<std::string>& core,
   return o;
 }
 
+// The view keywords render and compare take beyond their own, as the CLI's view and shadow flags:
+// azimuth, elevation, up, background (sRGB, three numbers 0 to 1), shadows, ground. Any other
+// keyword is a TypeError naming the nearest.
+void apply_view_keywords(const py::kwargs& kw, app::SceneOverrides& o, const char* function) {
+  static const std::vector<std::string> names = {"azimuth", "elevation", "up",
+                                                 "background", "shadows", "ground"};
+  for (const auto& [key, value] : kw) {
+    const std::string k = py::str(key);
+    if (k == "azimuth") o.azimuth = value.cast<double>();
+    else if (k == "elevation") o.elevation = value.cast<double>();
+    else if (k == "up") o.up = value.cast<std::string>();
+    else if (k == "background") o.background = value.cast<std::vector<double>>();
+    else if (k == "shadows") o.shadows = value.cast<bool>();
+    else if (k == "ground") o.ground = value.cast<bool>();
+    else
+      throw py::type_error(fmt::format("{}() got an unexpected keyword argument '{}'{}", function,
+                                       k, suggestion(k, names)));
+  }
+  app::check(o);
+}
+
 // --- Scene views: a camera, light, object or material of a scene, read and changed in place.
 
 struct CameraView {
@@ -385,9 +406,10 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
                   const std::optional<std::string>& interp,
                   const std::optional<std::string>& specular,
                   const std::optional<std::string>& normals, std::optional<double> crease,
-                  int repeat, bool stats) {
-  const app::SceneOverrides o =
+                  int repeat, bool stats, const py::kwargs& view) {
+  app::SceneOverrides o =
       overrides(core, shading, width, height, spp, threads, interp, specular, normals, crease);
+  apply_view_keywords(view, o, "render");
   SceneFile s = *scene;
   app::apply(o, s);
   app::StillOptions options;
@@ -422,14 +444,15 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
                    const std::optional<std::string>& shading, std::optional<int> width,
                    std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                    const std::optional<std::string>& normals, std::optional<double> crease,
-                   double fail, double fail_percent, bool heatmap) {
+                   double fail, double fail_percent, bool heatmap, const py::kwargs& view) {
   app::CompareOptions options;
   options.a = a, options.b = b;  // checked by app::compare as compare's flags
   options.fail = fail, options.fail_percent = fail_percent, options.heat_map = heatmap;
   app::check(options);
-  const app::SceneOverrides o =
+  app::SceneOverrides o =
       overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt,
                 normals, crease);
+  apply_view_keywords(view, o, "compare");
   const app::CompareResult r = without_gil([&] {
     const Stopwatch sw;
     const SceneFile s = app::read_and_apply(o, [&] {
@@ -548,6 +571,14 @@ repeat : int
     Frames rendered; the first a warm-up, the stats' time the median of the rest.
 stats : bool
     Also return the stats, as `render --stats` writes them.
+azimuth, elevation : float, optional
+    A fitted camera's view (`--azimuth`, `--elevation`), degrees.
+up : {"+y", "-y", "+z", "-z", "+x", "-x"}, optional
+    The model's up axis (`--up`).
+background : sequence of 3 float, optional
+    The background in sRGB, each 0 to 1 (`--background`).
+shadows, ground : bool, optional
+    Lights cast shadows; a ground under a fitted model (`--shadows`, `--ground`).
 
 Returns
 -------
@@ -582,6 +613,8 @@ fail_percent : float
     The comparison passes when at most this % of pixels are off.
 heatmap : bool
     Also return the error heat map.
+azimuth, elevation, up, background, shadows, ground : optional
+    As `render`'s.
 
 Returns
 -------
@@ -652,6 +685,7 @@ scan conversion, shaded flat, Gouraud or Phong.
 
 Errors raise ValueError (bad input: the message names the file and line, as the CLI's does),
 RuntimeError or MemoryError (a failure while running).)";
+  m.attr("__version__") = SHADELAB_MODULE_VERSION;
   bind_views(m);
   bind_scene(m);
   bind_load_function(m);

@@ -106,6 +106,30 @@ def test_normals_and_crease_are_the_cli_flags(tmp_path):
         shadelab.render(scene, crease=200.0)
 
 
+def test_the_view_keywords_are_the_cli_flags(tmp_path):
+    """azimuth, elevation, up, background, shadows and ground render as their flags do; an
+    unknown keyword is a TypeError naming the nearest; __version__ is --version's."""
+    model = os.path.join(SOURCE, "scenes", "models", "fandisk.off")
+    exr = tmp_path / "cli.exr"
+    flags = ["--azimuth", "120", "--elevation", "30", "--up", "+z", "--background", "0.2,0.3,0.4",
+             "--shadows", "--ground"]
+    assert cli("render", model, *flags, "--width", "64", "--height", "48", "-q", "-o",
+               str(exr)).returncode == 0
+    image = shadelab.render(shadelab.load(model), width=64, height=48, azimuth=120.0,
+                            elevation=30.0, up="+z", background=(0.2, 0.3, 0.4), shadows=True,
+                            ground=True)
+    mine = tmp_path / "py.exr"
+    shadelab.write(str(mine), image)
+    assert mine.read_bytes() == exr.read_bytes()
+    with pytest.raises(TypeError, match=re.escape(
+            "render() got an unexpected keyword argument 'azimut' (did you mean 'azimuth'?)")):
+        shadelab.render(shadelab.load(model), azimut=10.0)
+    with pytest.raises(ValueError, match=re.escape("--background: three numbers R,G,B from 0 to 1")):
+        shadelab.compare(shadelab.load(model), background=(1.0, 1.0))
+    version = cli("--version").stdout.split()[1]
+    assert shadelab.__version__ == version
+
+
 def test_bad_input_raises_the_located_message(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[image]\nwidth = 64\nheight = -3\n")
