@@ -69,10 +69,12 @@ py::array_t<float> array_of(const Image& image) {
 }
 
 Image image_of(const py::array_t<float, py::array::c_style | py::array::forcecast>& a) {
-  if (a.ndim() != 3 || a.shape(2) != 3)
-    throw InputError(fmt::format("an image is an array of shape (H, W, 3), not one of {} "
-                                 "dimension{}",
-                                 a.ndim(), a.ndim() == 1 ? "" : "s"));
+  if (a.ndim() != 3 || a.shape(2) != 3) {
+    std::string shape;
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += fmt::format("{}{}", i ? ", " : "", a.shape(i));
+    throw InputError(fmt::format("an image is an array of shape (H, W, 3), linear RGB, not ({}{})",
+                                 shape, a.ndim() == 1 ? "," : ""));
+  }
   if (a.shape(0) < 1 || a.shape(1) < 1 || a.shape(0) > kMaxImageSide || a.shape(1) > kMaxImageSide)
     throw InputError(fmt::format("an image of {}×{} pixels: each side must be 1 to {}",
                                  a.shape(1), a.shape(0), kMaxImageSide));
@@ -507,9 +509,15 @@ py::list sweep(const ScenePtr& scene, const std::vector<int>& tessellation,
   return rows;
 }
 
-void write(const std::string& path, const py::array_t<float, py::array::c_style | py::array::forcecast>& a,
-           int png_compression) {
-  const Image image = image_of(a);
+void write(const std::string& path, const py::array& a, int png_compression) {
+  // Linear float values, as render returns them: an 8-bit array holds display codes, which
+  // would be written as linear values 0 to 255.
+  if (a.dtype().kind() != 'f')
+    throw InputError(fmt::format("write(): an image of linear float values (float32, as render "
+                                 "returns), not {}: for 8-bit sRGB codes, divide by 255 and "
+                                 "undo the sRGB curve first",
+                                 std::string(py::str(a.dtype()))));
+  const Image image = image_of(a.cast<py::array_t<float, py::array::c_style | py::array::forcecast>>());
   check_output_path(path, "");
   OutputFile file(path);
   write_image(image, file, WriteOptions{png_compression});

@@ -130,6 +130,21 @@ def test_the_view_keywords_are_the_cli_flags(tmp_path):
     assert shadelab.__version__ == version
 
 
+def test_write_refuses_what_is_not_a_linear_rgb_image(tmp_path):
+    """An 8-bit array (display codes) and an array of another shape are refused, saying what
+    write() wants; nothing is written."""
+    out = tmp_path / "x.png"
+    with pytest.raises(ValueError, match=re.escape(
+            "write(): an image of linear float values (float32, as render returns), not uint8")):
+        shadelab.write(str(out), np.zeros((4, 4, 3), np.uint8))
+    with pytest.raises(ValueError, match=re.escape(
+            "an image is an array of shape (H, W, 3), linear RGB, not (4, 4, 1)")):
+        shadelab.write(str(out), np.zeros((4, 4, 1), np.float32))
+    assert not out.exists()
+    shadelab.write(str(out), np.full((4, 4, 3), 0.5, np.float64))  # float64 is converted
+    assert out.exists()
+
+
 def test_bad_input_raises_the_located_message(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[image]\nwidth = 64\nheight = -3\n")
