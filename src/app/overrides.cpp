@@ -80,15 +80,7 @@ std::vector<double> parse_background(const std::string& text) {
   std::size_t at = 0;
   for (;;) {
     const std::size_t comma = text.find(',', at);
-    const std::string item = text.substr(at, comma == std::string::npos ? comma : comma - at);
-    double v = NAN;
-    try {
-      std::size_t used = 0;
-      v = std::stod(item, &used);
-      if (used != item.size()) v = NAN;
-    } catch (const std::exception&) {
-    }
-    rgb.push_back(v);
+    rgb.push_back(parse_number(text.substr(at, comma == std::string::npos ? comma : comma - at)));
     if (comma == std::string::npos) return rgb;
     at = comma + 1;
   }

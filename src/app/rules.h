@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <string>
 #include <vector>
@@ -47,6 +48,17 @@ inline std::string number_problem(double v, double lo, double hi) {
   if (hi == double(std::numeric_limits<float>::max()))
     return fmt::format("must be a finite number ≥ {} (and at most 3.4e38, a float's range)", lo);
   return fmt::format("must be a finite number from {} to {}", lo, hi);
+}
+
+// A flag's text as a number: the whole of it, or NaN (which every number rule refuses).
+inline double parse_number(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    return used == text.size() ? v : NAN;
+  } catch (const std::exception&) {
+    return NAN;
+  }
 }
 
 // compare's thresholds.

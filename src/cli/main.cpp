@@ -145,14 +145,7 @@ template <class Rule>
 CLI::Validator number_rule(Rule rule) {
   return CLI::Validator(
       [rule](std::string& value) -> std::string {
-        double v = NAN;
-        try {
-          std::size_t used = 0;
-          v = std::stod(value, &used);
-          if (used != value.size()) v = NAN;
-        } catch (const std::exception&) {
-        }
-        const std::string why = rule(v);
+        const std::string why = rule(shadelab::app::parse_number(value));
         return why.empty() ? "" : fmt::format("{}, not '{}'", why, value);
       },
       "NUMBER");
