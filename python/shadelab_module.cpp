@@ -422,24 +422,10 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
   return py::make_tuple(image, to_python(stats_json(still.stats)));
 }
 
-// compare's figures as a dict: the keys docs/python.md names, each core's stats as render's.
-py::dict figures_of(const app::CompareResult& r) {
-  const Comparison& c = r.figures;
-  py::dict d;
-  d["rmse"] = c.rmse;
-  d["psnr"] = c.psnr;  // +inf for identical images
-  d["max"] = c.max_error;
-  d["max_at"] = py::make_tuple(c.max_x, c.max_y);
-  d["p99"] = c.p99;
-  d["over"] = c.over_fraction;
-  d["over_pixels"] = static_cast<long long>(c.over_threshold);
-  d["non_finite"] = static_cast<long long>(c.non_finite);
-  d["visibility"] = r.has_visibility ? py::object(py::float_(c.visibility_agreement)) : py::none();
-  d["shadows"] = r.shadow_lights > 0 ? py::object(py::float_(r.shadows.fraction())) : py::none();
-  d["pass"] = r.pass;
-  d["a"] = to_python(stats_json(r.a));
-  d["b"] = to_python(stats_json(r.b));
-  return d;
+// compare's figures as a dict: `compare --stats`'s JSON itself, key for key (an infinite PSNR,
+// identical images, is None there, as JSON's null).
+py::object figures_of(const app::CompareResult& r, double fail) {
+  return to_python(nlohmann::ordered_json::parse(app::compare_json(r, fail)));
 }
 
 py::object compare(const ScenePtr& scene, const std::string& a, const std::string& b,
@@ -462,8 +448,8 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
     });
     return app::compare(s, options, sw.seconds());
   });
-  py::dict d = figures_of(r);
-  if (!heatmap) return std::move(d);
+  py::object d = figures_of(r, options.fail);
+  if (!heatmap) return d;
   return py::make_tuple(d, array_of(r.heat_map));
 }
 

@@ -175,11 +175,12 @@ def test_compare_gives_the_figures_of_compare_stats(tmp_path):
     j = json.loads(stats.read_text())
     got, heat = shadelab.compare(shadelab.load(scene_path("spheres.toml")), shading="gouraud",
                                  width=96, height=64, heatmap=True)
-    for key, theirs in [("rmse", "rmse"), ("max", "max_error"), ("p99", "p99"),
-                        ("over", "over_fraction"), ("visibility", "visibility_agreement")]:
-        assert got[key] == j[theirs], key
-    assert got["psnr"] == (math.inf if j["psnr"] is None else j["psnr"])
-    assert got["pass"] == j["pass"] and list(got["max_at"]) == j["max_at"]
+    # compare --stats's keys, exactly and in its order; every figure the same (the times apart).
+    assert list(got) == list(j)
+    for key in j:
+        if key not in ("a", "b"):
+            assert got[key] == j[key], key
+    assert list(got["a"]) == list(j["a"])
     assert heat.shape == (64 + 24, 96, 3)  # the map and its colour bar under it
     assert got["a"]["core"] == "raycast" and got["b"]["core"] == "scanline"
 
