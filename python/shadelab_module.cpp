@@ -337,9 +337,14 @@ void bind_views(py::module_& m) {
   bind_object(m);
 }
 
+// Each of the scene's warnings (a texture or material library that cannot be read) is also a
+// Python UserWarning, as the CLI prints it: `warnings` filters them, or makes them errors.
 ScenePtr load(const std::string& path) {
   if (path.empty()) throw InputError("load(''): name a scene (.toml) or a model file");
-  return std::make_shared<SceneFile>(load_any_scene(path));
+  ScenePtr scene = std::make_shared<SceneFile>(load_any_scene(path));
+  for (const std::string& w : scene->scene.warnings)
+    if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
+  return scene;
 }
 
 void bind_scene(py::module_& m) {

@@ -145,6 +145,23 @@ def test_write_refuses_what_is_not_a_linear_rgb_image(tmp_path):
     assert out.exists()
 
 
+def test_a_scenes_warnings_are_python_warnings(tmp_path):
+    """A material library that cannot be read is a UserWarning naming it, as the CLI's warning
+    line does, and stays in scene.warnings; warnings' filters make it an error."""
+    (tmp_path / "tri.obj").write_text("mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    path = str(tmp_path / "tri.obj")
+    with pytest.warns(UserWarning, match="missing.mtl") as seen:
+        scene = shadelab.load(path)
+    assert [str(w.message) for w in seen] == scene.warnings
+    run = cli("info", path)
+    assert scene.warnings[0] in run.stdout + run.stderr
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(UserWarning):
+            shadelab.load(path)
+
+
 def test_bad_input_raises_the_located_message(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[image]\nwidth = 64\nheight = -3\n")
