@@ -124,6 +124,14 @@ TEST(Cli, HelpIsTrueAndExitsZero) {
                            "--threads", "--quiet", "--stats", "-o"})
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
   EXPECT_EQ(test::run_cli("--help").exit_code, 0);
+  // sweep's lists give examples of their own values, each line its flag's.
+  const test::CliResult sweep = test::run_cli("sweep --help");
+  EXPECT_EQ(sweep.exit_code, 0);
+  for (const char* line : {"--shading TEXT:NAME ...     Shading modes: flat, gouraud, phong (default "
+                           "all three) (a list, e.g. flat,phong: commas or spaces between)",
+                           "--core TEXT:NAME ...        Cores: raycast, scanline (default both) (a "
+                           "list, e.g. raycast,scanline: commas or spaces between)"})
+    EXPECT_NE(sweep.out.find(line), std::string::npos) << line << "\n" << sweep.out;
 }
 
 TEST(Cli, FailedRenderLeavesExistingOutputUntouched) {

@@ -101,10 +101,11 @@ CLI::Validator one_of(std::vector<std::string> choices) {
 
 // A list, as arguments split at commas here ("4,8" or "4 8"): an empty item is refused on its own
 // ("--tessellation ',,'" would otherwise leave CLI11 taking the next argument as the list), and
-// each item is held to `check`. Given, the list replaces the default.
+// each item is held to `check`. Given, the list replaces the default. `example`: a list of real
+// values, for the help.
 template <class T>
 void add_list(CLI::App* cmd, const std::string& name, std::vector<T>& out,
-              const std::string& help, const CLI::Validator& check) {
+              const std::string& help, const CLI::Validator& check, const std::string& example) {
   const auto items = [](const std::string& text) {
     std::vector<std::string> parts;
     std::size_t at = 0;
@@ -125,7 +126,7 @@ void add_list(CLI::App* cmd, const std::string& name, std::vector<T>& out,
                  out.push_back(T(std::stoll(item)));
              }
          },
-         help + " (a list: 4,8,16 or 4 8 16)")
+         fmt::format("{} (a list, e.g. {}: commas or spaces between)", help, example))
       ->check(CLI::Validator(
           [check, items](std::string& text) -> std::string {
             for (std::string item : items(text)) {
@@ -329,19 +330,23 @@ CLI::App* add_sweep(CLI::App& app, shadelab::cli::SweepArgs& sweep) {
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) of analytic shapes")->required();
   add_list(sweep_cmd, "--tessellation", sweep.options.tessellations,
            "Tessellations t (sphere: stacks t, slices 2t; torus: sides t, segments 2t; "
-           "teapot: t; plane: subdivisions t)",
-           in_range(shadelab::app::kTessellationRange));
-  add_list(sweep_cmd, "--shading", sweep.options.shadings, "Shading modes",
-           one_of(shadelab::names_of<shadelab::ShadingMode>()));
-  add_list(sweep_cmd, "--core", sweep.options.cores, "Cores",
-           one_of(shadelab::triangle_core_names()));
-  add_list(sweep_cmd, "--spp", sweep.options.spps, "Samples per pixel (squares)", kSquareSpp);
-  add_list(sweep_cmd, "--interp", sweep.options.interps, "Scanline interpolation",
-           one_of(shadelab::names_of<shadelab::Interp>()));
+           "teapot: t; plane: subdivisions t; default 4,8,16,32,64)",
+           in_range(shadelab::app::kTessellationRange), "4,8,16");
+  add_list(sweep_cmd, "--shading", sweep.options.shadings,
+           "Shading modes: flat, gouraud, phong (default all three)",
+           one_of(shadelab::names_of<shadelab::ShadingMode>()), "flat,phong");
+  add_list(sweep_cmd, "--core", sweep.options.cores,
+           "Cores: raycast, scanline (default both)", one_of(shadelab::triangle_core_names()),
+           "raycast,scanline");
+  add_list(sweep_cmd, "--spp", sweep.options.spps, "Samples per pixel, squares (default 1,4)",
+           kSquareSpp, "1,4,16");
+  add_list(sweep_cmd, "--interp", sweep.options.interps,
+           "Scanline interpolation: perspective, screen (default perspective)",
+           one_of(shadelab::names_of<shadelab::Interp>()), "perspective,screen");
   add_list(sweep_cmd, "--shadow-map", sweep.options.shadow_maps,
-           "The scanline core's shadow-map sizes, e.g. 256,1024,4096 (a scene whose lights cast "
-           "shadows; default: its own)",
-           in_range(shadelab::app::kShadowMapRange));
+           "The scanline core's shadow-map sizes (a scene whose lights cast shadows; default: "
+           "its own)",
+           in_range(shadelab::app::kShadowMapRange), "256,1024,4096");
   sweep_cmd
       ->add_option("--reference-spp", sweep.options.reference_spp,
                    "Samples per pixel of the reference (default 64)")
