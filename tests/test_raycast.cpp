@@ -8,6 +8,8 @@
 #include <limits>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "cores/raycast.h"
 #include "cores/registry.h"
 #include "shadelab/names.h"
@@ -109,9 +111,9 @@ TEST(Raycast, ThreadCountDoesNotChangeOneBit) {
   }
 }
 
-TEST(Raycast, HitsCarryBarycentricsAndViewDepth) {
-  // A plane at z = 0 seen from z = 5: every hit's depth is 5 (t is view depth).
-  const SceneFile s = test::scene_from_toml(R"(
+// A plane `size` across at z = 0, facing an eye at z = 5, in a 16×16 image.
+SceneFile plane_facing_the_eye(double size) {
+  return test::scene_from_toml(fmt::format(R"(
 [camera]
 eye = [0, 0, 5]
 look_at = [0, 0, 0]
@@ -120,9 +122,15 @@ width = 16
 height = 16
 [[objects]]
 shape = "plane"
-size = 100
+size = {}
 rotate = [90, 0, 0]
-)");
+)",
+                                           size));
+}
+
+TEST(Raycast, HitsCarryBarycentricsAndViewDepth) {
+  // A plane at z = 0 seen from z = 5: every hit's depth is 5 (t is view depth).
+  const SceneFile s = plane_facing_the_eye(100);
   const PreparedScene ps = prepare(s);
   const RaycastCore core(ps);
   SampleBuffer buffer;
@@ -158,18 +166,7 @@ rotate = [90, 0, 0]
 // leftovers, which the shading core's shadowed Gouraud turned into a NaN background pixel.)
 TEST(Raycast, AMissIsZeroBarycentricsWhateverTheBufferHeld) {
   // A small plane in the middle of a 16×16 frame: a ring of misses round it.
-  const SceneFile s = test::scene_from_toml(R"(
-[camera]
-eye = [0, 0, 5]
-look_at = [0, 0, 0]
-[image]
-width = 16
-height = 16
-[[objects]]
-shape = "plane"
-size = 1
-rotate = [90, 0, 0]
-)");
+  const SceneFile s = plane_facing_the_eye(1);
   const PreparedScene ps = prepare(s);
   for (const Core core : {Core::Raycast, Core::Scanline}) {
     SCOPED_TRACE(name_of(core));
