@@ -557,6 +557,53 @@ TEST(Model, AModelsLookSpansDarkToBright) {
   }
 }
 
+// The ground (--ground) fades into the background towards its edge: where its outline meets the
+// background, the two sides of the outline differ by at most 10⁻⁴ (linear, on a background of
+// 0.033; the ground's unfaded edge was 0.1 brighter), in both triangle cores and in Phong and
+// Gouraud; near the model the ground is lit, brighter than the background, and its brightest
+// is darker than the model's. Seen from above (elevation 35°), so that the far edge is in the picture.
+TEST(Model, TheGroundFadesIntoTheBackgroundAtItsEdge) {
+  Scene s = model_scene(test::source_dir() / "scenes/models/wuson.stl");
+  s.image.width = 640, s.image.height = 360;
+  s.camera.elevation_deg = 35.0;
+  add_ground(s);
+  frame_scene(s);
+  const std::size_t model_triangles = s.objects[0].mesh.triangle_count();
+  const float bg = s.image.background.y;
+  const auto luminance = [](const glm::vec3& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; };
+  for (const ShadingMode mode : {ShadingMode::Phong, ShadingMode::Gouraud})
+    for (const Core core : {Core::Raycast, Core::Scanline}) {
+      SCOPED_TRACE(fmt::format("{} {}", name_of(mode), name_of(core)));
+      RenderOptions options;
+      options.shading = mode;
+      const PreparedScene ps = prepare(s, options);
+      const Frame f = render_frame(ps, FrameOptions().with_core(core).with_prims(true));
+      const int w = f.image.width, h = f.image.height;
+      const auto at = [&](int x, int y) { return std::size_t(y) * std::size_t(w) + std::size_t(x); };
+      const auto is_ground = [&](std::size_t i) { return f.prims[i] != kMiss && f.prims[i] >= model_triangles; };
+      std::size_t outline = 0;
+      float worst = 0.f;
+      std::vector<float> ground, model;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = at(x, y);
+          const float l = luminance(f.image.pixels[i]);
+          if (f.prims[i] == kMiss) continue;
+          (is_ground(i) ? ground : model).push_back(l);
+          if (!is_ground(i) || y == 0) continue;
+          if (f.prims[at(x, y - 1)] != kMiss) continue;  // the outline: background above
+          ++outline;
+          worst = std::max(worst, std::abs(l - luminance(f.image.pixels[at(x, y - 1)])));
+        }
+      EXPECT_GT(outline, 300u);
+      EXPECT_LE(worst, 1e-4f);
+      ASSERT_GT(model.size(), 1000u);
+      std::sort(ground.begin(), ground.end()), std::sort(model.begin(), model.end());
+      EXPECT_GT(ground.back(), 3.f * bg);
+      EXPECT_LT(ground[ground.size() * 99 / 100], model[model.size() * 95 / 100]);
+    }
+}
+
 // A mesh file without normals is averaged within a 75° crease: a box OFF keeps its edges sharp
 // in Phong (every corner's normal its own face's), and the bunny scan stays smooth (every
 // vertex one normal, shared by all its corners); --crease 180 smooths the box's away too.

@@ -30,6 +30,9 @@ std::string describe_normals(const Object& o) {
 
 // The file's materials and textures an object renders with, as `info` says it.
 std::string describe_materials(const Object& o) {
+  if (o.ground)
+    return fmt::format("; albedo {}, fading into the background from {} to {} of its half-width",
+                       kGroundAlbedo, kGroundFadeFrom, kGroundFadeTo);
   if (o.material >= 0 || o.mesh.materials.empty()) return "";
   std::size_t textured = 0;
   for (const auto& t : o.mesh.textures) textured += bool(t);
