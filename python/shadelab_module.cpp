@@ -437,10 +437,19 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
                    const std::optional<std::string>& shading, std::optional<int> width,
                    std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                    const std::optional<std::string>& normals, std::optional<double> crease,
-                   double fail, double fail_percent, bool heatmap, const py::kwargs& view) {
+                   double fail, double fail_percent, bool heatmap, const py::object& diff_scale,
+                   const py::kwargs& view) {
   app::CompareOptions options;
   options.a = a, options.b = b;  // checked by app::compare as compare's flags
   options.fail = fail, options.fail_percent = fail_percent, options.heat_map = heatmap;
+  if (!diff_scale.is_none()) {  // a number, or --diff-scale's words
+    const std::string text = py::isinstance<py::str>(diff_scale)
+                                 ? diff_scale.cast<std::string>()
+                                 : fmt::format("{}", diff_scale.cast<double>());
+    if (const std::string why = app::diff_scale_refusal(text); !why.empty())
+      throw py::value_error("diff_scale: " + why);
+    app::set_diff_scale(text, options);
+  }
   app::check(options);
   app::SceneOverrides o =
       overrides(std::nullopt, shading, width, height, spp, threads, std::nullopt, std::nullopt,
@@ -455,7 +464,7 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
   });
   py::object d = figures_of(r, options.fail);
   if (!heatmap) return d;
-  return py::make_tuple(d, array_of(r.heat_map));
+  return py::make_tuple(d, array_of(r.heat_map), array_of(r.heat_bar));
 }
 
 // A sweep's run as a dict: sweep.csv's columns, in its order, numbers as numbers.
@@ -595,6 +604,7 @@ void bind_compare_function(py::module_& m) {
         py::arg("threads") = py::none(), py::arg("normals") = py::none(),
         py::arg("crease") = py::none(), py::arg("fail") = 1.0 / 255.0,
         py::arg("fail_percent") = 0.01, py::arg("heatmap") = false,
+        py::arg("diff_scale") = py::none(),
         R"(Render the scene with two cores and hold the images against each other.
 
 Parameters
@@ -611,20 +621,24 @@ fail : float
 fail_percent : float
     The comparison passes when at most this % of pixels are off.
 heatmap : bool
-    Also return the error heat map.
+    Also return the error heat map and its colour bar.
+diff_scale : float or str, optional
+    The heat map's scale, as compare's --diff-scale: the error shown white, "log"
+    (logarithmic over 3 decades up to the default, max(max_error, fail)) or "log:E".
 azimuth, elevation, up, background, shadows, ground : optional
     As `render`'s.
 
 Returns
 -------
 figures : dict
-    The figures of `shadelab compare --stats`: "rmse", "psnr", "max", "max_at", "p99" (the
-    99th percentile of the per-pixel error), "over" (the fraction of pixels off), "over_pixels",
-    "non_finite" (pixels NaN or infinite in either image: each off, and a failure),
-    "visibility" (the fraction of samples that see the same triangle; None with the reference
-    core), "shadows", "pass", and each core's stats, "a" and "b".
-heatmap : numpy.ndarray of float32, shape (height, width, 3)
-    With `heatmap=True`, the tuple (figures, heatmap).
+    The keys of `shadelab compare --stats`'s JSON, in its order: "rmse", "psnr" (None for equal
+    images), "max_error", "max_at", "p99" (the 99th percentile of the per-pixel error),
+    "over_threshold" (pixels off), "over_fraction", "non_finite" (pixels NaN or infinite in
+    either image: each off, and a failure), "visibility_agreement" (None with the reference
+    core), "threshold", "pass", each core's stats "a" and "b", and "shadow_disagreement".
+heatmap, bar : numpy.ndarray of float32, shapes (height, width, 3) and (rows, width, 3)
+    With `heatmap=True`, the tuple (figures, heatmap, bar): the map at the images' size, and
+    the colour bar with its ticks and name that `compare -o` writes under it.
 )");
 }
 

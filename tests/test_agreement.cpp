@@ -41,7 +41,8 @@ TEST_P(Agreement, ComparePassesWithTheDefaults) {
         std::filesystem::temp_directory_path() /
         fmt::format("shadelab-agreement-{}-{}-{}spp-diff.png", c.scene, name_of(c.mode), c.spp);
     write_image(
-        error_heat_map(r.raycast.image, r.scanline.image, std::max(r.metrics.max_error, 1 / 255.0)),
+        error_heat_map(r.raycast.image, r.scanline.image,
+                       HeatScale{false, std::max(r.metrics.max_error, 1 / 255.0)}),
         diff.string());
     ADD_FAILURE() << "difference image: " << diff;
   }

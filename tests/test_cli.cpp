@@ -553,6 +553,11 @@ TEST(Cli, ARefusedValueSaysWhatTheFlagWants) {
       {"render --background 2,0.5,0.5",
        "--background: R, G and B are sRGB, each a number from 0 to 1, not '2,0.5,0.5' (see "
        "shadelab --help)"},
+      {"compare --diff-scale lg",
+       "--diff-scale: the error shown white (a number), log or log:E, not 'lg' (did you mean "
+       "'log'?) (see shadelab --help)"},
+      {"compare --diff-scale log:0",
+       "--diff-scale: must be a finite number ≥ 1e-12, not 'log:0' (see shadelab --help)"},
       {"render " + fbx,
        fbx + ": '.fbx' is not a format shadelab reads: a scene (.toml) or a model (.obj .ply "
              ".stl .off .gltf .glb)"},

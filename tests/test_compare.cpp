@@ -116,14 +116,19 @@ namespace {
 
 // The heat map in closed form: a pixel without error is the first image's luminance dimmed to
 // 6 %, one at the full scale white, one at half of it the colour map's middle (u = 0.55: red 1,
-// green 0.65, blue 0); below, the bar runs from the map's dark red to white, with its values.
-TEST(Compare, TheHeatMapShowsTheSceneTheErrorAndItsScale) {
+// green 0.65, blue 0); the map is the images' size. On a log scale (3 decades below full) the
+// same middle colour is at full · 10^−1.5, near-dark red just over full / 1000, and below that
+// the scene.
+TEST(Compare, TheHeatMapShowsTheSceneAndTheErrorOnItsScale) {
   Image a(160, 8, glm::vec3(0.5f, 0.5f, 0.5f)), b = a;
   b.at(10, 2) = glm::vec3(0.75f, 0.5f, 0.5f);   // error 0.25: the full scale
   b.at(20, 2) = glm::vec3(0.5f, 0.375f, 0.5f);  // 0.125: half of it
-  const Image h = error_heat_map(a, b, 0.25);
+  b.at(30, 2) = glm::vec3(0.5f, 0.5f, 0.5f + float(0.25 * std::pow(10.0, -1.5)));
+  b.at(40, 2) = glm::vec3(0.5f + 0.0003f, 0.5f, 0.5f);  // just over full / 1000
+  b.at(50, 2) = glm::vec3(0.5f + 0.0002f, 0.5f, 0.5f);  // under it
+  const Image h = error_heat_map(a, b, HeatScale{false, 0.25});
   ASSERT_EQ(h.width, 160);
-  ASSERT_EQ(h.height, 8 + kHeatMapBar);
+  ASSERT_EQ(h.height, 8);
   EXPECT_NEAR(h.at(0, 0).x, 0.06f * 0.5f, 1e-6f);
   EXPECT_EQ(h.at(0, 0).x, h.at(0, 0).z);
   EXPECT_EQ(h.at(10, 2), glm::vec3(1.f));
@@ -131,20 +136,153 @@ TEST(Compare, TheHeatMapShowsTheSceneTheErrorAndItsScale) {
   EXPECT_NEAR(h.at(20, 2).y, 0.65f, 1e-5f);
   EXPECT_NEAR(h.at(20, 2).z, 0.f, 1e-6f);
   EXPECT_EQ(heat_colour(0.0), glm::vec3(0.3f, 0.f, 0.f));
-  const int bar = 8 + 4;
-  EXPECT_EQ(h.at(0, bar), heat_colour(0.0));
-  EXPECT_EQ(h.at(159, bar), glm::vec3(1.f));
-  std::size_t label = 0;  // white font pixels under the bar: "0" and "0.25"
-  for (int y = bar + 10; y < h.height; ++y)
-    for (int x = 0; x < h.width; ++x) label += h.at(x, y) == glm::vec3(1.f);
-  EXPECT_GT(label, 20u);
-  // --diff-scale fixes the scale the command line's heat map is drawn to.
+  const Image l = error_heat_map(a, b, HeatScale{true, 0.25});
+  EXPECT_EQ(l.at(10, 2), glm::vec3(1.f));
+  EXPECT_NEAR(l.at(30, 2).x, 1.f, 1e-4f);
+  EXPECT_NEAR(l.at(30, 2).y, 0.65f, 1e-3f);  // the error in float: 10⁻⁴ of a decade
+  // 0.0003 is log10(1.2) / 3 of the way from 0.00025: u = 0.1 + 0.9 · that, red 3u.
+  EXPECT_NEAR(l.at(40, 2).x, 3.0 * (0.1 + 0.9 * std::log10(1.2) / 3.0), 1e-3);
+  EXPECT_EQ(l.at(40, 2).y, 0.f);
+  EXPECT_NEAR(l.at(50, 2).x, 0.06f * 0.5f, 1e-4f);
+  EXPECT_NEAR(l.at(50, 2).x, l.at(50, 2).z, 1e-4f);
+}
+
+// `compare -o d.exr`'s heat map read back beside the two cores' images rendered on their own:
+// each pixel's error recomputed from them (the largest channel difference) puts its colour at
+// its place on the bar the file draws under the map, found from the file's pixels — the largest
+// error at the bar's white end — for the default scale, --diff-scale E, log and log:E; a pixel
+// under the scale's floor is the scene, grey.
+TEST(Compare, TheHeatMapFilesColoursSitOnItsBarAtEachPixelsError) {
   test::TempDir dir;
-  const test::CliResult r = test::run_cli(fmt::format(
-      "compare --width 96 --height 54 --diff-scale 0.001 -o {}", (dir / "d.png").string()));
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("(heat map, white = 0.001)"), std::string::npos) << r.out;
-  EXPECT_EQ(read_image((dir / "d.png").string()).height, 54 + kHeatMapBar);
+  const std::string view = "--shading gouraud --width 200 --height 120";
+  for (const char* core : {"scanline", "reference"}) {
+    const test::CliResult r = test::run_cli(
+        fmt::format("render {} --core {} -q -o {}", view, core, (dir / fmt::format("{}.exr", core)).string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const Image a = read_image((dir / "scanline.exr").string()), b = read_image((dir / "reference.exr").string());
+  std::vector<double> error(a.pixels.size());
+  double largest = 0;
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < error.size(); ++i) {
+    for (int c = 0; c < 3; ++c)
+      error[i] = std::max(error[i], std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
+    if (error[i] > largest) largest = error[i], worst = i;
+  }
+  ASSERT_GT(largest, 1e-2);  // the triangles against the true surfaces
+  struct Case {
+    std::string flag;
+    bool log;
+    double full;
+  };
+  for (const Case& c : {Case{"", false, largest}, Case{"--diff-scale 0.02", false, 0.02},
+                        Case{"--diff-scale log", true, largest},
+                        Case{"--diff-scale log:0.5", true, 0.5}}) {
+    SCOPED_TRACE(c.flag);
+    const std::string out = (dir / "d.exr").string();
+    const test::CliResult r =
+        test::run_cli(fmt::format("compare {} --a scanline --b reference --fail 0 {} -o {}", view, c.flag, out));
+    ASSERT_LE(r.exit_code, 1) << r.err;
+    const Image d = read_image(out);
+    ASSERT_EQ(d.width, 200);
+    ASSERT_GT(d.height, 120);
+    // The bar: the first row under the map that is not all black; its ends, its colours.
+    int row = -1;
+    for (int y = 120; y < d.height && row < 0; ++y)
+      for (int x = 0; x < d.width; ++x)
+        if (d.at(x, y) != glm::vec3(0.f)) row = y;
+    ASSERT_GE(row, 0);
+    row += 2;  // inside it
+    int left = 0, right = d.width - 1;
+    while (left < d.width && d.at(left, row) == glm::vec3(0.f)) ++left;
+    while (right > 0 && d.at(right, row) == glm::vec3(0.f)) --right;
+    ASSERT_GT(right - left, 100);
+    EXPECT_EQ(d.at(right, row), glm::vec3(1.f));
+    const double low = c.log ? c.full / 1000.0 : 0.01 * c.full;
+    const auto place = [&](double e) {
+      return std::clamp(c.log ? std::log10(e / low) / 3.0 : e / c.full, 0.0, 1.0);
+    };
+    const glm::vec3 top = d.at(right, row);
+    EXPECT_LT(glm::length(d.pixels[worst] - (c.full <= largest ? top : d.at(int(std::lround(left + place(largest) * (right - left))), row))), 0.02f);
+    std::size_t shown = 0, scene = 0;
+    for (std::size_t i = 0; i < error.size(); ++i) {
+      const glm::vec3 got = d.pixels[i];
+      if (error[i] < low * 0.999) {
+        ++scene;
+        EXPECT_TRUE(got.x == got.z && got.y == got.z) << i;
+        continue;
+      }
+      if (error[i] < low * 1.001) continue;  // on the floor: either
+      ++shown;
+      const int x = int(std::lround(left + place(error[i]) * (right - left)));
+      // A column of the bar spans 2.7 / (right − left) of a channel; the EXR's rounding less.
+      EXPECT_LT(glm::length(got - d.at(x, row)), 3.0f / float(right - left) + 0.01f)
+          << i << " error " << error[i];
+    }
+    EXPECT_GT(shown, 50u);
+    EXPECT_GT(scene, 1000u);
+  }
+}
+
+// The rows of `bar` that hold white pixels, and their first and last column, in [x0, x1).
+struct WhiteBox {
+  int top = 1 << 30, bottom = -1, left = 1 << 30, right = -1;
+};
+WhiteBox white_box(const Image& bar, int y0, int y1, int x0, int x1) {
+  WhiteBox w;
+  for (int y = y0; y < y1; ++y)
+    for (int x = std::max(0, x0); x < std::min(bar.width, x1); ++x)
+      if (bar.at(x, y) == glm::vec3(1.f))
+        w.top = std::min(w.top, y), w.bottom = std::max(w.bottom, y), w.left = std::min(w.left, x),
+        w.right = std::max(w.right, x);
+  return w;
+}
+
+// The colour bar of a 1280 × 720 map: the bar runs from dark red at `left` to white at `right`,
+// a white tick under each labelled error at its place, labels 14 pixels tall (at least 12) that
+// keep apart, the ends labelled "0" and the full scale, round values between; the quantity
+// named. On a log scale the ticks are the ends and the powers of ten between.
+TEST(Compare, TheColourBarHasLegibleTicksAndNamesItsQuantity) {
+  const HeatScale linear{false, 0.004}, log{true, 0.004};
+  const HeatBar lb = heat_bar_layout(1280, 720, linear);
+  const std::vector<double> want = {0, 0.0005, 0.001, 0.0015, 0.002, 0.0025, 0.003, 0.0035, 0.004};
+  ASSERT_EQ(lb.ticks.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(lb.ticks[i], want[i], 1e-12) << i;
+  EXPECT_NE(lb.name.find("ERROR = LARGEST |A - B| OF R, G, B"), std::string::npos);
+  const HeatBar gb = heat_bar_layout(1280, 720, log);
+  const std::vector<double> decades = {4e-6, 1e-5, 1e-4, 1e-3, 0.004};
+  ASSERT_EQ(gb.ticks.size(), decades.size());
+  for (std::size_t i = 0; i < decades.size(); ++i)
+    EXPECT_NEAR(gb.ticks[i] / decades[i], 1.0, 1e-9) << i;
+  EXPECT_NE(gb.name.find("LOG SCALE"), std::string::npos);
+
+  for (const auto& [layout, scale] : {std::pair{lb, linear}, {gb, log}}) {
+    const Image bar = heat_map_bar(layout, scale);
+    ASSERT_EQ(bar.width, 1280);
+    const int y = (layout.top + layout.bottom) / 2;
+    EXPECT_EQ(bar.at(layout.left, y), heat_colour(0.0));
+    EXPECT_EQ(bar.at(layout.right, y), glm::vec3(1.f));
+    EXPECT_EQ(bar.at(layout.left - 1, y), glm::vec3(0.f));
+    int previous_right = -1;
+    for (double v : layout.ticks) {
+      const int at = int(std::lround(layout.column(v, scale)));
+      EXPECT_EQ(bar.at(at, layout.bottom), glm::vec3(1.f)) << v;  // its tick mark
+      // Its label: the white pixels under the tick, between it and the next ones.
+      const WhiteBox label = white_box(bar, layout.bottom + 4, layout.bottom + 24, at - 40, at + 41);
+      EXPECT_GE(label.bottom - label.top + 1, 12) << v;
+      EXPECT_GT(label.left, previous_right + 4) << v;  // apart from the one before
+      previous_right = label.right;
+    }
+    const WhiteBox name = white_box(bar, layout.bottom + 24, bar.height, 0, bar.width);
+    EXPECT_GE(name.bottom - name.top + 1, 12);
+    EXPECT_GT(name.right - name.left, 200);
+  }
+  // A 360-row map's bar writes in 7-pixel text; one too narrow for labels has the bar alone.
+  EXPECT_EQ(heat_bar_layout(640, 360, linear).unit, 1);
+  const HeatBar narrow = heat_bar_layout(20, 360, linear);
+  EXPECT_TRUE(narrow.ticks.empty() && narrow.name.empty());
+  EXPECT_EQ(narrow.left, 0);
+  EXPECT_EQ(narrow.right, 19);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -47,15 +48,41 @@ struct ShadowComparison {
 ShadowComparison compare_shadows(const std::vector<float>& a, const std::vector<float>& b,
                                  int lights);
 
-// A heat map of the per-pixel error over a faint grey copy of `a` (a pixel whose error is below
-// kHeatMapFloor of the scale shows the scene's luminance, dimmed), the error from dark red
-// through yellow to white at `full_scale` and above; below it, a colour bar from 0 to
-// full_scale with its two values written under its ends (kHeatMapBar rows; the values where
-// the image is wide enough).
-constexpr int kHeatMapBar = 24;
+// How a heat map turns an error into a place t ∈ [0, 1] on its colour bar: linearly, t = e / full;
+// or (log) t = log10(e / low) / kHeatMapDecades from low = full · 10^−kHeatMapDecades, for a map
+// whose worst pixel dwarfs the rest. `full` is the error shown white.
+constexpr double kHeatMapDecades = 3;
+struct HeatScale {
+  bool log = false;
+  double full = 0;
+  double low() const;                 // the least error that shows: kHeatMapFloor·full, or low
+  double place(double error) const;   // t, clamped to [0, 1]
+  double error_at(double t) const;    // its inverse, on [0, 1]
+};
+
+// A heat map of the per-pixel error over a faint grey copy of `a`, the size of the images: a
+// pixel whose error is below scale.low() shows the scene's luminance dimmed to 6 %; the others
+// take heat_colour of their place, from dark red through yellow to white at `full` and above.
 constexpr double kHeatMapFloor = 0.01;
-Image error_heat_map(const Image& a, const Image& b, double full_scale);
-// The heat map's colour for error e of full scale s (e > 0): t = e/s, dark red at t → 0.
+Image error_heat_map(const Image& a, const Image& b, const HeatScale& scale);
+// The heat map's colour at place t: black → red → yellow → white, from a visible dark red.
 glm::vec3 heat_colour(double t);
+
+// The colour bar that goes with a heat map `width` × `map_height`, on black: the bar itself
+// (place 0 at column `left`, place 1 at `right`, in rows [top, bottom)); under it white ticks
+// with their errors written (the ends always, round values between them where they fit), and
+// under those the quantity's name. Its text is a 5×7 font, each font pixel `unit` pixels square:
+// 2 on a 720-row map (14-pixel text), 1 from 360 rows down, 3 from 1080 up.
+struct HeatBar {
+  int width = 0, height = 0, unit = 1;
+  int left = 0, right = 0, top = 0, bottom = 0;
+  std::vector<double> ticks;  // the errors labelled, left to right
+  std::string name;
+  double column(double error, const HeatScale& scale) const;  // where a tick's error sits
+};
+HeatBar heat_bar_layout(int width, int map_height, const HeatScale& scale);
+Image heat_map_bar(const HeatBar& bar, const HeatScale& scale);
+// `map` with `bar` under it, as `compare -o` writes it.
+Image stack_heat_map(const Image& map, const Image& bar);
 
 }  // namespace shadelab

@@ -1,13 +1,16 @@
 #include "app/compare.h"
 
 #include <algorithm>
+#include <cmath>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "app/overrides.h"
 #include "app/rules.h"
 #include "app/still.h"
 #include "base/stopwatch.h"
+#include "base/words.h"
 #include "cores/registry.h"
 #include "shadelab/names.h"
 #include "shadelab/prepare.h"
@@ -22,6 +25,27 @@ void check(const CompareOptions& o) {
   require("--failpercent", fail_percent_problem(o.fail_percent), o.fail_percent);
   if (o.diff_scale) require("--diff-scale", diff_scale_problem(*o.diff_scale), *o.diff_scale);
   require("--repeat", range_problem(o.repeat, kRepeatRange), o.repeat);
+}
+
+std::string diff_scale_refusal(const std::string& text) {
+  const bool log = text.rfind("log", 0) == 0;
+  if (log && text.size() == 3) return "";
+  const std::string number = log && text[3] == ':' ? text.substr(4) : text;
+  if (log && text[3] != ':') return fmt::format("E, log or log:E, not '{}'", text);
+  const double v = parse_number(number);
+  if (std::isnan(v) && !log)
+    return fmt::format("the error shown white (a number), log or log:E, not '{}'{}", text,
+                       suggestion(text, {"log"}));
+  const std::string why = diff_scale_problem(v);
+  return why.empty() ? "" : fmt::format("{}, not '{}'", why, text);
+}
+
+void set_diff_scale(const std::string& text, CompareOptions& options) {
+  options.diff_log = text.rfind("log", 0) == 0;
+  if (text == "log")
+    options.diff_scale.reset();
+  else
+    options.diff_scale = parse_number(options.diff_log ? text.substr(4) : text);
 }
 
 CompareResult compare(const SceneFile& file, const CompareOptions& o, double load_seconds) {
@@ -57,8 +81,12 @@ CompareResult compare(const SceneFile& file, const CompareOptions& o, double loa
   r.shadows = compare_shadows(a.shadows, b.shadows, r.shadow_lights);
   // A pixel that is not a number is never an agreement, whatever --failpercent allows.
   r.pass = r.figures.non_finite == 0 && r.figures.over_fraction * 100.0 <= o.fail_percent;
-  r.full_scale = o.diff_scale ? *o.diff_scale : std::max(r.figures.max_error, o.fail);
-  if (o.heat_map) r.heat_map = error_heat_map(a.image, b.image, r.full_scale);
+  r.scale.log = o.diff_log;
+  r.scale.full = o.diff_scale ? *o.diff_scale : std::max(r.figures.max_error, o.fail);
+  if (o.heat_map) {
+    r.heat_map = error_heat_map(a.image, b.image, r.scale);
+    r.heat_bar = heat_map_bar(heat_bar_layout(r.width, r.height, r.scale), r.scale);
+  }
   // A core that sees surfaces, not triangles (the reference): no visibility to compare.
   r.has_visibility = !a.prims.empty() && !b.prims.empty();
   r.a = frame_stats(file, ps, core_a, a);

@@ -19,6 +19,7 @@ struct CompareOptions {
   double fail_percent = 0.01;  // the comparison fails when more than this % of pixels are off
   // The error the heat map shows as white; default the larger of the largest error and `fail`.
   std::optional<double> diff_scale;
+  bool diff_log = false;  // the heat map's scale logarithmic (HeatScale)
   int repeat = 1;  // frames per core, as render's --repeat: the median of frames 2…N is timed
   bool progress = false;
   bool heat_map = false;  // make CompareResult::heat_map
@@ -26,6 +27,12 @@ struct CompareOptions {
 
 // Throws InputError for an option its flag would refuse (rules.h).
 void check(const CompareOptions& options);
+
+// --diff-scale's value: E (linear, white at E), "log" (logarithmic, white at the default) or
+// "log:E". Why `text` is refused, or "" …
+std::string diff_scale_refusal(const std::string& text);
+// … and what it sets in `options` (a text diff_scale_refusal passes).
+void set_diff_scale(const std::string& text, CompareOptions& options);
 
 struct CompareResult {
   std::string scene, shading;
@@ -36,9 +43,10 @@ struct CompareResult {
   ShadowComparison shadows;
   bool has_visibility = false;  // both cores see triangles (not the reference's surfaces)
   bool pass = false;
-  double full_scale = 0;  // the error the heat map shows as white
+  HeatScale scale;        // the heat map's: `full` the error it shows as white
   RenderStats a, b;       // each core's frame, load and prepare included (set by the caller)
-  Image heat_map;         // with CompareOptions::heat_map
+  Image heat_map;         // with CompareOptions::heat_map: the images' size
+  Image heat_bar;         // … and its colour bar (heat_map_bar), to go under it
 };
 
 // Both cores' frames of `file` (read, its overrides applied) and the comparison: one prepared

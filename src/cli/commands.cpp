@@ -252,7 +252,9 @@ void print_compare(const CompareArgs& args, const app::CompareResult& r) {
                100.0 * r.shadows.fraction(), shadow_lights == 1 ? "" : "s", r.shadows.differ,
                r.shadows.samples);
   if (!args.output.empty())
-    fmt::print("  wrote   {} (heat map, white = {:.3g})\n", args.output, r.full_scale);
+    fmt::print("  wrote   {} (heat map, {}white = {:.3g})\n", args.output,
+               r.scale.log ? fmt::format("log scale from {:.3g}, ", r.scale.low()) : "",
+               r.scale.full);
   fmt::print("  {}\n", r.pass ? "PASS" : "FAIL");
 }
 
@@ -276,7 +278,7 @@ int run_compare(const CompareArgs& args) {
   std::vector<std::unique_ptr<OutputFile>> files;
   if (!args.output.empty()) {
     files.push_back(std::make_unique<OutputFile>(args.output));
-    write_image(r.heat_map, *files.back());
+    write_image(stack_heat_map(r.heat_map, r.heat_bar), *files.back());
   }
   if (!args.stats.empty()) {
     files.push_back(std::make_unique<OutputFile>(args.stats));

@@ -302,10 +302,16 @@ CLI::App* add_compare(CLI::App& app, shadelab::cli::CompareArgs& compare) {
                    "2…N is its time (default 1)")
       ->check(in_range(shadelab::app::kRepeatRange));
   compare_cmd
-      ->add_option("--diff-scale", compare.options.diff_scale,
-                   "The error the heat map shows as white (default: the larger of the largest "
-                   "error and --fail)")
-      ->check(number_rule(shadelab::app::diff_scale_problem));
+      ->add_option_function<std::string>(
+          "--diff-scale",
+          [&compare](const std::string& text) {
+            shadelab::app::set_diff_scale(text, compare.options);
+          },
+          "The heat map's scale: E, the error it shows as white (default: the larger of the "
+          "largest error and --fail); log, logarithmic over 3 decades up to the default; or "
+          "log:E, up to E")
+      ->check(CLI::Validator(
+          [](std::string& text) { return shadelab::app::diff_scale_refusal(text); }, "E|log|log:E"));
   compare_cmd
       ->add_option("--fail", compare.options.fail,
                    "Per-pixel error (linear RGB) above which a pixel is off; default 1/255")

@@ -190,16 +190,42 @@ def test_compare_gives_the_figures_of_compare_stats(tmp_path):
     run = cli("compare", *args)
     assert run.returncode in (0, 1), run.stderr
     j = json.loads(stats.read_text())
-    got, heat = shadelab.compare(shadelab.load(scene_path("spheres.toml")), shading="gouraud",
-                                 width=96, height=64, heatmap=True)
+    got, heat, bar = shadelab.compare(shadelab.load(scene_path("spheres.toml")), shading="gouraud",
+                                      width=96, height=64, heatmap=True)
     # compare --stats's keys, exactly and in its order; every figure the same (the times apart).
     assert list(got) == list(j)
     for key in j:
         if key not in ("a", "b"):
             assert got[key] == j[key], key
     assert list(got["a"]) == list(j["a"])
-    assert heat.shape == (64 + 24, 96, 3)  # the map and its colour bar under it
+    # The map at the images' size; its bar apart: 32 rows of a 1-pixel font, white at its right.
+    assert heat.shape == (64, 96, 3) and heat.dtype == np.float32
+    assert bar.shape == (32, 96, 3)
+    row = bar[4]  # inside the bar (rows 2 to 9)
+    lit = np.nonzero(row.max(axis=1) > 0)[0]
+    assert (row[lit[-1]] == 1).all() and row[lit[0]][0] == pytest.approx(0.3)
     assert got["a"]["core"] == "raycast" and got["b"]["core"] == "scanline"
+
+
+def test_compare_draws_its_heat_map_to_the_scale_asked():
+    """diff_scale takes compare --diff-scale's values: on a log scale more pixels show their
+    error than on the linear one (whose floor is 1 % of the scale, not 0.1 %); a value the flag
+    refuses is a ValueError in its words."""
+    scene = shadelab.load(scene_path("spheres.toml"))
+    kw = dict(shading="gouraud", b="reference", width=96, height=64, heatmap=True, fail=0)
+    _, linear, _ = shadelab.compare(scene, **kw)
+    _, log, bar = shadelab.compare(scene, diff_scale="log", **kw)
+    _, fixed, _ = shadelab.compare(scene, diff_scale=1e6, **kw)
+
+    def shown(m):  # pixels in colour: the scene's are grey
+        return int(((m[..., 0] != m[..., 2]) | (m[..., 1] != m[..., 2])).sum())
+
+    assert shown(log) > shown(linear) > shown(fixed) == 0
+    assert bar.shape == (32, 96, 3)
+    for bad, words in ((0, "must be a finite number"), ("lg", "did you mean 'log'"),
+                       ("log:x", "must be a finite number")):
+        with pytest.raises(ValueError, match=f"^diff_scale: .*{words}"):
+            shadelab.compare(scene, diff_scale=bad, **kw)
 
 
 def test_a_sweep_of_two_points(tmp_path):
