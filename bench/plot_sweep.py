@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Plots a `shadelab sweep` run: error against time (log–log, a colour per core and mode, a
-marker per spp, each point labelled with its tessellation and barred with its timing spread,
-the Pareto front marked) and error against tessellation per mode with the fitted convergence
+marker per spp, each point barred with its timing spread, the Pareto front drawn and only its
+points labelled, each with its run, where the label overlaps no other) and error against tessellation per mode with the fitted convergence
 order, on plain tick labels.
 
     plot_sweep.py DIR        (reads DIR/sweep.json, writes DIR/error_vs_time.png, DIR/convergence.png,
@@ -70,6 +70,35 @@ def plain_log_ticks(axis, values=None):
 SPP_MARKERS = {1: "o", 4: "s", 9: "D", 16: "^", 25: "v", 36: "P", 49: "X", 64: "*"}
 
 
+# Where a label may sit beside its point (points of offset), nearest first.
+LABEL_OFFSETS = [(5, 4), (5, -11), (-5, 4), (-5, -11), (5, 14), (-5, 14), (5, -21), (-5, -21),
+                 (12, 24), (-12, 24), (12, -31), (-12, -31)]
+
+
+def label_front(fig, ax, front):
+    """Labels each point of the Pareto front with its run (core, mode, tessellation, spp), at the
+    first of LABEL_OFFSETS where its box overlaps no label placed before it, the legend, or the
+    plot's edge; a point with no free place goes unlabelled rather than overlapped."""
+    renderer = fig.canvas.get_renderer()
+    taken = [ax.get_legend().get_window_extent(renderer)] if ax.get_legend() else []
+    inside = ax.get_window_extent(renderer)
+    for r in front:
+        text = f"{r['core']} {r['shading']} t{r['tessellation']} {r['spp']}spp"
+        for dx, dy in LABEL_OFFSETS:
+            label = ax.annotate(text, (1e3 * r["seconds"], r["rmse"]), fontsize=7,
+                                xytext=(dx, dy), textcoords="offset points",
+                                ha="left" if dx > 0 else "right",
+                                bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none",
+                                          alpha=0.8))
+            box = label.get_window_extent(renderer)
+            free = (box.x0 >= inside.x0 and box.x1 <= inside.x1 and box.y0 >= inside.y0
+                    and box.y1 <= inside.y1 and not any(box.overlaps(t) for t in taken))
+            if free:
+                taken.append(box)
+                break
+            label.remove()
+
+
 def main(directory):
     data = json.load(open(f"{directory}/sweep.json"))
     runs = data["runs"]
@@ -93,8 +122,6 @@ def main(directory):
             ax.errorbar([x], [y], xerr=[[x - lo], [hi - x]], color=colour, alpha=0.8, lw=0.8,
                         marker=SPP_MARKERS.get(r["spp"], "o"), markersize=6,
                         fillstyle="none" if core == "scanline" else "full", linestyle="none")
-            ax.annotate(f"t{r['tessellation']}", (x, y), fontsize=6, color=colour,
-                        xytext=(3, 3), textcoords="offset points")
         handles.append(Line2D([], [], color=colour, marker="o", linestyle="none",
                               fillstyle="none" if core == "scanline" else "full", label=label))
     for spp in sorted({r["spp"] for r in runs}):
@@ -110,10 +137,11 @@ def main(directory):
     ax.set_xlabel("frame time (ms: the median; the bar, min to max of the timed frames)")
     ax.set_ylabel("RMSE against the true surface (linear RGB)")
     ax.set_title(f"{scene}: error against time, {data['width']}×{data['height']} "
-                 f"(tN: tessellation N)")
+                 f"(the Pareto front's points labelled: core, mode, tN = tessellation N, spp)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(handles=handles, fontsize=8, ncol=2)
     fig.tight_layout()
+    label_front(fig, ax, front)
     save(fig, f"{directory}/error_vs_time.png")
 
     fig, ax = plt.subplots(figsize=(8, 5.5))

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,9 +84,64 @@ Image image_of(const py::array_t<float, py::array::c_style | py::array::forcecas
   return image;
 }
 
-// Python's Ctrl-C, asked by the thread rendering the frame between its tiles.
+// A call's progress= callback. The frames' watch (any of their threads) records each stage's
+// latest fraction; the thread that made the call — a frame's thread 0, which asks the cancel
+// check between its tiles — calls the callback with the GIL for what was recorded since, in
+// order, and once more when the call is done (so each stage's end, 1, is told). An exception the
+// callback raises stops the call and is raised.
+class ProgressCallback {
+ public:
+  explicit ProgressCallback(py::object callback) : callback_(std::move(callback)) {
+    if (!callback_.is_none() && !PyCallable_Check(callback_.ptr()))
+      throw py::type_error(fmt::format("progress: a callable taking (stage, fraction), not {}",
+                                       std::string(py::str(py::type::of(callback_).attr("__name__")))));
+  }
+  ProgressWatch watch() {
+    if (callback_.is_none()) return {};
+    return [this](const std::string& stage, double fraction) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!pending_.empty() && pending_.back().first == stage)
+        pending_.back().second = fraction;
+      else
+        pending_.emplace_back(stage, fraction);
+    };
+  }
+  // With the GIL held.
+  void deliver() {
+    std::vector<std::pair<std::string, double>> told;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      told.swap(pending_);
+    }
+    for (const auto& [stage, fraction] : told) {
+      if (error_) return;
+      try {
+        callback_(stage, fraction);
+      } catch (py::error_already_set& e) {
+        error_.emplace(std::move(e));
+      }
+    }
+  }
+  bool failed() const { return bool(error_); }
+  [[noreturn]] void raise() { throw std::move(*error_); }
+
+ private:
+  py::object callback_;
+  std::mutex mutex_;
+  std::vector<std::pair<std::string, double>> pending_;  // stage, its latest fraction
+  std::optional<py::error_already_set> error_;
+};
+// The callback of the call this thread is making, if it has one.
+thread_local ProgressCallback* active_progress = nullptr;
+
+// Python's Ctrl-C (and a progress= callback), asked by the thread rendering the frame between its
+// tiles.
 bool interrupted() {
   py::gil_scoped_acquire gil;
+  if (active_progress) {
+    active_progress->deliver();
+    if (active_progress->failed()) return true;
+  }
   return PyErr_CheckSignals() != 0;
 }
 
@@ -101,14 +157,25 @@ class KeepThreadCount {
   int threads_;
 };
 
-// Runs `work` with the GIL released; a frame stopped by Ctrl-C raises KeyboardInterrupt.
+// Runs `work` with the GIL released, telling `progress` (if any) how it goes; a frame stopped by
+// Ctrl-C raises KeyboardInterrupt, one stopped by the callback its exception.
 template <class Work>
-auto without_gil(Work&& work) {
+auto without_gil(Work&& work, ProgressCallback* progress = nullptr) {
   const KeepThreadCount kept;
+  struct Active {
+    explicit Active(ProgressCallback* p) { active_progress = p; }
+    ~Active() { active_progress = nullptr; }
+  } active(progress);
   try {
-    py::gil_scoped_release release;
-    return work();
+    auto result = [&] {
+      py::gil_scoped_release release;
+      return work();
+    }();
+    if (progress) progress->deliver();  // the last stage's end
+    if (progress && progress->failed()) progress->raise();
+    return result;
   } catch (const Cancelled&) {
+    if (progress && progress->failed()) progress->raise();
     throw py::error_already_set();
   }
 }
@@ -413,7 +480,8 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
                   const std::optional<std::string>& interp,
                   const std::optional<std::string>& specular,
                   const std::optional<std::string>& normals, std::optional<double> crease,
-                  int repeat, bool stats, const py::kwargs& view) {
+                  int repeat, bool stats, const py::object& progress, const py::kwargs& view) {
+  ProgressCallback callback(progress);
   app::SceneOverrides o =
       overrides(core, shading, width, height, spp, threads, interp, specular, normals, crease);
   apply_view_keywords(view, o, "render");
@@ -421,7 +489,8 @@ py::object render(const ScenePtr& scene, const std::optional<std::string>& core,
   app::apply(o, s);
   app::StillOptions options;
   options.repeat = repeat;
-  const app::Still still = without_gil([&] { return app::render_still(s, options); });
+  options.watch = callback.watch();
+  const app::Still still = without_gil([&] { return app::render_still(s, options); }, &callback);
   py::array_t<float> image = array_of(still.frame.image);
   if (!stats) return std::move(image);
   return py::make_tuple(image, to_python(stats_json(still.stats)));
@@ -438,10 +507,12 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
                    std::optional<int> height, std::optional<int> spp, std::optional<int> threads,
                    const std::optional<std::string>& normals, std::optional<double> crease,
                    double fail, double fail_percent, bool heatmap, const py::object& diff_scale,
-                   const py::kwargs& view) {
+                   const py::object& progress, const py::kwargs& view) {
+  ProgressCallback callback(progress);
   app::CompareOptions options;
   options.a = a, options.b = b;  // checked by app::compare as compare's flags
   options.fail = fail, options.fail_percent = fail_percent, options.heat_map = heatmap;
+  options.watch = callback.watch();
   if (!diff_scale.is_none()) {  // a number, or --diff-scale's words
     const std::string text = py::isinstance<py::str>(diff_scale)
                                  ? diff_scale.cast<std::string>()
@@ -461,7 +532,7 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
       return SceneFile{still_of(scene->scene, std::nullopt), scene->render};
     });
     return app::compare(s, options, sw.seconds());
-  });
+  }, &callback);
   py::object d = figures_of(r, options.fail);
   if (!heatmap) return d;
   return py::make_tuple(d, array_of(r.heat_map), array_of(r.heat_bar));
@@ -496,14 +567,17 @@ py::dict row_of(const SweepRun& r) {
 py::list sweep(const ScenePtr& scene, const std::vector<int>& tessellation,
                const std::vector<std::string>& shading, const std::vector<std::string>& core,
                const std::vector<int>& spp, std::optional<int> width, std::optional<int> height,
-               std::optional<int> threads, int repeat, int reference_spp) {
+               std::optional<int> threads, int repeat, int reference_spp,
+               const py::object& progress) {
+  ProgressCallback callback(progress);
   app::SweepOptions options;
   options.tessellations = tessellation, options.shadings = shading, options.cores = core;
   options.spps = spp, options.width = width, options.height = height, options.threads = threads;
   options.repeat = repeat, options.reference_spp = reference_spp;
+  options.watch = callback.watch();
   const app::SweepResult result = without_gil([&] {
     return app::run_sweep(app::plan_sweep(*scene, options), options);
-  });
+  }, &callback);
   py::list rows;
   for (const SweepRun& r : result.report.runs) rows.append(row_of(r));
   return rows;
@@ -550,7 +624,7 @@ void bind_render_function(py::module_& m) {
         py::arg("height") = py::none(), py::arg("spp") = 1, py::arg("threads") = py::none(),
         py::arg("interp") = "perspective", py::arg("specular") = "phong",
         py::arg("normals") = py::none(), py::arg("crease") = py::none(), py::arg("repeat") = 1,
-        py::arg("stats") = false,
+        py::arg("stats") = false, py::arg("progress") = py::none(),
         R"(Render a still of the scene.
 
 The keyword arguments are `shadelab render`'s flags; None keeps the scene's own value. The GIL
@@ -579,6 +653,10 @@ repeat : int
     Frames rendered; the first a warm-up, the stats' time the median of the rest.
 stats : bool
     Also return the stats, as `render --stats` writes them.
+progress : callable, optional
+    Called as progress(stage, fraction) while the frames render — stage the core's name,
+    fraction 0 to 1 — up to 10 times a second and at 1 when the stage ends, on the calling
+    thread; an exception it raises stops the render and is raised.
 azimuth, elevation : float, optional
     A fitted camera's view (`--azimuth`, `--elevation`), degrees.
 up : {"+y", "-y", "+z", "-z", "+x", "-x"}, optional
@@ -604,7 +682,7 @@ void bind_compare_function(py::module_& m) {
         py::arg("threads") = py::none(), py::arg("normals") = py::none(),
         py::arg("crease") = py::none(), py::arg("fail") = 1.0 / 255.0,
         py::arg("fail_percent") = 0.01, py::arg("heatmap") = false,
-        py::arg("diff_scale") = py::none(),
+        py::arg("diff_scale") = py::none(), py::arg("progress") = py::none(),
         R"(Render the scene with two cores and hold the images against each other.
 
 Parameters
@@ -625,6 +703,8 @@ heatmap : bool
 diff_scale : float or str, optional
     The heat map's scale, as compare's --diff-scale: the error shown white, "log"
     (logarithmic over 3 decades up to the default, max(max_error, fail)) or "log:E".
+progress : callable, optional
+    As `render`'s: each core's frames in turn, the stage its name.
 azimuth, elevation, up, background, shadows, ground : optional
     As `render`'s.
 
@@ -649,7 +729,7 @@ void bind_sweep_function(py::module_& m) {
         py::arg("core") = std::vector<std::string>{"raycast", "scanline"},
         py::arg("spp") = std::vector<int>{1, 4}, py::arg("width") = py::none(),
         py::arg("height") = py::none(), py::arg("threads") = py::none(),
-        py::arg("repeat") = 5, py::arg("reference_spp") = 64,
+        py::arg("repeat") = 5, py::arg("reference_spp") = 64, py::arg("progress") = py::none(),
         R"(Time every combination and measure it against the true surfaces.
 
 Parameters
@@ -663,6 +743,8 @@ repeat : int
     Frames a combination: the first a warm-up, the time the median of the rest.
 reference_spp : int
     Samples a pixel of the reference image.
+progress : callable, optional
+    As `render`'s: the stages "reference" (the true surfaces' image) and "sweep" (the runs).
 
 Returns
 -------

@@ -4,7 +4,14 @@
 // rendered with. Plain values: every layer may read them.
 #pragma once
 
+#include <functional>
+#include <string>
+
 namespace shadelab {
+
+// Told a long job's progress as it goes (Progress, src/base/progress.h): a stage's title and the
+// fraction of it done, from any of its threads, one call at a time; it must not throw.
+using ProgressWatch = std::function<void(const std::string& stage, double fraction)>;
 
 enum class ShadingMode { Flat, Gouraud, Phong };
 enum class SpecularModel { Phong, Blinn };

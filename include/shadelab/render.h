@@ -33,6 +33,7 @@ struct FrameOptions {
   Interp interp = Interp::Perspective;  // scanline only
   int threads = 0;                      // 0: all cores
   bool progress = false;                // a progress bar on stderr (if it is a terminal)
+  ProgressWatch watch;                  // told the frame's progress (base/progress.h), if set
   bool keep_prims = false;              // Frame::prims: the triangle each sample saw
   bool keep_shadows = false;            // Frame::shadows: each sample's visibility of each light
   const Scene* scene = nullptr;         // the reference core needs the true surfaces
@@ -51,6 +52,7 @@ struct FrameOptions {
   FrameOptions& with_interp(Interp i) { return interp = i, *this; }
   FrameOptions& with_threads(int n) { return threads = n, *this; }
   FrameOptions& with_progress(bool on) { return progress = on, *this; }
+  FrameOptions& with_watch(ProgressWatch w) { return watch = std::move(w), *this; }
   FrameOptions& with_prims(bool on) { return keep_prims = on, *this; }
   FrameOptions& with_shadows(bool on) { return keep_shadows = on, *this; }
   FrameOptions& with_scene(const Scene* s) { return scene = s, *this; }

@@ -65,6 +65,7 @@ CompareResult compare(const SceneFile& file, const CompareOptions& o, double loa
   const auto options = [&](Core core) {
     return frame_options(file, core)
         .with_progress(o.progress)
+        .with_watch(o.watch)
         .with_prims(true)
         .with_shadows(true)
         .with_repeat(o.repeat);

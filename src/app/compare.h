@@ -22,6 +22,7 @@ struct CompareOptions {
   bool diff_log = false;  // the heat map's scale logarithmic (HeatScale)
   int repeat = 1;  // frames per core, as render's --repeat: the median of frames 2…N is timed
   bool progress = false;
+  ProgressWatch watch;  // told each core's frames' progress, if set
   bool heat_map = false;  // make CompareResult::heat_map
 };
 

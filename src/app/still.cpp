@@ -51,6 +51,7 @@ Frame render_shared(const SceneFile& file, const PreparedScene& ps, const StillO
     share.part = mpi.rank, share.parts = mpi.size;
   const FrameOptions options = frame_options(file, file.render.core)
                                    .with_progress(o.progress && mpi.root())
+                                   .with_watch(mpi.root() ? o.watch : ProgressWatch())
                                    .with_repeat(o.repeat)
                                    .with_share(share);
   Frame frame;

@@ -35,6 +35,7 @@ RenderStats frame_stats(const SceneFile& file, const PreparedScene& ps, Core cor
 struct StillOptions {
   int repeat = 1;           // frames: the first a warm-up, the median of the rest reported
   bool progress = false;    // a progress bar on stderr (rank 0's)
+  ProgressWatch watch;      // told the frames' progress, if set (rank 0's)
   bool by_objects = false;  // under mpirun, the ranks share the objects, not the tiles
 };
 

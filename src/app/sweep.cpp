@@ -66,14 +66,14 @@ struct ReferenceImage {
 
 // Under mpirun the ranks share its tiles, and every rank gets the whole image.
 ReferenceImage render_reference(const PreparedScene& ps, const FrameOptions& options,
-                                bool show_progress) {
+                                bool show_progress, const ProgressWatch& watch = {}) {
   const int w = ps.camera.width, h = ps.camera.height, spp = ps.spp;
   const Ranks& mpi = ranks();
   FrameShare share;
   share.part = mpi.rank, share.parts = mpi.size;
   FrameRenderer renderer(ps, FrameOptions(options).with_share(share), false);
   std::vector<std::uint32_t> seen(std::size_t(w) * h * spp, kMiss);  // another rank's: a miss
-  Progress progress("reference", tile_count(w, h, renderer.tile_size()), show_progress);
+  Progress progress("reference", tile_count(w, h, renderer.tile_size()), show_progress, watch);
   ReferenceImage r;
   r.seconds = renderer.render(progress, seen.data());
   r.image = renderer.take_image();
@@ -152,10 +152,12 @@ RenderOptions run_options(RenderOptions base, const SweepCombination& c) {
 // combinations' order, each naming the rank and host that timed it (the others get none).
 std::vector<SweepRun> measure_runs(const SceneFile& file,
                                    const std::vector<SweepCombination>& combos,
-                                   const ReferenceImage& reference, int repeat, bool progress_bar) {
+                                   const ReferenceImage& reference, int repeat, bool progress_bar,
+                                   const ProgressWatch& watch) {
   const Ranks& mpi = ranks();
   const std::size_t share = (combos.size() + std::size_t(mpi.size) - 1) / std::size_t(mpi.size);
-  Progress progress("sweep", share * std::size_t(repeat), progress_bar && mpi.root());
+  Progress progress("sweep", share * std::size_t(repeat), progress_bar && mpi.root(),
+                    mpi.root() ? watch : ProgressWatch());
   std::vector<SweepRun> runs;
   std::vector<std::size_t> taken;
   int prepared_t = -1;
@@ -353,7 +355,8 @@ SweepResult run_sweep(const SweepPlan& plan, const SweepOptions& args) {
                                        .with_scene(&scene);
   ref_ps.spp = args.reference_spp;
   const ReferenceImage reference =
-      render_reference(ref_ps, ref_options, args.progress && ranks().root());
+      render_reference(ref_ps, ref_options, args.progress && ranks().root(),
+                       ranks().root() ? args.watch : ProgressWatch());
   const double ref_seconds = reference.seconds;
   const int quarter_spp = std::max(1, args.reference_spp / 4);
   ref_ps.spp = quarter_spp;
@@ -361,7 +364,7 @@ SweepResult run_sweep(const SweepPlan& plan, const SweepOptions& args) {
   const Comparison convergence = compare_images(ref_quarter, reference.image, 1.0 / 255.0);
 
   std::vector<SweepRun> runs =
-      measure_runs(plan.file, combos, reference, args.repeat, args.progress);
+      measure_runs(plan.file, combos, reference, args.repeat, args.progress, args.watch);
   SweepResult result{SweepReport{scene.name, ref_ps.camera.width, ref_ps.camera.height,
                                  resolve_threads(threads), args.repeat, args.reference_spp,
                                  ref_seconds, quarter_spp, convergence, std::move(runs)},

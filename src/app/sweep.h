@@ -27,6 +27,7 @@ struct SweepOptions {
   std::optional<int> width, height, threads;
   std::optional<int> frame;  // of an animated scene (default 0)
   bool progress = false;
+  ProgressWatch watch;  // told the reference's and the runs' progress, if set (rank 0's)
 };
 
 // The most runs (combinations) a sweep may have.

@@ -8,10 +8,11 @@
 
 namespace shadelab {
 
-Progress::Progress(std::string title, std::size_t total, bool enabled)
+Progress::Progress(std::string title, std::size_t total, bool enabled, ProgressWatch watch)
     : title_(std::move(title)),
       total_(total ? total : 1),
       enabled_(enabled && ::isatty(STDERR_FILENO)),
+      watch_(std::move(watch)),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
@@ -22,22 +23,24 @@ Progress::~Progress() {
 void Progress::tick(std::size_t n) {
   // Disabled, a tick touches nothing shared: an atomic add per tile, bounced between cores, cost
   // 19 % of a 1080p flat frame of 8×8 tiles (perf).
-  if (!enabled_) return;
+  if (!enabled_ && !watch_) return;
   const std::size_t now_done = count_.fetch_add(n, std::memory_order_relaxed) + n;
   std::unique_lock<std::mutex> lock(draw_mutex_, std::try_to_lock);
   if (!lock.owns_lock()) return;  // another thread is drawing; this tick shows next time
   const auto now = std::chrono::steady_clock::now();
   if (now - last_draw_ < std::chrono::milliseconds(1000 / kRedrawsPerSecond)) return;
   last_draw_ = now;
-  draw(now_done, false);
+  if (enabled_) draw(now_done, false);
+  if (watch_) watch_(title_, std::min(1.0, double(now_done) / double(total_)));
 }
 
 void Progress::done() {
   // A bar over several frames (--repeat) is done when all of its ticks are.
-  if (!enabled_ || finished_ || count_.load(std::memory_order_relaxed) < total_) return;
+  if ((!enabled_ && !watch_) || finished_ || count_.load(std::memory_order_relaxed) < total_)
+    return;
   std::lock_guard<std::mutex> lock(draw_mutex_);
-  draw(total_, true);
-  std::fputs("\n", stderr);
+  if (enabled_) draw(total_, true), std::fputs("\n", stderr);
+  if (watch_) watch_(title_, 1.0);
   finished_ = true;
 }
 

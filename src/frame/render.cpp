@@ -108,7 +108,8 @@ Frame render_frame(const PreparedScene& ps, const FrameOptions& options) {
   const bool record = options.keep_prims && core_row(options.core).sees_triangles;
   if (record) f.prims.assign(std::size_t(w) * h * ps.spp, kMiss);
   Progress progress(name_of(options.core),
-                    tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress);
+                    tile_count(w, h, renderer.tile_size()) * std::size_t(repeat), options.progress,
+                    options.watch);
   if (options.keep_shadows && ps.lighting.shadow_lights > 0) {
     f.shadows.assign(std::size_t(w) * h * ps.spp * std::size_t(ps.lighting.shadow_lights), -1.f);
     renderer.record_shadows(f.shadows.data());

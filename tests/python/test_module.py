@@ -228,6 +228,37 @@ def test_compare_draws_its_heat_map_to_the_scale_asked():
             shadelab.compare(scene, diff_scale=bad, **kw)
 
 
+def test_progress_is_told_to_a_callback_that_can_stop_the_call():
+    """progress= gets (stage, fraction): each stage's fractions rise to 1, compare's stages are
+    its two cores in order; a callback that raises stops a long render soon, and its exception
+    is raised; a value that is not callable is a TypeError."""
+    scene = shadelab.load(scene_path("teapot.toml"))
+    told = []
+    shadelab.render(scene, width=1280, height=720, spp=4, repeat=3,
+                    progress=lambda stage, f: told.append((stage, f)))
+    assert told[-1] == ("raycast", 1.0)
+    assert {s for s, _ in told} == {"raycast"}
+    fractions = [f for _, f in told]
+    assert fractions == sorted(fractions) and 0 < fractions[0]
+    told.clear()
+    shadelab.compare(scene, width=320, height=180, progress=lambda stage, f: told.append((stage, f)))
+    ends = [s for s, f in told if f == 1.0]
+    assert ends == ["raycast", "scanline"]
+
+    class Stop(Exception):
+        pass
+
+    def stop(stage, fraction):
+        raise Stop(f"{stage} at {fraction}")
+
+    start = time.monotonic()
+    with pytest.raises(Stop):  # 16 spp at 4K with the reference core: minutes, unstopped
+        shadelab.render(scene, core="reference", width=3840, height=2160, spp=16, progress=stop)
+    assert time.monotonic() - start < 20
+    with pytest.raises(TypeError, match=r"^progress: a callable taking \(stage, fraction\), not int$"):
+        shadelab.render(scene, progress=3)
+
+
 def test_a_sweep_of_two_points(tmp_path):
     rows = shadelab.sweep(shadelab.load(scene_path("sphere.toml")), tessellation=[8],
                           shading=["flat", "gouraud"], core=["scanline"], spp=[1], width=64,
