@@ -78,10 +78,12 @@ LABEL_OFFSETS = [(5, 4), (5, -11), (-5, 4), (-5, -11), (5, 14), (-5, 14), (5, -2
 def label_front(fig, ax, front):
     """Labels each point of the Pareto front with its run (core, mode, tessellation, spp), at the
     first of LABEL_OFFSETS where its box overlaps no label placed before it, the legend, or the
-    plot's edge; a point with no free place goes unlabelled rather than overlapped."""
+    plot's edge; a point with no free place goes unlabelled rather than overlapped. Returns the
+    labels placed, as (run, text, box in display pixels)."""
     renderer = fig.canvas.get_renderer()
     taken = [ax.get_legend().get_window_extent(renderer)] if ax.get_legend() else []
     inside = ax.get_window_extent(renderer)
+    placed = []
     for r in front:
         text = f"{r['core']} {r['shading']} t{r['tessellation']} {r['spp']}spp"
         for dx, dy in LABEL_OFFSETS:
@@ -95,8 +97,10 @@ def label_front(fig, ax, front):
                     and box.y1 <= inside.y1 and not any(box.overlaps(t) for t in taken))
             if free:
                 taken.append(box)
+                placed.append((r, text, box))
                 break
             label.remove()
+    return placed
 
 
 def main(directory):
@@ -136,8 +140,9 @@ def main(directory):
     plain_log_ticks(ax.yaxis)
     ax.set_xlabel("frame time (ms: the median; the bar, min to max of the timed frames)")
     ax.set_ylabel("RMSE against the true surface (linear RGB)")
-    ax.set_title(f"{scene}: error against time, {data['width']}×{data['height']} "
-                 f"(the Pareto front's points labelled: core, mode, tN = tessellation N, spp)")
+    ax.set_title(f"{scene}: error against time, {data['width']}×{data['height']}\n"
+                 f"the Pareto front's points labelled: core, mode, tessellation tN, samples a pixel",
+                 fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(handles=handles, fontsize=8, ncol=2)
     fig.tight_layout()
