@@ -49,6 +49,25 @@ TEST(Sweep, ParetoFrontKeepsOnlyUndominatedRuns) {
   EXPECT_EQ(front[2], &runs[3]);
 }
 
+// The front's definition (docs/performance.md) on ties: of runs tied in RMSE the faster stays;
+// of runs tied in time the more accurate; runs tied in both all stay, in the runs' order.
+TEST(Sweep, TheParetoFrontOfTiedRuns) {
+  const auto front_of = [](const std::vector<SweepRun>& runs) {
+    std::vector<std::size_t> at;
+    for (const SweepRun* r : pareto_front(runs)) at.push_back(std::size_t(r - runs.data()));
+    return at;
+  };
+  // Tied in error: 0.1 at 2 s and at 3 s; the 3 s one goes, the 1 s / 0.5 one stays.
+  EXPECT_EQ(front_of({run(3, 0.1), run(2, 0.1), run(1, 0.5)}), (std::vector<std::size_t>{1, 2}));
+  // Tied in time: 2 s at 0.1 and at 0.3; the worse goes.
+  EXPECT_EQ(front_of({run(2, 0.3), run(2, 0.1), run(4, 0.05)}), (std::vector<std::size_t>{1, 2}));
+  // Tied in both: both stay, and a run they both beat goes.
+  EXPECT_EQ(front_of({run(2, 0.1), run(5, 0.2), run(2, 0.1)}), (std::vector<std::size_t>{0, 2}));
+  // One run is its own front; none is an empty one.
+  EXPECT_EQ(front_of({run(1, 1)}), (std::vector<std::size_t>{0}));
+  EXPECT_TRUE(front_of({}).empty());
+}
+
 TEST(Sweep, ConvergenceOrderOfAnExactPowerLaw) {
   std::vector<std::pair<double, double>> pts;
   for (double t : {4.0, 8.0, 16.0, 32.0}) pts.emplace_back(t, 3.0 / (t * t));
