@@ -1,15 +1,21 @@
 // The sweep's analysis (sweep.h) on runs whose answers are known by construction.
 #include <gtest/gtest.h>
 
-#include <map>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "analysis/sweep.h"
 #include "base/stats.h"
+#include "shadelab/image.h"
 #include "shadelab/names.h"
 #include "tile/hits.h"
 #include "util.h"
@@ -216,6 +222,121 @@ namespace {
 // sweep over it writes each run's size, and the map's error against the exact shadow falls as
 // the map grows while the rays' is below every map's. A scene whose lights cast no shadows
 // refuses the axis.
+// Every column of sweep.csv and every key of sweep.json's runs held, by name, to its definition
+// recomputed here from images rendered on their own: each run's image by `render` of the scene
+// at its tessellation, the reference by `render --core reference` at the reference's spp; RMSE
+// over every channel, PSNR = 10·log10(1 / MSE), the largest per-pixel error (its largest channel
+// difference) and the error at rank ⌊0.99 n⌋ of the n sorted. A plane fills the view, so every
+// pixel is interior and the interior columns are the same figures. The combination's columns,
+// the plane's 2t² triangles, the times' order, the rank and the host are checked too.
+TEST(SweepCli, EveryColumnIsItsDefinitionRecomputedFromTheImages) {
+  test::TempDir dir;
+  const auto scene = [&](int t) {
+    return dir.write(fmt::format("plane{}.toml", t),
+                     fmt::format("[camera]\neye = [0.0, 1.0, 0.0]\nlook_at = [0.0, 0.0, 0.0]\n"
+                                 "up = [0.0, 0.0, -1.0]\nfov_y = 40\n"
+                                 "[image]\nwidth = 48\nheight = 36\n"
+                                 "[[lights]]\nposition = [0.3, 0.2, 0.1]\n"
+                                 "[[objects]]\nshape = \"plane\"\nsize = 4.0\nsubdivisions = {}\n",
+                                 t));
+  };
+  const std::string out = (dir / "sweep").string();
+  const test::CliResult r = test::run_cli(fmt::format(
+      "sweep {} -q --tessellation 2,8 --shading flat,gouraud --core raycast,scanline --spp 1,4 "
+      "--repeat 2 --reference-spp 4 -o {}",
+      scene(2).string(), out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto render = [&](const std::string& flags, const std::string& name, int t) {
+    const std::string path = (dir / name).string();
+    const test::CliResult rr =
+        test::run_cli(fmt::format("render {} {} -q -o {}", scene(t).string(), flags, path));
+    EXPECT_EQ(rr.exit_code, 0) << rr.err;
+    return read_image(path);
+  };
+  const Image reference = render("--core reference --spp 4", "reference.exr", 2);
+  struct Figures {
+    double rmse, psnr, max, p99;
+  };
+  const auto figures = [&](const Image& im) {
+    double sum = 0;
+    std::vector<double> errors;
+    for (std::size_t i = 0; i < im.pixels.size(); ++i) {
+      double e = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double d = double(im.pixels[i][c]) - double(reference.pixels[i][c]);
+        sum += d * d, e = std::max(e, std::abs(d));
+      }
+      errors.push_back(e);
+    }
+    const double mse = sum / (3.0 * double(errors.size()));
+    std::sort(errors.begin(), errors.end());
+    return Figures{std::sqrt(mse), 10.0 * std::log10(1.0 / mse), errors.back(),
+                   errors[std::size_t(0.99 * double(errors.size()))]};
+  };
+
+  // The CSV by its header's names.
+  std::istringstream csv(test::read_bytes(dir / "sweep" / "sweep.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const auto split = [](const std::string& text) {
+    std::vector<std::string> parts;
+    std::stringstream ss(text);
+    for (std::string part; std::getline(ss, part, ',');) parts.push_back(part);
+    return parts;
+  };
+  const std::vector<std::string> header = split(line);
+  const nlohmann::json j = nlohmann::json::parse(test::read_bytes(dir / "sweep" / "sweep.json"));
+  char host[256] = {};
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  std::size_t rows = 0;
+  for (; std::getline(csv, line); ++rows) {
+    const std::vector<std::string> cells = split(line);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t k = 0; k < header.size(); ++k) row[header[k]] = cells[k];
+    ASSERT_LT(rows, j["runs"].size());
+    const nlohmann::json& run = j["runs"][rows];
+    SCOPED_TRACE(line);
+    const int t = std::stoi(row.at("tessellation"));
+    const Image im = render(fmt::format("--core {} --shading {} --spp {} --interp {}", row.at("core"),
+                                        row.at("shading"), row.at("spp"), row.at("interp")),
+                            fmt::format("run{}.exr", rows), t);
+    const Figures f = figures(im);
+    ASSERT_GT(f.max, 1e-3);  // the plane's shading is not exact at these tessellations
+    for (const char* suffix : {"", "_interior"}) {
+      const std::string s = suffix;
+      // The CSV prints 9 significant digits (PSNR 4 decimals); the JSON the doubles.
+      EXPECT_NEAR(std::stod(row.at("rmse" + s)), f.rmse, 1e-8 * f.rmse + 1e-12) << s;
+      EXPECT_NEAR(std::stod(row.at("psnr" + s)), f.psnr, 1e-4) << s;
+      EXPECT_NEAR(std::stod(row.at("max" + s)), f.max, 1e-8 * f.max) << s;
+      EXPECT_NEAR(std::stod(row.at("p99" + s)), f.p99, 1e-8 * f.p99) << s;
+      EXPECT_NEAR(run.at("rmse" + s).get<double>(), f.rmse, 1e-12) << s;
+      const nlohmann::json& e = run.at(s.empty() ? "all" : "interior");  // its four figures
+      EXPECT_NEAR(e.at("rmse").get<double>(), f.rmse, 1e-12) << s;
+      EXPECT_NEAR(e.at("psnr").get<double>(), f.psnr, 1e-9) << s;
+      EXPECT_NEAR(e.at("max").get<double>(), f.max, 1e-7) << s;  // a float's error
+      EXPECT_NEAR(e.at("p99").get<double>(), f.p99, 1e-7) << s;
+    }
+    EXPECT_EQ(std::stoi(row.at("triangles")), 2 * t * t);
+    EXPECT_EQ(run.at("triangles").get<int>(), 2 * t * t);
+    for (const char* key : {"tessellation", "spp", "shadow_map", "rank"})
+      EXPECT_EQ(std::stoi(row.at(key)), run.at(key).get<int>()) << key;
+    for (const char* key : {"shading", "core", "interp", "host"})
+      EXPECT_EQ(row.at(key), run.at(key).get<std::string>()) << key;
+    EXPECT_EQ(row.at("shadow_map"), "0");
+    EXPECT_EQ(row.at("rank"), "0");
+    EXPECT_EQ(row.at("host"), std::string(host));
+    const double lo = std::stod(row.at("seconds_min")), mid = std::stod(row.at("seconds")),
+                 hi = std::stod(row.at("seconds_max"));
+    EXPECT_TRUE(0 < lo && lo <= mid && mid <= hi) << lo << " " << mid << " " << hi;
+    EXPECT_NEAR(run.at("seconds").get<double>(), mid, 5e-7);
+    EXPECT_NEAR(run.at("seconds_min").get<double>(), lo, 5e-7);
+    EXPECT_NEAR(run.at("seconds_max").get<double>(), hi, 5e-7);
+  }
+  EXPECT_EQ(rows, 2u * 2u * 2u * 2u);  // t × mode × core × spp
+  EXPECT_EQ(rows, j["runs"].size());
+}
+
 TEST(SweepCli, ShadowMapsAreAnAxisMeasuredAgainstTheExactShadow) {
   const auto combos = sweep_combinations({8}, {ShadingMode::Phong}, {Core::Raycast, Core::Scanline},
                                          {Interp::Perspective}, {1}, {256, 4096});
