@@ -2,11 +2,13 @@
 // are known in closed form — not to another run of the same code.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "shadelab/compare.h"
 #include "shadelab/image.h"
@@ -147,12 +149,13 @@ TEST(Compare, TheHeatMapShowsTheSceneAndTheErrorOnItsScale) {
   EXPECT_NEAR(l.at(50, 2).x, l.at(50, 2).z, 1e-4f);
 }
 
-// `compare -o d.exr`'s heat map read back beside the two cores' images rendered on their own:
-// each pixel's error recomputed from them (the largest channel difference) puts its colour at
-// its place on the bar the file draws under the map, found from the file's pixels — the largest
-// error at the bar's white end — for the default scale, --diff-scale E, log and log:E; a pixel
-// under the scale's floor is the scene, grey.
-TEST(Compare, TheHeatMapFilesColoursSitOnItsBarAtEachPixelsError) {
+// `compare -o d.exr --stats c.json` read back beside the two cores' images rendered on their
+// own: every key of the stats is its definition recomputed from the images (compare.h); in the
+// heat map each pixel's error recomputed from them (the largest channel difference) puts its
+// colour at its place on the bar the file draws under the map, found from the file's pixels —
+// the largest error at the bar's white end — for the default scale, --diff-scale E, log and
+// log:E; a pixel under the scale's floor is the scene, grey.
+TEST(Compare, TheHeatMapAndTheStatsAreTheirDefinitionsRecomputedFromTheImages) {
   test::TempDir dir;
   const std::string view = "--shading gouraud --width 200 --height 120";
   for (const char* core : {"scanline", "reference"}) {
@@ -179,10 +182,36 @@ TEST(Compare, TheHeatMapFilesColoursSitOnItsBarAtEachPixelsError) {
                         Case{"--diff-scale log", true, largest},
                         Case{"--diff-scale log:0.5", true, 0.5}}) {
     SCOPED_TRACE(c.flag);
-    const std::string out = (dir / "d.exr").string();
-    const test::CliResult r =
-        test::run_cli(fmt::format("compare {} --a scanline --b reference --fail 0 {} -o {}", view, c.flag, out));
-    ASSERT_LE(r.exit_code, 1) << r.err;
+    const std::string out = (dir / "d.exr").string(), stats = (dir / "c.json").string();
+    const test::CliResult r = test::run_cli(fmt::format(
+        "compare {} --a scanline --b reference --fail 0.01 {} -o {} --stats {}", view, c.flag, out, stats));
+    ASSERT_EQ(r.exit_code, 1) << r.err;  // over 0.01 % of the pixels are off by over 0.01
+    // compare --stats, every key by name, against the figures recomputed from the two images.
+    const nlohmann::json j = nlohmann::json::parse(test::read_bytes(stats));
+    double sum = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        const double dv = double(a.pixels[i][ch]) - double(b.pixels[i][ch]);
+        sum += dv * dv;
+      }
+    const double mse = sum / (3.0 * double(a.pixels.size()));
+    std::vector<double> sorted = error;
+    std::sort(sorted.begin(), sorted.end());
+    const auto over = std::size_t(std::count_if(error.begin(), error.end(), [](double e) { return e > 0.01; }));
+    EXPECT_NEAR(j.at("rmse").get<double>(), std::sqrt(mse), 1e-12);
+    EXPECT_NEAR(j.at("psnr").get<double>(), 10.0 * std::log10(1.0 / mse), 1e-9);
+    EXPECT_NEAR(j.at("max_error").get<double>(), largest, 1e-7);
+    EXPECT_EQ(j.at("max_at"), (nlohmann::json{int(worst % 200), int(worst / 200)}));
+    EXPECT_NEAR(j.at("p99").get<double>(), sorted[std::size_t(0.99 * double(sorted.size()))], 1e-7);
+    EXPECT_EQ(j.at("over_threshold").get<std::size_t>(), over);
+    EXPECT_NEAR(j.at("over_fraction").get<double>(), double(over) / double(error.size()), 1e-15);
+    EXPECT_EQ(j.at("non_finite").get<int>(), 0);
+    EXPECT_TRUE(j.at("visibility_agreement").is_null());  // the reference sees surfaces
+    EXPECT_EQ(j.at("threshold").get<double>(), 0.01);
+    EXPECT_EQ(j.at("pass").get<bool>(), false);
+    EXPECT_TRUE(j.at("shadow_disagreement").is_null());
+    EXPECT_EQ(j.at("a").at("core"), "scanline");
+    EXPECT_EQ(j.at("b").at("core"), "reference");
     const Image d = read_image(out);
     ASSERT_EQ(d.width, 200);
     ASSERT_GT(d.height, 120);
