@@ -99,6 +99,62 @@ TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
   EXPECT_EQ(s.image.background.x, s.image.background.z);
 }
 
+// The look's numbers as docs/cli.md states them, read back from what `info` prints and from a
+// rendered image, not from the constants that set them: the key light at the eye's distance
+// from the centre along −1.2 right + 1 up + 0.5 back of the camera's frame, intensity 1.1; the
+// fill along right − 0.1 up + 0.5 back, 0.14; ambient 0.03; the background sRGB 0.2 (linear
+// ((0.2 + 0.055) / 1.055)^2.4, as a corner pixel of the image is); the shadow maps 2048² a
+// face with bias 1 + 1·tan θ texels and no filter.
+TEST(Model, TheDocumentedLookIsWhatInfoAndTheImageSay) {
+  test::TempDir dir;
+  dir.write("box.mtl", kGreyMtl);
+  const std::string box = dir.write("box.obj", box_obj(false)).string();
+  const test::CliResult info = test::run_cli("info " + box + " --shadows");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const auto line = [&](const std::string& start) {
+    const std::size_t at = info.out.find("\n" + start);
+    EXPECT_NE(at, std::string::npos) << start << "\n" << info.out;
+    return at == std::string::npos ? std::string() : info.out.substr(at + 1, info.out.find('\n', at + 1) - at - 1);
+  };
+  glm::dvec3 eye, look_at;
+  ASSERT_EQ(std::sscanf(line("camera").c_str(), "camera     eye (%lf, %lf, %lf) → look_at (%lf, %lf, %lf)",
+                        &eye.x, &eye.y, &eye.z, &look_at.x, &look_at.y, &look_at.z), 6)
+      << line("camera");
+  const glm::dvec3 back = glm::normalize(eye - look_at);
+  const glm::dvec3 right = glm::normalize(glm::cross(glm::dvec3(0, 1, 0), back));
+  const glm::dvec3 up = glm::cross(back, right);
+  const double distance = glm::length(eye - look_at);
+  struct Light {
+    glm::dvec3 along;
+    double intensity;
+  };
+  const Light want[2] = {{-1.2 * right + 1.0 * up + 0.5 * back, 1.1}, {right - 0.1 * up + 0.5 * back, 0.14}};
+  for (int i = 0; i < 2; ++i) {
+    glm::dvec3 p, k;
+    ASSERT_EQ(std::sscanf(line(fmt::format("  [{}] point at", i)).c_str(),
+                          "  [%*d] point at (%lf, %lf, %lf), intensity (%lf, %lf, %lf)", &p.x, &p.y,
+                          &p.z, &k.x, &k.y, &k.z),
+              6);
+    const glm::dvec3 at = look_at + distance * glm::normalize(want[i].along);
+    EXPECT_LT(glm::length(p - at), 2e-5 * distance) << i;  // info prints 6 digits
+    EXPECT_EQ(k, glm::dvec3(want[i].intensity)) << i;
+  }
+  EXPECT_EQ(line("lights"), "lights     2; ambient (0.03, 0.03, 0.03)");
+  EXPECT_EQ(line("shadows"),
+            "shadows    the scanline core's maps 2048² texels a face, bias 1 + 1 tan θ texels, filter none");
+  const double background = std::pow((0.2 + 0.055) / 1.055, 2.4);
+  double printed[3];
+  ASSERT_EQ(std::sscanf(line("image").substr(line("image").find("background")).c_str(),
+                        "background (%lf, %lf, %lf) linear", &printed[0], &printed[1], &printed[2]),
+            3);
+  for (double v : printed) EXPECT_NEAR(v, background, 1e-6);
+  const std::string exr = (dir / "box.exr").string();
+  const test::CliResult r = test::run_cli("render " + box + " -q --width 64 --height 36 -o " + exr);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Image im = read_image(exr);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(im.at(0, 0)[c], background, 1e-7);
+}
+
 TEST(Model, CameraFitKeepsTheEyesDirection) {
   // A cube of side 2 at (5, 0, 0) seen along +z: look_at its centre, the eye √3 / sin 20° away on
   // +z (the sphere round its bounding box has radius √3, the box's half-diagonal).

@@ -324,15 +324,18 @@ int run_info(const InfoArgs& args) {
   const RenderOptions& render = file.render;
   const app::SceneInfo info = app::describe(file);
   fmt::print("scene      {}\n", scene.name);
-  fmt::print("image      {}×{}, {} spp; {} core, {} shading, {} specular, {}\n", scene.image.width,
-             scene.image.height, render.spp, name_of(render.core), name_of(render.shading),
-             name_of(render.specular), render.two_sided ? "two-sided" : "one-sided");
+  const glm::vec3 bg = scene.image.background, amb = scene.ambient;
+  fmt::print("image      {}×{}, {} spp; {} core, {} shading, {} specular, {}; background ({:.6g}, "
+             "{:.6g}, {:.6g}) linear\n",
+             scene.image.width, scene.image.height, render.spp, name_of(render.core),
+             name_of(render.shading), name_of(render.specular),
+             render.two_sided ? "two-sided" : "one-sided", bg.x, bg.y, bg.z);
   const CameraDesc& c = scene.camera;
   fmt::print("camera     eye ({:.6g}, {:.6g}, {:.6g}) → look_at ({:.6g}, {:.6g}, {:.6g}), fov_y {}°{}\n",
              c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg,
              c.fit ? " (fitted to the bounds)" : "");
   print_animation(scene);
-  fmt::print("lights     {}\n", scene.lights.size());
+  fmt::print("lights     {}; ambient ({}, {}, {})\n", scene.lights.size(), amb.x, amb.y, amb.z);
   for (std::size_t i = 0; i < scene.lights.size(); ++i) {
     const LightDesc& l = scene.lights[i];
     const char* casts = l.shadows ? ", casts shadows" : "";
@@ -345,6 +348,12 @@ int run_info(const InfoArgs& args) {
                  l.position.x, l.position.y, l.position.z, l.intensity.x, l.intensity.y,
                  l.intensity.z, casts);
   }
+  if (scene.casts_shadows())
+    fmt::print("shadows    the scanline core's maps {}² texels a face, bias {} + {} tan θ texels, "
+               "filter {}\n",
+               render.shadow_map, render.shadow_bias, render.shadow_slope_bias,
+               render.shadow_filter == ShadowFilter::Pcf ? fmt::format("pcf {}×{}", render.shadow_pcf, render.shadow_pcf)
+                                                         : std::string("none"));
   fmt::print("objects    {}\n", scene.objects.size());
   for (const app::ObjectInfo& o : info.objects) {
     const glm::dvec3 olo = o.bounds.lo, ohi = o.bounds.hi;
