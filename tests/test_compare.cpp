@@ -186,6 +186,11 @@ TEST(Compare, TheHeatMapAndTheStatsAreTheirDefinitionsRecomputedFromTheImages) {
     const test::CliResult r = test::run_cli(fmt::format(
         "compare {} --a scanline --b reference --fail 0.01 {} -o {} --stats {}", view, c.flag, out, stats));
     ASSERT_EQ(r.exit_code, 1) << r.err;  // over 0.01 % of the pixels are off by over 0.01
+    // The scale it drew, as it prints it.
+    const std::string said =
+        c.log ? fmt::format("(heat map, log scale from {:.3g}, white = {:.3g})", c.full / 1000, c.full)
+              : fmt::format("(heat map, white = {:.3g})", c.full);
+    EXPECT_NE(r.out.find(said), std::string::npos) << r.out;
     // compare --stats, every key by name, against the figures recomputed from the two images.
     const nlohmann::json j = nlohmann::json::parse(test::read_bytes(stats));
     double sum = 0;

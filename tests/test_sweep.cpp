@@ -224,11 +224,13 @@ namespace {
 // refuses the axis.
 // Every column of sweep.csv and every key of sweep.json's runs held, by name, to its definition
 // recomputed here from images rendered on their own: each run's image by `render` of the scene
-// at its tessellation, the reference by `render --core reference` at the reference's spp; RMSE
-// over every channel, PSNR = 10·log10(1 / MSE), the largest per-pixel error (its largest channel
-// difference) and the error at rank ⌊0.99 n⌋ of the n sorted. A plane fills the view, so every
-// pixel is interior and the interior columns are the same figures. The combination's columns,
-// the plane's 2t² triangles, the times' order, the rank and the host are checked too.
+// at its tessellation, the reference by `render --core reference`; RMSE over every channel,
+// PSNR = 10·log10(1 / MSE), the largest per-pixel error (its largest channel difference) and
+// the error at rank ⌊0.99 n⌋ of the n sorted, over all pixels and over the interior: at one
+// sample a pixel, the pixels where both images see the plane (not the black background, which
+// the lit plane never is), so that no two columns can hold the same figures unnoticed. The
+// combination's columns, the plane's 2t² triangles, the times' order, the rank and the host are
+// checked too.
 TEST(SweepCli, EveryColumnIsItsDefinitionRecomputedFromTheImages) {
   test::TempDir dir;
   const auto scene = [&](int t) {
@@ -237,13 +239,13 @@ TEST(SweepCli, EveryColumnIsItsDefinitionRecomputedFromTheImages) {
                                  "up = [0.0, 0.0, -1.0]\nfov_y = 40\n"
                                  "[image]\nwidth = 48\nheight = 36\n"
                                  "[[lights]]\nposition = [0.3, 0.2, 0.1]\n"
-                                 "[[objects]]\nshape = \"plane\"\nsize = 4.0\nsubdivisions = {}\n",
+                                 "[[objects]]\nshape = \"plane\"\nsize = 0.5\nsubdivisions = {}\n",
                                  t));
   };
   const std::string out = (dir / "sweep").string();
   const test::CliResult r = test::run_cli(fmt::format(
-      "sweep {} -q --tessellation 2,8 --shading flat,gouraud --core raycast,scanline --spp 1,4 "
-      "--repeat 2 --reference-spp 4 -o {}",
+      "sweep {} -q --tessellation 2,8 --shading flat,gouraud --core raycast,scanline --spp 1 "
+      "--repeat 2 --reference-spp 1 -o {}",
       scene(2).string(), out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto render = [&](const std::string& flags, const std::string& name, int t) {
@@ -253,14 +255,16 @@ TEST(SweepCli, EveryColumnIsItsDefinitionRecomputedFromTheImages) {
     EXPECT_EQ(rr.exit_code, 0) << rr.err;
     return read_image(path);
   };
-  const Image reference = render("--core reference --spp 4", "reference.exr", 2);
+  const Image reference = render("--core reference --spp 1", "reference.exr", 2);
   struct Figures {
     double rmse, psnr, max, p99;
   };
-  const auto figures = [&](const Image& im) {
+  const auto figures = [&](const Image& im, bool interior) {
     double sum = 0;
     std::vector<double> errors;
     for (std::size_t i = 0; i < im.pixels.size(); ++i) {
+      if (interior && (im.pixels[i] == glm::vec3(0.f) || reference.pixels[i] == glm::vec3(0.f)))
+        continue;
       double e = 0;
       for (int c = 0; c < 3; ++c) {
         const double d = double(im.pixels[i][c]) - double(reference.pixels[i][c]);
@@ -301,10 +305,12 @@ TEST(SweepCli, EveryColumnIsItsDefinitionRecomputedFromTheImages) {
     const Image im = render(fmt::format("--core {} --shading {} --spp {} --interp {}", row.at("core"),
                                         row.at("shading"), row.at("spp"), row.at("interp")),
                             fmt::format("run{}.exr", rows), t);
-    const Figures f = figures(im);
-    ASSERT_GT(f.max, 1e-3);  // the plane's shading is not exact at these tessellations
+    const Figures all = figures(im, false), inner = figures(im, true);
+    ASSERT_GT(all.max, 1e-3);  // the plane's shading is not exact at these tessellations
+    ASSERT_GT(inner.rmse, all.rmse * 1.2);  // the background's pixels agree: all is lower
     for (const char* suffix : {"", "_interior"}) {
       const std::string s = suffix;
+      const Figures& f = s.empty() ? all : inner;
       // The CSV prints 9 significant digits (PSNR 4 decimals); the JSON the doubles.
       EXPECT_NEAR(std::stod(row.at("rmse" + s)), f.rmse, 1e-8 * f.rmse + 1e-12) << s;
       EXPECT_NEAR(std::stod(row.at("psnr" + s)), f.psnr, 1e-4) << s;
@@ -333,7 +339,7 @@ TEST(SweepCli, EveryColumnIsItsDefinitionRecomputedFromTheImages) {
     EXPECT_NEAR(run.at("seconds_min").get<double>(), lo, 5e-7);
     EXPECT_NEAR(run.at("seconds_max").get<double>(), hi, 5e-7);
   }
-  EXPECT_EQ(rows, 2u * 2u * 2u * 2u);  // t × mode × core × spp
+  EXPECT_EQ(rows, 2u * 2u * 2u);  // t × mode × core
   EXPECT_EQ(rows, j["runs"].size());
 }
 
