@@ -10,6 +10,7 @@
 #include "cores/reference.h"
 #include "shadelab/error.h"
 #include "shadelab/image.h"
+#include "shadelab/names.h"
 #include "shadelab/prepare.h"
 #include "shadelab/render.h"
 #include "shadelab/shapes.h"
@@ -203,6 +204,38 @@ TEST(Curves, ZeroAndTinyRadiiRenderAsNothingInTheReference) {
                                       scene, (dir / "sweep").string()))
                 .exit_code,
             0);
+}
+
+// A Bézier end whose handle is its end point has c′ = 0 there (the fuzzer's find: a tube of
+// radius 5.2 round such a curve gave the reference core a NaN pixel, 0/0 in its tangent). The
+// tangent there is its limit from inside the curve: every pixel of every core is finite, the
+// normals of the end ring are unit vectors, and at the regular start u is kept as it is.
+TEST(Curves, ABezierHandleOnItsEndPointHasTheLimitTangent) {
+  const std::string text =
+      "[camera]\neye = [0, 0, 3]\n[image]\nwidth = 8\nheight = 8\n[[lights]]\n"
+      "type = \"directional\"\ndirection = [0, 0, -1]\n[[objects]]\nshape = \"curve\"\n"
+      "basis = \"bezier\"\npoints = [[5, 5, 0], [0, 0, 0], [1, 1, 0], [1, 1, 0]]\nradius = 5.2\n";
+  const SceneFile s = test::scene_from_toml(text);
+  const CubicCurve& curve = s.scene.objects[0].shape.curve;
+  EXPECT_EQ(curve.regular_u(0.0), 0.0);
+  EXPECT_LT(curve.regular_u(1.0), 1.0);
+  // Just before the end the curve moves along −c″(1) = (1, 1, 0)/√2's direction.
+  const glm::dvec3 t = curve.tangent(1.0);
+  EXPECT_NEAR(t.x, std::sqrt(0.5), 1e-4);
+  EXPECT_NEAR(t.y, std::sqrt(0.5), 1e-4);
+  for (double phi = 0; phi < 6.3; phi += 0.5) {  // round the end ring, ⟂ the tangent
+    const glm::dvec3 radial(std::cos(phi) * std::sqrt(0.5), -std::cos(phi) * std::sqrt(0.5),
+                            std::sin(phi));
+    const glm::dvec3 n = curve.normal(1.0, glm::dvec3(1, 1, 0) + 5.2 * radial);
+    EXPECT_NEAR(glm::length(n), 1.0, 1e-12) << phi;
+  }
+  const PreparedScene ps = prepare(s);
+  for (const Core core : {Core::Reference, Core::Raycast, Core::Scanline}) {
+    const Image im =
+        render_frame(ps, FrameOptions().with_core(core).with_threads(1).with_scene(&s.scene)).image;
+    for (const glm::vec3& p : im.pixels)
+      ASSERT_TRUE(std::isfinite(p.x + p.y + p.z)) << name_of(core);
+  }
 }
 
 // The reference's own tessellation of a curve (65,536 triangles a span) is budgeted: a 300-point

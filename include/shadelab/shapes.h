@@ -29,6 +29,13 @@ struct CubicCurve {
   // T = c′/|c′|, κ the curvature vector — ∂S/∂φ × ∂S/∂u of S(u, φ) = c + r·n(u, φ), for any
   // rotation-minimising frame.
   glm::dvec3 normal(double u, const glm::dvec3& p) const;
+  // The unit tangent c′/|c′| at u; where c′ vanishes (a Bézier end whose handle is its end
+  // point, a cusp) its limit, the tangent just inside the curve, and (1, 0, 0) on a curve that
+  // is one point.
+  glm::dvec3 tangent(double u) const;
+  // u itself where c′(u) ≠ 0, else the nearest u inside the curve where it is not (the limit
+  // normal() and tangent() take there).
+  double regular_u(double u) const;
   // The same control polygon's curve in the other basis: B-spline spans converted to Bézier
   // spans (each span's four Bézier points from its four B-spline points), the same curve.
   CubicCurve as_bezier() const;

@@ -157,7 +157,7 @@ struct ReferenceCore::Impl {
       if (std::abs(dt) <= kNewtonTolerance * std::abs(t) && std::abs(du) < 1e-12) break;
     }
     curve.eval(u, c, d1, d2, r, dr);
-    const glm::dvec3 q = o + t * d - c, T = glm::normalize(d1);
+    const glm::dvec3 q = o + t * d - c, T = curve.tangent(u);
     const double along = glm::dot(q, T);
     residual = std::hypot(along, glm::length(q - along * T) - r);
     return it + 1;

@@ -254,18 +254,55 @@ void CubicCurve::eval(double u, glm::dvec3& c, glm::dvec3& d1, glm::dvec3& d2, d
   r = p.w, dr = p1.w;
 }
 
-glm::dvec3 CubicCurve::normal(double u, const glm::dvec3& p) const {
+double CubicCurve::regular_u(double u) const {
+  glm::dvec3 c, d1, d2;
+  double r, dr;
+  eval(u, c, d1, d2, r, dr);
+  const auto regular = [&](const glm::dvec3& d) {
+    return glm::length(d) > 1e-12 * (1.0 + glm::length(c));
+  };
+  if (regular(d1)) return u;
+  // Step inside, from a millionth of a span to a tenth, until c′ is no longer zero.
+  const double end = double(spans());
+  for (double h = 1e-6; h <= 0.11; h *= 10) {
+    const double v = u + h <= end ? u + h : u - h;
+    const double w = u - h >= 0.0 ? u - h : u + h;
+    for (double at : {u >= end ? w : v, u >= end ? v : w}) {
+      glm::dvec3 c2, e1, e2;
+      double r2, dr2;
+      eval(at, c2, e1, e2, r2, dr2);
+      if (regular(e1)) return at;
+    }
+  }
+  return u;  // c′ is zero everywhere near: the curve is a point
+}
+
+glm::dvec3 CubicCurve::tangent(double u) const {
+  glm::dvec3 c, d1, d2;
+  double r, dr;
+  eval(regular_u(u), c, d1, d2, r, dr);
+  return glm::length(d1) > 0 ? glm::normalize(d1) : glm::dvec3(1.0, 0.0, 0.0);
+}
+
+glm::dvec3 CubicCurve::normal(double u_in, const glm::dvec3& p) const {
+  const double u = regular_u(u_in);
   glm::dvec3 c, d1, d2;
   double r, dr;
   eval(u, c, d1, d2, r, dr);
   const double speed = glm::length(d1);
-  const glm::dvec3 T = d1 / speed;
-  // κ = (c″ − (c″·T)T) / |c′|²: the curvature vector, towards the centre of curvature.
-  const glm::dvec3 kappa = (d2 - glm::dot(d2, T) * T) / (speed * speed);
+  const glm::dvec3 T = speed > 0 ? d1 / speed : glm::dvec3(1.0, 0.0, 0.0);
+  // n: the unit direction from c to p in the circle's plane (any one ⟂ T where p is on the axis).
   glm::dvec3 n = p - c;
   n -= glm::dot(n, T) * T;
-  n = glm::normalize(n);
-  return glm::normalize(speed * (1.0 - r * glm::dot(n, kappa)) * n - dr * T);
+  const glm::dvec3 across = std::abs(T.x) < 0.6 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  n = glm::length(n) > 0 ? glm::normalize(n) : glm::normalize(glm::cross(T, across));
+  if (!(speed > 0)) return n;  // a curve that is one point: a sphere's normal
+  // κ = (c″ − (c″·T)T) / |c′|²: the curvature vector, towards the centre of curvature.
+  const glm::dvec3 kappa = (d2 - glm::dot(d2, T) * T) / (speed * speed);
+  const glm::dvec3 m = speed * (1.0 - r * glm::dot(n, kappa)) * n - dr * T;
+  // Zero where a tube wider than its curvature folds over (r·n·κ = 1, r′ = 0): the surface has
+  // no normal there; the radial direction is the limit from the tube's outer side.
+  return glm::length(m) > 0 ? glm::normalize(m) : n;
 }
 
 CubicCurve CubicCurve::as_bezier() const {
@@ -296,7 +333,7 @@ Mesh make_curve(const CubicCurve& curve, int segments, int sides, std::vector<do
   for (int i = 0; i < rings; ++i) {
     const double u = double(i) / segments;
     curve.eval(u, c, d1, d2, r, dr);
-    const glm::dvec3 T = glm::normalize(d1);
+    const glm::dvec3 T = curve.tangent(u);
     if (i == 0) {
       const glm::dvec3 a = std::abs(T.x) < 0.6 ? glm::dvec3(1, 0, 0)
                            : std::abs(T.y) < 0.6 ? glm::dvec3(0, 1, 0)
