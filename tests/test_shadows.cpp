@@ -9,8 +9,11 @@
 
 #include <fmt/format.h>
 
+#include "shadelab/image.h"
+#include "shadelab/mesh.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
+#include "shadelab/shapes.h"
 #include "util.h"
 
 namespace shadelab {
@@ -188,6 +191,40 @@ TEST(Shadows, NoSelfShadowWhereTheSurfaceFacesTheLight) {
     EXPECT_GT(facing, 2000u);
     EXPECT_EQ(darkened, 0u) << "of " << facing;
   }
+}
+
+// Two-sided lighting makes a mesh's winding no matter, shadows included: a coarse sphere (6
+// stacks) written as an OFF wound outwards and the same wound inside out (the CGAL head is)
+// render the same shadowed image, in Phong and Gouraud, in both triangle cores. Before, the
+// terminator's lift took the inside-out mesh's inward normals as they were and left its points
+// on their flat triangles, which their neighbours then shadowed: whole triangles went dark.
+TEST(Shadows, AMeshWoundInsideOutCastsTheSameShadows) {
+  test::TempDir dir;
+  const Mesh sphere = make_sphere(1.0, 6, 12);
+  for (const bool inside_out : {false, true}) {
+    std::string off = fmt::format("OFF\n{} {} 0\n", sphere.positions.size(), sphere.triangles.size());
+    for (const glm::vec3& v : sphere.positions) off += fmt::format("{} {} {}\n", v.x, v.y, v.z);
+    for (const glm::uvec3& t : sphere.triangles)
+      off += inside_out ? fmt::format("3 {} {} {}\n", t.x, t.z, t.y) : fmt::format("3 {} {} {}\n", t.x, t.y, t.z);
+    dir.write(inside_out ? "in.off" : "out.off", off);
+  }
+  for (const char* mode : {"phong", "gouraud"})
+    for (const char* core : {"raycast", "scanline"}) {
+      SCOPED_TRACE(fmt::format("{} {}", mode, core));
+      Image images[2];
+      for (int k = 0; k < 2; ++k) {
+        const std::string out = (dir / fmt::format("{}.exr", k)).string();
+        const test::CliResult r = test::run_cli(fmt::format(
+            "render {} --shadows --shading {} --core {} --width 160 --height 90 -q -o {}",
+            (dir / (k ? "in.off" : "out.off")).string(), mode, core, out));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        images[k] = read_image(out);
+      }
+      std::size_t apart = 0;
+      for (std::size_t i = 0; i < images[0].pixels.size(); ++i)
+        apart += glm::length(images[0].pixels[i] - images[1].pixels[i]) > 1e-4f;
+      EXPECT_EQ(apart, 0u);
+    }
 }
 
 // No acne 10⁶ from the origin: a plane alone under a light 30° above its horizon shadows none of

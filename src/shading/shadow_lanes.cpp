@@ -62,20 +62,23 @@ void shadow_lane_loop(const PreparedScene& ps, const TileHits& hits, std::size_t
       // own neighbours. Lifted as Hanika does ("Hacking the shadow terminator", Ray Tracing
       // Gems II): onto the tangent planes of the corners it lies below, blended by the
       // barycentrics; a point above them (a concave corner) is not moved.
+      // The corner normals of the surface as it is seen: turned to the eye's side (−1 for a face
+      // seen from behind with two-sided lighting, as the shading turns them), so that a mesh
+      // wound inside out is lifted outwards too, not left on its flat triangles (×1 is exact).
+      const float side = sign[q];
       const float w1 = b1s[i], w2 = b2s[i], w0 = (1.f - w1) - w2;
       const int c = 9 * q;  // int indices: 32-bit gathers
-      const float d0 =
-          std::min(0.f, ((px - ax) * cn[c] + (py - ay) * cn[c + 1]) + (pz - az) * cn[c + 2]);
-      const float d1 =
-          std::min(0.f, ((px - bx) * cn[c + 3] + (py - by) * cn[c + 4]) + (pz - bz) * cn[c + 5]);
-      const float d2 =
-          std::min(0.f, ((px - cx) * cn[c + 6] + (py - cy) * cn[c + 7]) + (pz - cz) * cn[c + 8]);
+      const float n0x = cn[c] * side, n0y = cn[c + 1] * side, n0z = cn[c + 2] * side;
+      const float n1x = cn[c + 3] * side, n1y = cn[c + 4] * side, n1z = cn[c + 5] * side;
+      const float n2x = cn[c + 6] * side, n2y = cn[c + 7] * side, n2z = cn[c + 8] * side;
+      const float d0 = std::min(0.f, ((px - ax) * n0x + (py - ay) * n0y) + (pz - az) * n0z);
+      const float d1 = std::min(0.f, ((px - bx) * n1x + (py - by) * n1y) + (pz - bz) * n1z);
+      const float d2 = std::min(0.f, ((px - cx) * n2x + (py - cy) * n2y) + (pz - cz) * n2z);
       const float k0 = w0 * d0, k1 = w1 * d1, k2 = w2 * d2;
-      ox = ((ox - k0 * cn[c]) - k1 * cn[c + 3]) - k2 * cn[c + 6];
-      oy = ((oy - k0 * cn[c + 1]) - k1 * cn[c + 4]) - k2 * cn[c + 7];
-      oz = ((oz - k0 * cn[c + 2]) - k1 * cn[c + 5]) - k2 * cn[c + 8];
+      ox = ((ox - k0 * n0x) - k1 * n1x) - k2 * n2x;
+      oy = ((oy - k0 * n0y) - k1 * n1y) - k2 * n2y;
+      oz = ((oz - k0 * n0z) - k1 * n1z) - k2 * n2z;
       if constexpr (kPhong) {  // the shading normal, which only shadow_matters reads
-        const float side = sign[q];
         S.sx[i] = ((w0 * cn[c] + w1 * cn[c + 3]) + w2 * cn[c + 6]) * side;
         S.sy[i] = ((w0 * cn[c + 1] + w1 * cn[c + 4]) + w2 * cn[c + 7]) * side;
         S.sz[i] = ((w0 * cn[c + 2] + w1 * cn[c + 5]) + w2 * cn[c + 8]) * side;
