@@ -206,6 +206,38 @@ TEST(Cli, RepeatRendersFramesAndReportsMedianMinimumAndFirst) {
   EXPECT_EQ(bad.exit_code, 2);
 }
 
+// info's counts and bounds against the file, by a second path: an OFF of 40 vertices at known
+// (pseudo-random) places and 38 fan triangles, read here by a few lines of its own — the
+// triangles, the vertices and the box, as info prints them (4 significant digits), and the
+// total; a model's camera looks at the box's centre.
+TEST(Cli, InfoCountsAndBoundsAreTheFilesOwn) {
+  test::TempDir dir;
+  std::string off = "OFF\n40 38 0\n";
+  glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+  unsigned state = 12345;
+  const auto next = [&] { return (state = state * 1103515245u + 12345u) % 20000 / 1000.0 - 7.3; };
+  for (int i = 0; i < 40; ++i) {
+    const glm::dvec3 v(next(), next() * 0.5, next() + 3.0);
+    off += fmt::format("{} {} {}\n", v.x, v.y, v.z);
+    const glm::dvec3 held = glm::dvec3(glm::vec3(v));  // a mesh holds floats
+    lo = glm::min(lo, held), hi = glm::max(hi, held);
+  }
+  for (int i = 1; i + 1 < 40; ++i) off += fmt::format("3 0 {} {}\n", i, i + 1);
+  const std::string path = dir.write("fan.off", off).string();
+  const test::CliResult r = test::run_cli("info " + path);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string want = fmt::format(
+      "  objects[0] (fan.off): 38 triangles, 40 vertices, bounds ({:.4g}, {:.4g}, {:.4g}) – "
+      "({:.4g}, {:.4g}, {:.4g}); ",
+      lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+  EXPECT_NE(r.out.find(want), std::string::npos) << want << "\n" << r.out;
+  EXPECT_NE(r.out.find("\ntriangles  38\n"), std::string::npos) << r.out;
+  const glm::dvec3 centre = 0.5 * (lo + hi);
+  EXPECT_NE(r.out.find(fmt::format("→ look_at ({:.6g}, {:.6g}, {:.6g})", centre.x, centre.y, centre.z)),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(Cli, InfoReportsDegenerateFaces) {
   test::TempDir dir;
   dir.write("m.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n2 0 0\n3 0 1 2\n3 0 1 3\n");
