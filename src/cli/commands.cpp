@@ -350,10 +350,12 @@ int run_info(const InfoArgs& args) {
   }
   if (scene.casts_shadows())
     fmt::print("shadows    the scanline core's maps {}² texels a face, bias {} + {} tan θ texels, "
-               "filter {}\n",
+               "filter {}{}\n",
                render.shadow_map, render.shadow_bias, render.shadow_slope_bias,
-               render.shadow_filter == ShadowFilter::Pcf ? fmt::format("pcf {}×{}", render.shadow_pcf, render.shadow_pcf)
-                                                         : std::string("none"));
+               name_of(render.shadow_filter),
+               render.shadow_filter == ShadowFilter::Pcf
+                   ? fmt::format(" {}×{}", render.shadow_pcf, render.shadow_pcf)
+                   : std::string());
   fmt::print("objects    {}\n", scene.objects.size());
   for (const app::ObjectInfo& o : info.objects) {
     const glm::dvec3 olo = o.bounds.lo, ohi = o.bounds.hi;
