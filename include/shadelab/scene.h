@@ -169,8 +169,8 @@ constexpr double kFitMargin = 1.05;
 constexpr float kKeyLight = 1.1f, kFillLight = 0.14f, kModelAmbient = 0.03f;
 constexpr double kModelBackgroundSrgb = 0.2;
 constexpr float kGroundAlbedo = 0.3f;
-// The ground's fade to the background (frame_scene): from kGroundFadeFrom of its half-width
-// from its centre to kGroundFadeTo, in a texture of kGroundTexture² texels.
+// The ground's fade to the background (a texture prepare makes, where the scene is lit): from
+// kGroundFadeFrom of its half-width from its centre to kGroundFadeTo, in kGroundTexture² texels.
 constexpr double kGroundFadeFrom = 0.3, kGroundFadeTo = 0.9;
 constexpr int kGroundTexture = 128;
 

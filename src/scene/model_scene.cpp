@@ -9,7 +9,6 @@
 #include "scene/objects.h"
 #include "shadelab/mesh.h"
 #include "shadelab/scene.h"
-#include "shadelab/texture.h"
 #include "shadelab/transform.h"
 
 namespace shadelab {
@@ -114,54 +113,6 @@ void place_light_rig(Scene& scene) {
   scene.lights = {key, fill};
 }
 
-// The light a point at `p` with the ground's normal `n` gets from the ambient light and the
-// scene's lights, unshadowed: the model's ambient and diffuse terms for ka = kd = 1.
-glm::dvec3 irradiance(const Scene& scene, const glm::dvec3& p, const glm::dvec3& n) {
-  glm::dvec3 sum = glm::dvec3(scene.ambient);
-  for (const LightDesc& l : scene.lights) {
-    const glm::dvec3 d = l.directional ? -l.direction : l.position - p;
-    const double dist = glm::length(d);
-    if (!(dist > 0.0)) continue;
-    const glm::dvec3 a(l.attenuation);
-    const double f = l.directional ? 1.0 : std::min(1.0, 1.0 / (a.x + a.y * dist + a.z * dist * dist));
-    sum += f * std::max(0.0, glm::dot(n, d / dist)) * glm::dvec3(l.intensity);
-  }
-  return sum;
-}
-
-// The ground's texture, once it is placed and lit: kGroundAlbedo near the model, and from
-// kGroundFadeFrom of its half-width out to kGroundFadeTo a smoothstep to the reflectance that
-// makes the unshadowed ground the background's colour, so that the ground fades into the
-// background and its edge does not frame the picture. Texel (tx, ty) lies over the plane's
-// point (tx / (N − 1) − ½, 0, ½ − ty / (N − 1)), as the mesh's texture coordinates say.
-std::shared_ptr<const Texture> ground_fade(const Scene& scene, const Object& ground) {
-  constexpr int N = kGroundTexture;
-  const glm::dmat4 m = object_to_world(ground.transform);
-  const glm::dvec3 n =
-      glm::normalize(glm::dvec3(glm::transpose(glm::inverse(m)) * glm::dvec4(0.0, 1.0, 0.0, 0.0)));
-  const glm::dvec3 bg(scene.image.background);
-  std::vector<glm::vec3> rgb(std::size_t(N) * N);
-  for (int ty = 0; ty < N; ++ty)
-    for (int tx = 0; tx < N; ++tx) {
-      const double x = double(tx) / (N - 1) - 0.5, z = 0.5 - double(ty) / (N - 1);
-      const double r = 2.0 * std::sqrt(x * x + z * z);  // 1 at the middle of an edge
-      const double t =
-          std::clamp((r - kGroundFadeFrom) / (kGroundFadeTo - kGroundFadeFrom), 0.0, 1.0);
-      const double s = t * t * (3.0 - 2.0 * t);
-      const glm::dvec3 e = irradiance(scene, glm::dvec3(m * glm::dvec4(x, 0.0, z, 1.0)), n);
-      glm::dvec3 k;
-      for (int c = 0; c < 3; ++c)  // without light the fade goes to black
-        k[c] = (1.0 - s) * kGroundAlbedo + s * (e[c] > 0.0 ? bg[c] / e[c] : 0.0);
-      rgb[std::size_t(ty) * N + std::size_t(tx)] = glm::vec3(k);
-    }
-  return std::make_shared<const Texture>(Texture::from_linear(N, N, rgb));
-}
-
-void fade_ground(Scene& scene) {
-  for (Object& o : scene.objects)
-    if (o.ground) o.mesh.textures = {ground_fade(scene, o)};
-}
-
 }  // namespace
 
 void fit_camera(Scene& scene) {
@@ -194,8 +145,9 @@ void add_ground(Scene& scene) {
   g.shape.size = 1.0;  // scaled to the objects by place_ground
   g.shape.subdivisions = 32;
   g.mesh = tessellate(g.shape);
-  // Its material and the texture coordinates of its fade (ground_fade, set by frame_scene): the
-  // plane's corners at the centres of the corner texels, so that no lookup wraps to the far edge.
+  // Its material and the texture coordinates of its fade (made where it is lit: prepare, which
+  // fills the texture it leaves empty): the plane's corners at the centres of the corner texels,
+  // so that no lookup wraps to the far edge.
   g.mesh.materials = {ground};
   g.mesh.material_names = {"(the ground)"};
   g.mesh.material_of.assign(g.mesh.triangle_count(), 0);
@@ -214,7 +166,6 @@ void frame_scene(Scene& scene) {
   place_ground(scene);
   if (scene.camera.fit) fit_camera(scene);
   if (scene.light_rig) place_light_rig(scene);
-  fade_ground(scene);
 }
 
 SceneFile load_any_scene(const std::filesystem::path& path) {

@@ -8,6 +8,9 @@
 
 #include "shadelab/error.h"
 #include "shadelab/normals.h"
+#include "shadelab/scene.h"
+#include "shadelab/texture.h"
+#include "shadelab/transform.h"
 
 #include "base/parallel.h"
 #include "tile/tiles.h"
@@ -52,10 +55,43 @@ struct Appended {
   std::size_t source(std::size_t i) const { return kept.empty() ? i : kept[i]; }
 };
 
+// The ground's texture (add_ground), lit as the scene lights it: kGroundAlbedo near the model,
+// and from kGroundFadeFrom of its half-width out to kGroundFadeTo a smoothstep to the reflectance
+// that makes the unshadowed ground the background's colour, so that the ground fades into the
+// background and its edge does not frame the picture. The light a texel gets is the model's
+// ambient and diffuse terms for ka = kd = 1 (illuminate), so that the fade is the colour the
+// shading core then makes of it. Texel (tx, ty) lies over the plane's point
+// (tx / (N − 1) − ½, 0, ½ − ty / (N − 1)), as the mesh's texture coordinates say.
+std::shared_ptr<const Texture> ground_fade(const PreparedScene& ps, const Object& ground,
+                                           const glm::dvec3& eye) {
+  constexpr int N = kGroundTexture;
+  const glm::dmat4 m = object_to_world(ground.transform);
+  const glm::vec3 n(
+      glm::normalize(glm::dvec3(glm::transpose(glm::inverse(m)) * glm::dvec4(0.0, 1.0, 0.0, 0.0))));
+  Material white;
+  white.ka = white.kd = glm::vec3(1.f), white.ks = glm::vec3(0.f);
+  std::vector<glm::vec3> rgb(std::size_t(N) * N);
+  for (int ty = 0; ty < N; ++ty)
+    for (int tx = 0; tx < N; ++tx) {
+      const double x = double(tx) / (N - 1) - 0.5, z = 0.5 - double(ty) / (N - 1);
+      const double r = 2.0 * std::sqrt(x * x + z * z);  // 1 at the middle of an edge
+      const double t =
+          std::clamp((r - kGroundFadeFrom) / (kGroundFadeTo - kGroundFadeFrom), 0.0, 1.0);
+      const double s = t * t * (3.0 - 2.0 * t);
+      const glm::vec3 P(glm::dvec3(m * glm::dvec4(x, 0.0, z, 1.0)) - eye);
+      const glm::vec3 e = illuminate(white, ps.lighting, P, n);
+      glm::vec3& k = rgb[std::size_t(ty) * N + std::size_t(tx)];
+      for (int c = 0; c < 3; ++c)  // without light the fade goes to black
+        k[c] = float((1.0 - s) * kGroundAlbedo +
+                     s * (e[c] > 0.f ? double(ps.background[c]) / double(e[c]) : 0.0));
+    }
+  return std::make_shared<const Texture>(Texture::from_linear(N, N, rgb));
+}
+
 // An object's own materials (a mesh file's): they join the scene's in the order its triangles
 // first use them, each with its texture, and its corners get their texture coordinates.
 void append_file_materials(PreparedScene& ps, const Object& o, const Appended& a, bool mirrored,
-                           std::vector<int>& file_material_slot) {
+                           const glm::dvec3& eye, std::vector<int>& file_material_slot) {
   std::uint32_t* const material = ps.material_of.data() + a.first_triangle;
   // The file's materials join the scene's in the order the triangles first use them.
   for (std::size_t i = 0; i < a.count; ++i) {
@@ -65,16 +101,19 @@ void append_file_materials(PreparedScene& ps, const Object& o, const Appended& a
     if (slot < 0) {
       slot = int(ps.materials.size());
       ps.materials.push_back(o.mesh.materials[file_material]);
-      if (file_material < o.mesh.textures.size() && o.mesh.textures[file_material]) {
+      std::shared_ptr<const Texture> texture;
+      if (file_material < o.mesh.textures.size()) texture = o.mesh.textures[file_material];
+      if (!texture && o.ground) texture = ground_fade(ps, o, eye);
+      if (texture) {
         ps.materials.back().texture = int(ps.textures.size());
-        ps.textures.push_back(o.mesh.textures[file_material]);
+        ps.textures.push_back(std::move(texture));
       }
     }
     material[i] = std::uint32_t(slot);
   }
   // Texture coordinates for the corners, when the object's materials have textures.
-  const bool textured =
-      std::any_of(o.mesh.textures.begin(), o.mesh.textures.end(), [](const auto& t) { return bool(t); });
+  const bool textured = o.ground || std::any_of(o.mesh.textures.begin(), o.mesh.textures.end(),
+                                                [](const auto& t) { return bool(t); });
   if (textured && !o.mesh.uvs.empty()) {
     ps.corner_uv.resize(3 * (a.first_triangle + a.count));  // earlier objects' (0, 0)
     for (std::size_t i = 0; i < a.count; ++i) {
@@ -130,7 +169,7 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
   if (o.material >= 0) {
     std::fill(material, material + a.count, std::uint32_t(o.material));
   } else if (!o.mesh.material_of.empty()) {
-    append_file_materials(ps, o, a, mirrored, file_material_slot);
+    append_file_materials(ps, o, a, mirrored, eye, file_material_slot);
   }
   return a;
 }
