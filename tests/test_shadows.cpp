@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/shapes.h"
+#include "cores/shadow_maps.h"
 #include "util.h"
 
 namespace shadelab {
@@ -26,6 +28,7 @@ struct ShadowScene {
   int stacks = 128;        // the sphere's tessellation (slices twice as many)
   double gap = 0.25;       // between the sphere and the plane
   glm::dvec3 light{-2.0, 5.0, 1.5};
+  bool directional = false;  // then `light` is the direction the light travels
   glm::dvec3 eye{0.0, 3.5, 6.0}, look_at{0.0, 0.6, 0.0};
   std::string render;  // more [render] keys
 };
@@ -39,10 +42,12 @@ std::string scene_toml(const ShadowScene& s, bool shadows) {
       "[camera]\neye = {}\nlook_at = {}\nfov_y = 40\n"
       "[image]\nwidth = {}\nheight = {}\n"
       "[render]\n{}\n"
-      "[[lights]]\ntype = \"point\"\nposition = {}\nshadows = {}\n"
+      "[[lights]]\ntype = \"{}\"\n{} = {}\nshadows = {}\n"
       "[[objects]]\nshape = \"sphere\"\nradius = 1.0\nstacks = {}\nslices = {}\ntranslate = {}\n"
       "[[objects]]\nshape = \"plane\"\nsize = 12.0\nsubdivisions = 8\ntranslate = {}\n",
-      vec(s.eye + o), vec(s.look_at + o), kW, kH, s.render, vec(s.light + o), shadows, s.stacks,
+      vec(s.eye + o), vec(s.look_at + o), kW, kH, s.render,
+      s.directional ? "directional" : "point", s.directional ? "direction" : "position",
+      vec(s.directional ? s.light : s.light + o), shadows, s.stacks,
       2 * s.stacks, vec(o + glm::dvec3(0, 1 + s.gap, 0)), vec(o));
 }
 
@@ -350,6 +355,106 @@ TEST(Shadows, PcfFiltersTheEdgeIntoFractions) {
   EXPECT_GT(fractions, 50u);           // the edge's samples
   EXPECT_LT(fractions, hit / 20);      // and only they
   EXPECT_GT(same, hit - hit / 20);     // elsewhere the filter agrees with the one test
+}
+
+// Holds `ps`'s windowed shadow maps to whole faces: every texel of each face's window the same
+// float as the whole face's there, and every sample's visibility the same bit for bit; returns
+// the windows' texels.
+std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
+  ps.shadow_maps.windows = false;
+  ShadowMaps whole(ps, ps.shadow_maps);
+  whole.render(2);
+  const auto visibilities = [&] {
+    return render_frame(ps, FrameOptions().with_core(Core::Scanline).with_shadows(true)).shadows;
+  };
+  const std::vector<float> whole_visibility = visibilities();
+  ps.shadow_maps.windows = true;
+  ShadowMaps windowed(ps, ps.shadow_maps);
+  windowed.render(2);
+  const std::vector<float> windowed_visibility = visibilities();
+
+  const int size = ps.shadow_maps.size;
+  std::size_t faces = 0, texels = 0, differ = 0;
+  for (std::size_t l = 0; l < whole.faces().size(); ++l)
+    for (std::size_t f = 0; f < whole.faces()[l].size(); ++f) {
+      const ShadowMaps::Face &a = windowed.faces()[l][f], &b = whole.faces()[l][f];
+      EXPECT_EQ(b.w, size);
+      EXPECT_EQ(b.h, size);
+      EXPECT_LE(a.x0 + a.w, size);
+      EXPECT_LE(a.y0 + a.h, size);
+      ++faces, texels += std::size_t(a.w) * std::size_t(a.h);
+      for (int y = 0; y < a.h; ++y)
+        for (int x = 0; x < a.w; ++x) {
+          const float p = a.depth[std::size_t(y) * std::size_t(a.w) + std::size_t(x)];
+          const float q = b.depth[std::size_t(y + a.y0) * std::size_t(size) + std::size_t(x + a.x0)];
+          differ += std::memcmp(&p, &q, sizeof(float)) != 0;
+        }
+    }
+  EXPECT_EQ(differ, 0u) << "texels of the windows";
+  EXPECT_EQ(whole.texels(), faces * std::size_t(size) * std::size_t(size));
+  EXPECT_EQ(windowed.texels(), texels);
+
+  EXPECT_EQ(windowed_visibility.size(), whole_visibility.size());
+  std::size_t samples_differ = 0, shadowed = 0;
+  for (std::size_t i = 0; i < whole_visibility.size() && i < windowed_visibility.size(); ++i) {
+    samples_differ += std::memcmp(&windowed_visibility[i], &whole_visibility[i], sizeof(float)) != 0;
+    shadowed += whole_visibility[i] == 0.f;
+  }
+  EXPECT_EQ(samples_differ, 0u) << "samples' visibilities";
+  EXPECT_GT(shadowed, 100u);  // the shadow is in the picture: the test looks at some
+  return texels;
+}
+
+// The scanline core renders of each face of a shadow map only the window that the points the
+// camera can see look up (find_windows): it holds what the whole face holds there, texel for
+// texel, and every sample's visibility is the same bit for bit as with whole faces — the
+// standard scene, the light inside the view, a close-up of the shadow (where most of the cube
+// is unseen), coarse facets (whose samples the terminator's lift moves furthest off them) in
+// Gouraud and Phong, flat, PCF's wider reach, far from the origin, under a directional light,
+// and scenes/shadows.toml (whose plane's edges pass through texel centres: a window scanned
+// from other row starts than the whole face's once rounded three of them the other way). The
+// close-ups' cube maps hold under a quarter of six whole faces' texels.
+TEST(Shadows, MapWindowsHoldWhatWholeFacesHoldWhereTheCameraLooks) {
+  constexpr int kSize = 512;
+  ShadowScene close_up;  // the shadow's far edge and the sphere's foot
+  close_up.eye = {2.5, 1.0, 0.5}, close_up.look_at = {1.0, 0.0, -1.0};
+  ShadowScene light_in_view;
+  light_in_view.light = {1.5, 2.2, 2.0};
+  ShadowScene coarse_gouraud = close_up;  // coarse facets: the terminator's lift is long
+  coarse_gouraud.stacks = 8, coarse_gouraud.render = "shading = \"gouraud\"\n";
+  ShadowScene coarse_phong = close_up;
+  coarse_phong.stacks = 8;
+  ShadowScene flat = close_up;
+  flat.render = "shading = \"flat\"\n";
+  ShadowScene pcf = close_up;
+  pcf.render = "shadow_filter = \"pcf\"\nshadow_pcf = 7\n";
+  ShadowScene far_away;
+  far_away.offset = {3000.0, -2000.0, 5000.0};
+  ShadowScene directional;
+  directional.directional = true, directional.light = {0.3, -1.0, -0.2};
+  ShadowScene directional_close = close_up;
+  directional_close.directional = true, directional_close.light = {0.3, -1.0, -0.2};
+  const std::pair<const char*, ShadowScene> cases[] = {
+      {"standard", ShadowScene{}}, {"light in view", light_in_view}, {"close-up", close_up},
+      {"coarse Gouraud", coarse_gouraud}, {"coarse Phong", coarse_phong}, {"flat", flat},
+      {"pcf 7", pcf}, {"far away", far_away}, {"directional", directional},
+      {"directional close-up", directional_close}};
+  for (const auto& [name, base] : cases) {
+    SCOPED_TRACE(name);
+    ShadowScene s = base;
+    s.render += fmt::format("shadow_map = {}\n", kSize);
+    const SceneFile scene = test::scene_from_toml(scene_toml(s, true));
+    PreparedScene ps = prepare(scene);
+    const std::size_t texels = expect_windows_hold_whole_faces(ps);
+    const std::size_t all = (s.directional ? 1 : 6) * std::size_t(kSize) * kSize;
+    std::printf("%s: %zu of %zu texels\n", name, texels, all);
+    if (s.eye == close_up.eye && !s.directional) {
+      EXPECT_LT(texels, all / 4);
+    }
+  }
+  SCOPED_TRACE("scenes/shadows.toml");
+  PreparedScene ps = prepare(load_scene(test::source_dir() / "scenes/shadows.toml"));
+  expect_windows_hold_whole_faces(ps);
 }
 
 // A model's --shadows and --ground: info names the light that casts and the ground, which lies

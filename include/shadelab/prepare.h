@@ -51,6 +51,9 @@ struct ShadowMapSettings {
   double bias = 1.0, slope_bias = 1.0;  // in texels of the map at the receiver
   ShadowFilter filter = ShadowFilter::None;
   int pcf = 3;  // k of the k × k filter
+  // Each face only where the points the camera can see look it up (false: every face whole,
+  // the baseline the tests and the bench hold the windows to).
+  bool windows = true;
 };
 
 // The maps RenderOptions' shadow_* knobs ask for.

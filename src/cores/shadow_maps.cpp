@@ -112,8 +112,9 @@ void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm:
 // centre inside it or on an edge (inclusive, so that neighbours leave no crack for light to leak
 // through) keeps the nearest surface's key, the larger — 1/z for a perspective face (linear
 // across the map: no division a texel), −z for an orthographic one (Face::depth).
-void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int x1, int y1,
-          float* depth) {
+// `depth` holds the face's window (Face::x0, y0: `origin`), `stride` texels a row.
+void scan(const MapTriangle& t, bool perspective, int x0, int y0, int x1, int y1,
+          const glm::ivec2& origin, int stride, float* depth) {
   const MapVertex &a = t.v[0], &b = t.v[1], &c = t.v[2];
   const double area = (b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u);
   if (area == 0) return;
@@ -133,7 +134,8 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
   for (int y = by0; y < by1; ++y) {
     const double dy = y + 0.5 - a.v, dx = bx0 + 0.5 - a.u;
     const double w1_row = w1_x * dx + w1_y * dy, w2_row = w2_x * dx + w2_y * dy;
-    float* __restrict row = depth + std::size_t(y) * std::size_t(size) + bx0;
+    float* __restrict row = depth + std::size_t(y - origin.y) * std::size_t(stride) +
+                            std::size_t(bx0 - origin.x);
     // Branch-free, each texel's barycentrics from the row's start (nothing accumulates): it
     // vectorises.
 #pragma omp simd
@@ -144,6 +146,102 @@ void scan(const MapTriangle& t, bool perspective, int size, int x0, int y0, int 
       row[i] = (inside & (q > row[i])) ? q : row[i];
     }
   }
+}
+
+// A ball that holds every point from which a sample on triangle (a, b, c) looks its shadow up:
+// the triangle, the shadow terminator's lift off it (shadow_lanes.cpp; with corner normals `n`,
+// none without), and float's rounding of the points. The lift is Σ wᵢ·max(0, −(p − cornerᵢ)·nᵢ)
+// along the nᵢ (Σ wᵢ = 1): at most the largest |(p − cornerᵢ)·nᵢ|, and as p − cornerᵢ lies in
+// the triangle's plane, that is at most the longest edge times nᵢ's part across the plane.
+struct Ball {
+  glm::dvec3 c;
+  double r;
+};
+
+Ball receiver_ball(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                   const glm::vec3* n) {
+  const glm::dvec3 m = (a + b + c) / 3.0;
+  const double reach = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+  double lift = 0.0;
+  if (n) {
+    const double edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    const glm::dvec3 g = glm::cross(b - a, c - a);
+    const double len = glm::length(g);
+    double across = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const glm::dvec3 ni(n[i]);
+      across = std::max(across, len > 0.0 ? glm::length(ni - glm::dot(ni, g / len) * (g / len))
+                                          : glm::length(ni));
+    }
+    lift = edge * across;
+  }
+  const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
+  return {m, reach + lift + rounding};
+}
+
+// Whether the camera can see a point of the ball: in front of its near plane and inside the
+// four side planes of its view.
+bool in_view(const CameraFrame& cam, const Ball& b) {
+  const glm::dvec3 c = b.c;
+  const double x = glm::dot(c, glm::dvec3(cam.right)), y = glm::dot(c, glm::dvec3(cam.up)),
+               z = glm::dot(c, glm::dvec3(cam.forward));
+  if (z + b.r < double(cam.near)) return false;
+  const double ty = double(cam.tan_half_fov), tx = ty * double(cam.aspect);
+  // The side plane x = tx·z has the outward normal (1, −tx)/√(1 + tx²); y likewise.
+  const double kx = b.r * std::sqrt(1.0 + tx * tx), ky = b.r * std::sqrt(1.0 + ty * ty);
+  return x - tx * z <= kx && -x - tx * z <= kx && y - ty * z <= ky && -y - ty * z <= ky;
+}
+
+// A window of a face's plane, in its coordinates: [−1, 1]² is the whole face.
+struct PlaneWindow {
+  double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+  void add(double lx, double ly, double hx, double hy) {
+    x0 = std::min(x0, lx), y0 = std::min(y0, ly), x1 = std::max(x1, hx), y1 = std::max(y1, hy);
+  }
+  void add(const PlaneWindow& w) { add(w.x0, w.y0, w.x1, w.y1); }
+};
+
+// Adds to `w` where the ball's points can fall on the face: nothing when the ball misses the
+// face's 90° pyramid (perspective) and the whole face when it reaches the light's near plane.
+void add_ball(const ShadowMaps::Face& f, const Ball& b, PlaneWindow& w) {
+  const glm::dvec3 rel = b.c - glm::dvec3(f.origin);
+  const double x = glm::dot(rel, glm::dvec3(f.right)), y = glm::dot(rel, glm::dvec3(f.up)),
+               z = glm::dot(rel, glm::dvec3(f.forward)), r = b.r;
+  if (f.orthographic) {
+    const double e = double(f.half_extent);
+    w.add((x - r) / e, (y - r) / e, (x + r) / e, (y + r) / e);
+    return;
+  }
+  const double k = r * std::sqrt(2.0);  // the side planes x = ±z, y = ±z, normals (±1, −1)/√2
+  if (x - z > k || -x - z > k || y - z > k || -y - z > k) return;
+  if (z - r <= double(f.near)) {
+    w.add(-1.0, -1.0, 1.0, 1.0);
+    return;
+  }
+  // Every point of the ball has depth in [z − r, z + r] > 0 and x in [x − r, x + r]: x/depth is
+  // at most (x + r)/(z ∓ r) and at least (x − r)/(z ± r), the sign as the numerator's.
+  const auto hi = [&](double p) { return (p + r) / (p + r >= 0.0 ? z - r : z + r); };
+  const auto lo = [&](double p) { return (p - r) / (p - r >= 0.0 ? z + r : z - r); };
+  w.add(lo(x), lo(y), hi(x), hi(y));
+}
+
+// The texels of a face's window: those its plane window touches and `margin` more round it (a
+// filter's reach), within the face, out to whole tiles of the face's grid of kMapTile² (so that
+// each texel is scanned by the tile it has in a whole face, its barycentrics stepped from the
+// same row start: the same float, bit for bit).
+void set_window(ShadowMaps::Face& f, const PlaneWindow& pw, int size, int margin) {
+  f.x0 = f.y0 = f.w = f.h = 0;
+  if (!(pw.x0 <= pw.x1 && pw.y0 <= pw.y1)) return;
+  const auto texel = [&](double t) {  // clamped in double first: no int overflows
+    return int(std::floor(std::clamp(0.5 * (t + 1.0) * size, -1.0, double(size) + 1.0)));
+  };
+  // u = (x + 1)·size/2 from the left, v = (1 − y)·size/2 from the top.
+  const int u0 = std::max(0, texel(pw.x0) - margin), u1 = std::min(size, texel(pw.x1) + 1 + margin);
+  const int v0 = std::max(0, texel(-pw.y1) - margin), v1 = std::min(size, texel(-pw.y0) + 1 + margin);
+  if (u0 >= u1 || v0 >= v1) return;
+  const auto down = [](int t) { return t / kMapTile * kMapTile; };
+  const auto up = [&](int t) { return std::min(size, (t + kMapTile - 1) / kMapTile * kMapTile); };
+  f.x0 = down(u0), f.y0 = down(v0), f.w = up(u1) - f.x0, f.h = up(v1) - f.y0;
 }
 
 }  // namespace
@@ -160,6 +258,7 @@ ShadowMaps::ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings)
 ShadowMaps::~ShadowMaps() = default;
 
 void ShadowMaps::render(int threads) {
+  if (rendered_) return;
   const std::size_t bytes = shadow_map_bytes(ps_.lighting, settings_.size);
   if (bytes > available_memory())
     throw RunError(fmt::format("the shadow maps need {} ({}² texels a face); {} of memory is "
@@ -168,27 +267,68 @@ void ShadowMaps::render(int threads) {
                                human_bytes(double(available_memory()))));
   // The near plane of a point light's faces: as the camera's, a fraction of the scene's size.
   const float near = float(near_distance(CameraDesc{}, bounds_of(ps_.positions)));
-  faces_.resize(std::size_t(ps_.lighting.shadow_lights));
-  for (const Light& l : ps_.lighting.lights) {
-    if (!l.shadows) continue;
-    std::vector<Face>& faces = faces_[std::size_t(l.shadow_index)];
-    std::vector<Face> views = l.directional
-                                  ? std::vector<Face>{orthographic_face(ps_.positions, l.to_light)}
-                                  : cube_faces(l.position, near);
-    faces.resize(views.size());
-    for (std::size_t f = 0; f < views.size(); ++f) {
-      views[f].depth = std::move(faces[f].depth);  // the last frame's memory, reused
-      faces[f] = std::move(views[f]);
-      render_face(faces[f], threads);
-    }
+  faces_.assign(std::size_t(ps_.lighting.shadow_lights), {});
+  for (const Light& l : ps_.lighting.lights)
+    if (l.shadows)
+      faces_[std::size_t(l.shadow_index)] =
+          l.directional ? std::vector<Face>{orthographic_face(ps_.positions, l.to_light)}
+                        : cube_faces(l.position, near);
+  find_windows(threads);
+  for (std::vector<Face>& faces : faces_)
+    for (Face& f : faces) render_face(f, threads);
+  rendered_ = true;
+}
+
+void ShadowMaps::find_windows(int threads) {
+  // Each face's window: where the balls round the triangles the camera can see fall on it.
+  const int size = settings_.size;
+  if (!settings_.windows) {
+    for (std::vector<Face>& faces : faces_)
+      for (Face& f : faces) f.x0 = f.y0 = 0, f.w = f.h = size;
+    return;
   }
+  const int margin = 1 + (settings_.filter == ShadowFilter::Pcf ? settings_.pcf / 2 : 0);
+  std::vector<std::size_t> first{0};  // faces_[l]'s windows from windows[first[l]]
+  for (const auto& faces : faces_) first.push_back(first.back() + faces.size());
+  std::vector<PlaneWindow> windows(first.back());
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
+  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
+  const bool lifted = !ps_.cache.corner_normal.empty();
+#pragma omp parallel num_threads(resolve_threads(threads))
+  {
+    std::vector<PlaneWindow> mine(windows.size());
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t i = 0; i < nt; ++i) {
+      const glm::uvec3 t = ps_.triangles[std::size_t(i)];
+      const Ball b = receiver_ball(glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
+                                   glm::dvec3(ps_.positions[t.z]),
+                                   lifted ? &ps_.cache.corner_normal[3 * std::size_t(i)] : nullptr);
+      if (!in_view(ps_.camera, b)) continue;
+      for (std::size_t l = 0; l < faces_.size(); ++l)
+        for (std::size_t f = 0; f < faces_[l].size(); ++f)
+          add_ball(faces_[l][f], b, mine[first[l] + f]);
+    }
+#pragma omp critical
+    for (std::size_t w = 0; w < windows.size(); ++w) windows[w].add(mine[w]);
+  }
+  for (std::size_t l = 0; l < faces_.size(); ++l)
+    for (std::size_t f = 0; f < faces_[l].size(); ++f)
+      set_window(faces_[l][f], windows[first[l] + f], size, margin);
+}
+
+std::size_t ShadowMaps::texels() const {
+  std::size_t n = 0;
+  for (const auto& faces : faces_)
+    for (const Face& f : faces) n += std::size_t(f.w) * std::size_t(f.h);
+  return n;
 }
 
 void ShadowMaps::render_face(Face& face, int threads) const {
   const int size = settings_.size;
-  face.depth.resize(std::size_t(size) * std::size_t(size));  // cleared tile by tile below
+  face.depth.assign(std::size_t(face.w) * std::size_t(face.h), 0.f);  // cleared tile by tile below
+  if (face.depth.empty()) return;
   // Every triangle the face sees, projected once (in parallel: two slots a triangle, for the
-  // pieces a near-plane clip makes), and binned to the tiles its box touches.
+  // pieces a near-plane clip makes), and binned to the window's tiles its box touches.
   const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
   pieces_.resize(2 * std::size_t(nt));
   counts_.resize(std::size_t(nt));
@@ -206,35 +346,40 @@ void ShadowMaps::render_face(Face& face, int threads) const {
     }
   }
   const std::vector<MapTriangle>& pieces = pieces_;
-  const int tiles = tiles_across(size, kMapTile);
+  const int tiles_x = tiles_across(face.w, kMapTile), tiles_y = tiles_across(face.h, kMapTile);
   std::vector<std::vector<std::uint32_t>>& bins = bins_;
-  bins.resize(std::size_t(tiles) * std::size_t(tiles));
+  bins.resize(std::size_t(tiles_x) * std::size_t(tiles_y));
   for (auto& b : bins) b.clear();
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     if (i % 2 >= counts_[i / 2]) continue;  // an empty slot
     const MapVertex* v = pieces[i].v;
-    const double lo_u = std::min({v[0].u, v[1].u, v[2].u}), hi_u = std::max({v[0].u, v[1].u, v[2].u});
-    const double lo_v = std::min({v[0].v, v[1].v, v[2].v}), hi_v = std::max({v[0].v, v[1].v, v[2].v});
-    if (hi_u < 0 || hi_v < 0 || lo_u > size || lo_v > size) continue;
-    const auto tile_of = [&](double t) {  // clamped in double first: no int overflows
-      return std::clamp(int(std::clamp(t, 0.0, double(size - 1))) / kMapTile, 0, tiles - 1);
+    // The box in the window's texels.
+    const double lo_u = std::min({v[0].u, v[1].u, v[2].u}) - face.x0,
+                 hi_u = std::max({v[0].u, v[1].u, v[2].u}) - face.x0;
+    const double lo_v = std::min({v[0].v, v[1].v, v[2].v}) - face.y0,
+                 hi_v = std::max({v[0].v, v[1].v, v[2].v}) - face.y0;
+    if (hi_u < 0 || hi_v < 0 || lo_u > face.w || lo_v > face.h) continue;
+    const auto tile_of = [&](double t, int extent, int tiles) {  // clamped in double: no overflow
+      return std::clamp(int(std::clamp(t, 0.0, double(extent - 1))) / kMapTile, 0, tiles - 1);
     };
-    const int tx0 = tile_of(lo_u - 0.5), tx1 = tile_of(hi_u + 0.5);
-    const int ty0 = tile_of(lo_v - 0.5), ty1 = tile_of(hi_v + 0.5);
+    const int tx0 = tile_of(lo_u - 0.5, face.w, tiles_x), tx1 = tile_of(hi_u + 0.5, face.w, tiles_x);
+    const int ty0 = tile_of(lo_v - 0.5, face.h, tiles_y), ty1 = tile_of(hi_v + 0.5, face.h, tiles_y);
     for (int ty = ty0; ty <= ty1; ++ty)
       for (int tx = tx0; tx <= tx1; ++tx)
-        bins[std::size_t(ty) * std::size_t(tiles) + std::size_t(tx)].push_back(std::uint32_t(i));
+        bins[std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx)].push_back(std::uint32_t(i));
   }
   float* depth = face.depth.data();
-  for_each_tile(size, size, kMapTile, threads, [&](const Tile& tile, int) {
+  const glm::ivec2 origin(face.x0, face.y0);
+  for_each_tile(face.w, face.h, kMapTile, threads, [&](const Tile& tile, int) {
     for (int y = tile.y0; y < tile.y1; ++y)
-      std::fill(depth + std::size_t(y) * std::size_t(size) + std::size_t(tile.x0),
-                depth + std::size_t(y) * std::size_t(size) + std::size_t(tile.x1),
+      std::fill(depth + std::size_t(y) * std::size_t(face.w) + std::size_t(tile.x0),
+                depth + std::size_t(y) * std::size_t(face.w) + std::size_t(tile.x1),
                 -std::numeric_limits<float>::infinity());
-    const std::size_t bin = std::size_t(tile.y0 / kMapTile) * std::size_t(tiles) +
+    const std::size_t bin = std::size_t(tile.y0 / kMapTile) * std::size_t(tiles_x) +
                             std::size_t(tile.x0 / kMapTile);
     for (const std::uint32_t i : bins[bin])
-      scan(pieces[i], !face.orthographic, size, tile.x0, tile.y0, tile.x1, tile.y1, depth);
+      scan(pieces[i], !face.orthographic, tile.x0 + face.x0, tile.y0 + face.y0,
+           tile.x1 + face.x0, tile.y1 + face.y0, origin, face.w, depth);
   });
 }
 
@@ -262,13 +407,18 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   // moved towards the light by the bias, is at least the nearest surface's.
   const float moved = z - bias;
   const float receiver = f.orthographic ? -moved : moved > 0.f ? 1.f / moved : HUGE_VALF;
+  // Within the face's window, which holds every texel a receiver's filter reaches (find_windows)
+  // and ends only where that reach does or where the face ends: the clamp to it is the clamp
+  // to the face.
+  if (f.w == 0) return 1.f;  // (never: a face no receiver reaches is never looked up)
   const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
   const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
   int lit = 0;
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
-      const int x = std::clamp(cx + dx, 0, size - 1), y = std::clamp(cy + dy, 0, size - 1);
-      lit += receiver >= f.depth[std::size_t(y) * std::size_t(size) + std::size_t(x)];
+      const int x = std::clamp(cx + dx, f.x0, f.x0 + f.w - 1) - f.x0;
+      const int y = std::clamp(cy + dy, f.y0, f.y0 + f.h - 1) - f.y0;
+      lit += receiver >= f.depth[std::size_t(y) * std::size_t(f.w) + std::size_t(x)];
     }
   return float(lit) / float(k * k);
 }

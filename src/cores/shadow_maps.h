@@ -23,9 +23,14 @@ class ShadowMaps {
  public:
   ShadowMaps(const PreparedScene& ps, ShadowMapSettings settings);
   ~ShadowMaps();
-  // Renders every face of every shadowing light's map from the prepared scene's positions, its
-  // faces' tiles spread over `threads` threads. Throws RunError when the maps cannot be held.
+  // Renders each shadowing light's map from the prepared scene's positions, its faces' tiles
+  // spread over `threads` threads: of each face only the window of texels that the points the
+  // camera can see may look up (none for a face they miss). Once: the prepared scene, and so the
+  // lights, the geometry and the camera, do not change under a core, and the next frame keeps
+  // the maps. Throws RunError when the maps cannot be held.
   void render(int threads);
+  // The texels the maps hold (their windows' areas), for the bench and the tests.
+  std::size_t texels() const;
   // hits.visibility(l) for the block's samples, every shadowing light l (shadow_lanes' points).
   void look_up(const Tile& tile, TileHits& hits) const;
 
@@ -36,13 +41,21 @@ class ShadowMaps {
     bool orthographic = false;
     float half_extent = 1.f;  // orthographic: half the side of the square it covers
     float near = 0.f;         // perspective: the near plane's distance
-    // size², row-major from the top: the nearest surface seen, as a key that grows nearer the
-    // light — 1/z of its view depth z along forward (perspective), −z (orthographic); −∞ where
-    // nothing is seen.
+    // The window of the size² texel grid the face holds: columns [x0, x0 + w), rows [y0, y0 + h)
+    // (w = h = 0: no receiver looks the face up, and it is not rendered).
+    int x0 = 0, y0 = 0, w = 0, h = 0;
+    // w × h, row-major from the window's top: the nearest surface seen, as a key that grows
+    // nearer the light — 1/z of its view depth z along forward (perspective), −z
+    // (orthographic); −∞ where nothing is seen.
     std::vector<float> depth;
   };
 
+  // Per shadowing light (Light::shadow_index) its faces, once rendered.
+  const std::vector<std::vector<Face>>& faces() const { return faces_; }
+
  private:
+  // Each face's window (Face::x0 …): where the points the camera can see fall on it.
+  void find_windows(int threads);
   void render_face(Face& face, int threads) const;
   // The visibility of `light` at camera-relative point O with unit geometric normal g.
   float visibility(const Face* faces, const glm::vec3& O, const glm::vec3& g,
@@ -56,6 +69,7 @@ class ShadowMaps {
   mutable std::vector<std::uint8_t> counts_;
   mutable std::vector<std::vector<std::uint32_t>> bins_;
   std::vector<std::vector<Face>> faces_;  // per shadowing light: 6 faces, or 1
+  bool rendered_ = false;
 };
 
 }  // namespace shadelab
