@@ -413,6 +413,12 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   if (f.w == 0) return 1.f;  // (never: a face no receiver reaches is never looked up)
   const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
   const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
+  if (k == 1)  // one test (the default): without the filter's loop, which GCC vectorises
+    return receiver >= f.depth[std::size_t(std::clamp(cy, f.y0, f.y0 + f.h - 1) - f.y0) *
+                                   std::size_t(f.w) +
+                               std::size_t(std::clamp(cx, f.x0, f.x0 + f.w - 1) - f.x0)]
+               ? 1.f
+               : 0.f;
   int lit = 0;
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
