@@ -52,7 +52,7 @@ struct ShadowMapSettings {
   ShadowFilter filter = ShadowFilter::None;
   int pcf = 3;  // k of the k × k filter
   // Each face only where the points the camera can see look it up (false: every face whole,
-  // the baseline the tests and the bench hold the windows to).
+  // the baseline the tests hold the windows to).
   bool windows = true;
 };
 

@@ -267,12 +267,16 @@ void ShadowMaps::render(int threads) {
                                human_bytes(double(available_memory()))));
   // The near plane of a point light's faces: as the camera's, a fraction of the scene's size.
   const float near = float(near_distance(CameraDesc{}, bounds_of(ps_.positions)));
-  faces_.assign(std::size_t(ps_.lighting.shadow_lights), {});
+  faces_.clear();
+  faces_.resize(std::size_t(ps_.lighting.shadow_lights));
   for (const Light& l : ps_.lighting.lights)
-    if (l.shadows)
-      faces_[std::size_t(l.shadow_index)] =
-          l.directional ? std::vector<Face>{orthographic_face(ps_.positions, l.to_light)}
-                        : cube_faces(l.position, near);
+    if (l.shadows) {
+      std::vector<Face>& faces = faces_[std::size_t(l.shadow_index)];
+      if (l.directional)
+        faces.push_back(orthographic_face(ps_.positions, l.to_light));
+      else
+        faces = cube_faces(l.position, near);
+    }
   find_windows(threads);
   for (std::vector<Face>& faces : faces_)
     for (Face& f : faces) render_face(f, threads);
@@ -325,8 +329,9 @@ std::size_t ShadowMaps::texels() const {
 
 void ShadowMaps::render_face(Face& face, int threads) const {
   const int size = settings_.size;
-  face.depth.assign(std::size_t(face.w) * std::size_t(face.h), 0.f);  // cleared tile by tile below
-  if (face.depth.empty()) return;
+  if (face.w == 0 || face.h == 0) return;
+  // Not initialised here: each tile clears its own texels below, in parallel.
+  face.depth.reset(new float[std::size_t(face.w) * std::size_t(face.h)]);
   // Every triangle the face sees, projected once (in parallel: two slots a triangle, for the
   // pieces a near-plane clip makes), and binned to the window's tiles its box touches.
   const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
@@ -368,7 +373,7 @@ void ShadowMaps::render_face(Face& face, int threads) const {
       for (int tx = tx0; tx <= tx1; ++tx)
         bins[std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx)].push_back(std::uint32_t(i));
   }
-  float* depth = face.depth.data();
+  float* depth = face.depth.get();
   const glm::ivec2 origin(face.x0, face.y0);
   for_each_tile(face.w, face.h, kMapTile, threads, [&](const Tile& tile, int) {
     for (int y = tile.y0; y < tile.y1; ++y)
@@ -413,20 +418,15 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   if (f.w == 0) return 1.f;  // (never: a face no receiver reaches is never looked up)
   const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
   const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
-  if (k == 1)  // one test (the default): without the filter's loop, which GCC vectorises
-    return receiver >= f.depth[std::size_t(std::clamp(cy, f.y0, f.y0 + f.h - 1) - f.y0) *
-                                   std::size_t(f.w) +
-                               std::size_t(std::clamp(cx, f.x0, f.x0 + f.w - 1) - f.x0)]
-               ? 1.f
-               : 0.f;
-  int lit = 0;
+  const auto lit = [&](int x, int y) {  // one test at texel (x, y), clamped to the window
+    x = std::clamp(x, f.x0, f.x0 + f.w - 1) - f.x0, y = std::clamp(y, f.y0, f.y0 + f.h - 1) - f.y0;
+    return int(receiver >= f.depth[std::size_t(y) * std::size_t(f.w) + std::size_t(x)]);
+  };
+  if (k == 1) return float(lit(cx, cy));  // without the filter's loop, which GCC vectorises
+  int count = 0;
   for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) {
-      const int x = std::clamp(cx + dx, f.x0, f.x0 + f.w - 1) - f.x0;
-      const int y = std::clamp(cy + dy, f.y0, f.y0 + f.h - 1) - f.y0;
-      lit += receiver >= f.depth[std::size_t(y) * std::size_t(f.w) + std::size_t(x)];
-    }
-  return float(lit) / float(k * k);
+    for (int dx = -r; dx <= r; ++dx) count += lit(cx + dx, cy + dy);
+  return float(count) / float(k * k);
 }
 
 void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {

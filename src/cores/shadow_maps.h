@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "shadelab/prepare.h"
@@ -29,7 +30,7 @@ class ShadowMaps {
   // lights, the geometry and the camera, do not change under a core, and the next frame keeps
   // the maps. Throws RunError when the maps cannot be held.
   void render(int threads);
-  // The texels the maps hold (their windows' areas), for the bench and the tests.
+  // The texels the maps hold (their windows' areas).
   std::size_t texels() const;
   // hits.visibility(l) for the block's samples, every shadowing light l (shadow_lanes' points).
   void look_up(const Tile& tile, TileHits& hits) const;
@@ -47,7 +48,7 @@ class ShadowMaps {
     // w × h, row-major from the window's top: the nearest surface seen, as a key that grows
     // nearer the light — 1/z of its view depth z along forward (perspective), −z
     // (orthographic); −∞ where nothing is seen.
-    std::vector<float> depth;
+    std::unique_ptr<float[]> depth;
   };
 
   // Per shadowing light (Light::shadow_index) its faces, once rendered.

@@ -55,6 +55,16 @@ struct Appended {
   std::size_t source(std::size_t i) const { return kept.empty() ? i : kept[i]; }
 };
 
+// A textured material's two parts (prepare.h): lit white without specular, and the specular.
+Material lit_white(Material m) {
+  m.ka = m.kd = glm::vec3(1.f), m.ks = glm::vec3(0.f);
+  return m;
+}
+Material specular_only(Material m) {
+  m.ka = m.kd = glm::vec3(0.f);
+  return m;
+}
+
 // The ground's texture (add_ground), lit as the scene lights it: kGroundAlbedo near the model,
 // and from kGroundFadeFrom of its half-width out to kGroundFadeTo a smoothstep to the reflectance
 // that makes the unshadowed ground the background's colour, so that the ground fades into the
@@ -68,8 +78,7 @@ std::shared_ptr<const Texture> ground_fade(const PreparedScene& ps, const Object
   const glm::dmat4 m = object_to_world(ground.transform);
   const glm::vec3 n(
       glm::normalize(glm::dvec3(glm::transpose(glm::inverse(m)) * glm::dvec4(0.0, 1.0, 0.0, 0.0))));
-  Material white;
-  white.ka = white.kd = glm::vec3(1.f), white.ks = glm::vec3(0.f);
+  const Material white = lit_white(Material{});
   std::vector<glm::vec3> rgb(std::size_t(N) * N);
   for (int ty = 0; ty < N; ++ty)
     for (int tx = 0; tx < N; ++tx) {
@@ -172,16 +181,6 @@ Appended append_object(PreparedScene& ps, const Object& o, const glm::dvec3& eye
     append_file_materials(ps, o, a, mirrored, eye, file_material_slot);
   }
   return a;
-}
-
-// A textured material's two parts (prepare.h): lit white without specular, and the specular.
-Material lit_white(Material m) {
-  m.ka = m.kd = glm::vec3(1.f), m.ks = glm::vec3(0.f);
-  return m;
-}
-Material specular_only(Material m) {
-  m.ka = m.kd = glm::vec3(0.f);
-  return m;
 }
 
 // The object's shading vertices, appended to ps.vertex_normals and ps.shade_corners.
