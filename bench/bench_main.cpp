@@ -340,7 +340,8 @@ void register_encode() {
 }
 
 // A user's scene: the floor's variants and both cores in every mode (2 threads), llvmpipe's
-// Gouraud and Phong, and Gouraud at 1 thread, at the scene's own image size.
+// Gouraud and Phong, and at 1 thread the ray-cast core's Gouraud and the scanline core's Phong,
+// at the scene's own image size.
 void register_user_scene(const std::string& path) {
   const std::string label = std::filesystem::path(path).stem().string();
   const Scene scene = make_scene(path).scene;
@@ -351,6 +352,7 @@ void register_user_scene(const std::string& path) {
   register_llvmpipe(path, label, ShadingMode::Gouraud, r);
   register_llvmpipe(path, label, ShadingMode::Phong, r);
   register_render(path, label, ShadingMode::Gouraud, r, Core::Raycast, 1);
+  register_render(path, label, ShadingMode::Phong, r, Core::Scanline, 1);  // its thread scaling
   register_floor(path, label, r, 1, 32, 4);
   register_core_floor(path, label, r, 1);
 }

@@ -268,6 +268,9 @@ void ScanlineCore::Bins::bin_chunk(Chunk& chunk, std::uint32_t first, std::uint3
   chunk.pieces.clear();
   chunk.setups.clear();
   for (auto& b : chunk.bins) b.clear();
+  // Counted here and stored once at the end: the chunks' counts share a cache line, and a
+  // count stored at every triangle made two threads' binning slower than one's.
+  std::uint64_t pairs = 0;
   const auto add = [&](const ScreenVertex v[3], std::uint32_t prim, std::uint32_t item) {
     TileRange r;
     if (!tiles_touched(v, width, height, tiles_x, tiles_y, r)) return;
@@ -279,8 +282,8 @@ void ScanlineCore::Bins::bin_chunk(Chunk& chunk, std::uint32_t first, std::uint3
       }
       item = kSetUp | std::uint32_t(chunk.setups.size() - 1);
     }
-    count += std::uint64_t(r.x1 - r.x0 + 1) * std::uint64_t(r.y1 - r.y0 + 1);
-    if (count > limit) return;
+    pairs += std::uint64_t(r.x1 - r.x0 + 1) * std::uint64_t(r.y1 - r.y0 + 1);
+    if (pairs > limit) return;
     for (int ty = r.y0; ty <= r.y1; ++ty)
       for (int tx = r.x0; tx <= r.x1; ++tx)
         chunk.bins[std::size_t(ty) * tiles_x + tx].push_back(item);
@@ -299,6 +302,7 @@ void ScanlineCore::Bins::bin_chunk(Chunk& chunk, std::uint32_t first, std::uint3
     for (std::size_t i = before; i < chunk.pieces.size(); ++i)
       add(chunk.pieces[i].v, t, kPiece | std::uint32_t(i));
   }
+  count = pairs;
 }
 
 void ScanlineCore::Bins::bin(int threads, bool screen_space) {
