@@ -245,17 +245,21 @@ void register_floors(const std::string& key, const std::string& label, Resolutio
   register_core_floor(key, label, r, threads);
 }
 
+// With `shadow_map` N > 0: Phong with the scene's first shadowing light's shadows from GL's own
+// cube map of N² faces, rendered every frame (the peer of the scanline core's shadowed frame).
 void register_llvmpipe(const std::string& key, const std::string& label, ShadingMode mode,
-                       Resolution r) {
+                       Resolution r, int shadow_map = 0) {
 #ifdef SHADELAB_HAVE_OSMESA
   const std::string name =
-      fmt::format("llvmpipe/{}/{}/{}x{}", label, mode_name(mode), r.width, r.height);
+      shadow_map > 0 ? fmt::format("llvmpipe/{}/{}/{}x{}/shadow_map:{}", label, mode_name(mode),
+                                   r.width, r.height, shadow_map)
+                     : fmt::format("llvmpipe/{}/{}/{}x{}", label, mode_name(mode), r.width, r.height);
   benchmark::RegisterBenchmark(name.c_str(),
                                [=](benchmark::State& state) {
                                  Prepared& p = cache().get(
                                      key, ShadingMode::Phong);  // GL needs the vertex normals
                                  Cache::set_resolution(p, r.width, r.height);
-                                 Llvmpipe gl(p.ps, mode, r.width, r.height);
+                                 Llvmpipe gl(p.ps, mode, r.width, r.height, shadow_map);
                                  for (auto _ : state) gl.draw();
                                  set_rates(state, p, r.width, r.height);
                                  state.counters["first_frame_ms"] = 1e3 * gl.first_frame_seconds();
@@ -263,7 +267,7 @@ void register_llvmpipe(const std::string& key, const std::string& label, Shading
       ->UseRealTime()
       ->Unit(benchmark::kMillisecond);
 #else
-  (void)key, (void)label, (void)mode, (void)r;
+  (void)key, (void)label, (void)mode, (void)r, (void)shadow_map;
 #endif
 }
 
@@ -340,17 +344,22 @@ void register_encode() {
 }
 
 // A user's scene: the floor's variants and both cores in every mode (2 threads), llvmpipe's
-// Gouraud and Phong, and at 1 thread the ray-cast core's Gouraud and the scanline core's Phong,
+// Gouraud and Phong (and Phong with shadows, where a point light casts them), and at 1 thread the ray-cast core's Gouraud and the scanline core's Phong,
 // at the scene's own image size.
 void register_user_scene(const std::string& path) {
   const std::string label = std::filesystem::path(path).stem().string();
-  const Scene scene = make_scene(path).scene;
+  const SceneFile file = make_scene(path);
+  const Scene& scene = file.scene;
   const Resolution r{scene.image.width, scene.image.height};
   register_floors(path, label, r, 2);
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
     for (Core core : {Core::Raycast, Core::Scanline}) register_render(path, label, mode, r, core, 2);
   register_llvmpipe(path, label, ShadingMode::Gouraud, r);
   register_llvmpipe(path, label, ShadingMode::Phong, r);
+  const bool shadows = std::any_of(scene.lights.begin(), scene.lights.end(),
+                                   [](const LightDesc& l) { return l.shadows && !l.directional; });
+  if (shadows)  // the scanline core's shadowed frames have their peer, at the scene's map size
+    register_llvmpipe(path, label, ShadingMode::Phong, r, file.render.shadow_map);
   register_render(path, label, ShadingMode::Gouraud, r, Core::Raycast, 1);
   register_render(path, label, ShadingMode::Phong, r, Core::Scanline, 1);  // its thread scaling
   register_floor(path, label, r, 1, 32, 4);

@@ -106,5 +106,55 @@ TEST(Llvmpipe, GouraudMatchesItWhereGlDoesNotClamp) {
 #endif
 }
 
+// Shadows against llvmpipe's: scenes/shadows.toml (the teapot over a plane, a point light that
+// casts shadows, a fill that does not) drawn by GL with its own cube map of distances (six
+// passes, a GLSL lookup: bench/llvmpipe.cpp) and by the scanline core with its depth maps, both
+// at 2048² a face. Each shares nothing with the other's map, projection or lookup. Of the
+// interior pixels both cover, those the shadow darkens (by more than 8 codes against the
+// unshadowed frame) are at least 10,000, and GL darkens all but 1 % of them too; everywhere
+// the two images are within 1 code but for at most 1 % of the pixels (the shadow's edge, where
+// the two maps' texels fall differently).
+TEST(Llvmpipe, ShadowsFromItsOwnCubeMapMatchTheScanlineCores) {
+#ifdef SHADELAB_HAVE_OSMESA
+  const SceneFile file = load_scene(test::source_dir() / "scenes/shadows.toml");
+  const Scene& s = file.scene;
+  const PreparedScene ps = prepare(file);
+  bench::Llvmpipe::set_threads(2);
+  const bench::Llvmpipe gl(ps, ShadingMode::Phong, s.image.width, s.image.height, 2048);
+  const Image shadowed = render_frame(ps, FrameOptions().with_core(Core::Scanline)).image;
+  SceneFile unlit = file;
+  for (LightDesc& l : unlit.scene.lights) l.shadows = false;
+  const Image plain = render_frame(prepare(unlit), FrameOptions().with_core(Core::Scanline)).image;
+  const int w = s.image.width, h = s.image.height;
+  const auto covered = [&](int x, int y) {
+    return shadowed.at(x, y) != s.image.background && gl.pixel(x, y) != glm::vec3(0.f);
+  };
+  const auto gl_code = [&](int x, int y, int c) { return int(std::lround(gl.pixel(x, y)[c] * 255)); };
+  int checked = 0, apart = 0, dark = 0, gl_dark = 0;
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      bool inside = true;
+      for (int dy = -1; dy <= 1 && inside; ++dy)
+        for (int dx = -1; dx <= 1 && inside; ++dx) inside = covered(x + dx, y + dy);
+      if (!inside) continue;
+      ++checked;
+      int d = 0;
+      for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(code(shadowed.at(x, y)[c]) - gl_code(x, y, c)));
+      apart += d > 1;
+      if (code(plain.at(x, y)[0]) - code(shadowed.at(x, y)[0]) > 8) {
+        ++dark;
+        gl_dark += code(plain.at(x, y)[0]) - gl_code(x, y, 0) > 8;
+      }
+    }
+  std::printf("llvmpipe shadows: %d interior pixels, %d more than 1 code apart; %d in the "
+              "scanline core's shadow, %d of them in GL's\n", checked, apart, dark, gl_dark);
+  EXPECT_GT(dark, 10000);
+  EXPECT_GE(gl_dark, dark - dark / 100);
+  EXPECT_LE(apart, checked / 100);
+#else
+  GTEST_SKIP() << "built without OSMesa (libosmesa6-dev): no llvmpipe to hold the cores to";
+#endif
+}
+
 }  // namespace
 }  // namespace shadelab
