@@ -81,9 +81,11 @@ struct Texture {
     const float y = (1.f - (v - std::floor(v))) * float(height) - 0.5f;
     const float fx = std::floor(x), fy = std::floor(y);
     const float ax = x - fx, ay = y - fy;
-    const auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
-    const int x0 = wrap(int(fx), width), x1 = wrap(int(fx) + 1, width);
-    const int y0 = wrap(int(fy), height), y1 = wrap(int(fy) + 1, height);
+    // u − ⌊u⌋ and v − ⌊v⌋ lie in [0, 1], so fx is in [−1, width − 1] and fy likewise: each
+    // neighbour wraps by at most one period (a compare, not the two divisions of a modulo).
+    const int ix = int(fx), iy = int(fy);
+    const int x0 = ix < 0 ? ix + width : ix, x1 = ix + 1 >= width ? ix + 1 - width : ix + 1;
+    const int y0 = iy < 0 ? iy + height : iy, y1 = iy + 1 >= height ? iy + 1 - height : iy + 1;
     const glm::vec3 t00 = texel(x0, y0), t10 = texel(x1, y0), t01 = texel(x0, y1),
                     t11 = texel(x1, y1);
     return (1.f - ay) * ((1.f - ax) * t00 + ax * t10) + ay * ((1.f - ax) * t01 + ax * t11);
