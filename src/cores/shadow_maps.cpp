@@ -388,15 +388,15 @@ void ShadowMaps::render_face(Face& face, int threads) const {
   });
 }
 
-float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::vec3& g,
-                             const glm::vec3& to_light, bool directional) const {
+ShadowMaps::Probe ShadowMaps::locate(const Face* faces, const glm::vec3& O, const glm::vec3& g,
+                                     const glm::vec3& to_light, bool directional) const {
   const int size = settings_.size;
   const Face& f = directional ? faces[0] : faces[cube_face(O - faces[0].origin)];
   // The receiver in the face's frame, in float (a texel is 2⁻¹¹ of the face at 2048²: float's
   // 2⁻²⁴ is far below it).
   const glm::vec3 rel = O - f.origin;
   const float x = glm::dot(rel, f.right), y = glm::dot(rel, f.up), z = glm::dot(rel, f.forward);
-  if (!f.orthographic && !(z > 0.f)) return 1.f;
+  if (!f.orthographic && !(z > 0.f)) return {};
   const float scale = f.orthographic ? 1.f / f.half_extent : 1.f / z;
   const float u = 0.5f * (x * scale + 1.f) * float(size), v = 0.5f * (1.f - y * scale) * float(size);
   // The bias: the texel's width where the receiver is, times the constant plus the slope
@@ -406,26 +406,33 @@ float ShadowMaps::visibility(const Face* faces, const glm::vec3& O, const glm::v
   const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
   // A filter's tests reach r texels from the receiver's, where a slope's depth has moved r
   // texels' worth: the slope bias grows with them.
-  const int k = settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1, r = k / 2;
+  const int r = filter_size() / 2;
   const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta * (1 + r));
   // In the map's keys: 1/z (perspective) or −z (orthographic); lit where the receiver's key,
   // moved towards the light by the bias, is at least the nearest surface's.
   const float moved = z - bias;
   const float receiver = f.orthographic ? -moved : moved > 0.f ? 1.f / moved : HUGE_VALF;
+  if (f.w == 0) return {};  // (never: a face no receiver reaches is never looked up)
+  const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
+  const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
+  return {&f, cx, cy, receiver};
+}
+
+float ShadowMaps::visibility(const Probe& p) const {
+  if (!p.face) return 1.f;
   // Within the face's window, which holds every texel a receiver's filter reaches (find_windows)
   // and ends only where that reach does or where the face ends: the clamp to it is the clamp
   // to the face.
-  if (f.w == 0) return 1.f;  // (never: a face no receiver reaches is never looked up)
-  const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
-  const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
+  const Face& f = *p.face;
   const auto lit = [&](int x, int y) {  // one test at texel (x, y), clamped to the window
     x = std::clamp(x, f.x0, f.x0 + f.w - 1) - f.x0, y = std::clamp(y, f.y0, f.y0 + f.h - 1) - f.y0;
-    return int(receiver >= f.depth[std::size_t(y) * std::size_t(f.w) + std::size_t(x)]);
+    return int(p.receiver >= f.depth[std::size_t(y) * std::size_t(f.w) + std::size_t(x)]);
   };
-  if (k == 1) return float(lit(cx, cy));  // without the filter's loop, which GCC vectorises
+  const int k = filter_size(), r = k / 2;
+  if (k == 1) return float(lit(p.cx, p.cy));  // without the filter's loop, which GCC vectorises
   int count = 0;
   for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) count += lit(cx + dx, cy + dy);
+    for (int dx = -r; dx <= r; ++dx) count += lit(p.cx + dx, p.cy + dy);
   return float(count) / float(k * k);
 }
 
@@ -433,11 +440,16 @@ void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
   for_each_shadow_block(ps_, tile, hits, [&](const ShadowLanes& S, const Light& light,
                                              float* visible, const int* matters) {
     const Face* faces = faces_[std::size_t(light.shadow_index)].data();
+    // Every lane's texel first, then the tests: the lanes' loads from the map (most of a
+    // lookup's time is waiting on them) are then independent and overlap.
+    Probe probes[kLanes];
     for (int i = 0; i < kLanes; ++i)
       if (matters[i])
-        visible[i] = visibility(faces, glm::vec3(S.ox[i], S.oy[i], S.oz[i]),
-                                glm::vec3(S.gx[i], S.gy[i], S.gz[i]), S.towards(i, light),
-                                light.directional);
+        probes[i] = locate(faces, glm::vec3(S.ox[i], S.oy[i], S.oz[i]),
+                           glm::vec3(S.gx[i], S.gy[i], S.gz[i]), S.towards(i, light),
+                           light.directional);
+    for (int i = 0; i < kLanes; ++i)
+      if (matters[i]) visible[i] = visibility(probes[i]);
   });
 }
 

@@ -58,9 +58,19 @@ class ShadowMaps {
   // Each face's window (Face::x0 …): where the points the camera can see fall on it.
   void find_windows(int threads);
   void render_face(Face& face, int threads) const;
-  // The visibility of `light` at camera-relative point O with unit geometric normal g.
-  float visibility(const Face* faces, const glm::vec3& O, const glm::vec3& g,
-                   const glm::vec3& to_light, bool directional) const;
+  // Where a receiver looks its shadow up: its face, the texel it falls in and its key (no face:
+  // lit without a test, the light behind it).
+  struct Probe {
+    const Face* face = nullptr;
+    int cx = 0, cy = 0;
+    float receiver = 0.f;
+  };
+  // The probe of `light`'s faces at camera-relative point O with unit geometric normal g.
+  Probe locate(const Face* faces, const glm::vec3& O, const glm::vec3& g,
+               const glm::vec3& to_light, bool directional) const;
+  // The probe's visibility: one test, or the fraction of k × k (pcf).
+  float visibility(const Probe& p) const;
+  int filter_size() const { return settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1; }
 
   const PreparedScene& ps_;
   ShadowMapSettings settings_;
