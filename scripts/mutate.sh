@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # scripts/mutate.sh [PATTERN]: mutation testing. Each mutant in tests/mutants/mutants.txt (or
 # those whose description matches PATTERN) is planted alone in a scratch copy of the tree, which
-# is rebuilt and tested (ctest, every test, stopping at the first that fails); a mutant the
-# suite does not fail on "survived".
+# is rebuilt and tested (the unit-test binary first, stopping at the first failure; then, if it
+# passes, ctest, every test, stopping at the first that fails); a mutant the suite does not fail
+# on "survived".
 # Prints one line a mutant and the score; exits 1 if any survived, is stale (its expression no
 # longer changes its file, or changes more than one line: mend the list as the code moves) or is
 # invalid (it does not compile, so it tests nothing: a mutant must be a bug that builds). Slow (a rebuild and the suite a
@@ -44,7 +45,16 @@ while IFS='|' read -r file expr what; do
     cp "$root/$file" "$target"
     continue
   fi
-  if ! cmake --build "$scratch/build" -j"$(nproc)" >/dev/null 2>&1; then
+  # First the unit tests alone, in one process that stops at the first failure (~80 s for the
+  # whole binary, against ~4 minutes for ctest's 550 processes); only a mutant they all pass
+  # is built whole and put through every test ctest runs (the Python module's, the ISA runs).
+  if ! cmake --build "$scratch/build" --target shadelab shadelab_tests -j"$(nproc)" >/dev/null 2>&1; then
+    echo "INVALID   $file: $what (it does not compile: no test was run)"
+    invalid=$((invalid + 1))
+  elif ! (cd "$scratch/build" && timeout 900 tests/shadelab_tests --gtest_fail_fast --gtest_brief=1 >/dev/null 2>&1); then
+    echo "killed    $file: $what"
+    killed=$((killed + 1))
+  elif ! cmake --build "$scratch/build" -j"$(nproc)" >/dev/null 2>&1; then
     echo "INVALID   $file: $what (it does not compile: no test was run)"
     invalid=$((invalid + 1))
   elif (cd "$scratch/build" && ctest -j"$(nproc)" --timeout 600 --stop-on-failure >/dev/null 2>&1); then
