@@ -436,6 +436,45 @@ float ShadowMaps::visibility(const Probe& p) const {
   return float(count) / float(k * k);
 }
 
+void ShadowMaps::locate_cube(const Face* faces, const ShadowLanes& S, const Light& light,
+                             Lanes& out) const {
+  // locate() for a point light, over the block's lanes in one loop that vectorises. The cube's
+  // faces are axis-aligned (cube_faces): a lane's coordinates in its face's frame are its
+  // coordinates from the light, signed and permuted, exactly what locate's dot products give.
+  const int size = settings_.size;
+  const int r = filter_size() / 2;
+  const glm::vec3 origin = faces[0].origin;
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const float rx = S.ox[i] - origin.x, ry = S.oy[i] - origin.y, rz = S.oz[i] - origin.z;
+    const float ax = std::abs(rx), ay = std::abs(ry), az = std::abs(rz);
+    // cube_face: +x −x +y −y +z −z, and the face's (right, up, forward) coordinates.
+    const bool on_x = ax >= ay && ax >= az, on_y = !on_x && ay >= az;
+    const bool positive = on_x ? rx >= 0 : on_y ? ry >= 0 : rz >= 0;
+    const int f = (on_x ? 0 : on_y ? 2 : 4) + (positive ? 0 : 1);
+    const float x = on_x ? (positive ? rz : -rz) : on_y || positive ? -rx : rx;
+    const float y = on_y ? (positive ? -rz : rz) : ry;
+    const float z = positive ? (on_x ? rx : on_y ? ry : rz) : (on_x ? -rx : on_y ? -ry : -rz);
+    // As in locate() (a lane with no face given finite values all the same).
+    const float scale = z > 0.f ? 1.f / z : 0.f;
+    const float u = 0.5f * (x * scale + 1.f) * float(size), v = 0.5f * (1.f - y * scale) * float(size);
+    const float texel = 2.f / (scale * float(size));
+    // glm::dot and glm::length written out (in their order of operations: the same floats),
+    // which GCC does not vectorise in this loop.
+    const float lx = light.position.x - S.ox[i], ly = light.position.y - S.oy[i],
+                lz = light.position.z - S.oz[i];
+    const float g_dot_l = S.gx[i] * lx + S.gy[i] * ly + S.gz[i] * lz;
+    const float c = std::max(1e-3f, std::abs(g_dot_l) / std::sqrt(lx * lx + ly * ly + lz * lz));
+    const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
+    const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta * (1 + r));
+    const float moved = z - bias;
+    out.face[i] = z > 0.f ? f : -1;
+    out.receiver[i] = moved > 0.f ? 1.f / moved : HUGE_VALF;
+    out.cx[i] = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
+    out.cy[i] = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
+  }
+}
+
 void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
   for_each_shadow_block(ps_, tile, hits, [&](const ShadowLanes& S, const Light& light,
                                              float* visible, const int* matters) {
@@ -443,11 +482,20 @@ void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
     // Every lane's texel first, then the tests: the lanes' loads from the map (most of a
     // lookup's time is waiting on them) are then independent and overlap.
     Probe probes[kLanes];
-    for (int i = 0; i < kLanes; ++i)
-      if (matters[i])
-        probes[i] = locate(faces, glm::vec3(S.ox[i], S.oy[i], S.oz[i]),
-                           glm::vec3(S.gx[i], S.gy[i], S.gz[i]), S.towards(i, light),
-                           light.directional);
+    if (light.directional) {
+      for (int i = 0; i < kLanes; ++i)
+        if (matters[i])
+          probes[i] = locate(faces, glm::vec3(S.ox[i], S.oy[i], S.oz[i]),
+                             glm::vec3(S.gx[i], S.gy[i], S.gz[i]), S.towards(i, light), true);
+    } else {
+      Lanes lanes;
+      locate_cube(faces, S, light, lanes);
+      for (int i = 0; i < kLanes; ++i) {
+        const int f = lanes.face[i];
+        if (matters[i] && f >= 0 && faces[f].w > 0)
+          probes[i] = {&faces[f], lanes.cx[i], lanes.cy[i], lanes.receiver[i]};
+      }
+    }
     for (int i = 0; i < kLanes; ++i)
       if (matters[i]) visible[i] = visibility(probes[i]);
   });

@@ -19,6 +19,7 @@ namespace shadelab {
 std::size_t shadow_map_bytes(const Lighting& lighting, int size);
 
 struct MapTriangle;  // a triangle projected into a face (shadow_maps.cpp)
+struct ShadowLanes;  // shading/shading.h
 
 class ShadowMaps {
  public:
@@ -68,6 +69,12 @@ class ShadowMaps {
   // The probe of `light`'s faces at camera-relative point O with unit geometric normal g.
   Probe locate(const Face* faces, const glm::vec3& O, const glm::vec3& g,
                const glm::vec3& to_light, bool directional) const;
+  // locate() of a point light's cube for each of a block's lanes (face −1: none), in one loop.
+  struct Lanes {
+    alignas(64) int face[kLanes], cx[kLanes], cy[kLanes];
+    alignas(64) float receiver[kLanes];
+  };
+  void locate_cube(const Face* faces, const ShadowLanes& S, const Light& light, Lanes& out) const;
   // The probe's visibility: one test, or the fraction of k × k (pcf).
   float visibility(const Probe& p) const;
   int filter_size() const { return settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1; }
