@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 namespace shadelab {
@@ -221,11 +222,115 @@ glm::vec3 texel_at(const PreparedScene& ps, std::uint32_t prim, float b1, float 
   return ps.textures[std::size_t(texture)]->sample(at.x, at.y);
 }
 
+// Whether the lane loops below may index a triangle's corners by int (9 floats a triangle), as
+// GCC gathers with int indices.
+bool int_indices_reach(const PreparedScene& ps) {
+  return ps.triangles.size() <= std::size_t(std::numeric_limits<int>::max() / 9);
+}
+
+// The texture the block's textured lanes share (−1: no lane is textured; −2: they use two or
+// more, or the lane loops' int indices, 9 a triangle, could not reach every triangle) and which
+// lanes it textures (1) or not (0); `specular`: whether a textured lane's material has a
+// highlight (ks ≠ 0; without one its specular layers hold zeros).
+int block_texture(const PreparedScene& ps, const TileHits& hits, std::size_t first, int* textured,
+                  bool* specular = nullptr) {
+  int shared = int_indices_reach(ps) ? -1 : -2;
+  bool any_ks = false;
+  for (int i = 0; i < kLanes; ++i) {
+    const std::uint32_t p = hits.prim[first + i];
+    const Material* m = p == kMiss ? nullptr : &ps.materials[ps.material_of[p]];
+    const int texture = m ? m->texture : -1;
+    textured[i] = texture >= 0;
+    if (texture < 0) continue;
+    any_ks = any_ks || m->ks != glm::vec3(0.f);
+    if (shared != -2) shared = shared == -1 || shared == texture ? texture : -2;
+  }
+  if (specular) *specular = any_ks;
+  return shared;
+}
+
+// a · b + c, fused where the CPU has FMA. The lane loops below give the floats that texel_at
+// and Texture::sample give, where GCC fuses (-ffp-contract=fast) the multiply and add the scalar
+// code's order leads it to: a loop's vectorised statements come in another order and would fuse
+// the other product of a sum (measured: every textured image differed in its last bits).
+inline float mul_add(float a, float b, float c) {
+#if defined(__FMA__)
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
+// Texture::sample of each lane's texel (texel_at's texture coordinates), in lane loops that
+// vectorise: the same floats, the same operations in the same order. Lanes not textured read
+// the texel of their triangle (or triangle 0, for a miss) and are not used.
+template <class Fetch>
+void blend_texels(const Texture& t, const int (&at)[4][kLanes], const float* ax, const float* ay,
+                  Fetch fetch, float* tr, float* tg, float* tb) {
+  const int grey = t.channels == 1 ? 0 : 1;  // a grey texel's channels are its one
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const auto channel = [&](int c) {
+      const float t00 = fetch(at[0][i] + c), t10 = fetch(at[1][i] + c), t01 = fetch(at[2][i] + c),
+                  t11 = fetch(at[3][i] + c);
+      const float row0 = mul_add(ax[i], t10, (1.f - ax[i]) * t00),
+                  row1 = mul_add(ax[i], t11, (1.f - ax[i]) * t01);
+      return mul_add(ay[i], row1, (1.f - ay[i]) * row0);
+    };
+    tr[i] = channel(0), tg[i] = channel(grey), tb[i] = channel(2 * grey);
+  }
+}
+
+void texels_of_lanes(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                     const int* textured, const Texture& t, float* tr, float* tg, float* tb) {
+  alignas(64) int at[4][kLanes];
+  alignas(64) float ax[kLanes], ay[kLanes];
+  const float* corner_uv = &ps.corner_uv.data()->x;
+  const int width = t.width, height = t.height, channels = t.channels;
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const std::uint32_t p = hits.prim[first + i] & (0u - std::uint32_t(textured[i]));
+    const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
+    const int q = 6 * int(p);  // the triangle's three (u, v); int: GCC gathers with it
+    // texel_at, then Texture::sample's neighbours and weights.
+    const float b0 = 1.f - b1 - b2;
+    const float u = mul_add(b2, corner_uv[q + 4], mul_add(b1, corner_uv[q + 2], b0 * corner_uv[q]));
+    const float v =
+        mul_add(b2, corner_uv[q + 5], mul_add(b1, corner_uv[q + 3], b0 * corner_uv[q + 1]));
+    const float x = mul_add(u - std::floor(u), float(width), -0.5f);
+    const float y = mul_add(1.f - (v - std::floor(v)), float(height), -0.5f);
+    const float fx = std::floor(x), fy = std::floor(y);
+    ax[i] = x - fx, ay[i] = y - fy;
+    const int ix = int(fx), iy = int(fy);
+    const int x0 = ix < 0 ? ix + width : ix, x1 = ix + 1 >= width ? ix + 1 - width : ix + 1;
+    const int y0 = iy < 0 ? iy + height : iy, y1 = iy + 1 >= height ? iy + 1 - height : iy + 1;
+    at[0][i] = (y0 * width + x0) * channels, at[1][i] = (y0 * width + x1) * channels;
+    at[2][i] = (y1 * width + x0) * channels, at[3][i] = (y1 * width + x1) * channels;
+  }
+  if (!t.codes8.empty()) {
+    const std::uint8_t* codes = t.codes8.data();
+    const float* decode = t.decode;
+    blend_texels(t, at, ax, ay, [&](int k) { return decode[codes[k]]; }, tr, tg, tb);
+  } else if (!t.codes16.empty()) {
+    const std::uint16_t* codes = t.codes16.data();
+    const float* decode = t.decode;
+    blend_texels(t, at, ax, ay, [&](int k) { return decode[codes[k]]; }, tr, tg, tb);
+  } else {
+    const float* values = t.values.data();
+    blend_texels(t, at, ax, ay, [&](int k) { return values[k]; }, tr, tg, tb);
+  }
+}
+
 // Textured materials in Phong: each textured lane's texel replaces its ka and kd, so the block's
 // materials become per lane. Untextured blocks pass through as they are.
 const Material* texture_materials(const PreparedScene& ps, const TileHits& hits, std::size_t first,
                                   const Material* single, MaterialLanes& M) {
   if (ps.textures.empty() || (single && single->texture < 0)) return single;
+  int textured[kLanes];
+  const int shared = block_texture(ps, hits, first, textured);
+  alignas(64) float tr[kLanes], tg[kLanes], tb[kLanes];
+  if (shared >= 0)
+    texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
   for (int i = 0; i < kLanes; ++i) {
     if (single) {
       const Material& m = *single;
@@ -234,11 +339,11 @@ const Material* texture_materials(const PreparedScene& ps, const TileHits& hits,
       M.ksr[i] = m.ks.x, M.ksg[i] = m.ks.y, M.ksb[i] = m.ks.z;
       M.ns[i] = m.ns;
     }
+    if (!textured[i]) continue;
     const std::uint32_t p = hits.prim[first + i];
-    if (p == kMiss) continue;
-    const int texture = ps.materials[ps.material_of[p]].texture;
-    if (texture < 0) continue;
-    const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i], texture);
+    const glm::vec3 t = shared >= 0 ? glm::vec3(tr[i], tg[i], tb[i])
+                                    : texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
+                                               ps.materials[ps.material_of[p]].texture);
     M.kar[i] = M.kdr[i] = t.x, M.kag[i] = M.kdg[i] = t.y, M.kab[i] = M.kdb[i] = t.z;
   }
   return nullptr;
@@ -249,23 +354,76 @@ const Material* texture_materials(const PreparedScene& ps, const TileHits& hits,
 void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t first,
                      bool per_corner, float* r, float* g, float* b) {
   if (ps.textures.empty()) return;
-  for (int i = 0; i < kLanes; ++i) {
-    const std::uint32_t p = hits.prim[first + i];
-    if (p == kMiss) continue;
-    const int texture = ps.materials[ps.material_of[p]].texture;
-    if (texture < 0) continue;
-    const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
-    const glm::vec3 t = texel_at(ps, p, b1, b2, texture);
-    const auto at = [&](const std::vector<glm::vec3>& v) {
-      if (!per_corner) return v[p];
-      const glm::vec3* c = v.data() + 3 * std::size_t(p);
-      return (1.f - b1 - b2) * c[0] + b1 * c[1] + b2 * c[2];
-    };
-    glm::vec3 s = at(per_corner ? ps.cache.corner_specular : ps.cache.face_specular);
-    for (std::size_t l = 0; hits.shadow && l < ps.cache.shadow_specular.size(); ++l)
-      s += hits.visibility(int(l))[first + i] * at(ps.cache.shadow_specular[l]);
-    r[i] = t.x * r[i] + s.x, g[i] = t.y * g[i] + s.y, b[i] = t.z * b[i] + s.z;
+  int textured[kLanes];
+  bool specular = false;
+  const int shared = block_texture(ps, hits, first, textured, &specular);
+  if (shared == -1) return;
+  alignas(64) float tr[kLanes], tg[kLanes], tb[kLanes];
+  if (shared >= 0) {
+    texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
+  } else {  // lane by lane
+    for (int i = 0; i < kLanes; ++i) {
+      if (!textured[i]) continue;
+      const std::uint32_t p = hits.prim[first + i];
+      const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
+                                   ps.materials[ps.material_of[p]].texture);
+      tr[i] = t.x, tg[i] = t.y, tb[i] = t.z;
+    }
   }
+  // The specular: per face or blended from the corners, plus each shadowing light's share
+  // scaled by the lane's visibility of it.
+  alignas(64) float sr[kLanes], sg[kLanes], sb[kLanes];
+  // The loops' choices made outside them (a loop with a branch does not vectorise): corners
+  // or faces, int or size_t indices, the first layer or one added to it.
+  const auto add_layer = [&](const std::vector<glm::vec3>& layer, const float* visible,
+                             auto index, auto corners) {
+    using Index = decltype(index);
+    const float* v = &layer.data()->x;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) {
+      const std::uint32_t p = hits.prim[first + i] & (0u - std::uint32_t(textured[i]));
+      const float b1 = hits.b1[first + i], b2 = hits.b2[first + i];
+      float x, y, z;
+      if constexpr (decltype(corners)::value) {
+        const Index c = 9 * Index(p);  // the triangle's three corners
+        const float b0 = 1.f - b1 - b2;
+        x = mul_add(b2, v[c + 6], mul_add(b1, v[c + 3], b0 * v[c]));
+        y = mul_add(b2, v[c + 7], mul_add(b1, v[c + 4], b0 * v[c + 1]));
+        z = mul_add(b2, v[c + 8], mul_add(b1, v[c + 5], b0 * v[c + 2]));
+      } else {
+        const Index c = 3 * Index(p);
+        x = v[c], y = v[c + 1], z = v[c + 2];
+      }
+      const float seen = visible ? visible[i] : 1.f;
+      if (visible)
+        sr[i] += seen * x, sg[i] += seen * y, sb[i] += seen * z;
+      else
+        sr[i] = x, sg[i] = y, sb[i] = z;
+    }
+  };
+  const auto add_layers = [&](auto index, auto corners) {
+    add_layer(corners ? ps.cache.corner_specular : ps.cache.face_specular, nullptr, index, corners);
+    for (std::size_t l = 0; hits.shadow && l < ps.cache.shadow_specular.size(); ++l)
+      add_layer(ps.cache.shadow_specular[l], hits.visibility(int(l)) + first, index, corners);
+  };
+  const auto with_indices = [&](auto corners) {
+    if (int_indices_reach(ps))
+      add_layers(int(0), corners);
+    else
+      add_layers(std::size_t(0), corners);
+  };
+  if (!specular) {  // r = t · r + 0, as the zeros of the layers would give it
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) sr[i] = sg[i] = sb[i] = 0.f;
+  } else if (per_corner) {
+    with_indices(std::true_type{});
+  } else {
+    with_indices(std::false_type{});
+  }
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i)
+    if (textured[i])
+      r[i] = tr[i] * r[i] + sr[i], g[i] = tg[i] * g[i] + sg[i], b[i] = tb[i] * b[i] + sb[i];
 }
 
 // The model over a block: ambient, then one light at a time in `omp simd` loops; the material a
