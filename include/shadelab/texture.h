@@ -76,19 +76,45 @@ struct Texture {
     return {values[at], values[at + 1], values[at + 2]};
   }
 
-  glm::vec3 sample(float u, float v) const {
-    const float x = (u - std::floor(u)) * float(width) - 0.5f;
-    const float y = (1.f - (v - std::floor(v))) * float(height) - 0.5f;
+  // a · b + c, fused where the CPU has FMA. The texture's sums are written with it so that a
+  // lane loop over many samples (the shading core's) gives the floats sample() gives: GCC fuses
+  // a sum's products (-ffp-contract=fast) by the order of its statements, which vectorising
+  // changes.
+  static float mul_add(float a, float b, float c) {
+#if defined(__FMA__)
+    return std::fma(a, b, c);
+#else
+    return a * b + c;
+#endif
+  }
+
+  // Where texture coordinates (u, v) fall: the four texels round them, (x0, y0) … (x1, y1), and
+  // the weights of x1 and y1. Both wrap.
+  struct Footprint {
+    int x0, x1, y0, y1;
+    float ax, ay;
+  };
+  Footprint footprint(float u, float v) const {
+    const float x = mul_add(u - std::floor(u), float(width), -0.5f);
+    const float y = mul_add(1.f - (v - std::floor(v)), float(height), -0.5f);
     const float fx = std::floor(x), fy = std::floor(y);
-    const float ax = x - fx, ay = y - fy;
     // u − ⌊u⌋ and v − ⌊v⌋ lie in [0, 1], so fx is in [−1, width − 1] and fy likewise: each
     // neighbour wraps by at most one period (a compare, not the two divisions of a modulo).
     const int ix = int(fx), iy = int(fy);
-    const int x0 = ix < 0 ? ix + width : ix, x1 = ix + 1 >= width ? ix + 1 - width : ix + 1;
-    const int y0 = iy < 0 ? iy + height : iy, y1 = iy + 1 >= height ? iy + 1 - height : iy + 1;
-    const glm::vec3 t00 = texel(x0, y0), t10 = texel(x1, y0), t01 = texel(x0, y1),
-                    t11 = texel(x1, y1);
-    return (1.f - ay) * ((1.f - ax) * t00 + ax * t10) + ay * ((1.f - ax) * t01 + ax * t11);
+    return {ix < 0 ? ix + width : ix, ix + 1 >= width ? ix + 1 - width : ix + 1,
+            iy < 0 ? iy + height : iy, iy + 1 >= height ? iy + 1 - height : iy + 1, x - fx, y - fy};
+  }
+  // Bilinear between one channel's four texels.
+  static float blend(float ax, float ay, float t00, float t10, float t01, float t11) {
+    return mul_add(ay, mul_add(ax, t11, (1.f - ax) * t01), (1.f - ay) * mul_add(ax, t10, (1.f - ax) * t00));
+  }
+
+  glm::vec3 sample(float u, float v) const {
+    const Footprint f = footprint(u, v);
+    const glm::vec3 t00 = texel(f.x0, f.y0), t10 = texel(f.x1, f.y0), t01 = texel(f.x0, f.y1),
+                    t11 = texel(f.x1, f.y1);
+    return {blend(f.ax, f.ay, t00.x, t10.x, t01.x, t11.x), blend(f.ax, f.ay, t00.y, t10.y, t01.y, t11.y),
+            blend(f.ax, f.ay, t00.z, t10.z, t01.z, t11.z)};
   }
 };
 

@@ -214,12 +214,19 @@ const Material* block_material(const PreparedScene& ps, const std::uint32_t* pri
   return nullptr;
 }
 
+// b0 · c0 + b1 · c1 + b2 · c2, a value at a triangle's corners blended by barycentrics, fused
+// (Texture::mul_add) as in a lane loop.
+inline float blend_corners(float b0, float b1, float b2, float c0, float c1, float c2) {
+  return Texture::mul_add(b2, c2, Texture::mul_add(b1, c1, b0 * c0));
+}
+
 // The texel a hit sees: its triangle's corner texture coordinates blended by its barycentrics
 // (perspective-correct as the cores give them, or screen-linear with --interp screen).
 glm::vec3 texel_at(const PreparedScene& ps, std::uint32_t prim, float b1, float b2, int texture) {
   const glm::vec2* uv = ps.corner_uv.data() + 3 * std::size_t(prim);
-  const glm::vec2 at = (1.f - b1 - b2) * uv[0] + b1 * uv[1] + b2 * uv[2];
-  return ps.textures[std::size_t(texture)]->sample(at.x, at.y);
+  const float b0 = 1.f - b1 - b2;
+  return ps.textures[std::size_t(texture)]->sample(blend_corners(b0, b1, b2, uv[0].x, uv[1].x, uv[2].x),
+                                                   blend_corners(b0, b1, b2, uv[0].y, uv[1].y, uv[2].y));
 }
 
 // Whether the lane loops below may index a triangle's corners by int (9 floats a triangle), as
@@ -249,18 +256,6 @@ int block_texture(const PreparedScene& ps, const TileHits& hits, std::size_t fir
   return shared;
 }
 
-// a · b + c, fused where the CPU has FMA. The lane loops below give the floats that texel_at
-// and Texture::sample give, where GCC fuses (-ffp-contract=fast) the multiply and add the scalar
-// code's order leads it to: a loop's vectorised statements come in another order and would fuse
-// the other product of a sum (measured: every textured image differed in its last bits).
-inline float mul_add(float a, float b, float c) {
-#if defined(__FMA__)
-  return std::fma(a, b, c);
-#else
-  return a * b + c;
-#endif
-}
-
 // Texture::sample of each lane's texel (texel_at's texture coordinates), in lane loops that
 // vectorise: the same floats, the same operations in the same order. Lanes not textured read
 // the texel of their triangle (or triangle 0, for a miss) and are not used.
@@ -273,9 +268,7 @@ void blend_texels(const Texture& t, const int (&at)[4][kLanes], const float* ax,
     const auto channel = [&](int c) {
       const float t00 = fetch(at[0][i] + c), t10 = fetch(at[1][i] + c), t01 = fetch(at[2][i] + c),
                   t11 = fetch(at[3][i] + c);
-      const float row0 = mul_add(ax[i], t10, (1.f - ax[i]) * t00),
-                  row1 = mul_add(ax[i], t11, (1.f - ax[i]) * t01);
-      return mul_add(ay[i], row1, (1.f - ay[i]) * row0);
+      return Texture::blend(ax[i], ay[i], t00, t10, t01, t11);
     };
     tr[i] = channel(0), tg[i] = channel(grey), tb[i] = channel(2 * grey);
   }
@@ -286,7 +279,7 @@ void texels_of_lanes(const PreparedScene& ps, const TileHits& hits, std::size_t 
   alignas(64) int at[4][kLanes];
   alignas(64) float ax[kLanes], ay[kLanes];
   const float* corner_uv = &ps.corner_uv.data()->x;
-  const int width = t.width, height = t.height, channels = t.channels;
+  const int width = t.width, channels = t.channels;
 #pragma omp simd
   for (int i = 0; i < kLanes; ++i) {
     const std::uint32_t p = hits.prim[first + i] & (0u - std::uint32_t(textured[i]));
@@ -294,18 +287,12 @@ void texels_of_lanes(const PreparedScene& ps, const TileHits& hits, std::size_t 
     const int q = 6 * int(p);  // the triangle's three (u, v); int: GCC gathers with it
     // texel_at, then Texture::sample's neighbours and weights.
     const float b0 = 1.f - b1 - b2;
-    const float u = mul_add(b2, corner_uv[q + 4], mul_add(b1, corner_uv[q + 2], b0 * corner_uv[q]));
-    const float v =
-        mul_add(b2, corner_uv[q + 5], mul_add(b1, corner_uv[q + 3], b0 * corner_uv[q + 1]));
-    const float x = mul_add(u - std::floor(u), float(width), -0.5f);
-    const float y = mul_add(1.f - (v - std::floor(v)), float(height), -0.5f);
-    const float fx = std::floor(x), fy = std::floor(y);
-    ax[i] = x - fx, ay[i] = y - fy;
-    const int ix = int(fx), iy = int(fy);
-    const int x0 = ix < 0 ? ix + width : ix, x1 = ix + 1 >= width ? ix + 1 - width : ix + 1;
-    const int y0 = iy < 0 ? iy + height : iy, y1 = iy + 1 >= height ? iy + 1 - height : iy + 1;
-    at[0][i] = (y0 * width + x0) * channels, at[1][i] = (y0 * width + x1) * channels;
-    at[2][i] = (y1 * width + x0) * channels, at[3][i] = (y1 * width + x1) * channels;
+    const float u = blend_corners(b0, b1, b2, corner_uv[q], corner_uv[q + 2], corner_uv[q + 4]);
+    const float v = blend_corners(b0, b1, b2, corner_uv[q + 1], corner_uv[q + 3], corner_uv[q + 5]);
+    const Texture::Footprint f = t.footprint(u, v);
+    ax[i] = f.ax, ay[i] = f.ay;
+    at[0][i] = (f.y0 * width + f.x0) * channels, at[1][i] = (f.y0 * width + f.x1) * channels;
+    at[2][i] = (f.y1 * width + f.x0) * channels, at[3][i] = (f.y1 * width + f.x1) * channels;
   }
   if (!t.codes8.empty()) {
     const std::uint8_t* codes = t.codes8.data();
@@ -387,9 +374,9 @@ void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t 
       if constexpr (decltype(corners)::value) {
         const Index c = 9 * Index(p);  // the triangle's three corners
         const float b0 = 1.f - b1 - b2;
-        x = mul_add(b2, v[c + 6], mul_add(b1, v[c + 3], b0 * v[c]));
-        y = mul_add(b2, v[c + 7], mul_add(b1, v[c + 4], b0 * v[c + 1]));
-        z = mul_add(b2, v[c + 8], mul_add(b1, v[c + 5], b0 * v[c + 2]));
+        x = blend_corners(b0, b1, b2, v[c], v[c + 3], v[c + 6]);
+        y = blend_corners(b0, b1, b2, v[c + 1], v[c + 4], v[c + 7]);
+        z = blend_corners(b0, b1, b2, v[c + 2], v[c + 5], v[c + 8]);
       } else {
         const Index c = 3 * Index(p);
         x = v[c], y = v[c + 1], z = v[c + 2];
