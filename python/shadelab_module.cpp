@@ -517,9 +517,8 @@ py::object compare(const ScenePtr& scene, const std::string& a, const std::strin
     const std::string text = py::isinstance<py::str>(diff_scale)
                                  ? diff_scale.cast<std::string>()
                                  : fmt::format("{}", diff_scale.cast<double>());
-    if (const std::string why = app::diff_scale_refusal(text); !why.empty())
+    if (const std::string why = app::set_diff_scale(text, options); !why.empty())
       throw py::value_error("diff_scale: " + why);
-    app::set_diff_scale(text, options);
   }
   app::check(options);
   app::SceneOverrides o =

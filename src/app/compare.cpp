@@ -27,25 +27,38 @@ void check(const CompareOptions& o) {
   require("--repeat", range_problem(o.repeat, kRepeatRange), o.repeat);
 }
 
-std::string diff_scale_refusal(const std::string& text) {
-  const bool log = text.rfind("log", 0) == 0;
+namespace {
+
+// --diff-scale's text read once: the refusal (empty when it is good) and, when it is, what it
+// sets.
+std::string read_diff_scale(const std::string& text, bool& log, std::optional<double>& white) {
+  log = text.rfind("log", 0) == 0;
+  white.reset();
   if (log && text.size() == 3) return "";
-  const std::string number = log && text[3] == ':' ? text.substr(4) : text;
   if (log && text[3] != ':') return fmt::format("E, log or log:E, not '{}'", text);
-  const double v = parse_number(number);
+  const double v = parse_number(log ? text.substr(4) : text);
   if (std::isnan(v) && !log)
     return fmt::format("the error shown white (a number), log or log:E, not '{}'{}", text,
                        suggestion(text, {"log"}));
   const std::string why = diff_scale_problem(v);
-  return why.empty() ? "" : fmt::format("{}, not '{}'", why, text);
+  if (!why.empty()) return fmt::format("{}, not '{}'", why, text);
+  white = v;
+  return "";
 }
 
-void set_diff_scale(const std::string& text, CompareOptions& options) {
-  options.diff_log = text.rfind("log", 0) == 0;
-  if (text == "log")
-    options.diff_scale.reset();
-  else
-    options.diff_scale = parse_number(options.diff_log ? text.substr(4) : text);
+}  // namespace
+
+std::string diff_scale_refusal(const std::string& text) {
+  bool log = false;
+  std::optional<double> white;
+  return read_diff_scale(text, log, white);
+}
+
+std::string set_diff_scale(const std::string& text, CompareOptions& options) {
+  std::optional<double> white;
+  std::string why = read_diff_scale(text, options.diff_log, white);
+  if (why.empty()) options.diff_scale = white;
+  return why;
 }
 
 CompareResult compare(const SceneFile& file, const CompareOptions& o, double load_seconds) {

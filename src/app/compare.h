@@ -32,8 +32,8 @@ void check(const CompareOptions& options);
 // --diff-scale's value: E (linear, white at E), "log" (logarithmic, white at the default) or
 // "log:E". Why `text` is refused, or "" …
 std::string diff_scale_refusal(const std::string& text);
-// … and what it sets in `options` (a text diff_scale_refusal passes).
-void set_diff_scale(const std::string& text, CompareOptions& options);
+// … and what it sets in `options` (nothing when it refuses the text: its refusal is returned).
+std::string set_diff_scale(const std::string& text, CompareOptions& options);
 
 struct CompareResult {
   std::string scene, shading;
