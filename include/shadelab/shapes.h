@@ -33,6 +33,16 @@ struct CubicCurve {
   // point, a cusp) its limit, the tangent just inside the curve, and (1, 0, 0) on a curve that
   // is one point.
   glm::dvec3 tangent(double u) const;
+  // eval() at one u, kept: what tangent() and normal() take from it, for the many points of one
+  // circle (the tessellation's ring) without evaluating the curve again for each.
+  struct Point {
+    glm::dvec3 c, d1, d2;
+    double r, dr;
+  };
+  Point at(double u) const;
+  // tangent(u) and normal(u, p) from the Point at regular_u(u).
+  static glm::dvec3 tangent(const Point& e);
+  static glm::dvec3 normal(const Point& e, const glm::dvec3& p);
   // u itself where c′(u) ≠ 0, else the nearest u inside the curve where it is not (the limit
   // normal() and tangent() take there).
   double regular_u(double u) const;

@@ -277,18 +277,25 @@ double CubicCurve::regular_u(double u) const {
   return u;  // c′ is zero everywhere near: the curve is a point
 }
 
-glm::dvec3 CubicCurve::tangent(double u) const {
-  glm::dvec3 c, d1, d2;
-  double r, dr;
-  eval(regular_u(u), c, d1, d2, r, dr);
-  return glm::length(d1) > 0 ? glm::normalize(d1) : glm::dvec3(1.0, 0.0, 0.0);
+CubicCurve::Point CubicCurve::at(double u) const {
+  Point e;
+  eval(u, e.c, e.d1, e.d2, e.r, e.dr);
+  return e;
 }
 
-glm::dvec3 CubicCurve::normal(double u_in, const glm::dvec3& p) const {
-  const double u = regular_u(u_in);
-  glm::dvec3 c, d1, d2;
-  double r, dr;
-  eval(u, c, d1, d2, r, dr);
+glm::dvec3 CubicCurve::tangent(double u) const { return tangent(at(regular_u(u))); }
+
+glm::dvec3 CubicCurve::tangent(const Point& e) {
+  return glm::length(e.d1) > 0 ? glm::normalize(e.d1) : glm::dvec3(1.0, 0.0, 0.0);
+}
+
+glm::dvec3 CubicCurve::normal(double u, const glm::dvec3& p) const {
+  return normal(at(regular_u(u)), p);
+}
+
+glm::dvec3 CubicCurve::normal(const Point& e, const glm::dvec3& p) {
+  const glm::dvec3 &c = e.c, &d1 = e.d1, &d2 = e.d2;
+  const double r = e.r, dr = e.dr;
   const double speed = glm::length(d1);
   const glm::dvec3 T = speed > 0 ? d1 / speed : glm::dvec3(1.0, 0.0, 0.0);
   // n: the unit direction from c to p in the circle's plane (any one ⟂ T where p is on the axis).
@@ -327,13 +334,16 @@ Mesh make_curve(const CubicCurve& curve, int segments, int sides, std::vector<do
   if (ring_u) ring_u->assign(m.positions.size(), 0.0);
   // The frame: N at the first ring ⟂ T (from the axis least along T), carried to each next
   // ring by Wang et al.'s double reflection, which keeps it rotation-minimising.
-  glm::dvec3 c, d1, d2, N(0.0);
-  double r, dr;
+  glm::dvec3 N(0.0);
   glm::dvec3 last_c(0.0), last_T(0.0);
   for (int i = 0; i < rings; ++i) {
     const double u = double(i) / segments;
-    curve.eval(u, c, d1, d2, r, dr);
-    const glm::dvec3 T = curve.tangent(u);
+    const CubicCurve::Point ring = curve.at(u);  // the circle's centre and radius
+    const glm::dvec3& c = ring.c;
+    const double r = ring.r;
+    // The tangent and the normals, from the point they take (regular_u): evaluated once a ring.
+    const CubicCurve::Point regular = curve.at(curve.regular_u(u));
+    const glm::dvec3 T = CubicCurve::tangent(regular);
     if (i == 0) {
       const glm::dvec3 a = std::abs(T.x) < 0.6 ? glm::dvec3(1, 0, 0)
                            : std::abs(T.y) < 0.6 ? glm::dvec3(0, 1, 0)
@@ -355,7 +365,7 @@ Mesh make_curve(const CubicCurve& curve, int segments, int sides, std::vector<do
       const glm::dvec3 n = std::cos(phi) * N + std::sin(phi) * B;
       const std::size_t k = std::size_t(i) * sides + j;
       m.positions[k] = grid_point(c + r * n);
-      m.normals[k] = glm::vec3(curve.normal(u, c + n));
+      m.normals[k] = glm::vec3(CubicCurve::normal(regular, c + n));
       if (ring_u) (*ring_u)[k] = u;
     }
     last_c = c, last_T = T;
