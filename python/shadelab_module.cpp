@@ -108,19 +108,19 @@ class ProgressCallback {
   }
   // With the GIL held.
   void deliver() {
-    std::vector<std::pair<std::string, double>> told;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
-      told.swap(pending_);
+      told_.swap(pending_);  // the two lists trade their storage: no allocation a delivery
     }
-    for (const auto& [stage, fraction] : told) {
-      if (error_) return;
+    for (const auto& [stage, fraction] : told_) {
+      if (error_) break;
       try {
         callback_(stage, fraction);
       } catch (py::error_already_set& e) {
         error_.emplace(std::move(e));
       }
     }
+    told_.clear();
   }
   bool failed() const { return bool(error_); }
   [[noreturn]] void raise() { throw std::move(*error_); }
@@ -129,6 +129,7 @@ class ProgressCallback {
   py::object callback_;
   std::mutex mutex_;
   std::vector<std::pair<std::string, double>> pending_;  // stage, its latest fraction
+  std::vector<std::pair<std::string, double>> told_;     // being delivered (GIL held)
   std::optional<py::error_already_set> error_;
 };
 // The callback of the call this thread is making, if it has one.

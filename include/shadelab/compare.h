@@ -78,6 +78,7 @@ struct HeatBar {
   int left = 0, right = 0, top = 0, bottom = 0;
   std::vector<double> ticks;  // the errors labelled, left to right
   std::string name;
+  int name_x = 0;  // where the name starts: under the first label's left end
   double column(double error, const HeatScale& scale) const;  // where a tick's error sits
 };
 HeatBar heat_bar_layout(int width, int map_height, const HeatScale& scale);

@@ -206,6 +206,7 @@ HeatBar heat_bar_layout(int width, int map_height, const HeatScale& scale) {
   const std::string lo = tick_label(scale.error_at(0.0)), hi = tick_label(scale.full);
   const int margin = std::max(text_width(lo, u), text_width(hi, u)) / 2 + 2 * u;
   bar.left = margin, bar.right = width - 1 - margin;
+  bar.name_x = bar.left - text_width(lo, u) / 2;
   if (bar.right - bar.left < 2 * margin) {  // too narrow to write on: the bar alone
     bar.left = 0, bar.right = std::max(0, width - 1);
     return bar;
@@ -238,8 +239,7 @@ Image heat_map_bar(const HeatBar& bar, const HeatScale& scale) {
     const std::string label = tick_label(v);
     draw_text(out, at - text_width(label, u) / 2, bar.bottom + 3 * u, label, u);
   }
-  draw_text(out, bar.left - text_width(tick_label(scale.error_at(0.0)), u) / 2, bar.bottom + 13 * u,
-            bar.name, u);
+  draw_text(out, bar.name_x, bar.bottom + 13 * u, bar.name, u);
   return out;
 }
 
