@@ -96,6 +96,19 @@ void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm:
     return;
   }
   const glm::dvec3 fwd(f.forward), o(f.origin);
+  // A triangle wholly beyond one side of the face's frustum (each side a half-space, which holds
+  // the triangle's clipped piece too) projects off the face: nothing to clip or project.
+  glm::dvec3 q[3];
+  for (int i = 0; i < 3; ++i) {
+    const glm::dvec3 rel = corners[i] - o;
+    q[i] = {glm::dot(rel, glm::dvec3(f.right)), glm::dot(rel, glm::dvec3(f.up)), glm::dot(rel, fwd)};
+  }
+  const auto beyond = [&](double sx, double sy) {  // all three past the side sx·x + sy·y = z
+    for (const glm::dvec3& p : q)
+      if (!(sx * p.x + sy * p.y > p.z)) return false;
+    return true;
+  };
+  if (beyond(1, 0) || beyond(-1, 0) || beyond(0, 1) || beyond(0, -1)) return;
   glm::dvec3 poly[4];
   int n = 0;
   for (int i = 0; i < 3; ++i) {
