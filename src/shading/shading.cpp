@@ -336,30 +336,11 @@ const Material* texture_materials(const PreparedScene& ps, const TileHits& hits,
   return nullptr;
 }
 
-// Textured materials in flat and Gouraud: a textured lane's colour (the model with ka = kd = 1,
-// no specular) becomes texel · colour + its specular — per face, or blended from the corners.
-void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t first,
-                     bool per_corner, float* r, float* g, float* b) {
-  if (ps.textures.empty()) return;
-  int textured[kLanes];
-  bool specular = false;
-  const int shared = block_texture(ps, hits, first, textured, &specular);
-  if (shared == -1) return;
-  alignas(64) float tr[kLanes], tg[kLanes], tb[kLanes];
-  if (shared >= 0) {
-    texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
-  } else {  // lane by lane
-    for (int i = 0; i < kLanes; ++i) {
-      if (!textured[i]) continue;
-      const std::uint32_t p = hits.prim[first + i];
-      const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
-                                   ps.materials[ps.material_of[p]].texture);
-      tr[i] = t.x, tg[i] = t.y, tb[i] = t.z;
-    }
-  }
-  // The specular: per face or blended from the corners, plus each shadowing light's share
-  // scaled by the lane's visibility of it.
-  alignas(64) float sr[kLanes], sg[kLanes], sb[kLanes];
+// The textured lanes' specular (sr, sg, sb): per face or blended from the corners, plus each
+// shadowing light's share scaled by the lane's visibility of it.
+void textured_specular(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                       const int* textured, bool per_corner, float (&sr)[kLanes],
+                       float (&sg)[kLanes], float (&sb)[kLanes]) {
   // The loops' choices made outside them (a loop with a branch does not vectorise): corners
   // or faces, int or size_t indices, the first layer or one added to it.
   const auto add_layer = [&](const std::vector<glm::vec3>& layer, const float* visible,
@@ -399,13 +380,39 @@ void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t 
     else
       add_layers(std::size_t(0), corners);
   };
-  if (!specular) {  // r = t · r + 0, as the zeros of the layers would give it
+  if (per_corner)
+    with_indices(std::true_type{});
+  else
+    with_indices(std::false_type{});
+}
+
+// Textured materials in flat and Gouraud: a textured lane's colour (the model with ka = kd = 1,
+// no specular) becomes texel · colour + its specular — per face, or blended from the corners.
+void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                     bool per_corner, float* r, float* g, float* b) {
+  if (ps.textures.empty()) return;
+  int textured[kLanes];
+  bool specular = false;
+  const int shared = block_texture(ps, hits, first, textured, &specular);
+  if (shared == -1) return;
+  alignas(64) float tr[kLanes], tg[kLanes], tb[kLanes];
+  if (shared >= 0) {
+    texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
+  } else {  // lane by lane
+    for (int i = 0; i < kLanes; ++i) {
+      if (!textured[i]) continue;
+      const std::uint32_t p = hits.prim[first + i];
+      const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
+                                   ps.materials[ps.material_of[p]].texture);
+      tr[i] = t.x, tg[i] = t.y, tb[i] = t.z;
+    }
+  }
+  alignas(64) float sr[kLanes], sg[kLanes], sb[kLanes];
+  if (specular) {
+    textured_specular(ps, hits, first, textured, per_corner, sr, sg, sb);
+  } else {  // r = t · r + 0, as the zeros of the layers would give it
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i) sr[i] = sg[i] = sb[i] = 0.f;
-  } else if (per_corner) {
-    with_indices(std::true_type{});
-  } else {
-    with_indices(std::false_type{});
   }
 #pragma omp simd
   for (int i = 0; i < kLanes; ++i)
