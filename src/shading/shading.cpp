@@ -289,7 +289,9 @@ void texels_of_lanes(const PreparedScene& ps, const TileHits& hits, std::size_t 
     const float b0 = 1.f - b1 - b2;
     const float u = blend_corners(b0, b1, b2, corner_uv[q], corner_uv[q + 2], corner_uv[q + 4]);
     const float v = blend_corners(b0, b1, b2, corner_uv[q + 1], corner_uv[q + 3], corner_uv[q + 5]);
-    const Texture::Footprint f = t.footprint(u, v);
+    // A lane not textured (a miss's barycentrics may be any bits) samples (0, 0): no float
+    // outside int's range reaches footprint's conversions.
+    const Texture::Footprint f = t.footprint(textured[i] ? u : 0.f, textured[i] ? v : 0.f);
     ax[i] = f.ax, ay[i] = f.ay;
     at[0][i] = (f.y0 * width + f.x0) * channels, at[1][i] = (f.y0 * width + f.x1) * channels;
     at[2][i] = (f.y1 * width + f.x0) * channels, at[3][i] = (f.y1 * width + f.x1) * channels;
