@@ -401,9 +401,34 @@ void ShadowMaps::render_face(Face& face, int threads) const {
   });
 }
 
+namespace {
+
+// A receiver at (x, y, z) in a face's frame (scale: 1/z, or 1 / the half extent of an
+// orthographic face), its surface at cosine c (at least 10⁻³) to the light: the texel it falls
+// in and its depth moved towards the light by the bias, `r` the filter's reach.
+struct Placed {
+  int cx, cy;
+  float moved;
+};
+inline Placed place(float x, float y, float z, float scale, float c, const ShadowMapSettings& s,
+                    int r) {
+  const int size = s.size;
+  const float u = 0.5f * (x * scale + 1.f) * float(size), v = 0.5f * (1.f - y * scale) * float(size);
+  // The bias: the texel's width where the receiver is, times the constant plus the slope
+  // (tan θ between the surface's normal and the light, at most 10). A filter's tests reach r
+  // texels from the receiver's, where a slope's depth has moved r texels' worth: the slope bias
+  // grows with them.
+  const float texel = 2.f / (scale * float(size));
+  const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
+  const float bias = texel * float(s.bias + s.slope_bias * tan_theta * (1 + r));
+  return {int(std::clamp(std::floor(u), 0.f, float(size - 1))),
+          int(std::clamp(std::floor(v), 0.f, float(size - 1))), z - bias};
+}
+
+}  // namespace
+
 ShadowMaps::Probe ShadowMaps::locate(const Face* faces, const glm::vec3& O, const glm::vec3& g,
                                      const glm::vec3& to_light, bool directional) const {
-  const int size = settings_.size;
   const Face& f = directional ? faces[0] : faces[cube_face(O - faces[0].origin)];
   // The receiver in the face's frame, in float (a texel is 2⁻¹¹ of the face at 2048²: float's
   // 2⁻²⁴ is far below it).
@@ -411,24 +436,13 @@ ShadowMaps::Probe ShadowMaps::locate(const Face* faces, const glm::vec3& O, cons
   const float x = glm::dot(rel, f.right), y = glm::dot(rel, f.up), z = glm::dot(rel, f.forward);
   if (!f.orthographic && !(z > 0.f)) return {};
   const float scale = f.orthographic ? 1.f / f.half_extent : 1.f / z;
-  const float u = 0.5f * (x * scale + 1.f) * float(size), v = 0.5f * (1.f - y * scale) * float(size);
-  // The bias: the texel's width where the receiver is, times the constant plus the slope
-  // (tan θ between the surface's normal and the light, at most 10).
-  const float texel = 2.f / (scale * float(size));
   const float c = std::max(1e-3f, std::abs(glm::dot(g, to_light)) / glm::length(to_light));
-  const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
-  // A filter's tests reach r texels from the receiver's, where a slope's depth has moved r
-  // texels' worth: the slope bias grows with them.
-  const int r = filter_size() / 2;
-  const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta * (1 + r));
+  const Placed at = place(x, y, z, scale, c, settings_, filter_size() / 2);
   // In the map's keys: 1/z (perspective) or −z (orthographic); lit where the receiver's key,
   // moved towards the light by the bias, is at least the nearest surface's.
-  const float moved = z - bias;
-  const float receiver = f.orthographic ? -moved : moved > 0.f ? 1.f / moved : HUGE_VALF;
+  const float receiver = f.orthographic ? -at.moved : at.moved > 0.f ? 1.f / at.moved : HUGE_VALF;
   if (f.w == 0) return {};  // (never: a face no receiver reaches is never looked up)
-  const int cx = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
-  const int cy = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
-  return {&f, cx, cy, receiver};
+  return {&f, at.cx, at.cy, receiver};
 }
 
 float ShadowMaps::visibility(const Probe& p) const {
@@ -454,7 +468,6 @@ void ShadowMaps::locate_cube(const Face* faces, const ShadowLanes& S, const Ligh
   // locate() for a point light, over the block's lanes in one loop that vectorises. The cube's
   // faces are axis-aligned (cube_faces): a lane's coordinates in its face's frame are its
   // coordinates from the light, signed and permuted, exactly what locate's dot products give.
-  const int size = settings_.size;
   const int r = filter_size() / 2;
   const glm::vec3 origin = faces[0].origin;
 #pragma omp simd
@@ -468,23 +481,18 @@ void ShadowMaps::locate_cube(const Face* faces, const ShadowLanes& S, const Ligh
     const float x = on_x ? (positive ? rz : -rz) : on_y || positive ? -rx : rx;
     const float y = on_y ? (positive ? -rz : rz) : ry;
     const float z = positive ? (on_x ? rx : on_y ? ry : rz) : (on_x ? -rx : on_y ? -ry : -rz);
-    // As in locate() (a lane with no face given finite values all the same).
+    // As in locate() (a lane with no face given finite values all the same). glm::dot and
+    // glm::length written out (in their order of operations: the same floats), which GCC does
+    // not vectorise in this loop.
     const float scale = z > 0.f ? 1.f / z : 0.f;
-    const float u = 0.5f * (x * scale + 1.f) * float(size), v = 0.5f * (1.f - y * scale) * float(size);
-    const float texel = 2.f / (scale * float(size));
-    // glm::dot and glm::length written out (in their order of operations: the same floats),
-    // which GCC does not vectorise in this loop.
     const float lx = light.position.x - S.ox[i], ly = light.position.y - S.oy[i],
                 lz = light.position.z - S.oz[i];
     const float g_dot_l = S.gx[i] * lx + S.gy[i] * ly + S.gz[i] * lz;
     const float c = std::max(1e-3f, std::abs(g_dot_l) / std::sqrt(lx * lx + ly * ly + lz * lz));
-    const float tan_theta = std::min(10.f, std::sqrt(std::max(0.f, 1.f - c * c)) / c);
-    const float bias = texel * float(settings_.bias + settings_.slope_bias * tan_theta * (1 + r));
-    const float moved = z - bias;
+    const Placed at = place(x, y, z, scale, c, settings_, r);
     out.face[i] = z > 0.f ? f : -1;
-    out.receiver[i] = moved > 0.f ? 1.f / moved : HUGE_VALF;
-    out.cx[i] = int(std::clamp(std::floor(u), 0.f, float(size - 1)));
-    out.cy[i] = int(std::clamp(std::floor(v), 0.f, float(size - 1)));
+    out.receiver[i] = at.moved > 0.f ? 1.f / at.moved : HUGE_VALF;
+    out.cx[i] = at.cx, out.cy[i] = at.cy;
   }
 }
 

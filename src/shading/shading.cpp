@@ -258,7 +258,7 @@ int block_texture(const PreparedScene& ps, const TileHits& hits, std::size_t fir
 
 // Texture::sample of each lane's texel (texel_at's texture coordinates), in lane loops that
 // vectorise: the same floats, the same operations in the same order. Lanes not textured read
-// the texel of their triangle (or triangle 0, for a miss) and are not used.
+// triangle 0's texel at (0, 0) and are not used.
 template <class Fetch>
 void blend_texels(const Texture& t, const int (&at)[4][kLanes], const float* ax, const float* ay,
                   Fetch fetch, float* tr, float* tg, float* tb) {
@@ -310,6 +310,21 @@ void texels_of_lanes(const PreparedScene& ps, const TileHits& hits, std::size_t 
   }
 }
 
+// Each textured lane's texel (tr, tg, tb): the lane loops where the lanes share one texture
+// (`shared`, block_texture's), lane by lane where they do not.
+void block_texels(const PreparedScene& ps, const TileHits& hits, std::size_t first,
+                  const int* textured, int shared, float* tr, float* tg, float* tb) {
+  if (shared >= 0)
+    return texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
+  for (int i = 0; i < kLanes; ++i) {
+    if (!textured[i]) continue;
+    const std::uint32_t p = hits.prim[first + i];
+    const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
+                                 ps.materials[ps.material_of[p]].texture);
+    tr[i] = t.x, tg[i] = t.y, tb[i] = t.z;
+  }
+}
+
 // Textured materials in Phong: each textured lane's texel replaces its ka and kd, so the block's
 // materials become per lane. Untextured blocks pass through as they are.
 const Material* texture_materials(const PreparedScene& ps, const TileHits& hits, std::size_t first,
@@ -318,8 +333,7 @@ const Material* texture_materials(const PreparedScene& ps, const TileHits& hits,
   int textured[kLanes];
   const int shared = block_texture(ps, hits, first, textured);
   alignas(64) float tr[kLanes], tg[kLanes], tb[kLanes];
-  if (shared >= 0)
-    texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
+  block_texels(ps, hits, first, textured, shared, tr, tg, tb);
   for (int i = 0; i < kLanes; ++i) {
     if (single) {
       const Material& m = *single;
@@ -329,11 +343,7 @@ const Material* texture_materials(const PreparedScene& ps, const TileHits& hits,
       M.ns[i] = m.ns;
     }
     if (!textured[i]) continue;
-    const std::uint32_t p = hits.prim[first + i];
-    const glm::vec3 t = shared >= 0 ? glm::vec3(tr[i], tg[i], tb[i])
-                                    : texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
-                                               ps.materials[ps.material_of[p]].texture);
-    M.kar[i] = M.kdr[i] = t.x, M.kag[i] = M.kdg[i] = t.y, M.kab[i] = M.kdb[i] = t.z;
+    M.kar[i] = M.kdr[i] = tr[i], M.kag[i] = M.kdg[i] = tg[i], M.kab[i] = M.kdb[i] = tb[i];
   }
   return nullptr;
 }
@@ -364,9 +374,8 @@ void textured_specular(const PreparedScene& ps, const TileHits& hits, std::size_
         const Index c = 3 * Index(p);
         x = v[c], y = v[c + 1], z = v[c + 2];
       }
-      const float seen = visible ? visible[i] : 1.f;
       if (visible)
-        sr[i] += seen * x, sg[i] += seen * y, sb[i] += seen * z;
+        sr[i] += visible[i] * x, sg[i] += visible[i] * y, sb[i] += visible[i] * z;
       else
         sr[i] = x, sg[i] = y, sb[i] = z;
     }
@@ -398,17 +407,7 @@ void texture_colours(const PreparedScene& ps, const TileHits& hits, std::size_t 
   const int shared = block_texture(ps, hits, first, textured, &specular);
   if (shared == -1) return;
   alignas(64) float tr[kLanes], tg[kLanes], tb[kLanes];
-  if (shared >= 0) {
-    texels_of_lanes(ps, hits, first, textured, *ps.textures[std::size_t(shared)], tr, tg, tb);
-  } else {  // lane by lane
-    for (int i = 0; i < kLanes; ++i) {
-      if (!textured[i]) continue;
-      const std::uint32_t p = hits.prim[first + i];
-      const glm::vec3 t = texel_at(ps, p, hits.b1[first + i], hits.b2[first + i],
-                                   ps.materials[ps.material_of[p]].texture);
-      tr[i] = t.x, tg[i] = t.y, tb[i] = t.z;
-    }
-  }
+  block_texels(ps, hits, first, textured, shared, tr, tg, tb);
   alignas(64) float sr[kLanes], sg[kLanes], sb[kLanes];
   if (specular) {
     textured_specular(ps, hits, first, textured, per_corner, sr, sg, sb);
