@@ -389,14 +389,20 @@ __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
   Bits* const b2_bits = reinterpret_cast<Bits*>(b2);
   Bits* const depth_bits = reinterpret_cast<Bits*>(depth);
   constexpr int kBlock = 8;  // one vector of doubles (AVX-512): short spans are the common case
-  for (int p0 = 0; p0 < n; p0 += kBlock) {
+  // The lanes' columns as doubles, stepped a block at a time: whole numbers and halves, exact,
+  // so (column + ½)·step is what it is when computed from an int, and GCC need not build each
+  // block's column vector lane by lane from ints.
+  const double first = double(col0) + 0.5, block_step = double(kBlock * k);
+  double block_first = first;
+  for (int p0 = 0; p0 < n; p0 += kBlock, block_first += block_step) {
 #pragma omp simd
-    for (int j = p0; j < p0 + kBlock; ++j) {
-      const double dx = (double(col0 + j * k) + 0.5) * step - x4;
+    for (int l = 0; l < kBlock; ++l) {
+      const int j = p0 + l;
+      const double dx = (block_first + double(l * k)) * step - x4;
       const double q = i4.q + dx * d.q;
       const float a1 = float(i4.a1 + dx * d.a1), a2 = float(i4.a2 + dx * d.a2), fq = float(q);
       // nearer: the larger 1/w; all ones or none
-      const std::uint32_t keep = -std::uint32_t((j < n) & (q > double(depth[j])));
+      const std::uint32_t keep = -std::uint32_t((l < n - p0) & (q > double(depth[j])));
       prim_out[j] = (prim & keep) | (prim_out[j] & ~keep);
       b1_bits[j] = (__builtin_bit_cast(std::uint32_t, a1) & keep) | (b1_bits[j] & ~keep);
       b2_bits[j] = (__builtin_bit_cast(std::uint32_t, a2) & keep) | (b2_bits[j] & ~keep);
@@ -408,9 +414,10 @@ __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
 // Scan-converts a set-up triangle over one tile: its sample rows in the tile, each row's span
 // between the edge intercepts x4 and x5 (samples with x4 ≤ (c + ½)/k < x5: on a left edge in,
 // on a right edge out), the attributes from the left edge's (I4) across the span (Ip).
-template <bool kCount>
+// kOne: one sample a pixel (target.k = 1), so a row is a pixel row and its span one plane's run.
+template <bool kCount, bool kOne>
 void scan(const TriangleSetup& t, const TileTarget& target) {
-  const int k = target.k;
+  const int k = kOne ? 1 : target.k;
   const Tile& tile = target.tile;
   const int r0 = std::max(t.r0, tile.y0 * k), r1 = std::min(t.r1, tile.y1 * k);
   const std::ptrdiff_t plane = std::ptrdiff_t(tile.pixels());
@@ -427,17 +434,19 @@ void scan(const TriangleSetup& t, const TileTarget& target) {
     const int c1 = std::min(first_sample_at_or_after(x5, k), tile.x1 * k);
     if (c0 >= c1) continue;
     const Attr i4 = left.attr(ys);
-    const int py = r / k, j = r % k;
-    if constexpr (!kCount) {
-      // Sub-column i of the row's pixels is one plane's run: pixels [pa, pb) (at one sample a
-      // pixel the span itself, with no division).
+    const int py = kOne ? r : r / k, j = kOne ? 0 : r % k;
+    if constexpr (kOne && !kCount) {
+      const std::size_t at = tile_sample_index(tile, c0, py, 0);
+      fill_span<true>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, c1 - c0, c0, 1,
+                      x4, i4, t.d, t.prim);
+    } else if constexpr (!kCount) {
+      // Sub-column i of the row's pixels is one plane's run: pixels [pa, pb).
       for (int i = 0; i < k; ++i) {
-        const int pa = k == 1 ? c0 : (c0 - i + k - 1) / k, pb = k == 1 ? c1 : (c1 - i + k - 1) / k;
+        const int pa = (c0 - i + k - 1) / k, pb = (c1 - i + k - 1) / k;
         if (pa >= pb) continue;
         const std::size_t at = tile_sample_index(tile, pa, py, j * k + i);
-        const auto fill = k == 1 ? fill_span<true> : fill_span<false>;
-        fill(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa, pa * k + i, k,
-             x4, i4, t.d, t.prim);
+        fill_span<false>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa,
+                         pa * k + i, k, x4, i4, t.d, t.prim);
       }
     } else {
       // Counting every covered sample (tests): one sample at a time. Sample column col is
@@ -495,10 +504,18 @@ void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
   const Bins& bins = *bins_;
   const bool screen_space = options_.screen_space;
   const std::size_t n = tile.pixels() * std::size_t(ps_.spp);
+  const std::size_t index = tile_index(tile, bins.width, kTileSize);
+  const bool empty = std::all_of(bins.chunks.begin(), bins.chunks.end(),
+                                 [&](const Bins::Chunk& c) { return c.bins[index].empty(); });
   std::fill(hits.prim, hits.prim + n, kMiss);
+  if (empty) {  // no triangle reaches the tile: every sample a miss, as the last pass makes it
+    std::fill(hits.b1, hits.b1 + n, 0.f);
+    std::fill(hits.b2, hits.b2 + n, 0.f);
+    std::fill(hits.depth, hits.depth + n, std::numeric_limits<float>::infinity());
+    return;
+  }
   std::fill(hits.depth, hits.depth + n, 0.f);  // depth holds q: 0 is infinitely far
   const TileTarget target{tile, bins.k, bins.width, hits, coverage_};
-  const std::size_t index = tile_index(tile, bins.width, kTileSize);
   for (const Bins::Chunk& chunk : bins.chunks)
     for (const std::uint32_t item : chunk.bins[index]) {
       const std::uint32_t i = item & ~Bins::kKind;
@@ -520,9 +537,11 @@ void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
         }
       }
       if (coverage_)
-        scan<true>(*t, target);
+        scan<true, false>(*t, target);
+      else if (bins.k == 1)
+        scan<false, true>(*t, target);
       else
-        scan<false>(*t, target);
+        scan<false, false>(*t, target);
     }
   // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
   // sample that kept a triangle, not one per sample a triangle covered.

@@ -100,6 +100,14 @@ void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& 
     for (std::size_t x0 = 0; x0 < row; x0 += kChunk) {
       const std::size_t w = std::min(kChunk, row - x0);
       const std::size_t first = std::size_t(y - tile.y0) * row + x0;
+      if (spp == 1) {  // one sample a pixel: the plane interleaved as it is
+#pragma omp simd
+        for (std::size_t x = 0; x < w; ++x)
+          rgb[3 * x] = colours.r[first + x], rgb[3 * x + 1] = colours.g[first + x],
+                  rgb[3 * x + 2] = colours.b[first + x];
+        write_row(&image.at(tile.x0 + int(x0), y).x, rgb, 3 * w);
+        continue;
+      }
       // The sample planes summed in vector loops, then averaged and interleaved into RGB.
 #pragma omp simd
       for (std::size_t x = 0; x < w; ++x)
@@ -110,15 +118,9 @@ void resolve_tile(const Tile& tile, int spp, const TileColours& colours, Image& 
         for (std::size_t x = 0; x < w; ++x)
           r[x] += colours.r[at + x], g[x] += colours.g[at + x], b[x] += colours.b[at + x];
       }
-      if (spp == 1) {  // one sample a pixel: the planes interleaved as they are
 #pragma omp simd
-        for (std::size_t x = 0; x < w; ++x)
-          rgb[3 * x] = r[x], rgb[3 * x + 1] = g[x], rgb[3 * x + 2] = b[x];
-      } else {
-#pragma omp simd
-        for (std::size_t x = 0; x < w; ++x)
-          rgb[3 * x] = r[x] * inv, rgb[3 * x + 1] = g[x] * inv, rgb[3 * x + 2] = b[x] * inv;
-      }
+      for (std::size_t x = 0; x < w; ++x)
+        rgb[3 * x] = r[x] * inv, rgb[3 * x + 1] = g[x] * inv, rgb[3 * x + 2] = b[x] * inv;
       write_row(&image.at(tile.x0 + int(x0), y).x, rgb, 3 * w);
     }
 }
