@@ -411,13 +411,71 @@ __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
   }
 }
 
+// The rows of scan_one(): for rows r0 + i, i < rows, the span's ends [c0, c1) in the tile, the
+// left edge's x4 and attributes (q, a1, a2) — Edge::x and Edge::attr of the long edge and of the
+// row's short one, the same operations on the same doubles, lane for lane. The edges' fields are
+// taken as values: selects of values vectorise, selects of places do not.
+struct RowSpans {
+  static constexpr int kRows = ScanlineCore::kTileSize;
+  alignas(64) double x4[kRows], q[kRows], a1[kRows], a2[kRows];
+  alignas(64) int c0[kRows], c1[kRows];
+};
+template <bool kLongLeft>
+void row_spans(const TriangleSetup& t, int r0, int rows, int x_first, int x_end, RowSpans& out) {
+  const Edge &u = t.upper, &lo = t.lower, &l = t.long_edge;
+  const double ux0 = u.x0, uy0 = u.y0, us = u.slope, lox0 = lo.x0, loy0 = lo.y0, los = lo.slope;
+  const double lx0 = l.x0, ly0 = l.y0, ls = l.slope;
+  // The left edge's attributes: the long edge's, or the short edges' to choose from per row.
+  const Attr ua = kLongLeft ? l.a0 : u.a0, uda = kLongLeft ? l.da_dy : u.da_dy;
+  const Attr loa = kLongLeft ? l.a0 : lo.a0, loda = kLongLeft ? l.da_dy : lo.da_dy;
+  const int rmid = t.rmid;
+#pragma omp simd
+  for (int i = 0; i < rows; ++i) {
+    const double ys = (r0 + i) + 0.5;
+    const bool upper = r0 + i < rmid;  // the short edge of this row
+    const double sy0 = upper ? uy0 : loy0;
+    const double xs = (upper ? ux0 : lox0) + (ys - sy0) * (upper ? us : los);
+    const double xl = lx0 + (ys - ly0) * ls;
+    const double left_x = kLongLeft ? xl : xs, right_x = kLongLeft ? xs : xl;
+    const double dy = ys - (kLongLeft ? ly0 : sy0);
+    out.x4[i] = left_x;
+    out.q[i] = (upper ? ua.q : loa.q) + (upper ? uda.q : loda.q) * dy;
+    out.a1[i] = (upper ? ua.a1 : loa.a1) + (upper ? uda.a1 : loda.a1) * dy;
+    out.a2[i] = (upper ? ua.a2 : loa.a2) + (upper ? uda.a2 : loda.a2) * dy;
+    // first_sample_at_or_after(·, 1), its clamp as min and max (the same for every number)
+    const int first = int(std::ceil(std::min(std::max(left_x, -kGuard), kGuard) - 0.5));
+    const int end = int(std::ceil(std::min(std::max(right_x, -kGuard), kGuard) - 0.5));
+    out.c0[i] = std::max(first, x_first), out.c1[i] = std::min(end, x_end);
+  }
+}
+
+// scan() at one sample a pixel, over the rows of one tile: the rows' spans in one vector loop
+// (row_spans), then each span filled.
+void scan_one(const TriangleSetup& t, const TileTarget& target) {
+  const Tile& tile = target.tile;
+  const int r0 = std::max(t.r0, tile.y0), rows = std::min(t.r1, tile.y1) - r0;
+  if (rows <= 0) return;
+  RowSpans s;
+  if (t.long_edge_left)
+    row_spans<true>(t, r0, rows, tile.x0, tile.x1, s);
+  else
+    row_spans<false>(t, r0, rows, tile.x0, tile.x1, s);
+  const TileHits& hits = target.hits;
+  for (int i = 0; i < rows; ++i) {
+    if (s.c0[i] >= s.c1[i]) continue;
+    const std::size_t at = tile_sample_index(tile, s.c0[i], r0 + i, 0);
+    fill_span<true>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at,
+                    s.c1[i] - s.c0[i], s.c0[i], 1, s.x4[i], Attr{s.q[i], s.a1[i], s.a2[i]}, t.d,
+                    t.prim);
+  }
+}
+
 // Scan-converts a set-up triangle over one tile: its sample rows in the tile, each row's span
 // between the edge intercepts x4 and x5 (samples with x4 ≤ (c + ½)/k < x5: on a left edge in,
 // on a right edge out), the attributes from the left edge's (I4) across the span (Ip).
-// kOne: one sample a pixel (target.k = 1), so a row is a pixel row and its span one plane's run.
-template <bool kCount, bool kOne>
+template <bool kCount>
 void scan(const TriangleSetup& t, const TileTarget& target) {
-  const int k = kOne ? 1 : target.k;
+  const int k = target.k;
   const Tile& tile = target.tile;
   const int r0 = std::max(t.r0, tile.y0 * k), r1 = std::min(t.r1, tile.y1 * k);
   const std::ptrdiff_t plane = std::ptrdiff_t(tile.pixels());
@@ -434,12 +492,8 @@ void scan(const TriangleSetup& t, const TileTarget& target) {
     const int c1 = std::min(first_sample_at_or_after(x5, k), tile.x1 * k);
     if (c0 >= c1) continue;
     const Attr i4 = left.attr(ys);
-    const int py = kOne ? r : r / k, j = kOne ? 0 : r % k;
-    if constexpr (kOne && !kCount) {
-      const std::size_t at = tile_sample_index(tile, c0, py, 0);
-      fill_span<true>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, c1 - c0, c0, 1,
-                      x4, i4, t.d, t.prim);
-    } else if constexpr (!kCount) {
+    const int py = r / k, j = r % k;
+    if constexpr (!kCount) {
       // Sub-column i of the row's pixels is one plane's run: pixels [pa, pb).
       for (int i = 0; i < k; ++i) {
         const int pa = (c0 - i + k - 1) / k, pb = (c1 - i + k - 1) / k;
@@ -537,11 +591,11 @@ void ScanlineCore::trace_tile(const Tile& tile, TileHits& hits) const {
         }
       }
       if (coverage_)
-        scan<true, false>(*t, target);
+        scan<true>(*t, target);
       else if (bins.k == 1)
-        scan<false, true>(*t, target);
+        scan_one(*t, target);
       else
-        scan<false, false>(*t, target);
+        scan<false>(*t, target);
     }
   // From 1/w and a/w to the depth and barycentrics the shading core takes: one division per
   // sample that kept a triangle, not one per sample a triangle covered.
