@@ -359,14 +359,15 @@ struct TileTarget {
 // whose sample columns are col0, col0 + k, …; depth-tested and written a vector at a time, as
 // selects (the tile is this thread's alone), with dx = (col + ½)/k − x4 in double from the
 // column, as the general loop of scan() computes it. Lanes past n read (and keep) the samples
-// after the run: the buffers have a block of kLanes to spare (hits.h). A function of its own, with
-// restrict pointers, so that it vectorises.
+// after the run: the buffers have a block of kLanes to spare (hits.h). Inlined into functions of
+// their own with restrict pointers (fill_span, fill_rows), so that it vectorises.
 // kOne: one sample a pixel (k = 1, and the step 1/k is 1 exactly).
 template <bool kOne>
-__attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
-                                         float* __restrict b1, float* __restrict b2,
-                                         float* __restrict depth, int n, int col0, int k_any,
-                                         double x4, Attr i4, Attr d, std::uint32_t prim) {
+__attribute__((always_inline)) inline void span_lanes(std::uint32_t* __restrict prim_out,
+                                                      float* __restrict b1, float* __restrict b2,
+                                                      float* __restrict depth, int n, int col0,
+                                                      int k_any, double x4, const Attr& i4,
+                                                      const Attr& d, std::uint32_t prim) {
   const int k = kOne ? 1 : k_any;
   const double step = kOne ? 1.0 : 1.0 / k;
   if (n <= 2) {  // tiny triangles' spans: a vector's set-up costs more than it saves
@@ -411,6 +412,14 @@ __attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
   }
 }
 
+// One span at k samples a pixel side (scan()).
+__attribute__((noinline)) void fill_span(std::uint32_t* __restrict prim_out,
+                                         float* __restrict b1, float* __restrict b2,
+                                         float* __restrict depth, int n, int col0, int k,
+                                         double x4, Attr i4, Attr d, std::uint32_t prim) {
+  span_lanes<false>(prim_out, b1, b2, depth, n, col0, k, x4, i4, d, prim);
+}
+
 // The rows of scan_one(): for rows r0 + i, i < rows, the span's ends [c0, c1) in the tile, the
 // left edge's x4 and attributes (q, a1, a2) — Edge::x and Edge::attr of the long edge and of the
 // row's short one, the same operations on the same doubles, lane for lane. The edges' fields are
@@ -449,6 +458,20 @@ void row_spans(const TriangleSetup& t, int r0, int rows, int x_first, int x_end,
   }
 }
 
+// The spans of row_spans() at one sample a pixel, into the tile's sample plane: one call for all
+// of a triangle's rows in the tile.
+__attribute__((noinline)) void fill_rows(std::uint32_t* __restrict prim, float* __restrict b1,
+                                         float* __restrict b2, float* __restrict depth,
+                                         const Tile& tile, int r0, int rows, const RowSpans& s,
+                                         const Attr& d, std::uint32_t triangle) {
+  for (int i = 0; i < rows; ++i) {
+    if (s.c0[i] >= s.c1[i]) continue;
+    const std::size_t at = tile_sample_index(tile, s.c0[i], r0 + i, 0);
+    span_lanes<true>(prim + at, b1 + at, b2 + at, depth + at, s.c1[i] - s.c0[i], s.c0[i], 1,
+                     s.x4[i], Attr{s.q[i], s.a1[i], s.a2[i]}, d, triangle);
+  }
+}
+
 // scan() at one sample a pixel, over the rows of one tile: the rows' spans in one vector loop
 // (row_spans), then each span filled.
 void scan_one(const TriangleSetup& t, const TileTarget& target) {
@@ -460,14 +483,8 @@ void scan_one(const TriangleSetup& t, const TileTarget& target) {
     row_spans<true>(t, r0, rows, tile.x0, tile.x1, s);
   else
     row_spans<false>(t, r0, rows, tile.x0, tile.x1, s);
-  const TileHits& hits = target.hits;
-  for (int i = 0; i < rows; ++i) {
-    if (s.c0[i] >= s.c1[i]) continue;
-    const std::size_t at = tile_sample_index(tile, s.c0[i], r0 + i, 0);
-    fill_span<true>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at,
-                    s.c1[i] - s.c0[i], s.c0[i], 1, s.x4[i], Attr{s.q[i], s.a1[i], s.a2[i]}, t.d,
-                    t.prim);
-  }
+  const TileHits& h = target.hits;
+  fill_rows(h.prim, h.b1, h.b2, h.depth, tile, r0, rows, s, t.d, t.prim);
 }
 
 // Scan-converts a set-up triangle over one tile: its sample rows in the tile, each row's span
@@ -499,8 +516,8 @@ void scan(const TriangleSetup& t, const TileTarget& target) {
         const int pa = (c0 - i + k - 1) / k, pb = (c1 - i + k - 1) / k;
         if (pa >= pb) continue;
         const std::size_t at = tile_sample_index(tile, pa, py, j * k + i);
-        fill_span<false>(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa,
-                         pa * k + i, k, x4, i4, t.d, t.prim);
+        fill_span(hits.prim + at, hits.b1 + at, hits.b2 + at, hits.depth + at, pb - pa,
+                  pa * k + i, k, x4, i4, t.d, t.prim);
       }
     } else {
       // Counting every covered sample (tests): one sample at a time. Sample column col is
