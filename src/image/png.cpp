@@ -133,20 +133,23 @@ class StripDeflater {
                                   bool last) {
     if (deflateReset(&z_) != Z_OK) throw std::runtime_error("zlib: deflateReset failed");
     if (dict_n > 0) deflateSetDictionary(&z_, dictionary, uInt(dict_n));
-    std::vector<std::uint8_t> out(deflateBound(&z_, uLong(n)) + 16);
+    // Into the thread's scratch, as large as the worst case, then copied out at its size: a
+    // fresh worst-case buffer a strip was ~45 first-touched pages each (~8 µs a page here).
+    const std::size_t bound = deflateBound(&z_, uLong(n)) + 16;
+    if (scratch_.size() < bound) scratch_.resize(bound);
     z_.next_in = const_cast<Bytef*>(data);
     z_.avail_in = uInt(n);
-    z_.next_out = out.data();
-    z_.avail_out = uInt(out.size());
+    z_.next_out = scratch_.data();
+    z_.avail_out = uInt(bound);
     const int r = deflate(&z_, last ? Z_FINISH : Z_SYNC_FLUSH);
     if (!(last ? r == Z_STREAM_END : r == Z_OK && z_.avail_in == 0))
       throw std::runtime_error("zlib: deflate failed");
-    out.resize(z_.total_out);
-    return out;
+    return std::vector<std::uint8_t>(scratch_.begin(), scratch_.begin() + std::ptrdiff_t(z_.total_out));
   }
 
  private:
   z_stream z_{};
+  std::vector<std::uint8_t> scratch_;
 };
 
 // The signature and the chunks before the image data: IHDR (8-bit RGB), sRGB and what the
@@ -186,8 +189,10 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
   const std::size_t filtered_row = row_bytes + 1;
   const int strips = (height + kStripRows - 1) / kStripRows;
 
-  // Filtered rows, the zlib stream's content: every strip's rows at once, in parallel.
-  std::vector<std::uint8_t> filtered(filtered_row * std::size_t(height));
+  // Filtered rows, the zlib stream's content: every strip's rows at once, in parallel (and so
+  // not zero-filled first: each row is first touched by the thread that filters it).
+  const std::unique_ptr<std::uint8_t[]> filtered_rows(new std::uint8_t[filtered_row * std::size_t(height)]);
+  std::uint8_t* const filtered = filtered_rows.get();
   std::vector<std::vector<std::uint8_t>> deflated(static_cast<std::size_t>(strips));
   std::vector<uLong> adler(static_cast<std::size_t>(strips));
   std::atomic<bool> failed{false};
@@ -195,7 +200,7 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
     std::vector<std::uint8_t> zeros;  // the first row's row above
     filter_row(rgb + std::size_t(y) * row_bytes,
                y > 0 ? rgb + std::size_t(y - 1) * row_bytes : nullptr, row_bytes, level,
-               filtered.data() + std::size_t(y) * filtered_row, zeros);
+               filtered + std::size_t(y) * filtered_row, zeros);
   });
   std::vector<std::unique_ptr<StripDeflater>> deflaters(std::size_t(team_size(0)));
   parallel_for_dynamic(0, strips, [&](std::ptrdiff_t s, int thread) {
@@ -203,11 +208,11 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
     const std::size_t n =
         std::size_t(std::min(kStripRows, height - int(s) * kStripRows)) * filtered_row;
     const std::size_t dict_n = std::min(first, kWindow);
-    adler[s] = adler32(adler32(0, nullptr, 0), filtered.data() + first, uInt(n));
+    adler[s] = adler32(adler32(0, nullptr, 0), filtered + first, uInt(n));
     try {
       std::unique_ptr<StripDeflater>& deflater = deflaters[std::size_t(thread)];
       if (!deflater) deflater = std::make_unique<StripDeflater>(level);
-      deflated[s] = deflater->strip(filtered.data() + first, n, filtered.data() + first - dict_n,
+      deflated[s] = deflater->strip(filtered + first, n, filtered + first - dict_n,
                                     dict_n, s + 1 == strips);
     } catch (const std::exception&) {
       failed = true;
