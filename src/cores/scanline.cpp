@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "base/memory.h"
+#include "shadelab/allocator.h"
 #include "shadelab/error.h"
 
 namespace shadelab {
@@ -149,7 +150,9 @@ struct ScanlineCore::Bins {
   const PreparedScene& ps;
   int width, height, k;  // k² samples per pixel
   int tiles_x, tiles_y;
-  std::vector<glm::dvec4> screen;  // per vertex: x, y, q = 1/w (valid when w >= near), w
+  // per vertex: x, y, q = 1/w (valid when w >= near), w; not zero-filled: project() first touches
+  // it in parallel (a 4 KiB page fault costs ~8 µs on this VM: 1.7 ms for 26k vertices in one thread)
+  AlignedVector<glm::dvec4> screen;
   // Per chunk of triangles (one a thread, binned in one pass), kept from frame to frame so
   // that the next frame reuses the memory: the pieces its triangles were clipped into, the
   // set-ups of its triangles that reach four or more tiles, and per tile the chunk's items in
