@@ -23,6 +23,7 @@ using model::LaneRgb;
 using model::LaneSurface;
 using detail::block_rays;
 using detail::BlockRays;
+using detail::block_triangle;
 using detail::triangle_or_zero;
 
 // An interpolated normal shorter than this has cancelled (opposite vertex normals): its
@@ -54,18 +55,6 @@ void for_each_hit_block(const PreparedScene& ps, const TileHits& hits, std::size
 
 // The Phong path works on blocks of kLanes samples: gather, material, model.
 
-// The one triangle a block's hits all lie on (lanes that miss aside), or −1 when they lie on
-// several or the block is all misses. Large triangles make most blocks single-triangle ones:
-// their per-triangle data is then loaded once, not gathered per lane.
-inline int block_triangle(const int* __restrict prim) {
-  int top = -1;
-#pragma omp simd reduction(max : top)
-  for (int i = 0; i < kLanes; ++i) top = prim[i] > top ? prim[i] : top;
-  int others = 0;
-#pragma omp simd reduction(| : others)
-  for (int i = 0; i < kLanes; ++i) others |= int((prim[i] != top) & (prim[i] != -1));
-  return others ? -1 : top;
-}
 
 // A block's per-corner attribute (9 floats a triangle: three corners' x, y, z), interpolated by
 // the lanes' barycentrics: Gouraud's colours, Phong's normals. Every lane reads its triangle (a

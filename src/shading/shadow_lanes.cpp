@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "shadelab/prepare.h"
 #include "shading/lanes.h"
@@ -15,16 +16,19 @@ namespace shadelab {
 
 using detail::block_rays;
 using detail::BlockRays;
+using detail::block_triangle;
 using detail::triangle_or_zero;
 
 namespace {
 
 // shadow_lanes' lane loop, branch-free so that it vectorises: every lane reads its triangle's
 // corners (a miss reads triangle 0; its lane is not traced), in the order of operations the
-// scalar form had, so that each origin is the same float.
-template <bool kSmooth, bool kPhong>
+// scalar form had, so that each origin is the same float. kOne: a block on one triangle
+// (block_triangle), whose corners every lane reads as the same scalars, loaded once instead of
+// gathered (a miss's lane then reads them too; nothing of a miss depends on its triangle).
+template <bool kSmooth, bool kPhong, bool kOne>
 void shadow_lane_loop(const PreparedScene& ps, const TileHits& hits, std::size_t first,
-                      const RayGrid& grid, const BlockRays& R, ShadowLanes& S) {
+                      const RayGrid& grid, const BlockRays& R, ShadowLanes& S, int one) {
   const int* __restrict prim = reinterpret_cast<const int*>(hits.prim + first);
   const float* __restrict depth = hits.depth + first;
   const float* __restrict b1s = hits.b1 + first;
@@ -36,7 +40,7 @@ void shadow_lane_loop(const PreparedScene& ps, const TileHits& hits, std::size_t
 #pragma omp simd
   for (int i = 0; i < kLanes; ++i) {
     const int p = prim[i];
-    const int q = triangle_or_zero(p);
+    const int q = kOne ? one : triangle_or_zero(p);
     // The point the shading core shades: the hit's depth along the sample's ray (loaded in
     // every lane, then chosen: a masked load would not vectorise).
     const float d = depth[i];
@@ -158,12 +162,19 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
   BlockRays R;
   block_rays(grid, tile, ps.spp, first, R);
   S.phong = ps.mode == ShadingMode::Phong;
+  const int one = block_triangle(reinterpret_cast<const int*>(prim));
+  const auto loop = [&](auto smooth, auto phong) {
+    if (one >= 0)
+      shadow_lane_loop<smooth, phong, true>(ps, hits, first, grid, R, S, one);
+    else
+      shadow_lane_loop<smooth, phong, false>(ps, hits, first, grid, R, S, 0);
+  };
   if (S.phong)
-    shadow_lane_loop<true, true>(ps, hits, first, grid, R, S);
+    loop(std::true_type{}, std::true_type{});
   else if (!ps.cache.corner_normal.empty())
-    shadow_lane_loop<true, false>(ps, hits, first, grid, R, S);
+    loop(std::true_type{}, std::false_type{});
   else
-    shadow_lane_loop<false, false>(ps, hits, first, grid, R, S);
+    loop(std::false_type{}, std::false_type{});
   return true;
 }
 
