@@ -46,6 +46,7 @@ find_package(nlohmann_json REQUIRED)
 # OpenCV; its pkg-config file has no such problem.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
 
 option(SHADELAB_WERROR "Treat compiler warnings as errors (CI sets it: .ci/run)" OFF)
@@ -137,7 +138,7 @@ add_library(shadelab_lib
   src/shading/shading.cpp
   src/shading/shadow_lanes.cpp
   src/tile/hits.cpp)
-add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio)
+add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio shadelab-exr)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
 # speculate floating-point operations (no FP traps are used) and sqrt need not set errno: no
 # other change to the arithmetic.
@@ -172,7 +173,7 @@ target_link_libraries(shadelab_internals INTERFACE shadelab_lib fmt::fmt OpenMP:
 set_source_files_properties(src/mesh/load_mesh.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHADELAB_IMPORTER_BUILD_PATH=\"$<TARGET_FILE:shadelab-import>\"")
 set_source_files_properties(src/image/image.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SHADELAB_IMAGEIO_BUILD_PATH=\"$<TARGET_FILE:shadelab-imageio>\"")
+  "SHADELAB_IMAGEIO_BUILD_PATH=\"$<TARGET_FILE:shadelab-imageio>\";SHADELAB_EXR_BUILD_PATH=\"$<TARGET_FILE:shadelab-exr>\"")
 
 # The image I/O module: OpenImageIO is linked only here and loaded on first use (image.cpp), so
 # that a process that writes no image does not pay the ~200 ms OpenImageIO costs to start.
@@ -180,6 +181,11 @@ add_library(shadelab-imageio MODULE src/imageio/oiio_codec.cpp)
 target_link_libraries(shadelab-imageio PRIVATE PkgConfig::OIIO)
 target_include_directories(shadelab-imageio PRIVATE src)
 set_target_properties(shadelab-imageio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+# EXR's own module: OpenEXR loads in ~4 ms where OpenImageIO's module takes ~300 (image.cpp).
+add_library(shadelab-exr MODULE src/imageio/exr_codec.cpp)
+target_link_libraries(shadelab-exr PRIVATE PkgConfig::OPENEXR)
+target_include_directories(shadelab-exr PRIVATE src)
+set_target_properties(shadelab-exr PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
 
 # The programs' operator new (large blocks on huge pages): the program's, the importer's, and
 # the tests' and the bench's, so that they run the allocator the program runs.
@@ -253,7 +259,7 @@ endif()
 include(CMakePackageConfigHelpers)
 install(TARGETS shadelab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS shadelab-import RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/shadelab)
-install(TARGETS shadelab-imageio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/shadelab)
+install(TARGETS shadelab-imageio shadelab-exr LIBRARY DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/shadelab)
 install(TARGETS shadelab_lib EXPORT shadelabTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/shadelab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT shadelabTargets NAMESPACE shadelab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shadelab)

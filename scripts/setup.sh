@@ -3,7 +3,7 @@
 
 SHADELAB_PACKAGES=(
   build-essential cmake pkg-config
-  libembree-dev libopenimageio-dev libglm-dev libassimp-dev libtomlplusplus-dev
+  libembree-dev libopenimageio-dev libopenexr-dev libglm-dev libassimp-dev libtomlplusplus-dev
   libcli11-dev libfmt-dev zlib1g-dev libpng-dev libjpeg62-turbo-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin libgtest-dev libbenchmark-dev libosmesa6-dev python3-matplotlib
   pybind11-dev python3-dev python3-numpy python3-pytest

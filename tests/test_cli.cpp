@@ -397,7 +397,8 @@ namespace shadelab {
 namespace {
 
 // OpenImageIO lives in the image module, loaded on first use: the program does not link it, a
-// command that writes no image runs without the module, and one that does says why it cannot.
+// command that writes no image (or a PNG, or an EXR) runs without the module, and one that needs
+// it says why it cannot.
 TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
   std::string needed;
   {
@@ -416,13 +417,16 @@ TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
   EXPECT_EQ(test::run_cli("--help", missing).exit_code, 0);
   const test::CliResult info = test::run_cli("info " + scene.string(), missing);
   EXPECT_EQ(info.exit_code, 0) << info.err;
-  // PNG is shadelab's own writer (png.h); every other format needs the module.
-  const auto png = dir / "out.png";
-  const test::CliResult p =
-      test::run_cli(fmt::format("render {} -q -o {}", scene.string(), png.string()), missing);
-  EXPECT_EQ(p.exit_code, 0) << p.err;
-  EXPECT_TRUE(std::filesystem::exists(png));
-  const auto out = dir / "out.exr";
+  // PNG is shadelab's own writer (png.h) and EXR the EXR module's (OpenEXR); every other
+  // format needs the image module.
+  for (const char* ext : {"png", "exr"}) {
+    const auto image = dir / fmt::format("out.{}", ext);
+    const test::CliResult p =
+        test::run_cli(fmt::format("render {} -q -o {}", scene.string(), image.string()), missing);
+    EXPECT_EQ(p.exit_code, 0) << p.err;
+    EXPECT_TRUE(std::filesystem::exists(image)) << ext;
+  }
+  const auto out = dir / "out.tif";
   const test::CliResult r =
       test::run_cli(fmt::format("render {} -q -o {}", scene.string(), out.string()), missing);
   EXPECT_EQ(r.exit_code, 3);
@@ -431,6 +435,17 @@ TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
             "/nonexistent/libshadelab-imageio.so: cannot open shared object file: No such file "
             "or directory\n");
   EXPECT_FALSE(std::filesystem::exists(out));
+  // The EXR module, missing, is named as the image module is.
+  const auto exr = dir / "lost.exr";
+  const test::CliResult e = test::run_cli(
+      fmt::format("render {} -q -o {}", scene.string(), exr.string()),
+      "SHADELAB_EXR=/nonexistent/libshadelab-exr.so");
+  EXPECT_EQ(e.exit_code, 3);
+  EXPECT_EQ(e.err,
+            "shadelab: error: /nonexistent/libshadelab-exr.so: cannot be loaded: "
+            "/nonexistent/libshadelab-exr.so: cannot open shared object file: No such file "
+            "or directory\n");
+  EXPECT_FALSE(std::filesystem::exists(exr));
 }
 
 }  // namespace

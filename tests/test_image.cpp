@@ -14,6 +14,7 @@
 #include "shadelab/error.h"
 #include <fmt/format.h>
 
+#include "image/image_codec.h"
 #include "shadelab/image.h"
 #include "tile/tiles.h"
 #include "util.h"
@@ -57,6 +58,41 @@ TEST(Image, ExrRoundTripsLinearFloats) {
   ASSERT_EQ(back.width, 4);
   ASSERT_EQ(back.height, 3);
   for (std::size_t i = 0; i < im.pixels.size(); ++i) EXPECT_EQ(back.pixels[i], im.pixels[i]) << i;
+}
+
+// An EXR written by another program: half floats with a data window off the origin are read by
+// the EXR module as the window's floats; one with no R, G, B or Y channel (here only Z), which
+// the EXR module does not read, by the image module, as grey.
+TEST(Image, ExrsOfOtherWritersAreRead) {
+  test::TempDir dir;
+  const auto write = [&](const std::string& name, const std::vector<std::string>& channels,
+                         OIIO::TypeDesc type, int x, int y) {
+    const std::string path = (dir / name).string();
+    OIIO::ImageSpec spec(3, 2, int(channels.size()), type);
+    spec.x = x, spec.y = y;
+    spec.channelnames = channels;
+    std::vector<float> v(std::size_t(3 * 2) * channels.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.25f * float(i);  // exact in half
+    auto out = OIIO::ImageOutput::create(path);
+    EXPECT_TRUE(out && out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, v.data()) &&
+                out->close());
+    return path;
+  };
+  const std::string half = write("half.exr", {"R", "G", "B"}, OIIO::TypeDesc::HALF, 5, 7);
+  const std::string depth = write("depth.exr", {"Z"}, OIIO::TypeDesc::FLOAT, 0, 0);
+  ImageCodec::Decoded d;
+  const auto any = [](int, int, int, int) { return true; };
+  EXPECT_EQ(exr_codec().read(half, d, any), "");  // the EXR module reads it itself
+  EXPECT_EQ(exr_codec().read(depth, d, any), "no R, G, B or Y channel");
+  const Image rgb = read_image(half);
+  ASSERT_EQ(rgb.width, 3);
+  ASSERT_EQ(rgb.height, 2);
+  for (std::size_t i = 0; i < rgb.pixels.size(); ++i)
+    EXPECT_EQ(rgb.pixels[i], glm::vec3(0.75f * i, 0.75f * i + 0.25f, 0.75f * i + 0.5f)) << i;
+  const Image z = read_image(depth);
+  ASSERT_EQ(z.width, 3);
+  for (std::size_t i = 0; i < z.pixels.size(); ++i)
+    EXPECT_EQ(z.pixels[i], glm::vec3(0.25f * i)) << i;
 }
 
 TEST(Image, WriteLeavesNoTemporaryFileAndReplacesAtomically) {

@@ -34,21 +34,28 @@ namespace shadelab {
 
 namespace {
 
-// The image I/O module, loaded once (image_codec.h); a RunError when it cannot be.
-const ImageCodec* load_codec() {
-#ifdef SHADELAB_IMAGEIO_BUILD_PATH
-  const char* build_path = SHADELAB_IMAGEIO_BUILD_PATH;
-#else
-  const char* build_path = nullptr;
-#endif
-  const std::string path = find_companion("libshadelab-imageio.so", "image module",
-                                          "SHADELAB_IMAGEIO", build_path, false);
+// A codec module, loaded once (image_codec.h); a RunError when it cannot be.
+const ImageCodec* load_module(const char* file, const char* what, const char* variable,
+                              const char* build_path, const char* entry_name) {
+  const std::string path = find_companion(file, what, variable, build_path, false);
   void* module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process's life
   if (!module) throw RunError(fmt::format("{}: cannot be loaded: {}", path, ::dlerror()));
   using Entry = const ImageCodec* (*)();
-  const auto entry = reinterpret_cast<Entry>(::dlsym(module, "shadelab_image_codec_v1"));
-  if (!entry) throw RunError(fmt::format("{}: is not shadelab's image module", path));
+  const auto entry = reinterpret_cast<Entry>(::dlsym(module, entry_name));
+  if (!entry) throw RunError(fmt::format("{}: is not shadelab's {}", path, what));
   return entry();
+}
+
+#ifndef SHADELAB_IMAGEIO_BUILD_PATH
+#define SHADELAB_IMAGEIO_BUILD_PATH nullptr
+#endif
+#ifndef SHADELAB_EXR_BUILD_PATH
+#define SHADELAB_EXR_BUILD_PATH nullptr
+#endif
+
+const ImageCodec* load_codec() {
+  return load_module("libshadelab-imageio.so", "image module", "SHADELAB_IMAGEIO",
+                     SHADELAB_IMAGEIO_BUILD_PATH, "shadelab_image_codec_v1");
 }
 
 // Loaded by the first image read or written, on that thread. (Loading it in the background
@@ -81,6 +88,23 @@ std::string image_date_time() {
 const ImageCodec& image_codec() {
   static const ImageCodec* const loaded = load_codec();
   return *loaded;
+}
+
+const ImageCodec& exr_codec() {
+  static const ImageCodec* const loaded =
+      load_module("libshadelab-exr.so", "EXR module", "SHADELAB_EXR", SHADELAB_EXR_BUILD_PATH,
+                  "shadelab_exr_codec_v1");
+  return *loaded;
+}
+
+std::string read_decoded(const std::string& path, ImageCodec::Decoded& d,
+                         const ImageCodec::Accept& accept) {
+  if (lower_extension(path) == ".exr") {
+    const std::string why = exr_codec().read(path, d, accept);
+    if (why.empty() || why == "refused") return why;
+    d = ImageCodec::Decoded{};  // what OpenEXR does not read (or cannot), OpenImageIO may
+  }
+  return image_codec().read(path, d, accept);
 }
 
 std::string capture_stderr(const std::function<void()>& f) {
@@ -288,7 +312,7 @@ void write_image(const Image& image, OutputFile& file, const WriteOptions& optio
     file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     return;
   }
-  const ImageCodec& io = codec();
+  const ImageCodec& io = ext == ".exr" ? exr_codec() : codec();
   if (!io.can_write(path)) throw RunError(fmt::format("{}: cannot write images of type '{}'", path, ext));
   const bool linear = is_float_format(ext);
   // Encoded into memory, so that every byte reaches the file through OutputFile's checked
@@ -306,7 +330,7 @@ void write_image(const Image& image, OutputFile& file, const WriteOptions& optio
   const ImageCodec::Pixels pixels{image.width, image.height, linear,
                                   linear ? static_cast<const void*>(image.pixels.data())
                                          : static_cast<const void*>(codes.data()),
-                                  options.png_compression};
+                                  options.png_compression, team_size(0)};
   std::vector<unsigned char> bytes;
   errno = 0;
   std::string why = io.write(path, file.temporary(), in_memory, pixels, image_date_time(), bytes);
@@ -330,8 +354,8 @@ void write_image(const Image& image, const std::string& path, const WriteOptions
 Image read_image(const std::string& path) {
   ImageCodec::Decoded d;
   std::string why;
-  const std::string printed =
-      capture_stderr([&] { why = codec().read(path, d, [](int, int, int, int) { return true; }); });
+  const std::string printed = capture_stderr(
+      [&] { why = read_decoded(path, d, [](int, int, int, int) { return true; }); });
   if (!why.empty())
     throw InputError(fmt::format("{}: cannot be read: {}{}", path, why,
                                  printed.empty() ? "" : " (" + printed + ")"));

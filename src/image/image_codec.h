@@ -1,4 +1,4 @@
-// The image I/O module's interface. OpenImageIO is linked into a module of its own
+// The image I/O modules' interface. OpenImageIO is linked into a module of its own
 // (libshadelab-imageio.so, src/imageio/), which image.cpp loads with dlopen on first use: linking
 // Debian's OpenImageIO into the program costs ~200 ms at every start (its 260 shared libraries'
 // loading and constructors), which `--help`, `info` and bad-input errors would otherwise pay.
@@ -23,6 +23,7 @@ struct ImageCodec {
     bool linear = false;
     const void* data = nullptr;
     int png_compression = 2;  // zlib's level, 0–9, for a PNG (image.h WriteOptions)
+    int threads = 1;          // the encoder's, where it has a pool of its own (OpenEXR's)
   };
   // Encodes `pixels` in the format of `path`'s extension: into `bytes` when in_memory, else to
   // the file `file_path`. Tags the colour space, "Software" and DateTime (empty: none). Returns
@@ -56,6 +57,16 @@ namespace shadelab {
 
 // The image module, loaded on first use (image.cpp). Throws RunError when it cannot be loaded.
 const ImageCodec& image_codec();
+
+// The EXR module (libshadelab-exr.so: OpenEXR, ~4 ms to load against OpenImageIO's ~300), loaded
+// on first use; it writes every .exr and reads those with R, G, B or Y channels.
+const ImageCodec& exr_codec();
+
+// ImageCodec::read of the codec for `path`: an .exr by the EXR module (libshadelab-exr.so,
+// OpenEXR), and by the image module where that one cannot read it; anything else by the image
+// module. Throws RunError when a module it needs cannot be loaded.
+std::string read_decoded(const std::string& path, ImageCodec::Decoded& d,
+                         const ImageCodec::Accept& accept);
 
 // Runs `f` with the process's stderr (fd 2) sent to a buffer, and returns what was written
 // there: a library's own messages (libpng's "libpng error: …") become part of shadelab's one

@@ -290,7 +290,7 @@ std::shared_ptr<const Texture> read_texture(const std::string& path, const std::
   };
   ImageCodec::Decoded d;
   std::string why;
-  const std::string printed = capture_stderr([&] { why = image_codec().read(path, d, accept); });
+  const std::string printed = capture_stderr([&] { why = read_decoded(path, d, accept); });
   if (!refused.empty()) throw TextureLimitError(refused);
   if (!why.empty())
     throw InputError(fmt::format("{}: cannot be read: {}{}", where, printable(why),
