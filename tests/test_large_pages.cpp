@@ -25,7 +25,7 @@ std::uintptr_t offset_in_huge_page(const void* p) {
 
 TEST(LargePages, LargeBlocksAreHugePageMappingsAndSmallOnesAreNot) {
   if (!kReplaced) GTEST_SKIP() << "a sanitizer's operator new";
-  for (const std::size_t n : {kMiB / 4, kMiB / 4 + 1, kMiB, 2 * kMiB, 2 * kMiB + 1,
+  for (const std::size_t n : {kMiB / 2, kMiB / 2 + 1, kMiB, 2 * kMiB, 2 * kMiB + 1,
                               2 * kMiB * 7 - 64, 100 * kMiB}) {
     std::unique_ptr<std::uint8_t[]> block(new std::uint8_t[n]);
     EXPECT_EQ(offset_in_huge_page(block.get()), 64u) << n;
@@ -34,7 +34,7 @@ TEST(LargePages, LargeBlocksAreHugePageMappingsAndSmallOnesAreNot) {
   }
   // Below the threshold: malloc's, at whatever offset it chooses; freed by free().
   for (int i = 0; i < 1000; ++i) {
-    std::vector<int> small(std::size_t(1) << (i % 16));  // up to 128 KiB
+    std::vector<int> small(std::size_t(1) << (i % 17));  // up to 256 KiB
     small.back() = i;
     EXPECT_EQ(small.back(), i);
   }

@@ -1,5 +1,5 @@
 // Large allocations on transparent huge pages: the program's (and the tests' and the bench's)
-// global operator new, for blocks of kLargeBlock (256 KiB) and more.
+// global operator new, for blocks of kLargeBlock (512 KiB) and more.
 //
 // Why: the first touch of a fresh page is a page fault, and on a virtual machine a 4 KiB fault
 // costs ~13 µs — 256 MiB first touched took 0.8–1.0 s here, the same memory as 2 MiB pages
@@ -37,12 +37,12 @@
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
-// From 256 KiB: its first touch is one fault instead of 64 or more (a 1.4 MB block: 3.2 ms on
-// 4 KiB pages, 0.3 ms here). A block that small wastes most of its page, but few are alive at
-// once: a 1080p still of a 52k- or 75k-triangle scan ran 1.12–1.14× faster as a whole process
-// than with a 1 MiB threshold, its peak 1.4–2.2 MiB higher; 128 KiB gained nothing more and
-// cost 7 MiB.
-constexpr std::size_t kLargeBlock = std::size_t(1) << 18;
+// From 512 KiB: its first touch is one fault instead of 128 or more (a 1.4 MB block: 3.2 ms on
+// 4 KiB pages, 0.3 ms here), and it wastes less than three quarters of its page. Against a
+// 1 MiB threshold, a 1080p still of a 52k- or 75k-triangle scan ran 1.11–1.14× faster as a
+// whole process at the same peak; 256 KiB gained no more and raised a small frame's peak by
+// 10 MiB (the bunny's load and prepare), 128 KiB by more.
+constexpr std::size_t kLargeBlock = std::size_t(1) << 19;
 constexpr std::size_t kHeader = 64;  // keeps the block 64-byte aligned (a cache line)
 constexpr std::uint64_t kMagic = 0x736c2d6c61726765ull;  // "sl-large"
 
