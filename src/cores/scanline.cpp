@@ -72,7 +72,7 @@ struct Edge {
 // The first sample index at or after coordinate v (in pixels) on an axis with k samples per
 // pixel: samples sit at (c + 0.5)/k. Clamped, so far-off vertices cannot overflow.
 inline int first_sample_at_or_after(double v, int k) {
-  return int(std::ceil(std::clamp(v, -kGuard, kGuard) * k - 0.5));
+  return int(std::ceil(std::min(std::max(v, -kGuard), kGuard) * k - 0.5));  // vectorises
 }
 
 // A screen triangle set up for scan conversion, once a frame: its edges, sorted top to bottom,
@@ -454,10 +454,8 @@ void row_spans(const TriangleSetup& t, int r0, int rows, int x_first, int x_end,
     out.q[i] = (upper ? ua.q : loa.q) + (upper ? uda.q : loda.q) * dy;
     out.a1[i] = (upper ? ua.a1 : loa.a1) + (upper ? uda.a1 : loda.a1) * dy;
     out.a2[i] = (upper ? ua.a2 : loa.a2) + (upper ? uda.a2 : loda.a2) * dy;
-    // first_sample_at_or_after(·, 1), its clamp as min and max (the same for every number)
-    const int first = int(std::ceil(std::min(std::max(left_x, -kGuard), kGuard) - 0.5));
-    const int end = int(std::ceil(std::min(std::max(right_x, -kGuard), kGuard) - 0.5));
-    out.c0[i] = std::max(first, x_first), out.c1[i] = std::min(end, x_end);
+    out.c0[i] = std::max(first_sample_at_or_after(left_x, 1), x_first);
+    out.c1[i] = std::min(first_sample_at_or_after(right_x, 1), x_end);
   }
 }
 

@@ -144,7 +144,8 @@ class StripDeflater {
     const int r = deflate(&z_, last ? Z_FINISH : Z_SYNC_FLUSH);
     if (!(last ? r == Z_STREAM_END : r == Z_OK && z_.avail_in == 0))
       throw std::runtime_error("zlib: deflate failed");
-    return std::vector<std::uint8_t>(scratch_.begin(), scratch_.begin() + std::ptrdiff_t(z_.total_out));
+    const auto end = scratch_.begin() + std::ptrdiff_t(z_.total_out);
+    return std::vector<std::uint8_t>(scratch_.begin(), end);
   }
 
  private:
