@@ -192,7 +192,8 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* rgb, int width, int hei
 
   // Filtered rows, the zlib stream's content: every strip's rows at once, in parallel (and so
   // not zero-filled first: each row is first touched by the thread that filters it).
-  const std::unique_ptr<std::uint8_t[]> filtered_rows(new std::uint8_t[filtered_row * std::size_t(height)]);
+  const std::unique_ptr<std::uint8_t[]> filtered_rows(
+      new std::uint8_t[filtered_row * std::size_t(height)]);
   std::uint8_t* const filtered = filtered_rows.get();
   std::vector<std::vector<std::uint8_t>> deflated(static_cast<std::size_t>(strips));
   std::vector<uLong> adler(static_cast<std::size_t>(strips));

@@ -23,7 +23,8 @@ namespace {
 // offset table, so the stream is a vector with a write position.
 class MemoryStream final : public Imf::OStream {
  public:
-  explicit MemoryStream(std::vector<unsigned char>& bytes) : Imf::OStream("memory"), bytes_(bytes) {}
+  explicit MemoryStream(std::vector<unsigned char>& bytes)
+      : Imf::OStream("memory"), bytes_(bytes) {}
   void write(const char c[], int n) override {
     const std::size_t end = at_ + std::size_t(n);
     if (end > bytes_.size()) bytes_.resize(end);
