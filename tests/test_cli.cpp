@@ -426,26 +426,24 @@ TEST(Cli, TheImageModuleIsLoadedOnlyToReadOrWriteImages) {
     EXPECT_EQ(p.exit_code, 0) << p.err;
     EXPECT_TRUE(std::filesystem::exists(image)) << ext;
   }
-  const auto out = dir / "out.tif";
-  const test::CliResult r =
-      test::run_cli(fmt::format("render {} -q -o {}", scene.string(), out.string()), missing);
-  EXPECT_EQ(r.exit_code, 3);
-  EXPECT_EQ(r.err,
-            "shadelab: error: /nonexistent/libshadelab-imageio.so: cannot be loaded: "
-            "/nonexistent/libshadelab-imageio.so: cannot open shared object file: No such file "
-            "or directory\n");
-  EXPECT_FALSE(std::filesystem::exists(out));
-  // The EXR module, missing, is named as the image module is.
-  const auto exr = dir / "lost.exr";
-  const test::CliResult e = test::run_cli(
-      fmt::format("render {} -q -o {}", scene.string(), exr.string()),
-      "SHADELAB_EXR=/nonexistent/libshadelab-exr.so");
-  EXPECT_EQ(e.exit_code, 3);
-  EXPECT_EQ(e.err,
-            "shadelab: error: /nonexistent/libshadelab-exr.so: cannot be loaded: "
-            "/nonexistent/libshadelab-exr.so: cannot open shared object file: No such file "
-            "or directory\n");
-  EXPECT_FALSE(std::filesystem::exists(exr));
+  // A module that cannot be loaded is named, and nothing is written: the image module for a
+  // TIFF, the EXR module for an EXR.
+  struct Lost {
+    const char *file, *variable, *module;
+  };
+  for (const Lost& m : {Lost{"out.tif", "SHADELAB_IMAGEIO", "libshadelab-imageio.so"},
+                        Lost{"lost.exr", "SHADELAB_EXR", "libshadelab-exr.so"}}) {
+    const auto out = dir / m.file;
+    const std::string lost = fmt::format("/nonexistent/{}", m.module);
+    const test::CliResult r =
+        test::run_cli(fmt::format("render {} -q -o {}", scene.string(), out.string()),
+                      fmt::format("{}={}", m.variable, lost));
+    EXPECT_EQ(r.exit_code, 3);
+    EXPECT_EQ(r.err, fmt::format("shadelab: error: {0}: cannot be loaded: {0}: cannot open shared "
+                                 "object file: No such file or directory\n",
+                                 lost));
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
 }
 
 }  // namespace
