@@ -165,37 +165,47 @@ TEST(Raycast, HitsCarryBarycentricsAndViewDepth) {
 // leaves a missed ray's u and v as they were; the ray-cast core once passed on a stack frame's
 // leftovers, which the shading core's shadowed Gouraud turned into a NaN background pixel.)
 TEST(Raycast, AMissIsZeroBarycentricsWhateverTheBufferHeld) {
-  // A small plane in the middle of a 16×16 frame: a ring of misses round it.
-  const SceneFile s = plane_facing_the_eye(1);
-  const PreparedScene ps = prepare(s);
-  for (const Core core : {Core::Raycast, Core::Scanline}) {
-    SCOPED_TRACE(name_of(core));
-    const std::unique_ptr<TileKernel> kernel = make_kernel(core, ps, CoreOptions{});
-    kernel->begin_frame(1);
-    const Tile tile{0, 0, 8, 8};  // the frame's top-left quarter: misses and hits
-    SampleBuffer buffer;
-    buffer.resize(64, false);
-    TileHits hits = buffer.hits();
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    std::fill(hits.b1, hits.b1 + 64, nan);
-    std::fill(hits.b2, hits.b2 + 64, nan);
-    std::fill(hits.depth, hits.depth + 64, nan);
-    kernel->trace_tile(tile, hits);
-    int misses = 0, hit = 0;
-    for (std::size_t i = 0; i < 64; ++i) {
-      const Hit h = hits.at(i);
-      if (h.prim != kMiss) {
-        ++hit;
-        EXPECT_TRUE(std::isfinite(h.b1) && std::isfinite(h.b2) && std::isfinite(h.depth)) << i;
-        continue;
+  // A small plane in the middle of a 16×16 frame: a ring of misses round it; and in the middle
+  // of a 96×96 frame, whose corner tile no triangle reaches (the scanline core writes such a
+  // tile's misses at once, without scanning).
+  struct Case {
+    int size;
+    Tile tile;
+    bool hits_too;
+  };
+  for (const Case& c : {Case{16, Tile{0, 0, 8, 8}, true}, Case{96, Tile{0, 0, 32, 32}, false}}) {
+    SceneFile s = plane_facing_the_eye(1);
+    s.scene.image.width = s.scene.image.height = c.size;
+    const PreparedScene ps = prepare(s);
+    for (const Core core : {Core::Raycast, Core::Scanline}) {
+      SCOPED_TRACE(fmt::format("{}, {}²", name_of(core), c.size));
+      const std::unique_ptr<TileKernel> kernel = make_kernel(core, ps, CoreOptions{});
+      kernel->begin_frame(1);
+      const std::size_t n = c.tile.pixels();
+      SampleBuffer buffer;
+      buffer.resize(n, false);
+      TileHits hits = buffer.hits();
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      std::fill(hits.b1, hits.b1 + n, nan);
+      std::fill(hits.b2, hits.b2 + n, nan);
+      std::fill(hits.depth, hits.depth + n, nan);
+      kernel->trace_tile(c.tile, hits);
+      std::size_t misses = 0, hit = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Hit h = hits.at(i);
+        if (h.prim != kMiss) {
+          ++hit;
+          EXPECT_TRUE(std::isfinite(h.b1) && std::isfinite(h.b2) && std::isfinite(h.depth)) << i;
+          continue;
+        }
+        ++misses;
+        EXPECT_EQ(h.b1, 0.f) << i;
+        EXPECT_EQ(h.b2, 0.f) << i;
+        EXPECT_EQ(h.depth, std::numeric_limits<float>::infinity()) << i;
       }
-      ++misses;
-      EXPECT_EQ(h.b1, 0.f) << i;
-      EXPECT_EQ(h.b2, 0.f) << i;
-      EXPECT_EQ(h.depth, std::numeric_limits<float>::infinity()) << i;
+      EXPECT_GT(misses, 0u);
+      EXPECT_EQ(hit > 0, c.hits_too);
     }
-    EXPECT_GT(misses, 0);
-    EXPECT_GT(hit, 0);
   }
 }
 
