@@ -111,6 +111,7 @@ add_library(shadelab_lib
   src/cores/reference.cpp
   src/cores/registry.cpp
   src/cores/scanline.cpp
+  src/cores/scanline_bins.cpp
   src/cores/shadow_maps.cpp
   src/frame/film.cpp
   src/frame/render.cpp
@@ -150,7 +151,7 @@ set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp
   PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
 set_source_files_properties(src/shading/shading.cpp src/shading/shadow_lanes.cpp
-  src/cores/scanline.cpp
+  src/cores/scanline.cpp src/cores/scanline_bins.cpp
   src/cores/shadow_maps.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 # include/shadelab: the installed headers, the library's surface; src: the layers' own headers,
