@@ -138,6 +138,7 @@ add_library(shadelab_lib
   src/shading/prepare.cpp
   src/shading/shading.cpp
   src/shading/shadow_lanes.cpp
+  src/shading/texture_lanes.cpp
   src/tile/hits.cpp)
 add_dependencies(shadelab_lib shadelab_embedded shadelab-import shadelab-imageio shadelab-exr)
 # The shading core's lane loops and the scanline core's spans vectorise only if GCC may
@@ -151,6 +152,7 @@ set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp
   PROPERTIES COMPILE_DEFINITIONS
   "TOML_HEADER_ONLY=1;TOML_FLOAT_CHARCONV=1")
 set_source_files_properties(src/shading/shading.cpp src/shading/shadow_lanes.cpp
+  src/shading/texture_lanes.cpp
   src/cores/scanline.cpp src/cores/scanline_bins.cpp
   src/cores/shadow_maps.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
