@@ -6,18 +6,21 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfIO.h>
-#include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
 
 #include <cstring>
 #include <exception>
+#include <memory>
 
 #include "image/image_codec.h"
 
 namespace shadelab {
 namespace {
+
+constexpr const char* kRgb[3] = {"R", "G", "B"};
 
 // An EXR into memory (ImageCodec::write's in_memory): OpenEXR seeks back to write the line
 // offset table, so the stream is a vector with a write position.
@@ -55,24 +58,21 @@ class ExrCodec final : public ImageCodec {
       if (Imf::globalThreadCount() != pixels.threads) Imf::setGlobalThreadCount(pixels.threads);
       Imf::Header header(pixels.width, pixels.height);
       header.compression() = Imf::ZIP_COMPRESSION;
-      for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+      for (const char* c : kRgb) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
       header.insert("Software", Imf::StringAttribute("shadelab"));
       if (!date_time.empty()) Imf::addCapDate(header, date_time);
       char* const base = static_cast<char*>(const_cast<void*>(pixels.data));
       const std::size_t pixel = 3 * sizeof(float), row = pixel * std::size_t(pixels.width);
       Imf::FrameBuffer frame;
       for (int c = 0; c < 3; ++c)
-        frame.insert(c == 0 ? "R" : c == 1 ? "G" : "B",
-                     Imf::Slice(Imf::FLOAT, base + c * sizeof(float), pixel, row));
+        frame.insert(kRgb[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), pixel, row));
       MemoryStream memory(bytes);
-      auto write_to = [&](Imf::OutputFile&& file) {
-        file.setFrameBuffer(frame);
-        file.writePixels(pixels.height);
-      };
-      if (in_memory)
-        write_to(Imf::OutputFile(memory, header));
-      else
-        write_to(Imf::OutputFile(file_path.c_str(), header));
+      // Closed (its line offsets written) when it goes out of scope.
+      const std::unique_ptr<Imf::OutputFile> file =
+          in_memory ? std::make_unique<Imf::OutputFile>(memory, header)
+                    : std::make_unique<Imf::OutputFile>(file_path.c_str(), header);
+      file->setFrameBuffer(frame);
+      file->writePixels(pixels.height);
     } catch (const std::exception& e) {
       return e.what();
     }
@@ -106,7 +106,7 @@ class ExrCodec final : public ImageCodec {
                            std::ptrdiff_t(window.min.y) * std::ptrdiff_t(row);
       Imf::FrameBuffer frame;
       for (int c = 0; c < d.channels; ++c)
-        frame.insert(rgb ? (c == 0 ? "R" : c == 1 ? "G" : "B") : "Y",
+        frame.insert(rgb ? kRgb[c] : "Y",
                      Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), pixel, row));
       file.setFrameBuffer(frame);
       file.readPixels(window.min.y, window.max.y);
