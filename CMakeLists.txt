@@ -112,7 +112,9 @@ add_library(shadelab_lib
   src/cores/registry.cpp
   src/cores/scanline.cpp
   src/cores/scanline_bins.cpp
+  src/cores/shadow_casters.cpp
   src/cores/shadow_maps.cpp
+  src/cores/shadow_windows.cpp
   src/frame/film.cpp
   src/frame/render.cpp
   src/image/image.cpp

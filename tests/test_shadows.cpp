@@ -4,6 +4,7 @@
 // rendering with and without `shadows = true`: a pixel the shadow darkens is in it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -15,6 +16,7 @@
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/shapes.h"
+#include "cores/shadow_casters.h"
 #include "cores/shadow_maps.h"
 #include "util.h"
 
@@ -358,8 +360,10 @@ TEST(Shadows, PcfFiltersTheEdgeIntoFractions) {
 }
 
 // Holds `ps`'s windowed shadow maps to whole faces: every texel of each face's window the same
-// float as the whole face's there, and every sample's visibility the same bit for bit; returns
-// the windows' texels.
+// float as the whole face's there — or −∞ where the whole face holds a planar caster that
+// nothing lies behind (shadow_casters), which the windowed maps leave out: along the light's
+// rays it is met after every other caster, so that elsewhere the nearest key is the same — and
+// every sample's visibility the same bit for bit; returns the windows' texels.
 std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
   ps.shadow_maps.windows = false;
   ShadowMaps whole(ps, ps.shadow_maps);
@@ -374,7 +378,7 @@ std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
   const std::vector<float> windowed_visibility = visibilities();
 
   const int size = ps.shadow_maps.size;
-  std::size_t faces = 0, texels = 0, differ = 0;
+  std::size_t faces = 0, texels = 0, differ = 0, left_out = 0;
   for (std::size_t l = 0; l < whole.faces().size(); ++l)
     for (std::size_t f = 0; f < whole.faces()[l].size(); ++f) {
       const ShadowMaps::Face &a = windowed.faces()[l][f], &b = whole.faces()[l][f];
@@ -387,10 +391,19 @@ std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
         for (int x = 0; x < a.w; ++x) {
           const float p = a.depth[std::size_t(y) * std::size_t(a.w) + std::size_t(x)];
           const float q = b.depth[std::size_t(y + a.y0) * std::size_t(size) + std::size_t(x + a.x0)];
-          differ += std::memcmp(&p, &q, sizeof(float)) != 0;
+          const bool same = std::memcmp(&p, &q, sizeof(float)) == 0;
+          left_out += !same && p == -HUGE_VALF;
+          differ += !same && p != -HUGE_VALF;
         }
     }
   EXPECT_EQ(differ, 0u) << "texels of the windows";
+  const std::vector<std::vector<char>> casts = shadow_casters(ps);
+  const bool all_cast = std::all_of(casts.begin(), casts.end(), [](const std::vector<char>& c) {
+    return std::all_of(c.begin(), c.end(), [](char x) { return x != 0; });
+  });
+  if (all_cast) {
+    EXPECT_EQ(left_out, 0u) << "texels left out with every object a caster";
+  }
   EXPECT_EQ(whole.texels(), faces * std::size_t(size) * std::size_t(size));
   EXPECT_EQ(windowed.texels(), texels);
 
@@ -455,6 +468,52 @@ TEST(Shadows, MapWindowsHoldWhatWholeFacesHoldWhereTheCameraLooks) {
   SCOPED_TRACE("scenes/shadows.toml");
   PreparedScene ps = prepare(load_scene(test::source_dir() / "scenes/shadows.toml"));
   expect_windows_hold_whole_faces(ps);
+}
+
+// A planar object casts into the scanline core's maps only where something lies behind it from
+// the light: the plane under the sphere with the light above (point or directional) does not,
+// and faces that would hold only it are not rendered; with the light below the plane, the
+// sphere sunk through it, or a directional light along the plane, it casts. (The sphere is
+// object 0, the plane object 1.)
+TEST(Shadows, APlaneThatNothingLiesBehindIsNoCaster) {
+  const auto casters = [](const ShadowScene& s) {
+    const PreparedScene ps = prepare(test::scene_from_toml(scene_toml(s, true)));
+    return shadow_casters(ps);
+  };
+  const std::vector<std::vector<char>> above{{1, 0}}, casts{{1, 1}};
+  ShadowScene below, sunk, directional, along;
+  below.light = {-2.0, -5.0, 1.5};
+  sunk.gap = -1.5;
+  directional.directional = true, directional.light = {0.3, -1.0, -0.2};
+  along.directional = true, along.light = {1.0, 0.0, 0.0};
+  EXPECT_EQ(casters(ShadowScene{}), above);
+  EXPECT_EQ(casters(directional), above);
+  EXPECT_EQ(casters(below), casts);
+  EXPECT_EQ(casters(sunk), casts);
+  EXPECT_EQ(casters(along), casts);
+  // Above the plane: a face that would hold the plane alone (where the camera sees it) holds
+  // nothing and is not rendered; every face rendered holds a caster.
+  ShadowScene s;
+  s.render = "shadow_map = 256\n";
+  PreparedScene ps = prepare(test::scene_from_toml(scene_toml(s, true)));
+  ShadowMaps windowed(ps, ps.shadow_maps);
+  windowed.render(2);
+  ps.shadow_maps.windows = false;
+  ShadowMaps whole(ps, ps.shadow_maps);
+  whole.render(2);
+  const auto finite = [](const ShadowMaps::Face& f) {
+    return std::count_if(f.depth, f.depth + std::size_t(f.w) * std::size_t(f.h),
+                         [](float k) { return k != -HUGE_VALF; });
+  };
+  int skipped = 0;
+  for (std::size_t f = 0; f < 6; ++f) {
+    const ShadowMaps::Face &a = windowed.faces()[0][f], &b = whole.faces()[0][f];
+    if (a.w > 0) {
+      EXPECT_GT(finite(a), 0) << "face " << f;
+    }
+    skipped += a.w == 0 && finite(b) > 0;
+  }
+  EXPECT_GT(skipped, 0);
 }
 
 // A model's --shadows and --ground: info names the light that casts and the ground, which lies

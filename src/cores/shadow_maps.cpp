@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 
 #include "base/memory.h"
+#include "cores/shadow_casters.h"
+#include "cores/shadow_windows.h"
 #include "shadelab/error.h"
 #include "shading/shading.h"
 
@@ -27,8 +29,6 @@ struct MapTriangle {
 };
 
 namespace {
-
-constexpr int kMapTile = 64;  // texels a side of the map's tiles, one bin each
 
 
 // The six faces round a point light at `origin`: +x −x +y −y +z −z, each 90° wide.
@@ -161,102 +161,6 @@ void scan(const MapTriangle& t, bool perspective, int x0, int y0, int x1, int y1
   }
 }
 
-// A ball that holds every point from which a sample on triangle (a, b, c) looks its shadow up:
-// the triangle, the shadow terminator's lift off it (shadow_lanes.cpp; with corner normals `n`,
-// none without), and float's rounding of the points. The lift is Σ wᵢ·max(0, −(p − cornerᵢ)·nᵢ)
-// along the nᵢ (Σ wᵢ = 1): at most the largest |(p − cornerᵢ)·nᵢ|, and as p − cornerᵢ lies in
-// the triangle's plane, that is at most the longest edge times nᵢ's part across the plane.
-struct Ball {
-  glm::dvec3 c;
-  double r;
-};
-
-Ball receiver_ball(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
-                   const glm::vec3* n) {
-  const glm::dvec3 m = (a + b + c) / 3.0;
-  const double reach = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
-  double lift = 0.0;
-  if (n) {
-    const double edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
-    const glm::dvec3 g = glm::cross(b - a, c - a);
-    const double len = glm::length(g);
-    double across = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const glm::dvec3 ni(n[i]);
-      across = std::max(across, len > 0.0 ? glm::length(ni - glm::dot(ni, g / len) * (g / len))
-                                          : glm::length(ni));
-    }
-    lift = edge * across;
-  }
-  const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
-  return {m, reach + lift + rounding};
-}
-
-// Whether the camera can see a point of the ball: in front of its near plane and inside the
-// four side planes of its view.
-bool in_view(const CameraFrame& cam, const Ball& b) {
-  const glm::dvec3 c = b.c;
-  const double x = glm::dot(c, glm::dvec3(cam.right)), y = glm::dot(c, glm::dvec3(cam.up)),
-               z = glm::dot(c, glm::dvec3(cam.forward));
-  if (z + b.r < double(cam.near)) return false;
-  const double ty = double(cam.tan_half_fov), tx = ty * double(cam.aspect);
-  // The side plane x = tx·z has the outward normal (1, −tx)/√(1 + tx²); y likewise.
-  const double kx = b.r * std::sqrt(1.0 + tx * tx), ky = b.r * std::sqrt(1.0 + ty * ty);
-  return x - tx * z <= kx && -x - tx * z <= kx && y - ty * z <= ky && -y - ty * z <= ky;
-}
-
-// A window of a face's plane, in its coordinates: [−1, 1]² is the whole face.
-struct PlaneWindow {
-  double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
-  void add(double lx, double ly, double hx, double hy) {
-    x0 = std::min(x0, lx), y0 = std::min(y0, ly), x1 = std::max(x1, hx), y1 = std::max(y1, hy);
-  }
-  void add(const PlaneWindow& w) { add(w.x0, w.y0, w.x1, w.y1); }
-};
-
-// Adds to `w` where the ball's points can fall on the face: nothing when the ball misses the
-// face's 90° pyramid (perspective) and the whole face when it reaches the light's near plane.
-void add_ball(const ShadowMaps::Face& f, const Ball& b, PlaneWindow& w) {
-  const glm::dvec3 rel = b.c - glm::dvec3(f.origin);
-  const double x = glm::dot(rel, glm::dvec3(f.right)), y = glm::dot(rel, glm::dvec3(f.up)),
-               z = glm::dot(rel, glm::dvec3(f.forward)), r = b.r;
-  if (f.orthographic) {
-    const double e = double(f.half_extent);
-    w.add((x - r) / e, (y - r) / e, (x + r) / e, (y + r) / e);
-    return;
-  }
-  const double k = r * std::sqrt(2.0);  // the side planes x = ±z, y = ±z, normals (±1, −1)/√2
-  if (x - z > k || -x - z > k || y - z > k || -y - z > k) return;
-  if (z - r <= double(f.near)) {
-    w.add(-1.0, -1.0, 1.0, 1.0);
-    return;
-  }
-  // Every point of the ball has depth in [z − r, z + r] > 0 and x in [x − r, x + r]: x/depth is
-  // at most (x + r)/(z ∓ r) and at least (x − r)/(z ± r), the sign as the numerator's.
-  const auto hi = [&](double p) { return (p + r) / (p + r >= 0.0 ? z - r : z + r); };
-  const auto lo = [&](double p) { return (p - r) / (p - r >= 0.0 ? z + r : z - r); };
-  w.add(lo(x), lo(y), hi(x), hi(y));
-}
-
-// The texels of a face's window: those its plane window touches and `margin` more round it (a
-// filter's reach), within the face, out to whole tiles of the face's grid of kMapTile² (so that
-// each texel is scanned by the tile it has in a whole face, its barycentrics stepped from the
-// same row start: the same float, bit for bit).
-void set_window(ShadowMaps::Face& f, const PlaneWindow& pw, int size, int margin) {
-  f.x0 = f.y0 = f.w = f.h = 0;
-  if (!(pw.x0 <= pw.x1 && pw.y0 <= pw.y1)) return;
-  const auto texel = [&](double t) {  // clamped in double first: no int overflows
-    return int(std::floor(std::clamp(0.5 * (t + 1.0) * size, -1.0, double(size) + 1.0)));
-  };
-  // u = (x + 1)·size/2 from the left, v = (1 − y)·size/2 from the top.
-  const int u0 = std::max(0, texel(pw.x0) - margin), u1 = std::min(size, texel(pw.x1) + 1 + margin);
-  const int v0 = std::max(0, texel(-pw.y1) - margin), v1 = std::min(size, texel(-pw.y0) + 1 + margin);
-  if (u0 >= u1 || v0 >= v1) return;
-  const auto down = [](int t) { return t / kMapTile * kMapTile; };
-  const auto up = [&](int t) { return std::min(size, (t + kMapTile - 1) / kMapTile * kMapTile); };
-  f.x0 = down(u0), f.y0 = down(v0), f.w = up(u1) - f.x0, f.h = up(v1) - f.y0;
-}
-
 }  // namespace
 
 std::size_t shadow_map_bytes(const Lighting& lighting, int size) {
@@ -290,47 +194,49 @@ void ShadowMaps::render(int threads) {
       else
         faces = cube_faces(l.position, near);
     }
-  find_windows(threads);
-  for (std::vector<Face>& faces : faces_)
-    for (Face& f : faces) render_face(f, threads);
+  casts_ = triangle_casters();
+  find_windows(ps_, settings_, casts_, faces_, threads);
+  shadowed_ = shadowed_triangles(ps_, settings_, faces_, threads);
+  keys_.clear();
+  cubes_.assign(faces_.size(), CubeWindows{});
+  for (std::size_t l = 0; l < faces_.size(); ++l) render_faces(l, threads);
   rendered_ = true;
 }
 
-void ShadowMaps::find_windows(int threads) {
-  // Each face's window: where the balls round the triangles the camera can see fall on it.
-  const int size = settings_.size;
-  if (!settings_.windows) {
-    for (std::vector<Face>& faces : faces_)
-      for (Face& f : faces) f.x0 = f.y0 = 0, f.w = f.h = size;
-    return;
+std::vector<std::vector<char>> ShadowMaps::triangle_casters() const {
+  // Per shadowing light, per triangle, whether its object casts (shadow_casters; with whole
+  // faces, the baseline, every object casts). Empty where every one does.
+  std::vector<std::vector<char>> out(faces_.size());
+  if (!settings_.windows) return out;
+  const std::vector<std::vector<char>> objects = shadow_casters(ps_);
+  for (std::size_t l = 0; l < out.size(); ++l) {
+    if (std::all_of(objects[l].begin(), objects[l].end(), [](char c) { return c != 0; })) continue;
+    out[l].resize(ps_.triangles.size());
+    for (std::size_t o = 0; o < ps_.objects; ++o)
+      std::fill(out[l].begin() + ps_.object_first[o], out[l].begin() + ps_.object_first[o + 1],
+                objects[l][o]);
   }
-  const int margin = 1 + (settings_.filter == ShadowFilter::Pcf ? settings_.pcf / 2 : 0);
-  std::vector<std::size_t> first{0};  // faces_[l]'s windows from windows[first[l]]
-  for (const auto& faces : faces_) first.push_back(first.back() + faces.size());
-  std::vector<PlaneWindow> windows(first.back());
-  const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
-  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
-  const bool lifted = !ps_.cache.corner_normal.empty();
-#pragma omp parallel num_threads(resolve_threads(threads))
-  {
-    std::vector<PlaneWindow> mine(windows.size());
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t i = 0; i < nt; ++i) {
-      const glm::uvec3 t = ps_.triangles[std::size_t(i)];
-      const Ball b = receiver_ball(glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
-                                   glm::dvec3(ps_.positions[t.z]),
-                                   lifted ? &ps_.cache.corner_normal[3 * std::size_t(i)] : nullptr);
-      if (!in_view(ps_.camera, b)) continue;
-      for (std::size_t l = 0; l < faces_.size(); ++l)
-        for (std::size_t f = 0; f < faces_[l].size(); ++f)
-          add_ball(faces_[l][f], b, mine[first[l] + f]);
+  return out;
+}
+
+void ShadowMaps::render_faces(std::size_t l, int threads) {
+  std::vector<Face>& faces = faces_[l];
+  std::size_t texels = 0;
+  for (Face& f : faces) f.offset = texels, texels += std::size_t(f.w) * std::size_t(f.h);
+  // Not initialised here: each tile clears its own texels (render_face), in parallel. At least
+  // one key, −∞, for the lookups that read one where there is none (test_cube).
+  keys_.emplace_back(new float[std::max<std::size_t>(texels, 1)]);
+  if (texels == 0) keys_.back()[0] = -std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    Face& f = faces[i];
+    f.depth = keys_.back().get() + f.offset;
+    render_face(f, casts_[l], threads);
+    if (faces.size() == 6) {
+      CubeWindows& w = cubes_[l];
+      w.x0[i] = f.x0, w.y0[i] = f.y0, w.x1[i] = f.x0 + f.w - 1, w.y1[i] = f.y0 + f.h - 1;
+      w.w[i] = f.w, w.offset[i] = int(f.offset);
     }
-#pragma omp critical
-    for (std::size_t w = 0; w < windows.size(); ++w) windows[w].add(mine[w]);
   }
-  for (std::size_t l = 0; l < faces_.size(); ++l)
-    for (std::size_t f = 0; f < faces_[l].size(); ++f)
-      set_window(faces_[l][f], windows[first[l] + f], size, margin);
 }
 
 std::size_t ShadowMaps::texels() const {
@@ -340,11 +246,9 @@ std::size_t ShadowMaps::texels() const {
   return n;
 }
 
-void ShadowMaps::render_face(Face& face, int threads) const {
+void ShadowMaps::render_face(Face& face, const std::vector<char>& casts, int threads) const {
   const int size = settings_.size;
   if (face.w == 0 || face.h == 0) return;
-  // Not initialised here: each tile clears its own texels below, in parallel.
-  face.depth.reset(new float[std::size_t(face.w) * std::size_t(face.h)]);
   // Every triangle the face sees, projected once (in parallel: two slots a triangle, for the
   // pieces a near-plane clip makes), and binned to the window's tiles its box touches.
   const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
@@ -357,8 +261,9 @@ void ShadowMaps::render_face(Face& face, int threads) const {
     for (std::ptrdiff_t i = 0; i < nt; ++i) {
       const glm::uvec3 t = ps_.triangles[std::size_t(i)];
       out.clear();
-      clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
-                       glm::dvec3(ps_.positions[t.z]), size, out);
+      if (casts.empty() || casts[std::size_t(i)])
+        clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
+                         glm::dvec3(ps_.positions[t.z]), size, out);
       counts_[std::size_t(i)] = std::uint8_t(out.size());
       for (std::size_t k = 0; k < out.size(); ++k) pieces_[2 * std::size_t(i) + k] = out[k];
     }
@@ -386,7 +291,7 @@ void ShadowMaps::render_face(Face& face, int threads) const {
       for (int tx = tx0; tx <= tx1; ++tx)
         bins[std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx)].push_back(std::uint32_t(i));
   }
-  float* depth = face.depth.get();
+  float* depth = face.depth;
   const glm::ivec2 origin(face.x0, face.y0);
   for_each_tile(face.w, face.h, kMapTile, threads, [&](const Tile& tile, int) {
     for (int y = tile.y0; y < tile.y1; ++y)
@@ -441,18 +346,19 @@ ShadowMaps::Probe ShadowMaps::locate(const Face* faces, const glm::vec3& O, cons
   // In the map's keys: 1/z (perspective) or −z (orthographic); lit where the receiver's key,
   // moved towards the light by the bias, is at least the nearest surface's.
   const float receiver = f.orthographic ? -at.moved : at.moved > 0.f ? 1.f / at.moved : HUGE_VALF;
-  if (f.w == 0) return {};  // (never: a face no receiver reaches is never looked up)
+  if (f.w == 0) return {};  // a face that holds no caster where receivers look
   return {&f, at.cx, at.cy, receiver};
 }
 
 float ShadowMaps::visibility(const Probe& p) const {
   if (!p.face) return 1.f;
-  // Within the face's window, which holds every texel a receiver's filter reaches (find_windows)
-  // and ends only where that reach does or where the face ends: the clamp to it is the clamp
-  // to the face.
+  // The face's window holds every texel that a receiver's filter reaches and a caster covers
+  // (find_windows): a texel outside it holds no caster, and the test there is lit.
   const Face& f = *p.face;
-  const auto lit = [&](int x, int y) {  // one test at texel (x, y), clamped to the window
-    x = std::clamp(x, f.x0, f.x0 + f.w - 1) - f.x0, y = std::clamp(y, f.y0, f.y0 + f.h - 1) - f.y0;
+  const int last = settings_.size - 1;
+  const auto lit = [&](int x, int y) {  // one test at texel (x, y), clamped to the face
+    x = std::clamp(x, 0, last) - f.x0, y = std::clamp(y, 0, last) - f.y0;
+    if (x < 0 || y < 0 || x >= f.w || y >= f.h) return 1;  // no caster there (find_windows)
     return int(p.receiver >= f.depth[std::size_t(y) * std::size_t(f.w) + std::size_t(x)]);
   };
   const int k = filter_size(), r = k / 2;
@@ -496,6 +402,23 @@ void ShadowMaps::locate_cube(const Face* faces, const ShadowLanes& S, const Ligh
   }
 }
 
+void ShadowMaps::test_cube(const CubeWindows& W, const float* keys, const Lanes& lanes,
+                           const int* matters, float* visible) {
+  // visibility() of each lane's probe with one test, in one loop that vectorises: the lanes'
+  // keys gathered from the light's one block. The same test: lit where the receiver's key is at
+  // least the texel's (place() keeps the texel in its face). A lane with no face, or outside its
+  // face's window (no caster there), or whose visibility cannot matter is left as it is (lit).
+#pragma omp simd
+  for (int i = 0; i < kLanes; ++i) {
+    const int f = lanes.face[i], g = f >= 0 ? f : 0;
+    const int x = lanes.cx[i] - W.x0[g], y = lanes.cy[i] - W.y0[g];
+    const bool valid = (matters[i] != 0) & (f >= 0) & (x >= 0) & (y >= 0) &
+                       (lanes.cx[i] <= W.x1[g]) & (lanes.cy[i] <= W.y1[g]);
+    const float key = keys[valid ? W.offset[g] + y * W.w[g] + x : 0];
+    visible[i] = valid ? float(lanes.receiver[i] >= key) : visible[i];
+  }
+}
+
 void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
   for_each_shadow_block(ps_, tile, hits, [&](const ShadowLanes& S, const Light& light,
                                              float* visible, const int* matters) {
@@ -511,6 +434,11 @@ void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
     } else {
       Lanes lanes;
       locate_cube(faces, S, light, lanes);
+      if (filter_size() == 1) {
+        test_cube(cubes_[std::size_t(light.shadow_index)],
+                  keys_[std::size_t(light.shadow_index)].get(), lanes, matters, visible);
+        return;
+      }
       for (int i = 0; i < kLanes; ++i) {
         const int f = lanes.face[i];
         if (matters[i] && f >= 0 && faces[f].w > 0)
@@ -519,6 +447,11 @@ void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
     }
     for (int i = 0; i < kLanes; ++i)
       if (matters[i]) visible[i] = visibility(probes[i]);
+  }, [&](const std::uint32_t* prim) {
+    // No lane on a triangle that a caster's texels may reach (shadowed_triangles).
+    for (int i = 0; i < kLanes; ++i)
+      if (prim[i] != kMiss && shadowed_[prim[i]]) return false;
+    return true;
   });
 }
 

@@ -27,13 +27,15 @@ class ShadowMaps {
   ~ShadowMaps();
   // Renders each shadowing light's map from the prepared scene's positions, its faces' tiles
   // spread over `threads` threads: of each face only the window of texels that the points the
-  // camera can see may look up (none for a face they miss). Once: the prepared scene, and so the
-  // lights, the geometry and the camera, do not change under a core, and the next frame keeps
-  // the maps. Throws RunError when the maps cannot be held.
+  // camera can see may look up and that a caster covers (shadow_windows.h; none for a face
+  // where there are no such texels), of the objects that may cast (shadow_casters.h). Once: the
+  // prepared scene, and so the lights, the geometry and the camera, do not change under a
+  // core, and the next frame keeps the maps. Throws RunError when the maps cannot be held.
   void render(int threads);
   // The texels the maps hold (their windows' areas).
   std::size_t texels() const;
-  // hits.visibility(l) for the block's samples, every shadowing light l (shadow_lanes' points).
+  // hits.visibility(l) for the block's samples, every shadowing light l (shadow_lanes' points):
+  // lit without a lookup where no lane's triangle can reach a window (shadowed_triangles).
   void look_up(const Tile& tile, TileHits& hits) const;
 
   // One face: a view from the light and its depths (+∞ where nothing is seen).
@@ -44,21 +46,27 @@ class ShadowMaps {
     float half_extent = 1.f;  // orthographic: half the side of the square it covers
     float near = 0.f;         // perspective: the near plane's distance
     // The window of the size² texel grid the face holds: columns [x0, x0 + w), rows [y0, y0 + h)
-    // (w = h = 0: no receiver looks the face up, and it is not rendered).
+    // (w = h = 0: no receiver looks up a texel a caster covers, and it is not rendered). A
+    // lookup outside it is lit: no caster is there.
     int x0 = 0, y0 = 0, w = 0, h = 0;
     // w × h, row-major from the window's top: the nearest surface seen, as a key that grows
     // nearer the light — 1/z of its view depth z along forward (perspective), −z
-    // (orthographic); −∞ where nothing is seen.
-    std::unique_ptr<float[]> depth;
+    // (orthographic); −∞ where nothing is seen. Part of its light's one block of keys, from
+    // `offset` on (ShadowMaps::keys_).
+    float* depth = nullptr;
+    std::size_t offset = 0;
   };
 
   // Per shadowing light (Light::shadow_index) its faces, once rendered.
   const std::vector<std::vector<Face>>& faces() const { return faces_; }
 
  private:
-  // Each face's window (Face::x0 …): where the points the camera can see fall on it.
-  void find_windows(int threads);
-  void render_face(Face& face, int threads) const;
+  // Per shadowing light, per triangle, whether it casts (empty: every triangle does).
+  std::vector<std::vector<char>> triangle_casters() const;
+  // Shadowing light l's faces, into one block of keys (keys_, cubes_).
+  void render_faces(std::size_t l, int threads);
+  // One face's window, of the triangles `casts` marks (every one where it is empty).
+  void render_face(Face& face, const std::vector<char>& casts, int threads) const;
   // Where a receiver looks its shadow up: its face, the texel it falls in and its key (no face:
   // lit without a test, the light behind it).
   struct Probe {
@@ -75,6 +83,15 @@ class ShadowMaps {
     alignas(64) float receiver[kLanes];
   };
   void locate_cube(const Face* faces, const ShadowLanes& S, const Light& light, Lanes& out) const;
+  // A point light's six windows (Face::x0 …, the last column and row) and their offsets in the
+  // light's block of keys, as arrays a lane loop can index by face.
+  struct CubeWindows {
+    int x0[6] = {}, y0[6] = {}, x1[6] = {}, y1[6] = {}, w[6] = {}, offset[6] = {};
+  };
+  // The one-test lookup of a point light's lanes (no filter): visible[i] for the lanes that
+  // matter and have a face.
+  static void test_cube(const CubeWindows& w, const float* keys, const Lanes& lanes,
+                        const int* matters, float* visible);
   // The probe's visibility: one test, or the fraction of k × k (pcf).
   float visibility(const Probe& p) const;
   int filter_size() const { return settings_.filter == ShadowFilter::Pcf ? settings_.pcf : 1; }
@@ -87,6 +104,12 @@ class ShadowMaps {
   mutable std::vector<std::uint8_t> counts_;
   mutable std::vector<std::vector<std::uint32_t>> bins_;
   std::vector<std::vector<Face>> faces_;  // per shadowing light: 6 faces, or 1
+  // Per shadowing light, its faces' keys in one block, face after face: one index finds a
+  // texel of any face (the point light's lookup gathers them in one vector loop).
+  std::vector<std::unique_ptr<float[]>> keys_;
+  std::vector<CubeWindows> cubes_;  // per shadowing light (a point light's; else unused)
+  std::vector<std::vector<char>> casts_;  // triangle_casters()
+  std::vector<char> shadowed_;            // shadowed_triangles()
   bool rendered_ = false;
 };
 

@@ -6,8 +6,10 @@
 //   f_l = min(1, 1/(c0 + c1·d + c2·d²)) for a point light at distance d; 1 for a directional one
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -81,14 +83,21 @@ bool shadow_lanes(const PreparedScene& ps, const Tile& tile, const TileHits& hit
 // The walk every triangle core's shadow_tile makes: for each block of the tile's samples with
 // a hit, and each light that casts shadows, block(S, light, visible, matters) with the block's
 // lanes, the light's visibility array at the block, and which lanes' visibility can matter
-// (shadow_matters; the others are left lit). The core fills the rest.
-template <class Block>
+// (shadow_matters; the others are left lit). The core fills the rest. `lit(prim)`: true where
+// the core knows that every lane of the block whose triangles are prim[0 … kLanes) is lit by
+// every light (no caster reaches them); such a block is left lit without its lanes.
+template <class Block, class Lit>
 void for_each_shadow_block(const PreparedScene& ps, const Tile& tile, TileHits& hits,
-                           Block&& block) {
+                           Block&& block, Lit&& lit) {
   ShadowLanes S;
   int matters[kLanes];  // 0 or 1 (int: the lane loops that read it vectorise)
   const std::size_t n = tile.pixels() * std::size_t(ps.spp);
   for (std::size_t first = 0; first < n; first += kLanes) {
+    if (lit(hits.prim + first)) {
+      for (const Light& light : ps.lighting.lights)
+        if (light.shadows) std::fill_n(hits.visibility(light.shadow_index) + first, kLanes, 1.f);
+      continue;
+    }
     if (!shadow_lanes(ps, tile, hits, first, S)) continue;
     for (const Light& light : ps.lighting.lights) {
       if (!light.shadows) continue;
@@ -98,6 +107,12 @@ void for_each_shadow_block(const PreparedScene& ps, const Tile& tile, TileHits& 
       block(S, light, visible, matters);
     }
   }
+}
+template <class Block>
+void for_each_shadow_block(const PreparedScene& ps, const Tile& tile, TileHits& hits,
+                           Block&& block) {
+  for_each_shadow_block(ps, tile, hits, std::forward<Block>(block),
+                        [](const std::uint32_t*) { return false; });
 }
 
 // The colour of one hit seen through image point (px, py) (in pixels), as shade_samples gives

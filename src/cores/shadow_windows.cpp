@@ -1,0 +1,207 @@
+#include "cores/shadow_windows.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "tile/tiles.h"
+
+namespace shadelab {
+
+namespace {
+
+// The texels round a receiver's that its lookup may read: one for float's rounding of where it
+// falls, and a filter's reach.
+int receiver_margin(const ShadowMapSettings& s) {
+  return 1 + (s.filter == ShadowFilter::Pcf ? s.pcf / 2 : 0);
+}
+
+// A ball that holds every point from which a sample on triangle (a, b, c) looks its shadow up:
+// the triangle, the shadow terminator's lift off it (shadow_lanes.cpp; with corner normals `n`,
+// none without), and float's rounding of the points. The lift is Σ wᵢ·max(0, −(p − cornerᵢ)·nᵢ)
+// along the nᵢ (Σ wᵢ = 1): at most the largest |(p − cornerᵢ)·nᵢ|, and as p − cornerᵢ lies in
+// the triangle's plane, that is at most the longest edge times nᵢ's part across the plane.
+struct Ball {
+  glm::dvec3 c;
+  double r;
+};
+
+Ball receiver_ball(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                   const glm::vec3* n) {
+  const glm::dvec3 m = (a + b + c) / 3.0;
+  const double reach = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+  double lift = 0.0;
+  if (n) {
+    const double edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    const glm::dvec3 g = glm::cross(b - a, c - a);
+    const double len = glm::length(g);
+    double across = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const glm::dvec3 ni(n[i]);
+      across = std::max(across, len > 0.0 ? glm::length(ni - glm::dot(ni, g / len) * (g / len))
+                                          : glm::length(ni));
+    }
+    lift = edge * across;
+  }
+  const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
+  return {m, reach + lift + rounding};
+}
+
+// Whether the camera can see a point of the ball: in front of its near plane and inside the
+// four side planes of its view.
+bool in_view(const CameraFrame& cam, const Ball& b) {
+  const glm::dvec3 c = b.c;
+  const double x = glm::dot(c, glm::dvec3(cam.right)), y = glm::dot(c, glm::dvec3(cam.up)),
+               z = glm::dot(c, glm::dvec3(cam.forward));
+  if (z + b.r < double(cam.near)) return false;
+  const double ty = double(cam.tan_half_fov), tx = ty * double(cam.aspect);
+  // The side plane x = tx·z has the outward normal (1, −tx)/√(1 + tx²); y likewise.
+  const double kx = b.r * std::sqrt(1.0 + tx * tx), ky = b.r * std::sqrt(1.0 + ty * ty);
+  return x - tx * z <= kx && -x - tx * z <= kx && y - ty * z <= ky && -y - ty * z <= ky;
+}
+
+// A window of a face's plane, in its coordinates: [−1, 1]² is the whole face.
+struct PlaneWindow {
+  double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+  void add(double lx, double ly, double hx, double hy) {
+    x0 = std::min(x0, lx), y0 = std::min(y0, ly), x1 = std::max(x1, hx), y1 = std::max(y1, hy);
+  }
+  void add(const PlaneWindow& w) { add(w.x0, w.y0, w.x1, w.y1); }
+};
+
+// Where the ball's points can fall on the face: nothing when the ball misses the face's 90°
+// pyramid (perspective) and the whole face when it reaches the light's near plane.
+PlaneWindow ball_window(const ShadowMaps::Face& f, const Ball& b) {
+  PlaneWindow w;
+  const glm::dvec3 rel = b.c - glm::dvec3(f.origin);
+  const double x = glm::dot(rel, glm::dvec3(f.right)), y = glm::dot(rel, glm::dvec3(f.up)),
+               z = glm::dot(rel, glm::dvec3(f.forward)), r = b.r;
+  if (f.orthographic) {
+    const double e = double(f.half_extent);
+    w.add((x - r) / e, (y - r) / e, (x + r) / e, (y + r) / e);
+    return w;
+  }
+  const double k = r * std::sqrt(2.0);  // the side planes x = ±z, y = ±z, normals (±1, −1)/√2
+  if (x - z > k || -x - z > k || y - z > k || -y - z > k) return w;
+  if (z - r <= double(f.near)) {
+    w.add(-1.0, -1.0, 1.0, 1.0);
+    return w;
+  }
+  // Every point of the ball has depth in [z − r, z + r] > 0 and x in [x − r, x + r]: x/depth is
+  // at most (x + r)/(z ∓ r) and at least (x − r)/(z ± r), the sign as the numerator's.
+  const auto hi = [&](double p) { return (p + r) / (p + r >= 0.0 ? z - r : z + r); };
+  const auto lo = [&](double p) { return (p - r) / (p - r >= 0.0 ? z + r : z - r); };
+  w.add(lo(x), lo(y), hi(x), hi(y));
+  return w;
+}
+
+// The texels a plane window touches and `margin` more round it, within the face: columns
+// [u0, u1), rows [v0, v1) (empty where u0 ≥ u1 or v0 ≥ v1).
+struct TexelWindow {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+};
+TexelWindow texel_window(const PlaneWindow& pw, int size, int margin) {
+  if (!(pw.x0 <= pw.x1 && pw.y0 <= pw.y1)) return {};
+  const auto texel = [&](double t) {  // clamped in double first: no int overflows
+    return int(std::floor(std::clamp(0.5 * (t + 1.0) * size, -1.0, double(size) + 1.0)));
+  };
+  // u = (x + 1)·size/2 from the left, v = (1 − y)·size/2 from the top.
+  return {std::max(0, texel(pw.x0) - margin), std::max(0, texel(-pw.y1) - margin),
+          std::min(size, texel(pw.x1) + 1 + margin), std::min(size, texel(-pw.y0) + 1 + margin)};
+}
+
+// A face's window: the texels both where receivers fall (with `margin` more, a filter's reach)
+// and where casters do (with one more, the scan's inclusive edges and rounding), out to whole
+// tiles of the face's grid of kMapTile² (so that each texel is scanned by the tile it has in a
+// whole face, its barycentrics stepped from the same row start: the same float, bit for bit).
+void set_window(ShadowMaps::Face& f, const PlaneWindow& seen, const PlaneWindow& cast, int size,
+                int margin) {
+  f.x0 = f.y0 = f.w = f.h = 0;
+  const TexelWindow a = texel_window(seen, size, margin), b = texel_window(cast, size, 1);
+  const int u0 = std::max(a.u0, b.u0), u1 = std::min(a.u1, b.u1);
+  const int v0 = std::max(a.v0, b.v0), v1 = std::min(a.v1, b.v1);
+  if (u0 >= u1 || v0 >= v1) return;
+  const auto down = [](int t) { return t / kMapTile * kMapTile; };
+  const auto up = [&](int t) { return std::min(size, (t + kMapTile - 1) / kMapTile * kMapTile); };
+  f.x0 = down(u0), f.y0 = down(v0), f.w = up(u1) - f.x0, f.h = up(v1) - f.y0;
+}
+
+// Ball b's texels on face f with `margin` more (its points' texels, rounded in float, and a
+// filter's reach): whether they meet the face's window.
+bool meets_window(const ShadowMaps::Face& f, const Ball& b, int size, int margin) {
+  if (f.w == 0) return false;
+  const TexelWindow t = texel_window(ball_window(f, b), size, margin);
+  return std::max(t.u0, f.x0) < std::min(t.u1, f.x0 + f.w) &&
+         std::max(t.v0, f.y0) < std::min(t.v1, f.y0 + f.h);
+}
+
+}  // namespace
+
+void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
+                  const std::vector<std::vector<char>>& casts,
+                  std::vector<std::vector<ShadowMaps::Face>>& faces, int threads) {
+  const int size = settings.size;
+  if (!settings.windows) {
+    for (std::vector<ShadowMaps::Face>& fs : faces)
+      for (ShadowMaps::Face& f : fs) f.x0 = f.y0 = 0, f.w = f.h = size;
+    return;
+  }
+  const int margin = receiver_margin(settings);
+  std::vector<std::size_t> first{0};  // faces[l]'s windows from seen[first[l]], cast[first[l]]
+  for (const auto& fs : faces) first.push_back(first.back() + fs.size());
+  std::vector<PlaneWindow> seen(first.back()), cast(first.back());
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
+  const bool lifted = !ps.cache.corner_normal.empty();
+#pragma omp parallel num_threads(resolve_threads(threads))
+  {
+    std::vector<PlaneWindow> my_seen(seen.size()), my_cast(cast.size());
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t i = 0; i < nt; ++i) {
+      const glm::uvec3 t = ps.triangles[std::size_t(i)];
+      const Ball b = receiver_ball(glm::dvec3(ps.positions[t.x]), glm::dvec3(ps.positions[t.y]),
+                                   glm::dvec3(ps.positions[t.z]),
+                                   lifted ? &ps.cache.corner_normal[3 * std::size_t(i)] : nullptr);
+      const bool view = in_view(ps.camera, b);
+      for (std::size_t l = 0; l < faces.size(); ++l) {
+        const bool casting = casts[l].empty() || casts[l][std::size_t(i)];
+        if (!view && !casting) continue;
+        for (std::size_t f = 0; f < faces[l].size(); ++f) {
+          const PlaneWindow piece = ball_window(faces[l][f], b);
+          if (view) my_seen[first[l] + f].add(piece);
+          if (casting) my_cast[first[l] + f].add(piece);
+        }
+      }
+    }
+#pragma omp critical
+    for (std::size_t w = 0; w < seen.size(); ++w) seen[w].add(my_seen[w]), cast[w].add(my_cast[w]);
+  }
+  for (std::size_t l = 0; l < faces.size(); ++l)
+    for (std::size_t f = 0; f < faces[l].size(); ++f)
+      set_window(faces[l][f], seen[first[l] + f], cast[first[l] + f], size, margin);
+}
+
+std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSettings& settings,
+                                     const std::vector<std::vector<ShadowMaps::Face>>& faces,
+                                     int threads) {
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  std::vector<char> shadowed(std::size_t(nt), 1);
+  if (!settings.windows) return shadowed;
+  const int margin = receiver_margin(settings);
+  const bool lifted = !ps.cache.corner_normal.empty();
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
+  for (std::ptrdiff_t i = 0; i < nt; ++i) {
+    const glm::uvec3 t = ps.triangles[std::size_t(i)];
+    const Ball b = receiver_ball(glm::dvec3(ps.positions[t.x]), glm::dvec3(ps.positions[t.y]),
+                                 glm::dvec3(ps.positions[t.z]),
+                                 lifted ? &ps.cache.corner_normal[3 * std::size_t(i)] : nullptr);
+    if (!in_view(ps.camera, b)) continue;  // never sampled
+    bool meets = false;
+    for (std::size_t l = 0; l < faces.size() && !meets; ++l)
+      for (std::size_t f = 0; f < faces[l].size() && !meets; ++f)
+        meets = meets_window(faces[l][f], b, settings.size, margin);
+    shadowed[std::size_t(i)] = meets;
+  }
+  return shadowed;
+}
+
+}  // namespace shadelab
