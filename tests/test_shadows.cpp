@@ -516,6 +516,45 @@ TEST(Shadows, APlaneThatNothingLiesBehindIsNoCaster) {
   EXPECT_GT(skipped, 0);
 }
 
+// The ray-cast core leaves lit, without a ray, the samples on triangles that no caster can
+// shade (unshadowed_triangles): of the sphere over the plane, none of the sphere's and many of
+// the plane's — and on each of those, no segment from a corner, an edge's midpoint or the
+// centroid to the light meets the sphere (the closed form). With the light below the plane,
+// every object casts and nothing is known lit.
+TEST(Shadows, TrianglesNoCasterCanShadeAreKnownLit) {
+  ShadowScene s;
+  s.stacks = 16;
+  const PreparedScene ps = prepare(test::scene_from_toml(scene_toml(s, true)));
+  const std::vector<char> lit = unshadowed_triangles(ps, shadow_casters(ps), 2);
+  ASSERT_EQ(lit.size(), ps.triangles.size());
+  ASSERT_EQ(ps.objects, 2u);
+  const std::uint32_t plane = ps.object_first[1], end = ps.object_first[2];
+  for (std::uint32_t t = 0; t < plane; ++t) EXPECT_FALSE(lit[t]) << "sphere triangle " << t;
+  // Camera-relative, as the prepared scene: the sphere's centre and the light.
+  const glm::dvec3 centre = glm::dvec3(0.0, 1.0 + s.gap, 0.0) - s.eye;
+  const glm::dvec3 light(ps.lighting.lights[0].position);
+  const auto blocked = [&](const glm::dvec3& p) {  // the segment p → light meets the sphere
+    const glm::dvec3 d = light - p;
+    const double t = std::clamp(glm::dot(centre - p, d) / glm::dot(d, d), 0.0, 1.0);
+    return glm::length(p + t * d - centre) <= 1.0;
+  };
+  std::size_t known = 0;
+  for (std::uint32_t t = plane; t < end; ++t) {
+    if (!lit[t]) continue;
+    ++known;
+    const glm::dvec3 a(ps.positions[ps.triangles[t].x]), b(ps.positions[ps.triangles[t].y]),
+        c(ps.positions[ps.triangles[t].z]);
+    for (const glm::dvec3& p : {a, b, c, (a + b) / 2.0, (b + c) / 2.0, (c + a) / 2.0, (a + b + c) / 3.0})
+      EXPECT_FALSE(blocked(p)) << "plane triangle " << t;
+  }
+  EXPECT_GT(known, (end - plane) / 4);
+  EXPECT_LT(known, end - plane);  // the sphere's shadow is on the plane
+  ShadowScene below = s;
+  below.light = {-2.0, -5.0, 1.5};
+  const PreparedScene under = prepare(test::scene_from_toml(scene_toml(below, true)));
+  EXPECT_TRUE(unshadowed_triangles(under, shadow_casters(under), 2).empty());
+}
+
 // A model's --shadows and --ground: info names the light that casts and the ground, which lies
 // under the model's box and is not framed (the camera is the one without it).
 TEST(Shadows, AModelsGroundAndKeyLight) {

@@ -11,6 +11,7 @@
 
 #include "base/progress.h"
 #include "cores/embree_device.h"
+#include "cores/shadow_casters.h"
 #include "shadelab/error.h"
 #include "shadelab/names.h"
 #include "shading/shading.h"
@@ -66,12 +67,18 @@ struct RaycastCore::Impl {
   bool sixteen = false;
   RTCIntersectContextFlags occlusion_flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
 
+  // Per triangle, 1 where its points are lit for sure (unshadowed_triangles: a model's ground
+  // outside its shadow); empty where none is known to be. Made from the positions, again when
+  // they move.
+  std::vector<char> lit;
+
   BvhQuality quality = BvhQuality::Medium;
   bool compact = false;
   bool refittable = false;
   unsigned geometry = RTC_INVALID_GEOMETRY_ID;
 
-  Impl(const PreparedScene& p, int threads) : ps(p), device(threads) {}
+  int threads;
+  Impl(const PreparedScene& p, int t) : ps(p), device(t), threads(t) {}
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
   }
@@ -79,6 +86,10 @@ struct RaycastCore::Impl {
   template <int W>
   void trace(const Tile& tile, TileHits& hits) const;
   void shadow(const Tile& tile, TileHits& hits) const;
+  void find_lit(int threads) {
+    lit = ps.lighting.shadow_lights > 0 ? unshadowed_triangles(ps, shadow_casters(ps), threads)
+                                        : std::vector<char>();
+  }
 };
 
 // Occlusion rays, 16 to a packet (rtcOccluded16; Embree splits it where its ISA is 8 wide): a
@@ -110,6 +121,11 @@ void RaycastCore::Impl::shadow(const Tile& tile, TileHits& hits) const {
     rtcOccluded16(valid, scene, &context, &ray);
     for (int i = 0; i < kLanes; ++i)
       if (valid[i] && ray.tfar[i] == -std::numeric_limits<float>::infinity()) visible[i] = 0.f;
+  }, [&](const std::uint32_t* prim) {
+    if (lit.empty()) return false;
+    for (int i = 0; i < kLanes; ++i)
+      if (prim[i] != kMiss && !lit[prim[i]]) return false;
+    return true;
   });
 }
 
@@ -237,6 +253,7 @@ RaycastCore::RaycastCore(const PreparedScene& ps, int threads, BvhQuality qualit
   if (progress) rtcSetSceneProgressMonitorFunction(m.scene, nullptr, nullptr);
   bar.done();
   m.device.throw_if_error();
+  m.find_lit(threads);
 }
 
 double RaycastCore::update_positions() {
@@ -249,6 +266,7 @@ double RaycastCore::update_positions() {
   }
   rtcCommitScene(m.scene);
   m.device.throw_if_error();
+  m.find_lit(m.threads);
   return clock.seconds();
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "base/parallel.h"
+
 namespace shadelab {
 
 namespace {
@@ -78,6 +80,31 @@ double scene_reach(const PreparedGeometry& g) {
 
 }  // namespace
 
+Ball receiver_ball(const PreparedScene& ps, std::size_t t) {
+  const glm::uvec3 v = ps.triangles[t];
+  const glm::dvec3 a(ps.positions[v.x]), b(ps.positions[v.y]), c(ps.positions[v.z]);
+  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
+  const glm::vec3* n = ps.cache.corner_normal.empty() ? nullptr : &ps.cache.corner_normal[3 * t];
+  const glm::dvec3 m = (a + b + c) / 3.0;
+  const double reach = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+  double lift = 0.0;
+  if (n) {
+    const double edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    const glm::dvec3 g = glm::cross(b - a, c - a);
+    const double len = glm::length(g);
+    double across = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const glm::dvec3 ni(n[i]);
+      across = std::max(across, len > 0.0 ? glm::length(ni - glm::dot(ni, g / len) * (g / len))
+                                          : glm::length(ni));
+    }
+    lift = edge * across;
+  }
+  const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
+  return {m, reach + lift + rounding};
+}
+
+
 std::vector<std::vector<char>> shadow_casters(const PreparedScene& ps) {
   const Lighting& lighting = ps.lighting;
   std::vector<std::vector<char>> casts(std::size_t(lighting.shadow_lights),
@@ -106,6 +133,71 @@ std::vector<std::vector<char>> shadow_casters(const PreparedScene& ps) {
     }
   }
   return casts;
+}
+
+namespace {
+
+// Whether a segment from a point of ball t to light l may meet ball k (its casters'): for a
+// point light, the cones from the light round the two balls overlap and k is not wholly beyond
+// t; for a directional light, k's cylinder along the light's direction, from t towards the
+// light, meets t. Conservative: true where the light is inside either ball.
+bool may_block(const Light& l, const Ball& t, const Ball& k) {
+  if (l.directional) {
+    const glm::dvec3 u = glm::normalize(glm::dvec3(l.to_light)), w = k.c - t.c;
+    const double along = glm::dot(w, u);
+    return along >= -(k.r + t.r) && glm::length(w - along * u) <= k.r + t.r;
+  }
+  const glm::dvec3 p(l.position), to_k = k.c - p, to_t = t.c - p;
+  const double dk = glm::length(to_k), dt = glm::length(to_t);
+  if (dk <= k.r || dt <= t.r) return true;
+  if (dk - k.r > dt + t.r) return false;  // the casters all beyond the triangle's ball
+  const double cos_angle = std::clamp(glm::dot(to_k, to_t) / (dk * dt), -1.0, 1.0);
+  return std::acos(cos_angle) <= std::asin(k.r / dk) + std::asin(t.r / dt) + 1e-9;
+}
+
+}  // namespace
+
+std::vector<char> unshadowed_triangles(const PreparedScene& ps,
+                                       const std::vector<std::vector<char>>& casts, int threads) {
+  if (casts.empty() || std::any_of(casts.begin(), casts.end(), [](const std::vector<char>& c) {
+        return std::all_of(c.begin(), c.end(), [](char x) { return x != 0; });
+      }))
+    return {};
+  // Per light, the ball round its casters' box, grown by 10⁻⁵ of the scene's reach: an
+  // occlusion ray's offset off its point (ShadowLanes::kShadowOffset, 1.5·10⁻⁵ of the point's
+  // largest coordinate) and some hundred times float's rounding of a hit.
+  const double grow = 2e-5 * scene_reach(ps);
+  const std::vector<Bounds> boxes = object_boxes(ps);
+  std::vector<Ball> casters(casts.size(), Ball{glm::dvec3(0.0), -1.0});
+  for (std::size_t l = 0; l < casts.size(); ++l) {
+    Bounds b;
+    for (std::size_t o = 0; o < ps.objects; ++o)
+      if (casts[l][o]) b.add(boxes[o]);
+    if (b.lo.x <= b.hi.x) {
+      const glm::dvec3 lo(b.lo), hi(b.hi);
+      casters[l] = {0.5 * (lo + hi), 0.5 * glm::length(hi - lo) + grow};
+    }
+  }
+  std::vector<int> object_of(ps.triangles.size());
+  for (std::size_t o = 0; o < ps.objects; ++o)
+    std::fill(object_of.begin() + ps.object_first[o], object_of.begin() + ps.object_first[o + 1],
+              int(o));
+  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  std::vector<char> lit(std::size_t(nt), 0);
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
+  for (std::ptrdiff_t i = 0; i < nt; ++i) {
+    Ball t = receiver_ball(ps, std::size_t(i));
+    t.r += grow;
+    bool blocked = false;
+    for (const Light& l : ps.lighting.lights) {
+      if (!l.shadows || blocked) continue;
+      const std::size_t s = std::size_t(l.shadow_index);
+      blocked = casts[s][std::size_t(object_of[std::size_t(i)])] ||
+                (casters[s].r >= 0.0 && may_block(l, t, casters[s]));
+    }
+    lit[std::size_t(i)] = !blocked;
+  }
+  return lit;
 }
 
 }  // namespace shadelab

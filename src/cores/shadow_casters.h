@@ -20,4 +20,24 @@ namespace shadelab {
 constexpr int kPlanesTested = 16;
 std::vector<std::vector<char>> shadow_casters(const PreparedScene& ps);
 
+// A ball that holds every point from which a sample on triangle t looks its shadow up: the
+// triangle, the shadow terminator's lift off it (shadow_lanes.cpp; where the prepared scene has
+// corner normals, nothing without), and float's rounding of the points. The lift is
+// Σ wᵢ·max(0, −(p − cornerᵢ)·nᵢ) along the nᵢ (Σ wᵢ = 1): at most the largest |(p − cornerᵢ)·nᵢ|,
+// and as p − cornerᵢ lies in the triangle's plane, that is at most the longest edge times nᵢ's
+// part across the plane.
+struct Ball {
+  glm::dvec3 c;
+  double r;
+};
+Ball receiver_ball(const PreparedScene& ps, std::size_t t);
+
+// Per triangle, 1 where its points are lit by every shadowing light whatever is traced: for
+// each light it is not a caster's (`casts`, as shadow_casters gives it), and no segment from a
+// point of its ball (or an occlusion ray's origin, offset off it) to the light meets the ball
+// round that light's casters — a model's ground outside the model's shadow; 0 elsewhere.
+// Empty where every object casts for some light (nothing would be lit for sure).
+std::vector<char> unshadowed_triangles(const PreparedScene& ps,
+                                       const std::vector<std::vector<char>>& casts, int threads);
+
 }  // namespace shadelab

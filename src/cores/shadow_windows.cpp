@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cores/shadow_casters.h"
 #include "tile/tiles.h"
 
 namespace shadelab {
@@ -13,37 +14,6 @@ namespace {
 // falls, and a filter's reach.
 int receiver_margin(const ShadowMapSettings& s) {
   return 1 + (s.filter == ShadowFilter::Pcf ? s.pcf / 2 : 0);
-}
-
-// A ball that holds every point from which a sample on triangle (a, b, c) looks its shadow up:
-// the triangle, the shadow terminator's lift off it (shadow_lanes.cpp; with corner normals `n`,
-// none without), and float's rounding of the points. The lift is Σ wᵢ·max(0, −(p − cornerᵢ)·nᵢ)
-// along the nᵢ (Σ wᵢ = 1): at most the largest |(p − cornerᵢ)·nᵢ|, and as p − cornerᵢ lies in
-// the triangle's plane, that is at most the longest edge times nᵢ's part across the plane.
-struct Ball {
-  glm::dvec3 c;
-  double r;
-};
-
-Ball receiver_ball(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
-                   const glm::vec3* n) {
-  const glm::dvec3 m = (a + b + c) / 3.0;
-  const double reach = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
-  double lift = 0.0;
-  if (n) {
-    const double edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
-    const glm::dvec3 g = glm::cross(b - a, c - a);
-    const double len = glm::length(g);
-    double across = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const glm::dvec3 ni(n[i]);
-      across = std::max(across, len > 0.0 ? glm::length(ni - glm::dot(ni, g / len) * (g / len))
-                                          : glm::length(ni));
-    }
-    lift = edge * across;
-  }
-  const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
-  return {m, reach + lift + rounding};
 }
 
 // Whether the camera can see a point of the ball: in front of its near plane and inside the
@@ -150,17 +120,12 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
   for (const auto& fs : faces) first.push_back(first.back() + fs.size());
   std::vector<PlaneWindow> seen(first.back()), cast(first.back());
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
-  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
-  const bool lifted = !ps.cache.corner_normal.empty();
 #pragma omp parallel num_threads(resolve_threads(threads))
   {
     std::vector<PlaneWindow> my_seen(seen.size()), my_cast(cast.size());
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t i = 0; i < nt; ++i) {
-      const glm::uvec3 t = ps.triangles[std::size_t(i)];
-      const Ball b = receiver_ball(glm::dvec3(ps.positions[t.x]), glm::dvec3(ps.positions[t.y]),
-                                   glm::dvec3(ps.positions[t.z]),
-                                   lifted ? &ps.cache.corner_normal[3 * std::size_t(i)] : nullptr);
+      const Ball b = receiver_ball(ps, std::size_t(i));
       const bool view = in_view(ps.camera, b);
       for (std::size_t l = 0; l < faces.size(); ++l) {
         const bool casting = casts[l].empty() || casts[l][std::size_t(i)];
@@ -187,13 +152,9 @@ std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSet
   std::vector<char> shadowed(std::size_t(nt), 1);
   if (!settings.windows) return shadowed;
   const int margin = receiver_margin(settings);
-  const bool lifted = !ps.cache.corner_normal.empty();
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
   for (std::ptrdiff_t i = 0; i < nt; ++i) {
-    const glm::uvec3 t = ps.triangles[std::size_t(i)];
-    const Ball b = receiver_ball(glm::dvec3(ps.positions[t.x]), glm::dvec3(ps.positions[t.y]),
-                                 glm::dvec3(ps.positions[t.z]),
-                                 lifted ? &ps.cache.corner_normal[3 * std::size_t(i)] : nullptr);
+    const Ball b = receiver_ball(ps, std::size_t(i));
     if (!in_view(ps.camera, b)) continue;  // never sampled
     bool meets = false;
     for (std::size_t l = 0; l < faces.size() && !meets; ++l)
