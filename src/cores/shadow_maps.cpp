@@ -150,11 +150,14 @@ void scan(const MapTriangle& t, bool perspective, int x0, int y0, int x1, int y1
     float* __restrict row = depth + std::size_t(y - origin.y) * std::size_t(stride) +
                             std::size_t(bx0 - origin.x);
     // Branch-free, each texel's barycentrics from the row's start (nothing accumulates): it
-    // vectorises.
+    // vectorises. The run is padded to whole vectors of 8 texels (short rows would otherwise
+    // take the scalar remainder), within the tile (whose texels are this thread's alone); the
+    // padding's texels are left as they are.
+    const int cols = bx1 - bx0, run = std::min((cols + 7) & ~7, x1 - bx0);
 #pragma omp simd
-    for (int i = 0; i < bx1 - bx0; ++i) {
+    for (int i = 0; i < run; ++i) {
       const double w1 = w1_row + i * w1_x, w2 = w2_row + i * w2_x, w0 = 1.0 - w1 - w2;
-      const bool inside = (w0 >= 0) & (w1 >= 0) & (w2 >= 0);
+      const bool inside = (i < cols) & (w0 >= 0) & (w1 >= 0) & (w2 >= 0);
       const float q = float(qa + w1 * dqb + w2 * dqc);
       row[i] = (inside & (q > row[i])) ? q : row[i];
     }
@@ -196,7 +199,7 @@ void ShadowMaps::render(int threads) {
     }
   casts_ = triangle_casters();
   find_windows(ps_, settings_, casts_, faces_, threads);
-  shadowed_ = shadowed_triangles(ps_, settings_, faces_, threads);
+  shadowed_ = shadowed_triangles(ps_, settings_, casts_, faces_, threads);
   keys_.clear();
   cubes_.assign(faces_.size(), CubeWindows{});
   for (std::size_t l = 0; l < faces_.size(); ++l) render_faces(l, threads);
@@ -449,6 +452,7 @@ void ShadowMaps::look_up(const Tile& tile, TileHits& hits) const {
       if (matters[i]) visible[i] = visibility(probes[i]);
   }, [&](const std::uint32_t* prim) {
     // No lane on a triangle that a caster's texels may reach (shadowed_triangles).
+    if (shadowed_.empty()) return false;
     for (int i = 0; i < kLanes; ++i)
       if (prim[i] != kMiss && shadowed_[prim[i]]) return false;
     return true;

@@ -146,14 +146,23 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
 }
 
 std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSettings& settings,
+                                     const std::vector<std::vector<char>>& casts,
                                      const std::vector<std::vector<ShadowMaps::Face>>& faces,
                                      int threads) {
+  // A caster's ball (of some light) meets that light's windows where the camera sees it: its
+  // texels are in both windows the face's is the meet of. So only the triangles that cast for
+  // no light are looked at — none where every triangle casts.
+  if (!settings.windows || std::all_of(casts.begin(), casts.end(),
+                                       [](const std::vector<char>& c) { return c.empty(); }))
+    return {};
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   std::vector<char> shadowed(std::size_t(nt), 1);
-  if (!settings.windows) return shadowed;
   const int margin = receiver_margin(settings);
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
   for (std::ptrdiff_t i = 0; i < nt; ++i) {
+    bool casting = false;
+    for (const std::vector<char>& c : casts) casting = casting || c.empty() || c[std::size_t(i)];
+    if (casting) continue;
     const Ball b = receiver_ball(ps, std::size_t(i));
     if (!in_view(ps.camera, b)) continue;  // never sampled
     bool meets = false;

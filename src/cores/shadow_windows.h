@@ -21,9 +21,11 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
                   std::vector<std::vector<ShadowMaps::Face>>& faces, int threads);
 
 // Per triangle, whether a point the camera can see of it may be shadowed by the maps: whether
-// its ball's texels (with a lookup's reach) meet a window of some face of some light. Where
-// they do not, every lookup of its points is lit. Every triangle with settings.windows false.
+// its ball's texels (with a lookup's reach) meet a window of some face of some light (`casts`
+// as find_windows takes it). Where they do not, every lookup of its points is lit. Empty (every
+// triangle may be) where every triangle casts, or with settings.windows false.
 std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSettings& settings,
+                                     const std::vector<std::vector<char>>& casts,
                                      const std::vector<std::vector<ShadowMaps::Face>>& faces,
                                      int threads);
 
