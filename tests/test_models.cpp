@@ -89,12 +89,13 @@ TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
     EXPECT_LT(std::abs(y), 1.0) << i;
   }
   // The rig: a key light and a fill, at the eye's distance from the centre; the ambient light and
-  // the background a model gets.
+  // the background a model gets (the box's grey, Kd 0.5, metered: the rig's times √(0.8 / 0.5)).
   ASSERT_EQ(s.lights.size(), 2u);
   EXPECT_GT(s.lights[0].intensity.x, s.lights[1].intensity.x);
   for (const LightDesc& l : s.lights)
     EXPECT_NEAR(glm::length(l.position - c.look_at), distance, 1e-9 * distance);
-  EXPECT_EQ(s.ambient, glm::vec3(kModelAmbient));
+  EXPECT_NEAR(s.ambient.x, kModelAmbient * std::sqrt(1.6), 1e-6);
+  EXPECT_EQ(s.ambient.x, s.ambient.z);
   EXPECT_EQ(encode_srgb8(s.image.background.x), 51);  // sRGB 0.2: code 51 of 255
   EXPECT_EQ(s.image.background.x, s.image.background.z);
 }
@@ -102,9 +103,10 @@ TEST(Model, AModelFileIsFramedFromTheDocumentedDirection) {
 // The look's numbers as docs/cli.md states them, read back from what `info` prints and from a
 // rendered image, not from the constants that set them: the key light at the eye's distance
 // from the centre along −1.2 right + 1 up + 0.5 back of the camera's frame, intensity 1.1; the
-// fill along right − 0.1 up + 0.5 back, 0.14; ambient 0.03; the background sRGB 0.2 (linear
-// ((0.2 + 0.055) / 1.055)^2.4, as a corner pixel of the image is); the shadow maps 2048² a
-// face with bias 1 + 1·tan θ texels and no filter.
+// fill along right − 0.1 up + 0.5 back, 0.14; ambient 0.03 — each times √(0.8 / 0.5) for this
+// box, whose grey (Kd 0.5) is metered against the default material's 0.8; the background
+// sRGB 0.2 (linear ((0.2 + 0.055) / 1.055)^2.4, as a corner pixel of the image is); the shadow
+// maps 2048² a face with bias 1 + 1·tan θ texels and no filter.
 TEST(Model, TheDocumentedLookIsWhatInfoAndTheImageSay) {
   test::TempDir dir;
   dir.write("box.mtl", kGreyMtl);
@@ -128,7 +130,9 @@ TEST(Model, TheDocumentedLookIsWhatInfoAndTheImageSay) {
     glm::dvec3 along;
     double intensity;
   };
-  const Light want[2] = {{-1.2 * right + 1.0 * up + 0.5 * back, 1.1}, {right - 0.1 * up + 0.5 * back, 0.14}};
+  const double metered = std::sqrt(0.8 / 0.5);
+  const Light want[2] = {{-1.2 * right + 1.0 * up + 0.5 * back, 1.1 * metered},
+                         {right - 0.1 * up + 0.5 * back, 0.14 * metered}};
   for (int i = 0; i < 2; ++i) {
     glm::dvec3 p, k;
     ASSERT_EQ(std::sscanf(line(fmt::format("  [{}] point at", i)).c_str(),
@@ -137,9 +141,9 @@ TEST(Model, TheDocumentedLookIsWhatInfoAndTheImageSay) {
               6);
     const glm::dvec3 at = look_at + distance * glm::normalize(want[i].along);
     EXPECT_LT(glm::length(p - at), 2e-5 * distance) << i;  // info prints 6 digits
-    EXPECT_EQ(k, glm::dvec3(want[i].intensity)) << i;
+    EXPECT_LT(glm::length(k - glm::dvec3(want[i].intensity)), 1e-5) << i;  // 6 digits
   }
-  EXPECT_EQ(line("lights"), "lights     2; ambient (0.03, 0.03, 0.03)");
+  EXPECT_EQ(line("lights"), "lights     2; ambient (0.03794733, 0.03794733, 0.03794733)");
   EXPECT_EQ(line("shadows"),
             "shadows    the scanline core's maps 2048² texels a face, bias 1 + 1 tan θ texels, filter none");
   const double background = std::pow((0.2 + 0.055) / 1.055, 2.4);
@@ -586,13 +590,13 @@ TEST(Model, AModelIsFramedAtTheFinalSizeFromEveryDirection) {
 
 // A model's default look has contrast: of its own pixels' sRGB luminance codes, the 5th
 // percentile is at most 90 and the 95th at least 200 (the shaded side dark, the lit side
-// bright), in both triangle cores, for every untextured model the suite holds. (The textured
-// globe's brightest pixels are bounded by its texture's colours: its 95th is 175.)
+// bright), in both triangle cores, for every model the suite holds (the textured globe through
+// the rig's exposure, below).
 TEST(Model, AModelsLookSpansDarkToBright) {
   const auto code = [](const glm::vec3& c) {  // the luminance's sRGB code, 0 to 255
     return double(encode_srgb8(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z));
   };
-  for (const char* model : {"bunny.off", "fandisk.off", "wuson.stl"}) {
+  for (const char* model : {"bunny.off", "fandisk.off", "wuson.stl", "globe.obj"}) {
     Scene s = model_scene(test::source_dir() / "scenes/models" / model);
     s.image.width = 640, s.image.height = 360;
     frame_scene(s);
@@ -611,6 +615,34 @@ TEST(Model, AModelsLookSpansDarkToBright) {
       EXPECT_GE(p95, 200.0);
     }
   }
+}
+
+// The rig is metered on the model's albedo: exactly 1 (the rig as it is) for a model of the
+// default material, and for one whose MTL is lighter (kd 1); for the globe, whose texture's
+// mean texel has a linear luminance of 0.3048 (decoded by PIL: a reader that shares nothing
+// with shadelab's), √(0.8 / 0.3048) = 1.620; and its key, fill and ambient are the rig's times
+// it. A grey material of kd 0.4 gets √2, one of kd 0.1 the cap, 2.
+TEST(Model, TheRigIsMeteredOnTheModelsAlbedo) {
+  for (const char* model : {"bunny.off", "fandisk.off", "wuson.stl"})
+    EXPECT_EQ(rig_exposure(model_scene(test::source_dir() / "scenes/models" / model)), 1.0) << model;
+  const Scene globe = model_scene(test::source_dir() / "scenes/models/globe.obj");
+  const double e = rig_exposure(globe);
+  EXPECT_NEAR(e, 1.620, 0.002);
+  ASSERT_EQ(globe.lights.size(), 2u);
+  EXPECT_FLOAT_EQ(globe.lights[0].intensity.x, float(kKeyLight * e));
+  EXPECT_FLOAT_EQ(globe.lights[1].intensity.y, float(kFillLight * e));
+  EXPECT_FLOAT_EQ(globe.ambient.z, float(kModelAmbient * e));
+  const test::TempDir dir;
+  const auto obj_with = [&](const std::string& name, const char* kd) {
+    dir.write(name + ".mtl", fmt::format("newmtl m\nKd {0} {0} {0}\n", kd));
+    return rig_exposure(model_scene(dir.write(
+        name + ".obj", fmt::format("mtllib {}.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl m\n"
+                                   "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+                                   name))));
+  };
+  EXPECT_EQ(obj_with("white", "1"), 1.0);
+  EXPECT_NEAR(obj_with("grey", "0.4"), std::sqrt(2.0), 1e-6);
+  EXPECT_EQ(obj_with("dark", "0.1"), kMaxRigExposure);
 }
 
 // The ground (--ground) fades into the background towards its edge: where its outline meets the

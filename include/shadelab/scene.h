@@ -167,6 +167,15 @@ constexpr double kFitMargin = 1.05;
 // A model file's look (model_scene): its light rig's key and fill intensities, its ambient light,
 // its background (sRGB) and the albedo of the ground --ground puts under it.
 constexpr float kKeyLight = 1.1f, kFillLight = 0.14f, kModelAmbient = 0.03f;
+// The rig is made for a model of the default material (kd 0.8). A model whose own materials
+// are darker on average gets all three raised, as a camera meters its subject — by the square
+// root of the ratio, half of it in stops, so that a dark model still looks darker than a light
+// one — at most kMaxRigExposure: rig_exposure.
+constexpr double kMaxRigExposure = 2.0;
+// The rig's exposure for the scene's objects but its ground: √(0.8 / their mean albedo) (each
+// triangle's area weighting its material's luminance — a texture's mean texel where it has one,
+// else kd), in [1, kMaxRigExposure]; exactly 1 for a model of the default material.
+double rig_exposure(const Scene& scene);
 constexpr double kModelBackgroundSrgb = 0.2;
 constexpr float kGroundAlbedo = 0.3f;
 // The ground's fade to the background (a texture prepare makes, where the scene is lit): from

@@ -9,6 +9,7 @@
 #include "scene/objects.h"
 #include "shadelab/mesh.h"
 #include "shadelab/scene.h"
+#include "shadelab/texture.h"
 #include "shadelab/transform.h"
 
 namespace shadelab {
@@ -90,6 +91,57 @@ glm::dvec3 orbit_direction(const CameraDesc& c) {
                         std::sin(e) * up);
 }
 
+// The mean linear luminance of a texture's texels, from at most ~2¹⁶ of them (a grid).
+double mean_luminance(const Texture& t) {
+  if (t.width <= 0 || t.height <= 0) return 0.0;
+  const int step_x = std::max(1, t.width / 256), step_y = std::max(1, t.height / 256);
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (int j = 0; j < t.height; j += step_y)
+    for (int i = 0; i < t.width; i += step_x, ++n) {
+      const glm::vec3 c = t.texel(i, j);
+      sum += 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+    }
+  return n > 0 ? sum / double(n) : 0.0;
+}
+
+}  // namespace
+
+double rig_exposure(const Scene& scene) {
+  // The model's mean albedo: each triangle's area weighting its material's (a texture's mean
+  // texel where the material has one, its kd else; the default material's kd 0.8 where the
+  // file names none).
+  const auto luminance = [](const glm::vec3& c) {
+    return 0.2126 * double(c.x) + 0.7152 * double(c.y) + 0.0722 * double(c.z);
+  };
+  const double reference = luminance(Material{}.kd);
+  double area = 0.0, albedo = 0.0;
+  for (const Object& o : scene.objects) {
+    if (o.ground) continue;
+    const Mesh& m = o.mesh;
+    const bool own = o.material < 0 && !m.materials.empty() && m.material_of.size() == m.triangles.size();
+    const double fallback =
+        o.material >= 0 && std::size_t(o.material) < scene.materials.size()
+            ? luminance(scene.materials[std::size_t(o.material)].kd)
+            : reference;
+    std::vector<double> of(own ? m.materials.size() : 0);
+    for (std::size_t k = 0; k < of.size(); ++k)
+      of[k] = k < m.textures.size() && m.textures[k] ? mean_luminance(*m.textures[k])
+                                                     : luminance(m.materials[k].kd);
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      const glm::uvec3 v = m.triangles[t];
+      const double a = 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[v.y] - m.positions[v.x]),
+                                                     glm::dvec3(m.positions[v.z] - m.positions[v.x])));
+      const std::uint32_t k = own ? m.material_of[t] : 0;
+      area += a, albedo += a * (own && k < of.size() ? of[k] : fallback);
+    }
+  }
+  if (!(area > 0.0) || !(albedo > 0.0)) return 1.0;
+  return std::clamp(std::sqrt(reference / (albedo / area)), 1.0, kMaxRigExposure);
+}
+
+namespace {
+
 // A model's two lights, in the camera's frame (right, up and back towards the eye), each at the
 // eye's distance from the centre: a key from the upper left, well to the side of the eye
 // (−1.2 right + up + 0.5 back), so that the side turned from it falls into shade and a scan's
@@ -102,11 +154,18 @@ void place_light_rig(Scene& scene) {
   const glm::dvec3 right = glm::normalize(glm::cross(c.up, back));
   const glm::dvec3 up = glm::cross(back, right);
   const double distance = glm::length(c.eye - c.look_at);
+  // Metered on the model's albedo (rig_exposure): 1 for the default material.
+  const float exposure = float(rig_exposure(scene));
   LightDesc key, fill;
   key.position = c.look_at + distance * glm::normalize(-1.2 * right + 1.0 * up + 0.5 * back);
-  key.intensity = glm::vec3(kKeyLight);
+  key.intensity = glm::vec3(kKeyLight * exposure);
   fill.position = c.look_at + distance * glm::normalize(1.0 * right - 0.1 * up + 0.5 * back);
-  fill.intensity = glm::vec3(kFillLight);
+  fill.intensity = glm::vec3(kFillLight * exposure);
+  scene.ambient = glm::vec3(kModelAmbient * exposure);
+  // The ground (--ground) keeps its look: its albedo over the exposure.
+  for (Object& o : scene.objects)
+    if (o.ground && !o.mesh.materials.empty())
+      o.mesh.materials[0].ka = o.mesh.materials[0].kd = glm::vec3(kGroundAlbedo / exposure);
   // Placed anew at every framing: which of them casts shadows (--shadows: the key) stays.
   for (std::size_t i = 0; i < std::min<std::size_t>(2, scene.lights.size()); ++i)
     (i == 0 ? key : fill).shadows = scene.lights[i].shadows;

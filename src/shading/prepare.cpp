@@ -65,7 +65,8 @@ Material specular_only(Material m) {
   return m;
 }
 
-// The ground's texture (add_ground), lit as the scene lights it: kGroundAlbedo near the model,
+// The ground's texture (add_ground), lit as the scene lights it: its material's albedo near the
+// model (kGroundAlbedo, over a metered rig's exposure: place_light_rig),
 // and from kGroundFadeFrom of its half-width out to kGroundFadeTo a smoothstep to the reflectance
 // that makes the unshadowed ground the background's colour, so that the ground fades into the
 // background and its edge does not frame the picture. The light a texel gets is the model's
@@ -79,6 +80,8 @@ std::shared_ptr<const Texture> ground_fade(const PreparedScene& ps, const Object
   const glm::vec3 n(
       glm::normalize(glm::dvec3(glm::transpose(glm::inverse(m)) * glm::dvec4(0.0, 1.0, 0.0, 0.0))));
   const Material white = lit_white(Material{});
+  const glm::vec3 albedo =
+      ground.mesh.materials.empty() ? glm::vec3(kGroundAlbedo) : ground.mesh.materials[0].kd;
   std::vector<glm::vec3> rgb(std::size_t(N) * N);
   for (int ty = 0; ty < N; ++ty)
     for (int tx = 0; tx < N; ++tx) {
@@ -91,7 +94,7 @@ std::shared_ptr<const Texture> ground_fade(const PreparedScene& ps, const Object
       const glm::vec3 e = illuminate(white, ps.lighting, P, n);
       glm::vec3& k = rgb[std::size_t(ty) * N + std::size_t(tx)];
       for (int c = 0; c < 3; ++c)  // without light the fade goes to black
-        k[c] = float((1.0 - s) * kGroundAlbedo +
+        k[c] = float((1.0 - s) * double(albedo[c]) +
                      s * (e[c] > 0.f ? double(ps.background[c]) / double(e[c]) : 0.0));
     }
   return std::make_shared<const Texture>(Texture::from_linear(N, N, rgb));
