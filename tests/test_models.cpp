@@ -632,6 +632,13 @@ TEST(Model, TheRigIsMeteredOnTheModelsAlbedo) {
   EXPECT_FLOAT_EQ(globe.lights[0].intensity.x, float(kKeyLight * e));
   EXPECT_FLOAT_EQ(globe.lights[1].intensity.y, float(kFillLight * e));
   EXPECT_FLOAT_EQ(globe.ambient.z, float(kModelAmbient * e));
+  // Its ground keeps the look it has under the rig as it is: its albedo times the exposure is
+  // kGroundAlbedo.
+  Scene grounded = globe;
+  add_ground(grounded);
+  frame_scene(grounded);
+  ASSERT_TRUE(grounded.objects.back().ground);
+  EXPECT_FLOAT_EQ(float(grounded.objects.back().mesh.materials[0].kd.x * e), kGroundAlbedo);
   const test::TempDir dir;
   const auto obj_with = [&](const std::string& name, const char* kd) {
     dir.write(name + ".mtl", fmt::format("newmtl m\nKd {0} {0} {0}\n", kd));
