@@ -143,7 +143,8 @@ TEST(Model, TheDocumentedLookIsWhatInfoAndTheImageSay) {
     EXPECT_LT(glm::length(p - at), 2e-5 * distance) << i;  // info prints 6 digits
     EXPECT_LT(glm::length(k - glm::dvec3(want[i].intensity)), 1e-5) << i;  // 6 digits
   }
-  EXPECT_EQ(line("lights"), "lights     2; ambient (0.03794733, 0.03794733, 0.03794733)");
+  EXPECT_EQ(line("lights"), "lights     2; ambient (0.03794733, 0.03794733, 0.03794733); the rig "
+                            "metered ×1.26 for the model's albedo");
   EXPECT_EQ(line("shadows"),
             "shadows    the scanline core's maps 2048² texels a face, bias 1 + 1 tan θ texels, filter none");
   const double background = std::pow((0.2 + 0.055) / 1.055, 2.4);
