@@ -363,8 +363,20 @@ TEST(Shadows, PcfFiltersTheEdgeIntoFractions) {
 // float as the whole face's there — or −∞ where the whole face holds a planar caster that
 // nothing lies behind (shadow_casters), which the windowed maps leave out: along the light's
 // rays it is met after every other caster, so that elsewhere the nearest key is the same — and
-// every sample's visibility the same bit for bit; returns the windows' texels.
+// every sample's visibility the same bit for bit; returns the windows' texels. Each scene is
+// held so twice: with such planes left out, and with every object a caster (whose windows then
+// hold a plane's edges too, where they pass through texel centres).
+std::size_t expect_windows_hold_whole_faces_once(PreparedScene& ps);
 std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
+  ps.shadow_maps.leave_out_planes = false;
+  {
+    SCOPED_TRACE("every object a caster");
+    expect_windows_hold_whole_faces_once(ps);
+  }
+  ps.shadow_maps.leave_out_planes = true;
+  return expect_windows_hold_whole_faces_once(ps);
+}
+std::size_t expect_windows_hold_whole_faces_once(PreparedScene& ps) {
   ps.shadow_maps.windows = false;
   ShadowMaps whole(ps, ps.shadow_maps);
   whole.render(2);
@@ -398,9 +410,10 @@ std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
     }
   EXPECT_EQ(differ, 0u) << "texels of the windows";
   const std::vector<std::vector<char>> casts = shadow_casters(ps);
-  const bool all_cast = std::all_of(casts.begin(), casts.end(), [](const std::vector<char>& c) {
-    return std::all_of(c.begin(), c.end(), [](char x) { return x != 0; });
-  });
+  const bool all_cast = !ps.shadow_maps.leave_out_planes ||
+                        std::all_of(casts.begin(), casts.end(), [](const std::vector<char>& c) {
+                          return std::all_of(c.begin(), c.end(), [](char x) { return x != 0; });
+                        });
   if (all_cast) {
     EXPECT_EQ(left_out, 0u) << "texels left out with every object a caster";
   }

@@ -54,6 +54,9 @@ struct ShadowMapSettings {
   // Each face only where the points the camera can see look it up (false: every face whole,
   // the baseline the tests hold the windows to).
   bool windows = true;
+  // With windows, a planar object that nothing lies behind left out of the maps
+  // (cores/shadow_casters.h; false: every object casts, as the tests also hold the windows).
+  bool leave_out_planes = true;
 };
 
 // The maps RenderOptions' shadow_* knobs ask for.

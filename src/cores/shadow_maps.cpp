@@ -210,7 +210,7 @@ std::vector<std::vector<char>> ShadowMaps::triangle_casters() const {
   // Per shadowing light, per triangle, whether its object casts (shadow_casters; with whole
   // faces, the baseline, every object casts). Empty where every one does.
   std::vector<std::vector<char>> out(faces_.size());
-  if (!settings_.windows) return out;
+  if (!settings_.windows || !settings_.leave_out_planes) return out;
   const std::vector<std::vector<char>> objects = shadow_casters(ps_);
   for (std::size_t l = 0; l < out.size(); ++l) {
     if (std::all_of(objects[l].begin(), objects[l].end(), [](char c) { return c != 0; })) continue;
