@@ -530,41 +530,64 @@ TEST(Shadows, APlaneThatNothingLiesBehindIsNoCaster) {
 }
 
 // The ray-cast core leaves lit, without a ray, the samples on triangles that no caster can
-// shade (unshadowed_triangles): of the sphere over the plane, none of the sphere's and many of
-// the plane's — and on each of those, no segment from a corner, an edge's midpoint or the
-// centroid to the light meets the sphere (the closed form). With the light below the plane,
-// every object casts and nothing is known lit.
+// shade (unshadowed_triangles): of a sphere over a plane, none of the sphere's and many of the
+// plane's — and on each of those, no segment from a point of a barycentric grid over it to the
+// light meets the sphere (the closed form). Three times: the standard scene; a sphere of radius
+// 0.1 over a finer plane; and one of 0.01 whose shadow's centre falls on a vertex of the plane
+// (at (0.625, 0, −0.5)), so that the triangles round it hold the shadow at a corner while their
+// centres are many times the casters' ball away (a test that forgot a triangle's extent would
+// pass them). With the light below the plane, every object casts and nothing is known lit.
 TEST(Shadows, TrianglesNoCasterCanShadeAreKnownLit) {
-  ShadowScene s;
-  s.stacks = 16;
-  const PreparedScene ps = prepare(test::scene_from_toml(scene_toml(s, true)));
-  const std::vector<char> lit = unshadowed_triangles(ps, shadow_casters(ps), 2);
-  ASSERT_EQ(lit.size(), ps.triangles.size());
-  ASSERT_EQ(ps.objects, 2u);
-  const std::uint32_t plane = ps.object_first[1], end = ps.object_first[2];
-  for (std::uint32_t t = 0; t < plane; ++t) EXPECT_FALSE(lit[t]) << "sphere triangle " << t;
-  // Camera-relative, as the prepared scene: the sphere's centre and the light.
-  const glm::dvec3 centre = glm::dvec3(0.0, 1.0 + s.gap, 0.0) - s.eye;
-  const glm::dvec3 light(ps.lighting.lights[0].position);
-  const auto blocked = [&](const glm::dvec3& p) {  // the segment p → light meets the sphere
-    const glm::dvec3 d = light - p;
-    const double t = std::clamp(glm::dot(centre - p, d) / glm::dot(d, d), 0.0, 1.0);
-    return glm::length(p + t * d - centre) <= 1.0;
+  const glm::dvec3 eye(0.0, 3.5, 6.0), light(-2.0, 5.0, 1.5);
+  glm::dvec3 centre(0.0, 1.25, 0.0);
+  const auto scene = [&](double radius, double size, int subdivisions, const glm::dvec3& at) {
+    return fmt::format(
+        "[camera]\neye = {}\nlook_at = [0.0, 0.6, 0.0]\nfov_y = 40\n[image]\nwidth = 320\n"
+        "height = 180\n[[lights]]\ntype = \"point\"\nposition = {}\nshadows = true\n"
+        "[[objects]]\nshape = \"sphere\"\nradius = {}\nstacks = 16\nslices = 32\ntranslate = {}\n"
+        "[[objects]]\nshape = \"plane\"\nsize = {}\nsubdivisions = {}\n",
+        vec(eye), vec(at), radius, vec(centre), size, subdivisions);
   };
-  std::size_t known = 0;
-  for (std::uint32_t t = plane; t < end; ++t) {
-    if (!lit[t]) continue;
-    ++known;
-    const glm::dvec3 a(ps.positions[ps.triangles[t].x]), b(ps.positions[ps.triangles[t].y]),
-        c(ps.positions[ps.triangles[t].z]);
-    for (const glm::dvec3& p : {a, b, c, (a + b) / 2.0, (b + c) / 2.0, (c + a) / 2.0, (a + b + c) / 3.0})
-      EXPECT_FALSE(blocked(p)) << "plane triangle " << t;
+  // The last sphere's centre: 3/4 of the way from the light to the vertex (0.625, 0, −0.5).
+  const glm::dvec3 on_vertex = light + 0.75 * (glm::dvec3(0.625, 0.0, -0.5) - light);
+  for (const auto& [radius, size, subdivisions, at] :
+       std::vector<std::tuple<double, double, int, glm::dvec3>>{
+           {1.0, 12.0, 8, centre}, {0.1, 4.0, 32, centre}, {0.01, 4.0, 32, on_vertex}}) {
+    SCOPED_TRACE(fmt::format("sphere of radius {}", radius));
+    centre = at;
+    const PreparedScene ps =
+        prepare(test::scene_from_toml(scene(radius, size, subdivisions, light)));
+    const std::vector<char> lit = unshadowed_triangles(ps, shadow_casters(ps), 2);
+    ASSERT_EQ(lit.size(), ps.triangles.size());
+    ASSERT_EQ(ps.objects, 2u);
+    const std::uint32_t plane = ps.object_first[1], end = ps.object_first[2];
+    for (std::uint32_t t = 0; t < plane; ++t) EXPECT_FALSE(lit[t]) << "sphere triangle " << t;
+    // Camera-relative, as the prepared scene: the sphere's centre and the light.
+    const glm::dvec3 c = centre - eye, l(ps.lighting.lights[0].position);
+    const auto blocked = [&](const glm::dvec3& p) {  // the segment p → light meets the sphere
+      const glm::dvec3 d = l - p;
+      const double t = std::clamp(glm::dot(c - p, d) / glm::dot(d, d), 0.0, 1.0);
+      return glm::length(p + t * d - c) <= radius;
+    };
+    std::size_t known = 0, shaded = 0;
+    for (std::uint32_t t = plane; t < end; ++t) {
+      const glm::dvec3 a(ps.positions[ps.triangles[t].x]), b(ps.positions[ps.triangles[t].y]),
+          v(ps.positions[ps.triangles[t].z]);
+      bool any = false;
+      constexpr int kGrid = 8;
+      for (int i = 0; i <= kGrid; ++i)
+        for (int j = 0; i + j <= kGrid; ++j)
+          any = any || blocked(a + (double(i) / kGrid) * (b - a) + (double(j) / kGrid) * (v - a));
+      shaded += any;
+      if (!lit[t]) continue;
+      ++known;
+      EXPECT_FALSE(any) << "plane triangle " << t;
+    }
+    EXPECT_GT(known, (end - plane) / 4);
+    EXPECT_GT(shaded, 0u);  // the sphere's shadow is on the plane
   }
-  EXPECT_GT(known, (end - plane) / 4);
-  EXPECT_LT(known, end - plane);  // the sphere's shadow is on the plane
-  ShadowScene below = s;
-  below.light = {-2.0, -5.0, 1.5};
-  const PreparedScene under = prepare(test::scene_from_toml(scene_toml(below, true)));
+  const PreparedScene under =
+      prepare(test::scene_from_toml(scene(1.0, 12.0, 8, {-2.0, -5.0, 1.5})));
   EXPECT_TRUE(unshadowed_triangles(under, shadow_casters(under), 2).empty());
 }
 
