@@ -85,6 +85,7 @@ struct Scene {
   std::vector<Object> objects;
   Animation animation;
   bool light_rig = false;  // a model file's two lights, placed round the fitted eye (frame_scene)
+  double light_rig_exposure = 1.0;  // where they were placed, rig_exposure's metering of them
   // What was read but cannot be used as the file asks (an embedded image that is empty): each
   // one line naming its file, printed by the CLI as a warning; the render goes on without it.
   std::vector<std::string> warnings;

@@ -335,7 +335,7 @@ int run_info(const InfoArgs& args) {
              c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg,
              c.fit ? " (fitted to the bounds)" : "");
   print_animation(scene);
-  const double exposure = scene.light_rig ? rig_exposure(scene) : 1.0;
+  const double exposure = scene.light_rig ? scene.light_rig_exposure : 1.0;
   fmt::print("lights     {}; ambient ({}, {}, {}){}\n", scene.lights.size(), amb.x, amb.y, amb.z,
              exposure != 1.0 ? fmt::format("; the rig metered ×{:.3g} for the model's albedo",
                                            exposure)

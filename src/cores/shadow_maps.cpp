@@ -197,12 +197,12 @@ void ShadowMaps::render(int threads) {
       else
         faces = cube_faces(l.position, near);
     }
-  casts_ = triangle_casters();
-  find_windows(ps_, settings_, casts_, faces_, threads);
-  shadowed_ = shadowed_triangles(ps_, settings_, casts_, faces_, threads);
+  const std::vector<std::vector<char>> casts = triangle_casters();
+  find_windows(ps_, settings_, casts, faces_, threads);
+  shadowed_ = shadowed_triangles(ps_, settings_, casts, faces_, threads);
   keys_.clear();
   cubes_.assign(faces_.size(), CubeWindows{});
-  for (std::size_t l = 0; l < faces_.size(); ++l) render_faces(l, threads);
+  for (std::size_t l = 0; l < faces_.size(); ++l) render_faces(l, casts[l], threads);
   rendered_ = true;
 }
 
@@ -222,23 +222,25 @@ std::vector<std::vector<char>> ShadowMaps::triangle_casters() const {
   return out;
 }
 
-void ShadowMaps::render_faces(std::size_t l, int threads) {
+void ShadowMaps::render_faces(std::size_t l, const std::vector<char>& casts, int threads) {
   std::vector<Face>& faces = faces_[l];
   std::size_t texels = 0;
-  for (Face& f : faces) f.offset = texels, texels += std::size_t(f.w) * std::size_t(f.h);
+  for (const Face& f : faces) texels += std::size_t(f.w) * std::size_t(f.h);
   // Not initialised here: each tile clears its own texels (render_face), in parallel. At least
   // one key, −∞, for the lookups that read one where there is none (test_cube).
   keys_.emplace_back(new float[std::max<std::size_t>(texels, 1)]);
   if (texels == 0) keys_.back()[0] = -std::numeric_limits<float>::infinity();
+  std::size_t offset = 0;  // face i's keys from here (below 2³¹: 6 faces of at most 16384²)
   for (std::size_t i = 0; i < faces.size(); ++i) {
     Face& f = faces[i];
-    f.depth = keys_.back().get() + f.offset;
-    render_face(f, casts_[l], threads);
+    f.depth = keys_.back().get() + offset;
+    render_face(f, casts, threads);
     if (faces.size() == 6) {
       CubeWindows& w = cubes_[l];
       w.x0[i] = f.x0, w.y0[i] = f.y0, w.x1[i] = f.x0 + f.w - 1, w.y1[i] = f.y0 + f.h - 1;
-      w.w[i] = f.w, w.offset[i] = int(f.offset);
+      w.w[i] = f.w, w.offset[i] = int(offset);
     }
+    offset += std::size_t(f.w) * std::size_t(f.h);
   }
 }
 

@@ -51,10 +51,9 @@ class ShadowMaps {
     int x0 = 0, y0 = 0, w = 0, h = 0;
     // w × h, row-major from the window's top: the nearest surface seen, as a key that grows
     // nearer the light — 1/z of its view depth z along forward (perspective), −z
-    // (orthographic); −∞ where nothing is seen. Part of its light's one block of keys, from
-    // `offset` on (ShadowMaps::keys_).
+    // (orthographic); −∞ where nothing is seen. Part of its light's one block of keys
+    // (ShadowMaps::keys_), face after face.
     float* depth = nullptr;
-    std::size_t offset = 0;
   };
 
   // Per shadowing light (Light::shadow_index) its faces, once rendered.
@@ -63,8 +62,9 @@ class ShadowMaps {
  private:
   // Per shadowing light, per triangle, whether it casts (empty: every triangle does).
   std::vector<std::vector<char>> triangle_casters() const;
-  // Shadowing light l's faces, into one block of keys (keys_, cubes_).
-  void render_faces(std::size_t l, int threads);
+  // Shadowing light l's faces, into one block of keys (keys_, cubes_), of the triangles
+  // `casts` marks (triangle_casters()[l]).
+  void render_faces(std::size_t l, const std::vector<char>& casts, int threads);
   // One face's window, of the triangles `casts` marks (every one where it is empty).
   void render_face(Face& face, const std::vector<char>& casts, int threads) const;
   // Where a receiver looks its shadow up: its face, the texel it falls in and its key (no face:
@@ -108,7 +108,6 @@ class ShadowMaps {
   // texel of any face (the point light's lookup gathers them in one vector loop).
   std::vector<std::unique_ptr<float[]>> keys_;
   std::vector<CubeWindows> cubes_;  // per shadowing light (a point light's; else unused)
-  std::vector<std::vector<char>> casts_;  // triangle_casters()
   std::vector<char> shadowed_;            // shadowed_triangles()
   bool rendered_ = false;
 };

@@ -92,52 +92,78 @@ glm::dvec3 orbit_direction(const CameraDesc& c) {
 }
 
 // The mean linear luminance of a texture's texels, from at most ~2¹⁶ of them (a grid).
+// The linear luminance of a colour.
+double luminance(const glm::vec3& c) {
+  return 0.2126 * double(c.x) + 0.7152 * double(c.y) + 0.0722 * double(c.z);
+}
+
 double mean_luminance(const Texture& t) {
   if (t.width <= 0 || t.height <= 0) return 0.0;
   const int step_x = std::max(1, t.width / 256), step_y = std::max(1, t.height / 256);
   double sum = 0.0;
   std::size_t n = 0;
   for (int j = 0; j < t.height; j += step_y)
-    for (int i = 0; i < t.width; i += step_x, ++n) {
-      const glm::vec3 c = t.texel(i, j);
-      sum += 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
-    }
+    for (int i = 0; i < t.width; i += step_x, ++n) sum += luminance(t.texel(i, j));
   return n > 0 ? sum / double(n) : 0.0;
+}
+
+// An object's albedos, the luminance of each material its triangles use: its file's own (a
+// texture's mean texel where it has one, kd else), indexed by material_of; or one, the scene's
+// material it names or the default.
+struct Albedos {
+  bool own = false;
+  std::vector<double> of;
+};
+Albedos albedos_of(const Scene& scene, const Object& o) {
+  const Mesh& m = o.mesh;
+  Albedos a;
+  a.own = o.material < 0 && !m.materials.empty() && m.material_of.size() == m.triangles.size();
+  if (!a.own) {
+    a.of = {o.material >= 0 && std::size_t(o.material) < scene.materials.size()
+                ? luminance(scene.materials[std::size_t(o.material)].kd)
+                : luminance(Material{}.kd)};
+    return a;
+  }
+  for (std::size_t k = 0; k < m.materials.size(); ++k)
+    a.of.push_back(k < m.textures.size() && m.textures[k] ? mean_luminance(*m.textures[k])
+                                                          : luminance(m.materials[k].kd));
+  return a;
 }
 
 }  // namespace
 
 double rig_exposure(const Scene& scene) {
-  // The model's mean albedo: each triangle's area weighting its material's (a texture's mean
-  // texel where the material has one, its kd else; the default material's kd 0.8 where the
-  // file names none).
-  const auto luminance = [](const glm::vec3& c) {
-    return 0.2126 * double(c.x) + 0.7152 * double(c.y) + 0.0722 * double(c.z);
-  };
+  // The model's mean albedo: each triangle's area weighting its material's. Where every
+  // material is of one albedo (a model of the default material, above all), that is the mean,
+  // and no area is summed.
   const double reference = luminance(Material{}.kd);
-  double area = 0.0, albedo = 0.0;
-  for (const Object& o : scene.objects) {
-    if (o.ground) continue;
-    const Mesh& m = o.mesh;
-    const bool own = o.material < 0 && !m.materials.empty() && m.material_of.size() == m.triangles.size();
-    const double fallback =
-        o.material >= 0 && std::size_t(o.material) < scene.materials.size()
-            ? luminance(scene.materials[std::size_t(o.material)].kd)
-            : reference;
-    std::vector<double> of(own ? m.materials.size() : 0);
-    for (std::size_t k = 0; k < of.size(); ++k)
-      of[k] = k < m.textures.size() && m.textures[k] ? mean_luminance(*m.textures[k])
-                                                     : luminance(m.materials[k].kd);
-    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-      const glm::uvec3 v = m.triangles[t];
-      const double a = 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[v.y] - m.positions[v.x]),
-                                                     glm::dvec3(m.positions[v.z] - m.positions[v.x])));
-      const std::uint32_t k = own ? m.material_of[t] : 0;
-      area += a, albedo += a * (own && k < of.size() ? of[k] : fallback);
+  std::vector<Albedos> objects;
+  bool one = true;
+  for (const Object& o : scene.objects)
+    if (!o.ground) {
+      objects.push_back(albedos_of(scene, o));
+      for (double v : objects.back().of) one = one && v == objects.front().of.front();
     }
+  double mean = objects.empty() ? reference : objects.front().of.front();
+  if (!one) {
+    double area = 0.0, albedo = 0.0;
+    std::size_t i = 0;
+    for (const Object& o : scene.objects) {
+      if (o.ground) continue;
+      const Mesh& m = o.mesh;
+      const Albedos& a = objects[i++];
+      for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        const glm::uvec3 v = m.triangles[t];
+        const double s = 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[v.y] - m.positions[v.x]),
+                                                       glm::dvec3(m.positions[v.z] - m.positions[v.x])));
+        const std::uint32_t k = a.own ? m.material_of[t] : 0;
+        area += s, albedo += s * (k < a.of.size() ? a.of[k] : reference);
+      }
+    }
+    mean = area > 0.0 ? albedo / area : reference;
   }
-  if (!(area > 0.0) || !(albedo > 0.0)) return 1.0;
-  return std::clamp(std::sqrt(reference / (albedo / area)), 1.0, kMaxRigExposure);
+  if (!(mean > 0.0)) return 1.0;
+  return std::clamp(std::sqrt(reference / mean), 1.0, kMaxRigExposure);
 }
 
 namespace {
@@ -155,7 +181,8 @@ void place_light_rig(Scene& scene) {
   const glm::dvec3 up = glm::cross(back, right);
   const double distance = glm::length(c.eye - c.look_at);
   // Metered on the model's albedo (rig_exposure): 1 for the default material.
-  const float exposure = float(rig_exposure(scene));
+  scene.light_rig_exposure = rig_exposure(scene);
+  const float exposure = float(scene.light_rig_exposure);
   LightDesc key, fill;
   key.position = c.look_at + distance * glm::normalize(-1.2 * right + 1.0 * up + 0.5 * back);
   key.intensity = glm::vec3(kKeyLight * exposure);
