@@ -137,15 +137,15 @@ SceneFile parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base, const SceneLimits& limits = {});
 // The same, read under `limits`.
 SceneFile load_scene(const std::filesystem::path& path, const SceneLimits& limits);
-// The world-space box of an object's mesh (empty, lo > hi, without vertices).
 // A box in world space (empty: lo > hi).
 struct WorldBounds {
   glm::dvec3 lo{HUGE_VAL}, hi{-HUGE_VAL};
   WorldBounds& add(const WorldBounds& b) {
     return lo = glm::min(lo, b.lo), hi = glm::max(hi, b.hi), *this;
   }
-  bool empty() const { return !(lo.x <= hi.x); }
+  bool is_empty() const { return !(lo.x <= hi.x); }
 };
+// The world-space box of an object's mesh (empty without vertices).
 WorldBounds world_bounds(const Object& object);
 WorldBounds world_bounds(const Scene& scene);  // of all its objects
 

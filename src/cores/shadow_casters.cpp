@@ -86,19 +86,22 @@ Ball receiver_ball(const PreparedScene& ps, std::size_t t) {
   // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
   const glm::vec3* n = ps.cache.corner_normal.empty() ? nullptr : &ps.cache.corner_normal[3 * t];
   const glm::dvec3 m = (a + b + c) / 3.0;
-  const double reach = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+  // The longest of three lengths as the root of the largest square: one root, the same double
+  // (the root is monotonic and correctly rounded).
+  const auto longest = [](const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {
+    return std::sqrt(std::max({glm::dot(p, p), glm::dot(q, q), glm::dot(r, r)}));
+  };
+  const double reach = longest(a - m, b - m, c - m);
   double lift = 0.0;
   if (n) {
-    const double edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    const double edge = longest(b - a, c - b, a - c);
     const glm::dvec3 g = glm::cross(b - a, c - a);
     const double len = glm::length(g);
-    double across = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const glm::dvec3 ni(n[i]);
-      across = std::max(across, len > 0.0 ? glm::length(ni - glm::dot(ni, g / len) * (g / len))
-                                          : glm::length(ni));
-    }
-    lift = edge * across;
+    const glm::dvec3 u = len > 0.0 ? g / len : glm::dvec3(0.0);  // n·u = 0 where len = 0
+    const auto off = [&](const glm::vec3& ni) {
+      return glm::dvec3(ni) - glm::dot(glm::dvec3(ni), u) * u;
+    };
+    lift = edge * longest(off(n[0]), off(n[1]), off(n[2]));
   }
   const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
   return {m, reach + lift + rounding};

@@ -87,13 +87,14 @@ MapVertex project(const ShadowMaps::Face& f, const glm::dvec3& p, int size) {
 }
 
 
-// The triangle (a, b, c) seen by the face: 0, 1 or 2 pieces in front of its near plane.
-void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm::dvec3& b,
-                      const glm::dvec3& c, int size, std::vector<MapTriangle>& out) {
+// The triangle (a, b, c) seen by the face: 0, 1 or 2 pieces in front of its near plane, in
+// out[0], out[1]; how many.
+int clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm::dvec3& b,
+                     const glm::dvec3& c, int size, MapTriangle out[2]) {
   const glm::dvec3 corners[3] = {a, b, c};
   if (f.orthographic) {
-    out.push_back({{project(f, a, size), project(f, b, size), project(f, c, size)}});
-    return;
+    out[0] = {{project(f, a, size), project(f, b, size), project(f, c, size)}};
+    return 1;
   }
   const glm::dvec3 fwd(f.forward), o(f.origin);
   // A triangle wholly beyond one side of the face's frustum (each side a half-space, which holds
@@ -108,7 +109,14 @@ void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm:
       if (!(sx * p.x + sy * p.y > p.z)) return false;
     return true;
   };
-  if (beyond(1, 0) || beyond(-1, 0) || beyond(0, 1) || beyond(0, -1)) return;
+  if (beyond(1, 0) || beyond(-1, 0) || beyond(0, 1) || beyond(0, -1)) return 0;
+  const double near = f.near;
+  if (q[0].z >= near && q[1].z >= near && q[2].z >= near) {  // whole: q[i] is what project() finds
+    for (int i = 0; i < 3; ++i)
+      out[0].v[i] = {0.5 * (q[i].x / q[i].z + 1.0) * size, 0.5 * (1.0 - q[i].y / q[i].z) * size,
+                     q[i].z};
+    return 1;
+  }
   glm::dvec3 poly[4];
   int n = 0;
   for (int i = 0; i < 3; ++i) {
@@ -118,7 +126,8 @@ void clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm:
     if ((dp >= 0) != (dq >= 0)) poly[n++] = p + (dp / (dp - dq)) * (q - p);
   }
   for (int i = 1; i + 1 < n; ++i)
-    out.push_back({{project(f, poly[0], size), project(f, poly[i], size), project(f, poly[i + 1], size)}});
+    out[i - 1] = {{project(f, poly[0], size), project(f, poly[i], size), project(f, poly[i + 1], size)}};
+  return std::max(0, n - 2);
 }
 
 // Scan-converts one triangle into the tile [x0, x1) × [y0, y1) of a face's keys: every texel
@@ -251,51 +260,63 @@ std::size_t ShadowMaps::texels() const {
   return n;
 }
 
-void ShadowMaps::render_face(Face& face, const std::vector<char>& casts, int threads) const {
-  const int size = settings_.size;
-  if (face.w == 0 || face.h == 0) return;
-  // Every triangle the face sees, projected once (in parallel: two slots a triangle, for the
-  // pieces a near-plane clip makes), and binned to the window's tiles its box touches.
-  const std::ptrdiff_t nt = std::ptrdiff_t(ps_.triangles.size());
-  pieces_.resize(2 * std::size_t(nt));
-  counts_.resize(std::size_t(nt));
-#pragma omp parallel num_threads(resolve_threads(threads))
-  {
-    std::vector<MapTriangle> out;
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t i = 0; i < nt; ++i) {
-      const glm::uvec3 t = ps_.triangles[std::size_t(i)];
-      out.clear();
-      if (casts.empty() || casts[std::size_t(i)])
-        clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
-                         glm::dvec3(ps_.positions[t.z]), size, out);
-      counts_[std::size_t(i)] = std::uint8_t(out.size());
-      for (std::size_t k = 0; k < out.size(); ++k) pieces_[2 * std::size_t(i) + k] = out[k];
-    }
-  }
-  const std::vector<MapTriangle>& pieces = pieces_;
-  const int tiles_x = tiles_across(face.w, kMapTile), tiles_y = tiles_across(face.h, kMapTile);
-  std::vector<std::vector<std::uint32_t>>& bins = bins_;
-  bins.resize(std::size_t(tiles_x) * std::size_t(tiles_y));
-  for (auto& b : bins) b.clear();
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    if (i % 2 >= counts_[i / 2]) continue;  // an empty slot
-    const MapVertex* v = pieces[i].v;
+// A thread's share of a face's triangles: per tile of the face's window, the triangles whose
+// pieces' box touches it, in triangle order.
+struct MapBins {
+  std::vector<std::vector<std::uint32_t>> tiles;
+  // Bins triangle t to the tiles of f's window that its n pieces' box (and half a texel round
+  // it) touches.
+  void add(std::uint32_t t, const MapTriangle* pieces, int n, const ShadowMaps::Face& f,
+           int tiles_x, int tiles_y) {
+    double lo_u = HUGE_VAL, hi_u = -HUGE_VAL, lo_v = HUGE_VAL, hi_v = -HUGE_VAL;
+    for (int k = 0; k < n; ++k)
+      for (const MapVertex& v : pieces[k].v)
+        lo_u = std::min(lo_u, v.u), hi_u = std::max(hi_u, v.u), lo_v = std::min(lo_v, v.v),
+        hi_v = std::max(hi_v, v.v);
     // The box in the window's texels.
-    const double lo_u = std::min({v[0].u, v[1].u, v[2].u}) - face.x0,
-                 hi_u = std::max({v[0].u, v[1].u, v[2].u}) - face.x0;
-    const double lo_v = std::min({v[0].v, v[1].v, v[2].v}) - face.y0,
-                 hi_v = std::max({v[0].v, v[1].v, v[2].v}) - face.y0;
-    if (hi_u < 0 || hi_v < 0 || lo_u > face.w || lo_v > face.h) continue;
+    lo_u -= f.x0, hi_u -= f.x0, lo_v -= f.y0, hi_v -= f.y0;
+    if (hi_u < 0 || hi_v < 0 || lo_u > f.w || lo_v > f.h) return;
     const auto tile_of = [&](double t, int extent, int tiles) {  // clamped in double: no overflow
       return std::clamp(int(std::clamp(t, 0.0, double(extent - 1))) / kMapTile, 0, tiles - 1);
     };
-    const int tx0 = tile_of(lo_u - 0.5, face.w, tiles_x), tx1 = tile_of(hi_u + 0.5, face.w, tiles_x);
-    const int ty0 = tile_of(lo_v - 0.5, face.h, tiles_y), ty1 = tile_of(hi_v + 0.5, face.h, tiles_y);
+    const int tx0 = tile_of(lo_u - 0.5, f.w, tiles_x), tx1 = tile_of(hi_u + 0.5, f.w, tiles_x);
+    const int ty0 = tile_of(lo_v - 0.5, f.h, tiles_y), ty1 = tile_of(hi_v + 0.5, f.h, tiles_y);
     for (int ty = ty0; ty <= ty1; ++ty)
       for (int tx = tx0; tx <= tx1; ++tx)
-        bins[std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx)].push_back(std::uint32_t(i));
+        tiles[std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx)].push_back(t);
   }
+};
+
+void ShadowMaps::render_face(Face& face, const std::vector<char>& casts, int threads) const {
+  const int size = settings_.size;
+  if (face.w == 0 || face.h == 0) return;
+  const int tiles_x = tiles_across(face.w, kMapTile), tiles_y = tiles_across(face.h, kMapTile);
+  const std::size_t nt = ps_.triangles.size();
+  const auto project_triangle = [&](std::size_t i, MapTriangle pieces[2]) {
+    const glm::uvec3 t = ps_.triangles[i];
+    return clip_and_project(face, glm::dvec3(ps_.positions[t.x]), glm::dvec3(ps_.positions[t.y]),
+                            glm::dvec3(ps_.positions[t.z]), size, pieces);
+  };
+  bins_.resize(std::size_t(team_size(threads)));
+  for (MapBins& b : bins_) {
+    b.tiles.resize(std::size_t(tiles_x) * std::size_t(tiles_y));
+    for (std::vector<std::uint32_t>& t : b.tiles) t.clear();
+  }
+  // Each thread bins a run of the triangles that cast to the tiles their pieces touch, in
+  // order: a tile's triangles, thread after thread, are in triangle order. The pieces are not
+  // kept: each tile projects its triangles again (a few dozen operations a triangle, where
+  // keeping them would be an array of 72 bytes a triangle for the first frame to fault in).
+  parallel_team(threads, [&](int me, int team) {
+    MapBins& mine = bins_[std::size_t(me)];
+    const std::size_t first = nt * std::size_t(me) / std::size_t(team),
+                      last = nt * std::size_t(me + 1) / std::size_t(team);
+    for (std::size_t i = first; i < last; ++i) {
+      if (!casts.empty() && !casts[i]) continue;
+      MapTriangle pieces[2];
+      if (const int n = project_triangle(i, pieces))
+        mine.add(std::uint32_t(i), pieces, n, face, tiles_x, tiles_y);
+    }
+  });
   float* depth = face.depth;
   const glm::ivec2 origin(face.x0, face.y0);
   for_each_tile(face.w, face.h, kMapTile, threads, [&](const Tile& tile, int) {
@@ -305,9 +326,14 @@ void ShadowMaps::render_face(Face& face, const std::vector<char>& casts, int thr
                 -std::numeric_limits<float>::infinity());
     const std::size_t bin = std::size_t(tile.y0 / kMapTile) * std::size_t(tiles_x) +
                             std::size_t(tile.x0 / kMapTile);
-    for (const std::uint32_t i : bins[bin])
-      scan(pieces[i], !face.orthographic, tile.x0 + face.x0, tile.y0 + face.y0,
-           tile.x1 + face.x0, tile.y1 + face.y0, origin, face.w, depth);
+    for (const MapBins& b : bins_)
+      for (const std::uint32_t i : b.tiles[bin]) {
+        MapTriangle pieces[2];
+        const int n = project_triangle(i, pieces);
+        for (int k = 0; k < n; ++k)
+          scan(pieces[k], !face.orthographic, tile.x0 + face.x0, tile.y0 + face.y0,
+               tile.x1 + face.x0, tile.y1 + face.y0, origin, face.w, depth);
+      }
   });
 }
 

@@ -18,7 +18,7 @@ namespace shadelab {
 // The bytes the maps of `lighting`'s shadowing lights take at `size` texels a side.
 std::size_t shadow_map_bytes(const Lighting& lighting, int size);
 
-struct MapTriangle;  // a triangle projected into a face (shadow_maps.cpp)
+struct MapBins;  // a thread's triangles of a face, binned to its tiles (shadow_maps.cpp)
 struct ShadowLanes;  // shading/shading.h
 
 class ShadowMaps {
@@ -98,11 +98,9 @@ class ShadowMaps {
 
   const PreparedScene& ps_;
   ShadowMapSettings settings_;
-  // A face's projected pieces (two slots a triangle, counts_ of them used) and its tiles' bins:
-  // kept from face to face and frame to frame.
-  mutable std::vector<MapTriangle> pieces_;
-  mutable std::vector<std::uint8_t> counts_;
-  mutable std::vector<std::vector<std::uint32_t>> bins_;
+  // Each thread's bins of a face's triangles (MapBins): kept from face to face and frame to
+  // frame.
+  mutable std::vector<MapBins> bins_;
   std::vector<std::vector<Face>> faces_;  // per shadowing light: 6 faces, or 1
   // Per shadowing light, its faces' keys in one block, face after face: one index finds a
   // texel of any face (the point light's lookup gathers them in one vector loop).

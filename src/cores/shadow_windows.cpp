@@ -38,21 +38,38 @@ struct PlaneWindow {
   void add(const PlaneWindow& w) { add(w.x0, w.y0, w.x1, w.y1); }
 };
 
+// A face's frame in double, made once for the many balls a face is asked about.
+struct FaceFrame {
+  glm::dvec3 origin, right, up, forward;
+  bool orthographic;
+  double half_extent, near;
+  explicit FaceFrame(const ShadowMaps::Face& f)
+      : origin(f.origin), right(f.right), up(f.up), forward(f.forward),
+        orthographic(f.orthographic), half_extent(f.half_extent), near(f.near) {}
+};
+// Every face's frame, its light's faces after each other.
+std::vector<FaceFrame> frames_of(const std::vector<std::vector<ShadowMaps::Face>>& faces) {
+  std::vector<FaceFrame> frames;
+  for (const std::vector<ShadowMaps::Face>& fs : faces)
+    for (const ShadowMaps::Face& f : fs) frames.emplace_back(f);
+  return frames;
+}
+
 // Where the ball's points can fall on the face: nothing when the ball misses the face's 90°
 // pyramid (perspective) and the whole face when it reaches the light's near plane.
-PlaneWindow ball_window(const ShadowMaps::Face& f, const Ball& b) {
+PlaneWindow ball_window(const FaceFrame& f, const Ball& b) {
   PlaneWindow w;
-  const glm::dvec3 rel = b.c - glm::dvec3(f.origin);
-  const double x = glm::dot(rel, glm::dvec3(f.right)), y = glm::dot(rel, glm::dvec3(f.up)),
-               z = glm::dot(rel, glm::dvec3(f.forward)), r = b.r;
+  const glm::dvec3 rel = b.c - f.origin;
+  const double x = glm::dot(rel, f.right), y = glm::dot(rel, f.up), z = glm::dot(rel, f.forward),
+               r = b.r;
   if (f.orthographic) {
-    const double e = double(f.half_extent);
+    const double e = f.half_extent;
     w.add((x - r) / e, (y - r) / e, (x + r) / e, (y + r) / e);
     return w;
   }
   const double k = r * std::sqrt(2.0);  // the side planes x = ±z, y = ±z, normals (±1, −1)/√2
   if (x - z > k || -x - z > k || y - z > k || -y - z > k) return w;
-  if (z - r <= double(f.near)) {
+  if (z - r <= f.near) {
     w.add(-1.0, -1.0, 1.0, 1.0);
     return w;
   }
@@ -97,9 +114,10 @@ void set_window(ShadowMaps::Face& f, const PlaneWindow& seen, const PlaneWindow&
 
 // Ball b's texels on face f with `margin` more (its points' texels, rounded in float, and a
 // filter's reach): whether they meet the face's window.
-bool meets_window(const ShadowMaps::Face& f, const Ball& b, int size, int margin) {
+bool meets_window(const ShadowMaps::Face& f, const FaceFrame& frame, const Ball& b, int size,
+                  int margin) {
   if (f.w == 0) return false;
-  const TexelWindow t = texel_window(ball_window(f, b), size, margin);
+  const TexelWindow t = texel_window(ball_window(frame, b), size, margin);
   return std::max(t.u0, f.x0) < std::min(t.u1, f.x0 + f.w) &&
          std::max(t.v0, f.y0) < std::min(t.v1, f.y0 + f.h);
 }
@@ -119,6 +137,7 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
   std::vector<std::size_t> first{0};  // faces[l]'s windows from seen[first[l]], cast[first[l]]
   for (const auto& fs : faces) first.push_back(first.back() + fs.size());
   std::vector<PlaneWindow> seen(first.back()), cast(first.back());
+  const std::vector<FaceFrame> frames = frames_of(faces);
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
 #pragma omp parallel num_threads(resolve_threads(threads))
   {
@@ -131,7 +150,7 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
         const bool casting = casts[l].empty() || casts[l][std::size_t(i)];
         if (!view && !casting) continue;
         for (std::size_t f = 0; f < faces[l].size(); ++f) {
-          const PlaneWindow piece = ball_window(faces[l][f], b);
+          const PlaneWindow piece = ball_window(frames[first[l] + f], b);
           if (view) my_seen[first[l] + f].add(piece);
           if (casting) my_cast[first[l] + f].add(piece);
         }
@@ -158,6 +177,7 @@ std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSet
   const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
   std::vector<char> shadowed(std::size_t(nt), 1);
   const int margin = receiver_margin(settings);
+  const std::vector<FaceFrame> frames = frames_of(faces);
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
   for (std::ptrdiff_t i = 0; i < nt; ++i) {
     bool casting = false;
@@ -166,9 +186,9 @@ std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSet
     const Ball b = receiver_ball(ps, std::size_t(i));
     if (!in_view(ps.camera, b)) continue;  // never sampled
     bool meets = false;
-    for (std::size_t l = 0; l < faces.size() && !meets; ++l)
-      for (std::size_t f = 0; f < faces[l].size() && !meets; ++f)
-        meets = meets_window(faces[l][f], b, settings.size, margin);
+    for (std::size_t l = 0, at = 0; l < faces.size() && !meets; ++l)
+      for (std::size_t f = 0; f < faces[l].size() && !meets; ++f, ++at)
+        meets = meets_window(faces[l][f], frames[at], b, settings.size, margin);
     shadowed[std::size_t(i)] = meets;
   }
   return shadowed;

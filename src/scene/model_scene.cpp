@@ -45,7 +45,7 @@ WorldBounds framed_bounds(const Scene& scene) {
 // half-diagonal wide. The plane's +y is turned to up by Rx then Rz.
 void place_ground(Scene& scene) {
   const WorldBounds b = framed_bounds(scene);
-  if (b.empty()) return;
+  if (b.is_empty()) return;
   const glm::dvec3 up = glm::normalize(scene.camera.up);
   const glm::dvec3 centre = 0.5 * (b.lo + b.hi);
   double bottom = HUGE_VAL;
@@ -203,7 +203,7 @@ void place_light_rig(Scene& scene) {
 
 void fit_camera(Scene& scene) {
   const WorldBounds bounds = framed_bounds(scene);
-  if (bounds.empty()) return;
+  if (bounds.is_empty()) return;
   const glm::dvec3 lo = bounds.lo, hi = bounds.hi;
   CameraDesc& c = scene.camera;
   const glm::dvec3 centre = 0.5 * (lo + hi);
