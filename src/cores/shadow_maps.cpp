@@ -77,53 +77,53 @@ ShadowMaps::Face orthographic_face(const std::vector<glm::vec3>& positions, cons
   return face;
 }
 
-MapVertex project(const ShadowMaps::Face& f, const glm::dvec3& p, int size) {
+// Point p in the face's frame: x along right, y along up, z (its depth) along forward.
+glm::dvec3 face_coordinates(const ShadowMaps::Face& f, const glm::dvec3& p) {
   const glm::dvec3 rel = p - glm::dvec3(f.origin);
-  const double x = glm::dot(rel, glm::dvec3(f.right)), y = glm::dot(rel, glm::dvec3(f.up)),
-               z = glm::dot(rel, glm::dvec3(f.forward));
-  const double sx = f.orthographic ? x / f.half_extent : x / z;
-  const double sy = f.orthographic ? y / f.half_extent : y / z;
-  return {0.5 * (sx + 1.0) * size, 0.5 * (1.0 - sy) * size, z};
+  return {glm::dot(rel, glm::dvec3(f.right)), glm::dot(rel, glm::dvec3(f.up)),
+          glm::dot(rel, glm::dvec3(f.forward))};
 }
 
+// A point at face coordinates q on the face's size² texel grid.
+MapVertex map_vertex(const ShadowMaps::Face& f, const glm::dvec3& q, int size) {
+  const double sx = f.orthographic ? q.x / f.half_extent : q.x / q.z;
+  const double sy = f.orthographic ? q.y / f.half_extent : q.y / q.z;
+  return {0.5 * (sx + 1.0) * size, 0.5 * (1.0 - sy) * size, q.z};
+}
+
+MapVertex project(const ShadowMaps::Face& f, const glm::dvec3& p, int size) {
+  return map_vertex(f, face_coordinates(f, p), size);
+}
 
 // The triangle (a, b, c) seen by the face: 0, 1 or 2 pieces in front of its near plane, in
 // out[0], out[1]; how many.
 int clip_and_project(const ShadowMaps::Face& f, const glm::dvec3& a, const glm::dvec3& b,
                      const glm::dvec3& c, int size, MapTriangle out[2]) {
   const glm::dvec3 corners[3] = {a, b, c};
-  if (f.orthographic) {
-    out[0] = {{project(f, a, size), project(f, b, size), project(f, c, size)}};
+  const glm::dvec3 q[3] = {face_coordinates(f, a), face_coordinates(f, b), face_coordinates(f, c)};
+  const auto whole = [&] {
+    for (int i = 0; i < 3; ++i) out[0].v[i] = map_vertex(f, q[i], size);
     return 1;
-  }
-  const glm::dvec3 fwd(f.forward), o(f.origin);
+  };
+  if (f.orthographic) return whole();
   // A triangle wholly beyond one side of the face's frustum (each side a half-space, which holds
   // the triangle's clipped piece too) projects off the face: nothing to clip or project.
-  glm::dvec3 q[3];
-  for (int i = 0; i < 3; ++i) {
-    const glm::dvec3 rel = corners[i] - o;
-    q[i] = {glm::dot(rel, glm::dvec3(f.right)), glm::dot(rel, glm::dvec3(f.up)), glm::dot(rel, fwd)};
-  }
   const auto beyond = [&](double sx, double sy) {  // all three past the side sx·x + sy·y = z
     for (const glm::dvec3& p : q)
       if (!(sx * p.x + sy * p.y > p.z)) return false;
     return true;
   };
   if (beyond(1, 0) || beyond(-1, 0) || beyond(0, 1) || beyond(0, -1)) return 0;
-  const double near = f.near;
-  if (q[0].z >= near && q[1].z >= near && q[2].z >= near) {  // whole: q[i] is what project() finds
-    for (int i = 0; i < 3; ++i)
-      out[0].v[i] = {0.5 * (q[i].x / q[i].z + 1.0) * size, 0.5 * (1.0 - q[i].y / q[i].z) * size,
-                     q[i].z};
-    return 1;
-  }
+  // Each corner's depth beyond the near plane.
+  const double d[3] = {q[0].z - f.near, q[1].z - f.near, q[2].z - f.near};
+  if (d[0] >= 0 && d[1] >= 0 && d[2] >= 0) return whole();
   glm::dvec3 poly[4];
   int n = 0;
   for (int i = 0; i < 3; ++i) {
-    const glm::dvec3 p = corners[i], q = corners[(i + 1) % 3];
-    const double dp = glm::dot(p - o, fwd) - f.near, dq = glm::dot(q - o, fwd) - f.near;
-    if (dp >= 0) poly[n++] = p;
-    if ((dp >= 0) != (dq >= 0)) poly[n++] = p + (dp / (dp - dq)) * (q - p);
+    const int j = (i + 1) % 3;
+    if (d[i] >= 0) poly[n++] = corners[i];
+    if ((d[i] >= 0) != (d[j] >= 0))
+      poly[n++] = corners[i] + (d[i] / (d[i] - d[j])) * (corners[j] - corners[i]);
   }
   for (int i = 1; i + 1 < n; ++i)
     out[i - 1] = {{project(f, poly[0], size), project(f, poly[i], size), project(f, poly[i + 1], size)}};
