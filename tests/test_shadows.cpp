@@ -366,6 +366,52 @@ TEST(Shadows, PcfFiltersTheEdgeIntoFractions) {
 // every sample's visibility the same bit for bit; returns the windows' texels. Each scene is
 // held so twice: with such planes left out, and with every object a caster (whose windows then
 // hold a plane's edges too, where they pass through texel centres).
+// A caster beside a point light, nearer than the scene's size but farther than the light's near
+// plane (about 6·10⁻⁵ here): a wall whose face is 10⁻³ from the light, from the ground to twice
+// its height. The cube face that looks down sees the wall edge-on through the light, its two
+// triangles cut by the near plane into the pieces in front of it. The ground beyond the wall
+// (x > 0) is shadowed, the ground on the light's side lit — the segment to the light, as a
+// closed form, with this test's own camera — wherever the face looking down holds the lookup
+// (|x|, |z| < 1, the light 1 above the ground), away from the wall (|x| ≥ 0.05).
+TEST(Shadows, ACasterBesideTheLightIsClippedAtTheNearPlane) {
+  const glm::dvec3 eye(0.0, 6.0, 3.0);
+  const auto toml = [&](bool shadows) {
+    return fmt::format(
+        "ambient = [0.1, 0.1, 0.1]\n[camera]\neye = {}\nlook_at = [0, 0, 0]\nfov_y = 40\n"
+        "[image]\nwidth = {}\nheight = {}\n[render]\ncore = \"scanline\"\n"
+        "shading = \"flat\"\n[[lights]]\ntype = \"point\"\nposition = [0, 1, 0]\n"
+        "shadows = {}\n[[objects]]\nshape = \"cube\"\nsize = 1.0\n"
+        "scale = [0.02, 2.0, 4.0]\ntranslate = [0.011, 1.0, 0.0]\n"
+        "[[objects]]\nshape = \"plane\"\nsize = 4.0\nsubdivisions = 4\n",
+        vec(eye), kW, kH, shadows);
+  };
+  const auto image = [&](bool shadows) {
+    const SceneFile scene = test::scene_from_toml(toml(shadows));
+    const PreparedScene ps = prepare(scene);
+    return render_frame(ps, FrameOptions().with_core(Core::Scanline).with_scene(&scene.scene))
+        .image;
+  };
+  const Image lit = image(false), shadowed = image(true);
+  const glm::dvec3 fwd = glm::normalize(-eye);
+  const glm::dvec3 right = glm::normalize(glm::cross(fwd, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 up = glm::cross(right, fwd);
+  const double ty = std::tan(20.0 * M_PI / 180.0), tx = ty * kW / kH;
+  std::size_t beyond = 0, beside = 0, wrong = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const glm::dvec3 d = fwd + right * ((2 * (x + 0.5) / kW - 1) * tx) +
+                           up * ((1 - 2 * (y + 0.5) / kH) * ty);
+      const glm::dvec3 p = eye + (-eye.y / d.y) * d;  // on the ground (every ray falls)
+      if (std::abs(p.x) < 0.05 || std::abs(p.x) > 0.9 || std::abs(p.z) > 0.9) continue;
+      const bool dark = glm::length(lit.at(x, y) - shadowed.at(x, y)) > 1e-3f;
+      (p.x > 0 ? beyond : beside) += 1;
+      wrong += dark != (p.x > 0);
+    }
+  EXPECT_GT(beyond, 2000u);
+  EXPECT_GT(beside, 2000u);
+  EXPECT_EQ(wrong, 0u) << "of " << beyond + beside;
+}
+
 std::size_t expect_windows_hold_whole_faces_once(PreparedScene& ps);
 std::size_t expect_windows_hold_whole_faces(PreparedScene& ps) {
   ps.shadow_maps.leave_out_planes = false;
