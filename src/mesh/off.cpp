@@ -23,6 +23,11 @@ namespace {
 constexpr std::size_t kMinVertexBytes = 6;
 constexpr std::size_t kMinFaceBytes = 8;
 
+// The white space between an OFF file's words.
+inline bool space(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
+
 class LineReader {
  public:
   // The lines of text[begin, end), numbered on from `lines_before`.
@@ -39,7 +44,7 @@ class LineReader {
       pos_ = end + 1;
       ++line_no_;
       if (auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-      if (line.find_first_not_of(" \t\r") != std::string_view::npos) {
+      if (std::find_if_not(line.begin(), line.end(), space) != line.end()) {
         line_ = line;
         return true;
       }
@@ -47,11 +52,12 @@ class LineReader {
     return false;
   }
 
+  // The line's next word. (The set's find_first_of would search the set for every character.)
   std::string_view token() {
-    const std::size_t b = line_.find_first_not_of(" \t\r");
-    if (b == std::string_view::npos) return {};
-    const std::size_t e = std::min(line_.find_first_of(" \t\r", b), line_.size());
-    std::string_view t = line_.substr(b, e - b);
+    std::size_t b = 0, e;
+    while (b < line_.size() && space(line_[b])) ++b;
+    for (e = b; e < line_.size() && !space(line_[e]);) ++e;
+    const std::string_view t = line_.substr(b, e - b);
     line_ = line_.substr(e);
     return t;
   }
@@ -151,10 +157,13 @@ Mesh read_off(const std::string& text, const std::string& name) {
   const std::vector<std::size_t> starts = piece_starts(text, in.pos());
   const std::size_t n = starts.size() - 1;
   std::vector<OffPiece> pieces(n);
+  // (Each piece counts and reads into its own locals, moved into `pieces` when it is done: the
+  // pieces' fields share cache lines, which two threads writing them would pass back and forth.)
   parallel_pieces(n, [&](std::size_t k) {
     LineReader count(text, name, starts[k], starts[k + 1]);
-    while (count.next()) ++pieces[k].content;
-    pieces[k].lines = count.line();
+    std::size_t content = 0;
+    while (count.next()) ++content;
+    pieces[k].content = content, pieces[k].lines = count.line();
   });
   std::vector<std::size_t> first_content(n, 0), first_line(n, in.line());
   for (std::size_t k = 1; k < n; ++k) {
@@ -165,7 +174,9 @@ Mesh read_off(const std::string& text, const std::string& name) {
   mesh.positions.resize(nv);
   parallel_pieces(n, [&](std::size_t k) {
     LineReader piece(text, name, starts[k], starts[k + 1], first_line[k]);
-    read_piece(piece, first_content[k], nv, nf, mesh.positions, pieces[k]);
+    OffPiece faces;
+    read_piece(piece, first_content[k], nv, nf, mesh.positions, faces);
+    pieces[k].corners = std::move(faces.corners), pieces[k].counts = std::move(faces.counts);
   });
   const std::size_t content = first_content[n - 1] + pieces[n - 1].content;
   if (content < nv + nf) {
