@@ -31,7 +31,9 @@
 #include "base/stats.h"
 #include "base/stopwatch.h"
 #include "cores/embree_isa.h"
+#include "cores/scanline.h"
 #include "embree_floor.h"
+#include "frame/film.h"
 #include "frame/frame_renderer.h"
 #include "shadelab/names.h"
 #include "shadelab/prepare.h"
@@ -320,6 +322,35 @@ void register_setup(const std::string& key, const std::string& label) {
   }
 }
 
+// The resolve floor: the frame's last stage alone. Every tile's colours (one sample a pixel, a
+// gradient, as shading gives) are written into the float-RGB framebuffer by resolve_tile over
+// the frame's own tile schedule, 12 bytes a pixel with the resolve's streaming stores. A frame
+// whose spans are cheap is bound by these bytes: beside a fill-bound frame, its floor.
+void register_resolve_floor(const std::string& label, Resolution r, int threads) {
+  const std::string name =
+      fmt::format("floor/{}/{}x{}/resolve/threads:{}", label, r.width, r.height, threads);
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    constexpr int kTile = ScanlineCore::kTileSize;
+    std::vector<float> plane(3 * std::size_t(kTile) * kTile);
+    for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = float(i % 97) / 97.f;
+    const std::size_t n = std::size_t(kTile) * kTile;
+    const TileColours colours{plane.data(), plane.data() + n, plane.data() + 2 * n};
+    Image image = Image::uninitialized(r.width, r.height);
+    const auto resolve = [&] {
+      for_each_tile(r.width, r.height, kTile, threads,
+                    [&](const Tile& tile, int) { resolve_tile(tile, 1, colours, image); });
+    };
+    resolve();  // the framebuffer's pages touched, as a warm frame finds them
+    const Stopwatch clock;
+    for (auto _ : state) {
+      resolve();
+      benchmark::DoNotOptimize(image.pixels.data());
+    }
+    state.counters["GB_per_s"] = double(state.iterations()) * double(image.pixels.size()) *
+                                 sizeof(glm::vec3) / clock.seconds() * 1e-9;
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 // The sRGB encoding every value of an 8-bit output goes through (encode_srgb8): a 4K frame's
 // 25M values from memory on 2 threads, as the writer encodes them, and a tile's 3,072 in L1 on one
 // thread, as a framebuffer of bytes would encode each tile (docs/performance.md, "An 8-bit
@@ -352,6 +383,7 @@ void register_user_scene(const std::string& path) {
   const Scene& scene = file.scene;
   const Resolution r{scene.image.width, scene.image.height};
   register_floors(path, label, r, 2);
+  register_resolve_floor(label, r, 2);
   for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
     for (Core core : {Core::Raycast, Core::Scanline}) register_render(path, label, mode, r, core, 2);
   register_llvmpipe(path, label, ShadingMode::Gouraud, r);
@@ -400,6 +432,7 @@ void register_all(bool full) {
             register_render(key, label, mode, r, core, 2);
         if (mode != ShadingMode::Flat) register_llvmpipe(key, label, mode, r);
       }
+      if (stacks == kSphereStacks[0]) register_resolve_floor("framebuffer", r, 2);  // once a size
       if (!(stacks == 64 && r.width == hd.width)) {
         register_floor(key, label, r, 2, 32, 4);
         register_core_floor(key, label, r, 2);  // the floor is the faster of the two
