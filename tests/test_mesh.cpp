@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "scene/objects.h"
 #include "shadelab/error.h"
 #include "shadelab/mesh.h"
 #include "util.h"
@@ -120,10 +121,63 @@ TEST(Mesh, OffErrorsNameTheLineAndFace) {
   EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n# the size is not what is short\n"),
             p + ":5: file ends after 2 of 3 vertices");
   EXPECT_EQ(load_error(dir, "m.off", "PLY\n"),
-            p + ":1: not an OFF file (it must start with 'OFF')");
+            p + ":1: not an OFF file (it must start with 'OFF', or a variant such as 'COFF' or "
+                "'NOFF')");
   EXPECT_EQ(load_error(dir, "m.off", ""), p + ": empty file");
   EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
             p + ":6: face 0: 2 vertices (a face needs 3 to 65536)");
+}
+
+// Geomview's variants of the keyword, [ST][C][N]OFF, as other authors' files use them (CGAL's
+// scans are COFF): after a vertex's position come its normal (N: read, one a vertex), its colour
+// (C) and its texture coordinates (ST), both ignored, as a face's trailing colour is. 4OFF, nOFF
+// and binary OFF are refused by name.
+TEST(Mesh, OffVariantsCarryNormalsColoursAndTextureCoordinates) {
+  test::TempDir dir;
+  const std::string face = "3 0 1 2 255 0 0\n";  // a face's colour after its corners
+  const Mesh plain = load_mesh(dir.write("plain.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n" + face));
+  // A comment before the keyword; colours as four integers.
+  const Mesh coloured = load_mesh(dir.write(
+      "c.off",
+      "# made by hand\nCOFF\n3 1 0\n0 0 0 192 192 192 255\n1 0 0 1 2 3 4\n0 1 0 9 9 9 9\n" + face));
+  EXPECT_EQ(coloured.positions, plain.positions);
+  EXPECT_EQ(coloured.triangles, plain.triangles);
+  EXPECT_TRUE(coloured.normals.empty());
+  // Every field: position, normal, colour (RGBA floats), texture coordinates.
+  const Mesh all = detail::read_off(
+      "STCNOFF 3 1 0\n0 0 0  0 0 1  0.5 0.5 0.5 1  0 0\n1 0 0  0 0.6 0.8  1 0 0 1  1 0\n"
+      "0 1 0  0 -1 0  0 1 0 1  0 1\n3 0 1 2\n",
+      "all.off");
+  EXPECT_EQ(all.positions, plain.positions);
+  EXPECT_EQ(all.normals, (std::vector<glm::vec3>{{0, 0, 1}, {0, 0.6f, 0.8f}, {0, -1, 0}}));
+  EXPECT_TRUE(all.normal_corners.empty());  // one a vertex
+  EXPECT_EQ(all.triangles, plain.triangles);
+  // A file's normals are what its mesh is shaded with, by default.
+  EXPECT_EQ(auto_normals(load_mesh(dir.write("n.off",
+                                             "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0.6 0.8\n"
+                                             "0 1 0 0 -1 0\n3 0 1 2\n")),
+                         true, "n.off")
+                .source,
+            NormalSource::File);
+
+  const std::string p = (dir / "m.off").string();
+  EXPECT_EQ(load_error(dir, "m.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0\n0 1 0 0 0 1\n3 0 1 2\n"),
+            p + ":4: vertex 1: expected a normal, three numbers after the position (the file "
+                "is NOFF)");
+  EXPECT_EQ(
+      load_error(dir, "m.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 nan 1\n0 1 0 0 0 1\n3 0 1 2\n"),
+      p + ":4: vertex 1: normal is not finite");
+  EXPECT_EQ(load_error(dir, "m.off", "4OFF\n3 1 0\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n"),
+            p + ":1: '4OFF': four-dimensional (homogeneous) vertices; shadelab reads "
+                "three-dimensional OFF ([ST][C][N]OFF)");
+  EXPECT_EQ(load_error(dir, "m.off", "nOFF\n3\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+            p + ":1: 'nOFF': n-dimensional vertices; shadelab reads three-dimensional OFF "
+                "([ST][C][N]OFF)");
+  EXPECT_EQ(load_error(dir, "m.off", std::string("OFF BINARY\n\0\0\0\3", 15)),
+            p + ":1: binary OFF is not read: write the file as text");
+  EXPECT_EQ(load_error(dir, "m.off", "NCOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+            p + ":1: not an OFF file (it must start with 'OFF', or a variant such as 'COFF' or "
+                "'NOFF')");
 }
 
 TEST(Mesh, FileProblemsAreNamed) {
@@ -383,6 +437,16 @@ TEST(Mesh, AnOffFileReadInPiecesIsTheFileReadWhole) {
   EXPECT_EQ(whole.triangles, pieces.triangles);
   EXPECT_EQ(whole.polygons, pieces.polygons);
   EXPECT_EQ(whole.positions[std::size_t(n + 2)], glm::vec3(1, 1, 1));
+  // The same grid as NOFF, each vertex's normal after its position: read in pieces as whole.
+  std::string noff = fmt::format("NOFF\n{} {} 0\n", (n + 1) * (n + 1), n * n);
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) noff += fmt::format("{} {} 0 0 {} 1\n", x, y, x % 3);
+  noff += off.substr(faces_at);
+  const Mesh normals_whole = read(1, noff), normals_pieces = read(3, noff);
+  ASSERT_EQ(normals_whole.normals.size(), std::size_t((n + 1) * (n + 1)));
+  EXPECT_EQ(normals_whole.normals, normals_pieces.normals);
+  EXPECT_EQ(normals_whole.triangles, normals_pieces.triangles);
+  EXPECT_EQ(normals_pieces.normals[std::size_t(n + 3)], glm::vec3(0, 2, 1));
   // The next-to-last face given an index out of range; a vertex deep in the file spoiled; the
   // file cut short.
   std::string bad_face = off;

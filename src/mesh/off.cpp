@@ -1,7 +1,10 @@
 // The OFF reader: `OFF`, then `nverts nfaces nedges`, the vertices, then faces `k i0 … ik-1`.
-// '#' starts a comment. Sizes in the header are checked against the file before anything is
-// allocated, so a lying header costs nothing. A file over 1 MiB is read a piece a thread.
-// Hand-written rather than Assimp's: the line and face in every error are the feature.
+// '#' starts a comment. Geomview's variants of the keyword, [ST][C][N]OFF, say what follows each
+// vertex's position: with N its normal (read), then with C its colour and with ST its texture
+// coordinates (ignored, as a face's colour is); 4OFF, nOFF and binary OFF are refused by name.
+// Sizes in the header are checked against the file before anything is allocated, so a lying header
+// costs nothing. A file over 1 MiB is read a piece a thread. Hand-written rather than Assimp's: the
+// line and face in every error are the feature.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -64,7 +67,11 @@ class LineReader {
 
   template <class T>
   bool number(T& out) {
-    const std::string_view t = token();
+    return parse(token(), out);
+  }
+  // A word as a number: all of it.
+  template <class T>
+  static bool parse(std::string_view t, T& out) {
     if (t.empty()) return false;
     const char* first = t.data();
     if constexpr (std::is_floating_point_v<T>) {
@@ -98,20 +105,36 @@ struct OffPiece {
   std::vector<std::uint32_t> corners, counts;
 };
 
+// Three numbers as a float vector, or false: absent, not numbers, or not finite as floats.
+bool read_vec3(LineReader& in, glm::vec3& out, bool& finite) {
+  glm::dvec3 p;
+  if (!in.number(p.x) || !in.number(p.y) || !in.number(p.z)) return false;
+  out = glm::vec3(p);
+  finite = std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.z);
+  return true;
+}
+
 // Reads the content lines of piece k, numbered from `first` (the body's content lines before
-// it): the first nv are vertices (into `positions`), the next nf faces; the rest is ignored.
+// it): the first nv are vertices (into `positions`, and their normals into `normals` when the
+// file has them), the next nf faces; the rest is ignored.
 void read_piece(LineReader& in, std::size_t first, std::uint64_t nv, std::uint64_t nf,
-                std::vector<glm::vec3>& positions, OffPiece& piece) {
+                std::vector<glm::vec3>& positions, std::vector<glm::vec3>* normals,
+                OffPiece& piece) {
   for (std::size_t c = first; c < nv + nf && in.next(); ++c) {
     if (c < nv) {
-      glm::dvec3 p;
-      if (!in.number(p.x) || !in.number(p.y) || !in.number(p.z))
+      bool finite = true;
+      if (!read_vec3(in, positions[c], finite))
         in.fail(fmt::format("vertex {}: expected three numbers", c));
-      const glm::vec3 pf(p);
-      if (!std::isfinite(pf.x) || !std::isfinite(pf.y) || !std::isfinite(pf.z))
-        in.fail(fmt::format("vertex {}: coordinate is not finite", c));
-      positions[c] = pf;  // extra columns (colours) are ignored
-      continue;
+      if (!finite) in.fail(fmt::format("vertex {}: coordinate is not finite", c));
+      if (normals) {
+        if (!read_vec3(in, (*normals)[c], finite))
+          in.fail(
+              fmt::format("vertex {}: expected a normal, three numbers after the position "
+                          "(the file is NOFF)",
+                          c));
+        if (!finite) in.fail(fmt::format("vertex {}: normal is not finite", c));
+      }
+      continue;  // extra columns (colours, texture coordinates) are ignored
     }
     const std::uint64_t f = c - nv;
     std::uint64_t k = 0;
@@ -130,17 +153,39 @@ void read_piece(LineReader& in, std::size_t first, std::uint64_t nv, std::uint64
   }
 }
 
+// The file's keyword, [ST][C][N][4][n]OFF: whether its vertices carry normals (N). Fails for
+// anything else, and for the 4-D and n-dimensional forms.
+bool read_keyword(LineReader& in) {
+  const std::string_view word = in.token();
+  std::string_view w = word;
+  const auto take = [&](std::string_view prefix) {
+    const bool has = w.substr(0, prefix.size()) == prefix;
+    if (has) w.remove_prefix(prefix.size());
+    return has;
+  };
+  take("ST"), take("C");
+  const bool normals = take("N");
+  const bool four = take("4"), dimension = take("n");
+  if (w != "OFF")
+    in.fail("not an OFF file (it must start with 'OFF', or a variant such as 'COFF' or 'NOFF')");
+  if (four || dimension)
+    in.fail(fmt::format("'{}': {} vertices; shadelab reads three-dimensional OFF ([ST][C][N]OFF)",
+                        word, four ? "four-dimensional (homogeneous)" : "n-dimensional"));
+  return normals;
+}
+
 }  // namespace
 
 Mesh read_off(const std::string& text, const std::string& name) {
   LineReader in(text, name);
   if (!in.next()) throw InputError(fmt::format("{}: empty file", name));
-  const std::string_view magic = in.token();
-  if (magic != "OFF") in.fail("not an OFF file (it must start with 'OFF')");
+  const bool with_normals = read_keyword(in);
 
-  // The counts may follow the magic word on the same line.
+  // The counts may follow the keyword on the same line.
   std::uint64_t nv = 0, nf = 0, ne = 0;
-  if (!in.number(nv)) {
+  const std::string_view after = in.token();
+  if (after == "BINARY") in.fail("binary OFF is not read: write the file as text");
+  if (after.empty() || !LineReader::parse(after, nv)) {
     if (!in.next() || !in.number(nv)) in.fail("expected 'nverts nfaces nedges'");
   }
   if (!in.number(nf) || !in.number(ne)) in.fail("expected 'nverts nfaces nedges'");
@@ -172,10 +217,12 @@ Mesh read_off(const std::string& text, const std::string& name) {
   }
   Mesh mesh;
   mesh.positions.resize(nv);
+  if (with_normals) mesh.normals.resize(nv);  // one a vertex: normal_corners stays empty
   parallel_pieces(n, [&](std::size_t k) {
     LineReader piece(text, name, starts[k], starts[k + 1], first_line[k]);
     OffPiece faces;
-    read_piece(piece, first_content[k], nv, nf, mesh.positions, faces);
+    read_piece(piece, first_content[k], nv, nf, mesh.positions,
+               with_normals ? &mesh.normals : nullptr, faces);
     pieces[k].corners = std::move(faces.corners), pieces[k].counts = std::move(faces.counts);
   });
   const std::size_t content = first_content[n - 1] + pieces[n - 1].content;
