@@ -338,6 +338,10 @@ TEST(Mesh, PlyErrorsSayWhere) {
             file + ": face 0: a list of 3 values, more than the file has left");
   EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n"),
             file + ":12: 'x' is not a number");
+  // A face's corner count where the header says uchar (as Blender 2.77 once wrote it, a list
+  // declared under the vertices).
+  EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1 0\n3.5 0 1 2\n"),
+            file + ":14: '3.5' is not an integer (the header gives it an integer type)");
   EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
             file + ":14: face 0: 2 vertices (a face needs 3 to 65536)");
   EXPECT_EQ(load_error(dir, "m.ply", ply_header("ascii", tri) + "0 0 0\n1 0 0\n0 1e39 0\n3 0 1 2\n"),

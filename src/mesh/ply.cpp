@@ -145,14 +145,18 @@ class Body {
     return v;
   }
 
+  // White space between an ASCII body's words (a test a character: strchr on the set would
+  // search it for each).
+  static bool space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
   bool token(Type t, double& out) {
-    while (pos_ < data_.size() && std::strchr(" \t\r\n", data_[pos_]) && data_[pos_] != '\0') {
+    while (pos_ < data_.size() && space(data_[pos_])) {
       if (data_[pos_] == '\n') ++line_;
       ++pos_;
     }
     if (pos_ >= data_.size()) return false;
     std::size_t end = pos_;
-    while (end < data_.size() && !std::strchr(" \t\r\n", data_[end])) ++end;
+    while (end < data_.size() && !space(data_[end]) && data_[end] != '\0') ++end;
     const char* first = data_.data() + pos_;
     const char* last = data_.data() + end;
     pos_ = end;
@@ -166,7 +170,9 @@ class Body {
       out = double(i);
     }
     if (r.ec != std::errc() || r.ptr != last)
-      fail(fmt::format("'{}' is not a number", std::string_view(first, std::size_t(last - first))));
+      fail(fmt::format(
+          "'{}' is not {}", std::string_view(first, std::size_t(last - first)),
+          is_float(t) ? "a number" : "an integer (the header gives it an integer type)"));
     return true;
   }
 
