@@ -312,7 +312,8 @@ Layout lay_out(const std::vector<Piece>& pieces, const std::string& name) {
 }
 
 // Every corner's indices, resolved and checked: position, texture coordinate and normal, the
-// last two kMiss32 where the corner has none.
+// last two kMiss32 where the corner has none — and empty where the file has no texture
+// coordinates (no normals): a scan's corners would carry two arrays of kMiss32.
 struct Corners {
   std::vector<std::uint32_t> v, t, n;
   bool all_normals = false;  // every corner has one
@@ -321,7 +322,9 @@ struct Corners {
 Corners resolve_corners(const std::vector<Piece>& pieces, const Layout& l,
                         const std::string& name) {
   Corners out;
-  out.v.reserve(l.corners), out.t.reserve(l.corners), out.n.reserve(l.corners);
+  out.v.reserve(l.corners);
+  if (l.nt > 0) out.t.reserve(l.corners);
+  if (l.nn > 0) out.n.reserve(l.corners);
   out.all_normals = l.nn > 0;
   for (std::size_t k = 0; k < pieces.size(); ++k) {
     const Piece& p = pieces[k];
@@ -344,8 +347,10 @@ Corners resolve_corners(const std::vector<Piece>& pieces, const Layout& l,
       for (std::uint32_t j = 0; j < face.count; ++j) {
         const Corner& c = p.corners[face.first + j];
         out.v.push_back(index(c.v, l.v0[k] + face.v_seen, l.nv, ""));
-        out.t.push_back(index(c.t, l.t0[k] + face.t_seen, l.nt, "texture "));
-        out.n.push_back(index(c.n, l.n0[k] + face.n_seen, l.nn, "normal "));
+        const std::uint32_t t = index(c.t, l.t0[k] + face.t_seen, l.nt, "texture ");
+        const std::uint32_t n = index(c.n, l.n0[k] + face.n_seen, l.nn, "normal ");
+        if (l.nt > 0) out.t.push_back(t);
+        if (l.nn > 0) out.n.push_back(n);
         out.all_normals = out.all_normals && c.n != kAbsent;
       }
     }
@@ -375,7 +380,8 @@ std::vector<std::uint32_t> make_vertices(const std::vector<Piece>& pieces, const
   // Per position, a chain of the vertices made of it (`next`), with their other indices.
   std::vector<std::uint32_t> vertex_of(c.v.size()), head(l.nv, kMiss32), next, made_t, made_n;
   for (std::size_t i = 0; i < c.v.size(); ++i) {
-    const std::uint32_t t = keep_uv ? c.t[i] : kMiss32, nr = keep_n ? c.n[i] : kMiss32;
+    const std::uint32_t t = keep_uv && !c.t.empty() ? c.t[i] : kMiss32;
+    const std::uint32_t nr = keep_n ? c.n[i] : kMiss32;
     std::uint32_t at = head[c.v[i]];
     while (at != kMiss32 && (made_t[at] != t || made_n[at] != nr)) at = next[at];
     if (at == kMiss32) {
@@ -425,6 +431,11 @@ bool add_faces(const std::vector<Piece>& pieces, const Layout& l, const ObjMater
   std::set<std::string> unknown;
   CappedWarnings capped(mesh.warnings);
   bool any_material = false;
+  std::size_t triangles = 0;  // as add_polygon cuts them: a face of n corners into n − 2
+  for (const Piece& p : pieces)
+    for (const Face& face : p.faces) triangles += face.count - 2;
+  mesh.triangles.reserve(triangles), mesh.polygons.reserve(triangles);
+  material_of.reserve(triangles);
   std::size_t c0 = 0;  // the piece's first corner
   std::uint32_t carried = kMiss32;  // the material in use where the piece begins
   for (std::size_t k = 0; k < pieces.size(); ++k) {
