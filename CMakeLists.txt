@@ -218,6 +218,9 @@ target_link_libraries(shadelab_app PRIVATE shadelab_internals)
 add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
   src/app/ranks.cpp $<TARGET_OBJECTS:shadelab_app> $<TARGET_OBJECTS:shadelab_large_pages>)
 # MPI (OpenMPI from Debian) for several processes (src/app/ranks.h); the binary runs alone too.
+# Its C interface only (MPI_CXX_SKIP_MPICXX): the C++ bindings' library, libmpi_cxx, which mpi.h
+# pulls in under C++ unless told not to, would cost every process ~1 ms to load and is not used.
+set(MPI_CXX_SKIP_MPICXX TRUE)
 find_package(MPI COMPONENTS CXX QUIET)
 option(SHADELAB_MPI "Build the program with MPI (mpirun -n R shadelab …)" ${MPI_CXX_FOUND})
 if(SHADELAB_MPI)
