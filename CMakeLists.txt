@@ -218,15 +218,22 @@ target_link_libraries(shadelab_app PRIVATE shadelab_internals)
 add_executable(shadelab src/cli/main.cpp src/cli/commands.cpp src/cli/sweep.cpp
   src/app/ranks.cpp $<TARGET_OBJECTS:shadelab_app> $<TARGET_OBJECTS:shadelab_large_pages>)
 # MPI (OpenMPI from Debian) for several processes (src/app/ranks.h); the binary runs alone too.
-# Its C interface only (MPI_CXX_SKIP_MPICXX): the C++ bindings' library, libmpi_cxx, which mpi.h
-# pulls in under C++ unless told not to, would cost every process ~1 ms to load and is not used.
+# MPI's calls are in a module, libshadelab-mpi.so (src/app/ranks_mpi.cpp), that the program
+# loads only under mpirun: linked into the program, OpenMPI's libraries cost every process ~2 ms
+# to load. Its C interface only (MPI_CXX_SKIP_MPICXX): the C++ bindings' library is not used.
 set(MPI_CXX_SKIP_MPICXX TRUE)
 find_package(MPI COMPONENTS CXX QUIET)
 option(SHADELAB_MPI "Build the program with MPI (mpirun -n R shadelab …)" ${MPI_CXX_FOUND})
 if(SHADELAB_MPI)
   find_package(MPI COMPONENTS CXX REQUIRED)
-  target_link_libraries(shadelab PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(shadelab PRIVATE SHADELAB_HAVE_MPI)
+  add_library(shadelab-mpi MODULE src/app/ranks_mpi.cpp)
+  target_link_libraries(shadelab-mpi PRIVATE MPI::MPI_CXX glm::glm)
+  target_include_directories(shadelab-mpi PRIVATE src include)
+  set_target_properties(shadelab-mpi PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+  add_dependencies(shadelab shadelab-mpi)
+  target_compile_definitions(shadelab PRIVATE
+    "SHADELAB_MPI_BUILD_PATH=\"$<TARGET_FILE:shadelab-mpi>\"")
+  install(TARGETS shadelab-mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/shadelab)
 endif()
 add_dependencies(shadelab shadelab_embedded shadelab_revision)
 target_include_directories(shadelab PRIVATE ${EMBED_DIR})

@@ -21,15 +21,28 @@ namespace shadelab {
 namespace {
 
 // Whether the program was built with MPI and mpirun is there to start it.
-bool have_mpi() {
-  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) return false;
-  FILE* pipe = ::popen(fmt::format("readelf -d {}", test::shadelab_exe()).c_str(), "r");
-  if (!pipe) return false;
+// The dynamic section of an ELF file (readelf -d): the libraries it needs.
+std::string needed_libraries(const std::string& file) {
+  FILE* pipe = ::popen(fmt::format("readelf -d {}", file).c_str(), "r");
+  if (!pipe) return "";
   std::string needed;
   char buffer[4096];
   for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) needed.append(buffer, n);
   ::pclose(pipe);
-  return needed.find("libmpi") != std::string::npos;
+  return needed;
+}
+
+// The program's MPI module (libshadelab-mpi.so, beside it in the build tree).
+std::filesystem::path mpi_module() {
+  return std::filesystem::path(test::shadelab_exe()).parent_path() / "libshadelab-mpi.so";
+}
+
+// Whether the program was built with MPI (its module there, linked with OpenMPI) and mpirun is
+// on the PATH.
+bool have_mpi() {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) return false;
+  return std::filesystem::exists(mpi_module()) &&
+         needed_libraries(mpi_module().string()).find("libmpi") != std::string::npos;
 }
 
 // `shadelab ARGS` under mpirun with `ranks` processes (more than the cores: oversubscribed).
@@ -248,6 +261,8 @@ TEST(Mpi, WithoutMpirunTheProgramRunsAlone) {
       fmt::format("render -q --width 16 --height 16 -o {}", (dir / "a.png").string()));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
+  // Alone, it loads no MPI: OpenMPI is linked into the module, which only mpirun's processes load.
+  EXPECT_EQ(needed_libraries(test::shadelab_exe()).find("libmpi"), std::string::npos);
 }
 
 // One rank whose copy of the scene is broken or missing (node-local paths, a half-synced share)

@@ -11,7 +11,8 @@
 //     near (a tie goes to the lower rank);
 //   - a sequence: frames are taken from a counter on rank 0 (MPI_Fetch_and_op), so a rank that
 //     finishes early takes the next frame; each rank writes the frames it rendered.
-// Built without MPI (no libopenmpi-dev, or -DSHADELAB_MPI=OFF) every process is rank 0 of 1.
+// MPI's calls are in a module of their own (rank_comm.h), loaded only under mpirun. Built
+// without MPI (no libopenmpi-dev, or -DSHADELAB_MPI=OFF) every process is rank 0 of 1.
 #pragma once
 
 #include <cstddef>
@@ -85,9 +86,8 @@ class SharedCounter {
   long next();
 
  private:
-  long local_ = 0;  // without MPI
-  void* window_ = nullptr;
-  long* cell_ = nullptr;
+  long local_ = 0;          // without MPI
+  void* window_ = nullptr;  // the MPI module's counter
 };
 
 }  // namespace shadelab::app
