@@ -307,19 +307,20 @@ Sequence render_sequence(const SceneFile& file, const FrameRange& range, bool re
   agree({scene.image.width, scene.image.height, render.spp, range.count(), "frames"}, true);
   Sequence seq;
   seq.range = range;
+  seq.core = name_of(render.core), seq.shading = name_of(render.shading);
+  seq.bvh_update = core_row(render.core).bvh ? (refit ? "refit" : "rebuild") : "none";
   seq.times =
       gather_frame_times(render_my_frames(file, range, refit, progress, sink, seq.triangles));
   return seq;
 }
 
-std::string sequence_json(const SceneFile& file, const Sequence& seq, bool refit,
-                          double load_seconds, double total_seconds) {
+std::string sequence_json(const SceneFile& file, const Sequence& seq, double load_seconds,
+                          double total_seconds) {
   const Scene& scene = file.scene;
-  const Core core = file.render.core;
   nlohmann::ordered_json j;
   j["scene"] = scene.name;
-  j["core"] = name_of(core);
-  j["shading"] = name_of(file.render.shading);
+  j["core"] = seq.core;
+  j["shading"] = seq.shading;
   j["width"] = scene.image.width;
   j["height"] = scene.image.height;
   j["spp"] = file.render.spp;
@@ -327,7 +328,7 @@ std::string sequence_json(const SceneFile& file, const Sequence& seq, bool refit
   j["frames"] = scene.animation.frames;
   j["first"] = seq.range.first;
   j["last"] = seq.range.last;
-  j["bvh_update"] = core_row(core).bvh ? (refit ? "refit" : "rebuild") : "none";
+  j["bvh_update"] = seq.bvh_update;
   j["seconds"] = {{"load", load_seconds}, {"total", total_seconds}};
   nlohmann::ordered_json per_frame = nlohmann::ordered_json::array();
   for (const FrameTimes& t : seq.times)

@@ -77,6 +77,9 @@ struct Sequence {
   FrameRange range;
   std::vector<FrameTimes> times;  // every rank's, on rank 0
   std::size_t triangles = 0;      // the last frame's
+  // As the stats and the report name them: the core, the shading, and what became of the BVH
+  // between frames as asked — "refit", "rebuild", or "none" for a core without one.
+  std::string core, shading, bvh_update;
 };
 
 // Where each frame of a sequence goes as soon as it is rendered (the CLI writes its file).
@@ -90,7 +93,7 @@ Sequence render_sequence(const SceneFile& file, const FrameRange& range, bool re
                          const FrameSink& sink);
 
 // The stats JSON `render --stats` writes of a sequence.
-std::string sequence_json(const SceneFile& file, const Sequence& seq, bool refit,
-                          double load_seconds, double total_seconds);
+std::string sequence_json(const SceneFile& file, const Sequence& seq, double load_seconds,
+                          double total_seconds);
 
 }  // namespace shadelab::app

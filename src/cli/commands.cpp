@@ -15,7 +15,6 @@
 #include "base/stats.h"
 #include "base/stopwatch.h"
 #include "base/words.h"
-#include "cores/registry.h"
 #include "image/output.h"
 #include "scene/animation.h"
 #include "shadelab/error.h"
@@ -98,7 +97,6 @@ FrameRange sequence_range(const RenderArgs& args, const Scene& scene) {
 void print_sequence(const RenderArgs& args, const SceneFile& file, const app::Sequence& seq,
                     double load_seconds, const Stopwatch& total) {
   const Scene& scene = file.scene;
-  const Core core = file.render.core;
   const FrameRange& range = seq.range;
   const std::vector<app::FrameTimes>& times = seq.times;
   const std::size_t triangles = seq.triangles;
@@ -112,12 +110,15 @@ void print_sequence(const RenderArgs& args, const SceneFile& file, const app::Se
                                        frame_file(args.output, range.first),
                                        frame_file(args.output, range.last));
   fmt::print("wrote {} ({}×{}, {} core, {} shading; {} triangles)\n", files, scene.image.width,
-             scene.image.height, name_of(core), name_of(file.render.shading), triangles);
-  fmt::print("  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
-             "total {:.3f} s\n",
-             load_seconds, build / double(times.size()),
-             refitted ? "refit" : core_row(core).bvh ? "rebuilt" : "none",
-             render / double(times.size()), total.seconds());
+             scene.image.height, seq.core, seq.shading, triangles);
+  fmt::print(
+      "  load {:.3f} s · BVH {:.3f} s a frame ({}) · render {:.4f} s a frame · "
+      "total {:.3f} s\n",
+      load_seconds, build / double(times.size()),
+      refitted                   ? "refit"
+      : seq.bvh_update == "none" ? "none"
+                                 : "rebuilt",
+      render / double(times.size()), total.seconds());
 }
 
 
@@ -190,8 +191,7 @@ int run_sequence(const RenderArgs& args, const SceneFile& file, double load_seco
       });
   if (!app::ranks().root()) return kExitOk;
   if (!args.stats.empty())
-    write_file_atomically(args.stats,
-                          app::sequence_json(file, seq, refit, load_seconds, total.seconds()));
+    write_file_atomically(args.stats, app::sequence_json(file, seq, load_seconds, total.seconds()));
   if (!args.quiet) print_sequence(args, file, seq, load_seconds, total);
   return kExitOk;
 }
