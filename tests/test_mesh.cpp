@@ -113,7 +113,9 @@ TEST(Mesh, OffErrorsNameTheLineAndFace) {
             p + ":4: vertex 1: coordinate is not finite");
   EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n"),
             p + ":4: vertex 1: coordinate is not finite");
-  EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"), p + ": no triangles");
+  EXPECT_EQ(load_error(dir, "m.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"),
+            p + ": no triangles: 3 vertices and no faces (points or lines, not a surface)");
+  EXPECT_EQ(load_error(dir, "m.off", "OFF\n0 0 0\n"), p + ": no triangles (no vertices either)");
   const std::string liar = "OFF\n1000000000 5 0\n0 0 0\n";
   EXPECT_EQ(load_error(dir, "m.off", liar),
             p + ":2: header declares 1000000000 vertices and 5 faces, more than the file's " +

@@ -85,7 +85,8 @@ TEST(Obj, EveryDefectIsLocated) {
        ":4: face 0: normal index 1 out of range (the mesh has 0 normals)"},
       {"\xFE\xFF\0v", ": a UTF-16 file; an OBJ file is ASCII or UTF-8 text (save it as UTF-8)"},
       {"mtllib\n", ":1: mtllib: expected a file"},
-      {"v 0 0 0\nv 1 0 0\nv 0 1 0\n", ": no triangles"},
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\n",
+       ": no triangles: 3 vertices and no faces (points or lines, not a surface)"},
   };
   for (const auto& [text, error] : cases) {
     SCOPED_TRACE(text);

@@ -224,9 +224,14 @@ void check_mesh(const Mesh& mesh, const std::string& name) {
       throw InputError(fmt::format("{}: normal {}: component is not finite", name, i));
   }
   if (mesh.triangles.empty())
-    throw InputError(mesh.degenerate ? fmt::format("{}: no triangles (all {} are degenerate)", name,
-                                                   mesh.degenerate)
-                                     : fmt::format("{}: no triangles", name));
+    throw InputError(
+        mesh.degenerate
+            ? fmt::format("{}: no triangles (all {} are degenerate)", name, mesh.degenerate)
+        : mesh.positions.empty()
+            ? fmt::format("{}: no triangles (no vertices either)", name)
+            : fmt::format("{}: no triangles: {} vert{} and no faces (points "
+                          "or lines, not a surface)",
+                          name, mesh.positions.size(), mesh.positions.size() == 1 ? "ex" : "ices"));
 }
 
 }  // namespace shadelab
