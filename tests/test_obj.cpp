@@ -64,7 +64,8 @@ TEST(Obj, EveryDefectIsLocated) {
   const std::string m = (dir.path() / "m.obj").string();
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"v 0 0\n", ":1: v: expected x y z (and w, or r g b)"},
-      {"v 0 0 zero\n", ":1: v: expected x y z (and w, or r g b)"},
+      {"v 0 0 zero\n", ":1: v: 'zero' is not a number"},
+      {"v 1 2 3.1+e2\n", ":1: v: '3.1+e2' is not a number"},  // assimp's number_formats.obj
       {"v 0 0 0\nvn 0 1\n", ":2: vn: expected x y z"},
       {"vt\n", ":1: vt: expected u (v (w))"},
       {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", ":4: f: 2 corners (a face needs 3 to 65536)"},
@@ -101,7 +102,7 @@ TEST(Obj, MaterialLibraryDefectsAreLocated) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"Kd 1 1 1\n", ":1: Kd before any newmtl"},
       {"newmtl a\nKd 1 1\n", ":2: Kd: expected r g b (or one grey)"},
-      {"newmtl a\nKs red\n", ":2: Ks: expected r g b (or one grey)"},
+      {"newmtl a\nKs red\n", ":2: Ks: 'red' is not a number"},
       {"newmtl a\nNs\n", ":2: Ns: expected an exponent"},
       {"newmtl a\nmap_Kd -s 1 1 1\n", ":2: map_Kd: expected a file"},
   };

@@ -65,14 +65,18 @@ inline bool parse_float(std::string_view w, float& out, bool* too_large = nullpt
   return ec == std::errc() && ptr == last;
 }
 
-// Up to `most` numbers into `out`; how many there were, or −1 when a word is not a number. A
-// word beyond a float's range, or not finite ("inf", "nan"), is `error`.
+// Up to `most` numbers into `out`; how many there were, or −1 when there are more or a word is
+// not a number. A word that is not a number, beyond a float's range, or not finite ("inf",
+// "nan"), is `error`.
 inline int parse_floats(Words& words, float* out, int most, std::string* error = nullptr) {
   int n = 0;
   for (std::string_view w = words.next(); !w.empty(); w = words.next()) {
+    if (n == most) return -1;
     bool too_large = false;
-    if (n == most || !parse_float(w, out[n], &too_large)) {
-      if (too_large && error) *error = fmt::format("'{}' is beyond a float's range (±3.4e38)", w);
+    if (!parse_float(w, out[n], &too_large)) {
+      if (error)
+        *error = too_large ? fmt::format("'{}' is beyond a float's range (±3.4e38)", w)
+                           : fmt::format("'{}' is not a number", w);
       return -1;
     }
     if (!std::isfinite(out[n])) {
