@@ -265,6 +265,23 @@ TEST(Mpi, WithoutMpirunTheProgramRunsAlone) {
   EXPECT_EQ(needed_libraries(test::shadelab_exe()).find("libmpi"), std::string::npos);
 }
 
+// Under a launcher whose MPI module cannot be loaded (a program copied without the files beside
+// it): one line, exit 3, no image — not a crash.
+TEST(Mpi, AnMpiModuleThatCannotBeLoadedIsOneLineAndExitThree) {
+  if (!std::filesystem::exists(mpi_module())) GTEST_SKIP() << "built without MPI";
+  test::TempDir dir;
+  const auto out = dir / "a.png";
+  const test::CliResult r =
+      test::run_cli(fmt::format("render -q --width 16 --height 16 -o {}", out.string()),
+                    fmt::format("OMPI_COMM_WORLD_SIZE=1 OMPI_COMM_WORLD_RANK=0 SHADELAB_MPI={}",
+                                (dir / "missing.so").string()));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(r.err, fmt::format("shadelab: error: {0}: cannot be loaded: {0}: cannot open shared "
+                               "object file: No such file or directory\n",
+                               (dir / "missing.so").string()));
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 // One rank whose copy of the scene is broken or missing (node-local paths, a half-synced share)
 // ends every rank with its message, printed once, exit 2 — the others waited for it for ever in
 // a reduction. The same for a shared still, --distribute objects, a sequence and a sweep.

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <new>
 #include <string>
@@ -487,7 +488,16 @@ int parse(CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  shadelab::app::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
+  try {
+    shadelab::app::start_ranks(argc, argv);  // MPI under mpirun, before any thread (ranks.h)
+  } catch (const shadelab::RunError& e) {
+    // The MPI module cannot be loaded: MPI is not started, so each rank fails alone, alike, and
+    // the first says it.
+    const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!rank || std::string(rank) == "0")
+      fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
+    return shadelab::kExitRunFailure;
+  }
   struct StopRanks {
     ~StopRanks() { shadelab::app::stop_ranks(); }
   } stop_ranks_on_return;
