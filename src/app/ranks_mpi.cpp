@@ -16,7 +16,7 @@ namespace {
 template <class T>
 constexpr std::size_t kPiece = (std::size_t(1) << 30) / sizeof(T);
 
-int g_rank = 0;
+int g_rank = 0, g_size = 1;  // set by start()
 
 // Reduces n values of every rank into rank 0's `data` (or, `everywhere`, every rank's), a piece
 // at a time.
@@ -59,7 +59,7 @@ class MpiComm final : public RankComm {
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
-    g_rank = rank;
+    g_rank = rank, g_size = size;
   }
   void stop() const override { MPI_Finalize(); }
   void abort(int code) const override { MPI_Abort(MPI_COMM_WORLD, code); }
@@ -71,10 +71,8 @@ class MpiComm final : public RankComm {
     reduce(data, n, MPI_INT, MPI_MAX, true);
   }
   std::vector<double> gather_doubles(const std::vector<double>& values) const override {
-    int size = 0;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
     const int mine = int(values.size());
-    std::vector<int> counts(g_rank == 0 ? std::size_t(size) : 0);
+    std::vector<int> counts(g_rank == 0 ? std::size_t(g_size) : 0);
     MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
     std::vector<int> offsets(counts.size(), 0);
     int total = 0;
@@ -104,12 +102,10 @@ class MpiComm final : public RankComm {
 
   int first_failure(bool failed, const std::string& error, int code, std::string& message,
                     int& message_code) const override {
-    int size = 0;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
-    const int me = failed ? g_rank : size;
+    const int me = failed ? g_rank : g_size;
     int first = 0;
     MPI_Allreduce(&me, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-    if (first == size) return first;
+    if (first == g_size) return first;
     int head[2] = {int(error.size()), code};
     MPI_Bcast(head, 2, MPI_INT, first, MPI_COMM_WORLD);
     message = first == g_rank ? error : std::string(std::size_t(head[0]), ' ');
@@ -118,19 +114,15 @@ class MpiComm final : public RankComm {
     return first;
   }
   std::vector<long long> all_fours(const long long mine[4]) const override {
-    int size = 0;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
-    std::vector<long long> all(4 * std::size_t(size));
+    std::vector<long long> all(4 * std::size_t(g_size));
     MPI_Allgather(mine, 4, MPI_LONG_LONG, all.data(), 4, MPI_LONG_LONG, MPI_COMM_WORLD);
     return all;
   }
   std::vector<std::string> host_names(const std::string& mine) const override {
     constexpr std::size_t kName = 256;
-    int size = 0;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
     char name[kName] = {};
     mine.copy(name, kName - 1);
-    std::vector<char> all(g_rank == 0 ? kName * std::size_t(size) : 0);
+    std::vector<char> all(g_rank == 0 ? kName * std::size_t(g_size) : 0);
     MPI_Gather(name, int(kName), MPI_CHAR, all.data(), int(kName), MPI_CHAR, 0, MPI_COMM_WORLD);
     std::vector<std::string> hosts;
     for (std::size_t r = 0; r < all.size() / kName; ++r) hosts.emplace_back(all.data() + kName * r);

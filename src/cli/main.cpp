@@ -494,6 +494,7 @@ int main(int argc, char** argv) {
     // The MPI module cannot be loaded: MPI is not started, so each rank fails alone, alike, and
     // the first says it.
     const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!rank) rank = std::getenv("PMIX_RANK");
     if (!rank || std::string(rank) == "0")
       fmt::print(stderr, "shadelab: error: {}\n", shadelab::printable(e.what()));
     return shadelab::kExitRunFailure;
