@@ -156,7 +156,7 @@ set_source_files_properties(src/scene/scene.cpp src/scene/objects.cpp
 set_source_files_properties(src/shading/shading.cpp src/shading/shadow_lanes.cpp
   src/shading/texture_lanes.cpp
   src/cores/scanline.cpp src/cores/scanline_bins.cpp
-  src/cores/shadow_maps.cpp PROPERTIES
+  src/cores/shadow_maps.cpp src/cores/shadow_casters.cpp src/cores/shadow_windows.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 # include/shadelab: the installed headers, the library's surface; src: the layers' own headers,
 # included as "layer/name.h".

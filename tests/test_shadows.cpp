@@ -11,13 +11,14 @@
 
 #include <fmt/format.h>
 
+#include "cores/shadow_casters.h"
+#include "cores/shadow_maps.h"
 #include "shadelab/image.h"
 #include "shadelab/mesh.h"
+#include "shadelab/names.h"
 #include "shadelab/render.h"
 #include "shadelab/scene.h"
 #include "shadelab/shapes.h"
-#include "cores/shadow_casters.h"
-#include "cores/shadow_maps.h"
 #include "util.h"
 
 namespace shadelab {
@@ -573,6 +574,60 @@ TEST(Shadows, APlaneThatNothingLiesBehindIsNoCaster) {
     skipped += a.w == 0 && finite(b) > 0;
   }
   EXPECT_GT(skipped, 0);
+}
+
+// A receiver's ball holds every point a sample on its triangle looks its shadow up from: the
+// triangle's points, and those lifted onto the corners' tangent planes (the shadow terminator,
+// written out here: p − Σ wᵢ·min(0, (p − cornerᵢ)·nᵢ)·nᵢ, the normals seen from either side)
+// — on the fandisk, a CAD part of uneven triangles and creases, in Gouraud (corner normals) and
+// flat (none, no lift). And the balls of a block (one vector loop) are those of its triangles
+// one at a time, bit for bit.
+TEST(Shadows, ReceiverBallsHoldTheLiftedPointsOfTheirTriangles) {
+  Scene fandisk = model_scene(test::source_dir() / "scenes/models/fandisk.off");
+  fandisk.lights[0].shadows = true;
+  for (const ShadingMode mode : {ShadingMode::Gouraud, ShadingMode::Flat}) {
+    SCOPED_TRACE(name_of(mode));
+    RenderOptions options;
+    options.shading = mode;
+    const PreparedScene ps = prepare(fandisk, options);
+    ASSERT_EQ(ps.cache.corner_normal.empty(), mode == ShadingMode::Flat);
+    const std::size_t nt = ps.triangles.size();
+    std::size_t lifted = 0;
+    for (std::size_t first = 0; first < nt; first += kBallBlock) {
+      const int count = int(std::min<std::size_t>(kBallBlock, nt - first));
+      ReceiverBalls block;
+      receiver_balls(ps, first, count, block);
+      for (int k = 0; k < count; ++k) {
+        const std::size_t t = first + std::size_t(k);
+        const Ball one = receiver_ball(ps, t);
+        EXPECT_EQ(std::memcmp(&one.c.x, &block.x[k], sizeof(double)), 0) << t;
+        EXPECT_EQ(std::memcmp(&one.r, &block.r[k], sizeof(double)), 0) << t;
+        const glm::dvec3 c[3] = {glm::dvec3(ps.positions[ps.triangles[t].x]),
+                                 glm::dvec3(ps.positions[ps.triangles[t].y]),
+                                 glm::dvec3(ps.positions[ps.triangles[t].z])};
+        constexpr int kGrid = 6;
+        for (int i = 0; i <= kGrid; ++i)
+          for (int j = 0; i + j <= kGrid; ++j) {
+            const double w[3] = {1.0 - double(i + j) / kGrid, double(i) / kGrid, double(j) / kGrid};
+            const glm::dvec3 p = w[0] * c[0] + w[1] * c[1] + w[2] * c[2];
+            for (const double side : {1.0, -1.0}) {  // the normals as seen from either side
+              glm::dvec3 q = p;
+              if (!ps.cache.corner_normal.empty())
+                for (int m = 0; m < 3; ++m) {
+                  const glm::dvec3 n =
+                      side * glm::dvec3(ps.cache.corner_normal[3 * t + std::size_t(m)]);
+                  q -= w[m] * std::min(0.0, glm::dot(p - c[m], n)) * n;
+                }
+              lifted += q != p;
+              EXPECT_LE(glm::length(q - one.c), one.r) << "triangle " << t;
+            }
+          }
+      }
+    }
+    if (!ps.cache.corner_normal.empty()) {
+      EXPECT_GT(lifted, nt / 4);  // lifted points are there to hold
+    }
+  }
 }
 
 // The ray-cast core leaves lit, without a ray, the samples on triangles that no caster can

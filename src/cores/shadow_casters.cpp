@@ -80,33 +80,72 @@ double scene_reach(const PreparedGeometry& g) {
 
 }  // namespace
 
-Ball receiver_ball(const PreparedScene& ps, std::size_t t) {
-  const glm::uvec3 v = ps.triangles[t];
-  const glm::dvec3 a(ps.positions[v.x]), b(ps.positions[v.y]), c(ps.positions[v.z]);
-  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals are).
-  const glm::vec3* n = ps.cache.corner_normal.empty() ? nullptr : &ps.cache.corner_normal[3 * t];
-  const glm::dvec3 m = (a + b + c) / 3.0;
-  // The longest of three lengths as the root of the largest square: one root, the same double
-  // (the root is monotonic and correctly rounded).
-  const auto longest = [](const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {
-    return std::sqrt(std::max({glm::dot(p, p), glm::dot(q, q), glm::dot(r, r)}));
-  };
-  const double reach = longest(a - m, b - m, c - m);
-  double lift = 0.0;
-  if (n) {
-    const double edge = longest(b - a, c - b, a - c);
-    const glm::dvec3 g = glm::cross(b - a, c - a);
-    const double len = glm::length(g);
-    const glm::dvec3 u = len > 0.0 ? g / len : glm::dvec3(0.0);  // n·u = 0 where len = 0
-    const auto off = [&](const glm::vec3& ni) {
-      return glm::dvec3(ni) - glm::dot(glm::dvec3(ni), u) * u;
-    };
-    lift = edge * longest(off(n[0]), off(n[1]), off(n[2]));
+namespace {
+
+// receiver_ball's arithmetic over lanes k of a block, from each triangle's corners (a, b, c)
+// and, where `lifted`, its corner normals n: written out on plain doubles, in glm's order of
+// operations, so that the loop vectorises.
+template <bool kLifted>
+void balls_of(const PreparedScene& ps, std::size_t first, int count, ReceiverBalls& out) {
+  const glm::uvec3* tri = ps.triangles.data() + first;
+  const glm::vec3* P = ps.positions.data();
+  const glm::vec3* N = kLifted ? ps.cache.corner_normal.data() + 3 * first : nullptr;
+  const auto square = [](double x, double y, double z) { return x * x + y * y + z * z; };
+#pragma omp simd
+  for (int k = 0; k < count; ++k) {
+    const glm::uvec3 v = tri[k];
+    const double ax = P[v.x].x, ay = P[v.x].y, az = P[v.x].z;
+    const double bx = P[v.y].x, by = P[v.y].y, bz = P[v.y].z;
+    const double cx = P[v.z].x, cy = P[v.z].y, cz = P[v.z].z;
+    const double mx = (ax + bx + cx) / 3.0, my = (ay + by + cy) / 3.0, mz = (az + bz + cz) / 3.0;
+    // The longest of three lengths as the root of the largest square: one root, the same double
+    // (the root is monotonic and correctly rounded).
+    const double reach = std::sqrt(
+        std::max(std::max(square(ax - mx, ay - my, az - mz), square(bx - mx, by - my, bz - mz)),
+                 square(cx - mx, cy - my, cz - mz)));
+    double lift = 0.0;
+    if constexpr (kLifted) {
+      const double ex = bx - ax, ey = by - ay, ez = bz - az;  // b − a
+      const double fx = cx - ax, fy = cy - ay, fz = cz - az;  // c − a
+      const double edge =
+          std::sqrt(std::max(std::max(square(ex, ey, ez), square(cx - bx, cy - by, cz - bz)),
+                             square(ax - cx, ay - cy, az - cz)));
+      const double gx = ey * fz - fy * ez, gy = ez * fx - fz * ex, gz = ex * fy - fx * ey;
+      const double len = std::sqrt(square(gx, gy, gz));
+      const bool area = len > 0.0;  // n·u = 0 where len = 0
+      const double ux = area ? gx / len : 0.0, uy = area ? gy / len : 0.0,
+                   uz = area ? gz / len : 0.0;
+      double across = 0.0;  // the largest square of a corner normal's part across the plane
+      for (int j = 0; j < 3; ++j) {
+        const glm::vec3 n = N[3 * k + j];
+        const double nx = n.x, ny = n.y, nz = n.z;
+        const double d = nx * ux + ny * uy + nz * uz;
+        across = std::max(across, square(nx - d * ux, ny - d * uy, nz - d * uz));
+      }
+      lift = edge * std::sqrt(across);
+    }
+    const double rounding =
+        1e-6 * std::max(std::max(std::abs(mx), std::abs(my)), std::max(std::abs(mz), reach));
+    out.x[k] = mx, out.y[k] = my, out.z[k] = mz, out.r[k] = reach + lift + rounding;
   }
-  const double rounding = 1e-6 * std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z), reach});
-  return {m, reach + lift + rounding};
 }
 
+}  // namespace
+
+void receiver_balls(const PreparedScene& ps, std::size_t first, int count, ReceiverBalls& out) {
+  // Gouraud and Phong lift a sample off its triangle (shadow_lanes: where the corner normals
+  // are).
+  if (ps.cache.corner_normal.empty())
+    balls_of<false>(ps, first, count, out);
+  else
+    balls_of<true>(ps, first, count, out);
+}
+
+Ball receiver_ball(const PreparedScene& ps, std::size_t t) {
+  ReceiverBalls b;
+  receiver_balls(ps, t, 1, b);
+  return {glm::dvec3(b.x[0], b.y[0], b.z[0]), b.r[0]};
+}
 
 std::vector<std::vector<char>> shadow_casters(const PreparedScene& ps) {
   const Lighting& lighting = ps.lighting;

@@ -31,6 +31,13 @@ struct Ball {
   double r;
 };
 Ball receiver_ball(const PreparedScene& ps, std::size_t t);
+// receiver_ball of triangles [first, first + count), count ≤ kBallBlock, lane k the ball of
+// triangle first + k: one loop over them that vectorises.
+constexpr int kBallBlock = 64;
+struct ReceiverBalls {
+  alignas(64) double x[kBallBlock], y[kBallBlock], z[kBallBlock], r[kBallBlock];
+};
+void receiver_balls(const PreparedScene& ps, std::size_t first, int count, ReceiverBalls& out);
 
 // Per triangle, 1 where its points are lit by every shadowing light whatever is traced: for
 // each light it is not a caster's (`casts`, as shadow_casters gives it), and no segment from a

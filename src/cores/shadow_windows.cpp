@@ -16,18 +16,29 @@ int receiver_margin(const ShadowMapSettings& s) {
   return 1 + (s.filter == ShadowFilter::Pcf ? s.pcf / 2 : 0);
 }
 
-// Whether the camera can see a point of the ball: in front of its near plane and inside the
-// four side planes of its view.
-bool in_view(const CameraFrame& cam, const Ball& b) {
-  const glm::dvec3 c = b.c;
-  const double x = glm::dot(c, glm::dvec3(cam.right)), y = glm::dot(c, glm::dvec3(cam.up)),
-               z = glm::dot(c, glm::dvec3(cam.forward));
-  if (z + b.r < double(cam.near)) return false;
-  const double ty = double(cam.tan_half_fov), tx = ty * double(cam.aspect);
-  // The side plane x = tx·z has the outward normal (1, −tx)/√(1 + tx²); y likewise.
-  const double kx = b.r * std::sqrt(1.0 + tx * tx), ky = b.r * std::sqrt(1.0 + ty * ty);
-  return x - tx * z <= kx && -x - tx * z <= kx && y - ty * z <= ky && -y - ty * z <= ky;
-}
+// Whether the camera can see a point of a ball: in front of its near plane and inside the
+// four side planes of its view. The camera's constants made once for the many balls.
+struct ViewTest {
+  glm::dvec3 right, up, forward;
+  double near, tx, ty, kx, ky;  // kx, ky: a ball's radius moves a side plane by r·kx, r·ky
+  explicit ViewTest(const CameraFrame& cam)
+      : right(cam.right),
+        up(cam.up),
+        forward(cam.forward),
+        near(cam.near),
+        tx(double(cam.tan_half_fov) * double(cam.aspect)),
+        ty(cam.tan_half_fov),
+        // The side plane x = tx·z has the outward normal (1, −tx)/√(1 + tx²); y likewise.
+        kx(std::sqrt(1.0 + tx * tx)),
+        ky(std::sqrt(1.0 + ty * ty)) {}
+  bool sees(const Ball& b) const {
+    const glm::dvec3 c = b.c;
+    const double x = glm::dot(c, right), y = glm::dot(c, up), z = glm::dot(c, forward);
+    if (z + b.r < near) return false;
+    const double rx = b.r * kx, ry = b.r * ky;
+    return x - tx * z <= rx && -x - tx * z <= rx && y - ty * z <= ry && -y - ty * z <= ry;
+  }
+};
 
 // A window of a face's plane, in its coordinates: [−1, 1]² is the whole face.
 struct PlaneWindow {
@@ -138,21 +149,30 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
   for (const auto& fs : faces) first.push_back(first.back() + fs.size());
   std::vector<PlaneWindow> seen(first.back()), cast(first.back());
   const std::vector<FaceFrame> frames = frames_of(faces);
-  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
+  const std::size_t nt = ps.triangles.size();
+  const std::ptrdiff_t blocks = std::ptrdiff_t((nt + kBallBlock - 1) / kBallBlock);
 #pragma omp parallel num_threads(resolve_threads(threads))
   {
     std::vector<PlaneWindow> my_seen(seen.size()), my_cast(cast.size());
+    ReceiverBalls balls;
+    const ViewTest view_test(ps.camera);
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t i = 0; i < nt; ++i) {
-      const Ball b = receiver_ball(ps, std::size_t(i));
-      const bool view = in_view(ps.camera, b);
-      for (std::size_t l = 0; l < faces.size(); ++l) {
-        const bool casting = casts[l].empty() || casts[l][std::size_t(i)];
-        if (!view && !casting) continue;
-        for (std::size_t f = 0; f < faces[l].size(); ++f) {
-          const PlaneWindow piece = ball_window(frames[first[l] + f], b);
-          if (view) my_seen[first[l] + f].add(piece);
-          if (casting) my_cast[first[l] + f].add(piece);
+    for (std::ptrdiff_t block = 0; block < blocks; ++block) {
+      const std::size_t start = std::size_t(block) * kBallBlock;
+      const int count = int(std::min<std::size_t>(kBallBlock, nt - start));
+      receiver_balls(ps, start, count, balls);
+      for (int k = 0; k < count; ++k) {
+        const std::size_t i = start + std::size_t(k);
+        const Ball b{glm::dvec3(balls.x[k], balls.y[k], balls.z[k]), balls.r[k]};
+        const bool view = view_test.sees(b);
+        for (std::size_t l = 0; l < faces.size(); ++l) {
+          const bool casting = casts[l].empty() || casts[l][i];
+          if (!view && !casting) continue;
+          for (std::size_t f = 0; f < faces[l].size(); ++f) {
+            const PlaneWindow piece = ball_window(frames[first[l] + f], b);
+            if (view) my_seen[first[l] + f].add(piece);
+            if (casting) my_cast[first[l] + f].add(piece);
+          }
         }
       }
     }
@@ -178,13 +198,14 @@ std::vector<char> shadowed_triangles(const PreparedScene& ps, const ShadowMapSet
   std::vector<char> shadowed(std::size_t(nt), 1);
   const int margin = receiver_margin(settings);
   const std::vector<FaceFrame> frames = frames_of(faces);
+  const ViewTest view_test(ps.camera);
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
   for (std::ptrdiff_t i = 0; i < nt; ++i) {
     bool casting = false;
     for (const std::vector<char>& c : casts) casting = casting || c.empty() || c[std::size_t(i)];
     if (casting) continue;
     const Ball b = receiver_ball(ps, std::size_t(i));
-    if (!in_view(ps.camera, b)) continue;  // never sampled
+    if (!view_test.sees(b)) continue;  // never sampled
     bool meets = false;
     for (std::size_t l = 0, at = 0; l < faces.size() && !meets; ++l)
       for (std::size_t f = 0; f < faces[l].size() && !meets; ++f, ++at)
