@@ -439,14 +439,27 @@ void ShadowMaps::test_cube(const CubeWindows& W, const float* keys, const Lanes&
   // keys gathered from the light's one block. The same test: lit where the receiver's key is at
   // least the texel's (place() keeps the texel in its face). A lane with no face, or outside its
   // face's window (no caster there), or whose visibility cannot matter is left as it is (lit).
+  // Most blocks fall on one face: its window is then read once, not gathered lane by lane.
+  int lo = lanes.face[0], hi = lanes.face[0];
+  for (int i = 1; i < kLanes; ++i)
+    lo = std::min(lo, lanes.face[i]), hi = std::max(hi, lanes.face[i]);
+  const auto test = [&](const auto& window) {
 #pragma omp simd
-  for (int i = 0; i < kLanes; ++i) {
-    const int f = lanes.face[i], g = f >= 0 ? f : 0;
-    const int x = lanes.cx[i] - W.x0[g], y = lanes.cy[i] - W.y0[g];
-    const bool valid = (matters[i] != 0) & (f >= 0) & (x >= 0) & (y >= 0) &
-                       (lanes.cx[i] <= W.x1[g]) & (lanes.cy[i] <= W.y1[g]);
-    const float key = keys[valid ? W.offset[g] + y * W.w[g] + x : 0];
-    visible[i] = valid ? float(lanes.receiver[i] >= key) : visible[i];
+    for (int i = 0; i < kLanes; ++i) {
+      const int f = lanes.face[i], g = f >= 0 ? f : 0;
+      const CubeWindows::Of w = window(g);
+      const int x = lanes.cx[i] - w.x0, y = lanes.cy[i] - w.y0;
+      const bool valid = (matters[i] != 0) & (f >= 0) & (x >= 0) & (y >= 0) &
+                         (lanes.cx[i] <= w.x1) & (lanes.cy[i] <= w.y1);
+      const float key = keys[valid ? w.offset + y * w.w + x : 0];
+      visible[i] = valid ? float(lanes.receiver[i] >= key) : visible[i];
+    }
+  };
+  if (lo == hi && lo >= 0) {
+    const CubeWindows::Of one = W.of(lo);
+    test([one](int) { return one; });
+  } else {
+    test([&](int g) { return W.of(g); });
   }
 }
 

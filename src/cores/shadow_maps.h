@@ -87,6 +87,10 @@ class ShadowMaps {
   // light's block of keys, as arrays a lane loop can index by face.
   struct CubeWindows {
     int x0[6] = {}, y0[6] = {}, x1[6] = {}, y1[6] = {}, w[6] = {}, offset[6] = {};
+    struct Of {  // face g's
+      int x0, y0, x1, y1, w, offset;
+    };
+    Of of(int g) const { return {x0[g], y0[g], x1[g], y1[g], w[g], offset[g]}; }
   };
   // The one-test lookup of a point light's lanes (no filter): visible[i] for the lanes that
   // matter and have a face.
