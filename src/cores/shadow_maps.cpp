@@ -144,7 +144,15 @@ void scan(const MapTriangle& t, bool perspective, int x0, int y0, int x1, int y1
   const auto lo = [](double t, int at) { return int(std::max(double(at), std::floor(t - 0.5))); };
   const auto hi = [](double t, int at) { return int(std::min(double(at), std::ceil(t + 0.5))); };
   const int bx0 = lo(std::min({a.u, b.u, c.u}), x0), bx1 = hi(std::max({a.u, b.u, c.u}), x1);
-  const int by0 = lo(std::min({a.v, b.v, c.v}), y0), by1 = hi(std::max({a.v, b.v, c.v}), y1);
+  // The rows: those whose texel centres (y + ½) lie in the triangle's span of v, and 10⁻⁶ texel
+  // either side of it. A centre beyond that is outside the triangle by far more than its
+  // barycentrics' rounding, and each row's are evaluated afresh from its own centre: the rows
+  // kept get the same values, the rows left out held no texel the triangle covers. (The columns
+  // start where they did: a row's barycentrics step from its first column.)
+  const double v_lo = std::min({a.v, b.v, c.v}), v_hi = std::max({a.v, b.v, c.v});
+  const int by0 = int(std::min(double(y1), std::max(double(y0), std::ceil(v_lo - 0.5 - 1e-6))));
+  const int by1 =
+      int(std::max(double(y0), std::min(double(y1), std::floor(v_hi - 0.5 + 1e-6) + 1.0)));
   const double inv = 1.0 / area;
   const double qa = perspective ? 1.0 / a.z : -a.z, qb = perspective ? 1.0 / b.z : -b.z,
                qc = perspective ? 1.0 / c.z : -c.z;
@@ -261,11 +269,10 @@ std::size_t ShadowMaps::texels() const {
 }
 
 // A thread's share of a face's triangles: per tile of the face's window, the triangles whose
-// pieces' box touches it, in triangle order.
+// pieces' box may cover a texel of it, in triangle order.
 struct MapBins {
   std::vector<std::vector<std::uint32_t>> tiles;
-  // Bins triangle t to the tiles of f's window that its n pieces' box (and half a texel round
-  // it) touches.
+  // Bins triangle t to the tiles of f's window whose texels its n pieces' box may cover.
   void add(std::uint32_t t, const MapTriangle* pieces, int n, const ShadowMaps::Face& f,
            int tiles_x, int tiles_y) {
     double lo_u = HUGE_VAL, hi_u = -HUGE_VAL, lo_v = HUGE_VAL, hi_v = -HUGE_VAL;
@@ -279,8 +286,12 @@ struct MapBins {
     const auto tile_of = [&](double t, int extent, int tiles) {  // clamped in double: no overflow
       return std::clamp(int(std::clamp(t, 0.0, double(extent - 1))) / kMapTile, 0, tiles - 1);
     };
-    const int tx0 = tile_of(lo_u - 0.5, f.w, tiles_x), tx1 = tile_of(hi_u + 0.5, f.w, tiles_x);
-    const int ty0 = tile_of(lo_v - 0.5, f.h, tiles_y), ty1 = tile_of(hi_v + 0.5, f.h, tiles_y);
+    // The tiles that hold a texel centre (x + ½) within the box and 10⁻⁶ texel round it (scan's
+    // rows: a centre further out is not covered).
+    const int tx0 = tile_of(lo_u - 0.5 - 1e-6, f.w, tiles_x),
+              tx1 = tile_of(hi_u - 0.5 + 1e-6, f.w, tiles_x);
+    const int ty0 = tile_of(lo_v - 0.5 - 1e-6, f.h, tiles_y),
+              ty1 = tile_of(hi_v - 0.5 + 1e-6, f.h, tiles_y);
     for (int ty = ty0; ty <= ty1; ++ty)
       for (int tx = tx0; tx <= tx1; ++tx)
         tiles[std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx)].push_back(t);
