@@ -576,6 +576,90 @@ TEST(Shadows, APlaneThatNothingLiesBehindIsNoCaster) {
   EXPECT_GT(skipped, 0);
 }
 
+// A shadow map's coverage held to its geometry: a sphere under a point light close above it
+// (the sphere wide on the −y face, over several of its 64² tiles), the plane left out (nothing
+// lies behind it). Every texel of each face's window whose centre lies inside a caster's
+// projection — found here, in long double, by each triangle's edge functions over its own box,
+// sharing nothing with the scan or its tiles — holds a key; every texel no caster's projection
+// reaches holds none (−∞). Centres within 10⁻⁶ texel of an edge are not judged.
+TEST(Shadows, AMapsKeysCoverWhatItsCastersProjectionsCover) {
+  ShadowScene s;
+  s.stacks = 64;
+  s.light = {0.0, 3.75, 0.0};  // 2.5 above the sphere's centre: it spans ±24° of the −y face
+  s.render = "shadow_map = 512\n";
+  const PreparedScene ps = prepare(test::scene_from_toml(scene_toml(s, true)));
+  ShadowMaps maps(ps, ps.shadow_maps);
+  maps.render(2);
+  const int size = ps.shadow_maps.size;
+  ASSERT_EQ(size, 512);
+  ASSERT_EQ(ps.objects, 2u);
+  const std::uint32_t casters = ps.object_first[1];  // the sphere's triangles; the plane casts not
+  using Real = long double;
+  std::size_t covered = 0, empty = 0, faces = 0;
+  for (const ShadowMaps::Face& f : maps.faces()[0]) {
+    if (f.w == 0) continue;
+    ++faces;
+    ASSERT_FALSE(f.orthographic);
+    // Per texel, the nearest key (1/z, affine across the map) of the casters whose projections
+    // hold its centre by more than 10⁻⁶ texel, and of those that may hold it (−∞: none).
+    std::vector<Real> sure(std::size_t(f.w) * std::size_t(f.h), -HUGE_VALL), may = sure;
+    for (std::uint32_t t = 0; t < casters; ++t) {
+      Real u[3], v[3], q[3];
+      bool ahead = true, beyond = false;
+      for (int j = 0; j < 3; ++j) {
+        const glm::vec3 p = ps.positions[ps.triangles[t][j]] - f.origin;
+        const Real x = Real(p.x) * f.right.x + Real(p.y) * f.right.y + Real(p.z) * f.right.z;
+        const Real y = Real(p.x) * f.up.x + Real(p.y) * f.up.y + Real(p.z) * f.up.z;
+        const Real z = Real(p.x) * f.forward.x + Real(p.y) * f.forward.y + Real(p.z) * f.forward.z;
+        ahead = ahead && z > Real(f.near);
+        beyond = beyond || std::abs(x) > 2 * z || std::abs(y) > 2 * z;
+        u[j] = (x / z + 1) * size / 2, v[j] = (1 - y / z) * size / 2, q[j] = 1 / z;
+      }
+      ASSERT_TRUE(ahead) << "triangle " << t << " reaches the near plane";
+      ASSERT_FALSE(beyond) << "triangle " << t << " is off the face";
+      const Real area = (u[1] - u[0]) * (v[2] - v[0]) - (v[1] - v[0]) * (u[2] - u[0]);
+      if (area == 0) continue;
+      const int lo_x = std::max(0, int(std::floor(std::min({u[0], u[1], u[2]}))) - 1);
+      const int hi_x = std::min(size, int(std::ceil(std::max({u[0], u[1], u[2]}))) + 1);
+      const int lo_y = std::max(0, int(std::floor(std::min({v[0], v[1], v[2]}))) - 1);
+      const int hi_y = std::min(size, int(std::ceil(std::max({v[0], v[1], v[2]}))) + 1);
+      for (int Y = std::max(lo_y, f.y0); Y < std::min(hi_y, f.y0 + f.h); ++Y)
+        for (int X = std::max(lo_x, f.x0); X < std::min(hi_x, f.x0 + f.w); ++X) {
+          const Real cu = X + Real(0.5), cv = Y + Real(0.5);
+          Real least = HUGE_VALL;  // the centre's least distance inside an edge (< 0: outside)
+          Real key = 0;
+          for (int j = 0; j < 3; ++j) {
+            const int k = (j + 1) % 3, opposite = (j + 2) % 3;
+            const Real eu = u[k] - u[j], ev = v[k] - v[j];
+            const Real cross = eu * (cv - v[j]) - ev * (cu - u[j]);
+            least = std::min(least, cross * (area > 0 ? 1 : -1) / std::sqrt(eu * eu + ev * ev));
+            key += cross / area * q[opposite];  // the opposite corner's barycentric
+          }
+          const std::size_t at = std::size_t(Y - f.y0) * std::size_t(f.w) + std::size_t(X - f.x0);
+          if (least > Real(1e-6)) sure[at] = std::max(sure[at], key);
+          if (least >= Real(-1e-6)) may[at] = std::max(may[at], key);
+        }
+    }
+    for (int y = 0; y < f.h; ++y)
+      for (int x = 0; x < f.w; ++x) {
+        const std::size_t at = std::size_t(y) * std::size_t(f.w) + std::size_t(x);
+        const Real key = f.depth[at];
+        const auto texel = [&] { return fmt::format("texel ({}, {})", f.x0 + x, f.y0 + y); };
+        if (may[at] == -HUGE_VALL) {
+          ++empty;
+          EXPECT_EQ(key, -HUGE_VALL) << texel();
+        } else if (sure[at] > -HUGE_VALL) {  // float's rounding of the key, and 10⁻⁵ more
+          ++covered;
+          EXPECT_GE(key, sure[at] * (1 - Real(1e-5))) << texel();
+          EXPECT_LE(key, may[at] * (1 + Real(1e-5))) << texel();
+        }
+      }
+  }
+  EXPECT_EQ(faces, 1u);        // the −y face alone
+  EXPECT_GT(covered, 20000u);  // the sphere's disc, over several tiles
+  EXPECT_GT(empty, 1000u);     // round it, within the window
+}
+
 // A receiver's ball holds every point a sample on its triangle looks its shadow up from: the
 // triangle's points, and those lifted onto the corners' tangent planes (the shadow terminator,
 // written out here: p − Σ wᵢ·min(0, (p − cornerᵢ)·nᵢ)·nᵢ, the normals seen from either side)
