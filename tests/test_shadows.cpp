@@ -660,6 +660,38 @@ TEST(Shadows, AMapsKeysCoverWhatItsCastersProjectionsCover) {
   EXPECT_GT(empty, 1000u);     // round it, within the window
 }
 
+// In flat and Gouraud a sample's visibility of a shadowing light can matter only on a triangle
+// whose layer of that light is not all zero (shadow_matters): ModeCache::shadow_lit marks
+// exactly those — on a coarse sphere, where the terminator's triangles have lit and unlit
+// corners (the test needs some: a mark from one corner alone would miss them).
+TEST(Shadows, TheTrianglesWhoseLightCanBeShadowedAreMarked) {
+  for (const char* shading : {"gouraud", "flat"}) {
+    SCOPED_TRACE(shading);
+    ShadowScene s;
+    s.stacks = 12;
+    s.render = fmt::format("shading = \"{}\"\n", shading);
+    const PreparedScene ps = prepare(test::scene_from_toml(scene_toml(s, true)));
+    const std::size_t per = std::string(shading) == "flat" ? 1 : 3, nt = ps.triangles.size();
+    ASSERT_EQ(ps.cache.shadow_lit.size(), 1u);
+    ASSERT_EQ(ps.cache.shadow_lit[0].size(), nt);
+    const std::vector<glm::vec3>& colour = ps.cache.shadow_colour[0];
+    ASSERT_EQ(colour.size(), per * nt);
+    std::size_t marked = 0, mixed = 0;
+    for (std::size_t t = 0; t < nt; ++t) {
+      std::size_t lit = 0;
+      for (std::size_t j = 0; j < per; ++j) lit += colour[per * t + j] != glm::vec3(0.f);
+      EXPECT_EQ(ps.cache.shadow_lit[0][t] != 0, lit > 0) << "triangle " << t;
+      marked += lit > 0;
+      mixed += lit > 0 && lit < per;
+    }
+    EXPECT_GT(marked, nt / 4);
+    EXPECT_LT(marked, nt);
+    if (per == 3) {
+      EXPECT_GT(mixed, 10u);  // the terminator's triangles
+    }
+  }
+}
+
 // A receiver's ball holds every point a sample on its triangle looks its shadow up from: the
 // triangle's points, and those lifted onto the corners' tangent planes (the shadow terminator,
 // written out here: p − Σ wᵢ·min(0, (p − cornerᵢ)·nᵢ)·nᵢ, the normals seen from either side)

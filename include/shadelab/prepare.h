@@ -111,6 +111,10 @@ struct ModeCache {
   // laid out alike (and a textured material's specular part of it), which a sample scales by
   // its visibility of that light.
   std::vector<std::vector<glm::vec3>> shadow_colour, shadow_specular;
+  // Flat and Gouraud, per shadowing light, per triangle: 1 where its layer of that light (its
+  // face's or a corner's colour or specular part) is not all zero, so that its samples'
+  // visibility of the light can matter (shadow_matters).
+  std::vector<std::vector<char>> shadow_lit;
 };
 
 // A scene ready for the cores and the shading core: the prepared geometry, how it is seen and

@@ -351,6 +351,28 @@ void prepare_gouraud(PreparedScene& ps, const Lighting& lighting, std::vector<gl
   });
 }
 
+// ps.cache.shadow_lit from the shadowing lights' layers: a triangle's face (flat) or three
+// corners (Gouraud), colour and specular part.
+void mark_shadow_lit(PreparedScene& ps, int threads) {
+  const std::size_t nt = ps.triangles.size(), per = ps.mode == ShadingMode::Flat ? 1 : 3;
+  const std::size_t lights = ps.cache.shadow_colour.size();
+  ps.cache.shadow_lit.assign(lights, std::vector<char>(nt, 0));
+  for (std::size_t l = 0; l < lights; ++l) {
+    const std::vector<glm::vec3>& colour = ps.cache.shadow_colour[l];
+    const std::vector<glm::vec3>& specular = ps.cache.shadow_specular[l];
+    std::vector<char>& lit = ps.cache.shadow_lit[l];
+    const auto any = [&](const std::vector<glm::vec3>& layer, std::size_t t) {
+      if (layer.empty()) return false;
+      for (std::size_t j = 0; j < per; ++j)
+        if (layer[per * t + j] != glm::vec3(0.f)) return true;
+      return false;
+    };
+    parallel_for(threads, std::ptrdiff_t(nt), [&](std::ptrdiff_t t) {
+      lit[std::size_t(t)] = char(any(colour, std::size_t(t)) || any(specular, std::size_t(t)));
+    });
+  }
+}
+
 // The lights as layers for the modes that light ahead (flat, Gouraud): layer 0 the ambient and
 // every light that casts no shadow; then one layer a shadowing light, that light alone, which
 // the shading core scales by each sample's visibility of it.
@@ -384,6 +406,7 @@ void prepare_mode(PreparedScene& ps, int threads) {
     ps.cache.shadow_specular.resize(layers.size() - 1);
     for (std::size_t i = 1; i < layers.size(); ++i)
       run(layers[i], ps.cache.shadow_colour[i - 1], ps.cache.shadow_specular[i - 1]);
+    mark_shadow_lit(ps, threads);
     if (ps.mode == ShadingMode::Gouraud && ps.lighting.shadow_lights > 0) prepare_phong(ps, threads);
   }
   // Past this point the colours and normals are per corner: the shading vertices go.

@@ -131,24 +131,18 @@ void shadow_matters(const PreparedScene& ps, const ShadowLanes& S, const Light& 
     }
     return;
   }
-  // Flat and Gouraud: the lane hit a triangle whose layer of this light is not all zero.
-  const auto layer = [&](const std::vector<std::vector<glm::vec3>>& layers) -> const glm::vec3* {
-    return layers.empty() || layers[std::size_t(light.shadow_index)].empty()
-               ? nullptr
-               : layers[std::size_t(light.shadow_index)].data();
-  };
-  const glm::vec3* colour = layer(ps.cache.shadow_colour);
-  const glm::vec3* specular = layer(ps.cache.shadow_specular);
-  const std::size_t per = ps.mode == ShadingMode::Flat ? 1 : 3;
-  const auto lit = [&](const glm::vec3* l, std::uint32_t p) {
-    if (!l) return false;
-    for (std::size_t j = 0; j < per; ++j)
-      if (l[per * p + j] != glm::vec3(0.f)) return true;
-    return false;
-  };
+  // Flat and Gouraud: the lane hit a triangle whose layer of this light is not all zero
+  // (ModeCache::shadow_lit).
+  const std::vector<std::vector<char>>& marks = ps.cache.shadow_lit;
+  const std::size_t l = std::size_t(light.shadow_index);
+  if (l >= marks.size() || marks[l].empty()) {
+    std::fill_n(matters, kLanes, 0);
+    return;
+  }
+  const char* lit = marks[l].data();
   for (int i = 0; i < kLanes; ++i) {
     const std::uint32_t p = S.prim[i];
-    matters[i] = int(p != kMiss && (lit(colour, p) || lit(specular, p)));
+    matters[i] = p != kMiss ? int(lit[p] != 0) : 0;
   }
 }
 
