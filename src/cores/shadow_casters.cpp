@@ -83,7 +83,7 @@ double scene_reach(const PreparedGeometry& g) {
 namespace {
 
 // receiver_ball's arithmetic over lanes k of a block, from each triangle's corners (a, b, c)
-// and, where `lifted`, its corner normals n: written out on plain doubles, in glm's order of
+// and, where kLifted, its corner normals n: written out on plain doubles, in glm's order of
 // operations, so that the loop vectorises.
 template <bool kLifted>
 void balls_of(const PreparedScene& ps, std::size_t first, int count, ReceiverBalls& out) {
