@@ -215,11 +215,14 @@ void ShadowMaps::render(int threads) {
         faces = cube_faces(l.position, near);
     }
   const std::vector<std::vector<char>> casts = triangle_casters();
-  find_windows(ps_, settings_, casts, faces_, threads);
+  std::vector<std::vector<std::uint8_t>> reaches;
+  find_windows(ps_, settings_, casts, faces_, threads, reaches);
   shadowed_ = shadowed_triangles(ps_, settings_, casts, faces_, threads);
   keys_.clear();
   cubes_.assign(faces_.size(), CubeWindows{});
-  for (std::size_t l = 0; l < faces_.size(); ++l) render_faces(l, casts[l], threads);
+  const std::vector<std::uint8_t> every;  // no bits: every triangle may reach every face
+  for (std::size_t l = 0; l < faces_.size(); ++l)
+    render_faces(l, casts[l], l < reaches.size() ? reaches[l] : every, threads);
   rendered_ = true;
 }
 
@@ -239,7 +242,8 @@ std::vector<std::vector<char>> ShadowMaps::triangle_casters() const {
   return out;
 }
 
-void ShadowMaps::render_faces(std::size_t l, const std::vector<char>& casts, int threads) {
+void ShadowMaps::render_faces(std::size_t l, const std::vector<char>& casts,
+                              const std::vector<std::uint8_t>& reaches, int threads) {
   std::vector<Face>& faces = faces_[l];
   std::size_t texels = 0;
   for (const Face& f : faces) texels += std::size_t(f.w) * std::size_t(f.h);
@@ -251,7 +255,7 @@ void ShadowMaps::render_faces(std::size_t l, const std::vector<char>& casts, int
   for (std::size_t i = 0; i < faces.size(); ++i) {
     Face& f = faces[i];
     f.depth = keys_.back().get() + offset;
-    render_face(f, casts, threads);
+    render_face(f, casts, reaches, int(i), threads);
     if (faces.size() == 6) {
       CubeWindows& w = cubes_[l];
       w.x0[i] = f.x0, w.y0[i] = f.y0, w.x1[i] = f.x0 + f.w - 1, w.y1[i] = f.y0 + f.h - 1;
@@ -298,7 +302,9 @@ struct MapBins {
   }
 };
 
-void ShadowMaps::render_face(Face& face, const std::vector<char>& casts, int threads) const {
+void ShadowMaps::render_face(Face& face, const std::vector<char>& casts,
+                             const std::vector<std::uint8_t>& reaches, int number,
+                             int threads) const {
   const int size = settings_.size;
   if (face.w == 0 || face.h == 0) return;
   const int tiles_x = tiles_across(face.w, kMapTile), tiles_y = tiles_across(face.h, kMapTile);
@@ -323,6 +329,7 @@ void ShadowMaps::render_face(Face& face, const std::vector<char>& casts, int thr
                       last = nt * std::size_t(me + 1) / std::size_t(team);
     for (std::size_t i = first; i < last; ++i) {
       if (!casts.empty() && !casts[i]) continue;
+      if (!reaches.empty() && !(reaches[i] >> number & 1)) continue;  // its ball misses the face
       MapTriangle pieces[2];
       if (const int n = project_triangle(i, pieces))
         mine.add(std::uint32_t(i), pieces, n, face, tiles_x, tiles_y);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -63,10 +64,14 @@ class ShadowMaps {
   // Per shadowing light, per triangle, whether it casts (empty: every triangle does).
   std::vector<std::vector<char>> triangle_casters() const;
   // Shadowing light l's faces, into one block of keys (keys_, cubes_), of the triangles
-  // `casts` marks (triangle_casters()[l]).
-  void render_faces(std::size_t l, const std::vector<char>& casts, int threads);
-  // One face's window, of the triangles `casts` marks (every one where it is empty).
-  void render_face(Face& face, const std::vector<char>& casts, int threads) const;
+  // `casts` marks (triangle_casters()[l]) whose balls may fall on the face (`reaches`, as
+  // find_windows gives it; empty: every triangle may).
+  void render_faces(std::size_t l, const std::vector<char>& casts,
+                    const std::vector<std::uint8_t>& reaches, int threads);
+  // One face's window, face `number` of its light's, of the triangles `casts` marks (every one
+  // where it is empty) whose bit `number` of `reaches` is set (every one where it is empty).
+  void render_face(Face& face, const std::vector<char>& casts,
+                   const std::vector<std::uint8_t>& reaches, int number, int threads) const;
   // Where a receiver looks its shadow up: its face, the texel it falls in and its key (no face:
   // lit without a test, the light behind it).
   struct Probe {

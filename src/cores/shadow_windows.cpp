@@ -137,8 +137,10 @@ bool meets_window(const ShadowMaps::Face& f, const FaceFrame& frame, const Ball&
 
 void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
                   const std::vector<std::vector<char>>& casts,
-                  std::vector<std::vector<ShadowMaps::Face>>& faces, int threads) {
+                  std::vector<std::vector<ShadowMaps::Face>>& faces, int threads,
+                  std::vector<std::vector<std::uint8_t>>& reaches) {
   const int size = settings.size;
+  reaches.clear();
   if (!settings.windows) {
     for (std::vector<ShadowMaps::Face>& fs : faces)
       for (ShadowMaps::Face& f : fs) f.x0 = f.y0 = 0, f.w = f.h = size;
@@ -151,6 +153,9 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
   const std::vector<FaceFrame> frames = frames_of(faces);
   const std::size_t nt = ps.triangles.size();
   const std::ptrdiff_t blocks = std::ptrdiff_t((nt + kBallBlock - 1) / kBallBlock);
+  reaches.resize(faces.size());
+  for (std::size_t l = 0; l < faces.size(); ++l)
+    if (faces[l].size() <= 8) reaches[l].assign(nt, 0);  // else left empty: every face
 #pragma omp parallel num_threads(resolve_threads(threads))
   {
     std::vector<PlaneWindow> my_seen(seen.size()), my_cast(cast.size());
@@ -168,11 +173,15 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
         for (std::size_t l = 0; l < faces.size(); ++l) {
           const bool casting = casts[l].empty() || casts[l][i];
           if (!view && !casting) continue;
+          std::uint8_t reach = 0;
           for (std::size_t f = 0; f < faces[l].size(); ++f) {
             const PlaneWindow piece = ball_window(frames[first[l] + f], b);
             if (view) my_seen[first[l] + f].add(piece);
-            if (casting) my_cast[first[l] + f].add(piece);
+            if (!casting) continue;
+            my_cast[first[l] + f].add(piece);
+            if (piece.x0 <= piece.x1) reach = std::uint8_t(reach | 1u << (f & 7));
           }
+          if (!reaches[l].empty()) reaches[l][i] = reach;
         }
       }
     }
