@@ -224,21 +224,27 @@ std::vector<char> unshadowed_triangles(const PreparedScene& ps,
   for (std::size_t o = 0; o < ps.objects; ++o)
     std::fill(object_of.begin() + ps.object_first[o], object_of.begin() + ps.object_first[o + 1],
               int(o));
-  const std::ptrdiff_t nt = std::ptrdiff_t(ps.triangles.size());
-  std::vector<char> lit(std::size_t(nt), 0);
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
-  for (std::ptrdiff_t i = 0; i < nt; ++i) {
-    Ball t = receiver_ball(ps, std::size_t(i));
-    t.r += grow;
-    bool blocked = false;
-    for (const Light& l : ps.lighting.lights) {
-      if (!l.shadows || blocked) continue;
-      const std::size_t s = std::size_t(l.shadow_index);
-      blocked = casts[s][std::size_t(object_of[std::size_t(i)])] ||
-                (casters[s].r >= 0.0 && may_block(l, t, casters[s]));
+  const std::size_t nt = ps.triangles.size();
+  std::vector<char> lit(nt, 0);
+  // The balls a block of triangles at a time (receiver_balls), as find_windows makes them.
+  parallel_for(threads, std::ptrdiff_t((nt + kBallBlock - 1) / kBallBlock), [&](std::ptrdiff_t b) {
+    const std::size_t start = std::size_t(b) * kBallBlock;
+    const int count = int(std::min<std::size_t>(kBallBlock, nt - start));
+    ReceiverBalls balls;
+    receiver_balls(ps, start, count, balls);
+    for (int k = 0; k < count; ++k) {
+      const std::size_t i = start + std::size_t(k);
+      const Ball t{glm::dvec3(balls.x[k], balls.y[k], balls.z[k]), balls.r[k] + grow};
+      bool blocked = false;
+      for (const Light& l : ps.lighting.lights) {
+        if (!l.shadows || blocked) continue;
+        const std::size_t s = std::size_t(l.shadow_index);
+        blocked = casts[s][std::size_t(object_of[i])] ||
+                  (casters[s].r >= 0.0 && may_block(l, t, casters[s]));
+      }
+      lit[i] = !blocked;
     }
-    lit[std::size_t(i)] = !blocked;
-  }
+  });
   return lit;
 }
 

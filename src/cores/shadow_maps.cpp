@@ -220,9 +220,7 @@ void ShadowMaps::render(int threads) {
   shadowed_ = shadowed_triangles(ps_, settings_, casts, faces_, threads);
   keys_.clear();
   cubes_.assign(faces_.size(), CubeWindows{});
-  const std::vector<std::uint8_t> every;  // no bits: every triangle may reach every face
-  for (std::size_t l = 0; l < faces_.size(); ++l)
-    render_faces(l, casts[l], l < reaches.size() ? reaches[l] : every, threads);
+  for (std::size_t l = 0; l < faces_.size(); ++l) render_faces(l, casts[l], reaches[l], threads);
   rendered_ = true;
 }
 

@@ -140,7 +140,7 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
                   std::vector<std::vector<ShadowMaps::Face>>& faces, int threads,
                   std::vector<std::vector<std::uint8_t>>& reaches) {
   const int size = settings.size;
-  reaches.clear();
+  reaches.assign(faces.size(), {});  // empty: every triangle may reach every face
   if (!settings.windows) {
     for (std::vector<ShadowMaps::Face>& fs : faces)
       for (ShadowMaps::Face& f : fs) f.x0 = f.y0 = 0, f.w = f.h = size;
@@ -153,9 +153,8 @@ void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
   const std::vector<FaceFrame> frames = frames_of(faces);
   const std::size_t nt = ps.triangles.size();
   const std::ptrdiff_t blocks = std::ptrdiff_t((nt + kBallBlock - 1) / kBallBlock);
-  reaches.resize(faces.size());
   for (std::size_t l = 0; l < faces.size(); ++l)
-    if (faces[l].size() <= 8) reaches[l].assign(nt, 0);  // else left empty: every face
+    if (faces[l].size() <= 8) reaches[l].assign(nt, 0);
 #pragma omp parallel num_threads(resolve_threads(threads))
   {
     std::vector<PlaneWindow> my_seen(seen.size()), my_cast(cast.size());

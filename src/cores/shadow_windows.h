@@ -18,8 +18,8 @@ constexpr int kMapTile = 64;  // texels a side of a face's tiles, one bin each
 // `casts[l][t]`, every triangle where casts[l] is empty. Every face whole with
 // settings.windows false.
 // And `reaches[l][t]`: bit f set where triangle t casts for light l and its ball may fall on
-// face f (of at most 8): a face's scan need not look at a triangle whose bit is clear. Empty
-// (every triangle may reach every face) with settings.windows false.
+// face f (of at most 8): a face's scan need not look at a triangle whose bit is clear. One
+// entry a light, empty (every triangle may reach every face) with settings.windows false.
 void find_windows(const PreparedScene& ps, const ShadowMapSettings& settings,
                   const std::vector<std::vector<char>>& casts,
                   std::vector<std::vector<ShadowMaps::Face>>& faces, int threads,
